@@ -1,0 +1,143 @@
+"""A documented safe arithmetic subset for numbers written in data files.
+
+Scenario and robot files are data: no code runs from them.  Where a number may
+be written as an expression (``"pi/2"``, ``"-90*deg"``, ``"asin(0.2/0.48)"``),
+only this grammar is accepted:
+
+* numeric literals, the names ``pi``, ``e``, ``tau``, ``deg`` (= pi/180);
+* unary ``+ -`` and binary ``+ - * / **``, parentheses;
+* the functions ``sqrt sin cos tan asin acos atan atan2 exp log abs``;
+* for parametric curves, caller-supplied variable names (``t``).
+
+Anything else (attribute access, indexing, calls of other names, strings,
+comprehensions, lambdas) is refused with :class:`armctl.errors.InputError`.
+"""
+
+import ast
+import math
+import operator
+from collections.abc import Callable, Mapping
+from typing import Any
+
+from .errors import InputError
+
+CONSTANTS: dict[str, float] = {"pi": math.pi, "e": math.e, "tau": math.tau, "deg": math.pi / 180}
+FUNCTIONS: tuple[str, ...] = (
+    "sqrt",
+    "sin",
+    "cos",
+    "tan",
+    "asin",
+    "acos",
+    "atan",
+    "atan2",
+    "exp",
+    "log",
+    "abs",
+)
+_BINOPS: dict[type, Callable[[Any, Any], Any]] = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.Pow: operator.pow,
+}
+_UNOPS: dict[type, Callable[[Any], Any]] = {ast.UAdd: operator.pos, ast.USub: operator.neg}
+
+
+def compile_expression(text: str, variables: tuple[str, ...] = ()) -> Callable[..., Any]:
+    """Parse ``text`` once; return ``f(namespace, **variables)`` evaluating it.
+
+    ``namespace`` maps function names to implementations (``math`` or
+    ``jax.numpy``), so the same expression can be evaluated on floats or traced.
+    """
+    try:
+        tree = ast.parse(text.strip(), mode="eval")
+    except SyntaxError as err:
+        raise InputError(f"cannot read expression '{text}': {err.msg}") from None
+
+    def check(node: ast.AST) -> None:
+        if isinstance(node, ast.Expression):
+            check(node.body)
+        elif isinstance(node, ast.Constant):
+            if not isinstance(node.value, int | float) or isinstance(node.value, bool):
+                raise InputError(f"expression '{text}': only numbers are allowed")
+        elif isinstance(node, ast.Name):
+            if node.id not in CONSTANTS and node.id not in variables:
+                allowed = sorted([*CONSTANTS, *variables])
+                raise InputError(
+                    f"expression '{text}': unknown name '{node.id}' (allowed: {', '.join(allowed)})"
+                )
+        elif isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
+            check(node.left)
+            check(node.right)
+        elif isinstance(node, ast.UnaryOp) and type(node.op) in _UNOPS:
+            check(node.operand)
+        elif isinstance(node, ast.Call):
+            if not isinstance(node.func, ast.Name) or node.func.id not in FUNCTIONS:
+                raise InputError(
+                    f"expression '{text}': only the functions {', '.join(FUNCTIONS)} may be called"
+                )
+            if node.keywords:
+                raise InputError(f"expression '{text}': keyword arguments are not allowed")
+            for arg in node.args:
+                check(arg)
+        else:
+            raise InputError(f"expression '{text}': '{type(node).__name__}' is not allowed")
+
+    check(tree)
+
+    def evaluate(node: ast.AST, ns: Mapping[str, Any], env: Mapping[str, Any]) -> Any:
+        if isinstance(node, ast.Expression):
+            return evaluate(node.body, ns, env)
+        if isinstance(node, ast.Constant):
+            return float(node.value)
+        if isinstance(node, ast.Name):
+            return env[node.id] if node.id in env else CONSTANTS[node.id]
+        if isinstance(node, ast.BinOp):
+            return _BINOPS[type(node.op)](
+                evaluate(node.left, ns, env), evaluate(node.right, ns, env)
+            )
+        if isinstance(node, ast.UnaryOp):
+            return _UNOPS[type(node.op)](evaluate(node.operand, ns, env))
+        assert isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+        name = {"asin": "arcsin", "acos": "arccos", "atan": "arctan", "atan2": "arctan2"}.get(
+            node.func.id, node.func.id
+        )
+        fn = getattr(ns, name, None) or getattr(ns, node.func.id)
+        return fn(*[evaluate(a, ns, env) for a in node.args])
+
+    def run(ns: Any = math, **env: Any) -> Any:
+        missing = [v for v in variables if v not in env]
+        if missing:
+            raise InputError(f"expression '{text}': no value for {', '.join(missing)}")
+        try:
+            return evaluate(tree, ns, env)
+        except (ZeroDivisionError, ValueError, OverflowError) as err:
+            raise InputError(f"expression '{text}': {err}") from None
+
+    return run
+
+
+def number(value: Any, where: str) -> float:
+    """A float from a TOML number or a constant expression string."""
+    if isinstance(value, bool):
+        raise InputError(f"{where}: expected a number, got {value!r}")
+    if isinstance(value, int | float):
+        result = float(value)
+    elif isinstance(value, str):
+        result = float(compile_expression(value)(math))
+    else:
+        raise InputError(f"{where}: expected a number, got {type(value).__name__} {value!r}")
+    if not math.isfinite(result):
+        raise InputError(f"{where}: {value!r} is not finite")
+    return result
+
+
+def numbers(value: Any, where: str, length: int | None = None) -> list[float]:
+    """A list of floats (numbers or expression strings) of an optional exact length."""
+    if not isinstance(value, list | tuple):
+        raise InputError(f"{where}: expected a list of numbers, got {value!r}")
+    if length is not None and len(value) != length:
+        raise InputError(f"{where}: expected {length} numbers, got {len(value)}")
+    return [number(v, f"{where}[{i}]") for i, v in enumerate(value)]

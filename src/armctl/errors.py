@@ -1,0 +1,63 @@
+"""The exceptions armctl raises for a user's mistake.
+
+Every error a user can cause derives from :class:`ArmctlError`; the CLI prints
+its message on one line and exits with a non-zero status, never a traceback.
+"""
+
+import difflib
+from collections.abc import Iterable
+
+
+class ArmctlError(Exception):
+    """Base class: a problem the user can fix.  ``exit_code`` is the CLI's status."""
+
+    exit_code = 2
+
+
+class PrecisionError(ArmctlError):
+    """JAX would compute in float32."""
+
+
+class DescriptionError(ArmctlError, ValueError):
+    """A robot description is malformed or physically impossible."""
+
+
+class UnknownNameError(ArmctlError, KeyError):
+    """A robot, scenario, controller or key name that does not exist."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class InputError(ArmctlError, ValueError):
+    """A numeric input of the wrong length, type or value."""
+
+
+class GainError(ArmctlError, ValueError):
+    """Controller gains that break the conditions of the theorem they implement."""
+
+
+class ScenarioError(ArmctlError, ValueError):
+    """A scenario file that cannot be run."""
+
+
+class SimulationDiverged(ArmctlError, RuntimeError):
+    """A run produced NaN/Inf or left the joint range; the partial result is kept."""
+
+    def __init__(self, message: str, partial=None):
+        super().__init__(message)
+        self.partial = partial
+
+
+def did_you_mean(name: str, choices: Iterable[str]) -> str:
+    """``" (did you mean 'x'?)"`` for the closest choice, or ``""``."""
+    close = difflib.get_close_matches(name, list(choices), n=1, cutoff=0.5)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def unknown(kind: str, name: str, choices: Iterable[str]) -> UnknownNameError:
+    """An :class:`UnknownNameError` that lists the choices and suggests the closest."""
+    choices = sorted(choices)
+    return UnknownNameError(
+        f"unknown {kind} '{name}'{did_you_mean(name, choices)}; choose from: {', '.join(choices)}"
+    )

@@ -1,0 +1,28 @@
+"""Robot descriptions and everything derived from them.
+
+A robot is described once (:class:`DHRobot`: DH rows, tool, per-body inertial
+data, limits, gravity); forward kinematics, Jacobians, M(q), V(q), N(q) and
+C(q, qd) follow by autodiff.
+"""
+
+from ._dynamics import christoffel as christoffel
+from ._dynamics import coriolis_matrix as coriolis_matrix
+from ._dynamics import coriolis_vector as coriolis_vector
+from ._dynamics import end_effector_position as end_effector_position
+from ._dynamics import end_effector_rotation as end_effector_rotation
+from ._dynamics import forward_dynamics as forward_dynamics
+from ._dynamics import gravity_torque as gravity_torque
+from ._dynamics import inverse_dynamics as inverse_dynamics
+from ._dynamics import jacobian as jacobian
+from ._dynamics import kinetic_energy as kinetic_energy
+from ._dynamics import mass_matrix_derivative as mass_matrix_derivative
+from ._kinematics import chain_frames as chain_frames
+from ._kinematics import dh_transform as dh_transform
+from ._loader import load_robot_file as load_robot_file
+from ._loader import robot_from_dict as robot_from_dict
+from ._printed import PrintedPera3 as PrintedPera3
+from ._printed import appendix_e_psi as appendix_e_psi
+from ._registry import get_robot as get_robot
+from ._registry import robot_names as robot_names
+from ._robot import AbstractRobot as AbstractRobot
+from ._robot import DHRobot as DHRobot

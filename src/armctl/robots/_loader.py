@@ -1,0 +1,249 @@
+"""Robot descriptions from data (TOML files or dicts), validated with one clear message.
+
+File format (all lengths m, masses kg, angles rad unless a key says ``_deg``;
+any number may be a safe arithmetic expression such as ``"pi/2"``)::
+
+    name = "pera3"
+    summary = "PERA shoulder pitch, shoulder yaw, elbow pitch"
+    convention = "modified"          # or "standard"
+    inertia_model = "thesis"         # or "rigid-body" (default)
+    gravity = [0, 0, -9.81]
+    tool = [alpha, a, d, theta]      # a fixed DH row, or tool_matrix = 4x4
+    [[joint]]
+    name = "shoulder_pitch"
+    dh = [alpha, a, d, theta_offset]
+    limits_deg = [-90, 90]           # or limits = [lo, hi] in rad
+    torque_limit = 4.64              # N m
+    mass = 0.0
+    com = [0, 0, 0]                  # in the joint's frame
+    inertia = [ixx, iyy, izz, ixy, ixz, iyz]   # about the CoM, or a 3x3 list
+    cuboid = [x, y, z]               # box sizes; gives inertia if none is given
+"""
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import jax.numpy as jnp
+import numpy as np
+
+from .._safe_eval import number, numbers
+from ..errors import DescriptionError, InputError, did_you_mean
+from ._kinematics import dh_transform
+from ._robot import INERTIA_MODELS, DHRobot
+
+TOP_KEYS = (
+    "name",
+    "summary",
+    "convention",
+    "inertia_model",
+    "gravity",
+    "tool",
+    "tool_matrix",
+    "base_matrix",
+    "joint",
+)
+JOINT_KEYS = (
+    "name",
+    "dh",
+    "limits",
+    "limits_deg",
+    "torque_limit",
+    "mass",
+    "com",
+    "inertia",
+    "cuboid",
+)
+REQUIRED_JOINT_KEYS = ("dh", "mass")
+
+
+def _check_keys(table: dict, allowed: tuple[str, ...], where: str) -> None:
+    for key in table:
+        if key not in allowed:
+            raise DescriptionError(f"{where}: unknown key '{key}'{did_you_mean(key, allowed)}")
+
+
+def _matrix(value: Any, where: str, shape: tuple[int, int]) -> np.ndarray:
+    if not isinstance(value, list) or len(value) != shape[0]:
+        raise DescriptionError(f"{where}: expected a {shape[0]}x{shape[1]} list of lists")
+    return np.array([numbers(row, f"{where}[{i}]", shape[1]) for i, row in enumerate(value)])
+
+
+def inertia_tensor(value: Any, where: str) -> np.ndarray:
+    """A symmetric 3x3 tensor from 6 numbers (ixx, iyy, izz, ixy, ixz, iyz) or a 3x3 list."""
+    if isinstance(value, list) and value and isinstance(value[0], list):
+        I = _matrix(value, where, (3, 3))
+        if not np.allclose(I, I.T, rtol=0, atol=1e-12):
+            raise DescriptionError(f"{where}: inertia tensor is not symmetric")
+        return I
+    ixx, iyy, izz, ixy, ixz, iyz = numbers(value, where, 6)
+    return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+
+
+def check_inertia(I: np.ndarray, where: str) -> None:
+    """Refuse a tensor that no rigid body has: not PSD or breaking the triangle inequality."""
+    eig = np.linalg.eigvalsh(0.5 * (I + I.T))
+    tol = 1e-12 * max(1.0, float(np.max(np.abs(eig))))
+    if eig[0] < -tol:
+        raise DescriptionError(
+            f"{where}: inertia tensor is not positive semi-definite "
+            f"(smallest principal moment {eig[0]:.3g} kg m^2)"
+        )
+    a, b, c = eig
+    if a + b < c - tol:
+        raise DescriptionError(
+            f"{where}: principal moments {a:.3g}, {b:.3g}, {c:.3g} break the triangle "
+            "inequality, so no rigid body has them"
+        )
+
+
+def cuboid_inertia(mass: float, size: list[float]) -> np.ndarray:
+    """Solid box of uniform density about its centre, axes along its edges."""
+    x, y, z = size
+    return mass / 12.0 * np.diag([y * y + z * z, x * x + z * z, x * x + y * y])
+
+
+def robot_from_dict(data: dict, source: str = "<dict>") -> DHRobot:
+    """Build and validate a :class:`DHRobot` from a parsed description."""
+    if not isinstance(data, dict):
+        raise DescriptionError(f"{source}: a robot description must be a table")
+    _check_keys(data, TOP_KEYS, source)
+    name = data.get("name", Path(source).stem)
+    where = f"robot '{name}'"
+    convention = data.get("convention", "modified")
+    if convention not in ("modified", "standard"):
+        raise DescriptionError(
+            f"{where}: convention must be 'modified' or 'standard', not '{convention}'"
+            f"{did_you_mean(str(convention), ('modified', 'standard'))}"
+        )
+    inertia_model = data.get("inertia_model", "rigid-body")
+    if inertia_model not in INERTIA_MODELS:
+        raise DescriptionError(
+            f"{where}: inertia_model must be one of {', '.join(INERTIA_MODELS)}, not "
+            f"'{inertia_model}'{did_you_mean(str(inertia_model), INERTIA_MODELS)}"
+        )
+    joints = data.get("joint")
+    if not isinstance(joints, list) or not joints:
+        raise DescriptionError(f"{where}: needs at least one [[joint]] table")
+    try:
+        gravity = numbers(data.get("gravity", [0.0, 0.0, -9.81]), f"{where}: gravity", 3)
+        dh, mass, com, inertia, cuboid, limits, tlim, names = [], [], [], [], [], [], [], []
+        for i, joint in enumerate(joints):
+            jw = f"{where}: joint {i + 1}"
+            if not isinstance(joint, dict):
+                raise DescriptionError(f"{jw}: must be a table")
+            _check_keys(joint, JOINT_KEYS, jw)
+            for key in REQUIRED_JOINT_KEYS:
+                if key not in joint:
+                    raise DescriptionError(f"{jw}: missing required key '{key}'")
+            names.append(str(joint.get("name", f"q{i + 1}")))
+            dh.append(numbers(joint["dh"], f"{jw}: dh (alpha, a, d, theta_offset)", 4))
+            m = number(joint["mass"], f"{jw}: mass")
+            if m < 0:
+                raise DescriptionError(f"{jw}: mass must be non-negative, got {m} kg")
+            mass.append(m)
+            com.append(numbers(joint.get("com", [0.0, 0.0, 0.0]), f"{jw}: com", 3))
+            size = numbers(joint.get("cuboid", [0.0, 0.0, 0.0]), f"{jw}: cuboid", 3)
+            if min(size) < 0:
+                raise DescriptionError(f"{jw}: cuboid sizes must be non-negative")
+            cuboid.append(size)
+            if "inertia" in joint:
+                I = inertia_tensor(joint["inertia"], f"{jw}: inertia")
+            else:
+                I = cuboid_inertia(m, size)
+            check_inertia(I, f"{jw}: inertia")
+            inertia.append(I)
+            if "limits" in joint and "limits_deg" in joint:
+                raise DescriptionError(f"{jw}: give 'limits' or 'limits_deg', not both")
+            if "limits_deg" in joint:
+                lo, hi = (
+                    math.radians(v) for v in numbers(joint["limits_deg"], f"{jw}: limits_deg", 2)
+                )
+            else:
+                lo, hi = numbers(joint.get("limits", [-math.pi, math.pi]), f"{jw}: limits", 2)
+            if not lo < hi:
+                raise DescriptionError(f"{jw}: joint limits must satisfy lower < upper")
+            limits.append([lo, hi])
+            t = (
+                number(joint["torque_limit"], f"{jw}: torque_limit")
+                if "torque_limit" in joint
+                else math.inf  # no actuator limit stated
+            )
+            if t <= 0:
+                raise DescriptionError(f"{jw}: torque_limit must be positive, got {t}")
+            tlim.append(t)
+        if "tool" in data and "tool_matrix" in data:
+            raise DescriptionError(f"{where}: give 'tool' or 'tool_matrix', not both")
+        if "tool_matrix" in data:
+            tool = _matrix(data["tool_matrix"], f"{where}: tool_matrix", (4, 4))
+        elif "tool" in data:
+            alpha, a, d, theta = numbers(data["tool"], f"{where}: tool (alpha, a, d, theta)", 4)
+            tool = np.asarray(
+                dh_transform(
+                    jnp.asarray(alpha),
+                    jnp.asarray(a),
+                    jnp.asarray(d),
+                    jnp.asarray(theta),
+                    convention,
+                )
+            )
+        else:
+            tool = np.eye(4)
+        base = (
+            _matrix(data["base_matrix"], f"{where}: base_matrix", (4, 4))
+            if "base_matrix" in data
+            else np.eye(4)
+        )
+    except InputError as err:
+        raise DescriptionError(str(err)) from None
+    robot = DHRobot(
+        name=str(name),
+        convention=convention,
+        dh=jnp.asarray(dh),
+        tool=jnp.asarray(tool),
+        base=jnp.asarray(base),
+        mass=jnp.asarray(mass),
+        com=jnp.asarray(com),
+        inertia=jnp.asarray(np.stack(inertia)),
+        cuboid=jnp.asarray(cuboid),
+        joint_limits=jnp.asarray(limits),
+        torque_limits=jnp.asarray(tlim),
+        gravity=jnp.asarray(gravity),
+        inertia_model=inertia_model,
+        joint_names=tuple(names),
+        summary=str(data.get("summary", "")),
+    )
+    check_mass_matrix(robot)
+    return robot
+
+
+def check_mass_matrix(robot: DHRobot, samples: int = 8) -> None:
+    """Refuse a description whose M(q) is not positive definite inside its joint limits."""
+    rng = np.random.default_rng(0)
+    lo, hi = np.asarray(robot.joint_limits).T
+    lo, hi = np.maximum(lo, -math.pi), np.minimum(hi, math.pi)
+    qs = [0.5 * (lo + hi)] + [rng.uniform(lo, hi) for _ in range(samples)]
+    for q in qs:
+        M = np.asarray(robot.mass_matrix(jnp.asarray(q)))
+        eig = np.linalg.eigvalsh(M)
+        if not np.all(np.isfinite(M)) or eig[0] <= 1e-12 * max(1.0, eig[-1]):
+            raise DescriptionError(
+                f"robot '{robot.name}': inertia matrix M(q) is not positive definite at "
+                f"q = {np.round(q, 3).tolist()} (smallest eigenvalue {eig[0]:.3g}); "
+                "a joint moves no mass or inertia"
+            )
+
+
+def load_robot_file(path: str | Path) -> DHRobot:
+    """Read a robot description TOML file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise DescriptionError(f"cannot read robot file '{path}': {err.strerror}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise DescriptionError(f"{path}: TOML syntax error: {err}") from None
+    return robot_from_dict(data, str(path))

@@ -1,0 +1,43 @@
+"""Built-in robots, by name.  Each is a data file in ``robots/data`` (or, for
+``pera3-thesis``, the printed model built on ``pera3``'s kinematics)."""
+
+from collections.abc import Callable
+from functools import cache
+from importlib import resources
+from pathlib import Path
+
+from ..errors import unknown
+from ._loader import load_robot_file
+from ._printed import printed_pera3
+from ._robot import AbstractRobot
+
+
+def _data_file(name: str) -> Path:
+    return Path(str(resources.files("armctl.robots") / "data" / f"{name}.toml"))
+
+
+def _data_names() -> list[str]:
+    folder = Path(str(resources.files("armctl.robots") / "data"))
+    return sorted(p.stem for p in folder.glob("*.toml"))
+
+
+_SPECIAL: dict[str, Callable[[], AbstractRobot]] = {
+    "pera3-thesis": lambda: printed_pera3(load_robot_file(_data_file("pera3"))),  # type: ignore[arg-type]
+}
+
+
+def robot_names() -> list[str]:
+    """Names of the built-in robots."""
+    return sorted([*_data_names(), *_SPECIAL])
+
+
+@cache
+def get_robot(name: str) -> AbstractRobot:
+    """A built-in robot by name, or a robot description file by path (``*.toml``)."""
+    if name in _SPECIAL:
+        return _SPECIAL[name]()
+    if name in _data_names():
+        return load_robot_file(_data_file(name))
+    if name.endswith(".toml") and Path(name).exists():
+        return load_robot_file(name)
+    raise unknown("robot", name, robot_names())
