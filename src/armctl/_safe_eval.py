@@ -126,7 +126,10 @@ def number(value: Any, where: str) -> float:
     if isinstance(value, int | float):
         result = float(value)
     elif isinstance(value, str):
-        result = float(compile_expression(value)(math))
+        try:
+            result = float(compile_expression(value)(math))
+        except InputError as err:
+            raise InputError(f"{where}: {err}") from None
     else:
         raise InputError(f"{where}: expected a number, got {type(value).__name__} {value!r}")
     if not math.isfinite(result):

@@ -1,0 +1,1 @@
+"""The ``armctl`` command line: a thin layer over the library."""

@@ -1,0 +1,52 @@
+"""Entry point: ``armctl COMMAND ...``.
+
+Every user error is an :class:`armctl.errors.ArmctlError`; it is printed as one
+line ``armctl: error: ...`` with a non-zero exit status, never a traceback.
+"""
+
+import argparse
+import os
+import sys
+
+from ..errors import ArmctlError
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit 2, like every other user error
+        self.exit(2, f"armctl: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import model
+
+    parser = _Parser(prog="armctl", description=__doc__.splitlines()[0] if __doc__ else None)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    model.add_parsers(sub)
+    for extra in ("run",):
+        try:
+            module = __import__(f"armctl.cli.{extra}", fromlist=["add_parsers"])
+        except ImportError:  # pragma: no cover - optional command not built yet
+            continue
+        module.add_parsers(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "3")
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ArmctlError as err:
+        print(f"armctl: error: {err}", file=sys.stderr)
+        return err.exit_code
+    except KeyboardInterrupt:
+        print("armctl: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,68 @@
+"""``armctl robots`` and ``armctl model``."""
+
+import argparse
+
+import jax.numpy as jnp
+import numpy as np
+
+from .. import hamiltonian as ph
+from ..robots import (
+    coriolis_vector,
+    end_effector_position,
+    end_effector_rotation,
+    get_robot,
+    gravity_torque,
+    jacobian,
+    robot_names,
+)
+from ._common import dumps, format_array, parse_vector
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("robots", help="list the built-in robots")
+    p.set_defaults(func=cmd_robots)
+    p = sub.add_parser("model", help="print a robot's model quantities at a configuration")
+    p.add_argument("robot", help="built-in robot name or a robot .toml file")
+    p.add_argument("--q", required=True, help="joint positions, comma-separated (rad)")
+    p.add_argument("--qdot", help="joint velocities, comma-separated (rad/s); default 0")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_model)
+
+
+def cmd_robots(args: argparse.Namespace) -> int:
+    for name in robot_names():
+        r = get_robot(name)
+        print(f"{name:14s} {r.n} DoF  {getattr(r, 'summary', '')}")
+    return 0
+
+
+def model_quantities(robot, q: np.ndarray, qd: np.ndarray) -> dict:
+    """Everything ``armctl model`` prints, as arrays."""
+    q, qd = jnp.asarray(q), jnp.asarray(qd)
+    M = robot.mass_matrix(q)
+    p = M @ qd
+    return {
+        "M": M,
+        "V": robot.potential_energy(q),
+        "dVdq": gravity_torque(robot, q),
+        "Psi": ph.psi(robot, q),
+        "J": ph.gyroscopic_matrix(robot, q, p),
+        "Cqdot": coriolis_vector(robot, q, qd),
+        "ee_position": end_effector_position(robot, q),
+        "ee_rotation": end_effector_rotation(robot, q),
+        "jacobian": jacobian(robot, q),
+    }
+
+
+def cmd_model(args: argparse.Namespace) -> int:
+    robot = get_robot(args.robot)
+    q = parse_vector(args.q, "q", robot.n)
+    qd = parse_vector(args.qdot, "qdot", robot.n) if args.qdot else np.zeros(robot.n)
+    out = model_quantities(robot, q, qd)
+    if args.json:
+        print(dumps({"robot": robot.name, "q": q, "qdot": qd, **out}))
+    else:
+        print(f"robot {robot.name}, q = {q.tolist()}, qdot = {qd.tolist()}")
+        for k, v in out.items():
+            print(format_array(k, v))
+    return 0
