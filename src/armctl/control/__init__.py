@@ -1,0 +1,20 @@
+"""Controllers: the calling convention, measurement types, PBC laws, PD baseline."""
+
+from ._base import AbstractController as AbstractController
+from ._bounds import alpha_bound as alpha_bound
+from ._bounds import gravity_bound as gravity_bound
+from ._feedforward import canonical_momentum_error as canonical_momentum_error
+from ._feedforward import desired_canonical_momentum as desired_canonical_momentum
+from ._feedforward import desired_input as desired_input
+from ._feedforward import gamma as gamma
+from ._feedforward import gamma_bound as gamma_bound
+from ._gains import warn_saturation as warn_saturation
+from ._measurement import AbstractMeasurement as AbstractMeasurement
+from ._measurement import PositionMeasurement as PositionMeasurement
+from ._measurement import StateMeasurement as StateMeasurement
+from ._measurement import needs_velocity as needs_velocity
+from ._pbc import PBC as PBC
+from ._pbc import PDPBC as PDPBC
+from ._pbc import SaturatedPBC as SaturatedPBC
+from ._pd import TABLE_3_8 as TABLE_3_8
+from ._pd import JointPD as JointPD

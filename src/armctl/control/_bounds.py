@@ -1,0 +1,63 @@
+"""Saturation bounds on alpha (000 section 4.3.1, eq 5.7, 5.43).
+
+The saturated law (4.42) commands ``u = dV/dq(q) + gamma - alpha tanh(beta z)``;
+|u_i| stays within the torque limit u_max,i for every state in the joint range if
+
+    alpha_i <= u_max,i - max_q |dV/dq_i(q)| - max_t |gamma_i(t)|.
+"""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float
+
+from ..robots._dynamics import gravity_torque
+from ..robots._robot import AbstractRobot
+from ._feedforward import gamma_bound
+
+
+def gravity_bound(robot: AbstractRobot, samples: int = 20000, seed: int = 0) -> np.ndarray:
+    """max over the joint-limit box of |dV/dq_i|, per joint, N m.
+
+    Dense random sampling, then projected gradient ascent from the best samples
+    of each joint (the maximum of a trigonometric potential often sits on a
+    face or corner of the box, which the projection reaches exactly).
+    """
+    lo, hi = np.asarray(robot.joint_limits, dtype=float).T
+    lo, hi = np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
+    rng = np.random.default_rng(seed)
+    corners = (
+        np.array(np.meshgrid(*[[a, 0.5 * (a + b), b] for a, b in zip(lo, hi)]))
+        .reshape(len(lo), -1)
+        .T
+    )
+    qs = np.concatenate([rng.uniform(lo, hi, size=(samples, len(lo))), corners])
+    N = jax.jit(jax.vmap(lambda q: gravity_torque(robot, q)))
+    vals = np.abs(np.asarray(N(jnp.asarray(qs))))
+    best = vals.max(axis=0)
+    lo_j, hi_j = jnp.asarray(lo), jnp.asarray(hi)
+    for i in range(len(lo)):
+        start = qs[np.argsort(vals[:, i])[-8:]]
+
+        def f(q, i=i):
+            return jnp.abs(gravity_torque(robot, q)[i])
+
+        step = jax.jit(jax.vmap(lambda q: jnp.clip(q + 0.05 * jax.grad(f)(q), lo_j, hi_j)))
+        q = jnp.asarray(start)
+        for _ in range(200):
+            q = step(q)
+        best[i] = max(best[i], float(jnp.max(jax.vmap(f)(q))))
+    return best
+
+
+def alpha_bound(
+    robot: AbstractRobot,
+    reference,
+    t: Float[Array, " k"],
+    torque_limits: Float[Array, " n"] | None = None,
+) -> dict[str, np.ndarray]:
+    """The alpha bound and its two ingredients: ``{"alpha", "gravity", "gamma"}``."""
+    u_max = np.asarray(robot.torque_limits if torque_limits is None else torque_limits)
+    grav = gravity_bound(robot)
+    gam = np.asarray(gamma_bound(robot, reference, t))
+    return {"alpha": u_max - grav - gam, "gravity": grav, "gamma": gam}

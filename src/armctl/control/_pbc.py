@@ -1,0 +1,156 @@
+"""Passivity-based trajectory tracking of thesis 000 chapter 4.
+
+All three laws share ``u = dV/dq(q) + gamma(q_d, qd_d, qdd_d) + u_hat``
+(4.9), (4.11), (4.42), where the model ``robot`` is the controller's internal
+model (it may differ from the simulated plant):
+
+* :class:`PDPBC`, Theorem 4.1: ``u_hat = -K_p q~ - K_d q~dot`` (needs velocity).
+* :class:`PBC`, Theorem 4.2: ``u_hat = -K_I z``, ``z = q~ + x_c``,
+  ``x_c_dot = -R_c (K_I z + K_c x_c)`` (positions only).
+* :class:`SaturatedPBC`, Theorem 4.3: ``u_hat = -alpha tanh(beta z)``,
+  ``x_c_dot = -R_c (alpha tanh(beta z) + K_c x_c)`` (positions only).
+
+``q~ = q - q_d``.  Gains are validated at construction (symmetric positive
+definite matrices, positive alpha and beta) with :class:`armctl.errors.GainError`.
+"""
+
+from typing import ClassVar
+
+import equinox as eqx
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from ..references import JointSample
+from ..robots._dynamics import gravity_torque
+from ..robots._robot import AbstractRobot
+from ._base import AbstractController
+from ._feedforward import canonical_momentum_error, gamma
+from ._gains import check_positive, check_size, check_spd
+from ._measurement import PositionMeasurement, StateMeasurement
+
+
+def _mat(x) -> Array:
+    a = jnp.asarray(x, dtype=float)
+    return jnp.diag(a) if a.ndim == 1 else a
+
+
+def _vec(x) -> Array:
+    return jnp.asarray(x, dtype=float)
+
+
+def _model_terms(robot: AbstractRobot, q, ref: JointSample) -> Array:
+    """dV/dq(q) + gamma: gravity compensation at the measured q plus the feed-forward."""
+    return gravity_torque(robot, q) + gamma(robot, ref)
+
+
+def _kinetic_error(robot, q, p, ref) -> Array:
+    Pt = canonical_momentum_error(robot, q, p, ref)
+    return 0.5 * Pt @ Pt
+
+
+class PDPBC(AbstractController):
+    """PD passivity-based control, Theorem 4.1 (000 eq 4.14); needs velocities."""
+
+    robot: AbstractRobot
+    Kp: Float[Array, "n n"] = eqx.field(converter=_mat)
+    Kd: Float[Array, "n n"] = eqx.field(converter=_mat)
+    measurement: ClassVar = StateMeasurement
+    law: ClassVar[str] = "PD-PBC (Theorem 4.1)"
+
+    def __check_init__(self):
+        for name in ("Kp", "Kd"):
+            check_size(name, self.law, getattr(self, name), self.robot.n)
+            check_spd(name, self.law, getattr(self, name))
+
+    def __call__(self, t, measurement, reference, state):
+        e = measurement.q - reference.q
+        ed = measurement.qd - reference.qd
+        u = _model_terms(self.robot, measurement.q, reference) - self.Kp @ e - self.Kd @ ed
+        return u, state
+
+    def lyapunov(self, q, p, reference, state):
+        """H~_d = 1/2 P~^T P~ + 1/2 q~^T K_p q~ (4.17)."""
+        e = q - reference.q
+        return _kinetic_error(self.robot, q, p, reference) + 0.5 * e @ self.Kp @ e
+
+
+class PBC(AbstractController):
+    """PBC without velocity measurements, Theorem 4.2 (000 eq 4.23, 4.24)."""
+
+    robot: AbstractRobot
+    KI: Float[Array, "n n"] = eqx.field(converter=_mat)
+    Kc: Float[Array, "n n"] = eqx.field(converter=_mat)
+    Rc: Float[Array, "n n"] = eqx.field(converter=_mat)
+    measurement: ClassVar = PositionMeasurement
+    law: ClassVar[str] = "PBC without velocity measurements (Theorem 4.2)"
+
+    def __check_init__(self):
+        for name in ("KI", "Kc", "Rc"):
+            check_size(name, self.law, getattr(self, name), self.robot.n)
+            check_spd(name, self.law, getattr(self, name))
+
+    @property
+    def state_size(self):
+        return self.robot.n
+
+    def __call__(self, t, measurement, reference, x_c):
+        z = measurement.q - reference.q + x_c
+        u = _model_terms(self.robot, measurement.q, reference) - self.KI @ z
+        x_c_dot = -self.Rc @ (self.KI @ z + self.Kc @ x_c)
+        return u, x_c_dot
+
+    def lyapunov(self, q, p, reference, x_c):
+        """H~_d = 1/2 z^T K_I z + 1/2 P~^T P~ + 1/2 x_c^T K_c x_c (4.26)."""
+        z = q - reference.q + x_c
+        return (
+            0.5 * z @ self.KI @ z
+            + _kinetic_error(self.robot, q, p, reference)
+            + 0.5 * x_c @ self.Kc @ x_c
+        )
+
+
+class SaturatedPBC(AbstractController):
+    """Saturated PBC without velocity measurements, Theorem 4.3 (000 eq 4.32, 4.33, 4.42)."""
+
+    robot: AbstractRobot
+    alpha: Float[Array, " n"] = eqx.field(converter=_vec)
+    beta: Float[Array, " n"] = eqx.field(converter=_vec)
+    Kc: Float[Array, "n n"] = eqx.field(converter=_mat)
+    Rc: Float[Array, "n n"] = eqx.field(converter=_mat)
+    measurement: ClassVar = PositionMeasurement
+    law: ClassVar[str] = "saturated PBC without velocity measurements (Theorem 4.3)"
+
+    def __check_init__(self):
+        for name in ("alpha", "beta", "Kc", "Rc"):
+            check_size(name, self.law, getattr(self, name), self.robot.n)
+        check_positive("alpha", self.law, self.alpha)
+        check_positive("beta", self.law, self.beta)
+        check_spd("Kc", self.law, self.Kc)
+        check_spd("Rc", self.law, self.Rc)
+
+    @property
+    def state_size(self):
+        return self.robot.n
+
+    def saturation(self, z):
+        """sum_i e_i alpha_i tanh(beta_i z_i) = dPhi/dz."""
+        return self.alpha * jnp.tanh(self.beta * z)
+
+    def __call__(self, t, measurement, reference, x_c):
+        z = measurement.q - reference.q + x_c
+        s = self.saturation(z)
+        u = _model_terms(self.robot, measurement.q, reference) - s
+        x_c_dot = -self.Rc @ (s + self.Kc @ x_c)
+        return u, x_c_dot
+
+    def lyapunov(self, q, p, reference, x_c):
+        """H~_d = sum alpha_i/beta_i ln cosh(beta_i z_i) + 1/2 P~^T P~ + 1/2 x_c^T K_c x_c (4.35)."""
+        z = q - reference.q + x_c
+        bz = self.beta * z
+        # ln cosh(x) = |x| + log1p(exp(-2|x|)) - ln 2, stable for large |x|
+        lncosh = jnp.abs(bz) + jnp.log1p(jnp.exp(-2 * jnp.abs(bz))) - jnp.log(2.0)
+        return (
+            jnp.sum(self.alpha / self.beta * lncosh)
+            + _kinetic_error(self.robot, q, p, reference)
+            + 0.5 * x_c @ self.Kc @ x_c
+        )

@@ -1,0 +1,9 @@
+"""Closed-loop simulation: plants, solvers, ``simulate`` and its :class:`Trajectory`."""
+
+from ._plant import Plant as Plant
+from ._simulate import SimConfig as SimConfig
+from ._simulate import simulate as simulate
+from ._solvers import RK4 as RK4
+from ._solvers import SOLVERS as SOLVERS
+from ._solvers import get_solver as get_solver
+from ._trajectory import Trajectory as Trajectory
