@@ -7,3 +7,4 @@ from ._solvers import RK4 as RK4
 from ._solvers import SOLVERS as SOLVERS
 from ._solvers import get_solver as get_solver
 from ._trajectory import Trajectory as Trajectory
+from ._batch import simulate_batch as simulate_batch, stack as stack

@@ -7,7 +7,9 @@ State (q, p) in canonical coordinates (000 eq 2.15) with input torque u and
 ``D = diag(viscous)`` (N m s/rad) and Coulomb friction ``F_c = coulomb`` (N m)
 smoothed over ``coulomb_velocity`` (rad/s) so the right-hand side stays
 differentiable.  With ``saturate=True`` the applied torque is clipped to the
-robot's torque limits (an actuator that cannot give more).  The plant's
+robot's torque limits (an actuator that cannot give more).  ``sensors`` says what
+the plant measures: ``"state"`` (positions and velocities) or ``"position"`` (encoders
+only, like the PERA); a controller that needs velocities is refused on the latter.  The plant's
 ``robot`` may differ from the controller's model (e.g. 20 % heavier links).
 """
 
@@ -34,9 +36,13 @@ class Plant(eqx.Module):
     coulomb: Float[Array, " n"] = eqx.field(default=0.0, converter=_vec)
     coulomb_velocity: float = eqx.field(static=True, default=1e-3)
     saturate: bool = eqx.field(static=True, default=False)
+    sensors: str = eqx.field(static=True, default="state")
 
     def __check_init__(self):
         from ..errors import InputError
+
+        if self.sensors not in ("state", "position"):
+            raise InputError(f"plant: sensors must be 'state' or 'position', not '{self.sensors}'")
 
         for name in ("viscous", "coulomb"):
             v = getattr(self, name)

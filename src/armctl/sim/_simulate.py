@@ -25,6 +25,7 @@ import numpy as np
 
 from .. import hamiltonian as ph
 from ..control._base import AbstractController
+from ..control._measurement import StateMeasurement
 from ..errors import InputError, SimulationDiverged
 from ..robots._dynamics import end_effector_position, end_effector_rotation
 from ._plant import Plant
@@ -64,6 +65,31 @@ class SimConfig(eqx.Module):
         if self.adaptive and self.solver not in ADAPTIVE:
             raise InputError(f"solver '{self.solver}' has no error estimate for adaptive steps")
         get_solver(self.solver)
+
+
+def fixed_step_scan(term, solver, t0: float, dt: float, nsteps: int, y0, args=None, save_every: int = 1):
+    """Integrate ``nsteps`` fixed steps with a diffrax solver's own ``step``, in one ``lax.scan``.
+
+    For fixed steps this avoids ``diffeqsolve``'s adaptive while-loop, checkpointing
+    and dense-output machinery: one step is traced once and XLA fuses it.  Returns the
+    states after every ``save_every``-th step (shape (nsteps // save_every, ...)).
+    """
+    state = solver.init(term, t0, t0 + dt, y0, args)
+
+    def one(carry, k):
+        y, st = carry
+        t = t0 + k * dt
+        y1, _, _, st1, _ = solver.step(term, t, t + dt, y, args, st, made_jump=False)
+        return (y1, st1), None
+
+    def block(carry, j):
+        ks = j * save_every + jnp.arange(save_every, dtype=float)
+        carry, _ = jax.lax.scan(one, carry, ks)
+        return carry, carry[0]
+
+    nblocks = nsteps // save_every
+    (y, _), ys = jax.lax.scan(block, (y0, state), jnp.arange(nblocks, dtype=float))
+    return y, ys
 
 
 def _reference_sample(reference, t):
@@ -106,6 +132,20 @@ def _run_continuous(plant, controller, reference, y0, cfg: SimConfig):
         ts = ts_all[(ts_all >= a - 1e-12) & ((ts_all < b - 1e-12) | last)]
         if k > 0:
             y = (y[0], y[1], jnp.zeros_like(y[2]))  # x_c = 0 at the phase switch
+        if not cfg.adaptive:
+            nsteps = int(round((b - a) / cfg.dt))
+            if abs(nsteps * cfg.dt - (b - a)) > 1e-9 or nsteps % cfg.save_every:
+                raise InputError(
+                    f"phase [{a}, {b}] s is not a whole number of {cfg.save_every} x {cfg.dt} s "
+                    "steps; choose dt (and save_every) that divide every phase"
+                )
+            y_end, ys = fixed_step_scan(term, solver, a, cfg.dt, nsteps, y, save_every=cfg.save_every)
+            qs, ps, xs = (jnp.concatenate([y[i][None], ys[i]]) for i in range(3))
+            if not last:
+                qs, ps, xs = qs[:-1], ps[:-1], xs[:-1]
+            outs.append((jnp.asarray(ts), qs, ps, xs))
+            y = y_end
+            continue
         sol = diffrax.diffeqsolve(
             term,
             solver,
@@ -151,20 +191,7 @@ def _run_sampled(plant, controller, reference, y0, cfg: SimConfig):
         t = k * Ts
         x_c = jnp.where(reset, jnp.zeros_like(x_c), x_c)
         u, x_c_dot = _control(plant, controller, reference, t, q, p, x_c)
-        sol = diffrax.diffeqsolve(
-            term,
-            solver,
-            t0=t,
-            t1=t + Ts,
-            dt0=h,
-            y0=(q, p),
-            args=u,
-            saveat=diffrax.SaveAt(t1=True),
-            stepsize_controller=diffrax.ConstantStepSize(),
-            max_steps=cfg.substeps + 1,
-            throw=False,
-        )
-        q1, p1 = sol.ys[0][-1], sol.ys[1][-1]
+        (q1, p1), _ = fixed_step_scan(term, solver, t, h, cfg.substeps, (q, p), args=u)
         return (q1, p1, x_c + Ts * x_c_dot), (q, p, x_c, u)
 
     ks = jnp.arange(K + 1, dtype=float)
@@ -295,6 +322,11 @@ def simulate(
             raise InputError(f"{name} must have {n} entries (one per joint), got shape {v.shape}")
         if not bool(jnp.all(jnp.isfinite(v))):
             raise InputError(f"{name} contains NaN or Inf: {np.asarray(v).tolist()}")
+    if controller.measurement is StateMeasurement and plant.sensors == "position":
+        raise InputError(
+            f"{controller.law} needs joint velocities, but the plant measures only positions "
+            "(choose a controller without velocity measurements, e.g. saturated_pbc)"
+        )
     if controller.state_size and x_c0 is None:
         x_c0 = controller.init()
     x_c0 = jnp.zeros(0) if x_c0 is None else jnp.asarray(x_c0, dtype=float)
