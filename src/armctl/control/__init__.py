@@ -1,4 +1,5 @@
-"""Controllers: the calling convention, measurement types, PBC laws, PD baseline."""
+"""Controllers: the calling convention, measurement types, PBC laws, PD baseline,
+transpose-Jacobian control with artificial potentials and gyroscopic force shaping."""
 
 from ._base import AbstractController as AbstractController
 from ._bounds import alpha_bound as alpha_bound
@@ -9,6 +10,12 @@ from ._feedforward import desired_input as desired_input
 from ._feedforward import gamma as gamma
 from ._feedforward import gamma_bound as gamma_bound
 from ._gains import warn_saturation as warn_saturation
+from ._gyroscopic import AbstractGyroscopicTerm as AbstractGyroscopicTerm
+from ._gyroscopic import JointGyroscopic as JointGyroscopic
+from ._gyroscopic import JointGyroscopicControl as JointGyroscopicControl
+from ._gyroscopic import TaskGyroscopic as TaskGyroscopic
+from ._gyroscopic import WithGyroscopic as WithGyroscopic
+from ._gyroscopic import gyroscopic_force as gyroscopic_force
 from ._measurement import AbstractMeasurement as AbstractMeasurement
 from ._measurement import PositionMeasurement as PositionMeasurement
 from ._measurement import StateMeasurement as StateMeasurement
@@ -18,3 +25,12 @@ from ._pbc import PDPBC as PDPBC
 from ._pbc import SaturatedPBC as SaturatedPBC
 from ._pd import TABLE_3_8 as TABLE_3_8
 from ._pd import JointPD as JointPD
+from ._potentials import AbstractPotential as AbstractPotential
+from ._potentials import AbstractTaskMap as AbstractTaskMap
+from ._potentials import LogCoshPotential as LogCoshPotential
+from ._potentials import PlanarPose as PlanarPose
+from ._potentials import PlanarPosition as PlanarPosition
+from ._potentials import Position3D as Position3D
+from ._potentials import QuadraticPotential as QuadraticPotential
+from ._potentials import SumPotential as SumPotential
+from ._transpose_jacobian import TransposeJacobian as TransposeJacobian

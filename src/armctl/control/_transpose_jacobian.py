@@ -1,0 +1,125 @@
+"""Transpose-Jacobian control with an artificial potential (001 section 3.1, 4.1).
+
+    tau = N(q) - d/dq U(x(q)) - C_d qdot  (+ gyroscopic terms)
+
+(001 (3.1); the thesis writes ``+ dU/dq`` for the restoring force, which with its
+own (3.2) is ``-grad_q U``.)  With the quadratic potential the second term is
+``J^T K_p (xbar - x)`` (3.2), with the log-cosh potential ``J^T K_p tanh(lambda (xbar - x))``
+(3.7); any smooth :class:`~armctl.control.AbstractPotential` works, its gradient
+taken by autodiff through the forward kinematics, so no Jacobian is formed by hand
+and no kinematics is inverted.  Gyroscopic terms (``gyroscopic=``) are added as in
+(3.12)/(3.18)/(4.5); they are reported by ``work_terms``.
+
+The storage function (3.3)/(3.9) is ``V = 1/2 qdot^T M qdot + U(x(q))`` (gravity
+cancelled by N), non-increasing along the closed loop: ``Vdot = -qdot^T C_d qdot``.
+"""
+
+from typing import ClassVar
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from ..robots._dynamics import gravity_torque
+from ..robots._robot import AbstractRobot
+from ._base import AbstractController
+from ._gains import check_spd
+from ._gyroscopic import AbstractGyroscopicTerm, TaskGyroscopic
+from ._measurement import StateMeasurement
+from ._potentials import AbstractPotential, AbstractTaskMap, PlanarPosition
+
+
+def _damping(x, n: int) -> Array:
+    a = jnp.asarray(x, dtype=float)
+    if a.ndim == 0:
+        return a * jnp.eye(n)
+    return jnp.diag(a) if a.ndim == 1 else a
+
+
+class TransposeJacobian(AbstractController):
+    """Transpose-Jacobian control ``tau = N - grad_q U(x(q)) - C_d qdot + sum tau_g``.
+
+    **Fields:**
+
+    - ``robot``: the controller's model (for N(q), the kinematics and the storage function).
+    - ``potential``: U(x) in task coordinates (:class:`QuadraticPotential`,
+      :class:`LogCoshPotential`, or any :class:`AbstractPotential`).
+    - ``Cd``: damping (scalar, diagonal or SPD matrix), N m s/rad.
+    - ``task``: the task map x(q) (default :class:`PlanarPosition`).
+    - ``gyroscopic``: gyroscopic terms added to the torque (default none).
+    - ``gravity_compensation``: include N(q) (default True).
+    """
+
+    robot: AbstractRobot
+    potential: AbstractPotential
+    Cd: Float[Array, "n n"]
+    task: AbstractTaskMap
+    gyroscopic: tuple[AbstractGyroscopicTerm, ...]
+    gravity_compensation: bool = eqx.field(static=True)
+    measurement: ClassVar = StateMeasurement
+    law: ClassVar[str] = "transpose-Jacobian control (001 eq 3.1)"
+
+    def __init__(
+        self,
+        robot: AbstractRobot,
+        potential: AbstractPotential,
+        Cd,
+        task: AbstractTaskMap | None = None,
+        gyroscopic=(),
+        gravity_compensation: bool = True,
+    ):
+        self.robot = robot
+        self.potential = potential
+        self.Cd = _damping(Cd, robot.n)
+        self.task = PlanarPosition() if task is None else task
+        if isinstance(gyroscopic, AbstractGyroscopicTerm):
+            gyroscopic = (gyroscopic,)
+        self.gyroscopic = tuple(gyroscopic)
+        self.gravity_compensation = gravity_compensation
+
+    def __check_init__(self):
+        check_spd("Cd", self.law, self.Cd)
+
+    def task_potential(self, q: Float[Array, " n"]) -> Float[Array, ""]:
+        """U(x(q)), J."""
+        return self.potential(self.task(self.robot, q))
+
+    def potential_torque(self, q: Float[Array, " n"]) -> Float[Array, " n"]:
+        """The restoring torque ``-grad_q U(x(q))`` (= J^T K_p (xbar - x) for (3.2))."""
+        return -jax.grad(self.task_potential)(jnp.asarray(q, dtype=float))
+
+    def _gyroscopic_torques(self, t, q, qd, x, J) -> list[Float[Array, " n"]]:
+        xdot = J @ qd
+        out = []
+        for term in self.gyroscopic:
+            if isinstance(term, TaskGyroscopic) and term.task is None:
+                out.append(term.torque_from_task(x, xdot, J))
+            else:
+                out.append(term.torque(t, q, qd))
+        return out
+
+    def __call__(self, t, measurement, reference, state):
+        q, qd = measurement.q, measurement.qd
+        # one forward-mode pass gives x and J; -grad_q U = -J^T dU/dx (chain rule)
+        x, J = self.task.value_and_jacobian(self.robot, q)
+        u = -J.T @ self.potential.gradient(x) - self.Cd @ qd
+        if self.gravity_compensation:
+            u = u + gravity_torque(self.robot, q)
+        for tau in self._gyroscopic_torques(t, q, qd, x, J):
+            u = u + tau
+        return u, state
+
+    def lyapunov(self, q, p, reference, state):
+        """Total artificial energy ``1/2 p^T M^-1 p + U(x(q))`` (001 (3.3), (3.9))."""
+        M = self.robot.mass_matrix(q)
+        return 0.5 * p @ jnp.linalg.solve(M, p) + self.task_potential(q)
+
+    @property
+    def work_terms(self):
+        """``(t, q, qd, ref, x_c) -> [tau_g, ...]``, or None without gyroscopic terms."""
+        return self._work_terms if self.gyroscopic else None
+
+    def _work_terms(self, t, q, qd, reference, state) -> list[Float[Array, " n"]]:
+        x, J = self.task.value_and_jacobian(self.robot, q)
+        return self._gyroscopic_torques(t, q, qd, x, J)
