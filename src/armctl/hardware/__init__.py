@@ -1,0 +1,19 @@
+"""The PERA as hardware: actuation chain (000 section 3.6, 5.3.8) and sensors (section 3.7).
+
+See ``docs/hardware.md`` for the chain, the decisions the thesis leaves open (how negative
+currents are commanded, encoder offsets, force-sensor calibration) and the torque limits
+computed from it next to (3.14) and (5.39).
+"""
+
+from ._actuation import GRIPPER_HOLD_COUNTS as GRIPPER_HOLD_COUNTS
+from ._actuation import JOINT_ALIASES as JOINT_ALIASES
+from ._actuation import TABLE_3_5_KD as TABLE_3_5_KD
+from ._actuation import AbstractAmplifier as AbstractAmplifier
+from ._actuation import ActuationChain as ActuationChain
+from ._actuation import Drive as Drive
+from ._actuation import LinearAmplifier as LinearAmplifier
+from ._actuation import Motor as Motor
+from ._actuation import QuadraticAmplifier as QuadraticAmplifier
+from ._actuation import current_from_torque as current_from_torque
+from ._actuation import effective_kd as effective_kd
+from ._actuation import pera_chain as pera_chain
