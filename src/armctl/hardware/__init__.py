@@ -17,3 +17,12 @@ from ._actuation import QuadraticAmplifier as QuadraticAmplifier
 from ._actuation import current_from_torque as current_from_torque
 from ._actuation import effective_kd as effective_kd
 from ._actuation import pera_chain as pera_chain
+from ._sensors import DEFAULT_OFFSET_BAND_DEG as DEFAULT_OFFSET_BAND_DEG
+from ._sensors import HALL_LSB_DEG as HALL_LSB_DEG
+from ._sensors import TABLE_3_7_DEG_PER_COUNT as TABLE_3_7_DEG_PER_COUNT
+from ._sensors import Encoders as Encoders
+from ._sensors import WristForceSensors as WristForceSensors
+from ._sensors import backward_difference as backward_difference
+from ._sensors import default_offset_band as default_offset_band
+from ._sensors import pera_encoders as pera_encoders
+from ._sensors import startup_offset as startup_offset
