@@ -15,13 +15,21 @@ from ..robots._dynamics import gravity_torque
 from ..robots._robot import AbstractRobot
 from ._feedforward import gamma_bound
 
+#: Projected gradient ascent in gravity_bound: fixed step size and number of steps.
+#: A weakly coupled joint converges slowly (PERA-5's wrist bends |dV/dq2| by only
+#: m3 g L3 / 3 = 0.13 N m, a contraction of about 1 - STEP * 0.13 per step); 200 steps
+#: left |dV/dq2| and |dV/dq3| 5e-4 N m short of their maximum, 2000 reach it to 1e-12.
+STEP = 0.05
+ASCENT_STEPS = 2000
+
 
 def gravity_bound(robot: AbstractRobot, samples: int = 20000, seed: int = 0) -> np.ndarray:
     """max over the joint-limit box of |dV/dq_i|, per joint, N m.
 
     Dense random sampling, then projected gradient ascent from the best samples
     of each joint (the maximum of a trigonometric potential often sits on a
-    face or corner of the box, which the projection reaches exactly).
+    face or corner of the box, which the projection reaches exactly).  The result
+    is the largest value found, so it can only fall short of the true maximum.
     """
     lo, hi = np.asarray(robot.joint_limits, dtype=float).T
     lo, hi = np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
@@ -42,11 +50,12 @@ def gravity_bound(robot: AbstractRobot, samples: int = 20000, seed: int = 0) -> 
         def f(q, i=i):
             return jnp.abs(gravity_torque(robot, q)[i])
 
-        step = jax.jit(jax.vmap(lambda q: jnp.clip(q + 0.05 * jax.grad(f)(q), lo_j, hi_j)))
-        q = jnp.asarray(start)
-        for _ in range(200):
-            q = step(q)
-        best[i] = max(best[i], float(jnp.max(jax.vmap(f)(q))))
+        def ascend(q, f=f):
+            step = jax.vmap(lambda q: jnp.clip(q + STEP * jax.grad(f)(q), lo_j, hi_j))
+            q = jax.lax.fori_loop(0, ASCENT_STEPS, lambda _, q: step(q), q)
+            return jnp.max(jax.vmap(f)(q))
+
+        best[i] = max(best[i], float(jax.jit(ascend)(jnp.asarray(start))))
     return best
 
 
