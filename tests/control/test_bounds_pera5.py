@@ -1,0 +1,214 @@
+"""PERA-5 saturation bounds against thesis 000 (5.33), (5.42), (5.43); see docs/reproduction-pera5.md.
+
+The thesis's 5-DoF M(q) (Appendix G, printed symbolically) is transcribed here as
+``appendix_g_mass_matrix`` and shown to be the frame-origin recipe of the notes:
+point masses [0, m1, m2, m3, m3] at the origins of frames 1..5 (the hand counted
+twice), the literal (2.28) Jacobian (column j uses z_{j-1}, o_{j-1}) and isotropic
+moments I_i.  Its gamma bound is compared with (5.42).
+"""
+
+import math
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import armctl  # noqa: F401  (float64)
+from armctl.control import alpha_bound, gamma_bound
+from armctl.references import CircleReference
+from armctl.robots import AbstractRobot, DHRobot, get_robot, gravity_torque
+
+M1, M2, M3 = 2.9, 0.8, 0.2  # Table 3.2 (kg)
+L1, L2, L3 = 0.32, 0.28, 0.20  # m
+G = 9.81
+# Cuboid moments (2.29), cross-sections as in pera3.toml / pera5.toml (not printed).
+I1 = M1 / 12 * (0.32**2 + 0.09**2)
+I2 = M1 / 12 * (0.09**2 + 0.09**2)
+I3 = M2 / 12 * (0.28**2 + 0.06**2)
+I4 = I5 = M3 / 12 * (0.20**2 + 0.06**2)
+
+CIRCLE_5 = CircleReference(radius=0.14, length=0.28, n=5, wrist=True)  # (5.40)/(5.41)
+T_CIRCLE = jnp.linspace(0.0, 15.0, 3001)  # one period at the 200 Hz loop rate
+
+TORQUE_LIMITS = [18.77, 3.32, 7.72]  # (3.14)
+WRIST_LIMIT = 1.95  # (5.39): |u4 +- u5| <= 1.95
+THESIS_5_33 = [7.74, 1.57, 1.57, 0.13, 0.13]
+THESIS_5_42 = [0.0032, 0.044, 0.0052, 0.0030, 6.89e-5]
+THESIS_5_43 = [11.03, 1.71, 6.14, 0.85, 0.85]
+
+
+def appendix_g_mass_matrix(q):
+    """M(q) of Appendix G (symbolic m_ij, i <= j; m34 = m35 = m43 = m53 = 0)."""
+    s1, s2, s3 = jnp.sin(q[0]), jnp.sin(q[1]), jnp.sin(q[2])
+    c1, c2, c3 = jnp.cos(q[0]), jnp.cos(q[1]), jnp.cos(q[2])
+    m11 = (
+        I1 + I2 + I3 + I4 + I5
+        + L1**2 * M1 + L1**2 * M2 + 2 * L1**2 * M3 + 2 * L2**2 * M3
+        - L1**2 * M1 * c1**2 - L1**2 * M2 * c1**2 - 2 * L1**2 * M3 * c1**2
+        - 2 * L2**2 * M3 * c2**2 + 4 * L1 * L2 * M3 * c3
+        + 2 * L2**2 * M3 * c1**2 * c2**2 - 2 * L2**2 * M3 * c1**2 * c3**2
+        + 2 * L2**2 * M3 * c2**2 * c3**2 - 2 * L2**2 * M3 * c1**2 * c2**2 * c3**2
+        - 4 * L1 * L2 * M3 * c1**2 * c3
+        + 4 * L2**2 * M3 * c1 * c2 * c3 * s1 * s3 + 4 * L1 * L2 * M3 * c1 * c2 * s1 * s3
+    )  # fmt: skip
+    m12 = (
+        -2 * L2 * M3 * s2 * (L1 * c1 * s3 - L2 * c2 * s1 + L2 * c1 * c3 * s3 + L2 * c2 * c3**2 * s1)
+    )
+    m13 = (
+        (I3 + I4 + I5) * c1 + 2 * L2**2 * M3 * c1 - 2 * L2**2 * M3 * c1 * c3**2
+        + 2 * L1 * L2 * M3 * c2 * s1 * s3 + 2 * L2**2 * M3 * c2 * c3 * s1 * s3
+    )  # fmt: skip
+    k = 2 * M3 * L2**2 + 2 * L1 * M3 * c3 * L2 + I4 + I5
+    m22 = (
+        I2 + I3 + I4 + I5 + L1**2 * M1 + L1**2 * M2 + 2 * L1**2 * M3
+        + 2 * L2**2 * M3 * c2**2 + 2 * L2**2 * M3 * c3**2 + 4 * L1 * L2 * M3 * c3
+        - 2 * L2**2 * M3 * c2**2 * c3**2
+    )  # fmt: skip
+    m23 = -2 * L2 * M3 * s2 * s3 * (L1 + L2 * c3)
+    m33 = I3 + I4 + I5 + 2 * L2**2 * M3 * s3**2
+    m44 = 2 * M3 * L2**2 + I4 + I5
+    z = jnp.zeros_like(s1)
+    i5 = I5 + z
+    return jnp.array(
+        [
+            [m11, m12, m13, s1 * s2 * k, I5 * s1 * s2],
+            [m12, m22, m23, c2 * k, I5 * c2],
+            [m13, m23, m33, z, z],
+            [s1 * s2 * k, c2 * k, z, m44 + z, i5],
+            [I5 * s1 * s2, I5 * c2, z, i5, i5],
+        ]
+    )
+
+
+def frame_origin_recipe(robot, q, masses, moments):
+    """(2.30) with the literal (2.28) columns [z_{j-1} x (o_i - o_{j-1}); z_{j-1}], j <= i,
+    point masses at the frame origins o_i and isotropic inertia I_i * eye(3)."""
+    T = robot.link_frames(q)
+    n = q.shape[0]
+    z = [jnp.array([0.0, 0.0, 1.0])] + [T[i, :3, 2] for i in range(n)]
+    o = [jnp.zeros(3)] + [T[i, :3, 3] for i in range(n)]
+    M = jnp.zeros((n, n))
+    for i in range(1, n + 1):
+        cols = range(1, n + 1)
+        Jv = jnp.stack([jnp.cross(z[j - 1], o[i] - o[j - 1]) * (j <= i) for j in cols], 1)
+        Jw = jnp.stack([z[j - 1] * (j <= i) for j in cols], 1)
+        M = M + masses[i - 1] * Jv.T @ Jv + moments[i - 1] * Jw.T @ Jw
+    return M
+
+
+class AppendixG(AbstractRobot):
+    """PERA-5 with the printed M(q) of Appendix G; kinematics and V(q) from ``pera5``
+    (whose V equals Appendix G's, tests/robots/test_pera5.py)."""
+
+    name: str = eqx.field(static=True)
+    kinematics: DHRobot
+
+    @property
+    def joint_limits(self):
+        return self.kinematics.joint_limits
+
+    @property
+    def torque_limits(self):
+        return self.kinematics.torque_limits
+
+    def link_frames(self, q):
+        return self.kinematics.link_frames(q)
+
+    def tool_frame(self, q):
+        return self.kinematics.tool_frame(q)
+
+    def mass_matrix(self, q):
+        return appendix_g_mass_matrix(q)
+
+    def potential_energy(self, q):
+        return self.kinematics.potential_energy(q)
+
+
+@pytest.fixture(scope="module")
+def pera5():
+    return get_robot("pera5")
+
+
+def test_appendix_g_mass_matrix_is_the_frame_origin_recipe(pera5):
+    rng = np.random.default_rng(3)
+    moments = [I1, I2, I3, I4, I5]
+    for q in rng.uniform(-math.pi, math.pi, size=(8, 5)):
+        q = jnp.asarray(q)
+        MG = np.asarray(appendix_g_mass_matrix(q))
+        twice = np.asarray(frame_origin_recipe(pera5, q, [0, M1, M2, M3, M3], moments))
+        once = np.asarray(frame_origin_recipe(pera5, q, [0, M1, M2, 0, M3], moments))
+        np.testing.assert_allclose(MG, twice, rtol=0, atol=1e-15)
+        assert np.max(np.abs(MG - once)) > 1e-3  # the hand mass is in M twice
+        assert not np.allclose(MG, np.asarray(pera5.mass_matrix(q)), atol=1e-3)
+
+
+def test_appendix_g_substituted_constants():
+    # "Substitution of parameters yields" m11 = ... + 0.49, m22 = ... + 0.43, m13 = 0.038 cos q1
+    # + ..., m33 = 0.031 sin^2 q3 + 6.9e-3, m44 = 0.033, m45 = m55 = 7.3e-4.
+    assert round(I1 + I2 + I3 + I4 + I5 + L1**2 * (M1 + M2 + 2 * M3) + 2 * L2**2 * M3, 2) == 0.49
+    assert round(I2 + I3 + I4 + I5 + L1**2 * (M1 + M2 + 2 * M3), 2) == 0.43
+    assert round(I3 + I4 + I5 + 2 * L2**2 * M3, 3) == 0.038
+    assert round(I3 + I4 + I5, 4) == 0.0069
+    assert round(2 * M3 * L2**2 + I4 + I5, 3) == 0.033
+    assert round(I5, 5) == 0.00073
+
+
+def test_thesis_5_43_arithmetic():
+    # (5.43) from the thesis's own (3.14), (5.33), (5.39), (5.42), alpha4 = alpha5:
+    a = [u - v - g for u, v, g in zip(TORQUE_LIMITS, THESIS_5_33, THESIS_5_42)]
+    np.testing.assert_allclose(a, [11.0268, 1.706, 6.1448], atol=1e-12)
+    assert [round(x, 2) for x in a] == THESIS_5_43[:3]
+    wrist = (WRIST_LIMIT - THESIS_5_33[3] - THESIS_5_33[4] - THESIS_5_42[3] - THESIS_5_42[4]) / 2
+    assert wrist == pytest.approx(0.84347, abs=1e-5)
+    assert wrist < THESIS_5_43[3]  # the printed 0.85 is above its own bound ...
+    assert (WRIST_LIMIT - 2 * 0.13) / 2 == pytest.approx(0.845)  # ... = gamma dropped, rounded up
+
+
+def test_wrist_gravity_is_a_moment_about_two_orthogonal_axes(pera5):
+    # dV/dq4 and dV/dq5 are components of the hand's gravity moment about the wrist along
+    # z4 and z5 (orthogonal): hypot(dV/dq4, dV/dq5) <= m3 g L3 / 3, so
+    # |dV/dq4 +- dV/dq5| <= sqrt(2) m3 g L3 / 3 = 0.185 < 0.13 + 0.13 of (5.33).
+    lo, hi = np.asarray(pera5.joint_limits).T
+    qs = np.random.default_rng(7).uniform(lo, hi, size=(20000, 5))
+    N = np.asarray(jax.jit(jax.vmap(lambda q: gravity_torque(pera5, q)))(jnp.asarray(qs)))
+    cap = M3 * G * L3 / 3
+    assert np.max(np.hypot(N[:, 3], N[:, 4])) <= cap * (1 + 1e-12)
+    worst = max(np.max(np.abs(N[:, 3] + N[:, 4])), np.max(np.abs(N[:, 3] - N[:, 4])))
+    assert 0.98 * math.sqrt(2) * cap < worst <= math.sqrt(2) * cap * (1 + 1e-12)
+
+
+@pytest.mark.slow
+def test_pera5_alpha_bound_vs_5_33_5_42_5_43(pera5):
+    b = alpha_bound(pera5, CIRCLE_5, T_CIRCLE)
+    # gravity: exact sums of the link coefficients, all reached inside Table 3.1's box
+    c1 = (M1 / 3 + M2 + M3) * G * L1
+    c2 = (M2 / 3 + M3) * G * L2
+    c3 = M3 * G * L3 / 3
+    np.testing.assert_allclose(b["gravity"], [c1 + c2 + c3, c2 + c3, c2 + c3, c3, c3], atol=1e-9)
+    np.testing.assert_allclose(b["gravity"], [7.5864, 1.41264, 1.41264, 0.1308, 0.1308], atol=1e-9)
+    np.testing.assert_allclose(
+        b["gamma"], [0.0025871, 0.0028273, 0.0024083, 0.0002970, 0.0003868], rtol=0, atol=1e-7
+    )
+    np.testing.assert_allclose(
+        b["alpha"], [11.1810129, 1.9045327, 6.3049517, 0.8439030, 0.8438132], rtol=0, atol=1e-6
+    )
+    # The per-joint wrist limit 0.975 gives the thesis's alpha4 = alpha5 formula exactly:
+    thesis_form = (WRIST_LIMIT - b["gravity"][3:].sum() - b["gamma"][3:].sum()) / 2
+    assert b["alpha"][3:].mean() == pytest.approx(thesis_form, abs=1e-12)
+
+
+@pytest.mark.slow
+def test_appendix_g_model_gamma_vs_5_42(pera5):
+    g = np.asarray(
+        jax.jit(lambda t: gamma_bound(AppendixG("pera5-appg", pera5), CIRCLE_5, t))(T_CIRCLE)
+    )
+    np.testing.assert_allclose(
+        g, [0.00363654, 0.04289856, 0.00417841, 0.00604954, 6.88527e-5], rtol=1e-5, atol=0
+    )
+    assert float(f"{g[4]:.3g}") == THESIS_5_42[4]  # 6.89e-5: reproduced
+    assert abs(g[1] - THESIS_5_42[1]) < 0.03 * THESIS_5_42[1]  # 0.0429 vs 0.044
+    # gamma_4 of (5.42) is m44 * a w^2, the wrist pitch's own inertia alone (see the docs)
+    a, w = math.asin(0.5), 2 * math.pi / 15
+    assert round((2 * M3 * L2**2 + I4 + I5) * a * w**2, 4) == THESIS_5_42[3]
