@@ -1,0 +1,126 @@
+"""From a validated :class:`Scenario` to the objects ``simulate`` takes."""
+
+from dataclasses import dataclass
+from typing import Any
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+
+from ..control import AbstractController
+from ..errors import GainError, InputError, ScenarioError
+from ..robots import AbstractRobot, DHRobot, PrintedPera3
+from ..sim import Plant
+from ._loader import Scenario
+from ._registry import CONTROLLERS, REFERENCES, ControllerType, ReferenceType
+
+
+def scale_mass(robot: AbstractRobot, s: float) -> AbstractRobot:
+    """The robot with every mass and inertia multiplied by ``s`` (a perturbed plant).
+
+    For a :class:`~armctl.robots.DHRobot` the body masses and inertia tensors are
+    scaled (cuboid inertias follow the mass); for ``pera3-thesis`` every printed
+    coefficient of M(q) and V(q) is, since each is a sum of mass terms.
+    """
+    if s == 1.0:
+        return robot
+    if isinstance(robot, DHRobot):
+        return robot.replace(mass=robot.mass * s, inertia=robot.inertia * s)
+    if isinstance(robot, PrintedPera3):
+        names = ("m11", "m11s", "m13", "m22", "m33", "v1", "v2")
+        return eqx.tree_at(
+            lambda r: tuple(getattr(r, k) for k in names),
+            robot,
+            tuple(getattr(robot, k) * s for k in names),
+        )
+    raise ScenarioError(
+        f"[robot] mass_scale: not supported for robot '{robot.name}' ({type(robot).__name__})"
+    )
+
+
+@dataclass(frozen=True)
+class Setup:
+    """Everything one run needs: ``simulate(plant, controller, reference, q0, qd0, **sim)``."""
+
+    plant: Plant
+    controller: AbstractController
+    reference: Any
+    q0: np.ndarray
+    qd0: np.ndarray
+    sim: dict[str, Any]
+    controller_type: ControllerType
+    reference_type: ReferenceType
+    period: float | None = None
+
+
+def simulation_kwargs(table: dict[str, Any]) -> dict[str, Any]:
+    """``[simulation]`` as keyword arguments of :func:`armctl.sim.simulate`."""
+    out = {k: v for k, v in table.items() if k not in ("duration",)}
+    out["t1"] = table["duration"]
+    return out
+
+
+def build(scn: Scenario) -> Setup:
+    """Plant, controller and reference of a scenario.
+
+    Gains that break their theorem's conditions raise :class:`~armctl.errors.GainError`
+    (its message prefixed with the scenario's name).
+    """
+    d = scn.data
+    ctype, rtype = CONTROLLERS[d["controller"]["type"]], REFERENCES[d["reference"]["type"]]
+    where = scn.path.name if scn.path else scn.name
+    try:
+        controller = ctype.build(scn.model, d["controller"])
+    except GainError as err:
+        raise GainError(f"{where}: [controller] {err}") from None
+    except InputError as err:
+        raise ScenarioError(f"{where}: [controller] {err}") from None
+    try:
+        reference = rtype.build(scn.robot.n, d["reference"])
+    except InputError as err:
+        raise ScenarioError(f"{where}: [reference] {err}") from None
+    p = d["plant"]
+    try:
+        plant = Plant(
+            robot=scale_mass(scn.robot, d["robot"]["mass_scale"]),
+            viscous=jnp.asarray(p["viscous"], dtype=float),
+            coulomb=jnp.asarray(p["coulomb"], dtype=float),
+            coulomb_velocity=p["coulomb_velocity"],
+            saturate=p["saturate"],
+        )
+    except InputError as err:
+        raise ScenarioError(f"{where}: [plant] {err}") from None
+    return Setup(
+        plant=plant,
+        controller=controller,
+        reference=reference,
+        q0=np.asarray(d["initial"]["q"], dtype=float),
+        qd0=np.asarray(d["initial"]["qd"], dtype=float),
+        sim=simulation_kwargs(d["simulation"]),
+        controller_type=ctype,
+        reference_type=rtype,
+        period=rtype.period(d["reference"]),
+    )
+
+
+def saturation_warnings(setup: Setup, samples: int = 301) -> list[str]:
+    """The warnings of :func:`armctl.control.warn_saturation` for a saturated law.
+
+    The bound ``alpha_i <= u_max,i - max |dV/dq_i| - max |gamma_i|`` (000 eq 5.7) is
+    evaluated for the controller's model over one period of the reference (over
+    the whole run for a reference without a period).  Empty for laws without alpha.
+    """
+    if not setup.controller_type.saturated:
+        return []
+    import warnings
+
+    from ..control import alpha_bound, warn_saturation
+
+    span = setup.period or setup.sim["t1"]
+    t = jnp.linspace(0.0, span, samples)
+    controller: Any = setup.controller  # a saturated law: has .robot and .alpha
+    bound = jnp.asarray(alpha_bound(controller.robot, setup.reference, t)["alpha"])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        warn_saturation(controller.law, controller.alpha, bound)
+    return [str(w.message) for w in caught]

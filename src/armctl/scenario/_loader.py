@@ -1,0 +1,329 @@
+"""Reading, overriding and validating scenario files.
+
+:func:`load_scenario` turns a scenario name or path (plus ``--set`` overrides)
+into a :class:`Scenario`: the resolved table, every number a float, every
+default filled in, every per-joint list checked against the robot.  Nothing is
+simulated or compiled here.
+"""
+
+import re
+import tomllib
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ..errors import ArmctlError, ScenarioError, did_you_mean, unknown
+from ..robots import AbstractRobot, get_robot, load_robot_file
+from ..sim import SOLVERS
+from ._registry import CONTROLLERS, REFERENCES
+from ._schema import Key, Source, check_lengths, check_table, check_value
+
+TOP_KEYS: dict[str, Key] = {
+    "description": Key("str", required=True, doc="one line: what the scenario shows"),
+}
+
+ROBOT_KEYS: dict[str, Key] = {
+    "name": Key("str", doc="a built-in robot (armctl robots); or give 'file'"),
+    "file": Key("str", doc="a robot .toml file, relative to the scenario file"),
+    "model": Key("str", doc="the controller's internal model robot, if not the plant's"),
+    "mass_scale": Key(
+        "number", default=1.0, positive=True, doc="scale the plant's masses and inertias"
+    ),
+}
+PLANT_KEYS: dict[str, Key] = {
+    "viscous": Key(
+        "number_or_vector", default=0.0, per_joint=True, doc="viscous friction, N m s/rad"
+    ),
+    "coulomb": Key("number_or_vector", default=0.0, per_joint=True, doc="Coulomb friction, N m"),
+    "coulomb_velocity": Key(
+        "number", default=1e-3, positive=True, doc="Coulomb smoothing velocity, rad/s"
+    ),
+    "saturate": Key("bool", default=False, doc="clip the torque to the robot's limits"),
+}
+INITIAL_KEYS: dict[str, Key] = {
+    "q": Key("vector", per_joint=True, doc="initial joint positions, rad (default 0)"),
+    "qd": Key("vector", per_joint=True, doc="initial joint velocities, rad/s (default 0)"),
+}
+SIMULATION_KEYS: dict[str, Key] = {
+    "duration": Key("number", required=True, positive=True, doc="length of the run, s"),
+    "mode": Key("str", default="continuous", choices=("continuous", "sampled")),
+    "dt": Key("number", default=0.005, positive=True, doc="integrator step (continuous), s"),
+    "rate": Key("number", default=200.0, positive=True, doc="controller rate (sampled), Hz"),
+    "solver": Key("str", default="dopri8", choices=tuple(SOLVERS)),
+    "substeps": Key("int", default=4, positive=True, doc="plant steps per sample (sampled)"),
+    "adaptive": Key("bool", default=False, doc="error-controlled steps, dt the largest"),
+    "rtol": Key("number", default=1e-8, positive=True),
+    "atol": Key("number", default=1e-10, positive=True),
+    "save_every": Key("int", default=1, positive=True, doc="keep every k-th step"),
+}
+#: The sections of a scenario file: whether each is required, and its fixed keys
+#: (``controller`` and ``reference`` add the keys of their type from the registry).
+SECTIONS: dict[str, tuple[bool, dict[str, Key]]] = {
+    "robot": (True, ROBOT_KEYS),
+    "plant": (False, PLANT_KEYS),
+    "controller": (True, {}),
+    "reference": (True, {}),
+    "initial": (False, INITIAL_KEYS),
+    "simulation": (True, SIMULATION_KEYS),
+}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario.
+
+    - ``name``: the file's stem; ``path``: the file (None for one built from a dict).
+    - ``data``: the resolved table (what ``metrics.json`` echoes).
+    - ``robot``: the plant's robot as described (before ``mass_scale``);
+      ``model``: the controller's internal model.
+    """
+
+    name: str
+    path: Path | None
+    data: dict[str, Any]
+    robot: AbstractRobot
+    model: AbstractRobot
+
+    @property
+    def description(self) -> str:
+        return self.data["description"]
+
+
+def _scenario_dir() -> Path:
+    return Path(str(resources.files("armctl") / "scenarios"))
+
+
+def scenario_names() -> list[str]:
+    """Names of the scenarios shipped with armctl."""
+    return sorted(p.stem for p in _scenario_dir().glob("*.toml"))
+
+
+def scenario_path(name_or_path: str) -> Path:
+    """The file of a shipped scenario, or the given path if it is a file."""
+    p = Path(name_or_path)
+    if p.suffix == ".toml" or p.exists():
+        if not p.is_file():
+            raise ScenarioError(f"no scenario file '{name_or_path}'")
+        return p
+    if name_or_path in scenario_names():
+        return _scenario_dir() / f"{name_or_path}.toml"
+    raise unknown("scenario", name_or_path, scenario_names())
+
+
+_AT_LINE = re.compile(r"\s*\(at line (\d+), column (\d+)\)\s*$")
+
+
+def read_toml(path: Path) -> tuple[dict[str, Any], str]:
+    """The parsed file and its text; a syntax error names the file and line."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise ScenarioError(f"cannot read scenario file {path}: {err}") from None
+    try:
+        return tomllib.loads(text), text
+    except tomllib.TOMLDecodeError as err:
+        msg = str(err)
+        m = _AT_LINE.search(msg)
+        if m:
+            msg = msg[: m.start()]
+            raise ScenarioError(
+                f"{path}:{m.group(1)}: TOML syntax error (column {m.group(2)}): {msg}"
+            ) from None
+        raise ScenarioError(f"{path}: TOML syntax error: {msg}") from None
+
+
+_BARE = re.compile(r"^[A-Za-z_][A-Za-z0-9_.+\-/]*$")
+
+
+def parse_override(text: str) -> tuple[tuple[str | int, ...], Any]:
+    """``"controller.alpha=[11, 2, 6]"`` -> (("controller", "alpha"), [11, 2, 6]).
+
+    The value is read as a TOML value; a bare word that is not one (``sampled``,
+    ``pera3``) is taken as a string.  A numeric path part indexes an array of
+    tables, counting from 1 (``reference.phases.2.q``).
+    """
+    if "=" not in text:
+        raise ScenarioError(f"--set '{text}': expected section.key=value")
+    lhs, rhs = text.split("=", 1)
+    parts = [p.strip() for p in lhs.strip().split(".")]
+    if len(parts) < 1 or any(not p for p in parts):
+        raise ScenarioError(f"--set '{text}': expected section.key=value")
+    path = tuple(int(p) - 1 if p.isdigit() else p for p in parts)
+    if any(isinstance(p, int) and p < 0 for p in path):
+        raise ScenarioError(f"--set '{text}': array positions count from 1")
+    rhs = rhs.strip()
+    try:
+        value = tomllib.loads(f"v = {rhs}")["v"]
+    except tomllib.TOMLDecodeError:
+        if not _BARE.match(rhs):
+            raise ScenarioError(
+                f"--set {lhs.strip()}: cannot read '{rhs}' as a TOML value "
+                "(quote a string, write lists as [1, 2, 3])"
+            ) from None
+        value = rhs
+    return path, value
+
+
+def apply_overrides(
+    raw: dict[str, Any], overrides: Iterable[str]
+) -> tuple[dict[str, Any], set[tuple[str | int, ...]]]:
+    """A copy of ``raw`` with each ``section.key=value`` set; and the paths set."""
+    import copy
+
+    data = copy.deepcopy(raw)
+    paths: set[tuple[str | int, ...]] = set()
+    for text in overrides:
+        path, value = parse_override(text)
+        node: Any = data
+        for i, p in enumerate(path[:-1]):
+            where = ".".join(str(x) for x in path[: i + 1])
+            if isinstance(p, int):
+                if not isinstance(node, list) or p >= len(node):
+                    raise ScenarioError(f"--set {text.split('=')[0]}: no entry {p + 1} in {where}")
+                node = node[p]
+            else:
+                if not isinstance(node, dict):
+                    raise ScenarioError(f"--set {text.split('=')[0]}: {where} is not a table")
+                node = node.setdefault(p, {})
+        last = path[-1]
+        if isinstance(last, int) or not isinstance(node, dict):
+            raise ScenarioError(f"--set {text.split('=')[0]}: expected section.key=value")
+        node[last] = value
+        paths.add(path)
+    return data, paths
+
+
+def _typed_section(
+    raw: dict[str, Any], section: str, registry: Mapping[str, Any], src: Source
+) -> dict[str, Any]:
+    table = raw[section]
+    if not isinstance(table, dict):
+        return check_table(table, {}, (section,), src)  # raises "expected a table"
+    if "type" not in table:
+        raise ScenarioError(
+            f"{src.where((section,), table=True)}: missing required key 'type' "
+            f"(one of {', '.join(registry)})"
+        )
+    kind = check_value(
+        Key("str", choices=tuple(registry)), table["type"], src.where((section, "type"))
+    )
+    entry = registry[kind]
+    keys = {"type": Key("str", required=True), **entry.keys}
+    out = check_table(table, keys, (section,), src)
+    nested = getattr(entry, "nested", None)
+    return nested(out, (section,), src, None, "") if nested else out
+
+
+def resolve(raw: dict[str, Any], src: Source) -> dict[str, Any]:
+    """Keys, types and required entries of a whole scenario (no robot needed)."""
+    allowed = [*TOP_KEYS, *SECTIONS]
+    for name in raw:
+        if name not in allowed:
+            what = "section" if isinstance(raw[name], dict) else "key"
+            raise ScenarioError(
+                f"{src.where((name,), table=isinstance(raw[name], dict))}: unknown {what} "
+                f"'{name}'{did_you_mean(name, allowed)}; allowed: {', '.join(allowed)}"
+            )
+    out = check_table({k: raw[k] for k in TOP_KEYS if k in raw}, TOP_KEYS, (), src)
+    if "\n" in out["description"].strip():
+        raise ScenarioError(f"{src.where(('description',))}: must be one line")
+    out["description"] = out["description"].strip()
+    for section, (required, keys) in SECTIONS.items():
+        if section not in raw:
+            if required:
+                raise ScenarioError(f"{src.file}: missing required section [{section}]")
+            out[section] = check_table({}, keys, (section,), src)
+            continue
+        if section == "controller":
+            out[section] = _typed_section(raw, section, CONTROLLERS, src)
+        elif section == "reference":
+            out[section] = _typed_section(raw, section, REFERENCES, src)
+        else:
+            out[section] = check_table(raw[section], keys, (section,), src)
+    robot = out["robot"]
+    if ("name" in robot) == ("file" in robot):
+        raise ScenarioError(
+            f"{src.where(('robot',), table=True)}: give exactly one of 'name' "
+            "(a built-in robot) or 'file' (a robot .toml file)"
+        )
+    sim = out["simulation"]
+    if sim["mode"] == "sampled" and sim["adaptive"]:
+        raise ScenarioError(
+            f"{src.where(('simulation', 'adaptive'))}: adaptive steps apply to mode "
+            "'continuous' only (sampled runs use 'substeps' fixed steps per sample)"
+        )
+    from ..sim._solvers import ADAPTIVE
+
+    if sim["adaptive"] and sim["solver"] not in ADAPTIVE:
+        raise ScenarioError(
+            f"{src.where(('simulation', 'solver'))}: '{sim['solver']}' has no error "
+            f"estimate for adaptive steps; use one of {', '.join(ADAPTIVE)}"
+        )
+    return out
+
+
+def _load_robot(table: dict[str, Any], key: str, base: Path | None, src: Source) -> AbstractRobot:
+    where = src.where(("robot", key))
+    try:
+        if key == "file":
+            p = Path(table["file"])
+            if not p.is_absolute() and base is not None:
+                p = base / p
+            if not p.is_file():
+                raise ScenarioError(f"{where}: no robot file '{p}'")
+            return load_robot_file(p)
+        return get_robot(table[key])
+    except ScenarioError:
+        raise
+    except ArmctlError as err:
+        raise ScenarioError(f"{where}: {err}") from None
+
+
+def check_robot(data: dict[str, Any], base: Path | None, src: Source):
+    """The plant and model robots; per-joint lengths checked; per-joint defaults filled."""
+    rt = data["robot"]
+    robot = _load_robot(rt, "file" if "file" in rt else "name", base, src)
+    model = _load_robot(rt, "model", base, src) if "model" in rt else robot
+    n = robot.n
+    if model.n != n:
+        raise ScenarioError(
+            f"{src.where(('robot', 'model'))}: the model '{model.name}' has {model.n} joints, "
+            f"the robot '{robot.name}' {n}"
+        )
+    for section, (_, keys) in SECTIONS.items():
+        table = data[section]
+        if section in ("controller", "reference"):
+            registry = CONTROLLERS if section == "controller" else REFERENCES
+            entry = registry[table["type"]]
+            keys = dict(entry.keys)
+            nested = getattr(entry, "nested", None)
+            if nested:
+                nested(table, (section,), src, n, robot.name)
+        check_lengths(table, keys, n, robot.name, (section,), src)
+    data["initial"].setdefault("q", [0.0] * n)
+    data["initial"].setdefault("qd", [0.0] * n)
+    return robot, model
+
+
+def scenario_from_dict(
+    raw: dict[str, Any],
+    name: str = "scenario",
+    path: Path | None = None,
+    text: str = "",
+    overrides: Iterable[str] = (),
+) -> Scenario:
+    """Validate a scenario given as a dict (as parsed from TOML)."""
+    data, paths = apply_overrides(raw, overrides)
+    src = Source(file=str(path) if path else name, text=text, overrides=paths)
+    resolved = resolve(data, src)
+    robot, model = check_robot(resolved, path.parent if path else None, src)
+    return Scenario(name=name, path=path, data=resolved, robot=robot, model=model)
+
+
+def load_scenario(name_or_path: str, overrides: Iterable[str] = ()) -> Scenario:
+    """A shipped scenario by name, or a scenario file, validated (with ``--set`` overrides)."""
+    path = scenario_path(name_or_path)
+    raw, text = read_toml(path)
+    return scenario_from_dict(raw, name=path.stem, path=path, text=text, overrides=overrides)
