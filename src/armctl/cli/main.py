@@ -23,10 +23,12 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     model.add_parsers(sub)
-    for extra in ("run",):
+    for extra in ("run",):  # run.py adds 'run' and 'list'
         try:
             module = __import__(f"armctl.cli.{extra}", fromlist=["add_parsers"])
-        except ImportError:  # pragma: no cover - optional command not built yet
+        except ModuleNotFoundError as err:  # pragma: no cover - command not built yet
+            if err.name != f"armctl.cli.{extra}":
+                raise  # a broken import inside the module must not hide the command
             continue
         module.add_parsers(sub)
     return parser

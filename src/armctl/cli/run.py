@@ -1,0 +1,247 @@
+"""``armctl run`` (simulate a scenario, print its metrics, write results) and ``armctl list``."""
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError, SimulationDiverged
+from ._common import to_jsonable
+
+#: What a results folder holds; a folder with any of these is not overwritten without --force.
+RESULT_FILES = ("metrics.json", "trajectory.npz")
+FIGURES = ("positions.png", "positions_first_second.png", "errors.png", "inputs.png", "arm3d.png")
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "run",
+        help="run a scenario: simulate, print metrics, write metrics.json, trajectory.npz, plots",
+        description="Run a scenario (a shipped name, see 'armctl list', or a .toml file).",
+    )
+    p.add_argument("scenario", metavar="NAME_OR_PATH", help="scenario name or .toml file")
+    p.add_argument("--out", metavar="DIR", help="results folder (default: out/NAME)")
+    p.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="SECTION.KEY=VALUE",
+        help="override one entry, the value as TOML (e.g. --set simulation.duration=5); repeatable",
+    )
+    p.add_argument("--force", action="store_true", help="overwrite results already in DIR")
+    p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress messages on stderr")
+    p.set_defaults(func=cmd_run)
+    p = sub.add_parser("list", help="list the shipped scenarios")
+    p.add_argument(
+        "--types", action="store_true", help="list the controller and reference types instead"
+    )
+    p.set_defaults(func=cmd_list)
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    from ..scenario import CONTROLLERS, REFERENCES, read_toml, scenario_names, scenario_path
+
+    if args.types:
+        for title, registry in (("controller", CONTROLLERS), ("reference", REFERENCES)):
+            print(f"{title} types:")
+            for name, entry in registry.items():
+                keys = ", ".join(entry.keys)
+                print(f"  {name:15s} {entry.doc}\n  {'':15s} keys: {keys}")
+        return 0
+    names = scenario_names()
+    width = max((len(n) for n in names), default=0)
+    for name in names:
+        raw, _ = read_toml(scenario_path(name))
+        print(f"{name:{width}s}  {raw.get('description', '')}")
+    return 0
+
+
+class _Progress:
+    """One-line stage messages on stderr; on a terminal, elapsed seconds while waiting."""
+
+    def __init__(self, quiet: bool):
+        self.quiet = quiet
+        self.tty = sys.stderr.isatty()
+
+    def say(self, text: str) -> None:
+        if not self.quiet:
+            print(f"armctl: {text}", file=sys.stderr, flush=True)
+
+    def wait(self, text: str, work):
+        """Run ``work()`` under the message ``text``; return (result, seconds)."""
+        self.say(f"{text} ...")
+        stop = threading.Event()
+        t0 = time.perf_counter()
+
+        def tick():
+            while not stop.wait(2.0):
+                print(f"\r  {time.perf_counter() - t0:5.0f} s", end="", file=sys.stderr, flush=True)
+
+        ticker = threading.Thread(target=tick, daemon=True)
+        if self.tty and not self.quiet:
+            ticker.start()
+        try:
+            return work(), time.perf_counter() - t0
+        finally:
+            stop.set()
+            if ticker.is_alive():
+                ticker.join()
+                print("\r", end="", file=sys.stderr)
+
+
+def _existing_results(out: Path) -> list[str]:
+    if not out.exists():
+        return []
+    if not out.is_dir():
+        raise InputError(f"--out {out}: exists and is not a folder")
+    return sorted(p.name for p in out.iterdir() if p.name in (*RESULT_FILES, *FIGURES))
+
+
+def _atomic_write(path: Path, write) -> None:
+    """Write through ``write(file)`` into a temporary file beside ``path``, then rename."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; results are ordinary files
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _write_json(path: Path, obj: Any) -> None:
+    text = json.dumps(to_jsonable(obj), indent=2) + "\n"
+    _atomic_write(path, lambda f: f.write(text.encode()))
+
+
+def _write_npz(path: Path, traj) -> None:
+    arrays = traj.arrays()
+    _atomic_write(path, lambda f: np.savez(f, **arrays))
+
+
+def _fmt(x: float) -> str:
+    return "nan" if not np.isfinite(x) else f"{x:.4g}"
+
+
+def metrics_table(m: dict, n: int, label: str = "") -> str:
+    """The metrics of :func:`armctl.analysis.summary` as a text table."""
+    head = f"{'':24s}" + "".join(f"{f'q{i + 1}':>11s}" for i in range(n))
+    rows = [label, head] if label else [head]
+
+    def row(name: str, values) -> None:
+        rows.append(f"{name:24s}" + "".join(f"{_fmt(v):>11s}" for v in values))
+
+    for w, v in m["max_abs_error"].items():
+        row(f"max |e| {w} [rad]", v)
+    for w, v in m["mean_abs_error"].items():
+        row(f"mean |e| {w} [rad]", v)
+    row("overshoot [rad]", m["overshoot"])
+    row("max |u| [N m]", m["max_abs_u"])
+    row("int |u| dt [N m s]", m["integral_abs_u"])
+    rows.append(f"settle time (|e| <= {m['settle_band']:g} rad): {_fmt(m['settle_time'])} s")
+    verdict = "yes" if m["lyapunov_nonincreasing"] else "no"
+    rows.append(
+        f"Lyapunov function non-increasing: {verdict} "
+        f"(largest step increase {_fmt(m['lyapunov_max_increase'])}, "
+        f"V(0) = {_fmt(m['lyapunov_initial'])}, V(T) = {_fmt(m['lyapunov_final'])})"
+    )
+    return "\n".join(rows)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from .. import __version__
+    from ..analysis import summary
+    from ..scenario import build, load_scenario, saturation_warnings
+    from ..sim import simulate
+
+    scn = load_scenario(args.scenario, args.overrides)
+    out = Path(args.out) if args.out else Path("out") / scn.name
+    existing = _existing_results(out)
+    if existing and not args.force:
+        raise InputError(
+            f"--out {out} already holds results ({', '.join(existing)}); "
+            "use --force to overwrite them"
+        )
+    setup = build(scn)
+    progress = _Progress(args.quiet)
+    d = scn.data
+    sim = d["simulation"]
+    step = f"dt = {sim['dt']:g} s" if sim["mode"] == "continuous" else f"{sim['rate']:g} Hz"
+    progress.say(
+        f"{scn.name}: {setup.controller.law} on {scn.robot.name}, "
+        f"{sim['duration']:g} s {sim['mode']} ({sim['solver']}, {step})"
+    )
+    if setup.controller_type.saturated:
+        warns, secs = progress.wait(
+            "checking alpha against the saturation bound", lambda: saturation_warnings(setup)
+        )
+        for w in warns:
+            print(f"armctl: warning: {w}", file=sys.stderr, flush=True)
+    diverged: SimulationDiverged | None = None
+
+    def run():
+        return simulate(
+            setup.plant, setup.controller, setup.reference, setup.q0, setup.qd0, **setup.sim
+        )
+
+    try:
+        traj, wall = progress.wait("compiling and running", run)
+    except SimulationDiverged as err:
+        if err.partial is None:
+            raise
+        diverged, traj, wall = err, err.partial, float("nan")
+    progress.say(f"done in {wall:.1f} s" if diverged is None else "the run diverged")
+
+    out.mkdir(parents=True, exist_ok=True)
+    metrics = summary(traj)
+    limits = np.asarray(setup.plant.robot.torque_limits, dtype=float)
+    over = [i for i, u in enumerate(metrics["max_abs_u"]) if u > limits[i]]
+    if over and not d["plant"]["saturate"]:
+        joints = ", ".join(
+            f"u{i + 1} {metrics['max_abs_u'][i]:.3g} > {limits[i]:.3g}" for i in over
+        )
+        progress.say(
+            f"warning: the commanded torque exceeds the torque limits ({joints} N m); "
+            "the plant applies it in full ([plant] saturate = false)"
+        )
+    record = {
+        "scenario_name": scn.name,
+        "scenario_file": str(scn.path) if scn.path else None,
+        "status": "completed" if diverged is None else "diverged",
+        "diverged_at": float(np.asarray(traj.diverged_at)),
+        "robot": scn.robot.name,
+        "law": setup.controller.law,
+        "joints": scn.robot.n,
+        **metrics,
+        "wall_time_s": wall,
+        "armctl_version": __version__,
+        "scenario": d,
+    }
+    _write_npz(out / "trajectory.npz", traj)
+    _write_json(out / "metrics.json", record)
+    written = list(RESULT_FILES)
+    if not args.no_plots and len(traj) >= 2:
+        from ..plotting import write_figures
+
+        title = f"{scn.name}: {setup.controller.law}"
+        written += [p.name for p in write_figures(traj, setup.plant.robot, out, title=title)]
+    if diverged is not None:
+        raise SimulationDiverged(
+            f"{scn.name}: {diverged}; partial results written to {out}", partial=traj
+        )
+    print(metrics_table(metrics, scn.robot.n, f"{scn.name}: {d['description']}"))
+    print(f"wrote {out}/: {', '.join(written)}")
+    return 0

@@ -1,0 +1,12 @@
+"""Figures of simulation results (PNG, matplotlib's Agg canvas).
+
+Plotting is a leaf: it reads a :class:`~armctl.sim.Trajectory` (and, for the 3-D
+view, the robot's kinematics) and nothing depends on it.
+"""
+
+from ._figures import arm_points as arm_points
+from ._figures import plot_arm as plot_arm
+from ._figures import plot_errors as plot_errors
+from ._figures import plot_inputs as plot_inputs
+from ._figures import plot_positions as plot_positions
+from ._figures import write_figures as write_figures

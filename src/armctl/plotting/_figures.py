@@ -1,0 +1,237 @@
+"""PNG figures of a run, in the style of the thesis's result figures (000 Figures 5.3-5.5).
+
+Figures are drawn on :class:`matplotlib.figure.Figure` objects with the Agg
+canvas, never through ``pyplot``: no global backend state, no window, safe in
+tests and on machines without a display.
+"""
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from ..sim import Trajectory
+
+#: The colour of joint i (matplotlib's default cycle, as the thesis's MATLAB plots use
+#: one colour per joint with its reference dashed in the same colour).
+COLORS = ("#0072BD", "#D95319", "#EDB120", "#7E2F8E", "#77AC30", "#4DBEEE", "#A2142F")
+DPI = 130
+
+
+def _color(i: int) -> str:
+    return COLORS[i % len(COLORS)]
+
+
+def _new(width: float = 7.5, height: float = 4.2) -> Figure:
+    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    fig.savefig(path)
+    return path
+
+
+def _joint_labels(n: int, names: tuple[str, ...] = (), symbol: str = "q") -> list[str]:
+    """``$q_1$ (shoulder pitch)``, or ``$q_1$`` without joint names."""
+    if len(names) == n:
+        return [f"${symbol}_{{{i + 1}}}$ ({nm.replace('_', ' ')})" for i, nm in enumerate(names)]
+    return [f"${symbol}_{{{i + 1}}}$" for i in range(n)]
+
+
+def _window(t: np.ndarray, t_max: float | None) -> np.ndarray:
+    return np.ones_like(t, dtype=bool) if t_max is None else t <= t_max + 1e-12
+
+
+def plot_positions(
+    traj: Trajectory,
+    path: Path,
+    t_max: float | None = None,
+    title: str = "",
+    joint_names: tuple[str, ...] = (),
+) -> Path:
+    """Joint positions (solid) and their references (dashed, same colour) against time.
+
+    000 Figure 5.3 (the whole run) and, with ``t_max=1``, Figure 5.4 (the first second).
+    """
+    t, q, qr = (np.asarray(a) for a in (traj.t, traj.q, traj.q_ref))
+    m = _window(t, t_max)
+    fig = _new()
+    ax = fig.add_subplot()
+    for i, label in enumerate(_joint_labels(q.shape[1], joint_names)):
+        ax.plot(t[m], q[m, i], color=_color(i), lw=1.6, label=label)
+        ax.plot(t[m], qr[m, i], color=_color(i), lw=1.2, ls="--")
+    ax.plot([], [], color="0.3", ls="--", lw=1.2, label="desired $q_d$")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("joint position [rad]")
+    ax.set_xlim(t[m][0], t[m][-1])
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8, ncols=2 if q.shape[1] > 3 else 1)
+    ax.set_title(title, fontsize=10)
+    return _save(fig, path)
+
+
+def plot_errors(
+    traj: Trajectory, path: Path, zoom_from: float = 1.0, title: str = "", joint_names=()
+) -> Path:
+    """Position errors q - q_d: the whole run (top) and from ``zoom_from`` s on (bottom).
+
+    The bottom panel has its own scale, so the steady-state tracking error is
+    visible beside the large initial one (000 Figures 5.8, 5.12, 5.39).
+    """
+    t, e = np.asarray(traj.t), np.asarray(traj.error)
+    fig = _new(7.5, 5.6)
+    top, bottom = fig.subplots(2, 1)
+    labels = _joint_labels(e.shape[1], joint_names)
+    late = t >= zoom_from
+    for i, label in enumerate(labels):
+        top.plot(t, e[:, i], color=_color(i), lw=1.4, label=label)
+        if late.any():
+            bottom.plot(t[late], e[late, i], color=_color(i), lw=1.2)
+    top.set_ylabel(r"$\tilde q = q - q_d$ [rad]")
+    top.set_xlim(t[0], t[-1])
+    top.legend(loc="best", fontsize=8, ncols=2 if e.shape[1] > 3 else 1)
+    top.set_title(title, fontsize=10)
+    bottom.set_ylabel(r"$\tilde q$ [rad], $t \geq$" + f" {zoom_from:g} s")
+    if late.any():
+        bottom.set_xlim(t[late][0], t[-1])
+    bottom.set_xlabel("time [s]")
+    for ax in (top, bottom):
+        ax.grid(True, alpha=0.3)
+        ax.axhline(0.0, color="0.5", lw=0.6)
+    return _save(fig, path)
+
+
+def plot_inputs(
+    traj: Trajectory,
+    path: Path,
+    torque_limits=None,
+    title: str = "",
+    joint_names=(),
+    first: float = 1.0,
+) -> Path:
+    """Commanded joint torques, torque limits dotted (000 Figures 5.9, 5.40).
+
+    Top: the whole run; bottom: the first ``first`` seconds, where a start-up transient
+    too short to see on the whole run lives.
+    """
+    t, u = np.asarray(traj.t), np.asarray(traj.u)
+    fig = _new(7.5, 5.6)
+    panels = fig.subplots(2, 1)
+    early = _window(t, first)
+    for ax, m in zip(panels, (np.ones_like(early), early)):
+        for i, label in enumerate(_joint_labels(u.shape[1], joint_names, "u")):
+            ax.plot(t[m], u[m, i], color=_color(i), lw=1.3, label=label)
+        if torque_limits is not None:
+            lim = np.asarray(torque_limits, dtype=float)
+            span = float(np.nanmax(np.abs(u[m]))) if u.size else 1.0
+            for i, v in enumerate(lim):
+                if v <= 3 * span:  # a limit far outside the plotted range would flatten it
+                    for sign in (1, -1):
+                        ax.axhline(sign * v, color=_color(i), ls=":", lw=1.0)
+        ax.set_xlim(t[m][0], t[m][-1])
+        ax.grid(True, alpha=0.3)
+    if torque_limits is not None:
+        panels[0].plot([], [], color="0.3", ls=":", label="torque limits")
+    panels[0].set_ylabel("input torque $u$ [N m]")
+    panels[1].set_ylabel(f"$u$ [N m], first {first:g} s")
+    panels[1].set_xlabel("time [s]")
+    panels[0].legend(loc="best", fontsize=8, ncols=2 if u.shape[1] > 3 else 1)
+    panels[0].set_title(title, fontsize=10)
+    return _save(fig, path)
+
+
+def arm_points(robot, q) -> np.ndarray:
+    """The arm as a polyline: the base, every joint frame's origin, the end effector (k, 3)."""
+    import jax.numpy as jnp
+
+    frames = np.asarray(robot.link_frames(jnp.asarray(q, dtype=float)))
+    tool = np.asarray(robot.tool_frame(jnp.asarray(q, dtype=float)))
+    base = np.asarray(getattr(robot, "base", np.eye(4)))
+    pts = np.vstack([base[:3, 3], frames[:, :3, 3], tool[:3, 3]])
+    keep = np.ones(len(pts), dtype=bool)
+    keep[1:] = np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9
+    return pts[keep]
+
+
+def plot_arm(
+    traj: Trajectory,
+    robot,
+    path: Path,
+    instants=None,
+    title: str = "",
+) -> Path:
+    """3-D view: the arm at a few instants, the end-effector trail, the desired path.
+
+    000 Figure 5.5 (and 5.2 for the desired path, the red line).  The desired
+    path is the end effector of the reference ``q_d(t)``; the trail is the
+    simulated one.  ``instants`` default to 0 s, 0.1 s (the start-up transient)
+    and T/3, 2T/3, T.
+    """
+    import jax
+    import jax.numpy as jnp
+
+    t, q, ee = np.asarray(traj.t), np.asarray(traj.q), np.asarray(traj.ee)
+    qr = np.asarray(traj.q_ref)
+    if instants is None:
+        T = float(t[-1])
+        instants = [0.0, min(0.1, T), T / 3, 2 * T / 3, T]
+    idx = sorted({int(np.argmin(np.abs(t - s))) for s in instants})
+    fig = _new(6.4, 6.0)
+    ax = fig.add_subplot(projection="3d", computed_zorder=False)  # draw in the order added
+    ax.plot(*ee.T, color="0.1", lw=1.0, label="end-effector trail")
+    if np.all(np.isfinite(qr)):
+        from ..robots import end_effector_position
+
+        ref_ee = np.asarray(
+            jax.jit(jax.vmap(lambda x: end_effector_position(robot, x)))(jnp.asarray(qr))
+        )
+        ax.plot(*ref_ee.T, color="red", ls="--", lw=1.6, label="desired path")
+    shades = np.linspace(0.3, 1.0, len(idx))
+    for k, (i, a) in enumerate(zip(idx, shades)):
+        pts = arm_points(robot, q[i])
+        label = "arm at the marked times" if k == len(idx) - 1 else None
+        ax.plot(*pts.T, "-o", color=_color(0), alpha=float(a), lw=2.2, ms=3.5, label=label)
+        ax.text(*pts[-1], f" {t[i]:.2g} s", fontsize=7, color="0.2")
+    ax.scatter(*arm_points(robot, q[0])[0], color="k", marker="s", s=25)
+    allpts = np.vstack([ee, *(arm_points(robot, q[i]) for i in idx)])
+    centre = 0.5 * (allpts.max(axis=0) + allpts.min(axis=0))
+    half = 0.5 * float(np.max(allpts.max(axis=0) - allpts.min(axis=0))) + 0.02
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("X [m]")
+    ax.set_ylabel("Y [m]")
+    ax.set_zlabel("Z [m]")
+    ax.view_init(elev=20, azim=-35)
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title(title, fontsize=10)
+    return _save(fig, path)
+
+
+def write_figures(traj: Trajectory, robot, folder: Path, title: str = "") -> list[Path]:
+    """All figures of a run into ``folder``; their paths."""
+    folder = Path(folder)
+    names = tuple(getattr(robot, "joint_names", ()) or ())
+    T = float(np.asarray(traj.t)[-1])
+    out = [
+        plot_positions(traj, folder / "positions.png", title=title, joint_names=names),
+        plot_positions(
+            traj,
+            folder / "positions_first_second.png",
+            t_max=min(1.0, T),
+            title=f"{title} (first second)" if title else "first second",
+            joint_names=names,
+        ),
+        plot_errors(
+            traj, folder / "errors.png", zoom_from=min(1.0, 0.5 * T), title=title, joint_names=names
+        ),
+        plot_inputs(
+            traj, folder / "inputs.png", robot.torque_limits, title=title, joint_names=names
+        ),
+        plot_arm(traj, robot, folder / "arm3d.png", title=title),
+    ]
+    return out
