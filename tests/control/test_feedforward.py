@@ -186,3 +186,18 @@ def test_alpha_bound_pera3_thesis_reproduces_5_7():
     assert round(float(alpha[2]), 2) == 6.15
     assert round(float(alpha[1]), 2) == 1.72  # printed: 1.71
     assert math.floor(float(alpha[1]) * 100) / 100 == 1.71
+
+
+@pytest.mark.slow
+def test_alpha_bound_derived_pera3():
+    """The derived pera3 against (5.6)/(5.7) (docs/reproduction-pera5.md, PERA-3 table).
+
+    Gravity: exact (m1/3 + m2) g L1 + m2 g L2 / 3 = 7.74336 (the printed 6.17 + 1.57 rounds
+    each term).  gamma_2 is 14 times smaller than (5.6)'s 0.032: the derived M_22 is the
+    upper arm's spin about its own axis at the hanging pose (0.0039 kg m^2), the printed
+    one (m1 + m2) L1^2 + ... = 0.42 (the literal (2.28) Jacobian).
+    """
+    b = alpha_bound(get_robot("pera3"), CIRCLE_3, jnp.linspace(0.0, 15.0, 3001))
+    np.testing.assert_allclose(b["gravity"], [7.74336, 1.5696, 1.5696], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(b["gamma"], [0.0031870, 0.0022257, 0.0030867], rtol=0, atol=1e-7)
+    np.testing.assert_allclose(b["alpha"], [11.0234530, 1.7481743, 6.1473133], rtol=0, atol=1e-6)
