@@ -17,7 +17,9 @@ from armctl.sim import Plant, simulate, simulate_batch, stack
 TOL_LYAPUNOV_INCREASE = 1e-8
 #: continuous vs sampled-data at 200 Hz: max difference of joint positions after t = 1 s, rad.
 TOL_SAMPLED_200HZ = 5e-3
-GAINS_5_9 = dict(alpha=[11.0, 1.7, 6.0], beta=[40.0, 30.0, 30.0], Kc=[1.0, 2.0, 0.1], Rc=[0.4, 0.11, 0.5])
+GAINS_5_9 = dict(
+    alpha=[11.0, 1.7, 6.0], beta=[40.0, 30.0, 30.0], Kc=[1.0, 2.0, 0.1], Rc=[0.4, 0.11, 0.5]
+)
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +43,9 @@ def test_saturated_pbc_lyapunov_nonincreasing(circle_run):
 @pytest.mark.parametrize("law", ["pbc", "pd_pbc"])
 def test_other_pbc_laws_lyapunov_nonincreasing(thesis_model, law):
     if law == "pbc":
-        ctrl = PBC(robot=thesis_model, KI=[440.0, 51.0, 180.0], Kc=[1.0, 2.0, 0.1], Rc=[0.4, 0.11, 0.5])
+        ctrl = PBC(
+            robot=thesis_model, KI=[440.0, 51.0, 180.0], Kc=[1.0, 2.0, 0.1], Rc=[0.4, 0.11, 0.5]
+        )
     else:
         ctrl = PDPBC(robot=thesis_model, Kp=[100.0, 20.0, 40.0], Kd=[5.0, 2.0, 2.0])
     run = simulate(Plant(thesis_model), ctrl, CircleReference(), jnp.zeros(3), t1=10.0)
@@ -51,20 +55,38 @@ def test_other_pbc_laws_lyapunov_nonincreasing(thesis_model, law):
     assert err.max() < 0.05
 
 
-GAINS_5_14 = dict(alpha=[11.0, 2.0, 6.0], beta=[400.0, 100.0, 120.0], Kc=[30.0, 20.0, 200.0], Rc=[1e-4, 1e-5, 0.45])
+GAINS_5_14 = dict(
+    alpha=[11.0, 2.0, 6.0],
+    beta=[400.0, 100.0, 120.0],
+    Kc=[30.0, 20.0, 200.0],
+    Rc=[1e-4, 1e-5, 0.45],
+)
 
 
 def _heavier(model, factor=1.2):
     """The printed model with every inertia and gravity coefficient scaled (heavier links)."""
     names = ("m11", "m11s", "m13", "m22", "m33", "v1", "v2")
-    return eqx.tree_at(lambda m: tuple(getattr(m, k) for k in names), model, tuple(factor * getattr(model, k) for k in names))
+    return eqx.tree_at(
+        lambda m: tuple(getattr(m, k) for k in names),
+        model,
+        tuple(factor * getattr(model, k) for k in names),
+    )
 
 
 def test_heavier_plant_converges_with_experiment_gains(thesis_model):
     """20 % heavier links than the controller's model: with the experiment gains (5.14) the run
     converges to within 0.015 rad; the stiff beta = 400 needs a 1 ms step."""
     ctrl = SaturatedPBC(robot=thesis_model, **GAINS_5_14)
-    run = simulate(Plant(_heavier(thesis_model)), ctrl, CircleReference(), jnp.zeros(3), t1=20.0, dt=0.001, solver="rk4", save_every=5)
+    run = simulate(
+        Plant(_heavier(thesis_model)),
+        ctrl,
+        CircleReference(),
+        jnp.zeros(3),
+        t1=20.0,
+        dt=0.001,
+        solver="rk4",
+        save_every=5,
+    )
     t = np.asarray(run.t)
     err = np.abs(np.asarray(run.error))
     late = err[t > 10.0].max(axis=0)
@@ -76,7 +98,15 @@ def test_heavier_plant_with_simulation_gains_keeps_a_large_elbow_offset(thesis_m
     law is about d / K_c for a torque mismatch d, so 20 % extra elbow gravity (~0.3 N m) pulls
     q3 about 1 rad off the circle.  The run stays bounded (no divergence)."""
     ctrl = SaturatedPBC(robot=thesis_model, **GAINS_5_9)
-    run = simulate(Plant(_heavier(thesis_model)), ctrl, CircleReference(), jnp.zeros(3), t1=20.0, mode="sampled", solver="rk4")
+    run = simulate(
+        Plant(_heavier(thesis_model)),
+        ctrl,
+        CircleReference(),
+        jnp.zeros(3),
+        t1=20.0,
+        mode="sampled",
+        solver="rk4",
+    )
     t = np.asarray(run.t)
     late = np.abs(np.asarray(run.error))[t > 10.0].max(axis=0)
     assert late[2] > 0.5
@@ -93,7 +123,9 @@ def test_sampled_data_agrees_at_200hz_and_degrades_at_low_rate(thesis_model, cir
     qc = np.asarray(circle_run.q)
 
     def gap(rate):
-        run = simulate(plant, ctrl, ref, jnp.zeros(3), t1=20.0, mode="sampled", rate=rate, solver="rk4")
+        run = simulate(
+            plant, ctrl, ref, jnp.zeros(3), t1=20.0, mode="sampled", rate=rate, solver="rk4"
+        )
         ts = np.asarray(run.t)
         ref_q = np.stack([np.interp(ts, t, qc[:, j]) for j in range(3)], axis=1)
         return np.abs(np.asarray(run.q) - ref_q)[ts > 1.0].max()
@@ -108,9 +140,24 @@ def test_sampled_data_agrees_at_200hz_and_degrades_at_low_rate(thesis_model, cir
 
 def test_divergence_keeps_partial_run(thesis_model):
     """A destabilising sampled loop (5 Hz, stiff gains) stops with the finite part kept."""
-    ctrl = SaturatedPBC(robot=thesis_model, alpha=[11.0, 1.7, 6.0], beta=[400.0, 400.0, 400.0], Kc=[1.0, 2.0, 0.1], Rc=[40.0, 40.0, 40.0])
+    ctrl = SaturatedPBC(
+        robot=thesis_model,
+        alpha=[11.0, 1.7, 6.0],
+        beta=[400.0, 400.0, 400.0],
+        Kc=[1.0, 2.0, 0.1],
+        Rc=[40.0, 40.0, 40.0],
+    )
     with pytest.raises(SimulationDiverged) as info:
-        simulate(Plant(thesis_model), ctrl, CircleReference(), jnp.zeros(3), t1=20.0, mode="sampled", rate=5.0, solver="rk4")
+        simulate(
+            Plant(thesis_model),
+            ctrl,
+            CircleReference(),
+            jnp.zeros(3),
+            t1=20.0,
+            mode="sampled",
+            rate=5.0,
+            solver="rk4",
+        )
     part = info.value.partial
     assert part is not None and len(part) >= 1
     assert np.all(np.isfinite(np.asarray(part.q)))
@@ -118,7 +165,9 @@ def test_divergence_keeps_partial_run(thesis_model):
 
 
 def test_phase_switch_resets_controller_state(thesis_model):
-    ref = PhasedReference(phases=(SetPoint(q=[0.0, 0.0, 1.14]), CircleReference()), starts=(0.0, 5.0))
+    ref = PhasedReference(
+        phases=(SetPoint(q=[0.0, 0.0, 1.14]), CircleReference()), starts=(0.0, 5.0)
+    )
     ctrl = SaturatedPBC(robot=thesis_model, **GAINS_5_9)
     run = simulate(Plant(thesis_model), ctrl, ref, jnp.zeros(3), t1=6.0)
     t = np.asarray(run.t)
@@ -142,7 +191,9 @@ def test_batch_matches_single_runs(thesis_model):
 def test_velocity_controller_refused_on_position_only_plant(thesis_model):
     ctrl = PDPBC(robot=thesis_model, Kp=[10.0, 10.0, 10.0], Kd=[1.0, 1.0, 1.0])
     with pytest.raises(InputError, match="needs joint velocities"):
-        simulate(Plant(thesis_model, sensors="position"), ctrl, CircleReference(), jnp.zeros(3), t1=1.0)
+        simulate(
+            Plant(thesis_model, sensors="position"), ctrl, CircleReference(), jnp.zeros(3), t1=1.0
+        )
 
 
 def test_position_controller_never_sees_velocity(thesis_model):
@@ -157,21 +208,40 @@ def test_position_controller_never_sees_velocity(thesis_model):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ctrl = Spy(robot=thesis_model, **GAINS_5_9)
-    simulate(Plant(thesis_model), ctrl, CircleReference(), jnp.zeros(3), t1=0.02, mode="sampled", solver="rk4")
+    simulate(
+        Plant(thesis_model),
+        ctrl,
+        CircleReference(),
+        jnp.zeros(3),
+        t1=0.02,
+        mode="sampled",
+        solver="rk4",
+    )
     assert seen and set(seen) == {"PositionMeasurement"}
 
 
 def test_bad_initial_state_is_refused(thesis_model):
     ctrl = SaturatedPBC(robot=thesis_model, **GAINS_5_9)
     with pytest.raises(InputError, match="NaN"):
-        simulate(Plant(thesis_model), ctrl, CircleReference(), jnp.array([0.0, jnp.nan, 0.0]), t1=1.0)
+        simulate(
+            Plant(thesis_model), ctrl, CircleReference(), jnp.array([0.0, jnp.nan, 0.0]), t1=1.0
+        )
     with pytest.raises(InputError, match="3 entries"):
         simulate(Plant(thesis_model), ctrl, CircleReference(), jnp.zeros(2), t1=1.0)
 
 
 def test_joint_pd_baseline_holds_setpoint(thesis_model):
-    pd = JointPD(robot=thesis_model, Kp=[4.0, 40.0, 10.0], Kd=[0.5, 0.5, 1.0], gravity_compensation=True)
-    run = simulate(Plant(thesis_model, viscous=0.05), pd, SetPoint(q=[0.1, 0.1, 1.0]), jnp.zeros(3), t1=10.0, solver="rk4")
+    pd = JointPD(
+        robot=thesis_model, Kp=[4.0, 40.0, 10.0], Kd=[0.5, 0.5, 1.0], gravity_compensation=True
+    )
+    run = simulate(
+        Plant(thesis_model, viscous=0.05),
+        pd,
+        SetPoint(q=[0.1, 0.1, 1.0]),
+        jnp.zeros(3),
+        t1=10.0,
+        solver="rk4",
+    )
     err = np.abs(np.asarray(run.error))[-1]
     assert err.max() < 1e-3
     assert isinstance(eqx.filter(pd, eqx.is_array), JointPD)

@@ -12,6 +12,7 @@ here it is evaluated at every call.  It equals the inverse dynamics
 ``M qdd_d + C qd_d`` of the model (tested).
 """
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
@@ -51,6 +52,7 @@ def canonical_momentum_error(robot: AbstractRobot, q, p, ref: JointSample) -> Fl
     return psi(robot, q).T @ p - desired_canonical_momentum(robot, ref)
 
 
+@eqx.filter_jit
 def gamma_bound(robot: AbstractRobot, reference, t: Float[Array, " k"]) -> Float[Array, " n"]:
     """max_t |gamma_i(t)| over the sample times t (000 eq 5.6, 5.42)."""
     g = jax.vmap(lambda s: gamma(robot, reference.sample(s)))(jnp.asarray(t))
