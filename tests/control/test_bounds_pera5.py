@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 import armctl  # noqa: F401  (float64)
-from armctl.control import alpha_bound, gamma_bound
+from armctl.control import alpha_bound, gamma
+from armctl.hamiltonian import gyroscopic_matrix, psi
 from armctl.references import CircleReference
 from armctl.robots import AbstractRobot, DHRobot, get_robot, gravity_torque
 
@@ -197,18 +198,58 @@ def test_pera5_alpha_bound_vs_5_33_5_42_5_43(pera5):
     # The per-joint wrist limit 0.975 gives the thesis's alpha4 = alpha5 formula exactly:
     thesis_form = (WRIST_LIMIT - b["gravity"][3:].sum() - b["gamma"][3:].sum()) / 2
     assert b["alpha"][3:].mean() == pytest.approx(thesis_form, abs=1e-12)
+    # ... which the printed alpha4 = alpha5 = 0.85 (5.43)/(5.44) exceeds.  (5.39) itself,
+    # with |dV/dq4 +- dV/dq5| <= sqrt(2) m3 g L3 / 3 (test above), allows 0.882:
+    exact = (WRIST_LIMIT - math.sqrt(2) * c3 - b["gamma"][3:].sum()) / 2
+    assert exact == pytest.approx(0.88217, abs=1e-5)
+    assert b["alpha"][3] < THESIS_5_43[3] < exact
+
+
+def gamma_variants(robot, s):
+    """gamma by (5.34) as written, and by the variants tried to reproduce (5.42)."""
+    Ps = psi(robot, s.q)
+    P, P_dot = jax.jvp(
+        lambda q, qd: jnp.linalg.solve(psi(robot, q), qd), (s.q, s.qd), (s.qd, s.qdd)
+    )
+    M = robot.mass_matrix(s.q)
+    J_p = gyroscopic_matrix(robot, s.q, M @ s.qd)  # (2.23) with p = M qd, as (5.34) writes
+    J_P = gyroscopic_matrix(robot, s.q, P)  # with the canonical P instead
+
+    def back(v):
+        return jnp.linalg.solve(Ps.T, v)
+
+    return {
+        "5.34": gamma(robot, s),
+        "without J (4.9)": back(P_dot),
+        "J sign flipped": back(P_dot + J_p @ P),
+        "J(q, P)": back(P_dot - J_P @ P),
+        "M qdd only": M @ s.qdd,
+    }
+
+
+#: max_t |gamma_i| of each variant with Appendix G's M on the circle (5.41).
+APPENDIX_G_VARIANTS = {
+    "5.34": [0.00363654, 0.04289856, 0.00417841, 0.00604954, 6.88527e-5],
+    "without J (4.9)": [0.00363637, 0.04298095, 0.00363637, 0.00604954, 6.88527e-5],
+    "J sign flipped": [0.00363637, 0.04469451, 0.00539821, 0.00604954, 6.88527e-5],
+    "J(q, P)": [0.00449965, 0.04734809, 0.01431724, 0.00604954, 6.88527e-5],
+    "M qdd only": [0.00325982, 0.04247086, 0.00325982, 0.00487652, 6.67592e-5],
+}
 
 
 @pytest.mark.slow
 def test_appendix_g_model_gamma_vs_5_42(pera5):
-    g = np.asarray(
-        jax.jit(lambda t: gamma_bound(AppendixG("pera5-appg", pera5), CIRCLE_5, t))(T_CIRCLE)
-    )
-    np.testing.assert_allclose(
-        g, [0.00363654, 0.04289856, 0.00417841, 0.00604954, 6.88527e-5], rtol=1e-5, atol=0
-    )
+    robot = AppendixG("pera5-appendix-g", pera5)
+    runs = jax.jit(jax.vmap(lambda t: gamma_variants(robot, CIRCLE_5.sample(t))))(T_CIRCLE)
+    got = {k: np.max(np.abs(np.asarray(v)), axis=0) for k, v in runs.items()}
+    for name, want in APPENDIX_G_VARIANTS.items():
+        np.testing.assert_allclose(got[name], want, rtol=1e-5, atol=0, err_msg=name)
+    g = got["5.34"]
     assert float(f"{g[4]:.3g}") == THESIS_5_42[4]  # 6.89e-5: reproduced
     assert abs(g[1] - THESIS_5_42[1]) < 0.03 * THESIS_5_42[1]  # 0.0429 vs 0.044
+    # No variant gives all five printed values:
+    for v in got.values():
+        assert np.any(np.abs(np.round(v, 4)[:4] - THESIS_5_42[:4]) > 1e-4)
     # gamma_4 of (5.42) is m44 * a w^2, the wrist pitch's own inertia alone (see the docs)
     a, w = math.asin(0.5), 2 * math.pi / 15
     assert round((2 * M3 * L2**2 + I4 + I5) * a * w**2, 4) == THESIS_5_42[3]
