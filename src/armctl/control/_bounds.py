@@ -18,7 +18,7 @@ from ._feedforward import gamma_bound
 #: Projected gradient ascent in gravity_bound: fixed step size and number of steps.
 #: A weakly coupled joint converges slowly (PERA-5's wrist bends |dV/dq2| by only
 #: m3 g L3 / 3 = 0.13 N m, a contraction of about 1 - STEP * 0.13 per step); 200 steps
-#: left |dV/dq2| and |dV/dq3| 5e-4 N m short of their maximum, 2000 reach it to 1e-12.
+#: left |dV/dq2| 5e-4 N m short of its maximum 1.41264, 2000 reach it to 1e-12.
 STEP = 0.05
 ASCENT_STEPS = 2000
 
