@@ -13,6 +13,7 @@ Integration: diffrax Dopri8 with rtol = atol = 1e-12 over 10 s, from a random st
 import diffrax
 import jax
 import jax.numpy as jnp
+import numpy as np
 import pytest
 
 from _dynamics_helpers import configurations, fast_jit, max_abs, velocities
@@ -31,10 +32,13 @@ T_END = 10.0
 U_AMPLITUDE = 0.1
 
 
-def input_torque(t, n):
-    """A smooth input: two incommensurate sines per joint, a different phase on each."""
-    k = jnp.arange(1, n + 1, dtype=float)
-    return 0.6 * jnp.sin(1.3 * t + 0.9 * k) + 0.4 * jnp.cos(0.37 * k * t + 0.2 * k)
+def input_torque(t, n, seed=45):
+    """A random smooth input: per joint, a sum of three sines of random frequency and phase."""
+    rng = np.random.default_rng(seed)
+    freq = jnp.asarray(rng.uniform(0.3, 2.0, size=(3, n)))  # rad/s
+    phase = jnp.asarray(rng.uniform(0.0, 2 * np.pi, size=(3, n)))
+    weight = jnp.asarray([0.5, 0.3, 0.2])
+    return weight @ jnp.sin(freq * t + phase)
 
 
 def energy_run(robot, q0, p0, amplitude):
