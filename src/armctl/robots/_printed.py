@@ -81,6 +81,8 @@ class PrintedPera3(AbstractRobot):
 
     name: str = eqx.field(static=True)
     kinematics: DHRobot
+    joint_limits: Float[Array, "3 2"]
+    torque_limits: Float[Array, " 3"]
     m11: Float[Array, ""]
     m11s: Float[Array, ""]
     m13: Float[Array, ""]
@@ -89,14 +91,6 @@ class PrintedPera3(AbstractRobot):
     v1: Float[Array, ""]
     v2: Float[Array, ""]
     summary: str = eqx.field(static=True, default="")
-
-    @property
-    def joint_limits(self):
-        return self.kinematics.joint_limits
-
-    @property
-    def torque_limits(self):
-        return self.kinematics.torque_limits
 
     @property
     def joint_names(self):
@@ -130,6 +124,8 @@ def printed_pera3(kinematics: DHRobot) -> PrintedPera3:
     return PrintedPera3(
         name="pera3-thesis",
         kinematics=kinematics,
+        joint_limits=kinematics.joint_limits,
+        torque_limits=kinematics.torque_limits,
         **{k: jnp.asarray(v) for k, v in coeffs.items()},
         **{k: jnp.asarray(v) for k, v in PRINTED_POTENTIAL.items()},
         summary="PERA 3 DoF, the thesis's printed numeric model (Appendix E Psi, eq 3.5/3.6)",
