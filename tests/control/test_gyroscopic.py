@@ -309,13 +309,22 @@ def test_joint_gyroscopic_control_is_a1(planar2):
     np.testing.assert_allclose(_controller_torque(ctrl, q, qd), expect, rtol=1e-12, atol=1e-14)
 
 
-# ---------------------------------------------------------------- closed loop: Figure 3.7(a)
+# ---------------------------------------------------------------- closed loop
+# One test per batched run: under pytest-xdist a module fixture is built once per worker
+# that needs it, and each batch costs a ~20 s compile.
 
 
-@pytest.fixture(scope="module")
-def k_sweep(planar2):
-    """Figure 3.7(a): tanh APE K_p = 3I, C_d = 0.5I, lambda = 5, rho = 100, k in {0, 20, 60, 100}."""
+def test_fig37a_k_sweep(planar2):
+    """Figure 3.7(a): tanh APE K_p = 3I, C_d = 0.5I, lambda = 5, rho = 100, k in {0, 20, 60, 100}.
+
+    * the start is the thesis's x(t0) = (0.21, -0.32) m;
+    * gyroscopic forces straighten the path: the max deviation from the segment falls
+      monotonically with k, over the whole run and on the approach (L622);
+    * the reach converges (Theorem 3.2) and the storage function never increases;
+    * the recorded q_dot^T tau_g is zero to rounding at every sample.
+    """
     x0 = np.asarray(PlanarPosition()(planar2, jnp.asarray(Q0_FIG37)))
+    np.testing.assert_allclose(x0, [0.21, -0.32], atol=1e-12)
     field = rectilinear_field(x0, XBAR_FIG37, 100.0)
     pot = LogCoshPotential(XBAR_FIG37, 3.0, 5.0)
     ctrls = stack(
@@ -327,106 +336,70 @@ def k_sweep(planar2):
     run = simulate_batch(
         Plant(planar2), ctrls, None, jnp.asarray(Q0_FIG37), t1=10.0, dt=0.01, solver="rk4"
     )
-    return x0, run
-
-
-def test_fig37a_start_is_the_thesis_start(k_sweep):
-    x0, _ = k_sweep
-    np.testing.assert_allclose(x0, [0.21, -0.32], atol=1e-12)
-
-
-def test_fig37a_gyroscopic_force_straightens_the_path(k_sweep):
-    """Max deviation from the segment x0 -> xbar falls monotonically with k (001 L622)."""
-    x0, run = k_sweep
+    # straighter with k
     seg = Segment(x0, XBAR_FIG37)
     dev = np.asarray(max_path_deviation(run.ee, seg))
     assert np.all(np.diff(dev) < 0), dev
     assert dev[-1] < 0.5 * dev[0], dev
-    # on the approach (before first coming within 5 cm of the target) k = 100 keeps to the line
     t = np.asarray(run.t[0])
-    arrive = [
-        t[np.argmax(np.linalg.norm(np.asarray(e)[:, :2] - XBAR_FIG37, axis=1) < 0.05)]
-        for e in run.ee
-    ]
+    dist = np.linalg.norm(np.asarray(run.ee)[..., :2] - XBAR_FIG37, axis=-1)
+    arrive = [t[np.argmax(d < 0.05)] for d in dist]  # first time within 5 cm of the target
     approach = np.array([float(max_path_deviation(e, seg, t, a)) for e, a in zip(run.ee, arrive)])
     assert np.all(np.diff(approach) < 0), approach
-    assert approach[-1] < 0.01 < approach[0], approach
-
-
-def test_fig37a_reach_converges(k_sweep):
-    """Theorem 3.2: x -> xbar with or without the gyroscopic term; V never increases."""
-    _, run = k_sweep
+    assert approach[-1] < 0.01 < approach[0], approach  # k = 100: on the line to 1 cm
+    # the reach converges
     assert np.all(np.isnan(np.asarray(run.diverged_at)))
     assert np.all(np.asarray(final_distance(run.ee, XBAR_FIG37)) < 0.005)
     assert np.all(np.isfinite(np.asarray(reach_time(run.t, run.ee, XBAR_FIG37, 0.015))))
     L = np.asarray(run.lyapunov)
     assert np.max(np.diff(L, axis=1)) <= TOL_LYAPUNOV_INCREASE
     assert np.all(L[:, -1] < 1e-2 * L[:, 0])
-
-
-def test_fig37a_gyroscopic_term_did_no_work_at_any_sample(k_sweep):
-    _, run = k_sweep
+    # no work
     w = np.asarray(run.work_checks)
-    assert w.shape == (len(K_SWEEP), len(run.t[0]), 1)
+    assert w.shape == (len(K_SWEEP), len(t), 1)
     assert np.max(np.abs(w)) <= WORK_ATOL_RUN
     assert np.all(w[0] == 0.0)  # k = 0
 
 
-# ---------------------------------------------------------------- closed loop: Appendix A
-
-
-KG_SWEEP = (0.5, 1.0, 2.0, 4.0)
-#: Appendix A set-up (the thesis gives none): a unit desired joint velocity at 45 deg and
-#: an initial velocity of 1 rad/s along joint 1 (45 deg off), from the stretched-out arm.
-QBAR_DOT_A = (1 / np.sqrt(2), 1 / np.sqrt(2))
+#: Table A.1 of 001: theta oscillation bounds after 20 s (deg) for k_g = 0.5, 1, 2, 4, 20.
+KG_SWEEP = (0.5, 1.0, 2.0, 4.0, 20.0)
+TABLE_A1 = ((-20.02, 13.65), (-9.14, 7.66), (-4.38, 4.02), (-2.14, 2.05), (-0.42, 0.42))
+#: The thesis does not state the set-up of Figure A.2.  qbar_dot = (0.2, 0.2) rad/s with
+#: qdot(0) = (1, 0) rad/s from q(0) = 0 reproduces every bound of Table A.1 to 0.06 deg
+#: (the band scales as 1 / (k_g |qbar_dot|), and is insensitive to q(0), |qdot(0)|).
+QBAR_DOT_A = (0.2, 0.2)
 QD0_A = (1.0, 0.0)
-#: the turning rate of (A.1) is about k_g |qbar| |qdot| / lambda_min(M) (150 /s at k_g = 4):
-#: RK4 at 5 ms resolves it up to k_g = 4.  Table A.1's k_g = 20 needs a step under ~1 ms and
-#: is left to the planar2-joint-gyro scenario.
-DT_A = 0.005
-#: relative drift of H over 30 s; almost all of it is RK4 error in the first 10 ms, while
-#: the 45 deg initial error is turned at up to 150 /s (k_g = 4)
-TOL_ENERGY_A = 5e-4
+TOL_TABLE_A1_DEG = 0.1
+#: RK4 at 5 ms: energy drift of the horizontal arm over 30 s, relative, for k_g <= 4 (the
+#: k_g = 20 member turns the velocity at ~200 /s and drifts 1e-3; its band is unaffected).
+TOL_ENERGY_A = 1e-5
 
 
-@pytest.fixture(scope="module")
-def kg_sweep(planar2):
+def test_appendix_a_kg_sweep(planar2):
+    """Appendix A, (A.1) for k_g in {0.5, 1, 2, 4, 20} (Table A.1).
+
+    * after 20 s theta oscillates about 0 in a band that narrows as 1/k_g;
+    * the bands are those of Table A.1 (with the set-up above);
+    * kinetic energy is conserved and q_dot^T tau_g = 0 at every sample.
+    """
     # the horizontal arm's joints turn freely; widen the description's +-2 pi limits so the
-    # divergence check does not stop the 30 s of continuous rotation
+    # divergence check does not stop 30 s of continuous rotation
     arm = planar2.replace(joint_limits=jnp.array([[-1e3, 1e3]] * 2))
     ctrls = stack([JointGyroscopicControl(arm, QBAR_DOT_A, kg) for kg in KG_SWEEP])
-    return simulate_batch(
-        Plant(arm),
-        ctrls,
-        None,
-        jnp.zeros(2),
-        jnp.asarray(QD0_A),
-        t1=30.0,
-        dt=DT_A,
-        solver="rk4",
-        save_every=2,
+    run = simulate_batch(
+        Plant(arm), ctrls, None, jnp.zeros(2), jnp.asarray(QD0_A), t1=30.0, dt=0.005, solver="rk4"
     )
-
-
-def test_appendix_a_band_narrows_with_kg(kg_sweep):
-    """Table A.1: after 20 s theta oscillates in a band that shrinks ~ 1/k_g."""
-    run = kg_sweep
     theta = direction_error_deg(run.qd, np.asarray(QBAR_DOT_A))
+    np.testing.assert_allclose(np.asarray(theta)[:, 0], -45.0, atol=1e-9)  # initial error
     lo, hi = (np.asarray(a) for a in oscillation_band_deg(run.t, theta, after=20.0))
     width = hi - lo
     assert np.all(np.diff(width) < 0), width
     assert np.all(lo < 0) and np.all(hi > 0)  # it oscillates about the desired direction
-    # the product k_g * width is nearly constant (Table A.1 gives 8.4 deg for the half-width)
     prod = np.asarray(KG_SWEEP) * width
-    assert np.ptp(prod) < 0.1 * np.mean(prod), prod
-    # initial error was 45 deg
-    np.testing.assert_allclose(np.asarray(theta)[:, 0], -45.0, atol=1e-9)
-
-
-def test_appendix_a_kinetic_energy_is_conserved(kg_sweep):
-    """Gravity-free arm + a gyroscopic torque only: H constant, q_dot^T tau_g = 0 every sample."""
-    run = kg_sweep
-    E = np.asarray(run.energy)
+    assert np.ptp(prod) < 0.1 * np.mean(prod), prod  # ~ 1/k_g
+    np.testing.assert_allclose(np.stack([lo, hi], 1), TABLE_A1, atol=TOL_TABLE_A1_DEG)
+    # energy and work
+    E = np.asarray(run.energy)[:4]
     assert np.max(np.abs(E - E[:, :1])) < TOL_ENERGY_A * E[0, 0]
     assert np.max(np.abs(np.asarray(run.work_checks))) <= WORK_ATOL_RUN
     assert np.all(np.isnan(np.asarray(run.diverged_at)))
