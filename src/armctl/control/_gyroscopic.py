@@ -30,6 +30,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from ..errors import InputError
+from ..references._fields import AbstractVelocityField
 from ..robots._dynamics import coriolis_matrix, gravity_torque
 from ..robots._robot import AbstractRobot
 from ._base import AbstractController
@@ -69,7 +70,7 @@ class TaskGyroscopic(AbstractGyroscopicTerm):
     """
 
     robot: AbstractRobot
-    field: eqx.Module
+    field: AbstractVelocityField
     k: Float[Array, ""] = eqx.field(converter=_vec)
     task: AbstractTaskMap | None = None
 
