@@ -72,6 +72,7 @@ example::
 """
 
 from . import _phased as _phased  # registers the "phased" reference  # noqa: F401
+from . import _task_space as _task_space  # registers transpose_jacobian, joint_gyroscopic, none  # noqa: F401
 from ._build import Setup as Setup
 from ._build import build as build
 from ._build import saturation_warnings as saturation_warnings

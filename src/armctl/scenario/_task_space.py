@@ -1,0 +1,329 @@
+"""Scenario types of thesis 001: transpose-Jacobian control, gyroscopic forces, no joint reference.
+
+Registers the controller types ``transpose_jacobian`` and ``joint_gyroscopic`` and the
+reference type ``none`` (task-space laws hold their own targets).  A path is declared
+in the ``[controller]`` table, without Python::
+
+    [controller]
+    type = "transpose_jacobian"
+    task = "position"          # position (planar x, y) | position3d | pose (x1, x2, theta)
+    potential = "logcosh"      # quadratic (3.2) | logcosh (3.6)
+    target = [0.39, 0.204]     # xbar (task coordinates)
+    Kp = [3, 3]                # task-space gain (diagonal as a list)
+    lambda = 5                 # logcosh only
+    Cd = [0.5, 0.5]            # joint damping (per joint)
+    gyro_gain = 100            # k_p^g of (3.13); 0: no gyroscopic term
+    field = "line"             # line | circle | ellipse | none
+    start_q = [-1.5708, 1.5708]  # line: start at x(start_q) (or start = [x, y])
+    rho = 100
+
+    [reference]
+    type = "none"
+
+An ellipse from a start to a target: ``field = "ellipse"``, ``centre``, ``semi_axes``,
+``angle`` (the a-axis, rad), ``alpha``, ``beta``.  :func:`path_metrics` gives the
+task-space numbers of a run (``max_path_deviation_m`` against the field's curve,
+``final_distance_m``, ``reach_time_s``, ``max_abs_torque``, and for poses
+``max_orientation_error_deg``); :func:`path_figure` the paths over the field.
+"""
+
+from typing import Any
+
+import jax.numpy as jnp
+import numpy as np
+
+from ..analysis._path import (
+    Circle,
+    SampledCurve,
+    Segment,
+    final_distance,
+    max_abs_torque,
+    max_orientation_error_deg,
+    max_path_deviation,
+    reach_time,
+)
+from ..control import (
+    JointGyroscopicControl,
+    LogCoshPotential,
+    PlanarPose,
+    PlanarPosition,
+    Position3D,
+    QuadraticPotential,
+    TaskGyroscopic,
+    TransposeJacobian,
+)
+from ..errors import InputError
+from ..references import circle_field, ellipse_field, rectilinear_field
+from ._registry import (
+    ControllerType,
+    ReferenceType,
+    Table,
+    matrix,
+    register_controller,
+    register_reference,
+)
+from ._schema import Key
+
+TASKS = {"position": PlanarPosition, "position3d": Position3D, "pose": PlanarPose}
+FIELDS = ("none", "line", "circle", "ellipse")
+#: ``reach_time_s`` tolerance: the 2-DoF experiment's "within 1.5 cm" (001 section 3.3).
+REACH_TOL = 0.015
+
+
+def _task(c: Table):
+    if c["task"] == "pose":
+        return PlanarPose(theta_center=float(c["target"][2]) if len(c["target"]) == 3 else 0.0)
+    return TASKS[c["task"]]()
+
+
+def _need(c: Table, *names: str, why: str) -> None:
+    missing = [n for n in names if c.get(n) is None]
+    if missing:
+        raise InputError(f"{why} needs {', '.join(repr(n) for n in missing)}")
+
+
+def _field(model, c: Table, task, dim: int):
+    kind = c["field"]
+    if kind == "line":
+        if c.get("start") is None and c.get("start_q") is None:
+            raise InputError("field 'line' needs 'start' (task coordinates) or 'start_q' (joints)")
+        start = (
+            np.asarray(c["start"], dtype=float)
+            if c.get("start") is not None
+            else np.asarray(task(model, jnp.asarray(c["start_q"], dtype=float)))
+        )
+        if start.shape != (dim,):
+            raise InputError(f"'start' must have {dim} entries for task '{c['task']}'")
+        return rectilinear_field(start, np.asarray(c["target"], dtype=float), c["rho"])
+    if dim != 2:
+        raise InputError(f"field '{kind}' is planar; task '{c['task']}' has {dim} coordinates")
+    if kind == "circle":
+        _need(c, "centre", "radius", why="field 'circle'")
+        return circle_field(c["centre"], c["radius"], c["alpha"], c["beta"])
+    _need(c, "centre", "semi_axes", why="field 'ellipse'")
+    if len(c["semi_axes"]) != 2:
+        raise InputError("'semi_axes' must have 2 entries (a, b)")
+    return ellipse_field(c["centre"], c["semi_axes"], c["alpha"], c["beta"], angle=c["angle"])
+
+
+def _build_tj(model, c: Table) -> TransposeJacobian:
+    task = _task(c)
+    dim = task.dim
+    target = np.asarray(c["target"], dtype=float)
+    if target.shape != (dim,):
+        raise InputError(f"'target' must have {dim} entries for task '{c['task']}'")
+    Kp = matrix(c["Kp"])
+    if c["potential"] == "logcosh":
+        _need(c, "lambda", why="potential 'logcosh'")
+        if Kp.ndim == 2 and not np.allclose(Kp, np.diag(np.diag(Kp))):
+            raise InputError("potential 'logcosh' takes a diagonal Kp (a list)")
+        pot = LogCoshPotential(target, np.diag(Kp), c["lambda"])
+    else:
+        pot = QuadraticPotential(target, Kp)
+    gyro = ()
+    if c["field"] != "none" and c["gyro_gain"] != 0.0:
+        field = _field(model, c, task, dim)
+        gyro = (TaskGyroscopic(model, field, c["gyro_gain"]),)
+    elif c["field"] == "none" and c["gyro_gain"] != 0.0:
+        raise InputError("'gyro_gain' needs a 'field' (line, circle or ellipse)")
+    return TransposeJacobian(
+        model,
+        pot,
+        matrix(c["Cd"]),
+        task=task,
+        gyroscopic=gyro,
+        gravity_compensation=c["gravity_compensation"],
+    )
+
+
+def controller_field(model, c: Table):
+    """The velocity field a ``transpose_jacobian`` table declares (also with gyro_gain = 0)."""
+    if c["field"] == "none":
+        return None
+    task = _task(c)
+    return _field(model, c, task, task.dim)
+
+
+_TJ_KEYS = {
+    "task": Key(
+        "str",
+        default="position",
+        choices=tuple(TASKS),
+        doc="task coordinates: position (planar x, y), position3d, pose (x1, x2, theta; 001 4.3)",
+    ),
+    "potential": Key(
+        "str",
+        default="quadratic",
+        choices=("quadratic", "logcosh"),
+        doc="artificial potential: quadratic (001 eq 3.2) or logcosh (3.6)",
+    ),
+    "target": Key("vector", required=True, doc="task-space target xbar (m; rad for theta)"),
+    "Kp": Key("matrix", required=True, doc="task-space stiffness K_p (diagonal as a list)"),
+    "lambda": Key("number", positive=True, doc="log-cosh steepness lambda, 1/m (logcosh only)"),
+    "Cd": Key("matrix", required=True, per_joint=True, doc="joint damping C_d, N m s/rad"),
+    "gravity_compensation": Key("bool", default=True, doc="add N(q) (001 eq 3.1)"),
+    "gyro_gain": Key("number", default=0.0, doc="gyroscopic gain k_p^g of (3.13); 0: none"),
+    "field": Key("str", default="none", choices=FIELDS, doc="desired velocity field (path)"),
+    "start": Key("vector", doc="line field: start x(t0) in task coordinates"),
+    "start_q": Key("vector", per_joint=True, doc="line field: start x(start_q) (joints, rad)"),
+    "rho": Key("number", default=100.0, positive=True, doc="line field sharpness rho (3.14)"),
+    "centre": Key("vector", doc="circle/ellipse centre, m"),
+    "radius": Key("number", positive=True, doc="circle radius r, m (3.17)"),
+    "semi_axes": Key("vector", positive=True, doc="ellipse semi-axes (a, b), m"),
+    "angle": Key("number", default=0.0, doc="ellipse: angle of the a-axis, rad"),
+    "alpha": Key("number", default=100.0, doc="circle/ellipse attraction alpha (3.17)"),
+    "beta": Key("number", default=5.0, doc="circle/ellipse circulation beta, > 0 CCW (3.17)"),
+}
+
+_JG_KEYS = {
+    "qbar_dot": Key("vector", required=True, per_joint=True, doc="desired joint velocity, rad/s"),
+    "kg": Key("number", required=True, positive=True, doc="gyroscopic gain k_g (001 eq A.1)"),
+    "coriolis_compensation": Key(
+        "bool", default=False, doc="add C(q, qd) qbar_dot (cancels the last term of A.2)"
+    ),
+}
+
+
+def _build_jg(model, c: Table) -> JointGyroscopicControl:
+    return JointGyroscopicControl(
+        model,
+        np.asarray(c["qbar_dot"], dtype=float),
+        c["kg"],
+        coriolis_compensation=c["coriolis_compensation"],
+    )
+
+
+def _register() -> None:
+    from ._registry import CONTROLLERS, REFERENCES
+
+    if "transpose_jacobian" not in CONTROLLERS:
+        register_controller(
+            "transpose_jacobian",
+            ControllerType(
+                build=_build_tj,
+                keys=_TJ_KEYS,
+                doc="transpose-Jacobian control (001 eq 3.1) + gyroscopic force (3.13)/(4.5)",
+            ),
+        )
+    if "joint_gyroscopic" not in CONTROLLERS:
+        register_controller(
+            "joint_gyroscopic",
+            ControllerType(
+                build=_build_jg,
+                keys=_JG_KEYS,
+                doc="joint-space gyroscopic control (001 eq A.1), needs velocities",
+            ),
+        )
+    if "none" not in REFERENCES:
+        register_reference(
+            "none",
+            ReferenceType(
+                build=lambda n, r: None,
+                keys={},
+                doc="no joint reference (task-space laws hold their own targets)",
+            ),
+        )
+
+
+_register()
+
+
+# ---------------------------------------------------------------- results of a run
+
+
+def _path_of(field, c: Table):
+    if field is None:
+        return None
+    if c["field"] == "line":
+        curve = np.asarray(field.curve(2))
+        return Segment(curve[0][:2], curve[-1][:2])
+    if c["field"] == "circle":
+        return Circle(c["centre"], c["radius"])
+    return SampledCurve(np.asarray(field.curve(2000)), closed=True)
+
+
+def path_metrics(model, table: Table, traj, tol: float = REACH_TOL) -> dict[str, Any]:
+    """Task-space metrics of a ``transpose_jacobian`` run (issue 4's ``metrics.json`` keys).
+
+    ``max_path_deviation_m``: max distance of the end effector from the declared path
+    (segment, circle, or the sampled ellipse) in the plane; ``final_distance_m``,
+    ``reach_time_s`` (settling within ``tol``), ``max_abs_torque`` (N m), and for the
+    pose task ``max_orientation_error_deg``.  ``max_abs_work_check`` is
+    ``max |qdot^T tau_g|`` over the run (W).
+    """
+    target = np.asarray(table["target"], dtype=float)
+    pos = target[:2] if table["task"] != "position3d" else target
+    path = _path_of(controller_field(model, table), table)
+    out: dict[str, Any] = {
+        "max_path_deviation_m": float(max_path_deviation(traj.ee, path)) if path else None,
+        "final_distance_m": float(final_distance(traj.ee, pos)),
+        "reach_time_s": float(reach_time(traj.t, traj.ee, pos, tol)),
+        "reach_tolerance_m": tol,
+        "max_abs_torque": float(max_abs_torque(traj.u)),
+    }
+    if table["task"] == "pose":
+        out["max_orientation_error_deg"] = float(
+            max_orientation_error_deg(traj.ee_rotation, target[2])
+        )
+    w = np.asarray(traj.work_checks)
+    out["max_abs_work_check"] = float(np.max(np.abs(w))) if w.size else 0.0
+    return out
+
+
+def path_figure(model, table: Table, trajectories, labels=(), path=None):
+    """The end-effector path(s) over the declared field (or the straight line to the target)."""
+    from ..plotting._fields import plot_paths_over_field, save_paths_over_field
+
+    field = controller_field(model, table)
+    if field is None:  # plain TJ: show the straight-line field it would follow
+        task = _task(table)
+        start = np.asarray(trajectories[0].ee)[0, : task.dim]
+        if task.dim == 3 and table["task"] == "pose":
+            start = np.asarray(task(model, trajectories[0].q[0]))
+        field = rectilinear_field(start, np.asarray(table["target"], dtype=float), 100.0)
+    paths = [np.asarray(tr.ee) for tr in trajectories]
+    kw = dict(labels=labels, target=np.asarray(table["target"])[:2])
+    if path is None:
+        return plot_paths_over_field(field, paths, **kw)
+    return save_paths_over_field(path, field, paths, **kw)
+
+
+#: Appendix A: the direction-error band is read after this time (001 Table A.1), s.
+BAND_AFTER = 20.0
+
+
+def direction_metrics(table: Table, traj, after: float = BAND_AFTER) -> dict[str, Any]:
+    """``joint_gyroscopic`` runs: the band of theta = angle(qdot, qbar_dot) after ``after`` s."""
+    from ..analysis._path import direction_error_deg, oscillation_band_deg
+
+    theta = direction_error_deg(traj.qd, np.asarray(table["qbar_dot"], dtype=float))
+    lo, hi = oscillation_band_deg(traj.t, theta, after)
+    w = np.asarray(traj.work_checks)
+    return {
+        "theta_band_after_s": after,
+        "theta_min_deg": float(lo),
+        "theta_max_deg": float(hi),
+        "max_abs_work_check": float(np.max(np.abs(w))) if w.size else 0.0,
+    }
+
+
+def task_space_report(model, table: Table, traj, out=None) -> dict[str, Any] | None:
+    """The extra metrics of this module's controller types (None for other types).
+
+    With ``out`` (a folder) a ``transpose_jacobian`` run also gets ``path.png``: the
+    end-effector path over the declared velocity field.  For ``armctl run``::
+
+        extra = task_space_report(scn.model, d["controller"], traj, out)
+        if extra: record.update(extra)
+    """
+    kind = table.get("type")
+    if kind == "transpose_jacobian":
+        metrics = path_metrics(model, table, traj)
+        if out is not None and len(traj) >= 2:
+            from pathlib import Path
+
+            path_figure(model, table, [traj], labels=["end effector"], path=Path(out) / "path.png")
+        return metrics
+    if kind == "joint_gyroscopic":
+        return direction_metrics(table, traj)
+    return None
