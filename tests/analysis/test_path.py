@@ -4,7 +4,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from armctl.analysis._path import (
+from armctl.analysis import (
     Circle,
     SampledCurve,
     Segment,

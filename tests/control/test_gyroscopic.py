@@ -10,7 +10,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from armctl.analysis._path import (
+from armctl.analysis import (
     Segment,
     direction_error_deg,
     final_distance,

@@ -206,7 +206,7 @@ def test_bad_fields_are_refused():
 
 
 def test_quiver_helper_writes_a_png(tmp_path):
-    from armctl.plotting._fields import plot_field, save_paths_over_field
+    from armctl.plotting import plot_field, save_paths_over_field
 
     field = rectilinear_field((0.21, -0.32), (0.39, 0.204), 100.0)
     path = (

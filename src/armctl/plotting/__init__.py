@@ -4,6 +4,10 @@ Plotting is a leaf: it reads a :class:`~armctl.sim.Trajectory` (and, for the 3-D
 view, the robot's kinematics) and nothing depends on it.
 """
 
+from ._fields import field_grid as field_grid
+from ._fields import plot_field as plot_field
+from ._fields import plot_paths_over_field as plot_paths_over_field
+from ._fields import save_paths_over_field as save_paths_over_field
 from ._figures import arm_points as arm_points
 from ._figures import plot_arm as plot_arm
 from ._figures import plot_errors as plot_errors
