@@ -33,11 +33,15 @@ def robot_names() -> list[str]:
 
 @cache
 def get_robot(name: str) -> AbstractRobot:
-    """A built-in robot by name, or a robot description file by path (``*.toml``)."""
+    """A built-in robot by name, or a robot file by path (``*.toml``, or ``*.urdf``)."""
     if name in _SPECIAL:
         return _SPECIAL[name]()
     if name in _data_names():
         return load_robot_file(_data_file(name))
     if name.endswith(".toml") and Path(name).exists():
         return load_robot_file(name)
+    if name.endswith(".urdf") and Path(name).exists():
+        from ._urdf import load_urdf
+
+        return load_urdf(name)
     raise unknown("robot", name, robot_names())
