@@ -13,7 +13,9 @@ _jax.config.update("jax_enable_x64", True)
 
 # Persistent XLA compilation cache: a second ``armctl run`` of the same scenario skips
 # compilation.  ARMCTL_CACHE_DIR="" turns it off; the default is ~/.cache/armctl/xla.
-_cache = _os.environ.get("ARMCTL_CACHE_DIR", _os.path.join(_os.path.expanduser("~"), ".cache", "armctl", "xla"))
+_cache = _os.environ.get(
+    "ARMCTL_CACHE_DIR", _os.path.join(_os.path.expanduser("~"), ".cache", "armctl", "xla")
+)
 if _cache:
     _jax.config.update("jax_compilation_cache_dir", _cache)
     _jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)

@@ -230,9 +230,16 @@ def cmd_run(args: argparse.Namespace) -> int:
         "armctl_version": __version__,
         "scenario": d,
     }
+    from ..scenario._task_space import task_space_report
+
+    extra = task_space_report(scn.model, d["controller"], traj, None if args.no_plots else out)
+    if extra:
+        record.update(extra)
     _write_npz(out / "trajectory.npz", traj)
     _write_json(out / "metrics.json", record)
     written = list(RESULT_FILES)
+    if extra and (out / "path.png").exists():
+        written.append("path.png")
     if not args.no_plots and len(traj) >= 2:
         from ..plotting import write_figures
 

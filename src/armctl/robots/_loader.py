@@ -25,6 +25,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -218,14 +220,19 @@ def robot_from_dict(data: dict, source: str = "<dict>") -> DHRobot:
     return robot
 
 
+@eqx.filter_jit
+def _batched_mass_matrix(robot: DHRobot, qs):
+    return jax.vmap(robot.mass_matrix)(qs)
+
+
 def check_mass_matrix(robot: DHRobot, samples: int = 8) -> None:
     """Refuse a description whose M(q) is not positive definite inside its joint limits."""
     rng = np.random.default_rng(0)
     lo, hi = np.asarray(robot.joint_limits).T
     lo, hi = np.maximum(lo, -math.pi), np.minimum(hi, math.pi)
-    qs = [0.5 * (lo + hi)] + [rng.uniform(lo, hi) for _ in range(samples)]
-    for q in qs:
-        M = np.asarray(robot.mass_matrix(jnp.asarray(q)))
+    qs = np.stack([0.5 * (lo + hi)] + [rng.uniform(lo, hi) for _ in range(samples)])
+    Ms = np.asarray(_batched_mass_matrix(robot, jnp.asarray(qs)))
+    for q, M in zip(qs, Ms):
         eig = np.linalg.eigvalsh(M)
         if not np.all(np.isfinite(M)) or eig[0] <= 1e-12 * max(1.0, eig[-1]):
             raise DescriptionError(

@@ -1,5 +1,7 @@
 """Closed-loop simulation: plants, solvers, ``simulate`` and its :class:`Trajectory`."""
 
+from ._batch import simulate_batch as simulate_batch
+from ._batch import stack as stack
 from ._plant import Plant as Plant
 from ._simulate import SimConfig as SimConfig
 from ._simulate import simulate as simulate
@@ -7,4 +9,3 @@ from ._solvers import RK4 as RK4
 from ._solvers import SOLVERS as SOLVERS
 from ._solvers import get_solver as get_solver
 from ._trajectory import Trajectory as Trajectory
-from ._batch import simulate_batch as simulate_batch, stack as stack

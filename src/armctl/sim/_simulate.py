@@ -67,7 +67,9 @@ class SimConfig(eqx.Module):
         get_solver(self.solver)
 
 
-def fixed_step_scan(term, solver, t0: float, dt: float, nsteps: int, y0, args=None, save_every: int = 1):
+def fixed_step_scan(
+    term, solver, t0: float, dt: float, nsteps: int, y0, args=None, save_every: int = 1
+):
     """Integrate ``nsteps`` fixed steps with a diffrax solver's own ``step``, in one ``lax.scan``.
 
     For fixed steps this avoids ``diffeqsolve``'s adaptive while-loop, checkpointing
@@ -139,7 +141,9 @@ def _run_continuous(plant, controller, reference, y0, cfg: SimConfig):
                     f"phase [{a}, {b}] s is not a whole number of {cfg.save_every} x {cfg.dt} s "
                     "steps; choose dt (and save_every) that divide every phase"
                 )
-            y_end, ys = fixed_step_scan(term, solver, a, cfg.dt, nsteps, y, save_every=cfg.save_every)
+            y_end, ys = fixed_step_scan(
+                term, solver, a, cfg.dt, nsteps, y, save_every=cfg.save_every
+            )
             qs, ps, xs = (jnp.concatenate([y[i][None], ys[i]]) for i in range(3))
             if not last:
                 qs, ps, xs = qs[:-1], ps[:-1], xs[:-1]
@@ -213,11 +217,8 @@ def _post(plant, controller, reference, t, q, p, x, u_held, cfg):
         qr, qdr, qddr = (ref.q, ref.qd, ref.qdd) if ref is not None else (nan, nan, nan)
         lyap = controller.lyapunov(q, p, ref, x)
         checks = getattr(controller, "work_terms", None)
-        work = (
-            jnp.stack([qd @ tau for tau in checks(t, q, qd, ref, x)])
-            if checks is not None
-            else jnp.zeros((0,))
-        )
+        terms = list(checks(t, q, qd, ref, x)) if checks is not None else []
+        work = jnp.stack([qd @ tau for tau in terms]) if terms else jnp.zeros((0,))
         return dict(
             u=u,
             qd=qd,
