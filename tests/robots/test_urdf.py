@@ -41,7 +41,10 @@ def model_values(robot, Q):
 
 @pytest.mark.parametrize(
     ("file", "key"),
-    [("wam7dof_dh.urdf", "wam7"), ("wam4dof_dh_negprod.urdf", "wam4-negprod")],
+    [
+        ("wam7dof_dh.urdf", "wam7"),
+        pytest.param("wam4dof_dh_negprod.urdf", "wam4-negprod", marks=pytest.mark.slow),
+    ],
 )
 def test_shared_wam_urdfs_import_to_barretts_dh_rows(file, key):
     imported, ours = load_urdf(shared(file), check=False), get_robot(key)
@@ -66,6 +69,7 @@ def test_standard_dh_round_trip_is_exact():
     assert back.joint_names == robot.joint_names
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key", ["pera3"])
 def test_modified_dh_round_trip(key):
     """A modified-DH robot comes back in standard DH with the same M, V and tool frame."""

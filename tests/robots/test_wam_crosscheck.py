@@ -105,7 +105,11 @@ def mujoco_dynamics(path: Path, Q, QD):
     return np.array(Ms), np.array(gs), np.array(cs)
 
 
-@pytest.mark.parametrize("key", list(CASES))
+#: the negated-products readings load two more robots (a few seconds each): slow
+KEYS = [k if "negprod" not in k else pytest.param(k, marks=pytest.mark.slow) for k in CASES]
+
+
+@pytest.mark.parametrize("key", KEYS)
 def test_matches_pinocchio_on_the_urdf(key):
     path = _shared_file(CASES[key] + ".urdf")
     Q, QD, ours = states_and_armctl(key)
@@ -115,7 +119,7 @@ def test_matches_pinocchio_on_the_urdf(key):
     assert max_abs(theirs[1]) > 1.0 and max_abs(theirs[2]) > 0.1  # nothing trivially zero
 
 
-@pytest.mark.parametrize("key", list(CASES))
+@pytest.mark.parametrize("key", KEYS)
 def test_matches_mujoco_on_the_urdf(key):
     path = _shared_file(CASES[key] + ".urdf")
     Q, QD, ours = states_and_armctl(key)
@@ -131,6 +135,7 @@ def test_matches_mujoco_xml_to_its_rounding(key):
     assert all(v < TOL_XML for v in errors.values()), f"{key} vs MuJoCo (xml): {errors}"
 
 
+@pytest.mark.slow
 def test_the_two_product_readings_differ_in_m_not_in_gravity():
     """The negated products change M by ~0.1-3 % and leave gravity alone (params.md)."""
     _, _, (M, g, _) = states_and_armctl("wam7")
