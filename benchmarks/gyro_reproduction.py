@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/gyro_reproduction.py [--out out/gyro] [--only fig39,fig42]
 
 Writes ``numbers.json`` and one PNG per figure (paths over the velocity field) into the
-output folder and prints a table; ``docs/reproduction-gyro.md`` quotes the result.
+output folder and prints a table; ``docs/reproduction.md`` quotes the result.
 Every run is one batched, compiled ``simulate_batch`` call.
 """
 
@@ -94,7 +94,7 @@ def fig37(out: Path) -> dict:
 
 
 #: Figures 3.2/3.8: the thesis gives one start, x = (-0.52, 0.35) m, and no target.
-#: Target and the other three starts chosen here (documented in docs/reproduction-gyro.md).
+#: Target and the other three starts chosen here (documented in docs/reproduction.md).
 XBAR_FIG32 = (0.30, 0.30)
 Q0_FIG32 = (
     (2.2406, 1.2442, -1.2847),  # x = (-0.52, 0.35) m, the start named in the thesis
