@@ -160,3 +160,38 @@ def test_gyroscopic_force_turns_omega_toward_omega_bar():
 def test_term_needs_exactly_one_target(wam7):
     with pytest.raises(InputError, match="exactly one"):
         OrientationGyroscopic(wam7, 1.0)
+
+
+def test_pose_transpose_jacobian_is_4_11_with_4_8(wam7, states):
+    """TransposeJacobian(Pose3D, PosePotential) = N + J_p^T K_p (xbar - x) + gamma J_o^T e_o
+    - C_d qdot (001 (4.11) with (4.9) and (4.8)); single axis: + (gamma/2) J_o^T (a x abar)."""
+    from armctl.control import QuadraticPotential, StateMeasurement, TransposeJacobian
+    from armctl.control._orientation import Pose3D, PosePotential
+    from armctl.robots import gravity_torque, jacobian
+
+    Q, QD, Rbars = states
+    xbar = jnp.array([-0.5, -0.5, 0.2])
+    Cd = jnp.diag(jnp.array([2.5, 2.5, 0.5, 0.5, 0.1, 0.1, 0.1]))
+    gamma = 1.3
+
+    def both(q, qd, Rbar):
+        position = QuadraticPotential(xbar, 10.0)
+        full = TransposeJacobian(
+            wam7, PosePotential(position, target_rotation=Rbar, Ko=gamma), Cd, task=Pose3D()
+        )
+        single = TransposeJacobian(
+            wam7, PosePotential(position, target_axis=Rbar[:, 2], gamma=gamma), Cd, task=Pose3D()
+        )
+        m = StateMeasurement(q, qd)
+        Jp = jacobian(wam7, q)[:3]
+        x = wam7.tool_frame(q)[:3, 3]
+        common = gravity_torque(wam7, q) + Jp.T @ (10.0 * (xbar - x)) - Cd @ qd
+        return (
+            full(0.0, m, None, None)[0] - (common + orientation_torque(wam7, q, Rbar, gamma)),
+            single(0.0, m, None, None)[0] - (common + axis_torque(wam7, q, Rbar[:, 2], gamma)),
+            common,
+        )
+
+    d_full, d_single, common = (np.asarray(x) for x in fast_jit(jax.vmap(both))(Q, QD, Rbars))
+    assert max_abs(d_full) < TOL * max_abs(common)
+    assert max_abs(d_single) < TOL * max_abs(common)

@@ -21,6 +21,8 @@ from ._measurement import PositionMeasurement as PositionMeasurement
 from ._measurement import StateMeasurement as StateMeasurement
 from ._measurement import needs_velocity as needs_velocity
 from ._orientation import OrientationGyroscopic as OrientationGyroscopic
+from ._orientation import Pose3D as Pose3D
+from ._orientation import PosePotential as PosePotential
 from ._orientation import angular_jacobian as angular_jacobian
 from ._orientation import axis_angular_velocity as axis_angular_velocity
 from ._orientation import axis_potential as axis_potential

@@ -36,6 +36,7 @@ from .._linalg import vee
 from ..errors import InputError
 from ..robots._robot import AbstractRobot
 from ._gyroscopic import AbstractGyroscopicTerm, gyroscopic_force
+from ._potentials import AbstractPotential, AbstractTaskMap
 
 
 def _vec(x) -> Array:
@@ -194,3 +195,53 @@ class OrientationGyroscopic(AbstractGyroscopicTerm):
 
     def torque(self, t, q, qd):
         return angular_jacobian(self.robot, q).T @ self.force(q, qd)
+
+
+# ---------------------------------------------------------------------------
+# pose task and potential for TransposeJacobian (001 (4.11), (4.12) corrected)
+# ---------------------------------------------------------------------------
+
+
+class Pose3D(AbstractTaskMap):
+    """The tool pose as 12 task coordinates ``x = (p, R[0, :], R[1, :], R[2, :])`` (m, 1).
+
+    With :class:`PosePotential`, :class:`~armctl.control.TransposeJacobian` gives the
+    position-and-orientation law (001 (4.11)): ``-J^T dU/dx`` is ``-grad_q U(p(q), R(q))``.
+    """
+
+    @property
+    def dim(self) -> int:
+        return 12
+
+    def __call__(self, robot, q):
+        T = robot.tool_frame(q)
+        return jnp.concatenate([T[:3, 3], T[:3, :3].reshape(9)])
+
+
+class PosePotential(AbstractPotential):
+    """``U(x) = U_p(p) + U_o(R)`` on :class:`Pose3D` coordinates.
+
+    ``position``: any 3-D potential (quadratic (3.2) or log-cosh (3.6)).  Orientation: the full
+    (4.9) with ``target_rotation`` and ``Ko``, or the single axis (4.23) with ``target_axis``,
+    ``gamma`` and ``axis`` (0 n, 1 s, 2 a).
+    """
+
+    position: AbstractPotential
+    target_rotation: Float[Array, "3 3"] | None = None
+    Ko: Float[Array, "3 3"] = eqx.field(default=1.0, converter=_gain_matrix)
+    target_axis: Float[Array, "3"] | None = None
+    gamma: Float[Array, ""] = eqx.field(default=1.0, converter=_vec)
+    axis: int = eqx.field(static=True, default=2)
+
+    def __check_init__(self):
+        if (self.target_rotation is None) == (self.target_axis is None):
+            raise InputError("pose potential: give exactly one of target_rotation, target_axis")
+
+    def __call__(self, x):
+        R = x[3:12].reshape(3, 3)
+        if self.target_rotation is not None:
+            U_o = so3_potential(R, self.target_rotation, self.Ko)
+        else:
+            assert self.target_axis is not None
+            U_o = axis_potential(R[:, self.axis], self.target_axis, self.gamma)
+        return self.position(x[:3]) + U_o
