@@ -17,6 +17,17 @@ from ._actuation import QuadraticAmplifier as QuadraticAmplifier
 from ._actuation import current_from_torque as current_from_torque
 from ._actuation import effective_kd as effective_kd
 from ._actuation import pera_chain as pera_chain
+from ._backend_sim import SimulatedPeraBackend as SimulatedPeraBackend
+from ._interface import TABLE_3_1_DEG as TABLE_3_1_DEG
+from ._interface import AbstractBackend as AbstractBackend
+from ._interface import JointMap as JointMap
+from ._interface import Reading as Reading
+from ._interface import end_stops as end_stops
+from ._interface import joint_map as joint_map
+from ._loop import LoopResult as LoopResult
+from ._loop import run_loop as run_loop
+from ._safety import Fault as Fault
+from ._safety import SafetyLayer as SafetyLayer
 from ._sensors import DEFAULT_OFFSET_BAND_DEG as DEFAULT_OFFSET_BAND_DEG
 from ._sensors import HALL_LSB_DEG as HALL_LSB_DEG
 from ._sensors import TABLE_3_7_DEG_PER_COUNT as TABLE_3_7_DEG_PER_COUNT

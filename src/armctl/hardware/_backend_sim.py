@@ -1,0 +1,168 @@
+"""A simulated PERA that speaks counts like its boards (000 section 3.6-3.7).
+
+The plant (:class:`armctl.sim.Plant`: the model plus viscous and Coulomb friction) is
+integrated between writes, sampled-data with zero-order hold: ``write(c)`` turns the
+counts into joint torques by the inverse chain (counts -> current -> torque), holds them
+for one period ``1/rate`` and integrates ``substeps`` fixed solver steps with
+:func:`armctl.sim._simulate.fixed_step_scan` (one compiled function).  ``read()`` returns
+what the encoders of Table 3.7 give: quantised counts per motor of the true angles plus a
+start-up offset drawn at ``start()`` (and optional noise).
+
+Joints the model does not have (R_S, Y_E, P_W, Y_W and the gripper for ``pera3``) are
+rigid at their initial angles ``q_arm``: their torques are ignored.  The simulated clock
+advances one period per write, so a late command is not modelled (on a real arm the
+previous command would act for longer).
+"""
+
+import diffrax
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..errors import InputError
+from ..sim._plant import Plant
+from ..sim._simulate import fixed_step_scan
+from ..sim._solvers import get_solver
+from ._actuation import ActuationChain, pera_chain
+from ._interface import AbstractBackend, JointMap, Reading, joint_map
+from ._sensors import Encoders, default_offset_band, pera_encoders, startup_offset
+
+
+@eqx.filter_jit
+def _advance(plant, chain, idx, solver_name, substeps, Ts, t, q, p, counts):
+    """One zero-order-hold period of the plant for board commands ``counts``."""
+    term = diffrax.ODETerm(lambda t, y, u: plant.dynamics(y[0], y[1], u))
+    u = chain.torque_from_counts(counts)[jnp.asarray(idx)]
+    (q1, p1), _ = fixed_step_scan(
+        term, get_solver(solver_name), t, Ts / substeps, substeps, (q, p), args=u
+    )
+    return q1, p1
+
+
+class SimulatedPeraBackend(AbstractBackend):
+    """A :class:`~armctl.sim.Plant` behind the PERA's boards.
+
+    **Arguments:** ``plant``; ``q0``, ``qd0``: initial model state (rad, rad/s);
+    ``rate``: the period a write is held for, Hz; ``substeps``/``solver``: plant steps per
+    period; ``chain``/``encoders``: default :func:`pera_chain` / :func:`pera_encoders`;
+    ``q_arm``: initial angles of all arm joints (the model's joints are overwritten by q0);
+    ``offset``: the start-up encoder offset per arm joint, rad, or ``None`` to draw one in
+    ``default_offset_band`` from ``key`` at every ``start()`` (``key=None``: no offset);
+    ``noise``: encoder noise, counts (needs ``key``).
+    """
+
+    def __init__(
+        self,
+        plant: Plant,
+        q0,
+        qd0=None,
+        *,
+        rate: float = 200.0,
+        substeps: int = 4,
+        solver: str = "rk4",
+        chain: ActuationChain | None = None,
+        encoders: Encoders | None = None,
+        q_arm=None,
+        offset=None,
+        noise: float = 0.0,
+        key=None,
+    ):
+        self.plant = plant
+        self.chain = pera_chain() if chain is None else chain
+        self.encoders = pera_encoders(self.chain) if encoders is None else encoders
+        self.jmap: JointMap = joint_map(plant.robot, self.chain)
+        n = plant.n
+        self.q0 = np.asarray(q0, dtype=float)
+        self.qd0 = np.zeros(n) if qd0 is None else np.asarray(qd0, dtype=float)
+        if self.q0.shape != (n,) or self.qd0.shape != (n,):
+            raise InputError(f"simulated backend: q0 and qd0 need {n} entries")
+        if not rate > 0 or substeps < 1:
+            raise InputError("simulated backend: rate must be positive and substeps at least 1")
+        self.rate = float(rate)
+        self.Ts = 1.0 / self.rate
+        nj = len(self.chain.joints)
+        self.q_arm0 = np.zeros(nj) if q_arm is None else np.asarray(q_arm, dtype=float)
+        if self.q_arm0.shape != (nj,):
+            raise InputError(f"simulated backend: q_arm needs {nj} entries {self.chain.joints}")
+        self.fixed_offset = None if offset is None else np.asarray(offset, dtype=float)
+        self.noise = float(noise)
+        if self.noise and key is None:
+            raise InputError("simulated backend: encoder noise needs a jax.random key")
+        self.key = key
+        self.offset = np.zeros(nj)
+        self._advance = self._compile(solver, int(substeps))
+        self._angle = np.asarray(self.chain.angle_map)
+        self._res = np.asarray(self.encoders.resolution)
+        self._limits = np.asarray(self.chain.count_limits)
+        self.t = 0.0
+        self.q = self.q0.copy()
+        self.p = np.zeros(n)
+        self.last_counts = np.zeros(len(self.chain.motors))
+        self.started = False
+
+    @property
+    def simulated(self) -> bool:
+        return True
+
+    def _compile(self, solver_name: str, substeps: int):
+        plant, chain, idx, Ts = self.plant, self.chain, self.jmap.index, jnp.asarray(self.Ts)
+
+        def advance(t, q, p, counts):
+            return _advance(plant, chain, idx, solver_name, substeps, Ts, t, q, p, counts)
+
+        return advance
+
+    # the protocol ------------------------------------------------------------
+    def start(self) -> Reading:
+        self.t = 0.0
+        self.q = self.q0.copy()
+        self.p = np.asarray(self.plant.robot.mass_matrix(jnp.asarray(self.q0)) @ self.qd0)
+        self.last_counts = np.zeros(len(self.chain.motors))
+        if self.fixed_offset is not None:
+            self.offset = self.fixed_offset
+        elif self.key is not None:
+            self.key, sub = jax.random.split(self.key)
+            self.offset = np.asarray(startup_offset(sub, default_offset_band(self.chain.joints)))
+        else:
+            self.offset = np.zeros(len(self.chain.joints))
+        # compile outside the timed loop
+        jax.block_until_ready(self._advance(jnp.asarray(0.0), self.q, self.p, self.last_counts))
+        self.started = True
+        return self.read()
+
+    def true_arm_angles(self) -> np.ndarray:
+        """All arm joint angles (rad, chain order) of the true state."""
+        return self.jmap.to_arm(self.q, self.q_arm0)
+
+    def read(self) -> Reading:
+        if not self.started:
+            raise InputError("simulated backend: read() before start()")
+        gear = (self.true_arm_angles() + self.offset) @ self._angle.T
+        raw = gear / self._res
+        if self.noise:
+            self.key, sub = jax.random.split(self.key)
+            raw = raw + self.noise * np.asarray(jax.random.normal(sub, raw.shape))
+        return self.reading(self.t, np.round(raw))
+
+    def write(self, counts) -> None:
+        if not self.started:
+            raise InputError("simulated backend: write() before start()")
+        c = np.asarray(counts, dtype=float)
+        if c.shape != (len(self.chain.motors),):
+            raise InputError(
+                f"simulated backend: need one count per motor {self.chain.motor_names}"
+            )
+        c = np.clip(c, -self._limits, self._limits)  # the board clips whatever it is sent
+        q, p = self._advance(jnp.asarray(self.t), self.q, self.p, c)
+        self.q, self.p = np.asarray(q), np.asarray(p)
+        self.t += self.Ts
+        self.last_counts = c
+
+    def stop(self) -> None:
+        self.started = False
+
+    def velocity(self) -> np.ndarray:
+        """True model joint velocities, rad/s (for analysis)."""
+        M = np.asarray(self.plant.robot.mass_matrix(jnp.asarray(self.q)))
+        return np.linalg.solve(M, self.p)

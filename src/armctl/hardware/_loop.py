@@ -1,0 +1,213 @@
+"""The real-time loop: a controller at a fixed rate against a backend (issue 5 item 5).
+
+Per period k (scheduled start ``t0 + k Ts``)::
+
+    reading = backend.read()                      # encoder counts -> joint angles
+    safety.check(t_k, reading)                    # end stops
+    measurement = controller.measurement(...)      # q on the model's joints (+ qd estimate)
+    u, x_c_dot = controller(t_k, measurement, reference.sample(t_k), x_c)
+    backend.write(safety.command(t_k, reading, u)) # saturated counts, held joints, gripper
+    x_c <- x_c + Ts x_c_dot                       # reset to 0 at the reference's phase switches
+
+``realtime=True`` sleeps until the next period (``time.perf_counter``, with a short spin
+before the deadline) and records the measured period, jitter and deadline misses (a
+period's work that ends after the next period's scheduled start); the safety layer's
+watchdog sees every miss.  ``realtime=False`` runs the same code as fast as it goes
+(simulated backends only): the controller's time is always ``k Ts``.
+"""
+
+import dataclasses
+import time
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..control._measurement import PositionMeasurement, StateMeasurement
+from ..errors import InputError
+from ._interface import AbstractBackend, joint_map
+from ._safety import Fault, SafetyLayer
+
+
+@dataclasses.dataclass
+class LoopResult:
+    """What a run of the loop recorded, one row per period.
+
+    ``t``: controller time k Ts; ``q``: measured model joint angles; ``q_arm``: measured arm
+    angles (chain order); ``u``: controller torques (NaN once it no longer runs);
+    ``counts``: the commands written; ``x_c``; ``period``: measured wall-clock time between
+    period starts (NaN in the first row); ``compute``: read-to-write time; ``missed``: deadline
+    missed; ``faults``: the safety layer's log; ``mode``: its final mode.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    q_arm: np.ndarray
+    u: np.ndarray
+    counts: np.ndarray
+    x_c: np.ndarray
+    period: np.ndarray
+    compute: np.ndarray
+    missed: np.ndarray
+    faults: list[Fault]
+    mode: str
+    rate: float
+    realtime: bool
+
+    def timing(self) -> dict[str, float]:
+        """Period and jitter statistics (seconds) and deadline misses."""
+        Ts = 1.0 / self.rate
+        per = self.period[np.isfinite(self.period)]
+        jit = per - Ts
+        out = dict(
+            periods=int(self.t.size),
+            misses=int(self.missed.sum()),
+            compute_mean=float(np.mean(self.compute)) if self.compute.size else np.nan,
+            compute_max=float(np.max(self.compute)) if self.compute.size else np.nan,
+        )
+        if per.size:
+            out.update(
+                period_mean=float(per.mean()),
+                jitter_std=float(jit.std()),
+                jitter_p99=float(np.percentile(np.abs(jit), 99)),
+                jitter_max=float(np.abs(jit).max()),
+            )
+        return out
+
+
+@eqx.filter_jit
+def _step(controller, reference, t, q, qd, x_c, Ts):
+    """One controller evaluation and the Euler update of x_c (compiled once per structure)."""
+    if controller.measurement is StateMeasurement:
+        meas = StateMeasurement(q=q, qd=qd)
+    else:
+        meas = PositionMeasurement(q=q)
+    ref = None if reference is None else reference.sample(t)
+    u, x_c_dot = controller(t, meas, ref, x_c)
+    return u, x_c + Ts * x_c_dot
+
+
+def run_loop(
+    backend: AbstractBackend,
+    controller,
+    reference,
+    *,
+    duration: float,
+    rate: float = 200.0,
+    realtime: bool | None = None,
+    safety: SafetyLayer | None = None,
+    robot=None,
+    x_c0=None,
+    spin: float = 5e-4,
+    clock=time.perf_counter,
+    sleep=time.sleep,
+) -> LoopResult:
+    """Run ``controller`` (tracking ``reference``) on ``backend`` for ``duration`` seconds.
+
+    ``robot``: the controller's model (default ``controller.robot``), which says which arm
+    joints it drives.  ``safety``: default a :class:`SafetyLayer` with the thesis's
+    settings and the model's gravity in the hold law.  ``realtime``: default ``True``
+    for a real backend and ``False`` for a simulated one.
+    """
+    if not rate > 0 or not duration > 0:
+        raise InputError("loop: rate and duration must be positive")
+    if realtime is None:
+        realtime = not backend.simulated
+    if not realtime and not backend.simulated:
+        raise InputError(
+            "loop: a real arm runs in real time only (realtime=False is for simulation)"
+        )
+    backend_rate = getattr(backend, "rate", rate)
+    if backend_rate != rate:
+        raise InputError(
+            f"loop: the backend holds commands at {backend_rate} Hz, the loop runs at {rate} Hz"
+        )
+    robot = getattr(controller, "robot", None) if robot is None else robot
+    if robot is None:
+        raise InputError("loop: pass robot= (the model whose joints the controller drives)")
+    jmap = joint_map(robot, backend.chain)
+    if safety is None:
+        safety = SafetyLayer(backend.chain, jmap, rate=rate, robot=robot)
+    Ts = 1.0 / float(rate)
+    K = int(round(duration / Ts))
+    resets = {int(round(r / Ts)) for r in getattr(reference, "reset_times", ()) if reference}
+    x_c = jnp.asarray(controller.init() if x_c0 is None else x_c0, dtype=float)
+    n = robot.n
+
+    rows: dict[str, list] = {k: [] for k in ("q", "q_arm", "u", "counts", "x_c")}
+    period = np.full(K, np.nan)
+    compute = np.zeros(K)
+    missed = np.zeros(K, dtype=bool)
+    reading = backend.start()
+    try:
+        safety.start(reading)
+        q0 = jnp.asarray(jmap.to_model(reading.q))
+        jax.block_until_ready(
+            _step(controller, reference, jnp.asarray(0.0), q0, jnp.zeros(n), x_c, jnp.asarray(Ts))
+        )  # compile before the clock starts
+        q_prev = None
+        t0 = clock()
+        last_start = None
+        for k in range(K):
+            t = k * Ts
+            if realtime:
+                deadline = t0 + k * Ts
+                while (now := clock()) < deadline - spin:
+                    sleep(max(deadline - spin - now, 0.0))
+                while (now := clock()) < deadline:
+                    pass
+                start = now
+                if last_start is not None:
+                    period[k] = start - last_start
+                last_start = start
+            else:
+                start = clock()
+            reading = backend.read() if k else reading
+            safety.check(t, reading)
+            q = jmap.to_model(reading.q)
+            u = np.full(n, np.nan)
+            if k in resets:
+                x_c = jnp.zeros_like(x_c)
+            if safety.running:
+                qd = np.zeros(n) if q_prev is None else (q - q_prev) / Ts
+                u_j, x_c = _step(controller, reference, jnp.asarray(t), q, qd, x_c, jnp.asarray(Ts))
+                u = np.asarray(u_j)
+                counts = safety.command(t, reading, u)
+            else:
+                counts = safety.command(t, reading, None)
+            backend.write(counts)
+            q_prev = q
+            end = clock()
+            compute[k] = end - start
+            if realtime:
+                late = end - (t0 + (k + 1) * Ts)
+                missed[k] = late > 0
+                safety.deadline(
+                    t, bool(missed[k]), f"period {k} ended {late * 1e3:.2f} ms after its deadline"
+                )
+            for name, v in (
+                ("q", q),
+                ("q_arm", reading.q),
+                ("u", u),
+                ("counts", counts),
+                ("x_c", x_c),
+            ):
+                rows[name].append(np.asarray(v, dtype=float))
+    finally:
+        backend.stop()
+    return LoopResult(
+        t=np.arange(K) * Ts,
+        q=np.asarray(rows["q"]),
+        q_arm=np.asarray(rows["q_arm"]),
+        u=np.asarray(rows["u"]),
+        counts=np.asarray(rows["counts"]),
+        x_c=np.asarray(rows["x_c"]).reshape(K, -1),
+        period=period,
+        compute=compute,
+        missed=missed,
+        faults=list(safety.faults),
+        mode=safety.mode,
+        rate=float(rate),
+        realtime=bool(realtime),
+    )

@@ -1,0 +1,108 @@
+"""Safety paths of the hardware loop with faults injected through the backend interface.
+
+Slow: the first run compiles the plant step and the controller (tens of seconds on 2 cores).
+"""
+
+import time
+
+import numpy as np
+import pytest
+
+import armctl  # noqa: F401
+from armctl.control import SaturatedPBC
+from armctl.hardware import AbstractBackend, SimulatedPeraBackend, run_loop
+from armctl.references import CircleReference
+from armctl.robots import get_robot
+from armctl.sim import Plant
+
+pytestmark = pytest.mark.slow
+
+
+class Injector(AbstractBackend):
+    """Wraps a backend: shifts readings after ``shift_at`` periods, delays reads."""
+
+    def __init__(self, inner, shift=None, shift_at=0, delay=0.0, delay_at=0):
+        self.inner, self.chain, self.encoders = inner, inner.chain, inner.encoders
+        self.shift, self.shift_at, self.delay, self.delay_at = shift, shift_at, delay, delay_at
+        self.k = 0
+
+    @property
+    def simulated(self):
+        return True
+
+    def start(self):
+        self.k = 0
+        return self.inner.start()
+
+    def read(self):
+        self.k += 1
+        if self.delay and self.k >= self.delay_at:
+            time.sleep(self.delay)
+        r = self.inner.read()
+        if self.shift is not None and self.k >= self.shift_at:
+            return self.reading(r.t, r.counts + self.shift)
+        return r
+
+    def write(self, counts):
+        self.inner.write(counts)
+
+    def stop(self):
+        self.inner.stop()
+
+
+@pytest.fixture(scope="module")
+def setup():
+    robot = get_robot("pera3")
+    ctrl = SaturatedPBC(
+        robot, alpha=[11, 1.7, 6], beta=[40, 30, 30], Kc=[1, 2, 0.1], Rc=[0.4, 0.11, 0.5]
+    )
+    backend = SimulatedPeraBackend(Plant(robot, sensors="position"), [0.0, 0.0, 0.0])
+    return robot, ctrl, backend
+
+
+def test_nominal_run_has_no_faults_and_gripper_holds(setup):
+    robot, ctrl, backend = setup
+    res = run_loop(backend, ctrl, CircleReference(), duration=0.5)
+    assert res.mode == "run" and res.faults == []
+    assert np.all(res.counts[:, backend.chain.motor_names.index("G")] == 18000.0)
+    assert np.all(np.isfinite(res.u))
+
+
+def test_end_stop_triggers_safe_stop_logged_with_time(setup):
+    robot, ctrl, backend = setup
+    shift = np.zeros(len(backend.chain.motors))
+    shift[backend.chain.motor_names.index("S3")] = np.radians(100) / float(
+        backend.encoders.resolution[2]
+    )
+    inj = Injector(backend, shift=shift, shift_at=20)
+    res = run_loop(inj, ctrl, CircleReference(), duration=0.3)
+    stops = [f for f in res.faults if f.kind == "end_stop"]
+    assert len(stops) == 1 and stops[0].t == pytest.approx(20 * 0.005)
+    assert "Y_S" in stops[0].detail
+    assert res.mode == "safe_stop"
+    assert np.all(np.isnan(res.u[20:])) and np.all(np.isfinite(res.u[:20]))
+
+
+def test_missed_deadlines_trigger_watchdog_hold(setup):
+    robot, ctrl, backend = setup
+    # 20 Hz so that the undelayed periods meet their deadline on a slow machine
+    slow = SimulatedPeraBackend(backend.plant, [0.0, 0.0, 0.0], rate=20.0)
+    inj = Injector(slow, delay=0.06, delay_at=5)
+    res = run_loop(inj, ctrl, CircleReference(), duration=1.0, rate=20.0, realtime=True)
+    misses = [f for f in res.faults if f.kind == "deadline_miss"]
+    dog = [f for f in res.faults if f.kind == "watchdog"]
+    assert len(dog) == 1 and res.mode == "hold"
+    assert len([m for m in misses if m.t <= dog[0].t]) == 6  # more than 5 of the last 20
+    assert dog[0].t == pytest.approx(10 * 0.05)
+
+
+def test_saturation_clips_to_board_limits_and_logs(setup):
+    robot, ctrl, backend = setup
+    big = SaturatedPBC(
+        robot, alpha=[500, 500, 500], beta=[40, 30, 30], Kc=[1, 2, 0.1], Rc=[0.4, 0.11, 0.5]
+    )
+    res = run_loop(backend, big, CircleReference(), duration=0.1)
+    lim = np.asarray(backend.chain.count_limits)
+    assert np.all(np.abs(res.counts) <= lim + 1e-9)
+    sat = [f for f in res.faults if f.kind == "saturation"]
+    assert sat and sat[0].t == 0.0 and "16000" in sat[0].detail
