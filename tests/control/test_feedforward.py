@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import armctl  # noqa: F401  (float64)
-from armctl.control import alpha_bound, desired_input, gamma
+from armctl.control import alpha_bound, desired_input, gamma, gamma_inverse_dynamics
 from armctl.hamiltonian import gyroscopic_matrix
 from armctl.references import CircleReference
 from armctl.robots import coriolis_vector, get_robot, gravity_torque
@@ -71,6 +71,7 @@ def online(name: str) -> dict[str, np.ndarray]:
         M = robot.mass_matrix(s.q)
         return {
             "gamma": gamma(robot, s),
+            "gamma_loop": gamma_inverse_dynamics(robot, s),
             "u_d": desired_input(robot, s),
             "inverse_dynamics": M @ s.qdd + coriolis_vector(robot, s.q, s.qd),
             "gravity": gravity_torque(robot, s.q),
@@ -139,6 +140,13 @@ def test_gyroscopic_matrix_matches_finite_difference(name):
 
 
 @pytest.mark.parametrize("name", CASES)
+def test_controller_loop_gamma_matches_finite_difference_of_5_34(name):
+    """The form the controllers evaluate online (M qdd + C qd) is (5.34)."""
+    got, fd = online(name)["gamma_loop"], finite_difference(name)["gamma"]
+    np.testing.assert_allclose(got, fd, rtol=0, atol=FD_ATOL)
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
 def test_gamma_is_inverse_dynamics_without_gravity(name):
     out = online(name)
     np.testing.assert_allclose(out["gamma"], out["inverse_dynamics"], rtol=0, atol=EXACT_ATOL)
@@ -190,7 +198,7 @@ def test_alpha_bound_pera3_thesis_reproduces_5_7():
 
 @pytest.mark.slow
 def test_alpha_bound_derived_pera3():
-    """The derived pera3 against (5.6)/(5.7) (docs/reproduction-pera5.md, PERA-3 table).
+    """The derived pera3 against (5.6)/(5.7) (docs/reproduction.md, PERA-3 table).
 
     Gravity: exact (m1/3 + m2) g L1 + m2 g L2 / 3 = 7.74336 (the printed 6.17 + 1.57 rounds
     each term).  gamma_2 is 14 times smaller than (5.6)'s 0.032: the derived M_22 is the

@@ -9,6 +9,7 @@ from ._feedforward import desired_canonical_momentum as desired_canonical_moment
 from ._feedforward import desired_input as desired_input
 from ._feedforward import gamma as gamma
 from ._feedforward import gamma_bound as gamma_bound
+from ._feedforward import gamma_inverse_dynamics as gamma_inverse_dynamics
 from ._gains import warn_saturation as warn_saturation
 from ._gyroscopic import AbstractGyroscopicTerm as AbstractGyroscopicTerm
 from ._gyroscopic import JointGyroscopic as JointGyroscopic

@@ -8,8 +8,14 @@ From the PLvCC dynamics (000 eq 2.21) evaluated on the desired trajectory with
 
 which is (4.9) when J = 0.  ``d/dt`` is a forward-mode derivative along
 (q_d, qd_d) -> (qd_d, qdd_d).  The thesis precomputed gamma offline for 5 DoF;
-here it is evaluated at every call.  It equals the inverse dynamics
-``M qdd_d + C qd_d`` of the model (tested).
+here it is evaluated at every call.
+
+:func:`gamma` is the (5.34) form.  It equals the inverse dynamics without gravity,
+``M(q_d) qdd_d + C(q_d, qd_d) qd_d`` (tests compare both with a finite-difference
+evaluation of (5.34)); the controllers use that second form,
+:func:`gamma_inverse_dynamics`, in their loop because it needs one derivative of M
+instead of the derivative of a Cholesky factor of M^-1 (J), which makes the compiled
+control step several times smaller for 5 and more joints.
 """
 
 import equinox as eqx
@@ -20,7 +26,7 @@ from jaxtyping import Array, Float
 from .. import _linalg
 from ..hamiltonian import gyroscopic_matrix, psi
 from ..references import JointSample
-from ..robots._dynamics import gravity_torque
+from ..robots._dynamics import coriolis_vector, gravity_torque
 from ..robots._robot import AbstractRobot
 
 
@@ -40,6 +46,11 @@ def gamma(robot: AbstractRobot, ref: JointSample) -> Float[Array, " n"]:
     p_d = robot.mass_matrix(ref.q) @ ref.qd
     J = gyroscopic_matrix(robot, ref.q, p_d)
     return _linalg.solve_upper(Psi_d.T, P_d_dot - J @ P_d)
+
+
+def gamma_inverse_dynamics(robot: AbstractRobot, ref: JointSample) -> Float[Array, " n"]:
+    """gamma as ``M(q_d) qdd_d + C(q_d, qd_d) qd_d``: the same torque as (5.34), cheaper, N m."""
+    return robot.mass_matrix(ref.q) @ ref.qdd + coriolis_vector(robot, ref.q, ref.qd)
 
 
 def desired_input(robot: AbstractRobot, ref: JointSample) -> Float[Array, " n"]:

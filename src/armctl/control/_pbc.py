@@ -24,7 +24,7 @@ from ..references import JointSample
 from ..robots._dynamics import gravity_torque
 from ..robots._robot import AbstractRobot
 from ._base import AbstractController
-from ._feedforward import canonical_momentum_error, gamma
+from ._feedforward import canonical_momentum_error, gamma_inverse_dynamics
 from ._gains import check_positive, check_size, check_spd
 from ._measurement import PositionMeasurement, StateMeasurement
 
@@ -39,8 +39,8 @@ def _vec(x) -> Array:
 
 
 def _model_terms(robot: AbstractRobot, q, ref: JointSample) -> Array:
-    """dV/dq(q) + gamma: gravity compensation at the measured q plus the feed-forward."""
-    return gravity_torque(robot, q) + gamma(robot, ref)
+    """dV/dq(q) + gamma: gravity compensation at the measured q plus the feed-forward (5.34)."""
+    return gravity_torque(robot, q) + gamma_inverse_dynamics(robot, ref)
 
 
 def _kinetic_error(robot, q, p, ref) -> Array:

@@ -18,7 +18,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ._kinematics import Convention, chain_frames
+from ._kinematics import Convention, chain_frames, joint_axes
 
 InertiaModel = Literal["rigid-body", "thesis"]
 INERTIA_MODELS: tuple[str, ...] = ("rigid-body", "thesis")
@@ -152,25 +152,24 @@ class DHRobot(AbstractRobot):
     def mass_matrix(self, q):
         """M(q) = sum_i m_i Jv_i^T Jv_i + Jw_i^T R_i I_i R_i^T Jw_i (000 eq 2.30).
 
-        Jv_i is the Jacobian of body i's CoM, Jw_i its angular Jacobian, both by
-        forward-mode autodiff of the frames.
+        Jv_i is the Jacobian of body i's CoM, Jw_i its angular Jacobian, both from the
+        joint axes of the forward kinematics by the geometric formula (2.28) applied with
+        the right axis per convention (column j of body i: ``z_j x (c_i - o_j)`` and
+        ``z_j`` for j <= i); derivatives of M are then taken by autodiff of this one
+        function.  (``tests/robots`` check it against autodiff of the CoMs and Pinocchio.)
         """
         q = jnp.asarray(q)
-
-        def frames_and_coms(q):
-            T = self.link_frames(q)
-            c = jnp.einsum("nij,nj->ni", T[:, :3, :3], self.com) + T[:, :3, 3]
-            return T[:, :3, :3], c
-
-        R, _ = frames_and_coms(q)
-        dR, dc = jax.jacfwd(frames_and_coms)(q)  # (n,3,3,n), (n,3,n)
-        # angular Jacobian of body i: vee(dR_i/dq_j R_i^T)
-        W = jnp.einsum("bikj,blk->bilj", dR, R)  # (n,3,3,n)
-        Jw = 0.5 * jnp.stack(
-            [W[:, 2, 1] - W[:, 1, 2], W[:, 0, 2] - W[:, 2, 0], W[:, 1, 0] - W[:, 0, 1]], axis=1
-        )  # (n,3,n)
+        T = self.link_frames(q)
+        R = T[:, :3, :3]
+        c = jnp.einsum("nij,nj->ni", R, self.com) + T[:, :3, 3]
+        z, o = joint_axes(T, self.base, self.convention)  # (n,3) axis and point of joint j
+        n = self.n
+        below = jnp.tril(jnp.ones((n, n)))  # below[b, j] = 1 if joint j moves body b
+        Jw = below[:, None, :] * z.T[None, :, :]  # (b, 3, j)
+        lever = c[:, None, :] - o[None, :, :]  # (b, j, 3)
+        Jv = below[:, None, :] * jnp.swapaxes(jnp.cross(z[None, :, :], lever), 1, 2)
         I_world = jnp.einsum("bij,bjk,blk->bil", R, self.body_inertia(), R)
-        M = jnp.einsum("b,bin,bim->nm", self.mass, dc, dc)
+        M = jnp.einsum("b,bin,bim->nm", self.mass, Jv, Jv)
         M = M + jnp.einsum("bin,bij,bjm->nm", Jw, I_world, Jw)
         return 0.5 * (M + M.T)
 
