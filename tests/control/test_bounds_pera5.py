@@ -1,4 +1,4 @@
-"""PERA-5 saturation bounds against thesis 000 (5.33), (5.42), (5.43); see docs/reproduction-pera5.md.
+"""PERA-5 saturation bounds against thesis 000 (5.33), (5.42), (5.43); see docs/reproduction.md.
 
 The thesis's 5-DoF M(q) (Appendix G, printed symbolically) is transcribed here as
 ``appendix_g_mass_matrix`` and shown to be the frame-origin recipe of the notes:
