@@ -15,7 +15,6 @@ previous command would act for longer).
 """
 
 import diffrax
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -25,13 +24,13 @@ from ..sim._plant import Plant
 from ..sim._simulate import fixed_step_scan
 from ..sim._solvers import get_solver
 from ._actuation import ActuationChain, pera_chain
-from ._interface import AbstractBackend, JointMap, Reading, joint_map
+from ._interface import AbstractBackend, JointMap, Reading, fast_jit, joint_map
 from ._sensors import Encoders, default_offset_band, pera_encoders, startup_offset
 
 
-@eqx.filter_jit
-def _advance(plant, chain, idx, solver_name, substeps, Ts, t, q, p, counts):
+def _advance(objs, t, q, p, counts):
     """One zero-order-hold period of the plant for board commands ``counts``."""
+    plant, chain, idx, solver_name, substeps, Ts = objs
     term = diffrax.ODETerm(lambda t, y, u: plant.dynamics(y[0], y[1], u))
     u = chain.torque_from_counts(counts)[jnp.asarray(idx)]
     (q1, p1), _ = fixed_step_scan(
@@ -108,10 +107,7 @@ class SimulatedPeraBackend(AbstractBackend):
     def _compile(self, solver_name: str, substeps: int):
         plant, chain, idx, Ts = self.plant, self.chain, self.jmap.index, jnp.asarray(self.Ts)
 
-        def advance(t, q, p, counts):
-            return _advance(plant, chain, idx, solver_name, substeps, Ts, t, q, p, counts)
-
-        return advance
+        return fast_jit(_advance, (plant, chain, idx, solver_name, substeps, Ts))
 
     # the protocol ------------------------------------------------------------
     def start(self) -> Reading:

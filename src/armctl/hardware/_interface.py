@@ -156,3 +156,31 @@ def end_stops(chain: ActuationChain) -> np.ndarray:
         if j in TABLE_3_1_DEG:
             out[i] = np.radians(TABLE_3_1_DEG[j])
     return out
+
+
+_JITS: dict = {}
+
+
+def fast_jit(fn, obj):
+    """``fn(obj, *args)`` compiled once per structure of ``obj``, with a cheap dispatch.
+
+    ``eqx.filter_jit`` re-partitions its module arguments on every call (about 1 ms for a
+    robot model on this machine, too much at 200 Hz).  Here ``obj`` is partitioned once;
+    the returned ``call(*args)`` is a plain ``jax.jit`` call on its arrays.
+    """
+    import equinox as eqx
+    import jax
+
+    params, static = eqx.partition(obj, eqx.is_array)
+    leaves, treedef = jax.tree_util.tree_flatten(static)
+    try:
+        key = (fn, treedef, tuple(leaves))
+        hash(key)
+    except TypeError:
+        key = None
+    f = _JITS.get(key) if key is not None else None
+    if f is None:
+        f = jax.jit(lambda p, *a: fn(eqx.combine(p, static), *a))
+        if key is not None:
+            _JITS[key] = f
+    return lambda *a: f(params, *a)

@@ -19,14 +19,13 @@ watchdog sees every miss.  ``realtime=False`` runs the same code as fast as it g
 import dataclasses
 import time
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 from ..control._measurement import PositionMeasurement, StateMeasurement
 from ..errors import InputError
-from ._interface import AbstractBackend, joint_map
+from ._interface import AbstractBackend, fast_jit, joint_map
 from ._safety import Fault, SafetyLayer
 
 
@@ -76,9 +75,9 @@ class LoopResult:
         return out
 
 
-@eqx.filter_jit
-def _step(controller, reference, t, q, qd, x_c, Ts):
+def _step_impl(objs, t, q, qd, x_c, Ts):
     """One controller evaluation and the Euler update of x_c (compiled once per structure)."""
+    controller, reference = objs
     if controller.measurement is StateMeasurement:
         meas = StateMeasurement(q=q, qd=qd)
     else:
@@ -130,6 +129,7 @@ def run_loop(
     if safety is None:
         safety = SafetyLayer(backend.chain, jmap, rate=rate, robot=robot)
     Ts = 1.0 / float(rate)
+    step = fast_jit(_step_impl, (controller, reference))
     K = int(round(duration / Ts))
     resets = {int(round(r / Ts)) for r in getattr(reference, "reset_times", ()) if reference}
     x_c = jnp.asarray(controller.init() if x_c0 is None else x_c0, dtype=float)
@@ -144,7 +144,7 @@ def run_loop(
         safety.start(reading)
         q0 = jnp.asarray(jmap.to_model(reading.q))
         jax.block_until_ready(
-            _step(controller, reference, jnp.asarray(0.0), q0, jnp.zeros(n), x_c, jnp.asarray(Ts))
+            step(jnp.asarray(0.0), q0, jnp.zeros(n), x_c, jnp.asarray(Ts))
         )  # compile before the clock starts
         q_prev = None
         t0 = clock()
@@ -171,7 +171,7 @@ def run_loop(
                 x_c = jnp.zeros_like(x_c)
             if safety.running:
                 qd = np.zeros(n) if q_prev is None else (q - q_prev) / Ts
-                u_j, x_c = _step(controller, reference, jnp.asarray(t), q, qd, x_c, jnp.asarray(Ts))
+                u_j, x_c = step(jnp.asarray(t), q, qd, x_c, jnp.asarray(Ts))
                 u = np.asarray(u_j)
                 counts = safety.command(t, reading, u)
             else:

@@ -23,7 +23,6 @@ import collections
 import dataclasses
 import math
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -31,7 +30,7 @@ import numpy as np
 from ..control._pd import TABLE_3_8
 from ..robots._dynamics import gravity_torque
 from ._actuation import GRIPPER_HOLD_COUNTS, ActuationChain
-from ._interface import JointMap, Reading, end_stops
+from ._interface import JointMap, Reading, end_stops, fast_jit
 
 
 @dataclasses.dataclass(frozen=True)
@@ -43,7 +42,6 @@ class Fault:
     detail: str
 
 
-@eqx.filter_jit
 def _raw_counts(chain, tau):
     return chain.counts(tau, saturate=False)
 
@@ -80,7 +78,7 @@ class SafetyLayer:
         self.limits = np.asarray(chain.count_limits)
         self.controlled = np.zeros(nj, dtype=bool)
         self.controlled[list(jmap.index)] = True
-        self._counts = lambda tau: _raw_counts(chain, tau)
+        self._counts = fast_jit(_raw_counts, chain)
         if robot is not None:
             g = jax.jit(lambda q: gravity_torque(robot, q))
             self._gravity = lambda q_model: np.asarray(g(jnp.asarray(q_model)))
