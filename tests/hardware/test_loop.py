@@ -106,3 +106,25 @@ def test_saturation_clips_to_board_limits_and_logs(setup):
     assert np.all(np.abs(res.counts) <= lim + 1e-9)
     sat = [f for f in res.faults if f.kind == "saturation"]
     assert sat and sat[0].t == 0.0 and "16000" in sat[0].detail
+
+
+def test_fine_encoders_reproduce_the_sampled_simulation(setup):
+    """Counts out, counts in: with near-ideal encoders the loop is simulate(mode='sampled')."""
+    from armctl.hardware import Encoders
+    from armctl.sim import simulate
+
+    robot, ctrl, backend = setup
+    fine = Encoders(backend.chain, np.full(8, 1e-12))
+    b = SimulatedPeraBackend(backend.plant, [0.0, 0.0, 0.0], encoders=fine)
+    res = run_loop(b, ctrl, CircleReference(), duration=0.5)
+    tr = simulate(
+        backend.plant,
+        ctrl,
+        CircleReference(),
+        [0.0, 0.0, 0.0],
+        t1=0.5,
+        mode="sampled",
+        solver="rk4",
+    )
+    np.testing.assert_allclose(res.q, np.asarray(tr.q)[:100], atol=1e-7)
+    np.testing.assert_allclose(res.u, np.asarray(tr.u)[:100], atol=1e-5)
