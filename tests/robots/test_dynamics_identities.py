@@ -44,7 +44,10 @@ TOL_FD_GRADIENT = 1e-8
 #: C(q, qd) qd - coriolis_vector(q, qd), relative to max(|C qd|).
 TOL_CORIOLIS_VECTOR = 1e-12
 
-ROBOT_KEYS = [*robot_names(), "pera3:rigid-body"]
+#: every built-in robot; the "-negprod" WAM variants differ from their twins only in the sign of
+#: the products of inertia, which the Pinocchio/MuJoCo cross-checks cover, so they are skipped
+#: here to keep the suite inside its time budget.
+ROBOT_KEYS = [*(n for n in robot_names() if not n.endswith("-negprod")), "pera3:rigid-body"]
 
 
 def robot_for(key: str):
