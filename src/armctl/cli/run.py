@@ -175,6 +175,8 @@ def cmd_run(args: argparse.Namespace) -> int:
             f"--out {out} already holds results ({', '.join(existing)}); "
             "use --force to overwrite them"
         )
+    if scn.members:
+        return _run_sweep(args, scn, out)
     setup = build(scn)
     progress = _Progress(args.quiet)
     d = scn.data
@@ -250,5 +252,121 @@ def cmd_run(args: argparse.Namespace) -> int:
             f"{scn.name}: {diverged}; partial results written to {out}", partial=traj
         )
     print(metrics_table(metrics, scn.robot.n, f"{scn.name}: {d['description']}"))
+    print(f"wrote {out}/: {', '.join(written)}")
+    return 0
+
+
+def _batchable(setups) -> bool:
+    """Whether the members differ only in array values (one vmapped compiled run)."""
+    import equinox as eqx
+
+    first = setups[0]
+
+    def static(c):
+        return eqx.filter(c, eqx.is_array, inverse=True)
+
+    for s in setups[1:]:
+        if s.sim != first.sim or not eqx.tree_equal(s.plant, first.plant):
+            return False
+        if not eqx.tree_equal(s.reference, first.reference) or not np.array_equal(s.qd0, first.qd0):
+            return False
+        try:
+            if not eqx.tree_equal(static(s.controller), static(first.controller)):
+                return False
+            import jax
+
+            if jax.tree_util.tree_structure(eqx.filter(s.controller, eqx.is_array)) != (
+                jax.tree_util.tree_structure(eqx.filter(first.controller, eqx.is_array))
+            ):
+                return False
+        except Exception:
+            return False
+    return True
+
+
+def _run_sweep(args: argparse.Namespace, scn, out: Path) -> int:
+    """A ``[sweep]`` scenario: every member run (batched with ``vmap`` when they differ
+    only in array values), one metrics record per run, the paths in one figure."""
+    import jax
+    import jax.numpy as jnp
+
+    from .. import __version__
+    from ..analysis import summary
+    from ..scenario import build
+    from ..scenario._task_space import path_figure, task_space_report
+    from ..sim import simulate, simulate_batch, stack
+
+    progress = _Progress(args.quiet)
+    setups = [build(m) for m in scn.members]
+    d = scn.data
+    progress.say(f"{scn.name}: sweep of {d['sweep']['set']} over {len(setups)} runs")
+    first = setups[0]
+    t0 = time.time()
+    if _batchable(setups):
+        sim = dict(first.sim)
+        keep = ("t1", "dt", "mode", "rate", "substeps", "solver", "save_every")
+        kw = {k: v for k, v in sim.items() if k in keep}
+        q0 = jnp.stack([jnp.asarray(s.q0) for s in setups])
+        batch, _ = progress.wait(
+            "compiling and running the batch (vmap)",
+            lambda: simulate_batch(
+                first.plant, stack([s.controller for s in setups]), first.reference, q0, **kw
+            ),
+        )
+        trajs = [jax.tree_util.tree_map(lambda a, i=i: a[i], batch) for i in range(len(setups))]
+        batched = True
+    else:
+        trajs = []
+        for lab, s in zip(scn.labels, setups):
+            tr, _ = progress.wait(
+                f"run {lab}",
+                lambda s=s: simulate(s.plant, s.controller, s.reference, s.q0, s.qd0, **s.sim),
+            )
+            trajs.append(tr)
+        batched = False
+    wall = time.time() - t0
+    out.mkdir(parents=True, exist_ok=True)
+    runs = []
+    for lab, member, tr in zip(scn.labels, scn.members, trajs):
+        rec = {"label": lab, **summary(tr)}
+        extra = task_space_report(member.model, member.data["controller"], tr, None)
+        if extra:
+            rec.update(extra)
+        runs.append(rec)
+    record = {
+        "scenario_name": scn.name,
+        "scenario_file": str(scn.path) if scn.path else None,
+        "status": "completed",
+        "robot": scn.robot.name,
+        "joints": scn.robot.n,
+        "sweep": d["sweep"],
+        "batched": batched,
+        "runs": runs,
+        "wall_time_s": wall,
+        "armctl_version": __version__,
+        "scenario": d,
+    }
+    arrays = {}
+    for i, tr in enumerate(trajs):
+        arrays.update({f"run{i}_{k}": v for k, v in tr.arrays().items()})
+    _atomic_write(out / "trajectory.npz", lambda f: np.savez(f, **arrays))
+    _write_json(out / "metrics.json", record)
+    written = list(RESULT_FILES)
+    if not args.no_plots and d["controller"].get("type") == "transpose_jacobian":
+        path_figure(
+            scn.members[0].model,
+            scn.members[0].data["controller"],
+            trajs,
+            labels=list(scn.labels),
+            path=out / "path.png",
+        )
+        written.append("path.png")
+    for lab, rec in zip(scn.labels, runs):
+        keys = [k for k in ("max_path_deviation_m", "final_distance_m", "reach_time_s") if k in rec]
+        tail = (
+            ", ".join(f"{k} = {_fmt(rec[k])}" for k in keys)
+            or f"settle_time = {_fmt(rec['settle_time'])}"
+        )
+        print(f"{scn.name} [{lab}]: {tail}")
     print(f"wrote {out}/: {', '.join(written)}")
     return 0

@@ -85,6 +85,9 @@ class Scenario:
     data: dict[str, Any]
     robot: AbstractRobot
     model: AbstractRobot
+    #: for a ``[sweep]`` file: one validated scenario per swept value, and their labels
+    members: tuple["Scenario", ...] = ()
+    labels: tuple[str, ...] = ()
 
     @property
     def description(self) -> str:
@@ -218,7 +221,7 @@ def _typed_section(
 
 def resolve(raw: dict[str, Any], src: Source) -> dict[str, Any]:
     """Keys, types and required entries of a whole scenario (no robot needed)."""
-    allowed = [*TOP_KEYS, *SECTIONS]
+    allowed = [*TOP_KEYS, *SECTIONS, "sweep"]
     for name in raw:
         if name not in allowed:
             what = "section" if isinstance(raw[name], dict) else "key"
@@ -307,6 +310,37 @@ def check_robot(data: dict[str, Any], base: Path | None, src: Source):
     return robot, model
 
 
+SWEEP_KEYS = ("set", "values", "labels")
+
+
+def _sweep(raw: Any, src: Source) -> tuple[tuple[str, ...], list[Any], list[str]]:
+    """``[sweep]``: ``set = "section.key"``, ``values = [...]``, optional ``labels``."""
+    where = src.where(("sweep",), table=True)
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{where}: [sweep] must be a table")
+    for key in raw:
+        if key not in SWEEP_KEYS:
+            raise ScenarioError(
+                f"{where}: unknown key '{key}'{did_you_mean(key, SWEEP_KEYS)}; "
+                f"allowed: {', '.join(SWEEP_KEYS)}"
+            )
+    target = raw.get("set")
+    if not isinstance(target, str) or target.count(".") != 1:
+        raise ScenarioError(f"{where}: 'set' must be a string 'section.key', got {target!r}")
+    section, key = target.split(".")
+    if section not in SECTIONS:
+        raise ScenarioError(
+            f"{where}: 'set' names no section '{section}'{did_you_mean(section, SECTIONS)}"
+        )
+    values = raw.get("values")
+    if not isinstance(values, list) or not values:
+        raise ScenarioError(f"{where}: 'values' must be a non-empty list")
+    labels = raw.get("labels", [f"{key}={v}" for v in values])
+    if not isinstance(labels, list) or len(labels) != len(values):
+        raise ScenarioError(f"{where}: 'labels' must have one string per value")
+    return (section, key), values, [str(x) for x in labels]
+
+
 def scenario_from_dict(
     raw: dict[str, Any],
     name: str = "scenario",
@@ -314,12 +348,41 @@ def scenario_from_dict(
     text: str = "",
     overrides: Iterable[str] = (),
 ) -> Scenario:
-    """Validate a scenario given as a dict (as parsed from TOML)."""
+    """Validate a scenario given as a dict (as parsed from TOML).
+
+    A ``[sweep]`` table makes it a family of runs: each value of ``values`` is set at
+    ``set`` (``"section.key"``) and validated as its own scenario (``members``).
+    """
     data, paths = apply_overrides(raw, overrides)
     src = Source(file=str(path) if path else name, text=text, overrides=paths)
+    sweep = data.pop("sweep", None)
     resolved = resolve(data, src)
     robot, model = check_robot(resolved, path.parent if path else None, src)
-    return Scenario(name=name, path=path, data=resolved, robot=robot, model=model)
+    if sweep is None:
+        return Scenario(name=name, path=path, data=resolved, robot=robot, model=model)
+    (section, key), values, labels = _sweep(sweep, src)
+    members = []
+    import copy
+
+    for value, label in zip(values, labels):
+        one = copy.deepcopy(data)
+        one.setdefault(section, {})[key] = value
+        try:
+            r = resolve(one, src)
+            rb, md = check_robot(r, path.parent if path else None, src)
+        except ScenarioError as err:
+            raise ScenarioError(f"[sweep] member '{label}': {err}") from None
+        members.append(Scenario(name=f"{name}[{label}]", path=path, data=r, robot=rb, model=md))
+    resolved["sweep"] = {"set": f"{section}.{key}", "values": values, "labels": labels}
+    return Scenario(
+        name=name,
+        path=path,
+        data=resolved,
+        robot=robot,
+        model=model,
+        members=tuple(members),
+        labels=tuple(labels),
+    )
 
 
 def load_scenario(name_or_path: str, overrides: Iterable[str] = ()) -> Scenario:
