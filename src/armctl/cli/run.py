@@ -259,6 +259,8 @@ def cmd_run(args: argparse.Namespace) -> int:
 def _batchable(setups) -> bool:
     """Whether the members differ only in array values (one vmapped compiled run)."""
     import equinox as eqx
+    import jax
+    import jax.numpy as jnp
 
     first = setups[0]
 
@@ -273,11 +275,12 @@ def _batchable(setups) -> bool:
         try:
             if not eqx.tree_equal(static(s.controller), static(first.controller)):
                 return False
-            import jax
 
-            if jax.tree_util.tree_structure(eqx.filter(s.controller, eqx.is_array)) != (
-                jax.tree_util.tree_structure(eqx.filter(first.controller, eqx.is_array))
-            ):
+            shapes = [
+                jax.tree_util.tree_map(jnp.shape, eqx.filter(c.controller, eqx.is_array))
+                for c in (s, first)
+            ]
+            if not eqx.tree_equal(*shapes):
                 return False
         except Exception:
             return False
