@@ -245,3 +245,33 @@ def test_joint_pd_baseline_holds_setpoint(thesis_model):
     err = np.abs(np.asarray(run.error))[-1]
     assert err.max() < 1e-3
     assert isinstance(eqx.filter(pd, eqx.is_array), JointPD)
+
+
+#: adaptive dopri5 (rtol 1e-9) against fixed-step dopri8 at 1 ms: max joint difference, rad.
+TOL_ADAPTIVE_VS_FINE = 1e-8
+
+
+def test_adaptive_solver_agrees_with_fixed_step(thesis_model):
+    """Error-controlled steps agree with a fine fixed step; the Appendix E set-up (dopri8 at
+    5 ms) carries an integration error of ~6e-5 rad in the start-up transient."""
+    ctrl = SaturatedPBC(robot=thesis_model, **GAINS_5_9)
+    plant, ref = Plant(thesis_model), CircleReference()
+    fine = simulate(plant, ctrl, ref, jnp.zeros(3), t1=2.0, dt=0.001, save_every=5)
+    adaptive = simulate(
+        plant,
+        ctrl,
+        ref,
+        jnp.zeros(3),
+        t1=2.0,
+        solver="dopri5",
+        adaptive=True,
+        rtol=1e-9,
+        atol=1e-11,
+    )
+    np.testing.assert_allclose(np.asarray(adaptive.t), np.asarray(fine.t), rtol=0, atol=1e-12)
+    assert np.abs(np.asarray(adaptive.q) - np.asarray(fine.q)).max() < TOL_ADAPTIVE_VS_FINE
+    thesis_setup = simulate(plant, ctrl, ref, jnp.zeros(3), t1=2.0)
+    err = np.abs(np.asarray(thesis_setup.q) - np.asarray(fine.q)).max()
+    assert 1e-5 < err < 1e-4
+    with pytest.raises(InputError, match="no error estimate"):
+        simulate(plant, ctrl, ref, jnp.zeros(3), t1=1.0, solver="rk4", adaptive=True)
