@@ -106,6 +106,16 @@ def _existing_results(out: Path) -> list[str]:
     return sorted(p.name for p in out.iterdir() if p.name in (*RESULT_FILES, *FIGURES))
 
 
+def _make_out(out: Path) -> None:
+    """Create the results folder, or raise a one-line :class:`InputError`."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise InputError(f"--out {out}: cannot create the folder: {err.strerror}") from None
+    if not os.access(out, os.W_OK):
+        raise InputError(f"--out {out}: the folder is not writable")
+
+
 def _atomic_write(path: Path, write) -> None:
     """Write through ``write(file)`` into a temporary file beside ``path``, then rename."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
@@ -178,6 +188,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if scn.members:
         return _run_sweep(args, scn, out)
     setup = build(scn)
+    _make_out(out)  # before simulating: a folder that cannot be made fails now, not after
     progress = _Progress(args.quiet)
     d = scn.data
     sim = d["simulation"]
@@ -207,7 +218,6 @@ def cmd_run(args: argparse.Namespace) -> int:
         diverged, traj, wall = err, err.partial, float("nan")
     progress.say(f"done in {wall:.1f} s" if diverged is None else "the run diverged")
 
-    out.mkdir(parents=True, exist_ok=True)
     metrics = summary(traj)
     limits = np.asarray(setup.plant.robot.torque_limits, dtype=float)
     over = [i for i, u in enumerate(metrics["max_abs_u"]) if u > limits[i]]
@@ -301,6 +311,7 @@ def _run_sweep(args: argparse.Namespace, scn, out: Path) -> int:
 
     progress = _Progress(args.quiet)
     setups = [build(m) for m in scn.members]
+    _make_out(out)
     d = scn.data
     progress.say(f"{scn.name}: sweep of {d['sweep']['set']} over {len(setups)} runs")
     first = setups[0]
@@ -328,7 +339,6 @@ def _run_sweep(args: argparse.Namespace, scn, out: Path) -> int:
             trajs.append(tr)
         batched = False
     wall = time.time() - t0
-    out.mkdir(parents=True, exist_ok=True)
     runs = []
     for lab, member, tr in zip(scn.labels, scn.members, trajs):
         rec = {"label": lab, **summary(tr)}
