@@ -60,6 +60,28 @@ def simulation_kwargs(table: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def _check_reference_limits(where: str, robot: AbstractRobot, reference, t1: float) -> None:
+    """Refuse a joint reference that leaves the robot's joint limits during the run."""
+    import jax
+
+    position = getattr(reference, "position", None)
+    if position is None:
+        return
+    t = jnp.linspace(0.0, float(t1), 201)
+    q = np.asarray(jax.vmap(position)(t), dtype=float)
+    limits = np.asarray(robot.joint_limits, dtype=float)
+    if q.ndim != 2 or q.shape[1] != limits.shape[0]:
+        return
+    lo, hi = limits[:, 0], limits[:, 1]
+    bad = (q < lo - 1e-9) | (q > hi + 1e-9)
+    if bad.any():
+        k, j = (int(x) for x in np.argwhere(bad)[0])
+        raise ScenarioError(
+            f"{where}: [reference] joint {j + 1} reaches {q[k, j]:.4g} rad at t = {t[k]:.3g} s, "
+            f"outside its limits [{lo[j]:.4g}, {hi[j]:.4g}] rad"
+        )
+
+
 def build(scn: Scenario) -> Setup:
     """Plant, controller and reference of a scenario.
 
@@ -79,6 +101,7 @@ def build(scn: Scenario) -> Setup:
         reference = rtype.build(scn.robot.n, d["reference"])
     except InputError as err:
         raise ScenarioError(f"{where}: [reference] {err}") from None
+    _check_reference_limits(where, scn.robot, reference, d["simulation"]["duration"])
     p = d["plant"]
     try:
         plant = Plant(
