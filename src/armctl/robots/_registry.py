@@ -6,7 +6,7 @@ from functools import cache
 from importlib import resources
 from pathlib import Path
 
-from ..errors import unknown
+from ..errors import UnknownNameError, unknown
 from ._loader import load_robot_file
 from ._printed import printed_pera3
 from ._robot import AbstractRobot
@@ -44,4 +44,6 @@ def get_robot(name: str) -> AbstractRobot:
         from ._urdf import load_urdf
 
         return load_urdf(name)
+    if name.endswith((".toml", ".urdf")):
+        raise UnknownNameError(f"no robot file '{name}' (a robot name or an existing .toml/.urdf)")
     raise unknown("robot", name, robot_names())

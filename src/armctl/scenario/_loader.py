@@ -107,6 +107,8 @@ def scenario_path(name_or_path: str) -> Path:
     """The file of a shipped scenario, or the given path if it is a file."""
     p = Path(name_or_path)
     if p.suffix == ".toml" or p.exists():
+        if p.is_dir():
+            raise ScenarioError(f"scenario file '{name_or_path}' is a folder, not a file")
         if not p.is_file():
             raise ScenarioError(f"no scenario file '{name_or_path}'")
         return p
