@@ -140,11 +140,6 @@ def edit(base: str, old: str, new: str) -> str:
     return base.replace(old, new, 1)
 
 
-def robot_scenario(robot_text: str) -> str:
-    """TINY, with the robot read from a file ``r.toml`` beside the scenario."""
-    return edit(TINY, 'name = "planar2"', 'file = "r.toml"')
-
-
 def robot_case(id, tried, robot_text, message, exc=DescriptionError) -> Case:
     def argv(tmp: Path) -> list[str]:
         _write(tmp, robot_text, "r.toml")
@@ -184,12 +179,11 @@ def _scenario_is_folder(tmp: Path) -> list[str]:
 
 def _pdpbc_position_only(tmp: Path) -> object:
     from armctl.control import PDPBC as PDPBCLaw
+    from armctl.references import SetPoint
     from armctl.robots import get_robot
     from armctl.sim import Plant, simulate
 
     robot = get_robot("planar2")
-    from armctl.references import SetPoint
-
     law = PDPBCLaw(robot, Kp=[1.0, 1.0], Kd=[1.0, 1.0])
     return simulate(Plant(robot, sensors="position"), law, SetPoint([0.5, 0.5]), [0.0, 0.0], t1=0.1)
 
@@ -242,56 +236,56 @@ CASES: tuple[Case, ...] = (
         "armctl run TINY --frobnicate",
         "unrecognized arguments: --frobnicate",
         argv=run_file(TINY, "--frobnicate"),
-    ),  # fmt: skip
+    ),
     Case(
         "cli-set-no-equals",
         "cli",
         "--set simulation.duration",
         "expected section.key=value",
         argv=run_file(TINY, "--set", "simulation.duration"),
-    ),  # fmt: skip
+    ),
     Case(
         "cli-set-no-section",
         "cli",
         "--set duration=1",
         "--set duration: unknown key 'duration'",
         argv=run_file(TINY, "--set", "duration=1"),
-    ),  # fmt: skip
+    ),
     Case(
         "cli-set-unknown-key",
         "cli",
         "--set simulation.durations=1",
         "did you mean 'duration'?",
         argv=run_file(TINY, "--set", "simulation.durations=1"),
-    ),  # fmt: skip
+    ),
     Case(
         "cli-set-bad-value",
         "cli",
         "--set simulation.duration=-1",
         "--set simulation.duration: must be positive",
         argv=run_file(TINY, "--set", "simulation.duration=-1"),
-    ),  # fmt: skip
+    ),
     Case(
         "cli-model-qdot-length",
         "cli",
         "armctl model pera3 --q 0,0,0 --qdot 0,0",
         "expected 3 values",
         argv=_argv("model", "pera3", "--q", "0,0,0", "--qdot", "0,0"),
-    ),  # fmt: skip
+    ),
     Case(
         "cli-model-q-nan",
         "cli",
         "armctl model pera3 --q nan,0,0",
         "unknown name 'nan'",
         argv=_argv("model", "pera3", "--q", "nan,0,0"),
-    ),  # fmt: skip
+    ),
     Case(
         "cli-model-unsafe-expr",
         "cli",
         "armctl model planar2 --q __import__('os'),0",
         "only the functions",
         argv=_argv("model", "planar2", "--q", "__import__('os'),0"),
-    ),  # fmt: skip
+    ),
     # -- scenario files ---------------------------------------------------------------
     scenario(
         "scn-empty-file", "scenario", "an empty file", "", "missing required key 'description'"
@@ -302,154 +296,154 @@ CASES: tuple[Case, ...] = (
         "a two-line description",
         edit(TINY, '"tiny: planar2 joint PD to a set point"', '"""a\nb"""'),
         "description",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-duration-zero",
         "scenario",
         "duration = 0",
         edit(TINY, "duration = 0.2", "duration = 0"),
         "[simulation] duration",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-dt-negative",
         "scenario",
         "dt = -0.01",
         edit(TINY, "dt = 0.01", "dt = -0.01"),
         "[simulation] dt",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-substeps-fraction",
         "scenario",
         "substeps = 2.5",
         edit(TINY, 'solver = "rk4"', 'solver = "rk4"\nsubsteps = 2.5'),
         "[simulation] substeps",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-save-every-zero",
         "scenario",
         "save_every = 0",
         edit(TINY, 'solver = "rk4"', 'solver = "rk4"\nsave_every = 0'),
         "[simulation] save_every",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-mode-typo",
         "scenario",
         'mode = "sampeld"',
         edit(TINY, 'solver = "rk4"', 'solver = "rk4"\nmode = "sampeld"'),
         "did you mean 'sampled'?",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-saturate-string",
         "scenario",
         'saturate = "yes"',
         TINY + '[plant]\nsaturate = "yes"\n',
         "[plant] saturate",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-viscous-length",
         "scenario",
         "viscous = [1, 2, 3] on a 2-joint arm",
         TINY + "[plant]\nviscous = [1, 2, 3]\n",
         "[plant] viscous",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-mass-scale-zero",
         "scenario",
         "mass_scale = 0",
         edit(TINY, 'name = "planar2"', 'name = "planar2"\nmass_scale = 0'),
         "[robot] mass_scale",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-model-joint-count",
         "scenario",
         "model = planar3 for the planar2 plant",
         edit(TINY, 'name = "planar2"', 'name = "planar2"\nmodel = "planar3"'),
         "has 3 joints",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-robot-none",
         "scenario",
         "[robot] with neither name nor file",
         edit(TINY, 'name = "planar2"', ""),
         "give exactly one of 'name'",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-robot-file-missing",
         "scenario",
         "[robot] file that does not exist",
         edit(TINY, 'name = "planar2"', 'file = "nope.toml"'),
         "nope.toml",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-section-is-value",
         "scenario",
         "controller = 3 instead of a table",
         "controller = 3\n" + TINY.replace("[controller]", "[controller_]"),
         "unknown section 'controller_'",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-key-of-other-type",
         "scenario",
         "Kp in a pbc controller",
         edit(PBC, "KI = [1, 1]", "KI = [1, 1]\nKp = [1, 1]"),
         "unknown key 'Kp'",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-expr-unsafe",
         "scenario",
         "Kp = [\"__import__('os').system('true')\", 1]",
         edit(TINY, "Kp = [10, 10]", "Kp = [\"__import__('os').system('true')\", 1]"),
         "[controller] Kp[0]: expected a number",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-expr-unknown-function",
         "scenario",
         'duration = "foo(1)"',
         edit(TINY, "duration = 0.2", 'duration = "foo(1)"'),
         "only the functions",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-expr-division-by-zero",
         "scenario",
         'duration = "1/0"',
         edit(TINY, "duration = 0.2", 'duration = "1/0"'),
         "division by zero",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-not-utf8",
         "files",
         "a scenario file that is not UTF-8",
         b'description = "\xff\xfe"\n',
         "cannot read scenario file",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-sweep-unknown-key",
         "scenario",
         'sweep over "controller.Kq"',
         TINY + '[sweep]\nset = "controller.Kq"\nvalues = [[1, 1], [2, 2]]\n',
         "unknown key 'Kq'",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-sweep-no-values",
         "scenario",
         "sweep with values = []",
         TINY + '[sweep]\nset = "controller.Kd"\nvalues = []\n',
         "'values' must be a non-empty list",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-sweep-labels-length",
         "scenario",
         "sweep with 2 values and 1 label",
         TINY + '[sweep]\nset = "controller.Kd"\nvalues = [[1, 1], [2, 2]]\nlabels = ["a"]\n',
         "'labels' must have one string per value",
-    ),  # fmt: skip
+    ),
     scenario(
         "scn-sweep-bad-member",
         "scenario",
         "sweep whose second member has a bad Kd",
         TINY + '[sweep]\nset = "controller.Kd"\nvalues = [[1, 1], [1]]\n',
         "[controller] Kd: expected 2 numbers",
-    ),  # fmt: skip
+    ),
     # -- initial state ----------------------------------------------------------------
     scenario(
         "init-q-nan",
@@ -457,21 +451,21 @@ CASES: tuple[Case, ...] = (
         "[initial] q = [nan, 0]",
         edit(TINY, "q = [0, 0]", "q = [nan, 0]"),
         "[initial] q[0]: nan is not finite",
-    ),  # fmt: skip
+    ),
     scenario(
         "init-qd-inf",
         "initial",
         "[initial] qd = [inf, 0]",
         edit(TINY, "q = [0, 0]", "q = [0, 0]\nqd = [inf, 0]"),
         "[initial] qd[0]: inf is not finite",
-    ),  # fmt: skip
+    ),
     scenario(
         "init-q-length",
         "initial",
         "[initial] q = [0, 0, 0] on a 2-joint arm",
         edit(TINY, "q = [0, 0]", "q = [0, 0, 0]"),
         "[initial] q: expected 2 numbers",
-    ),  # fmt: skip
+    ),
     # -- gains ------------------------------------------------------------------------
     scenario(
         "gain-pdpbc-kd-negative",
@@ -480,7 +474,7 @@ CASES: tuple[Case, ...] = (
         edit(PDPBC, "Kd = [1, 1]", "Kd = [1, -1]"),
         "Kd must be positive definite",
         GainError,
-    ),  # fmt: skip
+    ),
     scenario(
         "gain-pdpbc-kp-nonsymmetric",
         "gains",
@@ -488,7 +482,7 @@ CASES: tuple[Case, ...] = (
         edit(PDPBC, "Kp = [1, 1]", "Kp = [[1, 0.5], [0, 1]]"),
         "Kp must be symmetric",
         GainError,
-    ),  # fmt: skip
+    ),
     scenario(
         "gain-pbc-ki-indefinite",
         "gains",
@@ -496,35 +490,35 @@ CASES: tuple[Case, ...] = (
         edit(PBC, "KI = [1, 1]", "KI = [[1, 2], [2, 1]]"),
         "KI must be positive definite",
         GainError,
-    ),  # fmt: skip
+    ),
     scenario(
         "gain-matrix-shape",
         "gains",
         "pbc Kc = [[1, 0, 0], [0, 1, 0]] (2x3)",
         edit(PBC, "Kc = [1, 1]", "Kc = [[1, 0, 0], [0, 1, 0]]"),
         "expected a 2x2 matrix",
-    ),  # fmt: skip
+    ),
     scenario(
         "gain-sat-alpha-zero",
         "gains",
         "saturated_pbc alpha = [0, 1]",
         edit(SAT, "alpha = [1, 1]", "alpha = [0, 1]"),
         "alpha[0]: must be positive",
-    ),  # fmt: skip
+    ),
     scenario(
         "gain-sat-beta-negative",
         "gains",
         "saturated_pbc beta = [1, -1]",
         edit(SAT, "beta = [1, 1]", "beta = [1, -1]"),
         "beta[1]: must be positive",
-    ),  # fmt: skip
+    ),
     scenario(
         "gain-jointpd-kd-nan",
         "gains",
         "joint_pd Kd = [nan, 1]",
         edit(TINY, "Kd = [1, 1]", "Kd = [nan, 1]"),
         "Kd[0]: nan is not finite",
-    ),  # fmt: skip
+    ),
     # -- references -------------------------------------------------------------------
     scenario(
         "ref-type-typo",
@@ -532,74 +526,74 @@ CASES: tuple[Case, ...] = (
         'type = "setpiont"',
         edit(TINY, 'type = "setpoint"', 'type = "setpiont"'),
         "did you mean 'setpoint'?",
-    ),  # fmt: skip
+    ),
     scenario(
         "ref-setpoint-missing-q",
         "reference",
         "setpoint without q",
         edit(TINY, "q = [0.5, 0.5]\n", ""),
         "missing required key 'q'",
-    ),  # fmt: skip
+    ),
     scenario(
         "ref-setpoint-beyond-limits",
         "reference",
         "setpoint q = [10, 0] rad",
         edit(TINY, "q = [0.5, 0.5]", "q = [10, 0]"),
         "outside its limits",
-    ),  # fmt: skip
+    ),
     scenario(
         "ref-circle-radius-negative",
         "reference",
         "circle radius = -0.2",
         edit(CIRCLE, "radius = 0.2", "radius = -0.2"),
         "radius: must be positive",
-    ),  # fmt: skip
+    ),
     scenario(
         "ref-circle-period-zero",
         "reference",
         "circle period = 0",
         edit(CIRCLE, "period = 15", "period = 0"),
         "period: must be positive",
-    ),  # fmt: skip
+    ),
     scenario(
         "ref-circle-out-of-reach",
         "reference",
         "circle radius = 5 m on the PERA",
         edit(CIRCLE, "radius = 0.2", "radius = 5"),
         "is not reachable",
-    ),  # fmt: skip
+    ),
     scenario(
         "ref-phased-no-phases",
         "reference",
         "phased reference with phases = []",
         edit(TINY, 'type = "setpoint"\nq = [0.5, 0.5]', 'type = "phased"\nphases = []'),
         "needs at least one phase",
-    ),  # fmt: skip
+    ),
     # -- robot descriptions -----------------------------------------------------------
     robot_case(
         "robot-convention-typo",
         'convention = "modifed"',
         edit(R, '"modified"', '"modifed"'),
         "did you mean 'modified'?",
-    ),  # fmt: skip
+    ),
     robot_case(
         "robot-no-joints",
         "a robot file without [[joint]]",
         R.split("[[joint]]")[0],
         "needs at least one [[joint]]",
-    ),  # fmt: skip
+    ),
     robot_case(
         "robot-com-length",
         "com = [0.1, 0]",
         edit(R, "com = [0.1, 0, 0]", "com = [0.1, 0]"),
         "com: expected 3 numbers",
-    ),  # fmt: skip
+    ),
     robot_case(
         "robot-inertia-length",
         "inertia with 5 numbers",
         edit(R, "inertia = [0.01, 0.01, 0.01, 0, 0, 0]", "inertia = [0.01, 0.01, 0.01, 0, 0]"),
         "inertia: expected 6 numbers",
-    ),  # fmt: skip
+    ),
     robot_case(
         "robot-mass-nan",
         "mass = nan",
@@ -611,19 +605,19 @@ CASES: tuple[Case, ...] = (
         "a joint without mass",
         edit(R, "mass = 0.5\n", ""),
         "missing required key 'mass'",
-    ),  # fmt: skip
+    ),
     robot_case(
         "robot-torque-limit-negative",
         "torque_limit = -1",
         edit(R, "mass = 1.0", "mass = 1.0\ntorque_limit = -1"),
         "torque_limit must be positive",
-    ),  # fmt: skip
+    ),
     robot_case(
         "robot-limits-reversed",
         "limits = [1, -1]",
         edit(R, "mass = 1.0", "mass = 1.0\nlimits = [1, -1]"),
         "lower < upper",
-    ),  # fmt: skip
+    ),
     # -- files ------------------------------------------------------------------------
     Case(
         "file-scenario-missing",
@@ -631,49 +625,49 @@ CASES: tuple[Case, ...] = (
         "armctl run missing.toml",
         "no scenario file",
         argv=lambda tmp: ["run", str(tmp / "missing.toml"), "--out", str(tmp / "o")],
-    ),  # fmt: skip
+    ),
     Case(
         "file-scenario-is-folder",
         "files",
         "armctl run d.toml where d.toml is a folder",
         "is a folder, not a file",
         argv=_scenario_is_folder,
-    ),  # fmt: skip
+    ),
     Case(
         "file-robot-missing",
         "files",
         "armctl model nope.toml --q 0,0",
         "no robot file",
         argv=lambda tmp: ["model", str(tmp / "nope.toml"), "--q", "0,0"],
-    ),  # fmt: skip
+    ),
     Case(
         "file-out-under-file",
         "files",
         "--out afile/sub where afile is a regular file",
         "cannot create the folder",
         argv=_out_under_file,
-    ),  # fmt: skip
+    ),
     Case(
         "file-out-is-file",
         "files",
         "--out afile, a regular file",
         "exists and is not a folder",
         argv=_out_is_file,
-    ),  # fmt: skip
+    ),
     Case(
         "file-out-holds-metrics",
         "files",
         "--out holding metrics.json, no --force",
         "already holds results (metrics.json); use --force",
         argv=_out_holds("metrics.json"),
-    ),  # fmt: skip
+    ),
     Case(
         "file-out-holds-figure",
         "files",
         "--out holding positions.png, no --force",
         "already holds results (positions.png); use --force",
         argv=_out_holds("positions.png"),
-    ),  # fmt: skip
+    ),
     # -- plant and simulate (library) -------------------------------------------------
     Case(
         "plant-pdpbc-position-only",
@@ -682,7 +676,7 @@ CASES: tuple[Case, ...] = (
         "needs joint velocities",
         library=_pdpbc_position_only,
         exc=InputError,
-    ),  # fmt: skip
+    ),
     Case(
         "plant-bad-sensors",
         "plant",
@@ -690,7 +684,7 @@ CASES: tuple[Case, ...] = (
         "sensors must be 'state' or 'position'",
         library=_plant_bad_sensors,
         exc=InputError,
-    ),  # fmt: skip
+    ),
     Case(
         "sim-q0-nan",
         "initial",
@@ -698,5 +692,5 @@ CASES: tuple[Case, ...] = (
         "q0 contains NaN",
         library=_simulate_nan_q0,
         exc=InputError,
-    ),  # fmt: skip
+    ),
 )
