@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 import armctl  # noqa: F401  (float64)
+from _dynamics_helpers import fast_jit  # compile-time-optimised jit, shared by the tests
 from armctl.control import alpha_bound, desired_input, gamma, gamma_inverse_dynamics
 from armctl.hamiltonian import gyroscopic_matrix
 from armctl.references import CircleReference
@@ -41,24 +42,6 @@ FD_ATOL = 1e-9  # N m
 
 #: gamma and the inverse dynamics are two exact formulas for the same torque.
 EXACT_ATOL = 1e-10  # N m
-
-#: XLA's compile time, not run time, dominates these one-shot evaluations of large
-#: unrolled graphs; these options cut it about three-fold (as tests/_dynamics_helpers.py).
-FAST_COMPILE = {"xla_backend_optimization_level": 0, "xla_cpu_use_fusion_emitters": False}
-
-
-def fast_jit(f):
-    fast, plain = jax.jit(f, compiler_options=FAST_COMPILE), jax.jit(f)
-
-    def call(*args):
-        try:
-            return fast(*args)
-        except Exception as err:  # an XLA without these options: compile normally
-            if "compile option" not in str(err):
-                raise
-            return plain(*args)
-
-    return call
 
 
 @cache
