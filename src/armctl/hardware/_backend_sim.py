@@ -24,7 +24,7 @@ from ..sim._plant import Plant
 from ..sim._simulate import fixed_step_scan
 from ..sim._solvers import get_solver
 from ._actuation import ActuationChain, pera_chain
-from ._interface import AbstractBackend, JointMap, Reading, fast_jit, joint_map
+from ._interface import AbstractBackend, JointMap, Reading, joint_map
 from ._sensors import Encoders, default_offset_band, pera_encoders, startup_offset
 
 
@@ -107,7 +107,9 @@ class SimulatedPeraBackend(AbstractBackend):
     def _compile(self, solver_name: str, substeps: int):
         plant, chain, idx, Ts = self.plant, self.chain, self.jmap.index, jnp.asarray(self.Ts)
 
-        return fast_jit(_advance, (plant, chain, idx, solver_name, substeps, Ts))
+        objs = (plant, chain, idx, solver_name, substeps, Ts)
+        # the models are compile-time constants: a write passes three small arrays
+        return jax.jit(lambda *args: _advance(objs, *args))
 
     # the protocol ------------------------------------------------------------
     def start(self) -> Reading:
@@ -123,7 +125,7 @@ class SimulatedPeraBackend(AbstractBackend):
         else:
             self.offset = np.zeros(len(self.chain.joints))
         # compile outside the timed loop
-        jax.block_until_ready(self._advance(jnp.asarray(0.0), self.q, self.p, self.last_counts))
+        jax.block_until_ready(self._advance(np.float64(0.0), self.q, self.p, self.last_counts))
         self.started = True
         return self.read()
 
@@ -150,10 +152,29 @@ class SimulatedPeraBackend(AbstractBackend):
                 f"simulated backend: need one count per motor {self.chain.motor_names}"
             )
         c = np.clip(c, -self._limits, self._limits)  # the board clips whatever it is sent
-        q, p = self._advance(jnp.asarray(self.t), self.q, self.p, c)
-        self.q, self.p = np.asarray(q), np.asarray(p)
+        # Asynchronous dispatch: the plant integrates this period while the loop sleeps,
+        # as a real arm moves while the controller waits; the next read() waits for it.
+        self._q, self._p = self._advance(np.float64(self.t), self._q, self._p, c)
         self.t += self.Ts
         self.last_counts = c
+
+    @property
+    def q(self) -> np.ndarray:
+        """True model joint angles, rad (waits for the period being integrated)."""
+        return np.asarray(self._q)
+
+    @q.setter
+    def q(self, value) -> None:
+        self._q = np.asarray(value, dtype=float)
+
+    @property
+    def p(self) -> np.ndarray:
+        """True model momenta."""
+        return np.asarray(self._p)
+
+    @p.setter
+    def p(self, value) -> None:
+        self._p = np.asarray(value, dtype=float)
 
     def stop(self) -> None:
         self.started = False

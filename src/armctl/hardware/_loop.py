@@ -4,10 +4,16 @@ Per period k (scheduled start ``t0 + k Ts``)::
 
     reading = backend.read()                      # encoder counts -> joint angles
     safety.check(t_k, reading)                    # end stops
-    measurement = controller.measurement(...)      # q on the model's joints (+ qd estimate)
-    u, x_c_dot = controller(t_k, measurement, reference.sample(t_k), x_c)
-    backend.write(safety.command(t_k, reading, u)) # saturated counts, held joints, gripper
-    x_c <- x_c + Ts x_c_dot                       # reset to 0 at the reference's phase switches
+    u, x_c, counts = run_period(t_k, reading.q, x_c)   # ONE compiled call, see below
+    backend.write(counts)                         # saturated counts, held joints, gripper
+
+``run_period`` (:meth:`SafetyLayer.compile_running`) builds the measurement the controller
+declares (q on the model's joints, plus the backward-difference velocity for controllers
+that ask for it), calls ``controller(t_k, measurement, reference.sample(t_k), x_c)``, takes
+the Euler step ``x_c + Ts x_c_dot`` (x_c = 0 at the reference's phase switches), puts the
+hold law on the other joints and the gripper command, and maps torques to counts; only the
+saturation and its fault log run in NumPy.  After a fault, :meth:`SafetyLayer.command`
+(the hold law) replaces it.
 
 ``realtime=True`` sleeps until the next period (``time.perf_counter``, with a short spin
 before the deadline) and records the measured period, jitter and deadline misses (a
@@ -19,13 +25,10 @@ watchdog sees every miss.  ``realtime=False`` runs the same code as fast as it g
 import dataclasses
 import time
 
-import jax
-import jax.numpy as jnp
 import numpy as np
 
-from ..control._measurement import PositionMeasurement, StateMeasurement
 from ..errors import InputError
-from ._interface import AbstractBackend, fast_jit, joint_map
+from ._interface import AbstractBackend, joint_map
 from ._safety import Fault, SafetyLayer
 
 
@@ -75,18 +78,6 @@ class LoopResult:
         return out
 
 
-def _step_impl(objs, t, q, qd, x_c, Ts):
-    """One controller evaluation and the Euler update of x_c (compiled once per structure)."""
-    controller, reference = objs
-    if controller.measurement is StateMeasurement:
-        meas = StateMeasurement(q=q, qd=qd)
-    else:
-        meas = PositionMeasurement(q=q)
-    ref = None if reference is None else reference.sample(t)
-    u, x_c_dot = controller(t, meas, ref, x_c)
-    return u, x_c + Ts * x_c_dot
-
-
 def run_loop(
     backend: AbstractBackend,
     controller,
@@ -129,24 +120,27 @@ def run_loop(
     if safety is None:
         safety = SafetyLayer(backend.chain, jmap, rate=rate, robot=robot)
     Ts = 1.0 / float(rate)
-    step = fast_jit(_step_impl, (controller, reference))
     K = int(round(duration / Ts))
     resets = {int(round(r / Ts)) for r in getattr(reference, "reset_times", ()) if reference}
-    x_c = jnp.asarray(controller.init() if x_c0 is None else x_c0, dtype=float)
-    n = robot.n
+    x_c = np.asarray(controller.init() if x_c0 is None else x_c0, dtype=float).reshape(-1)
+    n, m = robot.n, x_c.shape[0]
+    n_arm, n_mot = len(backend.chain.joints), len(backend.chain.motors)
 
-    rows: dict[str, list] = {k: [] for k in ("q", "q_arm", "u", "counts", "x_c")}
+    # preallocated history: no allocation in the loop beyond what numpy's ops make
+    q_hist = np.full((K, n), np.nan)
+    q_arm_hist = np.full((K, n_arm), np.nan)
+    u_hist = np.full((K, n), np.nan)
+    counts_hist = np.full((K, n_mot), np.nan)
+    x_c_hist = np.full((K, m), np.nan)
     period = np.full(K, np.nan)
     compute = np.zeros(K)
     missed = np.zeros(K, dtype=bool)
     reading = backend.start()
     try:
         safety.start(reading)
-        q0 = jnp.asarray(jmap.to_model(reading.q))
-        jax.block_until_ready(
-            step(jnp.asarray(0.0), q0, jnp.zeros(n), x_c, jnp.asarray(Ts))
-        )  # compile before the clock starts
-        q_prev = None
+        run_period = safety.compile_running(controller, reference)
+        run_period(0.0, reading.q, x_c)  # compile before the clock starts
+        safety.start(reading)  # forget the warm-up call's state
         t0 = clock()
         last_start = None
         for k in range(K):
@@ -165,19 +159,14 @@ def run_loop(
                 start = clock()
             reading = backend.read() if k else reading
             safety.check(t, reading)
-            q = jmap.to_model(reading.q)
-            u = np.full(n, np.nan)
             if k in resets:
-                x_c = jnp.zeros_like(x_c)
+                x_c = np.zeros_like(x_c)
             if safety.running:
-                qd = np.zeros(n) if q_prev is None else (q - q_prev) / Ts
-                u_j, x_c = step(jnp.asarray(t), q, qd, x_c, jnp.asarray(Ts))
-                u = np.asarray(u_j)
-                counts = safety.command(t, reading, u)
+                u, x_c, counts = run_period(t, reading.q, x_c)
+                u_hist[k] = u
             else:
                 counts = safety.command(t, reading, None)
             backend.write(counts)
-            q_prev = q
             end = clock()
             compute[k] = end - start
             if realtime:
@@ -186,23 +175,19 @@ def run_loop(
                 safety.deadline(
                     t, bool(missed[k]), f"period {k} ended {late * 1e3:.2f} ms after its deadline"
                 )
-            for name, v in (
-                ("q", q),
-                ("q_arm", reading.q),
-                ("u", u),
-                ("counts", counts),
-                ("x_c", x_c),
-            ):
-                rows[name].append(np.asarray(v, dtype=float))
+            q_arm_hist[k] = reading.q
+            q_hist[k] = jmap.to_model(reading.q)
+            counts_hist[k] = counts
+            x_c_hist[k] = x_c
     finally:
         backend.stop()
     return LoopResult(
         t=np.arange(K) * Ts,
-        q=np.asarray(rows["q"]),
-        q_arm=np.asarray(rows["q_arm"]),
-        u=np.asarray(rows["u"]),
-        counts=np.asarray(rows["counts"]),
-        x_c=np.asarray(rows["x_c"]).reshape(K, -1),
+        q=q_hist,
+        q_arm=q_arm_hist,
+        u=u_hist,
+        counts=counts_hist,
+        x_c=x_c_hist,
         period=period,
         compute=compute,
         missed=missed,

@@ -46,6 +46,34 @@ def _raw_counts(chain, tau):
     return chain.counts(tau, saturate=False)
 
 
+def _running_period(objs, t, q_arm, q_arm_prev, x_c, q_hold, Ts):
+    """One running period as one compiled function (the loop's hot path).
+
+    The controller on the model's joints, the hold law (Table 3.8) on the others, the
+    gripper's constant command (4.43) and torque -> counts by the chain, unsaturated.
+    Returns ``concatenate([u, x_c + Ts x_c_dot, counts])`` (one transfer to the host).
+    """
+    from ..control._measurement import PositionMeasurement, StateMeasurement
+
+    controller, reference, chain, idx, offset, Kp, Kd, gripper, gripper_motor, g_counts = objs
+    ix = jnp.asarray(idx)
+    qd_arm = (q_arm - q_arm_prev) / Ts
+    q = q_arm[ix] + offset
+    if controller.measurement is StateMeasurement:
+        meas = StateMeasurement(q=q, qd=qd_arm[ix])
+    else:
+        meas = PositionMeasurement(q=q)
+    ref = None if reference is None else reference.sample(t)
+    u, x_c_dot = controller(t, meas, ref, x_c)
+    tau = (-Kp * (q_arm - q_hold) - Kd * qd_arm).at[ix].set(u)
+    if gripper is not None:
+        tau = tau.at[gripper].set(0.0)
+    counts = chain.counts(tau, saturate=False)
+    if gripper_motor is not None:
+        counts = counts.at[gripper_motor].set(g_counts)
+    return jnp.concatenate([u, x_c + Ts * x_c_dot, counts])
+
+
 class SafetyLayer:
     """Turns a controller's model torques into safe board counts; watches sensors and timing."""
 
@@ -144,6 +172,42 @@ class SafetyLayer:
             self.q_hold = np.array(self.q_prev if self.q_prev is not None else self.q_hold)
 
     # commands ---------------------------------------------------------------------
+    def compile_running(self, controller, reference):
+        """The fused hot path for a running period: ``run(t, q_arm, x_c) -> (u, x_c, counts)``.
+
+        Equivalent to calling the controller, then :meth:`command` with its torques, but as
+        one compiled call (controller, hold law, gripper, torque -> counts) followed by
+        :meth:`saturate`; ``x_c`` is returned after its Euler step ``x_c + Ts x_c_dot``.
+        Compiles on the first call.
+        """
+        n = len(self.jmap.index)
+        objs = (
+            controller,
+            reference,
+            self.chain,
+            tuple(self.jmap.index),
+            jnp.asarray(self.jmap.offset, dtype=float),
+            jnp.asarray(self.Kp, dtype=float),
+            jnp.asarray(self.Kd, dtype=float),
+            self.gripper,
+            self.gripper_motor,
+            self.gripper_counts,
+        )
+        # The models are baked into the compiled function as constants: a call passes five
+        # small arrays instead of flattening every leaf of robot, controller and chain.
+        f = jax.jit(lambda *args: _running_period(objs, *args))
+        Ts = np.float64(self.Ts)
+
+        def run(t, q_arm, x_c):
+            q_arm = np.asarray(q_arm, dtype=float)
+            prev = q_arm if self.q_prev is None else self.q_prev
+            out = np.asarray(f(np.float64(t), q_arm, prev, x_c, self.q_hold, Ts))
+            self.q_prev = q_arm
+            m = x_c.shape[0]
+            return out[:n], out[n : n + m], self.saturate(t, out[n + m :])
+
+        return run
+
     def command(self, t: float, reading: Reading, u_model=None) -> np.ndarray:
         """Board counts for this period.
 
