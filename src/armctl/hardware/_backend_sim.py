@@ -14,6 +14,8 @@ advances one period per write, so a late command is not modelled (on a real arm 
 previous command would act for longer).
 """
 
+from typing import Any
+
 import diffrax
 import jax
 import jax.numpy as jnp
@@ -50,6 +52,9 @@ class SimulatedPeraBackend(AbstractBackend):
     ``default_offset_band`` from ``key`` at every ``start()`` (``key=None``: no offset);
     ``noise``: encoder noise, counts (needs ``key``).
     """
+
+    _q: Any  # the true state, a device array while a period is being integrated
+    _p: Any
 
     def __init__(
         self,
