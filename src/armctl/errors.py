@@ -61,3 +61,7 @@ def unknown(kind: str, name: str, choices: Iterable[str]) -> UnknownNameError:
     return UnknownNameError(
         f"unknown {kind} '{name}'{did_you_mean(name, choices)}; choose from: {', '.join(choices)}"
     )
+
+
+class SafetyStop(ArmctlError, RuntimeError):
+    """The hardware loop's safety layer stopped a run (end stop, watchdog); results kept."""

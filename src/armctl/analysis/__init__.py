@@ -4,6 +4,9 @@ Analysis depends on the result object, never the reverse: every function here is
 a pure function of a trajectory's arrays.
 """
 
+from ._experiment import THESIS_TABLE_5_1 as THESIS_TABLE_5_1
+from ._experiment import joint_motors as joint_motors
+from ._experiment import table_5_1 as table_5_1
 from ._metrics import DEFAULT_WINDOWS as DEFAULT_WINDOWS
 from ._metrics import LYAPUNOV_TOL as LYAPUNOV_TOL
 from ._metrics import SETTLE_BAND as SETTLE_BAND

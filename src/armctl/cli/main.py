@@ -23,7 +23,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     model.add_parsers(sub)
-    for extra in ("run",):  # run.py adds 'run' and 'list'
+    for extra in (
+        "run",
+        "compare",
+    ):  # run.py adds 'run' and 'list'
         try:
             module = __import__(f"armctl.cli.{extra}", fromlist=["add_parsers"])
         except ModuleNotFoundError as err:  # pragma: no cover - command not built yet

@@ -17,7 +17,14 @@ from ._common import to_jsonable
 
 #: What a results folder holds; a folder with any of these is not overwritten without --force.
 RESULT_FILES = ("metrics.json", "trajectory.npz")
-FIGURES = ("positions.png", "positions_first_second.png", "errors.png", "inputs.png", "arm3d.png")
+FIGURES = (
+    "positions.png",
+    "positions_first_second.png",
+    "errors.png",
+    "inputs.png",
+    "arm3d.png",
+    "counts.png",
+)
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -185,6 +192,10 @@ def cmd_run(args: argparse.Namespace) -> int:
             f"--out {out} already holds results ({', '.join(existing)}); "
             "use --force to overwrite them"
         )
+    if scn.data["simulation"]["mode"] == "experiment":
+        from ._experiment import cmd_run_experiment
+
+        return cmd_run_experiment(args, scn, out, _Progress(args.quiet))
     if scn.members:
         return _run_sweep(args, scn, out)
     setup = build(scn)

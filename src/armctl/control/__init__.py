@@ -4,6 +4,9 @@ transpose-Jacobian control with artificial potentials and gyroscopic force shapi
 from ._base import AbstractController as AbstractController
 from ._bounds import alpha_bound as alpha_bound
 from ._bounds import gravity_bound as gravity_bound
+from ._experiment import ElbowYawCompensation as ElbowYawCompensation
+from ._experiment import GravityCompensation as GravityCompensation
+from ._experiment import PhasedController as PhasedController
 from ._feedforward import canonical_momentum_error as canonical_momentum_error
 from ._feedforward import desired_canonical_momentum as desired_canonical_momentum
 from ._feedforward import desired_input as desired_input

@@ -51,3 +51,10 @@ class AbstractController(eqx.Module):
     def lyapunov(self, q, p, reference, state) -> Float[Array, ""]:
         """The theorem's storage function at the true state; NaN where none applies."""
         return jnp.asarray(jnp.nan)
+
+
+def reset_times(controller, reference) -> tuple[float, ...]:
+    """When x_c is reset to 0: the phase switches of the reference and of the controller."""
+    times = set(getattr(reference, "reset_times", ()) if reference is not None else ())
+    times |= set(getattr(controller, "reset_times", ()))
+    return tuple(sorted(float(t) for t in times))

@@ -27,6 +27,7 @@ import time
 
 import numpy as np
 
+from ..control._base import reset_times
 from ..errors import InputError
 from ._interface import AbstractBackend, joint_map
 from ._safety import Fault, SafetyLayer
@@ -56,6 +57,62 @@ class LoopResult:
     mode: str
     rate: float
     realtime: bool
+    law: str = ""
+
+    def trajectory(self, robot, reference, chain):
+        """The run as a :class:`~armctl.sim.Trajectory` of what was *measured*.
+
+        ``q``: the measured model joint angles (encoders, start-up offset included);
+        ``q_ref`` etc. from ``reference``; ``u``: the controller's torques; ``u_applied``:
+        the torques the written counts give by the inverse chain (saturation included);
+        velocities, momenta, energies and the Lyapunov function are NaN (not measured);
+        ``ee`` by forward kinematics of the measured q.  ``robot`` is the controller's
+        model, ``chain`` the backend's.
+        """
+        import jax
+        import jax.numpy as jnp
+
+        from ..robots._dynamics import end_effector_position, end_effector_rotation
+        from ..sim import Trajectory
+        from ._interface import joint_map
+
+        jmap = joint_map(robot, chain)
+        t = jnp.asarray(self.t)
+        k, n = self.q.shape
+        nan = jnp.full((k, n), jnp.nan)
+        if reference is not None:
+            ref = jax.vmap(reference.sample)(t)
+            q_ref, qd_ref, qdd_ref = ref.q, ref.qd, ref.qdd
+        else:
+            q_ref = qd_ref = qdd_ref = nan
+        tau = jax.vmap(chain.torque_from_counts)(jnp.asarray(self.counts))
+        u_applied = tau[:, jnp.asarray(jmap.index)]
+        q = jnp.asarray(self.q)
+        ee = jax.vmap(lambda x: end_effector_position(robot, x))(q)
+        rot = jax.vmap(lambda x: end_effector_rotation(robot, x))(q)
+        return Trajectory(
+            t=t,
+            q=q,
+            qd=nan,
+            p=nan,
+            P=nan,
+            u=jnp.asarray(self.u),
+            u_applied=u_applied,
+            x_c=jnp.asarray(self.x_c),
+            q_ref=q_ref,
+            qd_ref=qd_ref,
+            qdd_ref=qdd_ref,
+            ee=ee,
+            ee_rotation=rot,
+            energy=jnp.full(k, jnp.nan),
+            lyapunov=jnp.full(k, jnp.nan),
+            power=jnp.full(k, jnp.nan),
+            work_checks=jnp.zeros((k, 0)),
+            diverged_at=jnp.asarray(jnp.nan),
+            robot=getattr(robot, "name", ""),
+            law=str(self.law),
+            mode="experiment",
+        )
 
     def timing(self) -> dict[str, float]:
         """Period and jitter statistics (seconds) and deadline misses."""
@@ -121,7 +178,7 @@ def run_loop(
         safety = SafetyLayer(backend.chain, jmap, rate=rate, robot=robot)
     Ts = 1.0 / float(rate)
     K = int(round(duration / Ts))
-    resets = {int(round(r / Ts)) for r in getattr(reference, "reset_times", ()) if reference}
+    resets = {int(round(r / Ts)) for r in reset_times(controller, reference)}
     x_c = np.asarray(controller.init() if x_c0 is None else x_c0, dtype=float).reshape(-1)
     n, m = robot.n, x_c.shape[0]
     n_arm, n_mot = len(backend.chain.joints), len(backend.chain.motors)
@@ -137,6 +194,8 @@ def run_loop(
     missed = np.zeros(K, dtype=bool)
     reading = backend.start()
     try:
+        if hasattr(controller, "with_arm_reading"):  # a law that reads non-model joints (5.47)
+            controller = controller.with_arm_reading(backend.chain, reading.q)
         safety.start(reading)
         run_period = safety.compile_running(controller, reference)
         run_period(0.0, reading.q, x_c)  # compile before the clock starts
@@ -195,4 +254,5 @@ def run_loop(
         mode=safety.mode,
         rate=float(rate),
         realtime=bool(realtime),
+        law=str(getattr(controller, "law", "")),
     )

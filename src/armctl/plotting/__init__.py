@@ -10,6 +10,7 @@ from ._fields import plot_paths_over_field as plot_paths_over_field
 from ._fields import save_paths_over_field as save_paths_over_field
 from ._figures import arm_points as arm_points
 from ._figures import plot_arm as plot_arm
+from ._figures import plot_counts as plot_counts
 from ._figures import plot_errors as plot_errors
 from ._figures import plot_inputs as plot_inputs
 from ._figures import plot_positions as plot_positions

@@ -212,6 +212,24 @@ def plot_arm(
     return _save(fig, path)
 
 
+def plot_counts(t, counts, motor_names, path: Path, title: str = "", limits=None) -> Path:
+    """Board commands per motor in counts (000 Figures 5.9, 5.13), board limits dotted."""
+    t, c = np.asarray(t), np.asarray(counts)
+    fig = _new()
+    ax = fig.subplots()
+    for i, name in enumerate(motor_names):
+        if np.any(c[:, i] != c[0, i]) or name != "G":  # the gripper's constant hold is noise
+            ax.plot(t, c[:, i], color=_color(i), lw=1.0, label=name)
+    for v in (16000, -16000) if limits is None else limits:
+        ax.axhline(v, color="0.4", ls=":", lw=1.0)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("command [counts]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8, ncols=4)
+    ax.set_title(title, fontsize=10)
+    return _save(fig, path)
+
+
 def write_figures(traj: Trajectory, robot, folder: Path, title: str = "") -> list[Path]:
     """All figures of a run into ``folder``; their paths."""
     folder = Path(folder)

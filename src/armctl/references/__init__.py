@@ -13,3 +13,4 @@ from ._joint import CircleReference as CircleReference
 from ._joint import JointSample as JointSample
 from ._joint import PhasedReference as PhasedReference
 from ._joint import SetPoint as SetPoint
+from ._joint import Sinusoid as Sinusoid

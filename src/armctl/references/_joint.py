@@ -57,6 +57,26 @@ class SetPoint(AbstractJointReference):
         return self.q + 0.0 * t
 
 
+class Sinusoid(AbstractJointReference):
+    """``q_d,i(t) = offset_i + amplitude_i sin(omega_i t + phase_i)`` (rad, rad/s, rad).
+
+    The set-point initialisation of the experiments (5.12) is ``amplitude = [0, 0, 1.14]``,
+    ``omega = 0.31``: the elbow rises to 1.14 rad in 5 s without a large initial error.
+    """
+
+    amplitude: Float[Array, " n"] = eqx.field(converter=lambda x: jnp.asarray(x, dtype=float))
+    omega: Float[Array, " n"] = eqx.field(converter=lambda x: jnp.asarray(x, dtype=float))
+    offset: Float[Array, " n"] = eqx.field(
+        default=0.0, converter=lambda x: jnp.asarray(x, dtype=float)
+    )
+    phase: Float[Array, " n"] = eqx.field(
+        default=0.0, converter=lambda x: jnp.asarray(x, dtype=float)
+    )
+
+    def position(self, t):
+        return self.offset + self.amplitude * jnp.sin(self.omega * t + self.phase)
+
+
 class CircleReference(AbstractJointReference):
     """The PERA circle in joint space (000 eq 5.1), or its 5-DoF form (5.40).
 

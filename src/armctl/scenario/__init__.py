@@ -71,6 +71,7 @@ example::
     )
 """
 
+from . import _experiment as _experiment  # registers the experiment laws  # noqa: F401
 from . import _phased as _phased  # registers the "phased" reference  # noqa: F401
 from . import _task_space as _task_space  # registers transpose_jacobian, joint_gyroscopic, none  # noqa: F401
 from ._build import Setup as Setup

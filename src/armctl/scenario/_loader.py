@@ -17,6 +17,7 @@ from typing import Any
 from ..errors import ArmctlError, ScenarioError, did_you_mean, unknown
 from ..robots import AbstractRobot, get_robot, load_robot_file
 from ..sim import SOLVERS
+from ._experiment import HARDWARE_KEYS
 from ._registry import CONTROLLERS, REFERENCES
 from ._schema import Key, Source, check_lengths, check_table, check_value
 
@@ -30,6 +31,14 @@ ROBOT_KEYS: dict[str, Key] = {
     "model": Key("str", doc="the controller's internal model robot, if not the plant's"),
     "mass_scale": Key(
         "number", default=1.0, positive=True, doc="scale the plant's masses and inertias"
+    ),
+    "base_offset": Key(
+        "vector",
+        doc="mount: world -> robot base, [x, y, z] m or [x, y, z, roll, pitch, yaw] (URDF rpy, rad)",
+    ),
+    "tool_offset": Key(
+        "vector",
+        doc="end-effector point after the robot's tool frame, [x, y, z] or [x, y, z, roll, pitch, yaw]",
     ),
 }
 PLANT_KEYS: dict[str, Key] = {
@@ -48,7 +57,12 @@ INITIAL_KEYS: dict[str, Key] = {
 }
 SIMULATION_KEYS: dict[str, Key] = {
     "duration": Key("number", required=True, positive=True, doc="length of the run, s"),
-    "mode": Key("str", default="continuous", choices=("continuous", "sampled")),
+    "mode": Key(
+        "str",
+        default="continuous",
+        choices=("continuous", "sampled", "experiment"),
+        doc="experiment: the real-time loop against the simulated PERA (see [hardware])",
+    ),
     "dt": Key("number", default=0.005, positive=True, doc="integrator step (continuous), s"),
     "rate": Key("number", default=200.0, positive=True, doc="controller rate (sampled), Hz"),
     "solver": Key("str", default="dopri8", choices=tuple(SOLVERS)),
@@ -67,6 +81,7 @@ SECTIONS: dict[str, tuple[bool, dict[str, Key]]] = {
     "reference": (True, {}),
     "initial": (False, INITIAL_KEYS),
     "simulation": (True, SIMULATION_KEYS),
+    "hardware": (False, HARDWARE_KEYS),
 }
 
 
@@ -254,10 +269,16 @@ def resolve(raw: dict[str, Any], src: Source) -> dict[str, Any]:
             "(a built-in robot) or 'file' (a robot .toml file)"
         )
     sim = out["simulation"]
-    if sim["mode"] == "sampled" and sim["adaptive"]:
+    if "hardware" in raw and sim["mode"] != "experiment":
+        raise ScenarioError(
+            f"{src.where(('hardware',), table=True)}: [hardware] applies to mode 'experiment' "
+            f"only, not '{sim['mode']}'"
+        )
+    if sim["mode"] != "continuous" and sim["adaptive"]:
         raise ScenarioError(
             f"{src.where(('simulation', 'adaptive'))}: adaptive steps apply to mode "
-            "'continuous' only (sampled runs use 'substeps' fixed steps per sample)"
+            "'continuous' only (sampled and experiment runs use 'substeps' fixed steps "
+            "per sample)"
         )
     from ..sim._solvers import ADAPTIVE
 
@@ -278,6 +299,10 @@ def _load_robot(table: dict[str, Any], key: str, base: Path | None, src: Source)
                 p = base / p
             if not p.is_file():
                 raise ScenarioError(f"{where}: no robot file '{p}'")
+            if p.suffix.lower() == ".urdf":
+                from ..robots import load_urdf
+
+                return load_urdf(p)
             return load_robot_file(p)
         return get_robot(table[key])
     except ScenarioError:
@@ -286,11 +311,40 @@ def _load_robot(table: dict[str, Any], key: str, base: Path | None, src: Source)
         raise ScenarioError(f"{where}: {err}") from None
 
 
+def _mounted(robot: AbstractRobot, table: dict[str, Any], src: Source) -> AbstractRobot:
+    """The robot with ``base_offset`` before its base and ``tool_offset`` after its tool."""
+    import jax.numpy as jnp
+
+    from ..control._orientation import pose_matrix
+    from ..robots import DHRobot
+
+    changes = {}
+    for key in ("base_offset", "tool_offset"):
+        if key not in table:
+            continue
+        v, where = table[key], src.where(("robot", key))
+        if len(v) not in (3, 6):
+            raise ScenarioError(
+                f"{where}: expected [x, y, z] or [x, y, z, roll, pitch, yaw], got {len(v)} numbers"
+            )
+        if not isinstance(robot, DHRobot):
+            raise ScenarioError(
+                f"{where}: robot '{robot.name}' has no base and tool frames to offset"
+            )
+        T = pose_matrix(v[:3], v[3:] if len(v) == 6 else (0.0, 0.0, 0.0))
+        changes["base" if key == "base_offset" else "tool"] = (
+            T @ robot.base if key == "base_offset" else robot.tool @ T
+        )
+    return robot.replace(**{k: jnp.asarray(v) for k, v in changes.items()}) if changes else robot
+
+
 def check_robot(data: dict[str, Any], base: Path | None, src: Source):
     """The plant and model robots; per-joint lengths checked; per-joint defaults filled."""
     rt = data["robot"]
     robot = _load_robot(rt, "file" if "file" in rt else "name", base, src)
     model = _load_robot(rt, "model", base, src) if "model" in rt else robot
+    robot = _mounted(robot, rt, src)
+    model = _mounted(model, rt, src) if "model" in rt else robot
     n = robot.n
     if model.n != n:
         raise ScenarioError(

@@ -29,35 +29,40 @@ from ._schema import Key, Source, check_lengths, check_table, check_value
 _START = Key("number", required=True, doc="time the phase becomes active, s (the first: 0)")
 
 
-def _phase_keys(kind: str) -> dict[str, Key]:
-    return {"type": Key("str", required=True), "start": _START, **REFERENCES[kind].keys}
+def phases_nested(registry: dict[str, Any]):
+    """The ``nested`` check of a ``phased`` type: each of ``[[SECTION.phases]]`` is a table
+    of another type of ``registry`` with a ``start`` time (starting at 0, increasing)."""
 
-
-def _nested(table: Table, path: tuple, src: Source, n: int | None, robot: str) -> Table:
-    phases: list[dict[str, Any]] = table["phases"]
-    if not phases:
-        raise ScenarioError(f"{src.where((*path, 'phases'))}: needs at least one phase")
-    choices = tuple(k for k in REFERENCES if k != "phased")
-    out = []
-    for i, phase in enumerate(phases):
-        ppath = (*path, "phases", i)
+    def nested(table: Table, path: tuple, src: Source, n: int | None, robot: str) -> Table:
+        phases: list[dict[str, Any]] = table["phases"]
+        if not phases:
+            raise ScenarioError(f"{src.where((*path, 'phases'))}: needs at least one phase")
+        choices = tuple(k for k in registry if k != "phased")
+        out = []
+        for i, phase in enumerate(phases):
+            ppath = (*path, "phases", i)
+            if n is None:
+                if not isinstance(phase, dict) or "type" not in phase:
+                    raise ScenarioError(
+                        f"{src.where(ppath, table=True)}: missing required key 'type'"
+                    )
+                type_key = Key("str", choices=choices)
+                kind = check_value(type_key, phase["type"], src.where((*ppath, "type")))
+                keys = {"type": Key("str", required=True), "start": _START, **registry[kind].keys}
+                out.append(check_table(phase, keys, ppath, src))
+            else:
+                check_lengths(phase, registry[phase["type"]].keys, n, robot, ppath, src)
+                out.append(phase)
         if n is None:
-            if not isinstance(phase, dict) or "type" not in phase:
-                raise ScenarioError(f"{src.where(ppath, table=True)}: missing required key 'type'")
-            type_key = Key("str", choices=choices)
-            kind = check_value(type_key, phase["type"], src.where((*ppath, "type")))
-            out.append(check_table(phase, _phase_keys(kind), ppath, src))
-        else:
-            check_lengths(phase, REFERENCES[phase["type"]].keys, n, robot, ppath, src)
-            out.append(phase)
-    if n is None:
-        starts = [p["start"] for p in out]
-        if starts[0] != 0.0 or any(b <= a for a, b in zip(starts, starts[1:])):
-            raise ScenarioError(
-                f"{src.where((*path, 'phases'))}: phase start times must begin at 0 and "
-                f"increase, got {starts}"
-            )
-    return {**table, "phases": out}
+            starts = [p["start"] for p in out]
+            if starts[0] != 0.0 or any(b <= a for a, b in zip(starts, starts[1:])):
+                raise ScenarioError(
+                    f"{src.where((*path, 'phases'))}: phase start times must begin at 0 and "
+                    f"increase, got {starts}"
+                )
+        return {**table, "phases": out}
+
+    return nested
 
 
 def _build(n: int, table: Table) -> PhasedReference:
@@ -81,6 +86,6 @@ register_reference(
             "local_time": Key("bool", default=False, doc="each phase sees t - start"),
         },
         doc="a sequence of references switched at given start times (000 section 5.3.2)",
-        nested=_nested,
+        nested=phases_nested(REFERENCES),
     ),
 )

@@ -14,7 +14,14 @@ from typing import Any
 import jax.numpy as jnp
 from jaxtyping import Array
 
-from ..control import PBC, PDPBC, AbstractController, JointPD, SaturatedPBC
+from ..control import (
+    PBC,
+    PDPBC,
+    AbstractController,
+    ElbowYawCompensation,
+    JointPD,
+    SaturatedPBC,
+)
 from ..references import CircleReference, SetPoint
 from ..robots import AbstractRobot
 from ._schema import Key, Source
@@ -32,12 +39,14 @@ class ControllerType:
     - ``doc``: one line (the law and the theorem it implements).
     - ``saturated``: the law has an ``alpha`` that the saturation bound
       (:func:`armctl.control.alpha_bound`) applies to; ``armctl run`` checks it.
+    - ``nested``: as for :class:`ReferenceType` (the ``phased`` controller).
     """
 
     build: Callable[[AbstractRobot, Table], AbstractController]
     keys: Mapping[str, Key]
     doc: str
     saturated: bool = False
+    nested: Callable[[Table, tuple, Source, int | None, str], Table] | None = None
 
 
 @dataclass(frozen=True)
@@ -81,20 +90,32 @@ def _vec(doc: str, positive: bool = True) -> Key:
     return Key("vector", required=True, per_joint=True, positive=positive, doc=doc)
 
 
+def _saturated_pbc(model: AbstractRobot, c: Table) -> AbstractController:
+    law = SaturatedPBC(
+        robot=model,
+        alpha=vector(c["alpha"]),
+        beta=vector(c["beta"]),
+        Kc=matrix(c["Kc"]),
+        Rc=matrix(c["Rc"]),
+    )
+    if c.get("elbow_yaw_compensation"):
+        return ElbowYawCompensation(inner=law, elbow_yaw=0.0)  # Y_E set at start-up
+    return law
+
+
 CONTROLLERS: dict[str, ControllerType] = {
     "saturated_pbc": ControllerType(
-        build=lambda model, c: SaturatedPBC(
-            robot=model,
-            alpha=vector(c["alpha"]),
-            beta=vector(c["beta"]),
-            Kc=matrix(c["Kc"]),
-            Rc=matrix(c["Rc"]),
-        ),
+        build=lambda model, c: _saturated_pbc(model, c),
         keys={
             "alpha": _vec("saturation levels alpha_i > 0, N m (000 eq 4.42)"),
             "beta": _vec("saturation slopes beta_i > 0, 1/rad"),
             "Kc": _spd("controller-state stiffness K_c = K_c^T > 0 (diagonal as a list)"),
             "Rc": _spd("controller-state damping R_c = R_c^T > 0 (diagonal as a list)"),
+            "elbow_yaw_compensation": Key(
+                "bool",
+                default=False,
+                doc="rotate the wrist terms by the elbow-yaw angle Y_E (000 eq 5.47, 5 DoF)",
+            ),
         },
         doc="saturated PBC without velocity measurements (000 Theorem 4.3)",
         saturated=True,

@@ -24,7 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import hamiltonian as ph
-from ..control._base import AbstractController
+from ..control._base import AbstractController, reset_times
 from ..control._measurement import StateMeasurement
 from ..errors import InputError, SimulationDiverged
 from ..robots._dynamics import end_effector_position, end_effector_rotation
@@ -128,7 +128,7 @@ def _run_continuous(plant, controller, reference, y0, cfg: SimConfig):
     ts_all[-1] = cfg.t1
     outs = []
     y = y0
-    segs = _segments(cfg.t1, getattr(reference, "reset_times", ()) if reference else ())
+    segs = _segments(cfg.t1, reset_times(controller, reference))
     for k, (a, b) in enumerate(segs):
         last = k == len(segs) - 1
         ts = ts_all[(ts_all >= a - 1e-12) & ((ts_all < b - 1e-12) | last)]
@@ -176,7 +176,7 @@ def _run_sampled(plant, controller, reference, y0, cfg: SimConfig):
     Ts = 1.0 / cfg.rate
     K = int(round(cfg.t1 / Ts))
     resets = np.zeros(K + 1, dtype=bool)
-    for r in getattr(reference, "reset_times", ()) if reference else ():
+    for r in reset_times(controller, reference):
         k = int(round(r / Ts))
         if 0 < k <= K:
             resets[k] = True

@@ -1,0 +1,111 @@
+"""The experiment figures of merit of Table 5.1 (thesis 000 section 5.3.4), from a loop run.
+
+Per model joint ``q_i`` over the window ``start < t <= stop`` (Table 5.1: one circle,
+5 < t <= 20):
+
+* ``max_counts``: the largest |command| in counts on the joint's motor(s);
+* ``energy``: the "total energy used" per motor by (5.18): the written counts turned back
+  into motor current by the amplifier polynomials (3.13) (the linear map (5.36) for the
+  wrist), |I| [A] integrated by the trapezoidal rule over the window, times the motor's
+  nominal voltage [V] -- joules (the thesis labels them N m).  For a joint driven by two
+  motors (q1: S1, S2; q3: E1, E2) it is the mean of the two; the thesis notes the joint
+  total is twice as large.  (5.18)'s limits are printed reversed (from 20 to 5).
+* ``max_error`` / ``mean_error``: max and mean of |q_i - q_d,i| of the *measured* angles.
+
+The joint -> motor assignment is read from the chain (the motors whose torque map has a
+non-zero entry for the joint), not typed.
+"""
+
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..errors import InputError
+
+#: Table 5.1's window, s: one circle after the 5 s initialisation.
+TABLE_5_1_WINDOW = (5.0, 20.0)
+
+
+def joint_motors(chain, joint: str) -> tuple[int, ...]:
+    """Indices of the motors that drive arm joint ``joint`` (non-zero torque-map entries)."""
+    A = np.asarray(chain.torque_map)  # motor torque = A @ joint torque
+    j = chain.joint_index(joint)
+    return tuple(int(i) for i in np.flatnonzero(np.abs(A[:, j]) > 0))
+
+
+def _trapezoid(y: np.ndarray, dt: float) -> np.ndarray:
+    """(5.18): dt (sum of the inner samples + half the two end samples), along axis 0."""
+    if y.shape[0] < 2:
+        return np.full(y.shape[1:], np.nan)
+    return dt * (y[1:-1].sum(axis=0) + 0.5 * (y[0] + y[-1]))
+
+
+def table_5_1(result, robot, reference, chain, window=TABLE_5_1_WINDOW) -> dict[str, Any]:
+    """Table 5.1's quantities for one run of :func:`armctl.hardware.run_loop`.
+
+    ``robot``: the controller's model (which arm joints are q_1..q_n); ``reference``: the
+    joint reference the run tracked.  Returns per-joint lists keyed ``max_counts``,
+    ``energy``, ``energy_joint`` (both motors), ``max_error``, ``mean_error``, plus
+    ``window`` and ``samples``.
+    """
+    from ..hardware import joint_map
+
+    start, stop = (float(x) for x in window)
+    t = np.asarray(result.t, dtype=float)
+    eps = 1e-9 * max(1.0, float(t[-1]) if t.size else 1.0)
+    m = (t > start + eps) & (t <= stop + eps)
+    # (5.18) integrates from t = 5 on: the window's first sample is at t = start
+    mi = (t >= start - eps) & (t <= stop + eps)
+    if not m.any():
+        raise InputError(
+            f"Table 5.1: the run ({t[-1] if t.size else 0:g} s) has no samples in "
+            f"({start:g}, {stop:g}] s"
+        )
+    jmap = joint_map(robot, chain)
+    counts = np.asarray(result.counts, dtype=float)
+    current_mA = np.asarray(jax.vmap(chain.current_from_counts)(jnp.asarray(counts[mi])))
+    volts = np.asarray([float(mo.nominal_voltage) for mo in chain.motors])
+    dt = 1.0 / float(result.rate)
+    motor_energy = _trapezoid(np.abs(current_mA) * 1e-3, dt) * volts
+    ref = jax.vmap(reference.sample)(jnp.asarray(t[m]))
+    err = np.abs(np.asarray(result.q, dtype=float)[m] - np.asarray(ref.q))
+    out: dict[str, Any] = {
+        "window": [start, stop],
+        "samples": int(m.sum()),
+        "energy_samples": int(mi.sum()),
+        "joints": list(jmap.names),
+        "motors": [],
+        "max_counts": [],
+        "energy": [],
+        "energy_joint": [],
+        "max_error": err.max(axis=0).tolist(),
+        "mean_error": err.mean(axis=0).tolist(),
+    }
+    for name in jmap.names:
+        idx = joint_motors(chain, name)
+        out["motors"].append([chain.motor_names[i] for i in idx])
+        out["max_counts"].append(float(np.abs(counts[m][:, idx]).max()))
+        e = motor_energy[list(idx)]
+        out["energy"].append(float(e.mean()))
+        out["energy_joint"].append(float(e.sum()))
+    return out
+
+
+#: Table 5.1 as printed (000 L1474-L1487): the thesis's *measured* experiment, for
+#: comparison only.  Columns: saturated (5.14), non-saturated (5.15)/(5.17).
+THESIS_TABLE_5_1: dict[str, dict[str, list[float]]] = {
+    "saturated": {
+        "max_counts": [2128, 12122, 15646],
+        "energy": [24.04, 16.60, 75.23],
+        "max_error": [3.00e-4, 2.67e-2, 3.29e-2],
+        "mean_error": [2.17e-4, 1.50e-2, 1.85e-2],
+    },
+    "non-saturated": {
+        "max_counts": [2094, 15800, 16000],
+        "energy": [23.48, 16.83, 56.30],
+        "max_error": [1.90e-3, 1.06e-2, 6.39e-2],
+        "mean_error": [1.90e-3, 5.40e-3, 4.13e-2],
+    },
+}

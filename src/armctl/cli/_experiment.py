@@ -1,0 +1,159 @@
+"""``armctl run`` of an experiment scenario (``[simulation] mode = "experiment"``).
+
+The run goes through :func:`armctl.hardware.run_loop` -- the code that would drive the
+real arm -- against the simulated PERA.  Results: ``metrics.json`` (the summary metrics
+of the measured run, Table 5.1's quantities, loop timing, the safety layer's faults),
+``trajectory.npz`` (the measured run plus counts, arm angles and timing per period) and the
+figures (positions, errors, torques, counts).  A sweep runs its members one after another.
+"""
+
+import argparse
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import SafetyStop
+
+
+def run_one(scn, progress=None) -> dict[str, Any]:
+    """Build and run one experiment scenario; returns the record pieces and arrays."""
+    from ..analysis import summary, table_5_1
+    from ..control._base import reset_times
+    from ..hardware import run_loop
+    from ..scenario import build
+    from ..scenario._experiment import build_backend
+
+    setup = build(scn)
+    backend, safety = build_backend(scn, setup)
+    d = scn.data
+    sim, hw = d["simulation"], d["hardware"]
+    t0 = time.perf_counter()
+    res = run_loop(
+        backend,
+        setup.controller,
+        setup.reference,
+        duration=sim["duration"],
+        rate=sim["rate"],
+        realtime=hw["realtime"],
+        safety=safety,
+        robot=scn.model,
+    )
+    wall = time.perf_counter() - t0
+    traj = res.trajectory(scn.model, setup.reference, backend.chain)
+    switches = reset_times(setup.controller, setup.reference)
+    start = max(switches) if switches else 0.0
+    record: dict[str, Any] = {
+        "law": res.law,
+        "mode": res.mode,
+        "status": "completed" if res.mode == "run" else f"stopped by the safety layer ({res.mode})",
+        **summary(traj),
+        "timing": res.timing(),
+        "faults": [
+            {"t": f.t, "kind": f.kind, "detail": f.detail}
+            for f in res.faults
+            if f.kind != "deadline_miss"
+        ],
+        "deadline_misses": int(res.missed.sum()),
+        "encoder_offset_rad": np.asarray(backend.offset).tolist(),
+        "wall_time_s": wall,
+    }
+    if setup.reference is None:  # e.g. gravity compensation (5.10): the arm should stay put
+        record["drift_rad"] = np.max(np.abs(res.q - res.q[0]), axis=0).tolist()
+    else:
+        record["table_5_1"] = table_5_1(
+            res, scn.model, setup.reference, backend.chain, window=(start, sim["duration"])
+        )
+    arrays = {
+        **traj.arrays(),
+        "counts": res.counts,
+        "q_arm": res.q_arm,
+        "period": res.period,
+        "compute": res.compute,
+        "missed": res.missed,
+    }
+    return {"record": record, "arrays": arrays, "traj": traj, "result": res, "chain": backend.chain}
+
+
+def cmd_run_experiment(args: argparse.Namespace, scn, out: Path, progress) -> int:
+    """``armctl run`` for an experiment scenario (or a sweep of them)."""
+    from .. import __version__
+    from .run import RESULT_FILES, _atomic_write, _make_out, _write_json
+
+    _make_out(out)
+    d = scn.data
+    members = list(zip(scn.labels, scn.members)) if scn.members else [("", scn)]
+    sim = d["simulation"]
+    progress.say(
+        f"{scn.name}: experiment through the {sim['rate']:g} Hz hardware loop against the "
+        f"simulated PERA, {sim['duration']:g} s" + (f", {len(members)} runs" if scn.members else "")
+    )
+    runs, arrays = [], {}
+    for i, (label, member) in enumerate(members):
+        one, _ = progress.wait(
+            f"run {label}" if label else "compiling and running", lambda m=member: run_one(m)
+        )
+        rec = {"label": label, **one["record"]} if label else one["record"]
+        runs.append(rec)
+        prefix = f"run{i}_" if label else ""
+        arrays.update({prefix + k: v for k, v in one["arrays"].items()})
+        last = one
+    record: dict[str, Any] = {
+        "scenario_name": scn.name,
+        "scenario_file": str(scn.path) if scn.path else None,
+        "robot": scn.robot.name,
+        "model": scn.model.name,
+        "joints": scn.robot.n,
+        "armctl_version": __version__,
+        "scenario": d,
+    }
+    if scn.members:
+        record.update(status="completed", sweep=d["sweep"], runs=runs)
+    else:
+        record.update(runs[0])
+    _atomic_write(out / "trajectory.npz", lambda f: np.savez(f, **arrays))
+    _write_json(out / "metrics.json", record)
+    written = list(RESULT_FILES)
+    if not args.no_plots and not scn.members:
+        from ..plotting import plot_counts, write_figures
+
+        title = f"{scn.name}: {last['result'].law}"
+        written += [p.name for p in write_figures(last["traj"], scn.model, out, title=title)]
+        res = last["result"]
+        motors = last["chain"].motor_names
+        written.append(plot_counts(res.t, res.counts, motors, out / "counts.png", title).name)
+    _print_summary(scn, runs)
+    print(f"wrote {out}/: {', '.join(written)}")
+    stopped = [r for r in runs if r["mode"] != "run"]
+    if stopped:
+        faults = "; ".join(
+            f"{f['kind']} at t = {f['t']:g} s"
+            for r in stopped
+            for f in r["faults"]
+            if f["kind"] != "saturation"
+        )
+        raise SafetyStop(
+            f"{scn.name}: the safety layer stopped the run ({faults}); results in {out}"
+        )
+    return 0
+
+
+def _print_summary(scn, runs) -> None:
+    for r in runs:
+        head = f"{scn.name}" + (f" [{r['label']}]" if r.get("label") else "")
+        tm = r["timing"]
+        line = f"{head}: {r['status']}"
+        if "drift_rad" in r:
+            line += f"; max drift from the start {np.max(r['drift_rad']):.3g} rad"
+        if "table_5_1" in r:
+            tb = r["table_5_1"]
+            w = tb["window"]
+            line += (
+                f"; over ({w[0]:g}, {w[1]:g}] s max |e| "
+                + ", ".join(f"{x:.3g}" for x in tb["max_error"])
+                + " rad, max counts "
+                + ", ".join(f"{x:.0f}" for x in tb["max_counts"])
+            )
+        line += f"; mean compute {tm['compute_mean'] * 1e3:.2f} ms per period"
+        print(line)
