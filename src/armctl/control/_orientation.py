@@ -25,6 +25,9 @@ the world frame (001 (2.2)).
   ``omega^T F_o = 0`` for every omega_bar.
 * :class:`OrientationGyroscopic` -- the joint torque ``J_o^T F_o`` as a gyroscopic term for
   :class:`~armctl.control.WithGyroscopic`; its work ``qdot^T J_o^T F_o = omega^T F_o = 0``.
+* :func:`rpy_matrix`, :func:`matrix_rpy` -- roll-pitch-yaw angles, URDF's convention: fixed
+  (extrinsic) axes x, then y, then z, ``R = Rz(yaw) Ry(pitch) Rx(roll)``; pitch in
+  [-pi/2, pi/2].  :data:`BODY_AXES` names the tool axes (x n, y s, z a).
 """
 
 import equinox as eqx
@@ -50,6 +53,48 @@ def _gain_matrix(K) -> Array:
     if K.ndim == 1:
         return jnp.diag(K)
     return K
+
+
+#: The tool's body axes by name: the columns n, s, a of R = [n, s, a] (001 (4.6)).
+BODY_AXES = {"x": 0, "y": 1, "z": 2}
+
+
+# ---------------------------------------------------------------------------
+# roll-pitch-yaw
+# ---------------------------------------------------------------------------
+
+
+def rpy_matrix(rpy: Float[Array, "... 3"]) -> Float[Array, "... 3 3"]:
+    """``R = Rz(yaw) Ry(pitch) Rx(roll)`` from ``rpy = (roll, pitch, yaw)``, rad (URDF's rpy)."""
+    rpy = jnp.asarray(rpy, dtype=float)
+    cr, sr = jnp.cos(rpy[..., 0]), jnp.sin(rpy[..., 0])
+    cp, sp = jnp.cos(rpy[..., 1]), jnp.sin(rpy[..., 1])
+    cy, sy = jnp.cos(rpy[..., 2]), jnp.sin(rpy[..., 2])
+    rows = [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+    return jnp.stack([jnp.stack(r, axis=-1) for r in rows], axis=-2)
+
+
+def matrix_rpy(R: Float[Array, "... 3 3"]) -> Float[Array, "... 3"]:
+    """(roll, pitch, yaw), rad, with ``R = Rz(yaw) Ry(pitch) Rx(roll)``; pitch in [-pi/2, pi/2].
+
+    The inverse of :func:`rpy_matrix` away from pitch = +-pi/2 (gimbal lock, where only
+    roll -+ yaw is defined; there roll is returned and yaw = 0 is not enforced).
+    """
+    R = jnp.asarray(R, dtype=float)
+    roll = jnp.arctan2(R[..., 2, 1], R[..., 2, 2])
+    pitch = jnp.arctan2(-R[..., 2, 0], jnp.hypot(R[..., 0, 0], R[..., 1, 0]))
+    yaw = jnp.arctan2(R[..., 1, 0], R[..., 0, 0])
+    return jnp.stack([roll, pitch, yaw], axis=-1)
+
+
+def pose_matrix(xyz, rpy=(0.0, 0.0, 0.0)) -> Float[Array, "4 4"]:
+    """The homogeneous transform ``[rpy_matrix(rpy), xyz; 0, 1]`` (URDF's ``<origin>``)."""
+    T = jnp.eye(4).at[:3, :3].set(rpy_matrix(jnp.asarray(rpy, dtype=float)))
+    return T.at[:3, 3].set(jnp.asarray(xyz, dtype=float))
 
 
 # ---------------------------------------------------------------------------
