@@ -61,6 +61,7 @@ def test_resolved_table_has_defaults_and_floats():
         "beta": [40.0, 30.0, 30.0],
         "Kc": [1.0, 2.0, 0.1],
         "Rc": [0.4, 0.11, 0.5],
+        "elbow_yaw_compensation": False,
     }
     assert d["plant"] == {"viscous": 0.0, "coulomb": 0.0, "coulomb_velocity": 1e-3,
                           "saturate": False}  # fmt: skip

@@ -59,6 +59,11 @@ def run_one(scn, progress=None) -> dict[str, Any]:
         "encoder_offset_rad": np.asarray(backend.offset).tolist(),
         "wall_time_s": wall,
     }
+    q_true = np.asarray(backend.q)  # the simulated arm's true final angles (not measurable)
+    record["true_final_q"] = q_true.tolist()
+    if setup.reference is not None:
+        q_d = np.asarray(setup.reference.sample(res.t[-1] + 1.0 / sim["rate"]).q)
+        record["true_final_error_rad"] = (q_true - q_d).tolist()
     if setup.reference is None:  # e.g. gravity compensation (5.10): the arm should stay put
         record["drift_rad"] = np.max(np.abs(res.q - res.q[0]), axis=0).tolist()
     else:

@@ -29,6 +29,14 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("scenarios", nargs="+", metavar="NAME_OR_PATH", help="experiment scenarios")
     p.add_argument("--out", metavar="DIR", help="folder for table5_1.json/.md")
+    p.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="SECTION.KEY=VALUE",
+        help="override one entry in every scenario (as for 'armctl run'); repeatable",
+    )
     p.add_argument("--force", action="store_true", help="overwrite a table already in DIR")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages on stderr")
     p.set_defaults(func=cmd_compare)
@@ -58,7 +66,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from .run import _make_out, _Progress, _write_json
 
     progress = _Progress(args.quiet)
-    scns = [load_scenario(s) for s in args.scenarios]
+    scns = [load_scenario(s, args.overrides) for s in args.scenarios]
     for s in scns:
         if s.data["simulation"]["mode"] != "experiment" or s.members:
             raise InputError(

@@ -82,6 +82,35 @@ def _check_reference_limits(where: str, robot: AbstractRobot, reference, t1: flo
         )
 
 
+#: Where each fixed-step solver's stability region meets the negative real axis.
+REAL_STABILITY_LIMIT = {"euler": 2.0, "heun": 2.0, "rk4": 2.785}
+
+
+def check_friction_stiffness(where: str, plant: Plant, q0, h: float, solver: str) -> None:
+    """Refuse friction too stiff for an explicit fixed step.
+
+    Near rest, viscous plus smoothed Coulomb friction is a damper ``D = diag(b + c/v_c)``;
+    its fastest mode decays at ``lambda = max eig(M(q0)^-1 D)``.  With ``h lambda`` beyond
+    the solver's real stability limit the integration rings and the arm creeps without
+    cause (a ``c/v_c`` of 150 N m s/rad on the PERA's elbow does at 4 RK4 steps per 5 ms).
+    """
+    limit = REAL_STABILITY_LIMIT.get(solver)
+    if limit is None:
+        return
+    D = np.asarray(plant.viscous + plant.coulomb / plant.coulomb_velocity, dtype=float)
+    D = np.broadcast_to(D, (plant.n,))
+    if not np.any(D > 0):
+        return
+    M = np.asarray(plant.robot.mass_matrix(jnp.asarray(q0, dtype=float)), dtype=float)
+    lam = float(np.max(np.real(np.linalg.eigvals(np.linalg.solve(M, np.diag(D))))))
+    if h * lam > limit:
+        raise ScenarioError(
+            f"{where}: [plant] friction too stiff for {solver} steps of {h * 1e3:.3g} ms: "
+            f"h (b + c/v_c)/m reaches {h * lam:.3g} > {limit} (the solver's stability limit); "
+            "raise [simulation] substeps or [plant] coulomb_velocity"
+        )
+
+
 def build(scn: Scenario) -> Setup:
     """Plant, controller and reference of a scenario.
 
@@ -113,6 +142,13 @@ def build(scn: Scenario) -> Setup:
         )
     except InputError as err:
         raise ScenarioError(f"{where}: [plant] {err}") from None
+    sim = d["simulation"]
+    if sim["mode"] in ("sampled", "experiment"):
+        h = 1.0 / (sim["rate"] * sim["substeps"])
+    else:
+        h = sim["dt"]
+    if not (sim["mode"] == "continuous" and sim["adaptive"]):
+        check_friction_stiffness(where, plant, d["initial"]["q"], h, sim["solver"])
     return Setup(
         plant=plant,
         controller=controller,
