@@ -20,6 +20,14 @@ from ._metrics import overshoot as overshoot
 from ._metrics import settle_time as settle_time
 from ._metrics import summary as summary
 from ._metrics import window_label as window_label
+from ._orientation import axis_tilt_deg as axis_tilt_deg
+from ._orientation import max_line_deviation as max_line_deviation
+from ._orientation import max_orientation_potential as max_orientation_potential
+from ._orientation import max_tilt_deg as max_tilt_deg
+from ._orientation import orientation_potential as orientation_potential
+from ._orientation import path_length as path_length
+from ._orientation import relative_rpy_deg as relative_rpy_deg
+from ._orientation import rpy_at_max_potential_deg as rpy_at_max_potential_deg
 from ._path import Circle as Circle
 from ._path import SampledCurve as SampledCurve
 from ._path import Segment as Segment

@@ -55,6 +55,8 @@ def _gain_matrix(K) -> Array:
     return K
 
 
+#: |cos(pitch)| below which roll and yaw are not separable (gimbal lock)
+_GIMBAL_LOCK = 1e-12
 #: The tool's body axes by name: the columns n, s, a of R = [n, s, a] (001 (4.6)).
 BODY_AXES = {"x": 0, "y": 1, "z": 2}
 
@@ -81,13 +83,19 @@ def rpy_matrix(rpy: Float[Array, "... 3"]) -> Float[Array, "... 3 3"]:
 def matrix_rpy(R: Float[Array, "... 3 3"]) -> Float[Array, "... 3"]:
     """(roll, pitch, yaw), rad, with ``R = Rz(yaw) Ry(pitch) Rx(roll)``; pitch in [-pi/2, pi/2].
 
-    The inverse of :func:`rpy_matrix` away from pitch = +-pi/2 (gimbal lock, where only
-    roll -+ yaw is defined; there roll is returned and yaw = 0 is not enforced).
+    The inverse of :func:`rpy_matrix`.  At pitch = +-pi/2 (gimbal lock) only roll -+ yaw is
+    defined: there yaw = 0 and roll carries the whole turn, so ``rpy_matrix`` gives R back.
     """
     R = jnp.asarray(R, dtype=float)
-    roll = jnp.arctan2(R[..., 2, 1], R[..., 2, 2])
-    pitch = jnp.arctan2(-R[..., 2, 0], jnp.hypot(R[..., 0, 0], R[..., 1, 0]))
-    yaw = jnp.arctan2(R[..., 1, 0], R[..., 0, 0])
+    cp = jnp.hypot(R[..., 0, 0], R[..., 1, 0])
+    pitch = jnp.arctan2(-R[..., 2, 0], cp)
+    lock = cp < _GIMBAL_LOCK
+    roll = jnp.where(
+        lock,
+        jnp.arctan2(jnp.sign(-R[..., 2, 0]) * R[..., 0, 1], R[..., 1, 1]),
+        jnp.arctan2(R[..., 2, 1], R[..., 2, 2]),
+    )
+    yaw = jnp.where(lock, 0.0, jnp.arctan2(R[..., 1, 0], R[..., 0, 0]))
     return jnp.stack([roll, pitch, yaw], axis=-1)
 
 

@@ -4,6 +4,7 @@ Plotting is a leaf: it reads a :class:`~armctl.sim.Trajectory` (and, for the 3-D
 view, the robot's kinematics) and nothing depends on it.
 """
 
+from ._arm3d import pose_figure as pose_figure
 from ._fields import field_grid as field_grid
 from ._fields import plot_field as plot_field
 from ._fields import plot_paths_over_field as plot_paths_over_field

@@ -20,6 +20,27 @@ in the ``[controller]`` table, without Python::
     [reference]
     type = "none"
 
+A pose in 3-D (001 §4.3-4.5): ``task = "position3d"`` with ``orientation = "full"`` (the
+target rotation as ``target_rpy`` or ``target_rotation``, stiffness ``Ko``, (4.9)) or
+``orientation = "axis"`` (one body axis ``body_axis`` toward ``target_axis``, gain ``gamma``,
+(4.23)); ``orientation_gyro_gain`` adds the orientation gyroscopic force (4.14) with the
+desired angular velocity (4.22) or (4.24), ``gyro_gain`` with ``field = "line"`` the position
+one (4.19): together the law (4.13)/(4.16)::
+
+    [controller]
+    type = "transpose_jacobian"
+    task = "position3d"
+    orientation = "full"         # none | full | axis
+    target = [-0.5, -0.5, 0.2]
+    target_rpy = [0, 0, 0]       # or target_rotation = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    Kp = [10, 10, 10]
+    Ko = [1, 1, 1]
+    Cd = [2.5, 2.5, 0.5, 0.5, 0.1, 0.1, 0.1]
+    gyro_gain = 30               # k_p^g
+    orientation_gyro_gain = 10   # k_o^g
+    field = "line"
+    start_q = [-3.11, 2.28, -1.44, 2.18, -0.91, 1.27, 2.10]
+
 An ellipse from a start to a target: ``field = "ellipse"``, ``centre``, ``semi_axes``,
 ``angle`` (the a-axis, rad), ``alpha``, ``beta``.  :func:`path_metrics` gives the
 task-space numbers of a run (``max_path_deviation_m`` against the field's curve,
@@ -45,14 +66,18 @@ from ..analysis._path import (
 from ..control import (
     JointGyroscopicControl,
     LogCoshPotential,
+    OrientationGyroscopic,
     PlanarPose,
     PlanarPosition,
+    Pose3D,
+    PosePotential,
     Position3D,
     QuadraticPotential,
     TaskGyroscopic,
     TransposeJacobian,
 )
-from ..errors import InputError
+from ..control._orientation import BODY_AXES, rpy_matrix
+from ..errors import GainError, InputError
 from ..references import circle_field, ellipse_field, rectilinear_field
 from ._registry import (
     ControllerType,
@@ -66,6 +91,14 @@ from ._schema import Key
 
 TASKS = {"position": PlanarPosition, "position3d": Position3D, "pose": PlanarPose}
 FIELDS = ("none", "line", "circle", "ellipse")
+ORIENTATIONS = ("none", "full", "axis")
+#: ``target_rotation`` must be orthonormal with det +1 to this accuracy (6 printed digits).
+ROTATION_TOL = 1e-6
+#: the keys of each orientation mode (given with another mode, they are refused)
+_MODE_KEYS = {
+    "full": ("target_rpy", "target_rotation", "Ko"),
+    "axis": ("target_axis", "body_axis", "gamma"),
+}
 #: ``reach_time_s`` tolerance: the 2-DoF experiment's "within 1.5 cm" (001 section 3.3).
 REACH_TOL = 0.015
 
@@ -106,7 +139,57 @@ def _field(model, c: Table, task, dim: int):
     return ellipse_field(c["centre"], c["semi_axes"], c["alpha"], c["beta"], angle=c["angle"])
 
 
+def _orientation_target(c: Table) -> dict[str, Any]:
+    """The orientation part of a 3-D pose task: ``target_rotation``/``Ko`` or
+    ``target_axis``/``gamma``/``axis``, checked (one-line errors)."""
+    mode = c["orientation"]
+    if mode != "none" and c["task"] != "position3d":
+        raise InputError(f"orientation '{mode}' needs task = 'position3d' (the tool in 3-D)")
+    for other, keys in _MODE_KEYS.items():
+        for k in keys:
+            if other != mode and c.get(k) is not None and k != "body_axis":
+                raise InputError(f"'{k}' is a key of orientation '{other}', not '{mode}'")
+    if mode == "none":
+        if c["orientation_gyro_gain"] != 0.0:
+            raise InputError("'orientation_gyro_gain' needs orientation 'full' or 'axis'")
+        return {}
+    if mode == "axis":
+        _need(c, "target_axis", why="orientation 'axis'")
+        a = np.asarray(c["target_axis"], dtype=float)
+        if a.shape != (3,) or not np.linalg.norm(a) > 0:
+            raise InputError(f"'target_axis' must be a non-zero 3-vector, got {c['target_axis']}")
+        return {
+            "target_axis": a / np.linalg.norm(a),
+            "gamma": 1.0 if c.get("gamma") is None else c["gamma"],
+            "axis": BODY_AXES[c["body_axis"]],
+        }
+    if (c.get("target_rpy") is None) == (c.get("target_rotation") is None):
+        raise InputError("orientation 'full' needs one of 'target_rpy', 'target_rotation'")
+    if c.get("target_rpy") is not None:
+        if len(c["target_rpy"]) != 3:
+            raise InputError("'target_rpy' must have 3 entries (roll, pitch, yaw), rad")
+        Rbar = np.asarray(rpy_matrix(np.asarray(c["target_rpy"], dtype=float)))
+    else:
+        Rbar = np.asarray(c["target_rotation"], dtype=float)
+        if Rbar.shape != (3, 3):
+            raise InputError("'target_rotation' must be a 3x3 matrix (a list of 3 rows)")
+        err = float(np.max(np.abs(Rbar.T @ Rbar - np.eye(3))))
+        if err > ROTATION_TOL or np.linalg.det(Rbar) < 0:
+            raise InputError(
+                f"'target_rotation' is not a rotation matrix (max |R^T R - I| = {err:.2g}, "
+                f"det = {np.linalg.det(Rbar):.4g})"
+            )
+    Ko = matrix(c["Ko"] if c.get("Ko") is not None else [1.0, 1.0, 1.0])
+    if Ko.shape != (3, 3):
+        raise InputError("'Ko' must have 3 entries (the diagonal) or be 3x3")
+    Ko_np = np.asarray(Ko)
+    if not np.allclose(Ko_np, Ko_np.T) or np.min(np.linalg.eigvalsh(Ko_np)) <= 0:
+        raise GainError("'Ko' must be symmetric positive definite (001 eq 4.9)")
+    return {"target_rotation": Rbar, "Ko": Ko}
+
+
 def _build_tj(model, c: Table) -> TransposeJacobian:
+    orient = _orientation_target(c)
     task = _task(c)
     dim = task.dim
     target = np.asarray(c["target"], dtype=float)
@@ -120,12 +203,23 @@ def _build_tj(model, c: Table) -> TransposeJacobian:
         pot = LogCoshPotential(target, np.diag(Kp), c["lambda"])
     else:
         pot = QuadraticPotential(target, Kp)
-    gyro = ()
+    gyro: tuple = ()
     if c["field"] != "none" and c["gyro_gain"] != 0.0:
         field = _field(model, c, task, dim)
-        gyro = (TaskGyroscopic(model, field, c["gyro_gain"]),)
+        # a pose task shares no coordinates with the 3-D field: the term has its own task map
+        gyro = (
+            TaskGyroscopic(model, field, c["gyro_gain"], task=Position3D() if orient else None),
+        )
     elif c["field"] == "none" and c["gyro_gain"] != 0.0:
         raise InputError("'gyro_gain' needs a 'field' (line, circle or ellipse)")
+    if orient:
+        pot = PosePotential(pot, **orient)
+        task = Pose3D()
+        if c["orientation_gyro_gain"] != 0.0:
+            omega = {
+                k: v for k, v in orient.items() if k in ("target_rotation", "target_axis", "axis")
+            }
+            gyro = (*gyro, OrientationGyroscopic(model, c["orientation_gyro_gain"], **omega))
     return TransposeJacobian(
         model,
         pot,
@@ -173,6 +267,23 @@ _TJ_KEYS = {
     "angle": Key("number", default=0.0, doc="ellipse: angle of the a-axis, rad"),
     "alpha": Key("number", default=100.0, doc="circle/ellipse attraction alpha (3.17)"),
     "beta": Key("number", default=5.0, doc="circle/ellipse circulation beta, > 0 CCW (3.17)"),
+    "orientation": Key(
+        "str",
+        default="none",
+        choices=ORIENTATIONS,
+        doc="position3d: also the tool's orientation, full (001 eq 4.9) or one axis (4.23)",
+    ),
+    "target_rpy": Key("vector", doc="full: Rbar as roll, pitch, yaw, rad (Rz(y) Ry(p) Rx(r))"),
+    "target_rotation": Key("matrix", doc="full: Rbar as a 3x3 rotation matrix (list of rows)"),
+    "Ko": Key("matrix", doc="full: orientation stiffness K_o of (4.9), default [1, 1, 1]"),
+    "target_axis": Key("vector", doc="axis: abar, the world direction of the body axis"),
+    "body_axis": Key(
+        "str", default="z", choices=tuple(BODY_AXES), doc="axis: the tool axis, x n, y s, z a"
+    ),
+    "gamma": Key("number", positive=True, doc="axis: gamma of gamma/2 (1 - abar^T a) (4.23), 1"),
+    "orientation_gyro_gain": Key(
+        "number", default=0.0, doc="k_o^g of F_o = k w x (wbar x w) (4.14); 0: none"
+    ),
 }
 
 _JG_KEYS = {
@@ -236,7 +347,8 @@ def _path_of(field, c: Table):
         return None
     if c["field"] == "line":
         curve = np.asarray(field.curve(2))
-        return Segment(curve[0][:2], curve[-1][:2])
+        m = 3 if c["task"] == "position3d" else 2  # the SE(2) line is in (x1, x2, theta)
+        return Segment(curve[0][:m], curve[-1][:m])
     if c["field"] == "circle":
         return Circle(c["centre"], c["radius"])
     return SampledCurve(np.asarray(field.curve(2000)), closed=True)
@@ -265,8 +377,45 @@ def path_metrics(model, table: Table, traj, tol: float = REACH_TOL) -> dict[str,
         out["max_orientation_error_deg"] = float(
             max_orientation_error_deg(traj.ee_rotation, target[2])
         )
+    if table["task"] == "position3d":
+        out.update(pose_metrics(table, traj))
     w = np.asarray(traj.work_checks)
     out["max_abs_work_check"] = float(np.max(np.abs(w))) if w.size else 0.0
+    return out
+
+
+def pose_metrics(table: Table, traj) -> dict[str, Any]:
+    """3-D metrics of a ``position3d`` run (001 §4.3-4.5).
+
+    ``max_line_deviation_m`` from the straight segment x(t0) -> target and ``path_length_m``
+    (Figure 4.5's 2.63 cm over 96.7 cm); for ``orientation = "full"``
+    ``max_orientation_potential`` (U_o of (4.9) with the scenario's K_o: the thesis's "maximum
+    orientation APE"), ``rpy_at_max_potential_deg`` (roll-pitch-yaw of Rbar^T R there, URDF
+    convention), ``max_orientation_error_deg`` and ``final_orientation_error_deg`` (angle of
+    Rbar^T R); for ``"axis"`` ``max_tilt_deg`` and ``final_tilt_deg`` of the body axis.
+    """
+    from ..analysis import _orientation as ao
+    from ..analysis._path import rotation_angle_deg
+
+    ee, R = np.asarray(traj.ee), np.asarray(traj.ee_rotation)
+    target = np.asarray(table["target"], dtype=float)
+    out: dict[str, Any] = {
+        "max_line_deviation_m": float(ao.max_line_deviation(ee, target)),
+        "path_length_m": float(ao.path_length(ee)),
+    }
+    orient = _orientation_target(table)
+    if "target_rotation" in orient:
+        Rbar, Ko = orient["target_rotation"], orient["Ko"]
+        angle = np.asarray(rotation_angle_deg(R, Rbar))
+        out.update(
+            max_orientation_potential=float(ao.max_orientation_potential(R, Rbar, Ko)),
+            rpy_at_max_potential_deg=np.asarray(ao.rpy_at_max_potential_deg(R, Rbar, Ko)).tolist(),
+            max_orientation_error_deg=float(np.max(angle)),
+            final_orientation_error_deg=float(angle[-1]),
+        )
+    elif "target_axis" in orient:
+        tilt = np.asarray(ao.axis_tilt_deg(R, orient["target_axis"], orient["axis"]))
+        out.update(max_tilt_deg=float(np.max(tilt)), final_tilt_deg=float(tilt[-1]))
     return out
 
 
@@ -274,6 +423,20 @@ def path_figure(model, table: Table, trajectories, labels=(), path=None):
     """The end-effector path(s) over the declared field (or the straight line to the target)."""
     from ..plotting._fields import plot_paths_over_field, save_paths_over_field
 
+    if table["task"] == "position3d":
+        from ..plotting._arm3d import pose_figure
+
+        orient = _orientation_target(table)
+        return pose_figure(
+            model,
+            trajectories,
+            np.asarray(table["target"], dtype=float),
+            labels=labels,
+            target_rotation=orient.get("target_rotation"),
+            target_axis=orient.get("target_axis"),
+            axis=orient.get("axis", 2),
+            path=path,
+        )
     field = controller_field(model, table)
     if field is None:  # plain TJ: show the straight-line field it would follow
         task = _task(table)
