@@ -59,7 +59,7 @@ def test_rpy_is_urdf_fixed_axes_xyz_and_round_trips():
 def test_relative_rpy_of_known_rotations():
     """R = Rbar Rz(y) Ry(p) Rx(r): the relative rotation Rbar^T R has exactly (r, p, y)."""
     Rbar = rodrigues([1.0, -2.0, 0.5], 0.9)
-    known = np.array([[15.8, 15.0, 1.7], [3.34, -0.80, 5.96], [-40.0, 20.0, 170.0]])
+    known = np.array([[12.0, 17.5, 2.5], [4.0, -1.5, 7.0], [-40.0, 20.0, 170.0]])
     R = np.stack(
         [Rbar @ Rz(np.radians(y)) @ Ry(np.radians(p)) @ Rx(np.radians(r)) for r, p, y in known]
     )
@@ -105,7 +105,7 @@ def test_max_potential_and_its_rpy_along_a_crafted_run():
 
 def test_tilt_of_known_rotations():
     up = np.array([0.0, 0.0, 1.0])
-    for deg in (0.0, 1.9, 20.9, 90.0, 135.0):
+    for deg in (0.0, 2.5, 25.0, 90.0, 135.0):
         assert abs(float(axis_tilt_deg(Rx(np.radians(deg)), up)) - deg) < TOL_DEG
         # a turn about the axis itself does not tilt it
         assert abs(float(axis_tilt_deg(Rx(np.radians(deg)) @ Rz(1.0), up)) - deg) < TOL_DEG

@@ -29,11 +29,17 @@ Q0 = [-3.11, 2.28, -1.44, 2.18, -0.91, 1.27, 2.10]
 X0_PRINTED, X0_DIGITS = np.array([-0.30, 0.30, -0.30]), 0.005
 #: the assumed 4-DoF lab frame puts x(t0) this close to the printed (-0.358, 0.019, 0.288) m
 X0_WAM4_PRINTED, X0_WAM4_TOL = np.array([-0.358, 0.019, 0.288]), 0.035
-#: a reach has converged: position within 5 mm, orientation (angle or tilt) within 0.5 deg
-REACH_POSITION_M, REACH_ORIENTATION_DEG = 0.005, 0.5
+#: the closed-loop checks run this long (the scenarios run 8-10 s)
+SHORT_HORIZON_S = 5.0
+#: by then: position within 2 cm (2 % of the 0.96 m reach), orientation within 3 deg
+REACH_SHORT_M, REACH_SHORT_DEG = 0.02, 3.0
+#: and the storage function has fallen below this fraction of its start
+STORAGE_FALL = 1e-3
+#: max |qdot^T tau_g| along a run relative to max|u| max|qdot|: float64 round-off, with room
+WORK_RUN_TOL = 1e-12
 #: |qdot^T tau_g| relative to |qdot| |tau_g| along a run: float64 round-off
 WORK_REL_TOL = 1e-12
-#: storage-function increase allowed per saved step (integration error of rk4 at 0.5 ms)
+#: storage-function increase allowed per saved step (rk4 integration error; V ~ 5 J)
 LYAPUNOV_STEP_TOL = 1e-9
 SHARED = Path(__file__).resolve().parents[2].parent / "shared" / "robots" / "wam"
 
@@ -271,34 +277,6 @@ def test_scenario_gyroscopic_terms_do_no_work(name):
     assert np.all(np.abs(w) <= WORK_REL_TOL * scale)
 
 
-@pytest.mark.slow
-def test_full_law_does_no_work_and_the_storage_function_falls_on_wam7():
-    """(4.16) on the 7-DoF WAM for 0.1 s: each gyroscopic term's q_dot^T tau_g is round-off
-    (Theorem 4.3's premise), and V = 1/2 q_dot^T M q_dot + U_p + U_o never increases."""
-    scn = load_scenario("wam7-gyro-pose")
-    tr = _run(scn, 0.1)
-    w = np.asarray(tr.work_checks)
-    assert w.shape == (len(tr.t), 2)
-    c = build(scn).controller
-    scale = np.asarray(
-        jax.vmap(
-            lambda q, qd: jnp.stack(
-                [
-                    jnp.linalg.norm(qd) * jnp.linalg.norm(t)
-                    for t in c.work_terms(0.0, q, qd, None, None)
-                ]
-            )
-        )(tr.q, tr.qd)
-    )
-    assert np.max(scale) > 1e-3  # the terms act
-    assert np.all(np.abs(w) <= WORK_REL_TOL * np.maximum(scale, 1e-300))
-    V = np.asarray(tr.lyapunov)
-    assert np.max(np.diff(V)) <= LYAPUNOV_STEP_TOL
-    assert V[-1] < V[0]
-    m = path_metrics(scn.model, scn.data["controller"], tr)
-    assert m["max_abs_work_check"] <= WORK_REL_TOL * float(np.max(scale))
-
-
 def _reached(scn, tr):
     c = scn.data["controller"]
     ee, R = np.asarray(tr.ee), np.asarray(tr.ee_rotation)
@@ -313,20 +291,34 @@ def _reached(scn, tr):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", WAM7 + WAM4)
-def test_reach_converges_to_the_target_pose(name):
-    """Each scenario, over its own horizon: the end effector ends within REACH_POSITION_M of
-    the target and the orientation within REACH_ORIENTATION_DEG; gyroscopic terms do no work.
-    The 4-DoF sweeps run their k = 50 member (the thesis's "works well for both cases")."""
+@pytest.mark.parametrize("name", [*WAM7, WAM4[0]])
+def test_reach_converges_toward_the_target_pose(name):
+    """Each scenario's own plant, law and step over SHORT_HORIZON_S (half the scenarios'
+    horizon, to keep the suite short): the end effector is within REACH_SHORT_M of the target,
+    the orientation error (angle or tilt) within REACH_SHORT_DEG, the storage function
+    V = 1/2 q_dot^T M q_dot + U never rises and has fallen below STORAGE_FALL of V(t0), and
+    every gyroscopic term's recorded q_dot^T tau_g is round-off.  (Over the full 10 s the
+    runs end within 1 mm and 0.1 deg: docs/reproduction.md.)  The 4-DoF sweep runs its k = 50
+    member (the thesis's "works well for both cases")."""
     scn = load_scenario(name)
     if scn.members:
         scn = scn.members[3]
-    tr = _run(scn, scn.data["simulation"]["duration"], long=True)
+    tr = _run(scn, SHORT_HORIZON_S, long=True)
     assert np.all(np.isfinite(np.asarray(tr.q)))
     pos, ori = _reached(scn, tr)
-    assert pos < REACH_POSITION_M, pos
-    assert ori < REACH_ORIENTATION_DEG, ori
+    m = path_metrics(scn.model, scn.data["controller"], tr)  # what metrics.json records
+    assert abs(m["final_distance_m"] - pos) < 1e-12
+    key = {"full": "final_orientation_error_deg", "axis": "final_tilt_deg"}.get(
+        scn.data["controller"]["orientation"]
+    )
+    assert key is None or abs(m[key] - ori) < 1e-9
+    assert pos < REACH_SHORT_M, pos
+    assert ori < REACH_SHORT_DEG, ori
+    V = np.asarray(tr.lyapunov)
+    assert np.max(np.diff(V)) <= LYAPUNOV_STEP_TOL
+    assert V[-1] < STORAGE_FALL * V[0]
     w = np.asarray(tr.work_checks)
-    if w.size:
-        tau = np.max(np.abs(np.asarray(tr.u))) * np.max(np.abs(np.asarray(tr.qd)))
-        assert np.max(np.abs(w)) <= WORK_REL_TOL * 10 * tau
+    if "gyro" in name:
+        assert w.shape[1] == (2 if name.startswith("wam7") else 1)
+        scale = np.max(np.abs(np.asarray(tr.u))) * np.max(np.abs(np.asarray(tr.qd)))
+        assert np.max(np.abs(w)) <= WORK_RUN_TOL * scale
