@@ -195,3 +195,21 @@ def test_pose_transpose_jacobian_is_4_11_with_4_8(wam7, states):
     d_full, d_single, common = (np.asarray(x) for x in fast_jit(jax.vmap(both))(Q, QD, Rbars))
     assert max_abs(d_full) < TOL * max_abs(common)
     assert max_abs(d_single) < TOL * max_abs(common)
+
+
+def test_rpy_matrix_is_a_rotation_and_composes_like_urdf():
+    """rpy_matrix: orthonormal, det +1, batched; R = Rz(yaw) Ry(pitch) Rx(roll) by Rodrigues."""
+    from armctl.control._orientation import matrix_rpy, pose_matrix, rpy_matrix
+
+    rng = np.random.default_rng(11)
+    rpy = rng.uniform(-1.5, 1.5, size=(8, 3))
+    R = np.asarray(rpy_matrix(jnp.asarray(rpy)))
+    assert R.shape == (8, 3, 3)
+    assert max_abs(np.einsum("bji,bjk->bik", R, R) - np.eye(3)) < TOL
+    assert max_abs(np.linalg.det(R) - 1.0) < TOL
+    for (r, p, y), Ri in zip(rpy, R):
+        expect = rotation([0, 0, 1], y) @ rotation([0, 1, 0], p) @ rotation([1, 0, 0], r)
+        assert max_abs(Ri - expect) < TOL
+    assert max_abs(np.asarray(matrix_rpy(R)) - rpy) < TOL
+    T = np.asarray(pose_matrix([0.1, 0.2, 0.3], rpy[0]))
+    assert max_abs(T[:3, :3] - R[0]) < TOL and max_abs(T[3] - [0, 0, 0, 1]) == 0
