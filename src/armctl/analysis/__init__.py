@@ -7,6 +7,14 @@ a pure function of a trajectory's arrays.
 from ._experiment import THESIS_TABLE_5_1 as THESIS_TABLE_5_1
 from ._experiment import joint_motors as joint_motors
 from ._experiment import table_5_1 as table_5_1
+from ._linearize import INCONCLUSIVE as INCONCLUSIVE
+from ._linearize import STABLE as STABLE
+from ._linearize import UNSTABLE as UNSTABLE
+from ._linearize import Linearization as Linearization
+from ._linearize import closed_loop_rhs as closed_loop_rhs
+from ._linearize import damping_ratios as damping_ratios
+from ._linearize import linearize as linearize
+from ._linearize import stability_verdict as stability_verdict
 from ._metrics import DEFAULT_WINDOWS as DEFAULT_WINDOWS
 from ._metrics import LYAPUNOV_TOL as LYAPUNOV_TOL
 from ._metrics import SETTLE_BAND as SETTLE_BAND

@@ -26,6 +26,8 @@ def build_parser() -> argparse.ArgumentParser:
     for extra in (
         "run",
         "compare",
+        "linearize",
+        "tune",
     ):  # run.py adds 'run' and 'list'
         try:
             module = __import__(f"armctl.cli.{extra}", fromlist=["add_parsers"])
