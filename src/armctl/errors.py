@@ -65,3 +65,7 @@ def unknown(kind: str, name: str, choices: Iterable[str]) -> UnknownNameError:
 
 class SafetyStop(ArmctlError, RuntimeError):
     """The hardware loop's safety layer stopped a run (end stop, watchdog); results kept."""
+
+
+class SweepIncomplete(ArmctlError, RuntimeError):
+    """Some members of a sweep failed; the finished ones are on disk (``--resume``)."""

@@ -10,7 +10,13 @@ import pytest
 
 import armctl  # noqa: F401
 from armctl.control import SaturatedPBC
-from armctl.hardware import AbstractBackend, SimulatedPeraBackend, run_loop
+from armctl.hardware import (
+    AbstractBackend,
+    SafetyLayer,
+    SimulatedPeraBackend,
+    joint_map,
+    run_loop,
+)
 from armctl.references import CircleReference
 from armctl.robots import get_robot
 from armctl.sim import Plant
@@ -75,7 +81,9 @@ def test_end_stop_triggers_safe_stop_logged_with_time(setup):
         backend.encoders.resolution[2]
     )
     inj = Injector(backend, shift=shift, shift_at=20)
-    res = run_loop(inj, ctrl, CircleReference(), duration=0.3)
+    # a 100-degree step is also an encoder jump (test_faults.py); switch that check off here
+    safety = SafetyLayer(backend.chain, joint_map(robot, backend.chain), robot=robot, max_speed=1e9)
+    res = run_loop(inj, ctrl, CircleReference(), duration=0.3, safety=safety)
     stops = [f for f in res.faults if f.kind == "end_stop"]
     assert len(stops) == 1 and stops[0].t == pytest.approx(20 * 0.005)
     assert "Y_S" in stops[0].detail
@@ -116,7 +124,9 @@ def test_fine_encoders_reproduce_the_sampled_simulation(setup):
     robot, ctrl, backend = setup
     fine = Encoders(backend.chain, np.full(8, 1e-12))
     b = SimulatedPeraBackend(backend.plant, [0.0, 0.0, 0.0], encoders=fine)
-    res = run_loop(b, ctrl, CircleReference(), duration=0.5)
+    # 1e-12 rad per count overflows a 32-bit counter (a count_overflow fault): no limit here
+    safety = SafetyLayer(b.chain, joint_map(robot, b.chain), robot=robot, count_range=np.inf)
+    res = run_loop(b, ctrl, CircleReference(), duration=0.5, safety=safety)
     tr = simulate(
         backend.plant,
         ctrl,

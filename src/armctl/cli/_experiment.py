@@ -8,13 +8,14 @@ figures (positions, errors, torques, counts).  A sweep runs its members one afte
 """
 
 import argparse
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import SafetyStop
+from ..errors import SafetyStop, SweepIncomplete
 
 
 def run_one(scn, progress=None) -> dict[str, Any]:
@@ -41,13 +42,22 @@ def run_one(scn, progress=None) -> dict[str, Any]:
         robot=scn.model,
     )
     wall = time.perf_counter() - t0
+    if res.interrupted and res.t.size < 2:
+        raise KeyboardInterrupt  # nothing worth keeping
     traj = res.trajectory(scn.model, setup.reference, backend.chain)
     switches = reset_times(setup.controller, setup.reference)
     start = max(switches) if switches else 0.0
     record: dict[str, Any] = {
         "law": res.law,
         "mode": res.mode,
-        "status": "completed" if res.mode == "run" else f"stopped by the safety layer ({res.mode})",
+        "status": (
+            f"interrupted at t = {res.t[-1]:g} s"
+            if res.interrupted
+            else "completed"
+            if res.mode == "run"
+            else f"stopped by the safety layer ({res.mode})"
+        ),
+        "interrupted": res.interrupted,
         **summary(traj),
         "timing": res.timing(),
         "faults": [
@@ -94,16 +104,35 @@ def cmd_run_experiment(args: argparse.Namespace, scn, out: Path, progress) -> in
         f"{scn.name}: experiment through the {sim['rate']:g} Hz hardware loop against the "
         f"simulated PERA, {sim['duration']:g} s" + (f", {len(members)} runs" if scn.members else "")
     )
-    runs, arrays = [], {}
-    for i, (label, member) in enumerate(members):
-        one, _ = progress.wait(
-            f"run {label}" if label else "compiling and running", lambda m=member: run_one(m)
+    from ._members import MemberStore, outcome_line, run_members
+
+    held: dict[int, dict] = {}
+
+    def one(i: int):
+        label, member = members[i]
+        res, _ = progress.wait(
+            f"run {label}" if label else "compiling and running", lambda: run_one(member)
         )
-        rec = {"label": label, **one["record"]} if label else one["record"]
-        runs.append(rec)
-        prefix = f"run{i}_" if label else ""
-        arrays.update({prefix + k: v for k, v in one["arrays"].items()})
-        last = one
+        held[i] = res
+        return res["record"], res["arrays"]
+
+    if scn.members:
+        outcome = run_members(
+            [lab for lab, _ in members],
+            [m.data for _, m in members],
+            one,
+            MemberStore(out, args.resume),
+            progress.say,
+        )
+        runs = outcome["records"]
+        arrays = {
+            f"run{i}_{k}": v for i, arr in sorted(outcome["arrays"].items()) for k, v in arr.items()
+        }
+    else:
+        rec, arrays = one(0)
+        runs = [rec]
+        outcome = {"failed": {}, "not_run": [], "interrupted": False}
+    last = held[max(held)] if held else None
     record: dict[str, Any] = {
         "scenario_name": scn.name,
         "scenario_file": str(scn.path) if scn.path else None,
@@ -113,14 +142,20 @@ def cmd_run_experiment(args: argparse.Namespace, scn, out: Path, progress) -> in
         "armctl_version": __version__,
         "scenario": d,
     }
+    complete = not (outcome["failed"] or outcome["not_run"])
     if scn.members:
-        record.update(status="completed", sweep=d["sweep"], runs=runs)
+        record.update(
+            status="completed" if complete else "incomplete",
+            sweep=d["sweep"],
+            runs=runs,
+            not_run=outcome["not_run"],
+        )
     else:
         record.update(runs[0])
     _atomic_write(out / "trajectory.npz", lambda f: np.savez(f, **arrays))
     _write_json(out / "metrics.json", record)
     written = list(RESULT_FILES)
-    if not args.no_plots and not scn.members:
+    if not args.no_plots and not scn.members and last is not None:
         from ..plotting import plot_counts, write_figures
 
         title = f"{scn.name}: {last['result'].law}"
@@ -128,9 +163,18 @@ def cmd_run_experiment(args: argparse.Namespace, scn, out: Path, progress) -> in
         res = last["result"]
         motors = last["chain"].motor_names
         written.append(plot_counts(res.t, res.counts, motors, out / "counts.png", title).name)
-    _print_summary(scn, runs)
+    _print_summary(scn, [r for r in runs if "timing" in r])
     print(f"wrote {out}/: {', '.join(written)}")
-    stopped = [r for r in runs if r["mode"] != "run"]
+    if not complete:
+        line = outcome_line(scn.name, len(members), outcome, out)
+        if outcome["interrupted"]:
+            print(f"armctl: interrupted: {line}", file=sys.stderr)
+            return 130
+        raise SweepIncomplete(line)
+    if any(r.get("interrupted") for r in runs):
+        print(f"armctl: interrupted: the finished periods are in {out}", file=sys.stderr)
+        return 130
+    stopped = [r for r in runs if r.get("mode", "run") != "run"]
     if stopped:
         faults = "; ".join(
             f"{f['kind']} at t = {f['t']:g} s"

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, SimulationDiverged
+from ..errors import InputError, SimulationDiverged, SweepIncomplete
 from ._common import to_jsonable
 
 #: What a results folder holds; a folder with any of these is not overwritten without --force.
@@ -44,6 +44,11 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
         help="override one entry, the value as TOML (e.g. --set simulation.duration=5); repeatable",
     )
     p.add_argument("--force", action="store_true", help="overwrite results already in DIR")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="a sweep: reuse the runs an earlier, interrupted run of it finished in DIR",
+    )
     p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages on stderr")
     p.set_defaults(func=cmd_run)
@@ -187,7 +192,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     scn = load_scenario(args.scenario, args.overrides)
     out = Path(args.out) if args.out else Path("out") / scn.name
     existing = _existing_results(out)
-    if existing and not args.force:
+    if existing and not (args.force or (args.resume and scn.members)):
         raise InputError(
             f"--out {out} already holds results ({', '.join(existing)}); "
             "use --force to overwrite them"
@@ -308,6 +313,27 @@ def _batchable(setups) -> bool:
     return True
 
 
+def _sweep_record(member, tr) -> dict:
+    """One sweep member's metrics (the summary plus the task-space report)."""
+    from ..analysis import summary
+    from ..scenario._task_space import task_space_report
+
+    rec = {"status": "completed", **summary(tr)}
+    extra = task_space_report(member.model, member.data["controller"], tr, None)
+    if extra:
+        rec.update(extra)
+    return rec
+
+
+def _trajectory(arrays: dict):
+    """A :class:`~armctl.sim.Trajectory` back from its saved arrays."""
+    import jax.numpy as jnp
+
+    from ..sim import Trajectory
+
+    return Trajectory(**{k: jnp.asarray(v) for k, v in arrays.items()})
+
+
 def _run_sweep(args: argparse.Namespace, scn, out: Path) -> int:
     """A ``[sweep]`` scenario: every member run (batched with ``vmap`` when they differ
     only in array values), one metrics record per run, the paths in one figure."""
@@ -315,9 +341,8 @@ def _run_sweep(args: argparse.Namespace, scn, out: Path) -> int:
     import jax.numpy as jnp
 
     from .. import __version__
-    from ..analysis import summary
     from ..scenario import build
-    from ..scenario._task_space import path_figure, task_space_report
+    from ..scenario._task_space import path_figure
     from ..sim import simulate, simulate_batch, stack
 
     progress = _Progress(args.quiet)
@@ -341,51 +366,71 @@ def _run_sweep(args: argparse.Namespace, scn, out: Path) -> int:
         trajs = [jax.tree_util.tree_map(lambda a, i=i: a[i], batch) for i in range(len(setups))]
         batched = True
     else:
-        trajs = []
-        for lab, s in zip(scn.labels, setups):
+        from ._members import MemberStore, run_members
+
+        def one(i: int):
+            s, member = setups[i], scn.members[i]
             tr, _ = progress.wait(
-                f"run {lab}",
-                lambda s=s: simulate(s.plant, s.controller, s.reference, s.q0, s.qd0, **s.sim),
+                f"run {scn.labels[i]}",
+                lambda: simulate(s.plant, s.controller, s.reference, s.q0, s.qd0, **s.sim),
             )
-            trajs.append(tr)
+            return _sweep_record(member, tr), tr.arrays()
+
+        outcome = run_members(
+            scn.labels,
+            [m.data for m in scn.members],
+            one,
+            MemberStore(out, args.resume),
+            progress.say,
+        )
         batched = False
     wall = time.time() - t0
-    runs = []
-    for lab, member, tr in zip(scn.labels, scn.members, trajs):
-        rec = {"label": lab, **summary(tr)}
-        extra = task_space_report(member.model, member.data["controller"], tr, None)
-        if extra:
-            rec.update(extra)
-        runs.append(rec)
+    if batched:
+        runs = [
+            {"label": lab, **_sweep_record(member, tr)}
+            for lab, member, tr in zip(scn.labels, scn.members, trajs)
+        ]
+        member_arrays = {i: tr.arrays() for i, tr in enumerate(trajs)}
+        outcome = {"failed": {}, "not_run": [], "interrupted": False}
+    else:
+        runs, member_arrays = outcome["records"], outcome["arrays"]
+        trajs = [_trajectory(member_arrays[i]) for i in sorted(member_arrays)]
+    complete = not (outcome["failed"] or outcome["not_run"])
     record = {
         "scenario_name": scn.name,
         "scenario_file": str(scn.path) if scn.path else None,
-        "status": "completed",
+        "status": "completed" if complete else "incomplete",
         "robot": scn.robot.name,
         "joints": scn.robot.n,
         "sweep": d["sweep"],
         "batched": batched,
         "runs": runs,
+        "not_run": outcome["not_run"],
         "wall_time_s": wall,
         "armctl_version": __version__,
         "scenario": d,
     }
     arrays = {}
-    for i, tr in enumerate(trajs):
-        arrays.update({f"run{i}_{k}": v for k, v in tr.arrays().items()})
+    for i in sorted(member_arrays):
+        arrays.update({f"run{i}_{k}": v for k, v in member_arrays[i].items()})
     _atomic_write(out / "trajectory.npz", lambda f: np.savez(f, **arrays))
     _write_json(out / "metrics.json", record)
     written = list(RESULT_FILES)
-    if not args.no_plots and d["controller"].get("type") == "transpose_jacobian":
+    if not args.no_plots and trajs and d["controller"].get("type") == "transpose_jacobian":
+        done = [scn.labels[i] for i in sorted(member_arrays)]
         path_figure(
             scn.members[0].model,
             scn.members[0].data["controller"],
             trajs,
-            labels=list(scn.labels),
+            labels=done,
             path=out / "path.png",
         )
         written.append("path.png")
-    for lab, rec in zip(scn.labels, runs):
+    for rec in runs:
+        lab = rec["label"]
+        if rec.get("status", "completed") != "completed":
+            print(f"{scn.name} [{lab}]: {rec.get('status')}: {rec.get('error', '')}")
+            continue
         keys = [k for k in ("max_path_deviation_m", "final_distance_m", "reach_time_s") if k in rec]
         tail = (
             ", ".join(f"{k} = {_fmt(rec[k])}" for k in keys)
@@ -393,4 +438,12 @@ def _run_sweep(args: argparse.Namespace, scn, out: Path) -> int:
         )
         print(f"{scn.name} [{lab}]: {tail}")
     print(f"wrote {out}/: {', '.join(written)}")
+    if not complete:
+        from ._members import outcome_line
+
+        line = outcome_line(scn.name, len(scn.members), outcome, out)
+        if outcome["interrupted"]:
+            print(f"armctl: interrupted: {line}", file=sys.stderr)
+            return 130
+        raise SweepIncomplete(line)
     return 0

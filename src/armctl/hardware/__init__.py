@@ -22,6 +22,7 @@ from ._interface import TABLE_3_1_DEG as TABLE_3_1_DEG
 from ._interface import AbstractBackend as AbstractBackend
 from ._interface import JointMap as JointMap
 from ._interface import Reading as Reading
+from ._interface import SensorDropout as SensorDropout
 from ._interface import end_stops as end_stops
 from ._interface import joint_map as joint_map
 from ._loop import LoopResult as LoopResult

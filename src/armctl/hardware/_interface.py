@@ -32,6 +32,15 @@ TABLE_3_1_DEG = {
 }
 
 
+class SensorDropout(Exception):
+    """Raised by a backend's ``read()`` when no encoder sample arrived this period.
+
+    The loop logs a ``"sensor_dropout"`` fault and carries on with the last good reading
+    (the hold law acts on it); the safety layer stops the arm after
+    ``SafetyLayer.dropout_limit`` dropouts in a row.
+    """
+
+
 @dataclasses.dataclass(frozen=True)
 class Reading:
     """One sample of the sensors.

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..control._base import reset_times
 from ..errors import InputError
-from ._interface import AbstractBackend, joint_map
+from ._interface import AbstractBackend, SensorDropout, joint_map
 from ._safety import Fault, SafetyLayer
 
 
@@ -41,7 +41,8 @@ class LoopResult:
     angles (chain order); ``u``: controller torques (NaN once it no longer runs);
     ``counts``: the commands written; ``x_c``; ``period``: measured wall-clock time between
     period starts (NaN in the first row); ``compute``: read-to-write time; ``missed``: deadline
-    missed; ``faults``: the safety layer's log; ``mode``: its final mode.
+    missed; ``faults``: the safety layer's log; ``mode``: its final mode; ``interrupted``:
+    stopped by Ctrl-C (the arrays hold the periods that finished; the arm was stopped).
     """
 
     t: np.ndarray
@@ -58,6 +59,7 @@ class LoopResult:
     rate: float
     realtime: bool
     law: str = ""
+    interrupted: bool = False
 
     def trajectory(self, robot, reference, chain):
         """The run as a :class:`~armctl.sim.Trajectory` of what was *measured*.
@@ -192,6 +194,8 @@ def run_loop(
     period = np.full(K, np.nan)
     compute = np.zeros(K)
     missed = np.zeros(K, dtype=bool)
+    interrupted = False
+    done = 0
     reading = backend.start()
     try:
         if hasattr(controller, "with_arm_reading"):  # a law that reads non-model joints (5.47)
@@ -216,14 +220,31 @@ def run_loop(
                 last_start = start
             else:
                 start = clock()
-            reading = backend.read() if k else reading
+            if k:
+                try:
+                    reading = safety.sensors(t, backend.read())
+                except SensorDropout as err:
+                    reading = safety.dropout(t, str(err) or "no reading")
             safety.check(t, reading)
             if k in resets:
                 x_c = np.zeros_like(x_c)
+            counts = None
             if safety.running:
-                u, x_c, counts = run_period(t, reading.q, x_c)
-                u_hist[k] = u
-            else:
+                u, x_next, counts = run_period(t, reading.q, x_c)
+                if counts is None:
+                    safety.latch(
+                        t,
+                        "hold",
+                        "controller_nan",
+                        f"non-finite controller output u = {np.array2string(u, precision=3)}: "
+                        "holding the arm",
+                    )
+                else:
+                    u_hist[k], x_c = u, x_next
+                    tau = np.zeros(n_arm)
+                    tau[list(jmap.index)] = u
+                    safety.watch_torque(t, tau)
+            if counts is None:
                 counts = safety.command(t, reading, None)
             backend.write(counts)
             end = clock()
@@ -238,21 +259,27 @@ def run_loop(
             q_hist[k] = jmap.to_model(reading.q)
             counts_hist[k] = counts
             x_c_hist[k] = x_c
+            done = k + 1
+    except KeyboardInterrupt:  # Ctrl-C: stop the arm, keep every finished period
+        interrupted = True
     finally:
         backend.stop()
+    if interrupted:
+        safety.log(done * Ts, "interrupted", f"stopped by the user after {done} of {K} periods")
     return LoopResult(
-        t=np.arange(K) * Ts,
-        q=q_hist,
-        q_arm=q_arm_hist,
-        u=u_hist,
-        counts=counts_hist,
-        x_c=x_c_hist,
-        period=period,
-        compute=compute,
-        missed=missed,
+        t=np.arange(done) * Ts,
+        q=q_hist[:done],
+        q_arm=q_arm_hist[:done],
+        u=u_hist[:done],
+        counts=counts_hist[:done],
+        x_c=x_c_hist[:done],
+        period=period[:done],
+        compute=compute[:done],
+        missed=missed[:done],
         faults=list(safety.faults),
         mode=safety.mode,
         rate=float(rate),
         realtime=bool(realtime),
         law=str(getattr(controller, "law", "")),
+        interrupted=interrupted,
     )

@@ -15,8 +15,29 @@ Safety lives here, not in each controller:
   constant command (4.43).  The hold law after a fault is the same PD on every joint,
   plus the model's gravity torque on the controlled joints when a robot model is given.
 
+* **Sensor faults** (checked on every reading, before the controller runs):
+
+  - ``"sensor_dropout"``: ``read()`` raised :class:`SensorDropout` or gave non-finite
+    counts; the period uses the last good reading; ``dropout_limit`` (3) in a row latch
+    *hold*.
+  - ``"count_overflow"``: a count outside the board counter's range ``count_range``
+    (signed 32 bit) -- a wrapped or corrupt counter: *safe stop*.
+  - ``"encoder_jump"``: a joint moved more than ``max_speed`` times ``Ts`` in one period
+    (30 rad/s: far above what the PERA's drives can do -- no-load motor speed over a gear
+    ratio of 350-550 is of the order of 1-2 rad/s -- and above the simulated start-up
+    transient of the circle from q = 0, 11 rad/s on the elbow): *safe stop*.
+  - ``"frozen_encoder"``: a controlled joint's counts did not change for
+    ``frozen_periods`` (100, 0.5 s at 200 Hz) while the torque commanded on it moved by more
+    than ``frozen_torque`` (10 % of the joint's limit) -- the controller pushes and the
+    joint does not answer: *hold*.
+
+* **Controller faults:** ``"controller_nan"``: the controller returned a non-finite torque
+  or state; nothing non-finite is ever written; *hold* at once.
+
 Every fault is a :class:`Fault` ``(t, kind, detail)`` in :attr:`SafetyLayer.faults`; kinds
-are ``"saturation"``, ``"end_stop"``, ``"deadline_miss"``, ``"watchdog"``.
+are ``"saturation"``, ``"end_stop"``, ``"deadline_miss"``, ``"watchdog"``, and the sensor and
+controller faults above.  ``"saturation"`` and ``"deadline_miss"`` are logged and do not
+latch by themselves.
 """
 
 import collections
@@ -89,6 +110,11 @@ class SafetyLayer:
         end_stop_tolerance: float = math.radians(0.5),
         watchdog_misses: int = 5,
         watchdog_window: int = 20,
+        dropout_limit: int = 3,
+        count_range: float = 2.0**31 - 1,
+        max_speed: float = 30.0,
+        frozen_periods: int = 100,
+        frozen_torque: float = 0.1,
     ):
         self.chain = chain
         self.jmap = jmap
@@ -112,6 +138,13 @@ class SafetyLayer:
             self._gravity = lambda q_model: np.asarray(g(jnp.asarray(q_model)))
         else:
             self._gravity = None
+        self.dropout_limit = int(dropout_limit)
+        self.count_range = float(count_range)
+        self.max_step = float(max_speed) * self.Ts
+        self.frozen_periods = int(frozen_periods)
+        self.read_by = np.abs(np.asarray(chain.angle_map)) > 0  # (motor, joint): who reads whom
+        tl = np.asarray(chain.torque_limits(), dtype=float)
+        self.frozen_torque = float(frozen_torque) * np.max(np.abs(tl), axis=0)
         self.faults: list[Fault] = []
         self.mode = "run"
         self.q_hold = np.zeros(nj)
@@ -129,6 +162,13 @@ class SafetyLayer:
         self.q_prev = None
         self.saturated[:] = False
         self.saturated_samples = 0
+        self.dropouts = 0
+        self.last_good = reading
+        self.q_last = np.array(reading.q, dtype=float)
+        self.counts_last = np.array(reading.counts, dtype=float)
+        self.still = np.zeros(len(self.chain.joints), dtype=int)  # periods without a count change
+        self.tau_lo = np.full(len(self.chain.joints), np.inf)
+        self.tau_hi = np.full(len(self.chain.joints), -np.inf)
         jax.block_until_ready(self._counts(jnp.zeros(len(self.chain.joints))))
 
     @property
@@ -139,7 +179,83 @@ class SafetyLayer:
     def log(self, t: float, kind: str, detail: str) -> None:
         self.faults.append(Fault(float(t), kind, detail))
 
+    def latch(self, t: float, mode: str, kind: str, detail: str, q=None) -> None:
+        """Log a fault and latch ``mode`` ("hold" or "safe_stop") holding at ``q``."""
+        self.log(t, kind, detail)
+        if self.mode == "safe_stop" or (self.mode == "hold" and mode == "hold"):
+            return
+        self.mode = mode
+        q = self.q_last if q is None else q
+        self.q_hold = np.clip(np.asarray(q, dtype=float), self.stops[:, 0], self.stops[:, 1])
+
     # checks -----------------------------------------------------------------------
+    def dropout(self, t: float, detail: str) -> Reading:
+        """A period without a usable reading: log it, return the last good one."""
+        self.dropouts += 1
+        self.log(t, "sensor_dropout", f"{detail} (dropout {self.dropouts} in a row)")
+        if self.dropouts >= self.dropout_limit and self.mode == "run":
+            self.latch(
+                t, "hold", "sensor_dropout", f"{self.dropouts} dropouts in a row: holding the arm"
+            )
+        return self.last_good
+
+    def sensors(self, t: float, reading: Reading) -> Reading:
+        """Sensor faults of one reading (dropout, overflow, jump, frozen); the reading to use."""
+        counts = np.asarray(reading.counts, dtype=float)
+        if not np.all(np.isfinite(counts)):
+            bad = [self.chain.motor_names[i] for i in np.flatnonzero(~np.isfinite(counts))]
+            return self.dropout(t, f"no count from {', '.join(bad)}")
+        self.dropouts = 0
+        over = np.flatnonzero(np.abs(counts) > self.count_range)
+        if over.size:
+            if self.mode != "safe_stop":  # logged once; the arm is already stopped after it
+                names = ", ".join(f"{self.chain.motor_names[i]} = {counts[i]:.0f}" for i in over)
+                self.latch(
+                    t,
+                    "safe_stop",
+                    "count_overflow",
+                    f"{names} outside the counter range: safe stop",
+                )
+            return self.last_good
+        step = np.abs(reading.q - self.q_last)
+        jump = np.flatnonzero(step > self.max_step)
+        if jump.size and self.mode != "safe_stop":
+            names = ", ".join(
+                f"{self.chain.joints[i]} by {math.degrees(step[i]):.2f} deg" for i in jump
+            )
+            self.latch(t, "safe_stop", "encoder_jump", f"{names} in one period: safe stop")
+            self.last_good = reading
+            self.q_last = np.array(reading.q, dtype=float)
+            return reading
+        changed = (counts != self.counts_last).astype(int)
+        joint_changed = self.read_by.T.astype(int) @ changed > 0
+        self.still = np.where(joint_changed | ~self.read_by.any(axis=0), 0, self.still + 1)
+        self.counts_last = counts
+        self.last_good = reading
+        self.q_last = np.array(reading.q, dtype=float)
+        return reading
+
+    def watch_torque(self, t: float, tau_joints) -> None:
+        """Frozen-encoder check: the torque on a still joint keeps moving."""
+        tau = np.asarray(tau_joints, dtype=float)
+        still = self.still > 0
+        self.tau_lo = np.where(still, np.minimum(self.tau_lo, tau), tau)
+        self.tau_hi = np.where(still, np.maximum(self.tau_hi, tau), tau)
+        frozen = (
+            self.controlled
+            & (self.still >= self.frozen_periods)
+            & (self.tau_hi - self.tau_lo > self.frozen_torque)
+        )
+        if frozen.any() and self.mode == "run":
+            i = int(np.flatnonzero(frozen)[0])
+            self.latch(
+                t,
+                "hold",
+                "frozen_encoder",
+                f"{self.chain.joints[i]}: counts unchanged for {self.still[i]} periods while its "
+                f"torque moved by {self.tau_hi[i] - self.tau_lo[i]:.3g} N m: holding the arm",
+            )
+
     def check(self, t: float, reading: Reading) -> bool:
         """End stops on a reading; returns :attr:`running`."""
         q = reading.q
@@ -175,6 +291,9 @@ class SafetyLayer:
     def compile_running(self, controller, reference):
         """The fused hot path for a running period: ``run(t, q_arm, x_c) -> (u, x_c, counts)``.
 
+        ``counts`` is ``None`` when the controller's output is not finite (the caller must
+        then latch a fault and use :meth:`command`).
+
         Equivalent to calling the controller, then :meth:`command` with its torques, but as
         one compiled call (controller, hold law, gripper, torque -> counts) followed by
         :meth:`saturate`; ``x_c`` is returned after its Euler step ``x_c + Ts x_c_dot``.
@@ -204,7 +323,10 @@ class SafetyLayer:
             out = np.asarray(f(np.float64(t), q_arm, prev, x_c, self.q_hold, Ts))
             self.q_prev = q_arm
             m = x_c.shape[0]
-            return out[:n], out[n : n + m], self.saturate(t, out[n + m :])
+            u, x_next = out[:n], out[n : n + m]
+            if not np.all(np.isfinite(out)):  # never write a non-finite command
+                return u, x_next, None
+            return u, x_next, self.saturate(t, out[n + m :])
 
         return run
 

@@ -1,0 +1,122 @@
+"""Sweep members run one by one, each saved as it finishes: nothing finished is lost.
+
+``OUT/members/NNN/metrics.json`` and ``trajectory.npz`` are written atomically when member
+NNN finishes.  An interruption (Ctrl-C) or a failing member does not lose the others: the
+runner records what finished, what failed and what was not run, and ``armctl run --resume``
+reuses every finished member whose resolved scenario is unchanged.
+"""
+
+import json
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ArmctlError
+
+
+class MemberStore:
+    """Where the members of one sweep keep their results."""
+
+    def __init__(self, out: Path, resume: bool):
+        self.root = Path(out) / "members"
+        self.resume = resume
+
+    def folder(self, i: int) -> Path:
+        return self.root / f"{i:03d}"
+
+    def finished(self, i: int, scenario: dict) -> tuple[dict, dict] | None:
+        """The saved (record, arrays) of member ``i`` if resuming and its scenario matches."""
+        if not self.resume:
+            return None
+        f = self.folder(i)
+        try:
+            record = json.loads((f / "metrics.json").read_text(encoding="utf-8"))
+            with np.load(f / "trajectory.npz") as z:
+                arrays = {k: z[k] for k in z.files}
+        except (OSError, ValueError):
+            return None
+        from ._common import to_jsonable
+
+        same = record.get("member_scenario") == json.loads(json.dumps(to_jsonable(scenario)))
+        return (record, arrays) if same and record.get("status") == "completed" else None
+
+    def save(self, i: int, record: dict, arrays: dict, scenario: dict) -> None:
+        from .run import _atomic_write, _write_json
+
+        f = self.folder(i)
+        f.mkdir(parents=True, exist_ok=True)
+        _atomic_write(f / "trajectory.npz", lambda fh: np.savez(fh, **arrays))
+        _write_json(f / "metrics.json", {**record, "member_scenario": scenario})
+
+
+def run_members(
+    labels: Sequence[str],
+    scenarios: Sequence[dict],
+    run: Callable[[int], tuple[dict, dict]],
+    store: MemberStore,
+    say: Callable[[str], None],
+) -> dict[str, Any]:
+    """Run member ``i`` by ``run(i) -> (record, arrays)`` unless already finished.
+
+    Returns ``records`` (one per member that has one: finished, resumed or failed),
+    ``arrays`` per finished member, ``failed`` (label -> message), ``not_run`` (labels)
+    and ``interrupted``.  A failing member (any :class:`ArmctlError`, e.g. a diverging run)
+    is recorded and the sweep goes on; Ctrl-C stops it after saving what finished.
+    """
+    records: list[dict] = []
+    arrays: dict[int, dict] = {}
+    failed: dict[str, str] = {}
+    interrupted = False
+    not_run: list[str] = []
+    for i, label in enumerate(labels):
+        if interrupted:
+            not_run.append(label)
+            continue
+        saved = store.finished(i, scenarios[i])
+        if saved is not None:
+            say(f"run {label}: finished earlier, reused (--resume)")
+            rec, arr = saved
+            rec = {k: v for k, v in rec.items() if k != "member_scenario"}
+            records.append({**rec, "resumed": True})
+            arrays[i] = arr
+            continue
+        try:
+            rec, arr = run(i)
+        except KeyboardInterrupt:
+            interrupted = True
+            not_run.append(label)
+            continue
+        except ArmctlError as err:
+            failed[label] = str(err)
+            records.append({"label": label, "status": "failed", "error": str(err)})
+            partial = getattr(err, "partial", None)
+            if partial is not None:
+                arrays[i] = partial.arrays()
+            continue
+        rec = {"label": label, **rec}
+        store.save(i, rec, arr, scenarios[i])
+        records.append(rec)
+        arrays[i] = arr
+    return {
+        "records": records,
+        "arrays": arrays,
+        "failed": failed,
+        "not_run": not_run,
+        "interrupted": interrupted,
+    }
+
+
+def outcome_line(name: str, n: int, outcome: dict, out: Path) -> str:
+    """One line: what finished, what failed, what was lost, and how to resume."""
+    done = sum(1 for r in outcome["records"] if r.get("status") == "completed")
+    parts = [f"{name}: {done} of {n} runs finished"]
+    if outcome["failed"]:
+        parts.append("failed: " + ", ".join(outcome["failed"]))
+    if outcome["not_run"]:
+        parts.append("not run: " + ", ".join(outcome["not_run"]))
+    parts.append(f"results kept in {out}/members")
+    if outcome["not_run"] or outcome["failed"]:
+        parts.append("rerun with --resume to finish")
+    return "; ".join(parts)
