@@ -142,7 +142,7 @@ def _field(model, c: Table, task, dim: int):
 def _orientation_target(c: Table) -> dict[str, Any]:
     """The orientation part of a 3-D pose task: ``target_rotation``/``Ko`` or
     ``target_axis``/``gamma``/``axis``, checked (one-line errors)."""
-    mode = c["orientation"]
+    mode = c.get("orientation", "none")
     if mode != "none" and c["task"] != "position3d":
         raise InputError(f"orientation '{mode}' needs task = 'position3d' (the tool in 3-D)")
     for other, keys in _MODE_KEYS.items():
@@ -150,7 +150,7 @@ def _orientation_target(c: Table) -> dict[str, Any]:
             if other != mode and c.get(k) is not None and k != "body_axis":
                 raise InputError(f"'{k}' is a key of orientation '{other}', not '{mode}'")
     if mode == "none":
-        if c["orientation_gyro_gain"] != 0.0:
+        if c.get("orientation_gyro_gain", 0.0) != 0.0:
             raise InputError("'orientation_gyro_gain' needs orientation 'full' or 'axis'")
         return {}
     if mode == "axis":
@@ -215,7 +215,7 @@ def _build_tj(model, c: Table) -> TransposeJacobian:
     if orient:
         pot = PosePotential(pot, **orient)
         task = Pose3D()
-        if c["orientation_gyro_gain"] != 0.0:
+        if c.get("orientation_gyro_gain", 0.0) != 0.0:
             omega = {
                 k: v for k, v in orient.items() if k in ("target_rotation", "target_axis", "axis")
             }
