@@ -68,7 +68,10 @@ def test_trial_jacobian_matches_finite_differences_of_the_script():
     fd = np.column_stack(
         [scipy.optimize.approx_fprime(y0, lambda y, i=i: f_numpy(y)[i], 1e-7) for i in range(9)]
     ).T
-    A = np.asarray(ad.jacobian(*[np.asarray(v, dtype=float) for v in ad.TRIAL_GAINS.values()]))
+    import jax
+
+    gains = [np.asarray(v, dtype=float) for v in ad.TRIAL_GAINS.values()]
+    A = np.asarray(jax.jit(ad.jacobian)(*gains))
     np.testing.assert_allclose(A, fd, atol=FD_ATOL * np.abs(A).max())
 
 

@@ -23,6 +23,7 @@ are those of the thesis's Appendix D linearisation in ``(q~, P~, x_c)``.
 import math
 from dataclasses import dataclass
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -119,6 +120,21 @@ def closed_loop_rhs(plant, controller, reference):
     return f
 
 
+@eqx.filter_jit
+def _reference_point(plant, reference, t, m: int):
+    ref = reference.sample(t)
+    M = plant.robot.mass_matrix
+
+    def p_of(s):
+        r = reference.sample(s)
+        return M(r.q) @ r.qd
+
+    p, pdot = jax.jvp(p_of, (t,), (jnp.ones_like(t),))
+    y = jnp.concatenate([ref.q, p, jnp.zeros(m)])
+    ydot = jnp.concatenate([ref.qd, pdot, jnp.zeros(m)])
+    return y, ydot, ref
+
+
 def reference_state(plant, controller, reference, t: float):
     """``(y*, dy*/dt)``: the closed-loop state that tracks the reference exactly at t."""
     if reference is None or not hasattr(reference, "sample"):
@@ -126,18 +142,8 @@ def reference_state(plant, controller, reference, t: float):
             "linearize: the controller has no joint reference (a task-space law); "
             "give the point q explicitly"
         )
-    t_ = jnp.asarray(t, dtype=float)
-    ref = reference.sample(t_)
-    M = plant.robot.mass_matrix
-
-    def p_of(s):
-        r = reference.sample(s)
-        return M(r.q) @ r.qd
-
-    p, pdot = jax.jvp(p_of, (t_,), (jnp.ones_like(t_),))
     m = controller.state_size
-    y = jnp.concatenate([ref.q, p, jnp.zeros(m)])
-    ydot = jnp.concatenate([ref.qd, pdot, jnp.zeros(m)])
+    y, ydot, ref = _reference_point(plant, reference, jnp.asarray(t, dtype=float), m)
     return y, ydot, ref
 
 
@@ -176,14 +182,20 @@ def linearize(
         ydot = jnp.zeros_like(y)
         at_rest = bool(np.all(np.asarray(qd_) == 0))
     t_ = jnp.asarray(t, dtype=float)
-    A = np.asarray(jax.jit(jax.jacfwd(f, argnums=1))(t_, y), dtype=float)
-    residual = np.asarray(f(t_, y) - ydot, dtype=float)
+
+    def value_and_jacobian(t, y):
+        return f(t, y), jax.jacfwd(f, argnums=1)(t, y)
+
+    fy, A = jax.jit(value_and_jacobian)(t_, y)  # one trace, one compile
+    A = np.asarray(A, dtype=float)
+    fy = np.asarray(fy, dtype=float)
+    residual = fy - np.asarray(ydot, dtype=float)
     if not np.all(np.isfinite(A)):
         raise InputError("linearize: the Jacobian is not finite at this point")
     lam = np.linalg.eigvals(A)
     lam = lam[np.lexsort((-lam.imag, -lam.real))]
     zeta, w = damping_ratios(lam)
-    scale = max(1.0, float(np.max(np.abs(np.asarray(f(t_, y))))))
+    scale = max(1.0, float(np.max(np.abs(fy))))
     equilibrium = at_rest and float(np.max(np.abs(residual))) <= 1e-9 * scale
     return Linearization(
         t=float(t),

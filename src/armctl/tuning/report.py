@@ -1,0 +1,160 @@
+"""Outputs of ``armctl tune``: the report (JSON), all samples (NPZ), the cost history and
+trade-off plots, and the winning gains as a ready scenario file."""
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .search import GAINS, Evaluation
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            raise ValueError("TOML has no NaN/Inf here")
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, np.ndarray):
+        return _toml_value(v.tolist())
+    if isinstance(v, np.generic):
+        return _toml_value(v.item())
+    raise TypeError(f"cannot write {type(v).__name__} as TOML")
+
+
+def to_toml(data: dict[str, Any], prefix: str = "") -> str:
+    """A small TOML writer for scenario tables: scalars, arrays, nested tables and
+    arrays of tables."""
+    lines: list[str] = []
+    tables = []
+    for k, v in data.items():
+        if isinstance(v, dict):
+            tables.append((k, v))
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            tables.append((k, v))
+        else:
+            lines.append(f"{k} = {_toml_value(v)}")
+    out = "\n".join(lines)
+    for k, v in tables:
+        name = f"{prefix}{k}"
+        if isinstance(v, list):
+            for item in v:
+                out += f"\n\n[[{name}]]\n" + to_toml(item, prefix=f"{name}.")
+        else:
+            out += f"\n\n[{name}]\n" + to_toml(v, prefix=f"{name}.")
+    return out.strip("\n") + "\n"
+
+
+def tuned_scenario(raw: dict[str, Any], gains: dict[str, np.ndarray], note: str, base: Path | None):
+    """The scenario ``raw`` (as read, overrides applied) with the tuned gains in
+    [controller]; a robot file path is made absolute so the file runs from anywhere."""
+    import copy
+
+    d = copy.deepcopy(raw)
+    d.pop("sweep", None)
+    d["description"] = f"{d.get('description', '')} [tuned: {note}]".strip()
+    ctrl = d.setdefault("controller", {})
+    for name in GAINS:
+        ctrl[name] = [float(f"{x:.6g}") for x in np.asarray(gains[name], dtype=float)]
+    rb = d.get("robot", {})
+    if isinstance(rb, dict) and "file" in rb and base is not None:
+        p = Path(rb["file"])
+        if not p.is_absolute():
+            rb["file"] = str((base / p).resolve())
+    return d
+
+
+def rounded_gains(gains: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The gains as written to the scenario file (6 significant digits)."""
+    return {k: np.array([float(f"{x:.6g}") for x in np.asarray(v)]) for k, v in gains.items()}
+
+
+def samples_arrays(ev: Evaluation) -> dict[str, np.ndarray]:
+    out = {name: np.array([g[name] for g in ev.gains]) for name in GAINS}
+    out.update(
+        cost=np.asarray(ev.cost),
+        tracking=np.asarray(ev.tracking),
+        energy=np.asarray(ev.energy),
+        overshoot=np.asarray(ev.overshoot),
+        max_u=np.asarray(ev.max_u),
+        feasible=np.asarray(ev.feasible),
+        phase=np.asarray(ev.phase),
+        best_so_far=ev.history(),
+    )
+    return out
+
+
+def plot_history(ev: Evaluation, path: Path, objective: str, baseline: float | None) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    c = np.asarray(ev.cost, dtype=float)
+    k = np.arange(1, c.size + 1)
+    fin = np.isfinite(c)
+    ax.semilogy(k[fin], c[fin], ".", ms=3, alpha=0.4, label="candidate")
+    h = ev.history()
+    ax.semilogy(k[np.isfinite(h)], h[np.isfinite(h)], "-", lw=1.5, label="best so far")
+    if baseline is not None and math.isfinite(baseline):
+        ax.axhline(baseline, color="k", ls="--", lw=1, label="scenario's gains")
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel(objective)
+    ax.legend()
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_tradeoff(ev: Evaluation, path: Path, best: int | None, baseline: dict | None) -> None:
+    """Tracking error against control effort for every candidate (the Pareto picture)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tr, en = np.asarray(ev.tracking), np.asarray(ev.energy)
+    ok = np.asarray(ev.feasible)
+    fin = np.isfinite(tr) & np.isfinite(en)
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    ax.loglog(en[fin & ~ok], tr[fin & ~ok], "x", ms=3, color="0.6", label="infeasible")
+    ax.loglog(en[fin & ok], tr[fin & ok], ".", ms=4, label="feasible")
+    # Pareto front of the feasible ones
+    idx = np.flatnonzero(fin & ok)
+    if idx.size:
+        order = idx[np.argsort(en[idx])]
+        front, low = [], np.inf
+        for i in order:
+            if tr[i] < low:
+                front.append(i)
+                low = tr[i]
+        ax.loglog(en[front], tr[front], "-", lw=1, color="C1", label="Pareto front")
+    if best is not None:
+        ax.loglog(en[best], tr[best], "*", ms=14, color="C3", label="winner")
+    if baseline is not None and np.isfinite(baseline["tracking"]):
+        ax.loglog(
+            baseline["energy"],
+            baseline["tracking"],
+            "s",
+            ms=8,
+            mfc="none",
+            color="k",
+            label="scenario's gains",
+        )
+    ax.set_xlabel(r"$\int \sum u_i^2\, dt$  [N$^2$m$^2$s]")
+    ax.set_ylabel("max |q - q_d| over the window [rad]")
+    ax.legend(fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

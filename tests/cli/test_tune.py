@@ -1,0 +1,78 @@
+"""``armctl tune`` end to end on a tiny budget and short horizon (issue 10, items 3 and 6)."""
+
+import json
+import tomllib
+
+import numpy as np
+import pytest
+
+from armctl.cli.main import main
+from armctl.scenario import build, load_scenario
+
+#: The scenario file keeps 6 significant digits of each gain.
+ROUNDING_RTOL = 1e-3
+
+SHORT = [
+    "--set",
+    "simulation.duration=0.5",
+    "--set",
+    'simulation.solver="heun"',
+    "--window",
+    "0.25",
+    "--budget",
+    "5",
+    "--batch",
+    "4",
+    "--no-plots",
+    "-q",
+]
+
+
+def test_tune_writes_a_report_and_a_runnable_scenario(tmp_path, capsys):
+    out = tmp_path / "t"
+    assert main(["tune", "pera3-circle-sim", *SHORT, "--out", str(out)]) == 0
+    rec = json.loads((out / "tuning.json").read_text())
+    samples = np.load(out / "samples.npz")
+    assert rec["evaluations"] == 5 and samples["cost"].shape == (5,)
+    cost = samples["cost"]
+    best = rec["best"]
+    # the reported best is the minimum over every evaluated candidate
+    assert best["cost"] == pytest.approx(np.min(cost[np.isfinite(cost)]))
+    assert best["cost"] == pytest.approx(best["tracking"])  # objective tracking
+    # hard constraints: alpha within the bound, torque within the limits
+    bound = np.asarray(rec["alpha_bound"])
+    assert np.all(np.asarray(samples["alpha"]) <= bound * (1 + 1e-12))
+    assert np.all(np.asarray(best["max_abs_u"]) <= np.asarray(rec["torque_limits"]))
+    np.testing.assert_array_equal(rec["history_best_so_far"], np.minimum.accumulate(cost))
+    # the scenario's own gains are evaluated in the same setting
+    assert rec["baseline"]["gains"]["alpha"] == [11.0, 1.7, 6.0]
+    # the winner as a scenario file: loads, builds, carries the tuned gains
+    tuned = tomllib.loads((out / "tuned.toml").read_text())
+    assert tuned["controller"]["alpha"] == rec["tuned_gains"]["alpha"]
+    np.testing.assert_allclose(tuned["controller"]["beta"], best["gains"]["beta"], rtol=1e-5)
+    setup = build(load_scenario(str(out / "tuned.toml")))
+    np.testing.assert_allclose(np.asarray(setup.controller.alpha), tuned["controller"]["alpha"])
+    # the winner's re-run (gains as written) is consistent with the search's number:
+    # its error over the whole run is at least the error over the window
+    whole = max(rec["winner_run"]["max_abs_error"]["[0, T]"])
+    assert whole >= best["tracking"] * (1 - ROUNDING_RTOL)
+    assert max(rec["winner_run"]["max_abs_u"]) <= max(rec["torque_limits"])
+    assert "tracking" in capsys.readouterr().out
+    # an existing report is not overwritten without --force
+    assert main(["tune", "pera3-circle-sim", *SHORT, "--out", str(out)]) != 0
+    assert "--force" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["tune", "pera3-circle-pdpbc-sim", "--budget", "4"], "only the saturated PBC"),
+        (["tune", "pera3-circle-sim", "--budget", "0"], "--budget"),
+        (["tune", "pera3-circle-sim", "--budget", "4", "--objective", "speed"], "invalid choice"),
+        (["tune", "pera3-circle-exp", "--budget", "4"], "real-time loop"),
+    ],
+)
+def test_tune_errors_are_one_line(argv, words, capsys, tmp_path):
+    assert main([*argv, "--out", str(tmp_path / "x")]) != 0
+    err = capsys.readouterr().err
+    assert err.startswith("armctl: error:") and err.count("\n") == 1 and words in err
