@@ -335,7 +335,9 @@ def _mounted(robot: AbstractRobot, table: dict[str, Any], src: Source) -> Abstra
         changes["base" if key == "base_offset" else "tool"] = (
             T @ robot.base if key == "base_offset" else robot.tool @ T
         )
-    return robot.replace(**{k: jnp.asarray(v) for k, v in changes.items()}) if changes else robot
+    if not changes or not isinstance(robot, DHRobot):
+        return robot
+    return robot.replace(**{k: jnp.asarray(v) for k, v in changes.items()})
 
 
 def check_robot(data: dict[str, Any], base: Path | None, src: Source):
