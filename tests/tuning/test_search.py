@@ -153,3 +153,14 @@ def test_evolution_strategy_improves_on_its_sobol_start_within_budget():
 
 #: The ES phase must at least halve the best squared distance of the Sobol phase.
 ES_GAIN = 0.5
+
+
+def test_written_alpha_never_rounds_above_the_bound():
+    bound = np.array([11.028529539324063, 1.7181, 6.148529539324062])
+    g = {"alpha": bound.copy(), "beta": np.ones(3), "Kc": np.ones(3), "Rc": np.array([2.0] * 3)}
+    r = report.rounded_gains(g)
+    assert np.all(r["alpha"] <= bound)
+    np.testing.assert_allclose(r["alpha"], bound, rtol=1e-5)
+    # what the file holds is what was checked: 6 digits survive the TOML writer unchanged
+    d = report.tuned_scenario({"controller": {}}, r, "x", None)
+    np.testing.assert_array_equal(d["controller"]["alpha"], r["alpha"])

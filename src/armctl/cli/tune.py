@@ -206,7 +206,9 @@ def cmd_tune(args: argparse.Namespace) -> int:
             f"report written to {out}/tuning.json"
         )
     winner = report.rounded_gains(ev.gains[best])
-    winner["alpha"] = np.minimum(winner["alpha"], problem.alpha_max)  # rounding stays in bound
+    winner = report.rounded_gains(
+        {**winner, "alpha": np.minimum(winner["alpha"], problem.alpha_max)}
+    )
     # the winner (as written) and the scenario's gains on the nominal plant, one batch
     keep = ("t1", "dt", "mode", "rate", "substeps", "solver", "save_every")
     kw = {k: v for k, v in setup.sim.items() if k in keep}

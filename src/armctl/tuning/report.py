@@ -47,9 +47,9 @@ def to_toml(data: dict[str, Any], prefix: str = "") -> str:
         name = f"{prefix}{k}"
         if isinstance(v, list):
             for item in v:
-                out += f"\n\n[[{name}]]\n" + to_toml(item, prefix=f"{name}.")
+                out = out.rstrip("\n") + f"\n\n[[{name}]]\n" + to_toml(item, prefix=f"{name}.")
         else:
-            out += f"\n\n[{name}]\n" + to_toml(v, prefix=f"{name}.")
+            out = out.rstrip("\n") + f"\n\n[{name}]\n" + to_toml(v, prefix=f"{name}.")
     return out.strip("\n") + "\n"
 
 
@@ -72,9 +72,23 @@ def tuned_scenario(raw: dict[str, Any], gains: dict[str, np.ndarray], note: str,
     return d
 
 
+def _floor_significant(x: float, digits: int = 6) -> float:
+    """x rounded down to ``digits`` significant digits (so a bound met stays met)."""
+    if x <= 0 or not math.isfinite(x):
+        return x
+    v = float(f"{x:.{digits}g}")
+    if v <= x:
+        return v
+    e = math.floor(math.log10(v)) - digits + 1
+    return float(f"{v - 10.0**e:.{digits}g}")
+
+
 def rounded_gains(gains: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The gains as written to the scenario file (6 significant digits)."""
-    return {k: np.array([float(f"{x:.6g}") for x in np.asarray(v)]) for k, v in gains.items()}
+    """The gains as written to the scenario file (6 significant digits; alpha rounded
+    down, so a candidate at the saturation bound stays within it)."""
+    out = {k: np.array([float(f"{x:.6g}") for x in np.asarray(v)]) for k, v in gains.items()}
+    out["alpha"] = np.array([_floor_significant(float(x)) for x in np.asarray(gains["alpha"])])
+    return out
 
 
 def samples_arrays(ev: Evaluation) -> dict[str, np.ndarray]:
