@@ -95,9 +95,12 @@ def compile_expression(text: str, variables: tuple[str, ...] = ()) -> Callable[.
         if isinstance(node, ast.Name):
             return env[node.id] if node.id in env else CONSTANTS[node.id]
         if isinstance(node, ast.BinOp):
-            return _BINOPS[type(node.op)](
+            out = _BINOPS[type(node.op)](
                 evaluate(node.left, ns, env), evaluate(node.right, ns, env)
             )
+            if isinstance(out, complex):  # a negative number to a fractional power
+                raise ValueError("the result is not a real number")
+            return out
         if isinstance(node, ast.UnaryOp):
             return _UNOPS[type(node.op)](evaluate(node.operand, ns, env))
         assert isinstance(node, ast.Call) and isinstance(node.func, ast.Name)

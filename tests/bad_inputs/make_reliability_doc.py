@@ -46,6 +46,118 @@ def _cell(text: str) -> str:
     return "`" + text.replace("|", "\\|").replace("`", "'") + "`"
 
 
+ROOT = Path(__file__).resolve().parents[2]
+
+#: (title, introduction, test files) of the sections listed from the suite itself
+SECTIONS = (
+    (
+        "Faults in the loop",
+        "Each fault is injected through the hardware interface (a wrapping backend or a "
+        "controller), detected by the safety layer or the loop, logged with its time, and "
+        "answered as documented in `armctl.hardware._safety`: *hold* (the original PD law of "
+        "Table 3.8 plus gravity at the angles of that instant) for sensor dropouts (3 in a "
+        "row), a frozen encoder, a non-finite controller output and the watchdog; *safe stop* "
+        "(the same hold at the reading clipped into range) for an end stop, an encoder jump "
+        "and a count overflow; saturation and single deadline misses are logged only.  "
+        "Nothing non-finite is ever written to the boards.",
+        (
+            "tests/hardware/test_faults.py",
+            "tests/hardware/test_loop.py",
+            "tests/hardware/test_interface.py",
+        ),
+    ),
+    (
+        "Nothing lost",
+        "Sweep members are saved as each finishes (`OUT/members/NNN/`, atomic writes); an "
+        "interruption or a failing member keeps the others, the command says what was lost, "
+        "and `armctl run --resume` finishes the rest.  Ctrl-C in the hardware loop stops the "
+        "arm and keeps every finished period.",
+        ("tests/cli/test_nothing_lost.py", "tests/cli/test_run.py"),
+    ),
+    (
+        "Invariants",
+        "Property tests (hypothesis, derandomized) on random robots and states, and the "
+        "identities on every built-in robot.",
+        ("tests/properties/test_invariants.py", "tests/robots/test_dynamics_identities.py"),
+    ),
+    (
+        "Cross-checks against independent engines",
+        "Pinocchio (a model built from the description with NumPy) and MuJoCo (armctl's URDF "
+        "export, or Barrett's files in `../shared/robots/wam/`, loaded by MuJoCo's parser).",
+        (
+            "tests/robots/test_pinocchio_crosscheck.py",
+            "tests/robots/test_wam_crosscheck.py",
+            "tests/robots/test_mujoco_crosscheck.py",
+        ),
+    ),
+    (
+        "No code from data",
+        "Numbers in data files may be safe arithmetic expressions (`armctl._safe_eval`); "
+        "everything else is refused, and results are written only under `--out`.",
+        ("tests/scenario/test_data_only.py",),
+    ),
+)
+
+
+def _cases(fn, module: dict) -> int:
+    """How many cases a test function runs: the product of its parametrize lists."""
+    import ast
+
+    count = 1
+    for dec in fn.decorator_list:
+        settings = module.get(dec.id) if isinstance(dec, ast.Name) else dec
+        if isinstance(settings, ast.Call) and getattr(settings.func, "id", "") == "settings":
+            for kw in settings.keywords:  # hypothesis: its number of examples
+                if kw.arg == "max_examples" and isinstance(kw.value, ast.Constant):
+                    count *= int(kw.value.value)
+        if not (isinstance(dec, ast.Call) and getattr(dec.func, "attr", "") == "parametrize"):
+            continue
+        arg = dec.args[1] if len(dec.args) > 1 else None
+        if isinstance(arg, ast.Name):
+            arg = module.get(arg.id)
+        if isinstance(arg, (ast.List, ast.Tuple, ast.Set)):
+            count *= len(arg.elts)
+        elif isinstance(arg, ast.Dict):
+            count *= len(arg.keys)
+        elif isinstance(arg, ast.ListComp) and isinstance(arg.generators[0].iter, ast.Name):
+            src = module.get(arg.generators[0].iter.id)
+            count *= len(getattr(src, "elts", None) or getattr(src, "keys", None) or [1])
+    return count
+
+
+def _tests(path: Path) -> list[tuple[str, int, str]]:
+    """(name, cases, first docstring line) of each test function in a test file."""
+    import ast
+
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    module = {
+        t.id: node.value
+        for node in tree.body
+        if isinstance(node, ast.Assign)
+        for t in node.targets
+        if isinstance(t, ast.Name)
+    }
+    out = []
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef) and node.name.startswith("test_"):
+            doc = (ast.get_docstring(node) or "").strip().split("\n\n")[0].replace("\n", " ")
+            what = doc or node.name[5:].replace("_", " ")
+            out.append((node.name, _cases(node, module), what))
+    return out
+
+
+def _suite_sections() -> list[str]:
+    lines: list[str] = []
+    for title, intro, files in SECTIONS:
+        rows = [(f, *t) for f in files for t in _tests(ROOT / f)]
+        total = sum(r[2] for r in rows)
+        lines += [f"## {title}", "", f"{total} cases in {len(rows)} tests.  {intro}", ""]
+        lines += ["| test | cases | what it checks |", "|---|---|---|"]
+        lines += [f"| `{Path(f).name}::{name}` | {n} | {what} |" for f, name, n, what in rows]
+        lines.append("")
+    return lines
+
+
 def render() -> str:
     areas: dict[str, int] = {}
     for c in CASES:
@@ -75,18 +187,7 @@ def render() -> str:
         text, how = _message(c)
         kind = how if c.exc is None else f"{how}; {c.exc.__name__}"
         lines.append(f"| {c.id} | {_cell(c.tried)} | {kind} | {_cell(text)} |")
-    lines += [
-        "",
-        "## Still to come (issue 9)",
-        "",
-        "- **Faults in the loop**: sensor dropout, frozen encoder, encoder jump, count overflow, "
-        "a controller returning NaN, missed deadlines, end-stop hits, injected through the "
-        "hardware interface.",
-        "- **Nothing lost**: interrupted runs and sweeps keep finished results, atomic writes, "
-        "resumable sweeps.",
-        "- **Invariants** (property tests) and **cross-checks** against Pinocchio and MuJoCo.",
-        "",
-    ]
+    lines += ["", *_suite_sections()]
     return "\n".join(lines)
 
 

@@ -58,6 +58,10 @@ def test_interrupted_sweep_keeps_finished_runs_and_resumes(tmp_path, monkeypatch
     ]
     with np.load(out / "trajectory.npz") as z:
         assert {f"run{i}_q" for i in range(5)} <= set(z.files)
+    # every result is inside --out: nothing escapes it (issue 9 item 6)
+    assert all(
+        p.resolve().is_relative_to(out.resolve()) for p in tmp_path.rglob("*") if p.is_file()
+    )
 
 
 def test_a_failing_member_does_not_lose_the_others(tmp_path, monkeypatch, capsys):
