@@ -28,9 +28,16 @@ SHORT = [
 ]
 
 
-def test_tune_writes_a_report_and_a_runnable_scenario(tmp_path, capsys):
-    out = tmp_path / "t"
+@pytest.fixture(scope="module")
+def nominal(tmp_path_factory):
+    """One tiny nominal tuning run, shared by the tests below (compiles once)."""
+    out = tmp_path_factory.mktemp("tune") / "t"
     assert main(["tune", "pera3-circle-sim", *SHORT, "--out", str(out)]) == 0
+    return out
+
+
+def test_tune_writes_a_report_and_a_runnable_scenario(nominal, capsys):
+    out = nominal
     rec = json.loads((out / "tuning.json").read_text())
     samples = np.load(out / "samples.npz")
     assert rec["evaluations"] == 5 and samples["cost"].shape == (5,)
@@ -57,7 +64,7 @@ def test_tune_writes_a_report_and_a_runnable_scenario(tmp_path, capsys):
     whole = max(rec["winner_run"]["max_abs_error"]["[0, T]"])
     assert whole >= best["tracking"] * (1 - ROUNDING_RTOL)
     assert max(rec["winner_run"]["max_abs_u"]) <= max(rec["torque_limits"])
-    assert "tracking" in capsys.readouterr().out
+    assert rec["plants"] == [{"mass_scale": 1.0, "extra_viscous": 0.0}]
     # an existing report is not overwritten without --force
     assert main(["tune", "pera3-circle-sim", *SHORT, "--out", str(out)]) != 0
     assert "--force" in capsys.readouterr().err
@@ -76,3 +83,15 @@ def test_tune_errors_are_one_line(argv, words, capsys, tmp_path):
     assert main([*argv, "--out", str(tmp_path / "x")]) != 0
     err = capsys.readouterr().err
     assert err.startswith("armctl: error:") and err.count("\n") == 1 and words in err
+
+
+def test_robust_tuning_scores_the_worst_plant(nominal, tmp_path, capsys):
+    """Two plants (nominal, 20 % lighter with extra damping): the worst-case cost is at
+    least the nominal one for the very same candidates (same seed)."""
+    a, b = nominal, tmp_path / "b"
+    assert main(["tune", "pera3-circle-sim", *SHORT, "--robust", "2", "--out", str(b)]) == 0
+    nominal, robust = np.load(a / "samples.npz"), np.load(b / "samples.npz")
+    np.testing.assert_allclose(nominal["alpha"], robust["alpha"])  # same candidates
+    assert np.all(robust["tracking"] >= nominal["tracking"] * (1 - ROUNDING_RTOL))
+    rec = json.loads((b / "tuning.json").read_text())
+    assert rec["plants"][1] == {"mass_scale": pytest.approx(0.8), "extra_viscous": 0.5}

@@ -121,6 +121,13 @@ def closed_loop_rhs(plant, controller, reference):
 
 
 @eqx.filter_jit
+def _value_and_jacobian(plant, controller, reference, t, y):
+    """f(t, y) and df/dy in one compiled call (cached per model structure)."""
+    f = closed_loop_rhs(plant, controller, reference)
+    return f(t, y), jax.jacfwd(f, argnums=1)(t, y)
+
+
+@eqx.filter_jit
 def _reference_point(plant, reference, t, m: int):
     ref = reference.sample(t)
     M = plant.robot.mass_matrix
@@ -165,7 +172,6 @@ def linearize(
     if not math.isfinite(float(t)):
         raise InputError(f"linearize: time must be finite, got {t}")
     n, m = plant.n, controller.state_size
-    f = closed_loop_rhs(plant, controller, reference)
     if q is None:
         y, ydot, ref = reference_state(plant, controller, reference, t)
         at_rest = bool(np.all(np.asarray(ref.qd) == 0) and np.all(np.asarray(ref.qdd) == 0))
@@ -183,10 +189,7 @@ def linearize(
         at_rest = bool(np.all(np.asarray(qd_) == 0))
     t_ = jnp.asarray(t, dtype=float)
 
-    def value_and_jacobian(t, y):
-        return f(t, y), jax.jacfwd(f, argnums=1)(t, y)
-
-    fy, A = jax.jit(value_and_jacobian)(t_, y)  # one trace, one compile
+    fy, A = _value_and_jacobian(plant, controller, reference, t_, y)
     A = np.asarray(A, dtype=float)
     fy = np.asarray(fy, dtype=float)
     residual = fy - np.asarray(ydot, dtype=float)
