@@ -164,3 +164,36 @@ def test_written_alpha_never_rounds_above_the_bound():
     # what the file holds is what was checked: 6 digits survive the TOML writer unchanged
     d = report.tuned_scenario({"controller": {}}, r, "x", None)
     np.testing.assert_array_equal(d["controller"]["alpha"], r["alpha"])
+
+
+def test_hard_constraints_make_candidates_infeasible():
+    from types import SimpleNamespace
+
+    from armctl.tuning.search import score
+
+    def g(alpha):
+        return {"alpha": np.array(alpha), "beta": np.ones(2), "Kc": np.ones(2), "Rc": np.ones(2)}
+
+    gains = [g([1.0, 1.0]), g([1.0, 1.0]), g([3.0, 1.0]), g([1.0, 1.0]), g([1.0, 1.0])]
+    res = {
+        "tracking": np.array([0.01, 0.01, 0.01, 0.2, 0.01]),
+        "energy": np.array([5.0, 1.0, 1.0, 0.5, 2.0]),
+        "overshoot": np.zeros(5),
+        # member 1 commands more than the limit on joint 2
+        "max_u": np.array([[1, 1], [1, 2.5], [1, 1], [1, 1], [1, 1]], dtype=float),
+        "bad": np.array([False, False, False, False, True]),  # member 4 diverged
+    }
+    prob = SimpleNamespace(
+        torque_limits=np.array([10.0, 2.0]),
+        alpha_max=np.array([2.0, 2.0]),  # member 2 breaks the saturation bound
+        objective="energy",
+        max_error=0.05,  # member 3 tracks too poorly for an energy objective
+    )
+    out = score(prob, gains, {k: v.copy() for k, v in res.items()})
+    np.testing.assert_array_equal(out["feasible"], [True, False, False, False, False])
+    np.testing.assert_array_equal(out["cost"], [5.0, np.inf, np.inf, np.inf, np.inf])
+    # for tracking the error bound does not apply
+    prob.objective = "tracking"
+    out = score(prob, gains, {k: v.copy() for k, v in res.items()})
+    np.testing.assert_array_equal(out["feasible"], [True, False, False, True, False])
+    np.testing.assert_allclose(out["cost"][[0, 3]], [0.01, 0.2])

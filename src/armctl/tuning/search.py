@@ -223,15 +223,24 @@ def evaluate(problem: Problem, gains: list[dict[str, np.ndarray]]) -> dict[str, 
         out["max_u"].append(worst["max_u"])
         out["bad"].append(worst["diverged"] > 0)
     res = {key: np.concatenate(v) for key, v in out.items()}
+    return score(problem, gains, res)
+
+
+def score(problem, gains: list[dict[str, np.ndarray]], res: dict) -> dict:
+    """The hard constraints and the objective: adds ``feasible`` and ``cost`` (inf when
+    infeasible) to the per-candidate metrics ``res`` (tracking, energy, overshoot,
+    max_u (k, n), bad)."""
     lim = np.asarray(problem.torque_limits, dtype=float)
-    ok = ~res["bad"] & np.all(res["max_u"] <= lim * (1 + TORQUE_RTOL), axis=-1)
+    ok = ~np.asarray(res["bad"], dtype=bool)
+    ok &= np.all(np.asarray(res["max_u"]) <= lim * (1 + TORQUE_RTOL), axis=-1)
     ok &= np.isfinite(res["tracking"]) & np.isfinite(res["energy"])
     alpha = np.array([g["alpha"] for g in gains])
     ok &= np.all(alpha <= problem.alpha_max * (1 + 1e-12), axis=-1)
+    ok &= np.all(np.array([[np.all(g[k] > 0) for k in GAINS] for g in gains]), axis=-1)
     if problem.objective != "tracking":
-        ok &= res["tracking"] <= problem.max_error
+        ok &= np.asarray(res["tracking"]) <= problem.max_error
     res["feasible"] = ok
-    res["cost"] = np.where(ok, res[problem.objective], np.inf)
+    res["cost"] = np.where(ok, np.asarray(res[problem.objective], dtype=float), np.inf)
     return res
 
 
