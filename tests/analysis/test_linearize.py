@@ -122,3 +122,5 @@ def test_cli_linearize_json_and_errors(capsys):
     assert err.startswith("armctl: error:") and err.count("\n") == 1
     assert main(["linearize", "pera3-circle-sim", "--at", "nan"]) != 0
     assert "--at" in capsys.readouterr().err
+    assert main(["linearize", "pera3-circle-sim", "--q", "0.1,0.2"]) != 0
+    assert "expected 3 values" in capsys.readouterr().err

@@ -147,7 +147,7 @@ def reference_state(plant, controller, reference, t: float):
     if reference is None or not hasattr(reference, "sample"):
         raise InputError(
             "linearize: the controller has no joint reference (a task-space law); "
-            "give the point q explicitly"
+            "give the point q explicitly (armctl linearize --q)"
         )
     m = controller.state_size
     y, ydot, ref = _reference_point(plant, reference, jnp.asarray(t, dtype=float), m)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from ..errors import InputError, ScenarioError
-from ._common import dumps
+from ._common import dumps, parse_vector
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -23,6 +23,12 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("scenario", metavar="NAME_OR_PATH", help="scenario name or .toml file")
     p.add_argument(
         "--at", type=float, default=0.0, metavar="T", help="time of the point, s (default 0)"
+    )
+    p.add_argument(
+        "--q",
+        metavar="Q1,Q2,...",
+        help="linearise at these joint positions (rad) at rest, x_c = 0, instead of the "
+        "reference (needed for task-space laws)",
     )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument(
@@ -48,7 +54,8 @@ def cmd_linearize(args: argparse.Namespace) -> int:
             f"{scn.name}: a [sweep] scenario; linearize one member (e.g. --set on a plain file)"
         )
     setup = build(scn)
-    lin = linearize(setup.plant, setup.controller, setup.reference, t=args.at)
+    q = None if args.q is None else parse_vector(args.q, "q", scn.robot.n)
+    lin = linearize(setup.plant, setup.controller, setup.reference, t=args.at, q=q)
     if args.json:
         record = {"scenario": scn.name, "law": setup.controller.law, **lin.as_dict()}
         print(dumps(record))
