@@ -197,3 +197,13 @@ def test_hard_constraints_make_candidates_infeasible():
     out = score(prob, gains, {k: v.copy() for k, v in res.items()})
     np.testing.assert_array_equal(out["feasible"], [True, False, False, True, False])
     np.testing.assert_allclose(out["cost"][[0, 3]], [0.01, 0.2])
+
+
+def test_feasibility_first_ranking():
+    from armctl.tuning.search import feasibility_first
+
+    ev = Evaluation(
+        cost=[np.inf, 4.0, np.inf, 1.0, np.inf],
+        tracking=[0.3, 0.01, 0.1, 0.02, np.inf],  # member 4 diverged
+    )
+    np.testing.assert_array_equal(feasibility_first(ev), [3, 1, 2, 0])

@@ -307,9 +307,8 @@ def search(
         gen = 0
         while len(ev) < budget:
             k = min(lam, budget - len(ev))
-            idx = np.argsort(np.asarray(ev.cost))[:mu]
-            idx = idx[np.isfinite(np.asarray(ev.cost)[idx])]
-            if idx.size == 0:  # nothing feasible yet: keep sampling
+            idx = feasibility_first(ev)[:mu]
+            if idx.size == 0:  # nothing ranked yet: keep sampling
                 u = rng.uniform(size=(k, space.dim))
             else:
                 parents = np.array([space.to_unit(ev.gains[i]) for i in idx])
@@ -319,14 +318,36 @@ def search(
                 mix = 0.5 * (pick + centre)
                 u = np.clip(mix + sigma * rng.standard_normal((k, space.dim)), 0, 1)
             gains = space.from_unit(u)
-            before = _best_cost(ev)
+            before = _rank_key(ev, feasibility_first(ev)[:1])
             _record(ev, gains, run(problem, gains), "es")
             gen += 1
-            improved = _best_cost(ev) < before
+            improved = _rank_key(ev, feasibility_first(ev)[:1]) < before
             sigma = sigma * (1.2 if improved else 0.82)
             sigma = float(np.clip(sigma, 0.005, 0.5))
             say(f"ES generation {gen}: {len(ev)}/{budget}, sigma {sigma:.3g}, best {_best(ev)}")
     return ev, base
+
+
+def feasibility_first(ev: Evaluation) -> np.ndarray:
+    """Indices ranked for parent selection: feasible candidates by cost, then infeasible
+    ones with a finite tracking error by that error (so a search that has not met the
+    error bound of ``energy``/``overshoot`` yet is pulled towards it), diverged ones never."""
+    cost = np.asarray(ev.cost, dtype=float)
+    track = np.asarray(ev.tracking, dtype=float)
+    feas = np.isfinite(cost)
+    tier = np.where(feas, 0, np.where(np.isfinite(track), 1, 2))
+    key = np.where(feas, cost, track)
+    order = np.lexsort((key, tier))
+    return order[tier[order] < 2]
+
+
+def _rank_key(ev: Evaluation, idx: np.ndarray) -> tuple[int, float]:
+    if idx.size == 0:
+        return (3, math.inf)
+    i = int(idx[0])
+    if math.isfinite(ev.cost[i]):
+        return (0, ev.cost[i])
+    return (1, ev.tracking[i])
 
 
 def _best_cost(ev: Evaluation) -> float:
