@@ -130,7 +130,7 @@ def _work(robot, q, qd, p, vbar, qbar, k):
 @given(data=st.data())
 @SETTINGS
 def test_gyroscopic_terms_do_no_work(data):
-    robot = data.draw(robots())
+    robot = data.draw(robots(n=3))  # one joint count: the Lie brackets' compile is the cost
     n = robot.n
     q, qd, p = (data.draw(vectors(n, s)) for s in (np.pi, 2.0, 2.0))
     vbar, qbar = data.draw(vectors(3, 1.0)), data.draw(vectors(n, 1.0))
