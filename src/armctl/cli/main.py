@@ -28,6 +28,7 @@ def build_parser() -> argparse.ArgumentParser:
         "compare",
         "linearize",
         "tune",
+        "bench",
     ):  # run.py adds 'run' and 'list'
         try:
             module = __import__(f"armctl.cli.{extra}", fromlist=["add_parsers"])

@@ -1,0 +1,892 @@
+"""The workloads W1-W7 of ``armctl bench`` (issue 8), their budgets and speed targets.
+
+armctl runs each workload through its public API (``armctl.scenario``, ``armctl.sim``,
+``armctl.control``, ``armctl.robots``); the peers are the code of :mod:`armbench`'s other
+modules, each given the same model and gains as numbers.  Every random draw is seeded
+(:data:`SEED`).  docs/performance.md describes every workload and the choices made here.
+"""
+
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from armctl.bench import Budget, Entry, Measured, Prepared, Skip, Workload
+
+SEED = 8
+REPO = Path(__file__).resolve().parents[2]
+SHARED_WAM_URDF = REPO.parent / "shared" / "robots" / "wam" / "wam7dof_dh.urdf"
+
+#: agreement tolerances (rad unless noted); docs/performance.md says where they come from
+TOL_SAME_METHOD = 1e-4  # the same fixed-step method in (q, qd) instead of armctl's (q, p)
+TOL_SAME_METHOD_BATCH = 1e-3  # the same, over gain sets whose RK4 error is larger than W1's
+TOL_ACCURATE = 5e-4  # solve_ivp (tight tolerances) against armctl's dopri8 5 ms run
+TOL_WAM = 1e-3  # W5: 10 s of the 7-DoF closed loop, different integrators
+TOL_KERNEL = 1e-8  # W6/W3: relative to the largest entry
+
+# -- budgets ----------------------------------------------------------------------------------
+
+QUICK_LIMIT_S = 280.0
+
+
+def budget(quick: bool) -> Budget:
+    if quick:
+        return Budget(
+            seconds=2.0,
+            min_repeats=3,
+            max_repeats=15,
+            min_repeats_slow=1,
+            deadline=time.monotonic() + QUICK_LIMIT_S,
+        )
+    return Budget(seconds=15.0, min_repeats=5, max_repeats=50, min_repeats_slow=3)
+
+
+# -- helpers ----------------------------------------------------------------------------------
+
+
+def _max_dev(ref_name: str, relative: bool = False):
+    """check(output, outputs): max |output - outputs[ref_name]| over common samples."""
+
+    def check(out, outs):
+        if ref_name not in outs:
+            raise Skip(f"no {ref_name} run to compare with")
+        a, b = np.asarray(out, dtype=float), np.asarray(outs[ref_name], dtype=float)
+        if a.shape != b.shape and a.ndim == b.ndim and a.shape[1:] == b.shape[1:]:
+            k = min(len(a), len(b))  # a trajectory one sample shorter or longer
+            a, b = a[:k], b[:k]
+        if a.shape != b.shape:
+            raise ValueError(f"shapes differ: {a.shape} against {b.shape}")
+        dev = float(np.max(np.abs(a - b))) if a.size else 0.0
+        if relative:
+            scale = float(np.max(np.abs(b))) if b.size else 0.0
+            dev = dev / scale if scale > 1e-12 else dev
+        return dev if np.isfinite(dev) else float("nan")
+
+    return check
+
+
+def _pera3_setup(solver: str = "rk4"):
+    from armctl.scenario import build, load_scenario
+
+    return build(load_scenario("pera3-circle-sim", [f"simulation.solver='{solver}'"]))
+
+
+def _params(setup, alpha=None, beta=None, Kc=None, Rc=None):
+    """The peers' numbers: the printed model's coefficients and the law's gains."""
+    from .pera3_numpy import Pera3Params
+
+    c, r, ref = setup.controller, setup.controller.robot, setup.reference
+    names = ("m11", "m11s", "m13", "m22", "m33", "v1", "v2")
+    return Pera3Params(
+        *(float(getattr(r, k)) for k in names),
+        alpha=np.asarray(c.alpha) if alpha is None else alpha,
+        beta=np.asarray(c.beta) if beta is None else beta,
+        Kc=np.diag(np.asarray(c.Kc)) if Kc is None else Kc,
+        Rc=np.diag(np.asarray(c.Rc)) if Rc is None else Rc,
+        radius=float(ref.radius),
+        period=float(ref.period),
+        length=float(ref.length),
+    )
+
+
+# -- W1 and the horizon curve of W7 ----------------------------------------------------------
+
+
+def _armctl_pera3(solver: str = "rk4", horizon: float = 1.0):
+    def prepare():
+        from armctl.sim import simulate
+
+        s = _pera3_setup(solver)
+        sim = {**s.sim, "t1": s.sim["t1"] * horizon}
+
+        def run():
+            tr = simulate(s.plant, s.controller, s.reference, s.q0, s.qd0, **sim)
+            return np.asarray(tr.q)
+
+        return run
+
+    return prepare
+
+
+def _numpy_rk4(horizon: float = 1.0):
+    def prepare():
+        from .pera3_numpy import simulate_rk4
+
+        s = _pera3_setup("rk4")
+        p, q0, t1, dt = _params(s), s.q0, s.sim["t1"] * horizon, s.sim["dt"]
+        return lambda: simulate_rk4(p, q0, t1, dt)[1][:, :3]
+
+    return prepare
+
+
+def _solve_ivp():
+    def prepare():
+        from .pera3_numpy import simulate_solve_ivp
+
+        s = _pera3_setup("rk4")
+        p, q0, t1, dt = _params(s), s.q0, s.sim["t1"], s.sim["dt"]
+        return lambda: simulate_solve_ivp(p, q0, t1, dt)[1][:, :3]
+
+    return prepare
+
+
+def w1() -> Workload:
+    return Workload(
+        "W1",
+        "pera3-circle-sim, one run: saturated PBC on the printed PERA-3 model, 20 s, "
+        "5 ms RK4 steps, control inside the integrator",
+        [
+            Entry("armctl", _armctl_pera3("rk4"), kind="armctl"),
+            Entry(
+                "armctl_dopri8",
+                _armctl_pera3("dopri8"),
+                kind="armctl-variant",
+                note="the scenario as shipped: fixed-step dopri8 (Simulink ode8), 5 ms",
+            ),
+            Entry(
+                "numpy_rk4",
+                _numpy_rk4(),
+                check=_max_dev("armctl"),
+                tolerance=TOL_SAME_METHOD,
+                first_call_counts=True,
+                note="q(t) against armctl's RK4 run",
+            ),
+            Entry(
+                "scipy_solve_ivp",
+                _solve_ivp(),
+                check=_max_dev("armctl_dopri8"),
+                tolerance=TOL_ACCURATE,
+                first_call_counts=True,
+                note="DOP853, rtol 1e-8, atol 1e-10; q(t) against armctl's dopri8 run",
+            ),
+        ],
+        note="RK4 at 5 ms differs from the accurate solution by about 1e-2 rad on this loop "
+        "(beta = 40); solve_ivp is therefore checked against armctl's dopri8 run",
+    )
+
+
+def w7_horizons(quick: bool) -> list[Workload]:
+    out = []
+    for k in (1, 10) if quick else (1, 10, 100):
+        entries = [
+            Entry("armctl", _armctl_pera3("rk4", k), kind="armctl", repeats=1 if k == 100 else None)
+        ]
+        if k == 1 or not quick:
+            entries.append(
+                Entry(
+                    "numpy_rk4",
+                    _numpy_rk4(k),
+                    check=_max_dev("armctl"),
+                    tolerance=TOL_SAME_METHOD,
+                    first_call_counts=True,
+                    repeats=1 if k == 100 else None,
+                )
+            )
+        out.append(
+            Workload(
+                "W7",
+                f"W1's horizon x{k} ({20 * k} s, {4000 * k} RK4 steps)",
+                entries,
+                size=f"horizon_x{k}",
+            )
+        )
+    return out
+
+
+# -- W2 and the batch curve of W7 -------------------------------------------------------------
+
+
+def _gain_sets(setup, B: int):
+    """B seeded gain sets around (5.8)/(5.9): alpha below the saturation bound."""
+    c = setup.controller
+    rng = np.random.default_rng(SEED)
+    alpha = np.asarray(c.alpha) * rng.uniform(0.6, 1.0, (B, 3))
+    beta = np.asarray(c.beta) * rng.uniform(0.5, 1.0, (B, 3))  # stiffer loops need a finer step
+    Kc = np.diag(np.asarray(c.Kc)) * rng.uniform(0.5, 1.5, (B, 3))
+    Rc = np.diag(np.asarray(c.Rc)) * rng.uniform(0.5, 1.5, (B, 3))
+    return alpha, beta, Kc, Rc
+
+
+def _armctl_batch(B: int, save_every: int):
+    def prepare():
+        import jax.numpy as jnp
+
+        from armctl.control import SaturatedPBC
+        from armctl.sim import simulate_batch, stack
+
+        s = _pera3_setup("rk4")
+        alpha, beta, Kc, Rc = _gain_sets(s, B)
+        robot = s.controller.robot
+        ctrls = stack(
+            [
+                SaturatedPBC(
+                    robot,
+                    alpha=jnp.asarray(alpha[i]),
+                    beta=jnp.asarray(beta[i]),
+                    Kc=jnp.asarray(Kc[i]),
+                    Rc=jnp.asarray(Rc[i]),
+                )
+                for i in range(B)
+            ]
+        )
+        kw = dict(t1=s.sim["t1"], dt=s.sim["dt"], solver="rk4", save_every=save_every)
+
+        def run():
+            tr = simulate_batch(s.plant, ctrls, s.reference, s.q0, **kw)
+            return np.asarray(tr.q)
+
+        return run
+
+    return prepare
+
+
+def _numpy_batch(B: int, save_every: int):
+    def prepare():
+        from .pera3_numpy import simulate_batch_rk4
+
+        s = _pera3_setup("rk4")
+        alpha, beta, Kc, Rc = _gain_sets(s, B)
+        p = _params(s, alpha, beta, Kc, Rc)
+        q0, t1, dt = s.q0, s.sim["t1"], s.sim["dt"]
+        return lambda: simulate_batch_rk4(p, q0, t1, dt, save_every)[1]
+
+    return prepare
+
+
+W2_BATCH, W2_BATCH_QUICK, W2_SAVE_EVERY = 1024, 256, 20
+W7_SAVE_EVERY = 400
+
+
+def _batch_entries(B: int, save_every: int, numpy_peer: bool) -> list[Entry]:
+    entries = [Entry("armctl", _armctl_batch(B, save_every), kind="armctl", per=B)]
+    if numpy_peer:
+        entries.append(
+            Entry(
+                "numpy_rk4_vectorized",
+                _numpy_batch(B, save_every),
+                check=_max_dev("armctl"),
+                tolerance=TOL_SAME_METHOD_BATCH,
+                per=B,
+                first_call_counts=True,
+                note="RK4 vectorised over the batch with NumPy arrays (B, 3)",
+            )
+        )
+    return entries
+
+
+def w2(quick: bool) -> Workload:
+    B = W2_BATCH_QUICK if quick else W2_BATCH
+    return Workload(
+        "W2",
+        f"W1 with {B} seeded gain sets in one batch (simulate_batch, vmap); "
+        f"states saved every {W2_SAVE_EVERY} steps (0.1 s)",
+        _batch_entries(B, W2_SAVE_EVERY, True),
+        note=f"--quick batches {B} of the {W2_BATCH} gain sets" if quick else "",
+    )
+
+
+def w7_batches(quick: bool) -> list[Workload]:
+    sizes = (1, 64) if quick else (1, 16, 256, 4096, 65536)
+    top_numpy = 1024 if quick else 4096
+    return [
+        Workload(
+            "W7",
+            f"W2 with a batch of {B} (states saved every {W7_SAVE_EVERY} steps, 2 s)",
+            _batch_entries(B, W7_SAVE_EVERY, B <= top_numpy),
+            size=f"batch_{B}",
+        )
+        for B in sizes
+    ]
+
+
+# -- W3: one control step of the saturated PBC on PERA-5 with the online gamma -------------
+
+
+def _pera5_setup():
+    from armctl.scenario import build, load_scenario
+
+    return build(load_scenario("pera5-circle-sim"))
+
+
+def _pera5_states(setup, k: int = 64):
+    """k seeded states near the reference: (t, q, x_c)."""
+    import jax
+
+    rng = np.random.default_rng(SEED)
+    ts = rng.uniform(0.0, 15.0, k)
+    qd = np.asarray(jax.vmap(setup.reference.position)(ts))
+    return [
+        (float(t), q + 0.05 * rng.normal(size=5), 0.01 * rng.normal(size=5)) for t, q in zip(ts, qd)
+    ]
+
+
+TS_PERA = 0.005
+
+
+def _armctl_step():
+    def prepare():
+        import jax.numpy as jnp
+
+        from armctl.hardware._interface import fast_jit
+        from armctl.hardware._loop import _step_impl
+
+        s = _pera5_setup()
+        step = fast_jit(_step_impl, (s.controller, s.reference))  # as run_loop builds it
+        states = _pera5_states(s)
+        Ts = jnp.asarray(TS_PERA)
+        zeros = np.zeros(5)
+        i = [0]
+
+        def call():
+            t, q, xc = states[i[0] % len(states)]
+            i[0] += 1
+            u, xc1 = step(jnp.asarray(t), q, zeros, jnp.asarray(xc), Ts)
+            return np.asarray(u), np.asarray(xc1)
+
+        def output():
+            out = []
+            for t, q, xc in states:
+                u, xc1 = step(jnp.asarray(t), q, zeros, jnp.asarray(xc), Ts)
+                out.append(np.concatenate([np.asarray(u), np.asarray(xc1)]))
+            return np.array(out)
+
+        return Prepared(call, output)
+
+    return prepare
+
+
+def _pinocchio_step():
+    def prepare():
+        from armctl.robots import robot_to_urdf
+
+        from .pinocchio_peers import Pera5Step, PinocchioArm
+
+        s = _pera5_setup()
+        c, ref = s.controller, s.reference
+        arm = PinocchioArm(robot_to_urdf(c.robot), np.asarray(c.robot.gravity))
+        step = Pera5Step(
+            arm,
+            np.asarray(c.alpha),
+            np.asarray(c.beta),
+            np.diag(np.asarray(c.Kc)),
+            np.diag(np.asarray(c.Rc)),
+            ref.radius,
+            ref.period,
+            ref.length,
+        )
+        states = _pera5_states(s)
+        i = [0]
+
+        def call():
+            t, q, xc = states[i[0] % len(states)]
+            i[0] += 1
+            return step(t, q, xc, TS_PERA)
+
+        def output():
+            return np.array([np.concatenate(step(t, q, xc, TS_PERA)) for t, q, xc in states])
+
+        return Prepared(call, output)
+
+    return prepare
+
+
+def w3(quick: bool) -> Workload:
+    calls = 3000 if quick else 30000
+    return Workload(
+        "W3",
+        "one control step of SaturatedPBC on PERA-5 with the online gamma (pera5-circle-sim "
+        "gains), called from Python as armctl.hardware.run_loop calls it; per-call latency",
+        [
+            Entry("armctl", _armctl_step(), kind="armctl", calls=calls),
+            Entry(
+                "pinocchio",
+                _pinocchio_step(),
+                check=_max_dev("armctl", relative=True),
+                tolerance=TOL_KERNEL,
+                calls=calls,
+                note="gravity and gamma from Pinocchio (computeGeneralizedGravity, rnea), "
+                "the rest NumPy",
+            ),
+        ],
+    )
+
+
+# -- W4: process wall time of `armctl run pera3-circle-sim` ---------------------------------
+
+
+def _armctl_command() -> list[str]:
+    script = Path(sys.executable).with_name("armctl")
+    if script.exists():
+        return [str(script)]
+    return [sys.executable, "-m", "armctl.cli.main"]
+
+
+def _run_process(cmd: list[str], env: dict[str, str]) -> Measured:
+    with tempfile.TemporaryFile() as err:
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, env=env)
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - t0
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        if proc.returncode != 0:
+            err.seek(0)
+            tail = err.read().decode(errors="replace").strip().splitlines()
+            raise RuntimeError(f"exit {proc.returncode}: {tail[-1] if tail else ''}")
+    return Measured(value=None, seconds=wall, peak_rss_mb=usage.ru_maxrss / 1024.0)
+
+
+class _StartCaches:
+    """W4's folders: each cold run gets an empty cache; the last one filled serves the warm runs."""
+
+    def __init__(self):
+        self.work = Path(tempfile.mkdtemp(prefix="armctl-bench-w4-"))
+        self.out = self.work / "out"
+        self.filled: Path | None = None
+
+    def command(self) -> list[str]:
+        return [*_armctl_command(), "run", "pera3-circle-sim", "--out", str(self.out), "--force"]
+
+    def run(self, cache: Path) -> Measured:
+        env = dict(os.environ, ARMCTL_CACHE_DIR=str(cache))
+        return _run_process(self.command(), env)
+
+    def cold(self) -> Measured:
+        cache = Path(tempfile.mkdtemp(prefix="cache-", dir=self.work))
+        result = self.run(cache)
+        if self.filled is not None:
+            shutil.rmtree(self.filled, ignore_errors=True)
+        self.filled = cache
+        return result
+
+    def warm(self) -> Measured:
+        if self.filled is None:
+            self.cold()
+        assert self.filled is not None
+        return self.run(self.filled)
+
+
+def w4() -> Workload:
+    caches: list[_StartCaches] = []
+
+    def state() -> _StartCaches:
+        if not caches:
+            caches.append(_StartCaches())
+        return caches[0]
+
+    def prepare_warm():
+        s = state()
+        if s.filled is None:
+            s.cold()  # fill a cache first (not timed)
+        return s.warm
+
+    return Workload(
+        "W4",
+        "`armctl run pera3-circle-sim --out TMP --force` as a process (import, tracing, "
+        "compilation or cache load, run, metrics, trajectory and 5 figures): cold = empty "
+        "ARMCTL_CACHE_DIR, warm = the cache a cold run filled",
+        [
+            Entry(
+                "armctl_cold",
+                lambda: state().cold,
+                kind="armctl-variant",
+                first_call_counts=True,
+                note="cold start: every run with a new, empty ARMCTL_CACHE_DIR",
+            ),
+            Entry(
+                "armctl",
+                prepare_warm,
+                kind="armctl",
+                first_call_counts=True,
+                note="warm start: persistent XLA compilation cache filled by a cold run",
+            ),
+        ],
+    )
+
+
+# -- W5: the 7-DoF WAM pose run of the orientation issue --------------------------------------
+
+WAM_Q0 = np.array([-3.11, 2.28, -1.44, 2.18, -0.91, 1.27, 2.10])  # 001 section 4.3
+WAM_TARGET = np.array([-0.50, -0.50, 0.20])
+WAM_CD = np.array([2.5, 2.5, 0.5, 0.5, 0.1, 0.1, 0.1])
+WAM_KP, WAM_KO, WAM_KP_GYRO, WAM_KO_GYRO, WAM_RHO = 10.0, 1.0, 30.0, 10.0, 100.0
+WAM_DT, WAM_SAMPLE = 0.0005, 0.001  # RK4 step; the trajectory is compared at 1 kHz
+
+
+def _wam_robot():
+    import jax.numpy as jnp
+
+    from armctl.robots import get_robot
+
+    tool = np.eye(4)
+    tool[2, 3] = -0.0609  # the wrist centre with frame 7's axes (docs/wam.md)
+    return get_robot("wam7").replace(tool=jnp.asarray(tool)), tool
+
+
+def _wam_start(robot):
+    from armctl.robots import end_effector_position
+
+    return np.asarray(end_effector_position(robot, WAM_Q0))
+
+
+def _armctl_wam(t1: float):
+    def prepare():
+        from armctl.control import (
+            OrientationGyroscopic,
+            Pose3D,
+            PosePotential,
+            Position3D,
+            QuadraticPotential,
+            TaskGyroscopic,
+            TransposeJacobian,
+        )
+        from armctl.references import rectilinear_field
+        from armctl.sim import Plant, simulate
+
+        robot, _ = _wam_robot()
+        field = rectilinear_field(_wam_start(robot), WAM_TARGET, WAM_RHO)
+        potential = PosePotential(
+            QuadraticPotential(WAM_TARGET, WAM_KP * np.eye(3)), target_rotation=np.eye(3), Ko=WAM_KO
+        )
+        ctrl = TransposeJacobian(
+            robot,
+            potential,
+            np.diag(WAM_CD),
+            task=Pose3D(),
+            gyroscopic=(
+                TaskGyroscopic(robot, field, WAM_KP_GYRO, task=Position3D()),
+                OrientationGyroscopic(robot, WAM_KO_GYRO, target_rotation=np.eye(3)),
+            ),
+        )
+        plant = Plant(robot)
+        every = int(round(WAM_SAMPLE / WAM_DT))
+
+        def run():
+            tr = simulate(
+                plant, ctrl, None, WAM_Q0, t1=t1, dt=WAM_DT, solver="rk4", save_every=every
+            )
+            return np.asarray(tr.q)
+
+        return run
+
+    return prepare
+
+
+def _law(robot):
+    from .wam_law import PoseLaw
+
+    return PoseLaw(
+        target=WAM_TARGET,
+        Rbar=np.eye(3),
+        Kp=WAM_KP * np.eye(3),
+        ko_pot=WAM_KO,
+        Cd=np.diag(WAM_CD),
+        kp_gyro=WAM_KP_GYRO,
+        ko_gyro=WAM_KO_GYRO,
+        start=_wam_start(robot),
+        rho=WAM_RHO,
+    )
+
+
+def _mujoco_wam(t1: float):
+    def prepare():
+        from . import wam_mujoco
+
+        robot, _ = _wam_robot()
+        law = _law(robot)
+        if SHARED_WAM_URDF.exists():
+            path, base = SHARED_WAM_URDF, (0.0, 0.0, 0.346)
+        else:  # no shared/ beside the checkout: armctl's own export of the arm
+            from armctl.robots import robot_to_urdf
+
+            path = Path(tempfile.mkdtemp(prefix="armctl-bench-w5-")) / "wam7.urdf"
+            path.write_text(robot_to_urdf(robot.replace(tool=np.eye(4))))
+            base = (0.0, 0.0, 0.0)
+        model = wam_mujoco.load_model(path, WAM_DT)
+        every = int(round(WAM_SAMPLE / WAM_DT))
+        return lambda: wam_mujoco.simulate(model, law, WAM_Q0, t1, base=base, every=every)[1]
+
+    return prepare
+
+
+def _rtb_wam(t1: float):
+    def prepare():
+        try:
+            import roboticstoolbox  # noqa: F401
+        except Exception as err:  # not installed, or does not import on this Python
+            raise Skip(
+                f"roboticstoolbox-python does not import here: {type(err).__name__}: {err}"
+            ) from None
+        from . import wam_rtb
+
+        robot, tool = _wam_robot()
+        arm = wam_rtb.make_robot(
+            np.asarray(robot.dh),
+            np.asarray(robot.mass),
+            np.asarray(robot.com),
+            np.asarray(robot.body_inertia()),
+            tool,
+        )
+        law = _law(robot)
+        return lambda: wam_rtb.simulate(arm, law, WAM_Q0, t1, dt=WAM_SAMPLE)[1]
+
+    return prepare
+
+
+def w5(quick: bool) -> Workload:
+    t1 = 1.0 if quick else 10.0
+    return Workload(
+        "W5",
+        f"7-DoF WAM pose run of 001 Figure 4.5 (transpose Jacobian, K_p = 10 I, K_o = I, "
+        f"position and orientation gyroscopic terms k_p = 30, k_o = 10), {t1:g} s, control inside "
+        f"the integrator, RK4 at {WAM_DT * 1e3:g} ms, compared at 1 kHz",
+        [
+            Entry("armctl", _armctl_wam(t1), kind="armctl"),
+            Entry(
+                "mujoco",
+                _mujoco_wam(t1),
+                check=_max_dev("armctl"),
+                tolerance=TOL_WAM,
+                first_call_counts=True,
+                note="MuJoCo RK4, the law in mjcb_control (called at every RK4 stage)",
+            ),
+            Entry(
+                "roboticstoolbox",
+                _rtb_wam(t1),
+                check=_max_dev("armctl"),
+                tolerance=TOL_WAM,
+                first_call_counts=True,
+                note="DHRobot.fdyn, RK45 rtol 1e-7 atol 1e-9, torque callback",
+            ),
+        ],
+        note=("--quick runs 1 s of the 10 s" if quick else "")
+        + "; RK4 at 1 ms diverges on this arm (light wrist, C_d7 = 0.1), hence 0.5 ms",
+    )
+
+
+# -- W6: dynamics kernels against Pinocchio ---------------------------------------------------
+
+
+def synthetic_chain(n: int = 12):
+    """A seeded-free, fixed n-joint spatial chain (standard DH, rigid-body inertia)."""
+    from armctl.robots import robot_from_dict
+
+    joints = []
+    for i in range(n):
+        m = 3.0 * 0.85**i
+        d = 0.12 - 0.005 * i
+        joints.append(
+            {
+                "dh": [(-math.pi / 2, math.pi / 2)[i % 2], 0.04 if i % 3 == 0 else 0.0, d, 0.0],
+                "limits": [-math.pi, math.pi],
+                "torque_limit": 100.0,
+                "mass": m,
+                "com": [0.01, -0.02, 0.5 * d],
+                "inertia": [m * v for v in (0.004, 0.0045, 0.003, 0.0002, -0.0001, 0.00015)],
+            }
+        )
+    return robot_from_dict(
+        {"name": f"synth{n}", "convention": "standard", "gravity": [0, 0, -9.81], "joint": joints}
+    )
+
+
+def _robot(name: str):
+    if name == "synth12":
+        return synthetic_chain(12)
+    from armctl.robots import get_robot
+
+    return get_robot(name)
+
+
+def _states(robot, B: int):
+    rng = np.random.default_rng(SEED)
+    lo, hi = np.asarray(robot.joint_limits, dtype=float).T
+    lo, hi = np.maximum(lo, -math.pi), np.minimum(hi, math.pi)
+    return rng.uniform(lo, hi, (B, robot.n)), rng.normal(size=(B, robot.n))
+
+
+def _armctl_kernel(name: str, kernel: str, batched: bool, B: int):
+    def prepare():
+        import jax
+        import jax.numpy as jnp
+
+        from armctl.robots import coriolis_vector, gravity_torque, jacobian
+
+        robot = _robot(name)
+        f = {
+            "M": lambda q, qd: robot.mass_matrix(q),
+            "gravity": lambda q, qd: gravity_torque(robot, q),
+            "Cqd": lambda q, qd: coriolis_vector(robot, q, qd),
+            "J": lambda q, qd: jacobian(robot, q),
+        }[kernel]
+        Q, QD = _states(robot, B)
+        if batched:
+            g = jax.jit(jax.vmap(f))
+            Qj, QDj = jnp.asarray(Q), jnp.asarray(QD)
+            return lambda: np.asarray(g(Qj, QDj))
+        g1 = jax.jit(f)
+        q, qd = Q[0], QD[0]
+        return Prepared(
+            lambda: np.asarray(g1(q, qd)),
+            lambda: np.array([np.asarray(g1(a, b)) for a, b in zip(Q, QD)]),
+        )
+
+    return prepare
+
+
+def _pinocchio_kernel(name: str, kernel: str, batched: bool, B: int):
+    def prepare():
+        from armctl.robots import robot_to_urdf
+
+        from .pinocchio_peers import PinocchioArm
+
+        robot = _robot(name)
+        arm = PinocchioArm(robot_to_urdf(robot), np.asarray(robot.gravity))
+        Q, QD = _states(robot, B)
+        many = arm.batched(kernel)
+        if batched:
+            return lambda: many(Q, QD)
+        one = arm.kernel(kernel)
+        q, qd = Q[0], QD[0]
+        return Prepared(lambda: one(q, qd), lambda: many(Q, QD))
+
+    return prepare
+
+
+def w6(quick: bool) -> list[Workload]:
+    robots = ("wam7", "synth12") if quick else ("planar2", "pera3", "pera5", "wam7", "synth12")
+    B = 256 if quick else 1000
+    calls = 300 if quick else 3000
+    out = []
+    for name in robots:
+        for kernel in ("M", "gravity", "Cqd", "J"):
+            for batched in (False, True):
+                mode = "batched" if batched else "single"
+                per = B if batched else 1
+                kw = dict(calls=0 if batched else calls, per=per)
+                out.append(
+                    Workload(
+                        "W6",
+                        f"{kernel} of {name}, {'vmapped over ' + str(B) + ' states' if batched else 'one state'}",
+                        [
+                            Entry(
+                                "armctl",
+                                _armctl_kernel(name, kernel, batched, B),
+                                kind="armctl",
+                                **kw,
+                            ),
+                            Entry(
+                                "pinocchio",
+                                _pinocchio_kernel(name, kernel, batched, B),
+                                check=_max_dev("armctl", relative=True),
+                                tolerance=TOL_KERNEL,
+                                **kw,
+                            ),
+                        ],
+                        size=f"{name}:{kernel}:{mode}",
+                    )
+                )
+    return out
+
+
+# -- the suite and its targets ----------------------------------------------------------------
+
+
+def workloads(quick: bool, keys) -> list[Workload]:
+    """The workloads of ``keys`` in order (W7's sizes after the others)."""
+    make = {
+        "W1": lambda: [w1()],
+        "W2": lambda: [w2(quick)],
+        "W3": lambda: [w3(quick)],
+        "W4": lambda: [w4()],
+        "W5": lambda: [w5(quick)],
+        "W6": lambda: w6(quick),
+        "W7": lambda: w7_horizons(quick) + w7_batches(quick),
+    }
+    out: list[Workload] = []
+    for k in keys:
+        out += make[k]()
+    return out
+
+
+def _get(results, key, name, field="median_s", size=None):
+    rec = results.get(key, {}).get(name)
+    if rec is None:
+        return None
+    if size is not None:
+        rec = rec.get(size)
+        if rec is None:
+            return None
+    return rec.get(field)
+
+
+def _target(workload, text, value, ok):
+    unit = "s" if text.endswith((" s", " us")) else "ratio"
+    met = None if value is None else bool(ok(value))
+    return {"workload": workload, "target": text, "value": value, "unit": unit, "met": met}
+
+
+def targets(results) -> list[dict]:
+    """The issue's speed targets, evaluated on this run's numbers (ratios of medians)."""
+    out = []
+    for peer in ("numpy_rk4", "scipy_solve_ivp"):
+        r = _get(results, "W1", peer, "ratio_to_armctl")
+        out.append(_target("W1", f"{peer} / armctl >= 50", r, lambda v: v >= 50))
+    w1a, per = _get(results, "W1", "armctl"), _get(results, "W2", "armctl", "per_run_s")
+    out.append(
+        _target(
+            "W2",
+            "W1 armctl / W2 armctl per run >= 20",
+            None if not (w1a and per) else w1a / per,
+            lambda v: v >= 20,
+        )
+    )
+    out.append(
+        _target("W3", "armctl median < 50 us", _get(results, "W3", "armctl"), lambda v: v < 50e-6)
+    )
+    out.append(
+        _target(
+            "W3",
+            "armctl p99 < 200 us",
+            _get(results, "W3", "armctl", "p99_s"),
+            lambda v: v < 200e-6,
+        )
+    )
+    out.append(_target("W4", "warm start < 3 s", _get(results, "W4", "armctl"), lambda v: v < 3.0))
+    out.append(
+        _target("W4", "cold start < 10 s", _get(results, "W4", "armctl_cold"), lambda v: v < 10.0)
+    )
+    out.append(
+        _target(
+            "W5",
+            "roboticstoolbox / armctl >= 10",
+            _get(results, "W5", "roboticstoolbox", "ratio_to_armctl"),
+            lambda v: v >= 10,
+        )
+    )
+    out.append(
+        _target(
+            "W5",
+            "mujoco / armctl > 1",
+            _get(results, "W5", "mujoco", "ratio_to_armctl"),
+            lambda v: v > 1,
+        )
+    )
+    sizes = [s for s in results.get("W6", {}).get("armctl", {}) if s.endswith(":batched")]
+    for s in sizes:
+        a = _get(results, "W6", "armctl", "per_run_s", s)
+        p = _get(results, "W6", "pinocchio", "per_run_s", s)
+        out.append(
+            _target(
+                "W6",
+                f"{s}: armctl / pinocchio per evaluation <= 3",
+                None if not (a and p) else a / p,
+                lambda v: v <= 3,
+            )
+        )
+    return out
