@@ -3,7 +3,7 @@
 The arm is loaded from a URDF string (armctl's export, the way a Pinocchio user loads any
 arm) with ``pinocchio.buildModelFromXML``; gravity is set to the robot's.  Kernels:
 
-* ``M``: ``crba`` (upper triangle, as Pinocchio fills it; symmetrised only for the check);
+* ``M``: ``crba``, its upper triangle mirrored (armctl's M is the whole matrix);
 * ``gravity``: ``computeGeneralizedGravity``;
 * ``Cqd``: ``nonLinearEffects`` of a copy of the model without gravity (C(q, qd) qd alone);
 * ``J``: ``computeFrameJacobian`` of the ``tool`` frame, ``LOCAL_WORLD_ALIGNED`` ([v; w] of the
@@ -33,11 +33,17 @@ class PinocchioArm:
         self.tool = self.model.getFrameId("tool")
 
     def kernel(self, name: str):
-        """``f(q, qd)`` evaluating one kernel (returns Pinocchio's own array, not a copy)."""
+        """``f(q, qd)`` evaluating one kernel.  M is made whole from ``crba``'s upper triangle
+        (armctl returns the whole matrix); the others return Pinocchio's own array."""
         pin, model, data, model0, data0 = self.pin, self.model, self.data, self.model0, self.data0
         tool, frame = self.tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+        def mass(q, qd):
+            M = pin.crba(model, data, q)
+            return np.triu(M) + np.triu(M, 1).T
+
         return {
-            "M": lambda q, qd: pin.crba(model, data, q),
+            "M": mass,
             "gravity": lambda q, qd: pin.computeGeneralizedGravity(model, data, q),
             "Cqd": lambda q, qd: pin.nonLinearEffects(model0, data0, q, qd),
             "J": lambda q, qd: pin.computeFrameJacobian(model, data, q, tool, frame),
@@ -46,18 +52,7 @@ class PinocchioArm:
     def batched(self, name: str):
         """``f(Q, QD)`` looping over the rows; returns the stacked values (copies)."""
         f = self.kernel(name)
-        if name == "M":
-
-            def one(q, qd):
-                M = np.triu(f(q, qd))
-                return M + np.triu(M, 1).T
-
-        else:
-
-            def one(q, qd):
-                return f(q, qd).copy()
-
-        return lambda Q, QD: np.array([one(q, qd) for q, qd in zip(Q, QD)])
+        return lambda Q, QD: np.array([f(q, qd) for q, qd in zip(Q, QD)])
 
 
 class Pera5Step:

@@ -6,6 +6,7 @@ modules, each given the same model and gains as numbers.  Every random draw is s
 (:data:`SEED`).  docs/performance.md describes every workload and the choices made here.
 """
 
+import atexit
 import math
 import os
 import shutil
@@ -32,7 +33,8 @@ TOL_KERNEL = 1e-8  # W6/W3: relative to the largest entry
 
 # -- budgets ----------------------------------------------------------------------------------
 
-QUICK_LIMIT_S = 280.0
+QUICK_LIMIT_S = 240.0  # from the start of the suite; the process's imports come before
+RUN_ORDER = ("W1", "W2", "W3", "W6", "W7", "W4", "W5")
 
 
 def budget(quick: bool) -> Budget:
@@ -446,6 +448,7 @@ class _StartCaches:
 
     def __init__(self):
         self.work = Path(tempfile.mkdtemp(prefix="armctl-bench-w4-"))
+        atexit.register(shutil.rmtree, self.work, ignore_errors=True)
         self.out = self.work / "out"
         self.filled: Path | None = None
 
@@ -604,7 +607,9 @@ def _mujoco_wam(t1: float):
         else:  # no shared/ beside the checkout: armctl's own export of the arm
             from armctl.robots import robot_to_urdf
 
-            path = Path(tempfile.mkdtemp(prefix="armctl-bench-w5-")) / "wam7.urdf"
+            folder = tempfile.mkdtemp(prefix="armctl-bench-w5-")
+            atexit.register(shutil.rmtree, folder, ignore_errors=True)
+            path = Path(folder) / "wam7.urdf"
             path.write_text(robot_to_urdf(robot.replace(tool=np.eye(4))))
             base = (0.0, 0.0, 0.0)
         model = wam_mujoco.load_model(path, WAM_DT)
@@ -639,7 +644,7 @@ def _rtb_wam(t1: float):
 
 
 def w5(quick: bool) -> Workload:
-    t1 = 1.0 if quick else 10.0
+    t1 = 0.5 if quick else 10.0
     return Workload(
         "W5",
         f"7-DoF WAM pose run of 001 Figure 4.5 (transpose Jacobian, K_p = 10 I, K_o = I, "
@@ -664,7 +669,7 @@ def w5(quick: bool) -> Workload:
                 note="DHRobot.fdyn, RK45 rtol 1e-7 atol 1e-9, torque callback",
             ),
         ],
-        note=("--quick runs 1 s of the 10 s" if quick else "")
+        note=("--quick runs 0.5 s of the 10 s" if quick else "")
         + "; RK4 at 1 ms diverges on this arm (light wrist, C_d7 = 0.1), hence 0.5 ms",
     )
 
@@ -761,7 +766,7 @@ def _pinocchio_kernel(name: str, kernel: str, batched: bool, B: int):
 def w6(quick: bool) -> list[Workload]:
     robots = ("wam7", "synth12") if quick else ("planar2", "pera3", "pera5", "wam7", "synth12")
     B = 256 if quick else 1000
-    calls = 300 if quick else 3000
+    calls = 200 if quick else 3000
     out = []
     for name in robots:
         for kernel in ("M", "gravity", "Cqd", "J"):
@@ -808,8 +813,11 @@ def workloads(quick: bool, keys) -> list[Workload]:
         "W6": lambda: w6(quick),
         "W7": lambda: w7_horizons(quick) + w7_batches(quick),
     }
+    # the costliest (W4's processes, W5's compilation of the 7-DoF law) last, so that a
+    # --quick run past its time budget still has the others
+    order = [k for k in RUN_ORDER if k in keys]
     out: list[Workload] = []
-    for k in keys:
+    for k in order:
         out += make[k]()
     return out
 

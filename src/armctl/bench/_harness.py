@@ -68,7 +68,7 @@ class Entry:
     """
 
     name: str
-    prepare: Callable[[], Callable[[], Any]]
+    prepare: Callable[[], "Callable[[], Any] | Prepared"]
     check: Callable[[Any, Mapping[str, Any]], float] | None = None
     tolerance: float = 0.0
     per: int = 1
@@ -181,9 +181,8 @@ def run_entry(entry: Entry, outputs: dict[str, Any], budget: Budget) -> dict[str
     if budget.deadline is not None and time.monotonic() > budget.deadline:
         return _empty(SKIPPED, "over the time budget of this run (--quick)")
     try:
-        prepared = entry.prepare()
-        if not isinstance(prepared, Prepared):
-            prepared = Prepared(prepared)
+        made = entry.prepare()
+        prepared = made if isinstance(made, Prepared) else Prepared(made)
         fn = prepared.fn
         if entry.first_call_counts:
             _peak_reset()
