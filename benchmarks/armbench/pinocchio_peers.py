@@ -38,9 +38,12 @@ class PinocchioArm:
         pin, model, data, model0, data0 = self.pin, self.model, self.data, self.model0, self.data0
         tool, frame = self.tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
+        lower = np.tril_indices(model.nv, -1)
+
         def mass(q, qd):
-            M = pin.crba(model, data, q)
-            return np.triu(M) + np.triu(M, 1).T
+            M = pin.crba(model, data, q)  # fills the upper triangle of data.M
+            M[lower] = M.T[lower]
+            return M
 
         return {
             "M": mass,
@@ -52,7 +55,7 @@ class PinocchioArm:
     def batched(self, name: str):
         """``f(Q, QD)`` looping over the rows; returns the stacked values (copies)."""
         f = self.kernel(name)
-        return lambda Q, QD: np.array([f(q, qd) for q, qd in zip(Q, QD)])
+        return lambda Q, QD: np.array([f(q, qd).copy() for q, qd in zip(Q, QD)])
 
 
 class Pera5Step:

@@ -33,7 +33,7 @@ TOL_KERNEL = 1e-8  # W6/W3: relative to the largest entry
 
 # -- budgets ----------------------------------------------------------------------------------
 
-QUICK_LIMIT_S = 240.0  # from the start of the suite; the process's imports come before
+QUICK_LIMIT_S = 200.0  # no workload starts later (from the start of the suite)
 RUN_ORDER = ("W1", "W2", "W3", "W6", "W7", "W4", "W5")
 
 
@@ -514,65 +514,30 @@ def w4() -> Workload:
 
 # -- W5: the 7-DoF WAM pose run of the orientation issue --------------------------------------
 
-WAM_Q0 = np.array([-3.11, 2.28, -1.44, 2.18, -0.91, 1.27, 2.10])  # 001 section 4.3
-WAM_TARGET = np.array([-0.50, -0.50, 0.20])
-WAM_CD = np.array([2.5, 2.5, 0.5, 0.5, 0.1, 0.1, 0.1])
-WAM_KP, WAM_KO, WAM_KP_GYRO, WAM_KO_GYRO, WAM_RHO = 10.0, 1.0, 30.0, 10.0, 100.0
-WAM_DT, WAM_SAMPLE = 0.0005, 0.001  # RK4 step; the trajectory is compared at 1 kHz
+WAM_SCENARIO = "wam7-gyro-pose"  # 001 Figure 4.5 (issue 7), shipped with armctl
+WAM_SAMPLE = 0.001  # the trajectories are compared at 1 kHz
 
 
-def _wam_robot():
-    import jax.numpy as jnp
+def _wam_setup(t1: float):
+    """The scenario, run for ``t1`` s with its states saved at 1 kHz."""
+    from armctl.scenario import build, load_scenario
 
-    from armctl.robots import get_robot
-
-    tool = np.eye(4)
-    tool[2, 3] = -0.0609  # the wrist centre with frame 7's axes (docs/wam.md)
-    return get_robot("wam7").replace(tool=jnp.asarray(tool)), tool
-
-
-def _wam_start(robot):
-    from armctl.robots import end_effector_position
-
-    return np.asarray(end_effector_position(robot, WAM_Q0))
+    scn = load_scenario(WAM_SCENARIO, [f"simulation.duration={t1!r}"])
+    every = int(round(WAM_SAMPLE / scn.data["simulation"]["dt"]))
+    scn = load_scenario(
+        WAM_SCENARIO, [f"simulation.duration={t1!r}", f"simulation.save_every={every}"]
+    )
+    return scn, build(scn)
 
 
 def _armctl_wam(t1: float):
     def prepare():
-        from armctl.control import (
-            OrientationGyroscopic,
-            Pose3D,
-            PosePotential,
-            Position3D,
-            QuadraticPotential,
-            TaskGyroscopic,
-            TransposeJacobian,
-        )
-        from armctl.references import rectilinear_field
-        from armctl.sim import Plant, simulate
+        from armctl.sim import simulate
 
-        robot, _ = _wam_robot()
-        field = rectilinear_field(_wam_start(robot), WAM_TARGET, WAM_RHO)
-        potential = PosePotential(
-            QuadraticPotential(WAM_TARGET, WAM_KP * np.eye(3)), target_rotation=np.eye(3), Ko=WAM_KO
-        )
-        ctrl = TransposeJacobian(
-            robot,
-            potential,
-            np.diag(WAM_CD),
-            task=Pose3D(),
-            gyroscopic=(
-                TaskGyroscopic(robot, field, WAM_KP_GYRO, task=Position3D()),
-                OrientationGyroscopic(robot, WAM_KO_GYRO, target_rotation=np.eye(3)),
-            ),
-        )
-        plant = Plant(robot)
-        every = int(round(WAM_SAMPLE / WAM_DT))
+        _, s = _wam_setup(t1)
 
         def run():
-            tr = simulate(
-                plant, ctrl, None, WAM_Q0, t1=t1, dt=WAM_DT, solver="rk4", save_every=every
-            )
+            tr = simulate(s.plant, s.controller, s.reference, s.q0, s.qd0, **s.sim)
             return np.asarray(tr.q)
 
         return run
@@ -580,28 +545,39 @@ def _armctl_wam(t1: float):
     return prepare
 
 
-def _law(robot):
+def _wam_numbers(t1: float) -> dict:
+    """The scenario's law as numbers for the peers (robot data, gains, targets, step)."""
+    from armctl.robots import end_effector_position
+
     from .wam_law import PoseLaw
 
-    return PoseLaw(
-        target=WAM_TARGET,
-        Rbar=np.eye(3),
-        Kp=WAM_KP * np.eye(3),
-        ko_pot=WAM_KO,
-        Cd=np.diag(WAM_CD),
-        kp_gyro=WAM_KP_GYRO,
-        ko_gyro=WAM_KO_GYRO,
-        start=_wam_start(robot),
-        rho=WAM_RHO,
+    scn, s = _wam_setup(t1)
+    c, robot = s.controller, s.plant.robot
+    Ko = np.asarray(c.potential.Ko)
+    if not np.allclose(Ko, Ko[0, 0] * np.eye(3)):
+        raise Skip("the peers' law takes K_o = k I only")
+    d = scn.data["controller"]
+    position_gyro, orientation_gyro = c.gyroscopic
+    start = np.asarray(end_effector_position(robot, np.asarray(d["start_q"], dtype=float)))
+    law = PoseLaw(
+        target=np.asarray(d["target"], dtype=float),
+        Rbar=np.asarray(c.potential.target_rotation, dtype=float),
+        Kp=np.asarray(c.potential.position.Kp, dtype=float),
+        ko_pot=float(Ko[0, 0]),
+        Cd=np.asarray(c.Cd, dtype=float),
+        kp_gyro=float(position_gyro.k),
+        ko_gyro=float(orientation_gyro.k),
+        start=start,
+        rho=float(d["rho"]),
     )
+    return {"law": law, "robot": robot, "q0": np.asarray(s.q0), "dt": s.sim["dt"]}
 
 
 def _mujoco_wam(t1: float):
     def prepare():
         from . import wam_mujoco
 
-        robot, _ = _wam_robot()
-        law = _law(robot)
+        w = _wam_numbers(t1)
         if SHARED_WAM_URDF.exists():
             path, base = SHARED_WAM_URDF, (0.0, 0.0, 0.346)
         else:  # no shared/ beside the checkout: armctl's own export of the arm
@@ -610,11 +586,12 @@ def _mujoco_wam(t1: float):
             folder = tempfile.mkdtemp(prefix="armctl-bench-w5-")
             atexit.register(shutil.rmtree, folder, ignore_errors=True)
             path = Path(folder) / "wam7.urdf"
-            path.write_text(robot_to_urdf(robot.replace(tool=np.eye(4))))
+            path.write_text(robot_to_urdf(w["robot"].replace(tool=np.eye(4))))
             base = (0.0, 0.0, 0.0)
-        model = wam_mujoco.load_model(path, WAM_DT)
-        every = int(round(WAM_SAMPLE / WAM_DT))
-        return lambda: wam_mujoco.simulate(model, law, WAM_Q0, t1, base=base, every=every)[1]
+        model = wam_mujoco.load_model(path, w["dt"])
+        every = int(round(WAM_SAMPLE / w["dt"]))
+        law, q0 = w["law"], w["q0"]
+        return lambda: wam_mujoco.simulate(model, law, q0, t1, base=base, every=every)[1]
 
     return prepare
 
@@ -629,16 +606,17 @@ def _rtb_wam(t1: float):
             ) from None
         from . import wam_rtb
 
-        robot, tool = _wam_robot()
+        w = _wam_numbers(t1)
+        robot = w["robot"]
         arm = wam_rtb.make_robot(
             np.asarray(robot.dh),
             np.asarray(robot.mass),
             np.asarray(robot.com),
             np.asarray(robot.body_inertia()),
-            tool,
+            np.asarray(robot.tool),
         )
-        law = _law(robot)
-        return lambda: wam_rtb.simulate(arm, law, WAM_Q0, t1, dt=WAM_SAMPLE)[1]
+        law, q0 = w["law"], w["q0"]
+        return lambda: wam_rtb.simulate(arm, law, q0, t1, dt=WAM_SAMPLE)[1]
 
     return prepare
 
@@ -647,9 +625,9 @@ def w5(quick: bool) -> Workload:
     t1 = 0.5 if quick else 10.0
     return Workload(
         "W5",
-        f"7-DoF WAM pose run of 001 Figure 4.5 (transpose Jacobian, K_p = 10 I, K_o = I, "
-        f"position and orientation gyroscopic terms k_p = 30, k_o = 10), {t1:g} s, control inside "
-        f"the integrator, RK4 at {WAM_DT * 1e3:g} ms, compared at 1 kHz",
+        f"`{WAM_SCENARIO}`, the 7-DoF WAM pose run of 001 Figure 4.5 (transpose Jacobian, "
+        "K_p = 10 I, K_o = I, position and orientation gyroscopic terms k_p = 30, k_o = 10, "
+        f"rho = 100), {t1:g} s, control inside the integrator, RK4 at 0.5 ms, compared at 1 kHz",
         [
             Entry("armctl", _armctl_wam(t1), kind="armctl"),
             Entry(
@@ -669,8 +647,8 @@ def w5(quick: bool) -> Workload:
                 note="DHRobot.fdyn, RK45 rtol 1e-7 atol 1e-9, torque callback",
             ),
         ],
-        note=("--quick runs 0.5 s of the 10 s" if quick else "")
-        + "; RK4 at 1 ms diverges on this arm (light wrist, C_d7 = 0.1), hence 0.5 ms",
+        note=("--quick runs 0.5 s of the 10 s; " if quick else "")
+        + "RK4 at 1 ms diverges on this arm (light wrist, C_d7 = 0.1), hence the scenario's 0.5 ms",
     )
 
 

@@ -190,12 +190,16 @@ def test_a_slow_peer_without_compilation_is_timed_once():
     assert rec["status"] == OK and rec["n"] == 1 and len(calls) == 1
 
 
-def test_the_deadline_skips_what_is_left():
+def test_the_deadline_skips_workloads_not_started():
     past = Budget(seconds=0.01, deadline=0.0)
-    rec = run_workload(
-        Workload("W1", "f", [Entry("armctl", lambda: lambda: 1, kind="armctl")]), past
+    w = Workload(
+        "W1",
+        "f",
+        [Entry("armctl", lambda: lambda: 1, kind="armctl"), Entry("peer", lambda: lambda: 1)],
     )
-    assert rec["armctl"]["status"] == SKIPPED and "time budget" in rec["armctl"]["reason"]
+    recs = run_workload(w, past)
+    assert {r["status"] for r in recs.values()} == {SKIPPED}
+    assert "time budget" in recs["peer"]["reason"]
 
 
 @pytest.mark.parametrize(

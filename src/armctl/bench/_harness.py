@@ -96,7 +96,7 @@ class Budget:
     min_repeats: int = 3
     max_repeats: int = 20
     min_repeats_slow: int = 1  # when one call alone exceeds ``seconds``
-    deadline: float | None = None  # time.monotonic() after which entries are skipped
+    deadline: float | None = None  # time.monotonic() after which no workload is started
 
     def repeats(self, first_call_s: float) -> int:
         if first_call_s >= self.seconds:
@@ -178,8 +178,6 @@ def _value(result: Any) -> Any:
 def run_entry(entry: Entry, outputs: dict[str, Any], budget: Budget) -> dict[str, Any]:
     """Prepare, warm up, check and time one entry; its record (never raises for the entry's
     own errors: they become ``skipped`` or ``failed``)."""
-    if budget.deadline is not None and time.monotonic() > budget.deadline:
-        return _empty(SKIPPED, "over the time budget of this run (--quick)")
     try:
         made = entry.prepare()
         prepared = made if isinstance(made, Prepared) else Prepared(made)
@@ -254,6 +252,11 @@ def run_workload(
     """Every entry of one workload; ``{name: record}`` with ``ratio_to_armctl`` filled in."""
     outputs: dict[str, Any] = {}
     records: dict[str, dict[str, Any]] = {}
+    if budget.deadline is not None and time.monotonic() > budget.deadline:
+        reason = "not started: past the time budget of this run (--quick)"
+        if progress:
+            progress(f"{workload.key}{f' [{workload.size}]' if workload.size else ''}: {reason}")
+        return {e.name: _empty(SKIPPED, reason) for e in workload.entries}
     armctl_ok = True
     for entry in workload.entries:
         label = workload.key + (f" [{workload.size}]" if workload.size else "")
