@@ -17,6 +17,10 @@ DOC = REPO / "docs" / "performance.md"
 IMG = REPO / "docs" / "img" / "perf"
 BEGIN, END = "<!-- bench:begin -->", "<!-- bench:end -->"
 KEYS = ("W1", "W2", "W3", "W4", "W5", "W6", "W7")
+SIZED = {
+    "W6": "dynamics kernels; size = robot:kernel:mode (one state, or batched per evaluation)",
+    "W7": "growth: W1's horizon x1, x10, x100 and W2's batch size (states every 400 steps)",
+}
 
 
 def fmt_s(x):
@@ -74,7 +78,7 @@ def tables(result) -> str:
         if key not in result:
             continue
         rows = _flat(result, key)
-        title = titles.get(key, "")
+        title = titles.get(key, SIZED.get(key, ""))
         out.append(f"**{key}** {title}\n" if title else f"**{key}**\n")
         sized = any(size for _, size, _ in rows)
         head = (

@@ -184,10 +184,8 @@ def render_table(result: dict[str, Any]) -> str:
     for key in WORKLOAD_KEYS:
         if key not in result:
             continue
-        title = titles.get(key) or next(
-            (v for k, v in titles.items() if k.startswith(key + "[")), ""
-        )
-        lines.append(f"{key}  {title.split(' [')[0] if key == 'W7' else title}")
+        title = titles.get(key) or "one record per size (titles in meta.workloads)"
+        lines.append(f"{key}  {title}")
         for name, rec in result[key].items():
             if "status" in rec or "median_s" in rec:
                 lines.append(_rows(name, rec, name))
