@@ -215,20 +215,27 @@ def _gain_sets(setup, B: int):
     return alpha, beta, Kc, Rc
 
 
-def _armctl_batch(B: int, save_every: int):
-    def prepare():
-        import jax.numpy as jnp
+#: up to this batch the controllers are built one by one and stacked (``armctl.sim.stack``, as a
+#: user sweeping gains does); above it, building and validating each would take minutes
+#: (about 20 ms per controller here), so one validated controller is tiled and its gains set
+STACK_LIMIT = 1024
 
-        from armctl.control import SaturatedPBC
-        from armctl.sim import simulate_batch, stack
 
-        s = _pera3_setup("rk4")
-        alpha, beta, Kc, Rc = _gain_sets(s, B)
-        robot = s.controller.robot
-        ctrls = stack(
+def _batched_controllers(setup, B: int):
+    import equinox as eqx
+    import jax
+    import jax.numpy as jnp
+
+    from armctl.control import SaturatedPBC
+    from armctl.sim import stack
+
+    alpha, beta, Kc, Rc = _gain_sets(setup, B)
+    c0 = setup.controller
+    if B <= STACK_LIMIT:
+        return stack(
             [
                 SaturatedPBC(
-                    robot,
+                    c0.robot,
                     alpha=jnp.asarray(alpha[i]),
                     beta=jnp.asarray(beta[i]),
                     Kc=jnp.asarray(Kc[i]),
@@ -237,6 +244,25 @@ def _armctl_batch(B: int, save_every: int):
                 for i in range(B)
             ]
         )
+    if not all(np.all(g > 0) for g in (alpha, beta, Kc, Rc)):  # what the constructor checks
+        raise ValueError("gain sets must be positive")
+    arrays = eqx.filter(c0, eqx.is_array)
+    tiled = jax.tree_util.tree_map(lambda a: jnp.broadcast_to(a, (B, *a.shape)), arrays)
+    ctrls = eqx.combine(tiled, eqx.filter(c0, eqx.is_array, inverse=True))
+    diag = jax.vmap(jnp.diag)
+    return eqx.tree_at(
+        lambda c: (c.alpha, c.beta, c.Kc, c.Rc),
+        ctrls,
+        (jnp.asarray(alpha), jnp.asarray(beta), diag(jnp.asarray(Kc)), diag(jnp.asarray(Rc))),
+    )
+
+
+def _armctl_batch(B: int, save_every: int):
+    def prepare():
+        from armctl.sim import simulate_batch
+
+        s = _pera3_setup("rk4")
+        ctrls = _batched_controllers(s, B)
         kw = dict(t1=s.sim["t1"], dt=s.sim["dt"], solver="rk4", save_every=save_every)
 
         def run():
@@ -751,7 +777,11 @@ def w6(quick: bool) -> list[Workload]:
             for batched in (False, True):
                 mode = "batched" if batched else "single"
                 per = B if batched else 1
-                kw = dict(calls=0 if batched else calls, per=per)
+                kw = dict(
+                    calls=0 if batched else calls,
+                    per=per,
+                    repeats=(10 if quick else 30) if batched else None,
+                )
                 out.append(
                     Workload(
                         "W6",
