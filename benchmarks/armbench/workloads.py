@@ -217,7 +217,7 @@ def _gain_sets(setup, B: int):
 
 #: up to this batch the controllers are built one by one and stacked (``armctl.sim.stack``, as a
 #: user sweeping gains does); above it, building and validating each would take minutes
-#: (about 20 ms per controller here), so one validated controller is tiled and its gains set
+#: (5-20 ms per controller here), so one validated controller is tiled and its gains set
 STACK_LIMIT = 1024
 
 
@@ -357,32 +357,41 @@ def _pera5_states(setup, k: int = 64):
 TS_PERA = 0.005
 
 
+def _control_step(controller, reference, t, q, qd, x_c, Ts):
+    """One controller evaluation and the Euler step of x_c, one output array (u, x_c)."""
+    import jax.numpy as jnp
+
+    from armctl.control import PositionMeasurement, StateMeasurement
+
+    if controller.measurement is StateMeasurement:
+        meas = StateMeasurement(q=q, qd=qd)
+    else:
+        meas = PositionMeasurement(q=q)
+    u, x_c_dot = controller(t, meas, reference.sample(t), x_c)
+    return jnp.concatenate([u, x_c + Ts * x_c_dot])
+
+
 def _armctl_step():
     def prepare():
-        import jax.numpy as jnp
-
-        from armctl.hardware._interface import fast_jit
-        from armctl.hardware._loop import _step_impl
+        import jax
 
         s = _pera5_setup()
-        step = fast_jit(_step_impl, (s.controller, s.reference))  # as run_loop builds it
+        controller, reference = s.controller, s.reference
+        # as SafetyLayer.compile_running builds the loop's period: the models baked into the
+        # compiled function as constants, NumPy in, one array out
+        f = jax.jit(lambda *a: _control_step(controller, reference, *a))
         states = _pera5_states(s)
-        Ts = jnp.asarray(TS_PERA)
+        Ts = np.float64(TS_PERA)
         zeros = np.zeros(5)
         i = [0]
 
         def call():
             t, q, xc = states[i[0] % len(states)]
             i[0] += 1
-            u, xc1 = step(jnp.asarray(t), q, zeros, jnp.asarray(xc), Ts)
-            return np.asarray(u), np.asarray(xc1)
+            return np.asarray(f(np.float64(t), q, zeros, xc, Ts))
 
         def output():
-            out = []
-            for t, q, xc in states:
-                u, xc1 = step(jnp.asarray(t), q, zeros, jnp.asarray(xc), Ts)
-                out.append(np.concatenate([np.asarray(u), np.asarray(xc1)]))
-            return np.array(out)
+            return np.array([np.asarray(f(np.float64(t), q, zeros, xc, Ts)) for t, q, xc in states])
 
         return Prepared(call, output)
 
@@ -429,7 +438,8 @@ def w3(quick: bool) -> Workload:
     return Workload(
         "W3",
         "one control step of SaturatedPBC on PERA-5 with the online gamma (pera5-circle-sim "
-        "gains), called from Python as armctl.hardware.run_loop calls it; per-call latency",
+        "gains), compiled and called from Python as armctl.hardware.run_loop calls its period "
+        "(models baked in as constants, NumPy in, one array out); per-call latency",
         [
             Entry("armctl", _armctl_step(), kind="armctl", calls=calls),
             Entry(
