@@ -291,8 +291,24 @@ W2_BATCH, W2_BATCH_QUICK, W2_SAVE_EVERY = 1024, 256, 20
 W7_SAVE_EVERY = 400
 
 
+#: from this batch on one call is the sample: its compilation is about 1 % of it, and a call
+#: takes minutes (65,536 runs: 824 s at load 5 on the 2-core machine)
+ONE_CALL_BATCH = 16384
+
+
 def _batch_entries(B: int, save_every: int, numpy_peer: bool) -> list[Entry]:
-    entries = [Entry("armctl", _armctl_batch(B, save_every), kind="armctl", per=B)]
+    huge = B >= ONE_CALL_BATCH
+    entries = [
+        Entry(
+            "armctl",
+            _armctl_batch(B, save_every),
+            kind="armctl",
+            per=B,
+            first_call_counts=huge,
+            repeats=1 if huge else None,
+            note="one call, compilation included" if huge else "",
+        )
+    ]
     if numpy_peer:
         entries.append(
             Entry(

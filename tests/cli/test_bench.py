@@ -188,6 +188,9 @@ def test_a_slow_peer_without_compilation_is_timed_once():
     e = Entry("peer", _counting(1.0, calls), first_call_counts=True)
     rec = run_workload(Workload("W1", "fake", [e]), slow)["peer"]
     assert rec["status"] == OK and rec["n"] == 1 and len(calls) == 1
+    once = Entry("armctl", _counting(1.0, calls), kind="armctl", first_call_counts=True, repeats=1)
+    rec = run_workload(Workload("W7", "fake", [once]), FAST)["armctl"]
+    assert rec["n"] == 1 and len(calls) == 2
 
 
 def test_the_deadline_skips_workloads_not_started():

@@ -62,9 +62,10 @@ class Entry:
     ``per``: how many runs or evaluations one call does (``per_run_s`` = median / per).
     ``calls``: a latency entry, timed call by call ``calls`` times (median, p99).
     ``repeats``: fixed number of timed calls (default: from the time budget).
-    ``first_call_counts``: the entry compiles nothing, so its warm-up call is a fair sample;
-    when that call alone exceeds the budget and the budget asks for one slow repeat, it is
-    the one timed sample (saves a slow peer's second run in ``--quick``).
+    ``first_call_counts``: the entry compiles nothing (or next to nothing beside its run), so
+    its warm-up call is a fair sample; with ``repeats=1``, or when that call alone exceeds the
+    budget and the budget asks for one slow repeat, it is the one timed sample (saves a slow
+    run's second call).
     """
 
     name: str
@@ -210,13 +211,8 @@ def run_entry(entry: Entry, outputs: dict[str, Any], budget: Budget) -> dict[str
     outputs[entry.name] = _value(first)
     samples: list[float] = []
     own_peak: list[float] = []
-    reuse = (
-        entry.first_call_counts
-        and entry.calls == 0
-        and entry.repeats is None
-        and first_s >= budget.seconds
-        and budget.min_repeats_slow <= 1
-    )
+    slow = entry.repeats is None and first_s >= budget.seconds and budget.min_repeats_slow <= 1
+    reuse = entry.first_call_counts and entry.calls == 0 and (slow or entry.repeats == 1)
     if not reuse:
         _peak_reset()
     try:
