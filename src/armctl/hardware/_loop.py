@@ -23,6 +23,7 @@ watchdog sees every miss.  ``realtime=False`` runs the same code as fast as it g
 """
 
 import dataclasses
+import gc
 import time
 
 import numpy as np
@@ -204,6 +205,9 @@ def run_loop(
         run_period = safety.compile_running(controller, reference)
         run_period(0.0, reading.q, x_c)  # compile before the clock starts
         safety.start(reading)  # forget the warm-up call's state
+        if realtime:  # no garbage-collector pauses inside the timed loop
+            gc.collect()
+            gc.disable()
         t0 = clock()
         last_start = None
         for k in range(K):
@@ -263,6 +267,7 @@ def run_loop(
     except KeyboardInterrupt:  # Ctrl-C: stop the arm, keep every finished period
         interrupted = True
     finally:
+        gc.enable()
         backend.stop()
     if interrupted:
         safety.log(done * Ts, "interrupted", f"stopped by the user after {done} of {K} periods")
