@@ -23,7 +23,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     model.add_parsers(sub)
-    for extra in ("run",):  # run.py adds 'run' and 'list'
+    for extra in ("run", "draw"):  # run.py adds 'run' and 'list'; draw.py 'draw'
         try:
             module = __import__(f"armctl.cli.{extra}", fromlist=["add_parsers"])
         except ModuleNotFoundError as err:  # pragma: no cover - command not built yet

@@ -1,0 +1,31 @@
+"""Drawing on a canvas: the sampled-data drawing run, the thesis's heuristics, force control,
+metrics and pictures (000 sections 5.3.5-5.3.8).  See ``docs/drawing.md``."""
+
+from ._force import ForceControlParams as ForceControlParams
+from ._force import ForceState as ForceState
+from ._force import force_step as force_step
+from ._force import normal_displacement as normal_displacement
+from ._heuristics import THESIS_LIMITS as THESIS_LIMITS
+from ._heuristics import HeuristicParams as HeuristicParams
+from ._heuristics import HeuristicState as HeuristicState
+from ._heuristics import calibration_means as calibration_means
+from ._heuristics import force_deviation as force_deviation
+from ._heuristics import heuristic_step as heuristic_step
+from ._heuristics import limits_at as limits_at
+from ._heuristics import sma_push as sma_push
+from ._heuristics import sma_value as sma_value
+from ._heuristics import update_compensation as update_compensation
+from ._loop import METHODS as METHODS
+from ._loop import DrawingRun as DrawingRun
+from ._loop import DrawingSetup as DrawingSetup
+from ._loop import method_code as method_code
+from ._loop import run_batch as run_batch
+from ._loop import run_drawing as run_drawing
+from ._metrics import chamfer as chamfer
+from ._metrics import coverage as coverage
+from ._metrics import drawing_metrics as drawing_metrics
+from ._setup import ROBOTS as ROBOTS
+from ._setup import DrawingTask as DrawingTask
+from ._setup import build_setup as build_setup
+from ._setup import drawing_task as drawing_task
+from ._wrist import WristModel as WristModel

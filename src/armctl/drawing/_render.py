@@ -1,0 +1,147 @@
+"""Pictures of a drawing: the canvas (like Figures 5.16, 5.25, 5.27-5.29) and the heuristic's
+signals (like Figure 5.26).  Matplotlib, Agg backend, small PNGs."""
+
+from pathlib import Path
+
+import numpy as np
+
+from ..contact import Ink
+
+_METHOD_COLOURS = {"plain": "tab:blue", "heuristic": "tab:red", "force": "tab:green"}
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def draw_canvas(
+    ax, ink: Ink, curve: np.ndarray, *, colour: str = "k", title: str = "", max_force=None
+):
+    """Draw the desired curve (dashed) and the ink (width by force) on ``ax``, in mm.
+
+    The view is the canvas seen from the arm: u to the right, v up.
+    """
+    from matplotlib.collections import LineCollection
+
+    c = np.vstack([curve, curve[:1]]) * 1e3
+    ax.plot(c[:, 0], c[:, 1], ls="--", lw=0.8, color="0.6", zorder=1)
+    fmax = max_force if max_force is not None else max(float(np.max(ink.force, initial=0.0)), 1e-9)
+    for stroke_idx in _stroke_indices(ink):
+        pts = ink.uv[stroke_idx] * 1e3
+        if len(pts) < 2:
+            ax.plot(pts[:, 0], pts[:, 1], ".", color=colour, ms=1.0, mew=0)
+            continue
+        segs = np.stack([pts[:-1], pts[1:]], axis=1)
+        f = ink.force[stroke_idx][:-1]
+        widths = 0.6 + 2.4 * np.clip(f / fmax, 0.0, 1.0)
+        ax.add_collection(LineCollection(segs, linewidths=widths, colors=colour, zorder=2))
+    ax.set_aspect("equal")
+    pad = 15.0
+    ax.set_xlim(c[:, 0].min() - pad, c[:, 0].max() + pad)
+    ax.set_ylim(c[:, 1].min() - pad, c[:, 1].max() + pad)
+    ax.tick_params(labelsize=6)
+    if title:
+        ax.set_title(title, fontsize=7)
+
+
+def _stroke_indices(ink: Ink) -> list[np.ndarray]:
+    idx = np.flatnonzero(ink.inked)
+    if idx.size == 0:
+        return []
+    return np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1)
+
+
+def _caption(m: dict) -> str:
+    ch = m.get("chamfer_m", float("nan"))
+    ch_txt = "n/a" if not np.isfinite(ch) else f"{ch * 1e3:.1f} mm"
+    loose = m.get("coverage_loose", m["coverage"])
+    return (
+        f"drawn {100 * m['coverage']:.0f} % ({100 * loose:.0f} % in 1 cm), Chamfer {ch_txt}\n"
+        f"F {m['force_mean_n']:.2f} ± {m['force_std_n']:.2f} N (max {m['force_max_n']:.1f})"
+    )
+
+
+def drawing_figure(
+    ink: Ink, curve: np.ndarray, metrics: dict, path: Path, title: str = "", method: str = ""
+):
+    """One canvas with its metrics, written to ``path`` (PNG)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(3.6, 3.6), dpi=110)
+    draw_canvas(ax, ink, curve, colour=_METHOD_COLOURS.get(method, "k"))
+    ax.set_xlabel("u (mm)", fontsize=7)
+    ax.set_ylabel("v (mm)", fontsize=7)
+    ax.set_title((title + "\n" if title else "") + _caption(metrics), fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def signals_figure(run, path: Path, title: str = ""):
+    """Normal force, the heuristic's signal with its limits and c (Figure 5.26), the force
+    regulator's offset s, against time."""
+    from ._heuristics import limits_at
+
+    plt = _pyplot()
+    s = run.setup
+    t = run.t
+    fig, axes = plt.subplots(3, 1, figsize=(5.5, 4.6), dpi=100, sharex=True)
+    ax = axes[0]
+    ax.plot(t, run.normal_force, lw=0.7, color="k")
+    ax.set_ylabel("F_n (N)", fontsize=7)
+    ax.axvline(float(s.canvas.present_from), color="0.7", lw=0.6, ls=":")
+    ax = axes[1]
+    after = t >= float(s.heuristic.calibrate[1])
+    ax.plot(t[after], run.signal[after], lw=0.7, color="tab:blue",
+            label="e_SMA (5.27)" if s.heuristic.kind == "force" else "q~'q~ (5.49)")  # fmt: skip
+    l1, l2 = limits_at(np.asarray(s.heuristic.limits), t + float(s.heuristic.time_offset))
+    ax.plot(t[after], np.asarray(l1)[after], lw=0.6, ls="--", color="tab:red", label="l1")
+    ax.plot(t[after], np.asarray(l2)[after], lw=0.6, ls="--", color="tab:orange", label="l2")
+    ax.set_ylabel("counts" if s.heuristic.kind == "force" else "rad^2", fontsize=7)
+    ax.legend(fontsize=6, loc="upper left")
+    ax = axes[2]
+    ax.plot(t, run.c, lw=0.8, color="tab:red", label="c (rad)")
+    ax.plot(t, run.s * 100, lw=0.8, color="tab:green", label="s (cm)")
+    ax.set_ylabel("c, s", fontsize=7)
+    ax.set_xlabel("t (s)", fontsize=7)
+    ax.legend(fontsize=6, loc="upper left")
+    for a in axes:
+        a.tick_params(labelsize=6)
+        a.grid(alpha=0.3)
+    if title:
+        axes[0].set_title(title, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def grid_figure(cells: dict, curve_of: dict, path: Path, rows: list, cols: list, title: str = ""):
+    """A grid of canvases: ``cells[(row, col)] = (ink, metrics, method)``; rows and cols are
+    labels (e.g. canvas offsets and methods); ``curve_of[row]`` the desired curve."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(
+        len(rows), len(cols), figsize=(2.2 * len(cols), 2.35 * len(rows)), dpi=80, squeeze=False
+    )
+    for i, r in enumerate(rows):
+        for j, c in enumerate(cols):
+            ax = axes[i][j]
+            if (r, c) not in cells:
+                ax.axis("off")
+                continue
+            ink, m, method = cells[(r, c)]
+            draw_canvas(
+                ax, ink, curve_of[r], colour=_METHOD_COLOURS.get(method, "k"), max_force=3.0
+            )
+            ax.set_title(f"{c}, {r}\n" + _caption(m), fontsize=6)
+    if title:
+        fig.suptitle(title, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path

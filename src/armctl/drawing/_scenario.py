@@ -1,0 +1,366 @@
+"""Drawing scenarios: TOML files for ``armctl draw --scenario FILE``.
+
+``armctl run`` reads closed-loop scenarios (``armctl.scenario``), whose sections do not
+include a canvas; a drawing scenario is read here, with the same validation helpers
+(:mod:`armctl.scenario._schema`: one :class:`~armctl.errors.ScenarioError` per mistake,
+naming the file, line and key, with a did-you-mean for a misspelt key).  The format is
+documented in ``docs/drawing.md``; every table but ``description``, ``[robot]`` and
+``[shape]`` is optional::
+
+    description = "one line"
+    [robot]      name = "pera3"                   # pera3 | pera5
+    [shape]      type = "circle"                  # circle | lemniscate | heart | points | parametric
+                 period = 15                      # + the type's keys (radius, center, ...)
+    [fit]        method = "fourier"               # fourier | polynomial | thesis (pera5 circle)
+    [canvas]     offset = 0.0                     # m; + stiffness, damping, friction, tilt, ...
+    [marker]     extension = 0.004                # m; + stiffness, preload, travel, ink_threshold
+    [sensors]    noise = 0                        # wrist force sensors: noise, bias, drift
+    [controller] alpha = [11, 2, 6]               # gains override: alpha, beta, Kc, Rc
+    [plant]      viscous = [10, 1, 1]             # N m s/rad
+    [drawing]    methods = ["plain", "heuristic", "force"]; periods = 2; offsets = [...]
+    [heuristic]  limits = "thesis"                # thesis | calibrated | [4 numbers]; step, window
+    [force]      target = 1.0                     # N; gain, max_rate, max_offset, filter_tau
+    [simulation] rate = 200; substeps = 2; solver = "rk4"; seed = 0; force_noise = 0
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..errors import ArmctlError, ScenarioError
+from ..scenario._schema import Key, Source, check_table, check_value
+from ._loop import METHODS
+
+SHAPE_KEYS: dict[str, dict[str, Key]] = {
+    "circle": {
+        "radius": Key("number", positive=True, doc="radius r, m (default 0.2; pera5 0.14)"),
+        "center": Key("vector", doc="centre (u, v) on the canvas, m (default (0, -0.32))"),
+    },
+    "lemniscate": {
+        "half_width": Key("number", positive=True, doc="a_u of (5.19), m (default 0.16)"),
+        "half_height": Key("number", positive=True, doc="a_v of (5.19), m (default 0.2)"),
+        "center": Key("vector", doc="centre (u, v), m (default (0, -0.36))"),
+    },
+    "heart": {
+        "scale": Key("number", positive=True, doc="a of (5.22), m per unit (default 1/80)"),
+        "center": Key("vector", doc="(u0, v0), m (default (0, -0.4))"),
+        "shift": Key("number", doc="time shift t' = t - shift, s (default T/2, Appendix F)"),
+    },
+    "points": {
+        "points": Key("matrix", required=True, doc="closed polygon [[u, v], ...], m"),
+    },
+    "parametric": {
+        "u": Key("str", required=True, doc="u(t), m, a safe expression in t"),
+        "v": Key("str", required=True, doc="v(t), m, a safe expression in t"),
+    },
+}
+COMMON_SHAPE_KEYS = {
+    "type": Key("str", required=True, choices=tuple(SHAPE_KEYS)),
+    "period": Key("number", default=15.0, positive=True, doc="time of one lap, s"),
+}
+
+TABLES: dict[str, dict[str, Key]] = {
+    "robot": {"name": Key("str", required=True, choices=("pera3", "pera5"))},
+    "fit": {
+        "method": Key("str", choices=("fourier", "polynomial", "thesis"), doc="joint reference"),
+        "harmonics": Key("int", positive=True, doc="Fourier terms (default: the fewest for 10 um)"),
+        "samples": Key("int", default=3001, positive=True, doc="IK samples over one period"),
+    },
+    "canvas": {
+        "offset": Key("number", default=0.0, doc="misplacement along the normal, m (> 0: farther)"),
+        "tilt": Key("vector", doc="rotation about the canvas u and v axes, rad"),
+        "origin": Key("vector", doc="a point of the plane, m (default the robot's plane)"),
+        "normal": Key("vector", doc="unit normal into the board (default +x)"),
+        "u_axis": Key("vector", doc="first in-plane axis (default world y)"),
+        "stiffness": Key("number", positive=True, doc="k_c, N/m"),
+        "damping": Key("number", doc="b_c, N s/m"),
+        "friction": Key("number", doc="Coulomb mu"),
+        "slip_velocity": Key("number", positive=True, doc="friction regularisation, m/s"),
+        "arrival": Key("number", doc="s the canvas takes to arrive"),
+        "approach": Key("number", doc="m it arrives from"),
+    },
+    "marker": {
+        "extension": Key("number", doc="free tip past the tool point, m"),
+        "stiffness": Key("number", positive=True, doc="holder spring k_s, N/m"),
+        "preload": Key("number", doc="spring preload, N"),
+        "travel": Key("number", doc="spring travel, m"),
+        "ink_threshold": Key("number", doc="normal force that leaves ink, N"),
+    },
+    "sensors": {
+        "noise": Key("number", doc="wrist sensor noise, counts (std)"),
+        "bias": Key("vector", doc="reading at zero load, counts"),
+        "drift": Key("vector", doc="counts per second"),
+    },
+    "controller": {
+        "alpha": Key("vector", per_joint=True, positive=True, doc="saturation levels, N m"),
+        "beta": Key("vector", per_joint=True, positive=True, doc="slopes, 1/rad"),
+        "Kc": Key("matrix", per_joint=True, doc="K_c (diagonal as a list)"),
+        "Rc": Key("matrix", per_joint=True, doc="R_c (diagonal as a list)"),
+    },
+    "plant": {
+        "viscous": Key("number_or_vector", per_joint=True, doc="viscous friction, N m s/rad")
+    },
+    "drawing": {
+        "methods": Key("str", doc="list of method names (checked on its own)"),
+        "periods": Key(
+            "int", default=2, positive=True, doc="laps: one to calibrate, the rest drawn"
+        ),
+        "offsets": Key("vector", doc="canvas offsets to compare, m (default [canvas.offset])"),
+    },
+    "heuristic": {
+        "limits": Key("str", doc="a name or 4 numbers (checked on its own)"),
+        "step": Key("number", positive=True, doc="c change per sample, rad (0.002)"),
+        "window": Key("int", positive=True, doc="moving-average samples M (200)"),
+        "time_offset": Key("number", doc="added to t for the limits, s (5)"),
+    },
+    "force": {
+        "target": Key("number", positive=True, doc="axial marker force, N"),
+        "gain": Key("number", positive=True, doc="m/(N s)"),
+        "max_rate": Key("number", positive=True, doc="m/s"),
+        "max_offset": Key("number", positive=True, doc="m"),
+        "filter_tau": Key("number", doc="force filter time constant, s"),
+    },
+    "simulation": {
+        "rate": Key("number", default=200.0, positive=True, doc="controller rate, Hz"),
+        "substeps": Key("int", default=2, positive=True, doc="plant steps per sample"),
+        "solver": Key(
+            "str", default="rk4", choices=("euler", "heun", "rk4", "tsit5", "dopri5", "dopri8")
+        ),
+        "seed": Key("int", default=0, doc="seed of the sensor noises"),
+        "force_noise": Key("number", default=0.0, doc="load-cell noise, N (std)"),
+    },
+}
+REQUIRED = ("robot", "shape")
+
+
+@dataclass(frozen=True)
+class DrawingScenario:
+    """A validated drawing scenario: the resolved tables (floats, defaults filled)."""
+
+    name: str
+    path: Path | None
+    data: dict[str, Any]
+
+    @property
+    def description(self) -> str:
+        return self.data["description"]
+
+
+def _methods(value: Any, src: Source) -> list[str]:
+    where = src.where(("drawing", "methods"))
+    if isinstance(value, str):
+        value = [value]
+    if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+        raise ScenarioError(f"{where}: expected a list of method names ({', '.join(METHODS)})")
+    for v in value:
+        check_value(Key("str", choices=METHODS), v, where)
+    return list(value)
+
+
+def _limits(value: Any, src: Source) -> Any:
+    where = src.where(("heuristic", "limits"))
+    if isinstance(value, str):
+        from ._heuristics import THESIS_LIMITS
+
+        return check_value(
+            Key("str", choices=("thesis", "calibrated", *THESIS_LIMITS)), value, where
+        )
+    nums = check_value(Key("vector"), value, where)
+    if len(nums) != 4:
+        raise ScenarioError(
+            f"{where}: expected 4 numbers (l1 slope, l1 offset, l2 slope, l2 offset)"
+        )
+    return nums
+
+
+def drawing_scenario_from_dict(
+    raw: dict, name: str = "drawing", path: Path | None = None, text: str = ""
+) -> DrawingScenario:
+    """Validate a drawing scenario given as a dict (as parsed from TOML)."""
+    src = Source(file=str(path) if path else name, text=text)
+    allowed = ["description", "shape", *TABLES]
+    for key in raw:
+        if key not in allowed:
+            from ..errors import did_you_mean
+
+            what = "section" if isinstance(raw[key], dict) else "key"
+            raise ScenarioError(
+                f"{src.where((key,), table=isinstance(raw[key], dict))}: unknown {what} '{key}'"
+                f"{did_you_mean(key, allowed)}; allowed: {', '.join(allowed)}"
+            )
+    out: dict[str, Any] = check_table(
+        {"description": raw.get("description")} if "description" in raw else {},
+        {"description": Key("str", required=True)},
+        (),
+        src,
+    )
+    if "\n" in out["description"].strip():
+        raise ScenarioError(f"{src.where(('description',))}: must be one line")
+    for section in REQUIRED:
+        if section not in raw:
+            raise ScenarioError(f"{src.file}: missing required section [{section}]")
+    shape = raw["shape"]
+    if not isinstance(shape, dict):
+        check_table(shape, {}, ("shape",), src)
+    if "type" not in shape:
+        raise ScenarioError(
+            f"{src.where(('shape',), table=True)}: missing required key 'type' ({', '.join(SHAPE_KEYS)})"
+        )
+    kind = check_value(COMMON_SHAPE_KEYS["type"], shape["type"], src.where(("shape", "type")))
+    out["shape"] = check_table(shape, {**COMMON_SHAPE_KEYS, **SHAPE_KEYS[kind]}, ("shape",), src)
+    special = {("drawing", "methods"), ("heuristic", "limits")}
+    held: dict[tuple[str, str], Any] = {}
+    for section, keys in TABLES.items():
+        table = raw.get(section, {})
+        if isinstance(table, dict):
+            table = dict(table)
+            for sec, key in special:
+                if sec == section and key in table:
+                    held[(sec, key)] = table.pop(key)
+        out[section] = check_table(table, keys, (section,), src)
+    d = out["drawing"]
+    d["methods"] = _methods(held.get(("drawing", "methods"), list(METHODS)), src)
+    if d["periods"] < 2:
+        raise ScenarioError(f"{src.where(('drawing', 'periods'))}: at least 2 (one lap calibrates)")
+    if ("heuristic", "limits") in held:
+        out["heuristic"]["limits"] = _limits(held[("heuristic", "limits")], src)
+    n = 3 if out["robot"]["name"] == "pera3" else 5
+    from ..scenario._schema import check_lengths
+
+    for section in ("controller", "plant"):
+        check_lengths(out[section], TABLES[section], n, out["robot"]["name"], (section,), src)
+    for key, size in (("center", 2),):
+        if key in out["shape"] and len(out["shape"][key]) != size:
+            raise ScenarioError(f"{src.where(('shape', key))}: expected {size} numbers (u, v)")
+    for key in ("origin", "normal", "u_axis"):
+        if key in out["canvas"] and len(out["canvas"][key]) != 3:
+            raise ScenarioError(f"{src.where(('canvas', key))}: expected 3 numbers (x, y, z)")
+    if "tilt" in out["canvas"] and len(out["canvas"]["tilt"]) != 2:
+        raise ScenarioError(
+            f"{src.where(('canvas', 'tilt'))}: expected 2 angles (about u, about v)"
+        )
+    if kind == "points":
+        pts = out["shape"]["points"]
+        if not (
+            isinstance(pts, list) and pts and all(isinstance(p, list) and len(p) == 2 for p in pts)
+        ):
+            raise ScenarioError(
+                f"{src.where(('shape', 'points'))}: expected a list of [u, v] pairs"
+            )
+    return DrawingScenario(name=name, path=path, data=out)
+
+
+def load_drawing_scenario(name_or_path: str) -> DrawingScenario:
+    """A shipped drawing scenario by name or a file, validated."""
+    from ..scenario import read_toml, scenario_path
+
+    path = scenario_path(name_or_path)
+    raw, text = read_toml(path)
+    return drawing_scenario_from_dict(raw, name=path.stem, path=path, text=text)
+
+
+def build_shape(data: dict, robot_name: str):
+    """The shape object of a resolved ``[shape]`` (and ``[canvas]`` plane) table."""
+    from ..references._shapes import (
+        CanvasFrame,
+        Circle,
+        Heart,
+        Lemniscate,
+        ParametricShape,
+        PolylineShape,
+    )
+    from ._setup import default_canvas_frame
+
+    s, cv = data["shape"], data["canvas"]
+    frame = default_canvas_frame(robot_name)
+    if any(k in cv for k in ("origin", "normal", "u_axis")):
+        frame = CanvasFrame(
+            origin=cv.get("origin", tuple(float(x) for x in frame.origin)),
+            normal=cv.get("normal", (1.0, 0.0, 0.0)),
+            u_axis=cv.get("u_axis"),
+        )
+    kind, T = s["type"], s["period"]
+    try:
+        if kind == "circle":
+            radius = s.get("radius", 0.14 if robot_name == "pera5" else 0.2)
+            return Circle(
+                radius=radius, period=T, center=tuple(s.get("center", (0.0, -0.32))), canvas=frame
+            )
+        if kind == "lemniscate":
+            kw = {k: s[k] for k in ("half_width", "half_height") if k in s}
+            return Lemniscate(
+                period=T, center=tuple(s.get("center", (0.0, -0.36))), canvas=frame, **kw
+            )
+        if kind == "heart":
+            kw = {k: s[k] for k in ("scale", "shift") if k in s}
+            return Heart(period=T, center=tuple(s.get("center", (0.0, -0.4))), canvas=frame, **kw)
+        if kind == "points":
+            return PolylineShape(s["points"], period=T, canvas=frame)
+        return ParametricShape(u_expr=s["u"], v_expr=s["v"], period=T, canvas=frame)
+    except ArmctlError as err:
+        raise ScenarioError(f"[shape] {err}") from None
+
+
+def scenario_runs(scn: DrawingScenario):
+    """(task, list of (method, offset, setup)) for a validated scenario."""
+    from ._setup import build_setup, drawing_task
+
+    d = scn.data
+    robot = d["robot"]["name"]
+    shape = build_shape(d, robot)
+    thesis_named = (
+        d["shape"]["type"] in ("circle", "lemniscate", "heart")
+        and not any(
+            k in d["shape"]
+            for k in ("radius", "center", "half_width", "half_height", "scale", "shift")
+        )
+        and d["shape"]["period"] == 15.0
+        and not any(k in d["canvas"] for k in ("origin", "normal", "u_axis"))
+    )
+    fit = d["fit"].get(
+        "method", "thesis" if robot == "pera5" and d["shape"]["type"] == "circle" else "fourier"
+    )
+    where = scn.path.name if scn.path else scn.name
+    try:
+        task = drawing_task(
+            robot,
+            d["shape"]["type"] if thesis_named else shape,
+            fit=fit,
+            harmonics=d["fit"].get("harmonics"),
+            samples=d["fit"]["samples"],
+        )
+    except ArmctlError as err:
+        raise type(err)(f"{where}: {err}") from None
+    canvas = {
+        k: v for k, v in d["canvas"].items() if k not in ("offset", "origin", "normal", "u_axis")
+    }
+    offsets = d["drawing"].get("offsets", [d["canvas"]["offset"]])
+    sim = d["simulation"]
+    runs = []
+    for off in offsets:
+        for method in d["drawing"]["methods"]:
+            try:
+                setup = build_setup(
+                    task,
+                    method,
+                    off,
+                    periods=d["drawing"]["periods"],
+                    canvas=canvas,
+                    marker=d["marker"],
+                    sensors={
+                        k: (tuple(v) if isinstance(v, list) else v) for k, v in d["sensors"].items()
+                    },
+                    heuristic=d["heuristic"],
+                    force=d["force"],
+                    controller=d["controller"],
+                    viscous=d["plant"].get("viscous"),
+                    rate=sim["rate"],
+                    substeps=sim["substeps"],
+                    solver=sim["solver"],
+                    force_noise=sim["force_noise"],
+                    seed=sim["seed"],
+                )
+            except ArmctlError as err:
+                raise ScenarioError(f"{where}: {err}") from None
+            runs.append((method, float(off), setup))
+    return task, runs
