@@ -186,9 +186,12 @@ def metrics_table(m: dict, n: int, label: str = "") -> str:
 def cmd_run(args: argparse.Namespace) -> int:
     from .. import __version__
     from ..analysis import summary
-    from ..scenario import build, load_scenario, saturation_warnings
+    from ..scenario import build, load_scenario, read_toml, saturation_warnings, scenario_path
     from ..sim import simulate
 
+    raw, _ = read_toml(scenario_path(args.scenario))
+    if "shape" in raw:  # a drawing scenario (docs/drawing.md): armctl draw runs it
+        return _run_drawing(args)
     scn = load_scenario(args.scenario, args.overrides)
     out = Path(args.out) if args.out else Path("out") / scn.name
     existing = _existing_results(out)
@@ -280,6 +283,35 @@ def cmd_run(args: argparse.Namespace) -> int:
     print(metrics_table(metrics, scn.robot.n, f"{scn.name}: {d['description']}"))
     print(f"wrote {out}/: {', '.join(written)}")
     return 0
+
+
+def _run_drawing(args: argparse.Namespace) -> int:
+    """``armctl run`` of a drawing scenario: ``armctl draw --scenario`` with the same folder."""
+    from .draw import cmd_draw
+
+    if args.overrides:
+        raise InputError(
+            "--set does not apply to a drawing scenario; use 'armctl draw --scenario' and its "
+            "options (--method, --canvas-offset), or edit the file"
+        )
+    if args.resume:
+        raise InputError("--resume applies to sweeps, not to a drawing scenario")
+    draw_args = argparse.Namespace(
+        shape=None,
+        scenario=args.scenario,
+        robot=None,
+        method=None,
+        canvas_offset=None,
+        out=args.out,
+        fit=None,
+        periods=None,
+        period=None,
+        limits=None,
+        force=args.force,
+        no_plots=args.no_plots,
+        quiet=args.quiet,
+    )
+    return cmd_draw(draw_args)
 
 
 def _batchable(setups) -> bool:
