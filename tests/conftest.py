@@ -7,4 +7,26 @@ os.environ.setdefault(
 )
 os.environ.setdefault("MPLBACKEND", "Agg")
 
+import pytest  # noqa: E402
+
 import armctl  # noqa: E402,F401  (enables jax_enable_x64)
+
+
+def pytest_addoption(parser):
+    parser.addoption(
+        "--long",
+        action="store_true",
+        default=False,
+        help="also run the tests marked 'long' (full reproduction runs, minutes each)",
+    )
+
+
+def pytest_collection_modifyitems(config, items):
+    """'long' tests run with --long (or ARMCTL_LONG_TESTS=1): they keep the default suite
+    under its 10-minute budget on 2 cores; their results are in docs/reproduction.md."""
+    if config.getoption("--long") or os.environ.get("ARMCTL_LONG_TESTS") == "1":
+        return
+    skip = pytest.mark.skip(reason="long reproduction run: pass --long to include it")
+    for item in items:
+        if "long" in item.keywords:
+            item.add_marker(skip)

@@ -290,8 +290,14 @@ def _reached(scn, tr):
     return pos, ori
 
 
+#: the gyroscopic WAM-7 runs step at 0.5 ms: 80 and 60 s each on 2 cores, run with --long
+_LONG = {"wam7-gyro-pose", "wam7-gyro-axis"}
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [*WAM7, WAM4[0]])
+@pytest.mark.parametrize(
+    "name", [pytest.param(n, marks=pytest.mark.long) if n in _LONG else n for n in [*WAM7, WAM4[0]]]
+)
 def test_reach_converges_toward_the_target_pose(name):
     """Each scenario's own plant, law and step over SHORT_HORIZON_S (half the scenarios'
     horizon, to keep the suite short): the end effector is within REACH_SHORT_M of the target,
