@@ -21,6 +21,7 @@ $(DEVSTAMP): pyproject.toml | $(BIN)/python
 
 demo: $(STAMP)
 	$(BIN)/armctl run pera3-circle-sim --out out/pera3-circle-sim --force
+	$(BIN)/armctl draw heart --method force --out out/draw-pera3-heart --force
 
 test: $(DEVSTAMP)
 	$(BIN)/ruff check src tests benchmarks

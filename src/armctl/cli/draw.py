@@ -200,7 +200,8 @@ def cmd_draw(args: argparse.Namespace) -> int:
     _write_json(out / "metrics.json", record)
     print(f"{name}: {task.robot_name} draws the {task.shape_name} ({record['fit']} reference)")
     print(
-        f"{'run':22s}{'drawn':>8s}{'Chamfer':>10s}{'F mean':>9s}{'F std':>8s}{'F max':>8s}{'c max':>8s}{'s range (mm)':>16s}"
+        f"{'run':22s}{'drawn':>8s}{'in 1 cm':>9s}{'Chamfer':>10s}{'F mean':>9s}{'F std':>8s}"
+        f"{'F max':>8s}{'c max':>8s}{'s range (mm)':>16s}"
     )
     for r in records:
         ch = r["chamfer_m"]
