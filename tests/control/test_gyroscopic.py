@@ -314,6 +314,7 @@ def test_joint_gyroscopic_control_is_a1(planar2):
 # that needs it, and each batch costs a ~20 s compile.
 
 
+@pytest.mark.long  # a ~20 s batch compile plus the runs: pytest --long; numbers in docs/reproduction.md
 def test_fig37a_k_sweep(planar2):
     """Figure 3.7(a): tanh APE K_p = 3I, C_d = 0.5I, lambda = 5, rho = 100, k in {0, 20, 60, 100}.
 

@@ -290,8 +290,9 @@ def _reached(scn, tr):
     return pos, ori
 
 
-#: the gyroscopic WAM-7 runs step at 0.5 ms: 80 and 60 s each on 2 cores, run with --long
-_LONG = {"wam7-gyro-pose", "wam7-gyro-axis"}
+#: the WAM-7 runs cost 30-80 s each on 2 cores (7 joints, 5000-10000 rk4 steps, a compile
+#: each): run with --long; the default suite keeps the 4-DoF case
+_LONG = {"wam7-gyro-pose", "wam7-gyro-axis", "wam7-tj-pose", "wam7-tj-axis"}
 
 
 @pytest.mark.slow

@@ -251,6 +251,7 @@ def test_joint_pd_baseline_holds_setpoint(thesis_model):
 TOL_ADAPTIVE_VS_FINE = 1e-8
 
 
+@pytest.mark.long  # two 20 s runs with tight tolerances (~35 s): pytest --long
 def test_adaptive_solver_agrees_with_fixed_step(thesis_model):
     """Error-controlled steps agree with a fine fixed step; the Appendix E set-up (dopri8 at
     5 ms) carries an integration error of ~6e-5 rad in the start-up transient."""
