@@ -22,25 +22,13 @@ def run_one(scn, progress=None) -> dict[str, Any]:
     """Build and run one experiment scenario; returns the record pieces and arrays."""
     from ..analysis import summary, table_5_1
     from ..control._base import reset_times
-    from ..hardware import run_loop
     from ..scenario import build
-    from ..scenario._experiment import build_backend
+    from ..scenario._experiment import run_experiment
 
     setup = build(scn)
-    backend, safety = build_backend(scn, setup)
-    d = scn.data
-    sim, hw = d["simulation"], d["hardware"]
+    sim = scn.data["simulation"]
     t0 = time.perf_counter()
-    res = run_loop(
-        backend,
-        setup.controller,
-        setup.reference,
-        duration=sim["duration"],
-        rate=sim["rate"],
-        realtime=hw["realtime"],
-        safety=safety,
-        robot=scn.model,
-    )
+    res, backend = run_experiment(scn, setup)
     wall = time.perf_counter() - t0
     if res.interrupted and res.t.size < 2:
         raise KeyboardInterrupt  # nothing worth keeping

@@ -172,12 +172,12 @@ def build_backend(scn, setup) -> tuple[Any, Any]:
 
 
 def run_experiment(scn, setup):
-    """Run an experiment scenario through the real-time loop; returns the LoopResult."""
+    """Run an experiment scenario through the real-time loop: ``(LoopResult, backend)``."""
     from ..hardware import run_loop
 
     backend, safety = build_backend(scn, setup)
     d = scn.data
-    return run_loop(
+    res = run_loop(
         backend,
         setup.controller,
         setup.reference,
@@ -187,3 +187,4 @@ def run_experiment(scn, setup):
         safety=safety,
         robot=scn.model,
     )
+    return res, backend
