@@ -23,7 +23,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     model.add_parsers(sub)
-    for extra in ("run", "compare", "linearize", "tune", "bench", "draw"):  # run.py: run, list
+    # run.py: run, list
+    for extra in ("run", "sweep", "compare", "linearize", "tune", "bench", "draw"):
         try:
             module = __import__(f"armctl.cli.{extra}", fromlist=["add_parsers"])
         except ModuleNotFoundError as err:  # pragma: no cover - command not built yet

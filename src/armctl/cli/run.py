@@ -28,6 +28,8 @@ FIGURES = (
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
+    from .sweep import add_sweep_arguments
+
     p = sub.add_parser(
         "run",
         help="run a scenario: simulate, print metrics, write metrics.json, trajectory.npz, plots",
@@ -51,6 +53,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages on stderr")
+    add_sweep_arguments(p)
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("list", help="list the shipped scenarios")
     p.add_argument(
@@ -188,11 +191,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     from ..analysis import summary
     from ..scenario import build, load_scenario, read_toml, saturation_warnings, scenario_path
     from ..sim import simulate
+    from .sweep import check_sweep_options
 
     raw, _ = read_toml(scenario_path(args.scenario))
     if "shape" in raw:  # a drawing scenario (docs/drawing.md): armctl draw runs it
+        check_sweep_options(args, None)
         return _run_drawing(args)
     scn = load_scenario(args.scenario, args.overrides)
+    check_sweep_options(args, scn)
     out = Path(args.out) if args.out else Path("out") / scn.name
     existing = _existing_results(out)
     if existing and not (args.force or (args.resume and scn.members)):
@@ -205,7 +211,10 @@ def cmd_run(args: argparse.Namespace) -> int:
 
         return cmd_run_experiment(args, scn, out, _Progress(args.quiet))
     if scn.members:
-        return _run_sweep(args, scn, out)
+        from ..cluster import Cluster
+
+        with Cluster(getattr(args, "cluster", None)) as cluster:
+            return _run_sweep(args, scn, out, cluster)
     setup = build(scn)
     _make_out(out)  # before simulating: a folder that cannot be made fails now, not after
     progress = _Progress(args.quiet)
@@ -366,16 +375,23 @@ def _trajectory(arrays: dict):
     return Trajectory(**{k: jnp.asarray(v) for k, v in arrays.items()})
 
 
-def _run_sweep(args: argparse.Namespace, scn, out: Path) -> int:
+def _run_sweep(args: argparse.Namespace, scn, out: Path, cluster) -> int:
     """A ``[sweep]`` scenario: every member run (batched with ``vmap`` when they differ
-    only in array values), one metrics record per run, the paths in one figure."""
-    import jax
-    import jax.numpy as jnp
-
+    only in array values), one metrics record per run, the paths in one figure.  The
+    batches or members run here or on ``cluster`` (``cli/sweep.py``: the same results)."""
     from .. import __version__
+    from ..cluster import ClusterError
     from ..scenario import build
     from ..scenario._task_space import path_figure
-    from ..sim import simulate, simulate_batch, stack
+    from .sweep import (
+        SIM_KEYS,
+        batch_chunks,
+        keep_batches,
+        member_result,
+        run_batch,
+        run_member,
+        unship,
+    )
 
     progress = _Progress(args.quiet)
     setups = [build(m) for m in scn.members]
@@ -384,37 +400,34 @@ def _run_sweep(args: argparse.Namespace, scn, out: Path) -> int:
     progress.say(f"{scn.name}: sweep of {d['sweep']['set']} over {len(setups)} runs")
     first = setups[0]
     t0 = time.time()
+    where = f" on the cluster {cluster.address}" if cluster.remote else ""
     if _batchable(setups):
-        sim = dict(first.sim)
-        keep = ("t1", "dt", "mode", "rate", "substeps", "solver", "save_every")
-        kw = {k: v for k, v in sim.items() if k in keep}
-        q0 = jnp.stack([jnp.asarray(s.q0) for s in setups])
-        batch, _ = progress.wait(
-            "compiling and running the batch (vmap)",
-            lambda: simulate_batch(
-                first.plant, stack([s.controller for s in setups]), first.reference, q0, **kw
-            ),
-        )
-        trajs = [jax.tree_util.tree_map(lambda a, i=i: a[i], batch) for i in range(len(setups))]
+        kw = {k: v for k, v in first.sim.items() if k in SIM_KEYS}
+        chunks = batch_chunks(setups, getattr(args, "batch", None))
+        try:
+            parts, _ = progress.wait(
+                f"compiling and running the batch (vmap){where}",
+                lambda: cluster.map(run_batch, chunks, shared=(first.plant, first.reference, kw)),
+            )
+        except ClusterError as err:
+            raise keep_batches(err, scn, out) from None
+        trajs = [unship(p) for part in parts for p in part]
         batched = True
     else:
         from ._members import MemberStore, run_members
 
-        def one(i: int):
-            s, member = setups[i], scn.members[i]
-            tr, _ = progress.wait(
-                f"run {scn.labels[i]}",
-                lambda: simulate(s.plant, s.controller, s.reference, s.q0, s.qd0, **s.sim),
-            )
-            return _sweep_record(member, tr), tr.arrays()
+        store = MemberStore(out, args.resume)
+        todo = [i for i, m in enumerate(scn.members) if store.finished(i, m.data) is None]
+        work = [(s.plant, s.controller, s.reference, s.q0, s.qd0, s.sim) for s in setups]
+        pending = dict(zip(todo, cluster.submit(run_member, [work[i] for i in todo])))
 
-        outcome = run_members(
-            scn.labels,
-            [m.data for m in scn.members],
-            one,
-            MemberStore(out, args.resume),
-            progress.say,
-        )
+        def one(i: int):
+            tr, _ = progress.wait(
+                f"run {scn.labels[i]}{where}", lambda: member_result(pending[i].result())
+            )
+            return _sweep_record(scn.members[i], tr), tr.arrays()
+
+        outcome = run_members(scn.labels, [m.data for m in scn.members], one, store, progress.say)
         batched = False
     wall = time.time() - t0
     if batched:

@@ -55,7 +55,15 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--force", action="store_true", help="overwrite results already in DIR")
     p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages on stderr")
+    add_cluster_argument(p, "the batches")
     p.set_defaults(func=cmd_tune)
+
+
+def add_cluster_argument(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument("--cluster", nargs="?", const="local", metavar="ADDR",
+                   help=f"run {what} on a Ray cluster: ray://HOST:PORT, HOST:PORT, or "
+                   "nothing (or 'local') for one started on this machine; the results are "
+                   "identical to a run without --cluster")  # fmt: skip
 
 
 def _gains_of(ctrl) -> dict[str, np.ndarray]:
@@ -81,11 +89,52 @@ def _check_args(args) -> None:
 
 
 def cmd_tune(args: argparse.Namespace) -> int:
+    from ..cluster import Cluster
+
+    _check_args(args)
+    with Cluster(args.cluster) as cluster:
+        return _tune(args, cluster)
+
+
+def _kept(err, out: Path, finished: list, has_baseline: bool):
+    """After a cluster failure: write the candidates finished before it (samples.npz,
+    tuning.json with status 'incomplete'); the one-line error to raise."""
+    from ..cluster import ClusterError
+    from ..tuning import report
+    from ..tuning.search import Evaluation, _record
+    from .run import _atomic_write, _write_json
+
+    base = finished[0] if has_baseline and finished else None
+    ev = Evaluation()
+    for gains, res in finished[1 if base else 0 :]:
+        _record(ev, gains, res, "finished")
+    if not finished:
+        return err
+    if len(ev):
+        arrays = report.samples_arrays(ev)
+        _atomic_write(out / "samples.npz", lambda f: np.savez(f, **arrays))
+    best = ev.best_index()
+    _write_json(out / "tuning.json", {
+        "status": "incomplete",
+        "error": str(err),
+        "evaluations": len(ev),
+        "baseline_cost": None if base is None else float(base[1]["cost"][0]),
+        "best": None if best is None else {"gains": ev.gains[best], "cost": ev.cost[best]},
+        "history_best_so_far": ev.history(),
+    })  # fmt: skip
+    return ClusterError(
+        f"{err}; the {len(ev)} candidates finished are kept in {out}/tuning.json"
+        + (" and samples.npz" if len(ev) else "")
+    )
+
+
+def _tune(args: argparse.Namespace, cluster) -> int:
     import jax
     import jax.numpy as jnp
 
     from .. import __version__
     from ..analysis import linearize, summary
+    from ..cluster import ClusterError
     from ..scenario import build, load_scenario
     from ..scenario._loader import apply_overrides, read_toml, scenario_path
     from ..sim import simulate_batch
@@ -93,13 +142,13 @@ def cmd_tune(args: argparse.Namespace) -> int:
     from ..tuning.search import (
         check_tunable,
         default_space,
+        evaluate,
         plant_family,
         problem_from_setup,
         search,
     )
     from .run import _atomic_write, _make_out, _Progress, _write_json, _write_npz
 
-    _check_args(args)
     scn = load_scenario(args.scenario, args.overrides)
     if scn.members:
         raise ScenarioError(f"{scn.name}: a [sweep] scenario; tune one plain scenario")
@@ -133,16 +182,32 @@ def cmd_tune(args: argparse.Namespace) -> int:
         f"{args.batch}, objective {args.objective}, {len(family)} plant(s); "
         f"alpha bound {np.round(problem.alpha_max, 4).tolist()}"
     )
+    finished: list = []  # (gains, result) of every evaluation, kept if the cluster fails
+
+    def evaluator(problem, gains):
+        try:
+            r = evaluate(problem, gains, cluster=cluster)
+        except ClusterError as err:
+            if err.partial is not None:
+                finished.append(err.partial)
+            raise
+        finished.append((gains, r))
+        return r
+
     t0 = time.perf_counter()
-    ev, base = search(
-        problem,
-        space,
-        args.budget,
-        method=args.method,
-        seed=args.seed,
-        baseline=baseline,
-        say=progress.say,
-    )
+    try:
+        ev, base = search(
+            problem,
+            space,
+            args.budget,
+            method=args.method,
+            seed=args.seed,
+            baseline=baseline,
+            say=progress.say,
+            evaluator=evaluator,
+        )
+    except ClusterError as err:
+        raise _kept(err, out, finished, baseline is not None) from None
     wall = time.perf_counter() - t0
     best = ev.best_index()
     arrays = report.samples_arrays(ev)

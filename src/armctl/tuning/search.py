@@ -186,43 +186,66 @@ def _controllers(problem: Problem, gains: list[dict[str, np.ndarray]]):
     return stack(mods)
 
 
-def evaluate(problem: Problem, gains: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
-    """Simulate every candidate on every plant of the family; worst case per candidate."""
+def chunk_metrics(problem: Problem, chunk: tuple[list[dict[str, np.ndarray]], int]) -> dict:
+    """One batch: ``chunk = (gains padded to problem.batch, m)``; the worst case over the
+    family of the first ``m`` candidates (the unit of work of a cluster task)."""
     from ..sim import simulate_batch
 
-    k = len(gains)
-    B = problem.batch
+    padded, m = chunk
     keep = ("t1", "dt", "mode", "rate", "substeps", "solver", "save_every")
     kw = {key: v for key, v in problem.sim.items() if key in keep}
-    out: dict[str, list] = {"tracking": [], "energy": [], "overshoot": [], "max_u": [], "bad": []}
-    for start in range(0, k, B):
+    ctrls = _controllers(problem, padded)
+    worst: dict[str, np.ndarray] = {}
+    for plant in problem.plants:
+        traj = simulate_batch(
+            plant,
+            ctrls,
+            problem.reference,
+            jnp.asarray(problem.q0),
+            jnp.asarray(problem.qd0),
+            **kw,
+        )
+        r = run_metrics(traj, problem.window, m)
+        r["tracking"] = np.where(r["diverged"], np.inf, r["tracking"])
+        if not worst:
+            worst = {key: np.array(v, dtype=float) for key, v in r.items()}
+        else:
+            for key in ("tracking", "energy", "overshoot", "max_u", "diverged"):
+                worst[key] = np.maximum(worst[key], np.asarray(r[key], dtype=float))
+    return {
+        "tracking": worst["tracking"],
+        "energy": worst["energy"],
+        "overshoot": worst["overshoot"],
+        "max_u": worst["max_u"],
+        "bad": worst["diverged"] > 0,
+    }
+
+
+def evaluate(problem: Problem, gains: list[dict[str, np.ndarray]], cluster=None) -> dict:
+    """Simulate every candidate on every plant of the family; worst case per candidate.
+
+    Candidates run in chunks of ``problem.batch`` (the last padded: one compiled batch
+    size), here or on ``cluster`` (:class:`armctl.cluster.Cluster`, the same chunks, so
+    the same results).  A :class:`~armctl.cluster.ClusterError` carries the scored
+    candidates finished before it as ``partial = (gains, result)``."""
+    from ..cluster import LOCAL, ClusterError
+
+    B = problem.batch
+    chunks = []
+    for start in range(0, len(gains), B):
         chunk = gains[start : start + B]
-        m = len(chunk)
-        chunk = chunk + [chunk[-1]] * (B - m)  # pad: one compiled batch size
-        ctrls = _controllers(problem, chunk)
-        worst: dict[str, np.ndarray] = {}
-        for plant in problem.plants:
-            traj = simulate_batch(
-                plant,
-                ctrls,
-                problem.reference,
-                jnp.asarray(problem.q0),
-                jnp.asarray(problem.qd0),
-                **kw,
-            )
-            r = run_metrics(traj, problem.window, m)
-            r["tracking"] = np.where(r["diverged"], np.inf, r["tracking"])
-            if not worst:
-                worst = {key: np.array(v, dtype=float) for key, v in r.items()}
-            else:
-                for key in ("tracking", "energy", "overshoot", "max_u", "diverged"):
-                    worst[key] = np.maximum(worst[key], np.asarray(r[key], dtype=float))
-        out["tracking"].append(worst["tracking"])
-        out["energy"].append(worst["energy"])
-        out["overshoot"].append(worst["overshoot"])
-        out["max_u"].append(worst["max_u"])
-        out["bad"].append(worst["diverged"] > 0)
-    res = {key: np.concatenate(v) for key, v in out.items()}
+        chunks.append((chunk + [chunk[-1]] * (B - len(chunk)), len(chunk)))
+    try:
+        parts = (cluster or LOCAL).map(chunk_metrics, chunks, shared=problem)
+    except ClusterError as err:
+        n = sum(m for _, m in chunks[: len(err.done)])
+        err.partial = (gains[:n], _scored(problem, gains[:n], err.done)) if n else None
+        raise
+    return _scored(problem, gains, parts)
+
+
+def _scored(problem: Problem, gains: list, parts: list[dict]) -> dict:
+    res = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
     return score(problem, gains, res)
 
 
