@@ -1,0 +1,438 @@
+"""A batched stand-in of an experiment scenario's real-time loop, for tuning (issue 10).
+
+An experiment scenario (``[simulation] mode = "experiment"``) runs through
+:func:`armctl.hardware.run_loop` against :class:`armctl.hardware.SimulatedPeraBackend`: one
+Python iteration per 5 ms period, so it cannot be batched.  :func:`run_standin` runs the
+*same* sampled-data closed loop as one pure ``lax.scan`` over the periods, which ``vmap``s
+over gain sets (and takes the plant as an argument, so a family of plants reuses one
+compiled run).  Per period k (t_k = k T_s, as the loop)::
+
+    counts_enc = round(((q_arm_true + offset) A^T) / r)      # SimulatedPeraBackend.read
+    q_arm      = (counts_enc r) A^-T                           # Reading.q
+    (safety checks: end stops, encoder jump, frozen encoder -- SafetyLayer.sensors/check/
+     watch_torque; any of them latching ends the "run" mode: the candidate is infeasible)
+    x_c        = 0 at the reference's phase switches          # run_loop's resets
+    u, x_c, c  = _running_period(...)                          # SafetyLayer.compile_running's
+                                                               # fused period, reused as is
+    c          = clip(c, -limit, limit)                        # SafetyLayer.saturate (3.12)
+    (q, p)     = _advance(..., c)                              # the backend's ZOH period:
+                                                               # counts -> torque, substeps
+
+The two pieces that hold the physics and the control law (``_running_period`` of
+:mod:`armctl.hardware._safety` and ``_advance`` of :mod:`armctl.hardware._backend_sim`) are
+imported, not copied; the encoder and safety-check arithmetic is the loop's NumPy code
+written in ``jax.numpy`` with the same matrices and the same operation order.  The encoder
+maps have entries 0, +-1, +-0.5 only, so those products and sums are exact and the
+encoder counts agree bit for bit as long as the true state does;
+``tests/tuning/test_experiment_tuning.py`` checks counts and angles against ``run_loop``.
+
+Not reproduced (refused or outside a feasible candidate): encoder noise (``[hardware]
+noise > 0`` is refused: its random stream is drawn per read), deadline misses and the
+watchdog (simulated time has none), and what happens *after* a fault latches (the loop
+holds the arm; the stand-in only records the first faulted period and the candidate is
+infeasible).
+"""
+
+from typing import Any
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..errors import ScenarioError
+
+
+class StandIn(eqx.Module):
+    """Everything the batched loop needs, taken from the scenario's backend and safety layer.
+
+    An ``equinox.Module``: its arrays are traced, its static fields hashed, so every stand-in
+    of the same structure (same scenario layout, duration and batch size) shares one
+    compiled run.  ``plant`` is the backend's plant (the nominal member of a family),
+    ``controller`` the scenario's law (its static fields and model).
+    """
+
+    plant: Any
+    controller: Any
+    reference: Any
+    chain: Any
+    joint_offset: np.ndarray  # q_model = q_arm[index] + joint_offset
+    q_arm0: np.ndarray  # rigid arm joints' angles (chain order)
+    encoder_offset: np.ndarray  # the start-up offset, arm joints, rad
+    angle_map: np.ndarray
+    inv_angle_map_T: np.ndarray
+    resolution: np.ndarray
+    limits: np.ndarray
+    Kp: np.ndarray
+    Kd: np.ndarray
+    stops_lo: np.ndarray  # end stops minus the tolerance
+    stops_hi: np.ndarray
+    read_by: np.ndarray  # (motor, joint) bool
+    controlled: np.ndarray  # arm joints the model drives
+    frozen_torque: np.ndarray
+    t: np.ndarray  # (K,) the loop's controller times k T_s
+    resets: np.ndarray  # (K,) bool: x_c = 0 before period k
+    q0: np.ndarray
+    qd0: np.ndarray
+    index: tuple[int, ...] = eqx.field(static=True)  # model joint i is arm joint index[i]
+    gripper: int | None = eqx.field(static=True)
+    gripper_motor: int | None = eqx.field(static=True)
+    gripper_counts: float = eqx.field(static=True)
+    max_step: float = eqx.field(static=True)
+    frozen_periods: int = eqx.field(static=True)
+    Ts: float = eqx.field(static=True)
+    solver: str = eqx.field(static=True)
+    substeps: int = eqx.field(static=True)
+
+    @property
+    def K(self) -> int:
+        return int(self.t.shape[0])
+
+
+def standin_from_experiment(scn, setup) -> StandIn:
+    """The stand-in of an experiment scenario (same backend and safety layer settings)."""
+    from ..control._base import reset_times
+    from ..hardware._sensors import default_offset_band, startup_offset
+    from ..scenario._experiment import build_backend
+
+    where = scn.path.name if scn.path else scn.name
+    hw, sim = scn.data["hardware"], scn.data["simulation"]
+    if hw["noise"]:
+        raise ScenarioError(
+            f"{where}: tune: encoder noise ([hardware] noise > 0) is not reproduced by the "
+            "batched stand-in of the loop; tune with noise = 0"
+        )
+    backend, safety = build_backend(scn, setup)
+    # SimulatedPeraBackend.start's offset, drawn the same way from the same key
+    if backend.fixed_offset is not None:
+        offset = np.asarray(backend.fixed_offset, dtype=float)
+    elif backend.key is not None:
+        _, sub = jax.random.split(backend.key)
+        offset = np.asarray(startup_offset(sub, default_offset_band(backend.chain.joints)))
+    else:
+        offset = np.zeros(len(backend.chain.joints))
+    rate = float(sim["rate"])
+    Ts = 1.0 / rate
+    K = int(round(float(sim["duration"]) / Ts))
+    resets = np.zeros(K, dtype=bool)
+    for r in reset_times(setup.controller, setup.reference):
+        k = int(round(r / Ts))
+        if 0 <= k < K:
+            resets[k] = True
+    return StandIn(
+        plant=backend.plant,
+        controller=setup.controller,
+        reference=setup.reference,
+        chain=backend.chain,
+        index=tuple(int(i) for i in backend.jmap.index),
+        joint_offset=np.asarray(backend.jmap.offset, dtype=float),
+        q_arm0=np.asarray(backend.q_arm0, dtype=float),
+        encoder_offset=offset,
+        angle_map=np.asarray(backend.chain.angle_map, dtype=float),
+        inv_angle_map_T=np.linalg.inv(np.asarray(backend.chain.angle_map)).T,
+        resolution=np.asarray(backend.encoders.resolution, dtype=float),
+        limits=np.asarray(safety.limits, dtype=float),
+        Kp=np.asarray(safety.Kp, dtype=float),
+        Kd=np.asarray(safety.Kd, dtype=float),
+        gripper=safety.gripper,
+        gripper_motor=safety.gripper_motor,
+        gripper_counts=float(safety.gripper_counts),
+        stops_lo=np.asarray(safety.stops[:, 0] - safety.tol, dtype=float),
+        stops_hi=np.asarray(safety.stops[:, 1] + safety.tol, dtype=float),
+        max_step=float(safety.max_step),
+        read_by=np.asarray(safety.read_by, dtype=bool),
+        controlled=np.asarray(safety.controlled, dtype=bool),
+        frozen_periods=int(safety.frozen_periods),
+        frozen_torque=np.asarray(safety.frozen_torque, dtype=float),
+        Ts=Ts,
+        t=np.array([k * Ts for k in range(K)]),  # as run_loop: t = k * Ts
+        resets=resets,
+        solver=str(sim["solver"]),
+        substeps=int(sim["substeps"]),
+        q0=np.asarray(setup.q0, dtype=float),
+        qd0=np.asarray(setup.qd0, dtype=float),
+    )
+
+
+def _run_one(si: StandIn, controller, plant):
+    """One run of the loop as a scan; returns per-period histories (see :func:`run_standin`)."""
+    from ..hardware._backend_sim import _advance
+    from ..hardware._safety import _running_period
+
+    idx = jnp.asarray(si.index)
+    A_T = jnp.asarray(si.angle_map.T)
+    inv_T = jnp.asarray(si.inv_angle_map_T)
+    res = jnp.asarray(si.resolution)
+    lim = jnp.asarray(si.limits)
+    q_arm0 = jnp.asarray(si.q_arm0)
+    joff = jnp.asarray(si.joint_offset)
+    enc_off = jnp.asarray(si.encoder_offset)
+    read_by = jnp.asarray(si.read_by)
+    reads_any = jnp.asarray(si.read_by.any(axis=0))
+    controlled = jnp.asarray(si.controlled)
+    n, nj = len(si.index), si.q_arm0.size
+    Ts = np.float64(si.Ts)
+    period_objs = (  # as SafetyLayer.compile_running builds them
+        controller,
+        si.reference,
+        si.chain,
+        tuple(si.index),
+        jnp.asarray(si.joint_offset, dtype=float),
+        jnp.asarray(si.Kp, dtype=float),
+        jnp.asarray(si.Kd, dtype=float),
+        si.gripper,
+        si.gripper_motor,
+        si.gripper_counts,
+    )
+    advance_objs = (plant, si.chain, si.index, si.solver, si.substeps, jnp.asarray(si.Ts))
+
+    def read(q):
+        true_arm = q_arm0.at[idx].set(q - joff)  # JointMap.to_arm
+        counts = jnp.round(((true_arm + enc_off) @ A_T) / res)
+        return counts, (counts * res) @ inv_T  # Reading.q
+
+    q0 = jnp.asarray(si.q0)
+    p0 = plant.robot.mass_matrix(q0) @ jnp.asarray(si.qd0)
+    c0, qa0 = read(q0)
+    x_c0 = jnp.asarray(controller.init(), dtype=float).reshape(-1)
+    m = x_c0.shape[0]
+    init = (
+        q0,
+        p0,
+        qa0,  # q_prev of the velocity estimate (the first period uses its own reading)
+        x_c0,
+        c0,  # counts_last
+        qa0,  # q_last
+        jnp.zeros(nj, dtype=jnp.int32),  # still
+        jnp.full(nj, jnp.inf),
+        jnp.full(nj, -jnp.inf),
+    )
+
+    def step(carry, inp):
+        q, p, q_prev, x_c, c_last, q_last, still, tau_lo, tau_hi = carry
+        k, tk, reset = inp
+        counts, q_arm = read(q)
+        first = k == 0
+        # SafetyLayer.sensors (periods k >= 1): jump, frozen-encoder bookkeeping
+        jump = ~first & jnp.any(jnp.abs(q_arm - q_last) > si.max_step)
+        changed = (counts != c_last).astype(jnp.int32)
+        joint_changed = read_by.T.astype(jnp.int32) @ changed > 0
+        still = jnp.where(first, still, jnp.where(joint_changed | ~reads_any, 0, still + 1))
+        bad_read = ~jnp.all(jnp.isfinite(counts))
+        # SafetyLayer.check: end stops
+        stop = jnp.any((q_arm < si.stops_lo) | (q_arm > si.stops_hi))
+        x_c = jnp.where(reset, jnp.zeros_like(x_c), x_c)
+        prev = jnp.where(first, q_arm, q_prev)
+        out = _running_period(period_objs, tk, q_arm, prev, x_c, qa0, Ts)
+        u, x_next, raw = out[:n], out[n : n + m], out[n + m :]
+        nonfinite = ~jnp.all(jnp.isfinite(out))
+        cmd = jnp.clip(raw, -lim, lim)
+        # SafetyLayer.watch_torque
+        tau = jnp.zeros(nj).at[idx].set(u)
+        moving = still > 0
+        tau_lo = jnp.where(moving, jnp.minimum(tau_lo, tau), tau)
+        tau_hi = jnp.where(moving, jnp.maximum(tau_hi, tau), tau)
+        frozen = jnp.any(
+            controlled & (still >= si.frozen_periods) & (tau_hi - tau_lo > si.frozen_torque)
+        )
+        fault = jump | bad_read | stop | nonfinite | frozen
+        q1, p1 = _advance(advance_objs, tk, q, p, cmd)
+        q_model = q_arm[idx] + joff  # JointMap.to_model
+        carry = (q1, p1, q_arm, x_next, counts, q_arm, still, tau_lo, tau_hi)
+        return carry, (q_model, q_arm, counts, cmd, u, x_next, fault, q)
+
+    ks = jnp.arange(si.t.shape[0])
+    _, (q_meas, q_arm, enc, cmd, u, x_c, fault, q_true) = jax.lax.scan(
+        step, init, (ks, jnp.asarray(si.t), jnp.asarray(si.resets))
+    )
+    return {
+        "q": q_meas,
+        "q_arm": q_arm,
+        "encoder_counts": enc,
+        "counts": cmd,
+        "u": u,
+        "x_c": x_c,
+        "fault": fault,
+        "q_true": q_true,
+    }
+
+
+@eqx.filter_jit
+def _batched(si: StandIn, controllers, plant):
+    return eqx.filter_vmap(lambda c: _run_one(si, c, plant))(controllers)
+
+
+def run_standin(si: StandIn, controllers, plant=None) -> dict[str, np.ndarray]:
+    """Run the stand-in for stacked ``controllers`` (leading axis B, :func:`armctl.sim.stack`)
+    on ``plant`` (default the backend's).  Returns NumPy arrays with leading axis B:
+    ``q`` (K, n) measured model angles, ``q_arm`` (K, arm joints) measured arm angles,
+    ``encoder_counts`` (K, motors), ``counts`` (K,
+    motors) the commands written, ``u`` (K, n), ``x_c`` (K, m) after each period's update,
+    ``fault`` (K,) a safety fault in that period, ``q_true`` (K, n) the true angles at the
+    period's start; and ``t`` (K,).
+    """
+    out = _batched(si, controllers, si.plant if plant is None else plant)
+    res = {k: np.asarray(v) for k, v in out.items()}
+    res["t"] = np.asarray(si.t)
+    return res
+
+
+def backend_plant(plant):
+    """``plant`` as the simulated backend integrates it: no torque saturation in the plant
+    (the boards saturate, in counts) and position sensors (``build_backend``)."""
+    from ..sim import Plant
+
+    return Plant(
+        robot=plant.robot,
+        viscous=plant.viscous,
+        coulomb=plant.coulomb,
+        coulomb_velocity=plant.coulomb_velocity,
+        saturate=False,
+        sensors="position",
+    )
+
+
+def reference_q(si: StandIn) -> np.ndarray:
+    """q_d at the loop's times (K, n), as ``LoopResult.trajectory`` samples it."""
+    return np.asarray(jax.vmap(lambda t: si.reference.sample(t).q)(jnp.asarray(si.t)))
+
+
+def xc_euler_factor(gains: dict, Ts: float) -> np.ndarray:
+    """The x_c Euler step's factor per joint, 1 - T_s R_c,i (alpha_i beta_i + K_c,i): the
+    sampled loop linearised at z = 0 (docs/hardware.md, "q3 cannot be stabilised by
+    damping"); outside (-1, 1) x_c flips sign every period until the tanh saturates."""
+    a, b = np.asarray(gains["alpha"], float), np.asarray(gains["beta"], float)
+    k, r = np.asarray(gains["Kc"], float), np.asarray(gains["Rc"], float)
+    return 1.0 - Ts * r * (a * b + k)
+
+
+def run_arrays_metrics(out: dict, q_ref: np.ndarray, window: float, members: int) -> dict:
+    """The search's metrics (as :func:`armctl.tuning.search.run_metrics`) of a stand-in run:
+    tracking of the *measured* angles over ``t >= window``, ``int sum u^2 dt``, overshoot,
+    max |u| (commanded), and ``diverged`` = a safety fault latched (or a non-finite run)."""
+    from types import SimpleNamespace
+
+    from .search import run_metrics
+
+    t = np.asarray(out["t"], dtype=float)
+    B = out["q"].shape[0]
+    fault = np.asarray(out["fault"], dtype=bool)
+    first = np.where(fault.any(1), t[np.argmax(fault, axis=1)], np.nan)
+    traj = SimpleNamespace(
+        t=np.broadcast_to(t, (B, t.size)),
+        q=out["q"],
+        q_ref=np.broadcast_to(q_ref, out["q"].shape),
+        u=np.nan_to_num(out["u"], nan=np.inf),
+        diverged_at=first,
+    )
+    return run_metrics(traj, window, members)
+
+
+def chunk_metrics(problem, chunk) -> dict:
+    """One batch of an experiment scenario on the stand-in: as
+    :func:`armctl.tuning.search.chunk_metrics` (worst case over ``problem.plants``)."""
+    from .search import _controllers
+
+    padded, m = chunk
+    si = problem.standin
+    ctrls = _controllers(problem, padded)
+    q_ref = reference_q(si)
+    worst: dict[str, np.ndarray] = {}
+    for plant in problem.plants:
+        r = run_arrays_metrics(run_standin(si, ctrls, plant), q_ref, problem.window, m)
+        r["tracking"] = np.where(r["diverged"], np.inf, r["tracking"])
+        if not worst:
+            worst = {key: np.array(v, dtype=float) for key, v in r.items()}
+        else:
+            for key in ("tracking", "energy", "overshoot", "max_u", "diverged"):
+                worst[key] = np.maximum(worst[key], np.asarray(r[key], dtype=float))
+    return {
+        "tracking": worst["tracking"],
+        "energy": worst["energy"],
+        "overshoot": worst["overshoot"],
+        "max_u": worst["max_u"],
+        "bad": worst["diverged"] > 0,
+    }
+
+
+def loop_result(si: StandIn, out: dict, i: int, law: str = ""):
+    """Member ``i`` of a stand-in run as a :class:`armctl.hardware.LoopResult` (timing
+    rows NaN/zero: simulated time), so ``.trajectory(...)`` and ``table_5_1`` apply."""
+    from ..hardware import LoopResult
+
+    K = si.K
+    return LoopResult(
+        t=np.asarray(si.t),
+        q=out["q"][i],
+        q_arm=out["q_arm"][i],
+        u=out["u"][i],
+        counts=out["counts"][i],
+        x_c=out["x_c"][i],
+        period=np.full(K, np.nan),
+        compute=np.zeros(K),
+        missed=np.zeros(K, dtype=bool),
+        faults=[],
+        mode="run" if not out["fault"][i].any() else "hold",
+        rate=1.0 / si.Ts,
+        realtime=False,
+        law=law,
+    )
+
+
+def standin_trajectories(problem, gains: list[dict]) -> list:
+    """The measured-run :class:`~armctl.sim.Trajectory` of each gain set on the nominal
+    plant, by the stand-in (one padded batch: the search's compiled run)."""
+    from .search import _controllers
+
+    si = problem.standin
+    B = max(problem.batch, len(gains))
+    padded = list(gains) + [gains[-1]] * (B - len(gains))
+    out = run_standin(si, _controllers(problem, padded), problem.plants[0])
+    law = str(getattr(problem.controller, "law", ""))
+    return [
+        loop_result(si, out, i, law).trajectory(problem.controller.robot, si.reference, si.chain)
+        for i in range(len(gains))
+    ]
+
+
+def chatter(x: np.ndarray) -> np.ndarray:
+    """Period-to-period oscillation of a sampled signal (axis 0): the RMS of its second
+    difference over 4.  For x_k = A (-1)^k it is A; for a signal smooth on the scale of
+    the period it is about T_s^2 |x''| / 4, i.e. nearly zero."""
+    x = np.asarray(x, dtype=float)
+    if x.shape[0] < 3:
+        return np.full(x.shape[1:], np.nan)
+    d2 = x[2:] - 2 * x[1:-1] + x[:-2]
+    return np.sqrt(np.mean(d2**2, axis=0)) / 4
+
+
+def loop_metrics(result, robot, reference, chain, window=(6.0, 20.0)) -> dict:
+    """The hardware comparison's figures for a :class:`~armctl.hardware.LoopResult` (from
+    ``run_loop`` or :func:`loop_result`), on ``window[0] <= t <= window[1]``: per joint the
+    max and RMS tracking error of the measured angles, max |u| (commanded), the
+    chatter (:func:`chatter`) of u and of the joint's first motor's counts; per motor max
+    |counts|; the safety layer's final mode."""
+    from ..analysis._experiment import joint_motors
+    from ..hardware import joint_map
+
+    t = np.asarray(result.t, dtype=float)
+    eps = 1e-9 * max(1.0, float(t[-1]))
+    m = (t >= window[0] - eps) & (t <= window[1] + eps)
+    ref = np.asarray(jax.vmap(lambda s: reference.sample(s).q)(jnp.asarray(t[m])))
+    e = np.asarray(result.q, dtype=float)[m] - ref
+    u = np.asarray(result.u, dtype=float)[m]
+    counts = np.asarray(result.counts, dtype=float)[m]
+    jmap = joint_map(robot, chain)
+    first = [joint_motors(chain, j)[0] for j in jmap.names]
+    return {
+        "window": list(window),
+        "max_error": np.abs(e).max(axis=0).tolist(),
+        "rms_error": np.sqrt(np.mean(e**2, axis=0)).tolist(),
+        "max_abs_u": np.abs(u).max(axis=0).tolist(),
+        "chatter_u": chatter(u).tolist(),
+        "chatter_counts": chatter(counts[:, first]).tolist(),
+        "chatter_motors": [chain.motor_names[i] for i in first],
+        "max_abs_counts": np.abs(counts).max(axis=0).tolist(),
+        "motors": list(chain.motor_names),
+        "mode": result.mode,
+    }
