@@ -49,3 +49,4 @@ from ._potentials import Position3D as Position3D
 from ._potentials import QuadraticPotential as QuadraticPotential
 from ._potentials import SumPotential as SumPotential
 from ._transpose_jacobian import TransposeJacobian as TransposeJacobian
+from ._variable_gains import VariableGainPBC as VariableGainPBC

@@ -21,6 +21,7 @@ from ..control import (
     ElbowYawCompensation,
     JointPD,
     SaturatedPBC,
+    VariableGainPBC,
 )
 from ..references import CircleReference, SetPoint
 from ..robots import AbstractRobot
@@ -103,6 +104,29 @@ def _saturated_pbc(model: AbstractRobot, c: Table) -> AbstractController:
     return law
 
 
+def _variable_gain_pbc(model: AbstractRobot, c: Table) -> AbstractController:
+    n = model.n
+    alpha = vector(c["alpha"])
+
+    def per_joint(v):
+        return jnp.broadcast_to(jnp.asarray(v, dtype=float), (n,))
+
+    return VariableGainPBC(
+        robot=model,
+        alpha=alpha,
+        beta=vector(c["beta"]),
+        Kc=matrix(c["Kc"]),
+        Rc=matrix(c["Rc"]),
+        beta_min=vector(c["beta"] if c.get("beta_min") is None else c["beta_min"]),
+        error_scale=per_joint(c["error_scale"]),
+        torque_margin=per_joint(c["torque_margin"]),
+        alpha_min=alpha / 10 if c.get("alpha_min") is None else per_joint(c["alpha_min"]),
+        smoothing=c["smoothing"],
+        beta_shape=c["beta_shape"],
+        alpha_schedule=c["alpha_schedule"],
+    )
+
+
 CONTROLLERS: dict[str, ControllerType] = {
     "saturated_pbc": ControllerType(
         build=lambda model, c: _saturated_pbc(model, c),
@@ -119,6 +143,52 @@ CONTROLLERS: dict[str, ControllerType] = {
         },
         doc="saturated PBC without velocity measurements (000 Theorem 4.3)",
         saturated=True,
+    ),
+    "variable_gain_pbc": ControllerType(
+        build=lambda model, c: _variable_gain_pbc(model, c),
+        keys={
+            "alpha": _vec(
+                "cap on alpha_i(t) (the constant alpha with alpha_schedule 'fixed'), N m"
+            ),
+            "beta": _vec("slope beta_i(0) of the saturation for small errors, 1/rad"),
+            "Kc": _spd("controller-state stiffness K_c = K_c^T > 0 (diagonal as a list)"),
+            "Rc": _spd("controller-state damping R_c = R_c^T > 0 (diagonal as a list)"),
+            "beta_min": Key(
+                "vector",
+                per_joint=True,
+                positive=True,
+                doc="slope for large errors, <= beta, 1/rad (default: beta, a constant beta)",
+            ),
+            "error_scale": Key(
+                "number_or_vector",
+                default=0.1,
+                positive=True,
+                doc="error scale e_0 of beta(z), rad",
+            ),
+            "beta_shape": Key(
+                "str", default="tanh", choices=("tanh", "gaussian"), doc="shape of beta(z)"
+            ),
+            "alpha_schedule": Key(
+                "str",
+                default="fixed",
+                choices=("fixed", "authority"),
+                doc="alpha(t) = smoothmin(alpha, tau_max - |dV/dq(q_d) + gamma| - torque_margin)",
+            ),
+            "torque_margin": Key(
+                "number_or_vector",
+                default=0.0,
+                doc="torque kept for gravity off the reference, N m",
+            ),
+            "alpha_min": Key(
+                "number_or_vector",
+                positive=True,
+                doc="floor of alpha(t), N m (default: alpha / 10)",
+            ),
+            "smoothing": Key(
+                "number", default=0.05, positive=True, doc="width of the smooth minimum, N m"
+            ),
+        },
+        doc="saturated PBC with beta(z) and alpha(t) (000 Theorem 4.3, section 6.2 future work)",
     ),
     "pbc": ControllerType(
         build=lambda model, c: PBC(
