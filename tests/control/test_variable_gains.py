@@ -20,6 +20,7 @@ from armctl.control import (
     SaturatedPBC,
     VariableGainPBC,
     canonical_momentum_error,
+    desired_canonical_momentum,
     gamma_inverse_dynamics,
 )
 from armctl.control._variable_gains import (
@@ -130,6 +131,41 @@ def test_storage_derivative_identity_and_sign(model):
     assert np.all(Hdot - w - a_term <= TOL_IDENTITY * scale)
     assert np.max(np.abs(a_term)) > 1e-6  # alpha(t) does vary: the alpha' term is exercised
     assert np.max(np.abs(w)) > 1e-6  # and so does the residual of (4.10) off the reference
+
+
+def test_rising_alpha_can_increase_the_storage(model):
+    """Where the argument breaks: on the set dH~/dx_c = 0 (no dissipation) with P~ = 0, an
+    instant with alpha' > 0 gives dH~/dt = sum alpha' F + w > 0."""
+    ctrl, ref = law(model, beta_shape="gaussian"), CircleReference()
+    b, bmin, e0 = (np.asarray(getattr(ctrl, k)) for k in ("beta", "beta_min", "error_scale"))
+    Kc = np.diag(np.asarray(ctrl.Kc))
+    rng = np.random.default_rng(6)
+    ts, es = jnp.asarray(rng.uniform(0.0, 15.0, 16)), rng.normal(scale=0.3, size=(16, 3))
+
+    @jax.jit
+    def alpha_and_q_d(t):
+        r = ref.sample(t)
+        return ctrl.alpha_at(r), r.q
+
+    alphas, q_ds = map(np.asarray, jax.vmap(alpha_and_q_d)(ts))
+    lo, hi = -alphas / Kc - 1.0, alphas / Kc + 1.0
+    for _ in range(200):  # k x + alpha tanh(g(e + x)) = 0 by bisection: s + K_c x_c = 0
+        mid = 0.5 * (lo + hi)
+        h = Kc * mid + alphas * np.tanh(_g_numpy("gaussian", b, bmin, e0, es + mid))
+        lo, hi = np.where(h > 0, lo, mid), np.where(h > 0, mid, hi)
+    x_c = 0.5 * (lo + hi)
+    q = jnp.asarray(q_ds + es)
+
+    @jax.jit
+    def momentum(t, q):  # P~ = 0
+        return jnp.linalg.solve(psi(model, q).T, desired_canonical_momentum(model, ref.sample(t)))
+
+    ys = jnp.concatenate([q, jax.vmap(momentum)(ts, q), jnp.asarray(x_c)], axis=1)
+    Hdot, a_term, diss, w = map(np.asarray, storage_terms_batch(ctrl, ref, ts, ys))
+    scale = np.abs(a_term) + np.abs(w) + 1e-12
+    assert np.all(diss <= TOL_IDENTITY * scale)
+    assert np.all(np.abs(Hdot - (a_term + w)) <= TOL_IDENTITY * scale)
+    assert np.max(Hdot) > 1e-6 and np.min(Hdot) < -1e-6
 
 
 def _field(saturation):
