@@ -76,7 +76,10 @@ def test_tune_writes_a_report_and_a_runnable_scenario(nominal, capsys):
         (["tune", "pera3-circle-pdpbc-sim", "--budget", "4"], "only the saturated PBC"),
         (["tune", "pera3-circle-sim", "--budget", "0"], "--budget"),
         (["tune", "pera3-circle-sim", "--budget", "4", "--objective", "speed"], "invalid choice"),
-        (["tune", "pera3-circle-exp", "--budget", "4"], "real-time loop"),
+        (
+            ["tune", "pera3-circle-exp", "--budget", "4", "--set", "hardware.noise=1"],
+            "encoder noise",
+        ),
     ],
 )
 def test_tune_errors_are_one_line(argv, words, capsys, tmp_path):

@@ -43,6 +43,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--mass-range", type=float, default=0.2, help="robust: mass scale 1 +- this")
     p.add_argument("--viscous-max", type=float, default=0.5,
                    help="robust: extra viscous damping up to this, N m s/rad (default 0.5)")  # fmt: skip
+    p.add_argument("--viscous-scale", type=float, default=0.0, metavar="R",
+                   help="robust: scale the plant's viscous damping by 1 +- R instead of adding "
+                   "--viscous-max (an experiment scenario's friction is an estimate)")  # fmt: skip
     p.add_argument("--out", metavar="DIR", help="results folder (default: out/tune-NAME)")
     p.add_argument(
         "--set",
@@ -80,7 +83,7 @@ def _check_args(args) -> None:
         raise InputError(f"--budget must be at least 1, got {args.budget}")
     if args.batch < 1:
         raise InputError(f"--batch must be at least 1, got {args.batch}")
-    for name in ("window", "max_error", "mass_range", "viscous_max"):
+    for name in ("window", "max_error", "mass_range", "viscous_max", "viscous_scale"):
         v = getattr(args, name)
         if not math.isfinite(v) or v < 0:
             raise InputError(f"--{name.replace('_', '-')}: must be finite and >= 0, got {v}")
@@ -162,20 +165,26 @@ def _tune(args: argparse.Namespace, cluster) -> int:
         )
     progress = _Progress(args.quiet)
     setup = build(scn)
-    check_tunable(setup, args.objective, args.batch)
+    check_tunable(setup, args.objective, args.batch, scn)
     family, family_desc = [setup.plant], [(1.0, 0.0)]
-    if args.robust > 1:
+    if args.robust > 1 and args.viscous_scale > 0:
+        from ..tuning._experiment import scaled_family
+
+        family, family_desc = scaled_family(
+            setup.plant, args.robust, args.mass_range, args.viscous_scale, args.seed
+        )
+    elif args.robust > 1:
         family, family_desc = plant_family(
             setup.plant, args.robust, args.mass_range, args.viscous_max, args.seed
         )
     (problem, secs) = progress.wait(
         "alpha bound (5.7) on the controller's model",
         lambda: problem_from_setup(
-            setup, args.objective, args.window, args.max_error, args.batch, family
+            setup, args.objective, args.window, args.max_error, args.batch, family, scn=scn
         ),
     )
     _make_out(out)
-    space = default_space(problem.alpha_max)
+    space = default_space(problem.alpha_max, problem.ranges)
     baseline = _gains_of(setup.controller)
     progress.say(
         f"{scn.name}: {args.method} search, {args.budget} candidates in batches of "
@@ -247,7 +256,10 @@ def _tune(args: argparse.Namespace, cluster) -> int:
         "alpha_bound": problem.alpha_max,
         "torque_limits": problem.torque_limits,
         "search_space_log10": {k: [space.lo[k], space.hi[k]] for k in space.lo},
-        "plants": [{"mass_scale": s, "extra_viscous": v} for s, v in family_desc],
+        "plants": [
+            {"mass_scale": s, ("viscous_scale" if args.viscous_scale > 0 else "extra_viscous"): v}
+            for s, v in family_desc
+        ],
         "evaluations": len(ev),
         "feasible": int(np.sum(ev.feasible)),
         "wall_time_s": wall,
@@ -281,16 +293,21 @@ def _tune(args: argparse.Namespace, cluster) -> int:
 
     pair = [winner, baseline] + [winner] * max(0, args.batch - 2)
     pair = pair[: max(2, args.batch)]
-    trajs = simulate_batch(
-        setup.plant,
-        _controllers(problem, pair),
-        setup.reference,
-        jnp.asarray(setup.q0),
-        jnp.asarray(setup.qd0),
-        **kw,
-    )
-    win_traj = jax.tree_util.tree_map(lambda a: a[0], trajs)
-    base_traj = jax.tree_util.tree_map(lambda a: a[1], trajs)
+    if problem.standin is not None:  # experiment: the measured runs, by the loop's stand-in
+        from ..tuning._experiment import standin_trajectories
+
+        win_traj, base_traj = standin_trajectories(problem, [winner, baseline])
+    else:
+        trajs = simulate_batch(
+            setup.plant,
+            _controllers(problem, pair),
+            setup.reference,
+            jnp.asarray(setup.q0),
+            jnp.asarray(setup.qd0),
+            **kw,
+        )
+        win_traj = jax.tree_util.tree_map(lambda a: a[0], trajs)
+        base_traj = jax.tree_util.tree_map(lambda a: a[1], trajs)
     _write_npz(out / "winner.npz", win_traj)
     written.append("winner.npz")
     record["winner_run"] = summary(win_traj)

@@ -89,19 +89,24 @@ class StandIn(eqx.Module):
         return int(self.t.shape[0])
 
 
+def check_standin(scn) -> None:
+    """Refuse, with one line, an experiment scenario the stand-in does not reproduce."""
+    where = scn.path.name if scn.path else scn.name
+    if scn.data["hardware"]["noise"]:
+        raise ScenarioError(
+            f"{where}: tune: encoder noise ([hardware] noise > 0) is not reproduced by the "
+            "batched stand-in of the loop; tune with noise = 0"
+        )
+
+
 def standin_from_experiment(scn, setup) -> StandIn:
     """The stand-in of an experiment scenario (same backend and safety layer settings)."""
     from ..control._base import reset_times
     from ..hardware._sensors import default_offset_band, startup_offset
     from ..scenario._experiment import build_backend
 
-    where = scn.path.name if scn.path else scn.name
-    hw, sim = scn.data["hardware"], scn.data["simulation"]
-    if hw["noise"]:
-        raise ScenarioError(
-            f"{where}: tune: encoder noise ([hardware] noise > 0) is not reproduced by the "
-            "batched stand-in of the loop; tune with noise = 0"
-        )
+    check_standin(scn)
+    sim = scn.data["simulation"]
     backend, safety = build_backend(scn, setup)
     # SimulatedPeraBackend.start's offset, drawn the same way from the same key
     if backend.fixed_offset is not None:
@@ -436,3 +441,41 @@ def loop_metrics(result, robot, reference, chain, window=(6.0, 20.0)) -> dict:
         "motors": list(chain.motor_names),
         "mode": result.mode,
     }
+
+
+def scaled_family(
+    plant, count: int, mass_range: float, viscous_range: float, seed: int
+) -> tuple[list, list[tuple[float, float]]]:
+    """The nominal plant and ``count - 1`` perturbed ones with mass scale in
+    ``1 +- mass_range`` and the plant's own viscous damping *scaled* by ``1 +- viscous_range``
+    (``armctl tune --viscous-scale``: the damping of an experiment scenario is an estimate,
+    docs/hardware.md); the box's four corners first, then Sobol points.  Returns the plants
+    and their (mass scale, viscous scale)."""
+    from ..errors import InputError
+    from ..scenario._build import scale_mass
+    from ..sim import Plant
+    from .search import sample_unit
+
+    if count < 1:
+        raise InputError(f"--robust must be at least 1, got {count}")
+    if not (0 <= mass_range < 1) or not (0 <= viscous_range < 1):
+        raise InputError("--mass-range and --viscous-scale must be in [0, 1)")
+    m, v = mass_range, viscous_range
+    pts = [(1.0, 1.0), (1 - m, 1 - v), (1 - m, 1 + v), (1 + m, 1 - v), (1 + m, 1 + v)]
+    if count > len(pts):
+        u = sample_unit("sobol", count - len(pts), 2, seed + 7)
+        pts += [(1 - m + 2 * m * a, 1 - v + 2 * v * b) for a, b in u]
+    n = plant.n
+    visc = np.broadcast_to(np.asarray(plant.viscous, dtype=float), (n,))
+    fam = [
+        Plant(
+            robot=plant.robot if s == 1.0 else scale_mass(plant.robot, float(s)),
+            viscous=jnp.asarray(visc * vs),
+            coulomb=jnp.broadcast_to(plant.coulomb, (n,)),
+            coulomb_velocity=plant.coulomb_velocity,
+            saturate=plant.saturate,
+            sensors=plant.sensors,
+        )
+        for s, vs in pts[:count]
+    ]
+    return fam, [(float(s), float(vs)) for s, vs in pts[:count]]

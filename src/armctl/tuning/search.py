@@ -47,6 +47,14 @@ DEFAULT_RANGES = {
     "Kc": (-3.0, 2.0),
     "Rc": (-3.0, math.log10(2.0)),
 }
+#: Experiment scenarios (the hardware plant): wider beta, K_c, R_c ranges, so that the
+#: experiment gains (5.14) (beta up to 400, K_c up to 200, R_c down to 1e-5) lie inside.
+EXPERIMENT_RANGES = {
+    "alpha": DEFAULT_RANGES["alpha"],
+    "beta": (0.0, 3.0),
+    "Kc": (-3.0, 3.0),
+    "Rc": (-5.0, math.log10(2.0)),
+}
 #: A commanded torque beyond the limit by more than this relative margin is infeasible.
 TORQUE_RTOL = 1e-9
 
@@ -173,6 +181,14 @@ class Problem:
     torque_limits: np.ndarray
     alpha_max: np.ndarray
     batch: int = 32
+    #: experiment scenarios: the batched stand-in of the real-time loop
+    #: (:class:`armctl.tuning._experiment.StandIn`); ``None`` for simulations
+    standin: Any = None
+    #: sampled-data stability: ``|1 - T_s R_c,i (alpha_i beta_i + K_c,i)|`` must stay below
+    #: this (the x_c Euler step, docs/tuning.md "Tuning against the hardware plant")
+    xc_factor_max: float | None = None
+    #: log10 ranges of the search space (``None``: :data:`DEFAULT_RANGES`)
+    ranges: dict | None = None
 
 
 def _controllers(problem: Problem, gains: list[dict[str, np.ndarray]]):
@@ -192,6 +208,10 @@ def chunk_metrics(problem: Problem, chunk: tuple[list[dict[str, np.ndarray]], in
     from ..sim import simulate_batch
 
     padded, m = chunk
+    if problem.standin is not None:  # an experiment scenario: the loop's batched stand-in
+        from ._experiment import chunk_metrics as loop_chunk
+
+        return loop_chunk(problem, chunk)
     keep = ("t1", "dt", "mode", "rate", "substeps", "solver", "save_every")
     kw = {key: v for key, v in problem.sim.items() if key in keep}
     ctrls = _controllers(problem, padded)
@@ -262,6 +282,12 @@ def score(problem, gains: list[dict[str, np.ndarray]], res: dict) -> dict:
     ok &= np.all(np.array([[np.all(g[k] > 0) for k in GAINS] for g in gains]), axis=-1)
     if problem.objective != "tracking":
         ok &= np.asarray(res["tracking"]) <= problem.max_error
+    if problem.xc_factor_max is not None:
+        from ._experiment import xc_euler_factor
+
+        Ts = 1.0 / float(problem.sim["rate"])
+        f = np.array([np.abs(xc_euler_factor(g, Ts)) for g in gains]).reshape(len(gains), -1)
+        ok &= np.all(f < problem.xc_factor_max, axis=-1)
     res["feasible"] = ok
     res["cost"] = np.where(ok, np.asarray(res[problem.objective], dtype=float), np.inf)
     return res
@@ -430,7 +456,7 @@ def plant_family(
     return fam, [(1.0, 0.0)] + [(float(s), float(v)) for s, v in pts[1:count]]
 
 
-def check_tunable(setup, objective: str, batch: int) -> None:
+def check_tunable(setup, objective: str, batch: int, scn=None) -> None:
     """Refuse, with one line, what this search cannot tune (before any work)."""
     from ..control import SaturatedPBC
 
@@ -442,11 +468,12 @@ def check_tunable(setup, objective: str, batch: int) -> None:
             f"tune: the controller is '{ctrl.law}'; only the saturated PBC "
             '(type = "saturated_pbc") is tunable'
         )
-    if setup.sim.get("mode") not in ("continuous", "sampled"):
-        raise ScenarioError(
-            "tune: the scenario runs through the real-time loop (mode 'experiment'), "
-            "which is not batchable; tune its simulated counterpart"
-        )
+    if setup.sim.get("mode") not in ("continuous", "sampled", "experiment"):
+        raise ScenarioError(f"tune: mode '{setup.sim.get('mode')}' is not tunable")
+    if setup.sim.get("mode") == "experiment" and scn is not None:
+        from ._experiment import check_standin
+
+        check_standin(scn)
     if setup.sim.get("adaptive"):
         raise ScenarioError("tune: adaptive steps are not batchable; use fixed steps")
     if batch < 1:
@@ -461,8 +488,14 @@ def problem_from_setup(
     batch: int,
     family: list | None = None,
     samples: int = 301,
+    scn=None,
 ) -> Problem:
-    """A :class:`Problem` from a built scenario; refuses laws this search cannot tune."""
+    """A :class:`Problem` from a built scenario; refuses laws this search cannot tune.
+
+    An experiment scenario (``mode = "experiment"``, needs ``scn``) is evaluated on the
+    batched stand-in of its real-time loop (:mod:`armctl.tuning._experiment`), with two
+    more constraints: alpha within both the bound (5.7) and the scenario's own alpha, and
+    the x_c Euler step inside the unit circle at the loop's rate."""
     from ..control import alpha_bound
 
     check_tunable(setup, objective, batch)
@@ -470,6 +503,17 @@ def problem_from_setup(
     span = setup.period or setup.sim["t1"]
     t = jnp.linspace(0.0, span, samples)
     bound = np.asarray(alpha_bound(ctrl.robot, setup.reference, t)["alpha"], dtype=float)
+    extra: dict[str, Any] = {}
+    if setup.sim.get("mode") == "experiment":
+        from ._experiment import backend_plant, standin_from_experiment
+
+        if scn is None:
+            raise InputError("tune: an experiment scenario needs scn= (its [hardware] table)")
+        extra["standin"] = standin_from_experiment(scn, setup)
+        family = [backend_plant(p) for p in (family or [setup.plant])]
+        bound = np.minimum(bound, np.asarray(ctrl.alpha, dtype=float))
+        extra["xc_factor_max"] = 1.0
+        extra["ranges"] = EXPERIMENT_RANGES
     return Problem(
         plants=family or [setup.plant],
         controller=ctrl,
@@ -483,4 +527,5 @@ def problem_from_setup(
         torque_limits=np.asarray(setup.plant.robot.torque_limits, dtype=float),
         alpha_max=bound,
         batch=int(batch),
+        **extra,
     )

@@ -1,0 +1,88 @@
+"""Tuning an experiment scenario on the batched stand-in of its real-time loop (issue 10).
+
+The stand-in (:mod:`armctl.tuning._experiment`) must be the loop: for gains (5.14) on
+``pera3-circle-exp`` shortened to 1 s with the circle starting at 0.5 s (so the run crosses
+a phase switch and its x_c reset), it reproduces ``run_loop`` + ``SimulatedPeraBackend``
+period by period.  Then ``armctl tune`` on the same short scenario writes a tuned.toml that
+loads and builds and is still an experiment scenario.
+"""
+
+import json
+import tomllib
+
+import numpy as np
+import pytest
+
+from armctl.cli.main import main
+from armctl.scenario import build, load_scenario
+from armctl.scenario._experiment import run_experiment
+from armctl.sim import stack
+from armctl.tuning._experiment import run_standin, standin_from_experiment, xc_euler_factor
+
+#: 1 s, the circle from 0.5 s: 200 periods, one phase switch (x_c reset) at period 100.
+SHORT = ["simulation.duration=1.0", "reference.phases.2.start=0.5"]
+#: Measured angles: quantised encoder counts of the same true state, so equal; this
+#: tolerance (far below one count, about 8e-6 rad) only allows for round-off.
+ANGLE_ATOL = 1e-9
+#: Commanded counts are real numbers (the chain's polynomials): equal up to round-off of
+#: the same arithmetic compiled in a different program (observed: 5e-12 counts).
+COUNTS_ATOL = 1e-6
+#: Controller torques and x_c, the same.
+TORQUE_ATOL = 1e-9
+
+
+@pytest.fixture(scope="module")
+def short():
+    scn = load_scenario("pera3-circle-exp", SHORT)
+    return scn, build(scn)
+
+
+def test_standin_reproduces_the_loop_across_a_phase_switch(short):
+    scn, setup = short
+    res, backend = run_experiment(scn, setup)
+    assert res.mode == "run" and not res.faults and res.t.size == 200
+    si = standin_from_experiment(scn, setup)
+    np.testing.assert_array_equal(si.encoder_offset, backend.offset)  # same start-up draw
+    assert np.flatnonzero(si.resets).tolist() == [100]
+    c = setup.controller
+    other = type(c)(robot=c.robot, alpha=c.alpha * 0.5, beta=c.beta, Kc=c.Kc, Rc=c.Rc)
+    out = run_standin(si, stack([c, other]))
+    assert not out["fault"].any()
+    # the measured arm angles are the same quantised readings, period by period
+    np.testing.assert_allclose(out["q_arm"][0], res.q_arm, rtol=0, atol=ANGLE_ATOL)
+    np.testing.assert_allclose(out["q"][0], res.q, rtol=0, atol=ANGLE_ATOL)
+    np.testing.assert_allclose(out["counts"][0], res.counts, rtol=0, atol=COUNTS_ATOL)
+    np.testing.assert_allclose(out["u"][0], res.u, rtol=0, atol=TORQUE_ATOL)
+    np.testing.assert_allclose(out["x_c"][0], res.x_c, rtol=0, atol=TORQUE_ATOL)
+    # the encoder counts are integers and the true end state is the backend's
+    assert np.array_equal(out["encoder_counts"], np.round(out["encoder_counts"]))
+    # the second member is another run (batching does not mix members)
+    assert np.max(np.abs(out["u"][1] - out["u"][0])) > 0.1
+
+
+@pytest.mark.long  # about 40 s of CPU (its own compiles: alpha bound, stand-in, linearisation)
+def test_tune_an_experiment_scenario_writes_a_runnable_scenario(short, tmp_path):
+    out = tmp_path / "t"
+    argv = ["tune", "pera3-circle-exp", "--budget", "2", "--batch", "2", "--window", "0.6"]
+    for s in SHORT:
+        argv += ["--set", s]
+    assert main([*argv, "--no-plots", "-q", "--out", str(out)]) == 0
+    rec = json.loads((out / "tuning.json").read_text())
+    # alpha within the bound (5.7) and within (5.14)'s own alpha, both
+    bound = np.asarray(rec["alpha_bound"])
+    assert np.all(bound <= np.array([11.0, 2.0, 6.0]))
+    assert np.all(np.asarray(rec["tuned_gains"]["alpha"]) <= bound)
+    # (5.14) itself is infeasible here: alpha_2 = 2 above the bound, q3's x_c step -1.07
+    assert rec["baseline"]["feasible"] is False
+    Ts = 1.0 / 200.0
+    base = {k: np.asarray(v) for k, v in rec["baseline"]["gains"].items()}
+    assert xc_euler_factor(base, Ts)[2] < -1.0
+    tuned = {k: np.asarray(v) for k, v in rec["tuned_gains"].items()}
+    assert np.all(np.abs(xc_euler_factor(tuned, Ts)) < 1.0)
+    text = (out / "tuned.toml").read_text()
+    data = tomllib.loads(text)
+    assert data["simulation"]["mode"] == "experiment"
+    setup = build(load_scenario(str(out / "tuned.toml")))
+    np.testing.assert_allclose(
+        np.asarray(setup.controller.alpha), rec["tuned_gains"]["alpha"], rtol=0, atol=0
+    )
