@@ -25,6 +25,7 @@ chunks finished before it in ``done``).  An :class:`~armctl.errors.ArmctlError` 
 
 import logging
 import socket
+import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
 from urllib.parse import urlsplit
@@ -120,12 +121,12 @@ class Cluster:
     def __enter__(self) -> "Cluster":
         if self.address is None:
             return self
+        if self.address != "local":
+            _check_answers(self.address)
         ray = _import_ray()
         if ray.is_initialized():  # this process is connected already: use that, leave it open
             self._ray, self._owned = ray, False
             return self
-        if self.address != "local":
-            _check_answers(self.address)
         kw: dict[str, Any] = {
             "include_dashboard": False,
             "log_to_driver": False,
@@ -134,7 +135,9 @@ class Cluster:
         if self.address == "local":
             kw["num_cpus"] = self.num_cpus
         try:
-            ray.init(address=self.address, **kw)
+            with warnings.catch_warnings():  # Ray starts its processes by fork + exec
+                warnings.filterwarnings("ignore", message="os.fork", category=RuntimeWarning)
+                ray.init(address=self.address, **kw)
         except Exception as err:  # Ray raises ConnectionError, RuntimeError, ...
             msg = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
             raise ClusterError(f"--cluster {self.address}: cannot connect: {msg}") from None
