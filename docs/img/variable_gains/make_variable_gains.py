@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from armctl.analysis import overshoot, settle_time  # noqa: E402
 from armctl.scenario import build, load_scenario  # noqa: E402
 from armctl.sim import simulate  # noqa: E402
 
@@ -51,6 +52,8 @@ def metrics(tr, limits) -> dict:
         "rms_error_rad": float(np.sqrt(np.mean(e[w] ** 2))),
         "transient_max_error_rad": np.abs(e[~w]).max(axis=0).tolist(),
         "transient_rms_error_rad": float(np.sqrt(np.mean(e[~w] ** 2))),
+        "settle_time_s": float(settle_time(tr)),
+        "overshoot_rad": np.asarray(overshoot(tr)).tolist(),
         "max_torque_Nm": np.abs(u).max(axis=0).tolist(),
         "max_torque_over_limit": (np.abs(u).max(axis=0) / limits).tolist(),
         "max_du_Nm_per_s": np.abs(du).max(axis=0).tolist(),
