@@ -6,6 +6,7 @@ The saturated law (4.42) commands ``u = dV/dq(q) + gamma - alpha tanh(beta z)``;
     alpha_i <= u_max,i - max_q |dV/dq_i(q)| - max_t |gamma_i(t)|.
 """
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -23,6 +24,28 @@ STEP = 0.05
 ASCENT_STEPS = 2000
 
 
+@eqx.filter_jit
+def _gravity_abs(robot: AbstractRobot, qs):
+    """|dV/dq(q)| at each row of qs."""
+    return jnp.abs(jax.vmap(lambda q: gravity_torque(robot, q))(qs))
+
+
+@eqx.filter_jit
+def _ascend(robot: AbstractRobot, starts, lo, hi):
+    """Projected gradient ascent of |dV/dq_i| from starts[i] (8 states per joint i), all
+    joints at once; returns the largest value reached for each joint."""
+
+    def joint(i, start):
+        def f(q):
+            return jnp.abs(gravity_torque(robot, q)[i])
+
+        step = jax.vmap(lambda q: jnp.clip(q + STEP * jax.grad(f)(q), lo, hi))
+        q = jax.lax.fori_loop(0, ASCENT_STEPS, lambda _, q: step(q), start)
+        return jnp.max(jax.vmap(f)(q))
+
+    return jax.vmap(joint)(jnp.arange(starts.shape[0]), starts)
+
+
 def gravity_bound(robot: AbstractRobot, samples: int = 20000, seed: int = 0) -> np.ndarray:
     """max over the joint-limit box of |dV/dq_i|, per joint, N m.
 
@@ -30,6 +53,8 @@ def gravity_bound(robot: AbstractRobot, samples: int = 20000, seed: int = 0) -> 
     of each joint (the maximum of a trigonometric potential often sits on a
     face or corner of the box, which the projection reaches exactly).  The result
     is the largest value found, so it can only fall short of the true maximum.
+    The two steps are compiled once per robot structure (the robot's numbers are
+    arguments, so the persistent compilation cache serves every robot of that shape).
     """
     lo, hi = np.asarray(robot.joint_limits, dtype=float).T
     lo, hi = np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
@@ -40,23 +65,14 @@ def gravity_bound(robot: AbstractRobot, samples: int = 20000, seed: int = 0) -> 
         .T
     )
     qs = np.concatenate([rng.uniform(lo, hi, size=(samples, len(lo))), corners])
-    N = jax.jit(jax.vmap(lambda q: gravity_torque(robot, q)))
-    vals = np.abs(np.asarray(N(jnp.asarray(qs))))
+    vals = np.asarray(_gravity_abs(robot, jnp.asarray(qs)))
     best = vals.max(axis=0)
-    lo_j, hi_j = jnp.asarray(lo), jnp.asarray(hi)
-    for i in range(len(lo)):
-        start = qs[np.argsort(vals[:, i])[-8:]]
+    starts = np.stack([qs[np.argsort(vals[:, i])[-8:]] for i in range(len(lo))])
+    ascended = np.asarray(_ascend(robot, jnp.asarray(starts), jnp.asarray(lo), jnp.asarray(hi)))
+    return np.maximum(best, ascended)
 
-        def f(q, i=i):
-            return jnp.abs(gravity_torque(robot, q)[i])
 
-        def ascend(q, f=f):
-            step = jax.vmap(lambda q: jnp.clip(q + STEP * jax.grad(f)(q), lo_j, hi_j))
-            q = jax.lax.fori_loop(0, ASCENT_STEPS, lambda _, q: step(q), q)
-            return jnp.max(jax.vmap(f)(q))
-
-        best[i] = max(best[i], float(jax.jit(ascend)(jnp.asarray(start))))
-    return best
+_gamma_bound_jit = eqx.filter_jit(gamma_bound)
 
 
 def alpha_bound(
@@ -68,5 +84,5 @@ def alpha_bound(
     """The alpha bound and its two ingredients: ``{"alpha", "gravity", "gamma"}``."""
     u_max = np.asarray(robot.torque_limits if torque_limits is None else torque_limits)
     grav = gravity_bound(robot)
-    gam = np.asarray(gamma_bound(robot, reference, t))
+    gam = np.asarray(_gamma_bound_jit(robot, reference, jnp.asarray(t, dtype=float)))
     return {"alpha": u_max - grav - gam, "gravity": grav, "gamma": gam}

@@ -22,6 +22,48 @@ def stack(modules: Sequence[eqx.Module]) -> eqx.Module:
     return eqx.combine(stacked, static)
 
 
+def _batch_size(args, axes) -> int:
+    for a, ax in zip(args, axes):
+        if ax is not None:
+            return int(jax.tree_util.tree_leaves(eqx.filter(a, eqx.is_array))[0].shape[0])
+    raise InputError("simulate_batch: nothing to batch over")
+
+
+def _shard(args, axes, size: int):
+    """Spread the batch over the JAX CPU devices (one per core where the process was
+    started with ``--xla_force_host_platform_device_count``; ``armctl`` does so): the
+    batched leaves are padded to a multiple of the device count by repeating the last
+    member, and placed along a one-axis mesh, so that XLA splits the vmapped run between
+    the devices.  Members are independent, so each one's result is the same as unsharded.
+    With one device (or a batch smaller than two per device) nothing changes."""
+    devices = jax.devices()
+    nd = len(devices)
+    if nd < 2 or size < 2 * nd:
+        return args, size
+    padded = -(-size // nd) * nd
+    sharding = jax.sharding.NamedSharding(
+        jax.sharding.Mesh(np.array(devices), ("batch",)), jax.sharding.PartitionSpec("batch")
+    )
+
+    def place(a):
+        if padded != size:
+            a = jnp.concatenate([a, jnp.repeat(a[-1:], padded - size, axis=0)])
+        return jax.device_put(a, sharding)
+
+    out = []
+    for a, ax in zip(args, axes):
+        if ax is None:
+            out.append(a)
+            continue
+        arrays, static = eqx.partition(a, eqx.is_array)
+        out.append(eqx.combine(jax.tree_util.tree_map(place, arrays), static))
+    return tuple(out), padded
+
+
+def _run_batch(one, axes, *args):
+    return eqx.filter_vmap(one, in_axes=axes)(*args)
+
+
 def simulate_batch(
     plant,
     controllers,
@@ -70,9 +112,15 @@ def simulate_batch(
     x_c0 = sample.init()
 
     def one(ctrl, q, qd):
-        return _simulate_core(plant, ctrl, reference, q, qd, x_c0, cfg)
+        return _simulate_core(plant, ctrl, reference, q, qd, x_c0, cfg, unrolled=True)
 
-    out = eqx.filter_vmap(one, in_axes=(c_axis, q_axis, q_axis))(controllers, q0, qd0)
+    args = (controllers, q0, qd0)
+    axes = (c_axis, q_axis, q_axis)
+    size = _batch_size(args, axes)
+    args, padded = _shard(args, axes, size)
+    out = _run_batch(one, axes, *args)
+    if padded != size:
+        out = {k: v[:size] for k, v in out.items()}
     q, qd = np.asarray(out["q"]), np.asarray(out["qd"])
     lo, hi = np.asarray(plant.robot.joint_limits).T
     bad = ~np.isfinite(q).all(-1) | ~np.isfinite(qd).all(-1) | ((q < lo - 1) | (q > hi + 1)).any(-1)

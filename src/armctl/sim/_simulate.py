@@ -15,6 +15,7 @@ per model structure and cached across calls.  Phase switches of the reference
 (``reference.reset_times``) reset x_c to 0 (000 section 5.3.2).
 """
 
+import functools
 from typing import Literal
 
 import diffrax
@@ -94,6 +95,107 @@ def fixed_step_scan(
     return y, ys
 
 
+def explicit_tableau(solver) -> diffrax.ButcherTableau | None:
+    """The Butcher tableau of an explicit Runge-Kutta solver, or ``None`` (e.g. Euler)."""
+    if isinstance(solver, diffrax.AbstractERK) and isinstance(
+        solver.tableau, diffrax.ButcherTableau
+    ):
+        return solver.tableau
+    return None
+
+
+def fixed_step_scan_aux(f, solver, t0: float, dt: float, nsteps: int, y0, save_every: int = 1):
+    """:func:`fixed_step_scan` of ``dy/dt = f(t, y)[0]`` that also returns ``f(t, y)[1]``
+    (e.g. the controller's torque) at every saved state, from the solver's own first stage.
+
+    The auxiliary values ride along as extra state components whose derivative they are
+    (their integral is discarded); the step's first stage k_1 = dt f(t, y) then holds
+    dt aux at the step's start, so aux = k_1 / dt (to one rounding) at no extra evaluation.
+    The other components are integrated exactly as by :func:`fixed_step_scan`.  Only for
+    explicit Runge-Kutta solvers (:func:`explicit_tableau` not ``None``).
+
+    Returns ``(y_end, ys, aux)``: the state after the last step, the states after every
+    ``save_every``-th step, and aux at the start of every block of ``save_every`` steps
+    (leading axis ``nsteps // save_every`` for both).
+    """
+    aux_shape = jax.eval_shape(lambda: f(t0, y0)[1])
+    acc0 = jax.tree_util.tree_map(lambda s: jnp.zeros(s.shape, s.dtype), aux_shape)
+
+    def rhs(t, ya, args):
+        return f(t, ya[0])
+
+    term = diffrax.ODETerm(rhs)
+    state = solver.init(term, t0, t0 + dt, (y0, acc0), None)
+
+    def one(carry, k):
+        ya, st = carry
+        t = t0 + k * dt
+        ya1, _, dense, st1, _ = solver.step(term, t, t + dt, ya, None, st, made_jump=False)
+        aux = jax.tree_util.tree_map(lambda kk: kk[0] / dt, dense["k"][1])
+        return (ya1, st1), aux
+
+    def block(carry, j):
+        ks = j * save_every + jnp.arange(save_every, dtype=float)
+        carry, auxs = jax.lax.scan(one, carry, ks)
+        return carry, (carry[0][0], jax.tree_util.tree_map(lambda a: a[0], auxs))
+
+    nblocks = nsteps // save_every
+    ((y, _), _), (ys, aux) = jax.lax.scan(
+        block, ((y0, acc0), state), jnp.arange(nblocks, dtype=float)
+    )
+    return y, ys, aux
+
+
+def _tree_axpy(y, coeffs, ks):
+    """y + sum_j coeffs[j] * ks[j] over the leaves of a pytree (zero coefficients skipped)."""
+    terms = [(float(a), k) for a, k in zip(coeffs, ks) if a != 0.0]
+
+    def leaf(y_, *k_):
+        out = y_
+        for (a, _), kj in zip(terms, k_):
+            out = out + a * kj
+        return out
+
+    return jax.tree_util.tree_map(leaf, y, *[k for _, k in terms])
+
+
+def unrolled_step_scan_aux(f, solver, t0: float, dt: float, nsteps: int, y0, save_every: int = 1):
+    """:func:`fixed_step_scan_aux` with the Runge-Kutta stages written out in the trace
+    (k_i = dt f(t + c_i dt, y + sum_j a_ij k_j), y1 = y + sum_j b_j k_j from the solver's
+    tableau; first-same-as-last tableaus carry the last stage into the next step, as
+    diffrax does).  Same method, same results to round-off.
+
+    Used for batched runs: under ``vmap`` diffrax's stage loop (a while-loop over stage
+    buffers) costs about 1.5x this per run on XLA:CPU, while for a single run it is the
+    other way round (the unrolled step is about 3x slower there), so ``simulate`` keeps
+    diffrax's ``step``.
+    """
+    tableau = solver.tableau
+    fsal = bool(tableau.fsal)
+
+    def one(carry, k):
+        y, fa = carry
+        t = t0 + k * dt
+        f0, aux0 = fa if fsal else f(t, y)
+        ks = [jax.tree_util.tree_map(lambda v: dt * v, f0)]
+        last = (f0, aux0)
+        for c, a_row in zip(tableau.c, tableau.a_lower):
+            fi, ai = f(t + float(c) * dt, _tree_axpy(y, a_row, ks))
+            ks.append(jax.tree_util.tree_map(lambda v: dt * v, fi))
+            last = (fi, ai)
+        y1 = _tree_axpy(y, tableau.b_sol, ks)
+        return (y1, last if fsal else fa), aux0
+
+    def block(carry, j):
+        ks = j * save_every + jnp.arange(save_every, dtype=float)
+        carry, auxs = jax.lax.scan(one, carry, ks)
+        return carry, (carry[0], jax.tree_util.tree_map(lambda a: a[0], auxs))
+
+    nblocks = nsteps // save_every
+    (y, _), (ys, aux) = jax.lax.scan(block, (y0, f(t0, y0)), jnp.arange(nblocks, dtype=float))
+    return y, ys, aux
+
+
 def _reference_sample(reference, t):
     return None if reference is None else reference.sample(t)
 
@@ -108,18 +210,24 @@ def _segments(t1: float, resets: tuple[float, ...]) -> list[tuple[float, float]]
     return list(zip(edges[:-1], edges[1:]))
 
 
-def _run_continuous(plant, controller, reference, y0, cfg: SimConfig):
+def _run_continuous(plant, controller, reference, y0, cfg: SimConfig, unrolled: bool = False):
+    """(t, q, p, x_c, u, qd) at the saved times; u and qd are ``None`` where the solver's
+    stages are not available (adaptive steps, Euler): :func:`_fill_u_qd` evaluates them."""
     solver = get_solver(cfg.solver)
+    tableau = None if cfg.adaptive else explicit_tableau(solver)
     if cfg.adaptive:
         ctrl = diffrax.PIDController(rtol=cfg.rtol, atol=cfg.atol, dtmax=cfg.dt)
     else:
         ctrl = diffrax.ConstantStepSize()
 
-    def rhs(t, y, args):
+    def rhs_aux(t, y):
         q, p, x_c = y
         u, x_c_dot = _control(plant, controller, reference, t, q, p, x_c)
         qd, pdot = plant.dynamics(q, p, u)
-        return qd, pdot, x_c_dot
+        return (qd, pdot, x_c_dot), (u, qd)
+
+    def rhs(t, y, args):
+        return rhs_aux(t, y)[0]
 
     term = diffrax.ODETerm(rhs)
     save_dt = cfg.dt * cfg.save_every
@@ -141,13 +249,25 @@ def _run_continuous(plant, controller, reference, y0, cfg: SimConfig):
                     f"phase [{a}, {b}] s is not a whole number of {cfg.save_every} x {cfg.dt} s "
                     "steps; choose dt (and save_every) that divide every phase"
                 )
-            y_end, ys = fixed_step_scan(
-                term, solver, a, cfg.dt, nsteps, y, save_every=cfg.save_every
-            )
+            if tableau is None:
+                y_end, ys = fixed_step_scan(
+                    term, solver, a, cfg.dt, nsteps, y, save_every=cfg.save_every
+                )
+                aux = None
+            else:
+                scan_aux = unrolled_step_scan_aux if unrolled else fixed_step_scan_aux
+                y_end, ys, aux = scan_aux(
+                    rhs_aux, solver, a, cfg.dt, nsteps, y, save_every=cfg.save_every
+                )
             qs, ps, xs = (jnp.concatenate([y[i][None], ys[i]]) for i in range(3))
             if not last:
                 qs, ps, xs = qs[:-1], ps[:-1], xs[:-1]
-            outs.append((jnp.asarray(ts), qs, ps, xs))
+            elif aux is not None:  # the controller at the final state (no step follows it)
+                _, aux_end = rhs_aux(float(b), y_end)
+                aux = jax.tree_util.tree_map(
+                    lambda a_, e: jnp.concatenate([a_, e[None]]), aux, aux_end
+                )
+            outs.append((jnp.asarray(ts), qs, ps, xs, aux))
             y = y_end
             continue
         sol = diffrax.diffeqsolve(
@@ -163,16 +283,21 @@ def _run_continuous(plant, controller, reference, y0, cfg: SimConfig):
             throw=False,
         )
         qs, ps, xs = sol.ys
-        outs.append((jnp.asarray(ts), qs[:-1], ps[:-1], xs[:-1]))
+        outs.append((jnp.asarray(ts), qs[:-1], ps[:-1], xs[:-1], None))
         y = (qs[-1], ps[-1], xs[-1])
     t = jnp.concatenate([o[0] for o in outs])
     q = jnp.concatenate([o[1] for o in outs])
     p = jnp.concatenate([o[2] for o in outs])
     x = jnp.concatenate([o[3] for o in outs])
-    return t, q, p, x, None
+    auxs = [o[4] for o in outs]
+    if any(a_ is None for a_ in auxs):
+        return t, q, p, x, None, None
+    u = jnp.concatenate([a_[0] for a_ in auxs if a_ is not None])
+    qd = jnp.concatenate([a_[1] for a_ in auxs if a_ is not None])
+    return t, q, p, x, u, qd
 
 
-def _run_sampled(plant, controller, reference, y0, cfg: SimConfig):
+def _run_sampled(plant, controller, reference, y0, cfg: SimConfig, unrolled: bool = False):
     Ts = 1.0 / cfg.rate
     K = int(round(cfg.t1 / Ts))
     resets = np.zeros(K + 1, dtype=bool)
@@ -181,6 +306,7 @@ def _run_sampled(plant, controller, reference, y0, cfg: SimConfig):
         if 0 < k <= K:
             resets[k] = True
     solver = get_solver(cfg.solver)
+    tableau = explicit_tableau(solver)
     h = Ts / cfg.substeps
 
     def plant_rhs(t, y, u):
@@ -195,33 +321,71 @@ def _run_sampled(plant, controller, reference, y0, cfg: SimConfig):
         t = k * Ts
         x_c = jnp.where(reset, jnp.zeros_like(x_c), x_c)
         u, x_c_dot = _control(plant, controller, reference, t, q, p, x_c)
-        (q1, p1), _ = fixed_step_scan(term, solver, t, h, cfg.substeps, (q, p), args=u)
-        return (q1, p1, x_c + Ts * x_c_dot), (q, p, x_c, u)
+        if tableau is None:
+            (q1, p1), _ = fixed_step_scan(term, solver, t, h, cfg.substeps, (q, p), args=u)
+            qd = plant.velocity(q, p)
+        else:
+
+            def f(t_, y_):
+                qd_, pdot_ = plant.dynamics(y_[0], y_[1], u)
+                return (qd_, pdot_), qd_
+
+            scan_aux = unrolled_step_scan_aux if unrolled else fixed_step_scan_aux
+            (q1, p1), _, qds = scan_aux(f, solver, t, h, cfg.substeps, (q, p))
+            qd = qds[0]
+        return (q1, p1, x_c + Ts * x_c_dot), (q, p, x_c, u, qd)
 
     ks = jnp.arange(K + 1, dtype=float)
-    _, (q, p, x, u) = jax.lax.scan(step, y0, (ks, jnp.asarray(resets)))
+    _, (q, p, x, u, qd) = jax.lax.scan(step, y0, (ks, jnp.asarray(resets)))
     t = ks * Ts
     sl = slice(None, None, cfg.save_every)
-    return t[sl], q[sl], p[sl], x[sl], u[sl]
+    return t[sl], q[sl], p[sl], x[sl], u[sl], qd[sl]
 
 
-def _post(plant, controller, reference, t, q, p, x, u_held, cfg):
-    """Everything a Trajectory holds, evaluated along the saved states (vmapped)."""
+def _fill_u_qd(plant, controller, reference, t, q, p, x, u, qd):
+    """u (the controller at each saved state) and qd where the run did not keep them."""
+    if u is None:
+        u = jax.vmap(
+            lambda t_, q_, p_, x_: _control(plant, controller, reference, t_, q_, p_, x_)[0]
+        )(t, q, p, x)
+    if qd is None:
+        qd = jax.vmap(plant.velocity)(q, p)
+    return u, qd
+
+
+def _states(plant, controller, reference, q0, qd0, x_c0, cfg: SimConfig, unrolled: bool = False):
+    """The run itself: t, q, qd, p, u, u_applied, x_c and power at the saved samples."""
+    p0 = plant.robot.mass_matrix(q0) @ qd0
+    y0 = (q0, p0, x_c0)
+    run = _run_continuous if cfg.mode == "continuous" else _run_sampled
+    t, q, p, x, u, qd = run(plant, controller, reference, y0, cfg, unrolled)
+    u, qd = _fill_u_qd(plant, controller, reference, t, q, p, x, u, qd)
+    u_applied = jax.vmap(plant.applied_torque)(u)
+    return dict(
+        t=t,
+        q=q,
+        qd=qd,
+        p=p,
+        u=u,
+        u_applied=u_applied,
+        x_c=x,
+        power=jnp.sum(qd * u_applied, axis=-1),
+    )
+
+
+def _derived(plant, controller, reference, t, q, qd, p, x):
+    """The quantities a Trajectory derives from the saved states (vmapped over samples):
+    P, the reference, the end-effector pose, H, the Lyapunov function, the work checks."""
     robot = plant.robot
 
-    def at(t, q, p, x):
-        u, _ = _control(plant, controller, reference, t, q, p, x)
+    def at(t, q, qd, p, x):
         ref = _reference_sample(reference, t)
-        qd = plant.velocity(q, p)
         nan = jnp.full_like(q, jnp.nan)
         qr, qdr, qddr = (ref.q, ref.qd, ref.qdd) if ref is not None else (nan, nan, nan)
-        lyap = controller.lyapunov(q, p, ref, x)
         checks = getattr(controller, "work_terms", None)
         terms = list(checks(t, q, qd, ref, x)) if checks is not None else []
         work = jnp.stack([qd @ tau for tau in terms]) if terms else jnp.zeros((0,))
         return dict(
-            u=u,
-            qd=qd,
             P=ph.psi(robot, q).T @ p,
             q_ref=qr,
             qd_ref=qdr,
@@ -229,41 +393,27 @@ def _post(plant, controller, reference, t, q, p, x, u_held, cfg):
             ee=end_effector_position(robot, q),
             ee_rotation=end_effector_rotation(robot, q),
             energy=ph.hamiltonian(robot, q, p),
-            lyapunov=lyap,
-            work=work,
+            lyapunov=controller.lyapunov(q, p, ref, x),
+            work_checks=work,
         )
 
-    out = jax.vmap(at)(t, q, p, x)
-    u = out["u"] if u_held is None else u_held
-    u_applied = jax.vmap(plant.applied_torque)(u)
-    return dict(
-        t=t,
-        q=q,
-        qd=out["qd"],
-        p=p,
-        P=out["P"],
-        u=u,
-        u_applied=u_applied,
-        x_c=x,
-        q_ref=out["q_ref"],
-        qd_ref=out["qd_ref"],
-        qdd_ref=out["qdd_ref"],
-        ee=out["ee"],
-        ee_rotation=out["ee_rotation"],
-        energy=out["energy"],
-        lyapunov=out["lyapunov"],
-        power=jnp.sum(out["qd"] * u_applied, axis=-1),
-        work_checks=out["work"],
-    )
+    return jax.vmap(at)(t, q, qd, p, x)
+
+
+_states_jit = eqx.filter_jit(_states)
+_derived_jit = eqx.filter_jit(_derived)
 
 
 @eqx.filter_jit
-def _simulate_core(plant, controller, reference, q0, qd0, x_c0, cfg: SimConfig):
-    p0 = plant.robot.mass_matrix(q0) @ qd0
-    y0 = (q0, p0, x_c0)
-    run = _run_continuous if cfg.mode == "continuous" else _run_sampled
-    t, q, p, x, u = run(plant, controller, reference, y0, cfg)
-    return _post(plant, controller, reference, t, q, p, x, u, cfg)
+def _simulate_core(
+    plant, controller, reference, q0, qd0, x_c0, cfg: SimConfig, unrolled: bool = False
+):
+    """Everything a Trajectory holds (the states and their derived quantities), one trace."""
+    out = _states(plant, controller, reference, q0, qd0, x_c0, cfg, unrolled)
+    der = _derived(
+        plant, controller, reference, out["t"], out["q"], out["qd"], out["p"], out["x_c"]
+    )
+    return {**out, **der}
 
 
 def _first_bad(robot, q, qd, margin: float) -> int | None:
@@ -344,7 +494,7 @@ def simulate(
         save_every=int(save_every),
         divergence_margin=float(divergence_margin),
     )
-    out = _simulate_core(plant, controller, reference, q0, qd0, x_c0, cfg)
+    out = _states_jit(plant, controller, reference, q0, qd0, x_c0, cfg)
     bad = (
         _first_bad(plant.robot, out["q"], out["qd"], divergence_margin)
         if check_divergence
@@ -356,6 +506,7 @@ def simulate(
         robot=plant.robot.name,
         law=controller.law,
         mode=mode,
+        derive=functools.partial(_derived_jit, plant, controller, reference),
     )
     if bad is not None:
         partial = traj.slice(max(bad, 1))
