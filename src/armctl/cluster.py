@@ -23,10 +23,12 @@ chunks finished before it in ``done``).  An :class:`~armctl.errors.ArmctlError` 
 ``fn`` in a worker is raised here as it would be locally.
 """
 
+import hashlib
 import logging
 import socket
 import warnings
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
 
@@ -79,15 +81,30 @@ def _check_answers(address: str) -> None:
         ) from None
 
 
-def _call(version: str, fn: Callable, shared: Any, chunk: Any) -> Any:
-    """What a worker runs: check it computes as this process does, then ``fn``."""
+def _fingerprint() -> str:
+    """A hash of armctl's sources and data files (``*.py``, ``*.toml``) as found now."""
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for f in sorted([*root.rglob("*.py"), *root.rglob("*.toml")]):
+        h.update(f.relative_to(root).as_posix().encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+#: armctl's sources when this process imported this module (a worker's are compared).
+SOURCES = _fingerprint()
+
+
+def _call(sources: str, fn: Callable, shared: Any, chunk: Any) -> Any:
+    """What a worker runs: check it computes as the driver does, then ``fn``."""
     import armctl
 
     armctl.check_float64()
-    if armctl.__version__ != version:
+    if sources != SOURCES:
         raise ClusterError(
-            f"a cluster worker has armctl {armctl.__version__}, this machine {version}: "
-            "results would not be identical"
+            f"a cluster worker runs other armctl sources than this machine (armctl "
+            f"{armctl.__version__}; sources {SOURCES} there, {sources} here): results would "
+            "not be identical; install the same armctl on every node"
         )
     return fn(shared, chunk)
 
@@ -155,15 +172,13 @@ class Cluster:
             if self.remote:
                 raise ClusterError("the cluster is not open (use 'with Cluster(...)')")
             return [Pending(self, i, thunk=lambda c=c: fn(shared, c)) for i, c in enumerate(chunks)]
-        from . import __version__
-
         ray = self._ray
         task = ray.remote(num_cpus=1, max_retries=0)(_call)
         try:
             ref = ray.put(shared)
             fn_ref = ray.put(fn)
             return [
-                Pending(self, i, ref=task.remote(__version__, fn_ref, ref, c))
+                Pending(self, i, ref=task.remote(SOURCES, fn_ref, ref, c))
                 for i, c in enumerate(chunks)
             ]
         except Exception as err:
