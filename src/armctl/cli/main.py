@@ -35,8 +35,33 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _cpu_devices() -> None:
+    """One JAX CPU device per core (at most 8; ``ARMCTL_CPU_DEVICES=N`` sets N), so that
+    ``simulate_batch`` can split a batch between the cores (XLA:CPU runs one computation
+    on one core).  Only for the ``armctl`` process itself, before JAX starts its backend;
+    single runs are unaffected (they run on the first device)."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        cores = os.cpu_count() or 1
+    try:
+        n = int(os.environ.get("ARMCTL_CPU_DEVICES", min(cores, 8)))
+    except ValueError:
+        n = 1
+    if n < 2:
+        return
+    import jax
+
+    try:
+        jax.config.update("jax_num_cpu_devices", n)
+    except Exception:  # noqa: BLE001 - the backend already started (armctl used as a library)
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "3")
+    if argv is None:  # the console script, not a call from Python (tests, notebooks)
+        _cpu_devices()
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

@@ -280,6 +280,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     written = list(RESULT_FILES)
     if extra and (out / "path.png").exists():
         written.append("path.png")
+    if diverged is None:  # the numbers first: the figures take longer than the run
+        print(metrics_table(metrics, scn.robot.n, f"{scn.name}: {d['description']}"), flush=True)
     if not args.no_plots and len(traj) >= 2:
         from ..plotting import write_figures
 
@@ -289,7 +291,6 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise SimulationDiverged(
             f"{scn.name}: {diverged}; partial results written to {out}", partial=traj
         )
-    print(metrics_table(metrics, scn.robot.n, f"{scn.name}: {d['description']}"))
     print(f"wrote {out}/: {', '.join(written)}")
     return 0
 

@@ -7,6 +7,8 @@ tests and on machines without a display.
 
 from pathlib import Path
 
+import equinox as eqx
+import jax
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
@@ -143,17 +145,31 @@ def plot_inputs(
     return _save(fig, path)
 
 
+@eqx.filter_jit
+def _frames(robot, q):
+    """(link frames, tool frame) at q, compiled (robots are pytrees: one compilation serves
+    every robot of a structure, and the persistent cache keeps it between processes)."""
+    return robot.link_frames(q), robot.tool_frame(q)
+
+
 def arm_points(robot, q) -> np.ndarray:
     """The arm as a polyline: the base, every joint frame's origin, the end effector (k, 3)."""
     import jax.numpy as jnp
 
-    frames = np.asarray(robot.link_frames(jnp.asarray(q, dtype=float)))
-    tool = np.asarray(robot.tool_frame(jnp.asarray(q, dtype=float)))
+    frames, tool = (np.asarray(a) for a in _frames(robot, jnp.asarray(q, dtype=float)))
     base = np.asarray(getattr(robot, "base", np.eye(4)))
     pts = np.vstack([base[:3, 3], frames[:, :3, 3], tool[:3, 3]])
     keep = np.ones(len(pts), dtype=bool)
     keep[1:] = np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9
     return pts[keep]
+
+
+@eqx.filter_jit
+def _ee_path(robot, qs):
+    """End-effector positions along qs (k, n) -> (k, 3), one compiled vmapped call."""
+    from ..robots import end_effector_position
+
+    return jax.vmap(lambda q: end_effector_position(robot, q))(qs)
 
 
 def plot_arm(
@@ -170,7 +186,6 @@ def plot_arm(
     simulated one.  ``instants`` default to 0 s, 0.1 s (the start-up transient)
     and T/3, 2T/3, T.
     """
-    import jax
     import jax.numpy as jnp
 
     t, q, ee = np.asarray(traj.t), np.asarray(traj.q), np.asarray(traj.ee)
@@ -183,11 +198,7 @@ def plot_arm(
     ax = fig.add_subplot(projection="3d", computed_zorder=False)  # draw in the order added
     ax.plot(*ee.T, color="0.1", lw=1.0, label="end-effector trail")
     if np.all(np.isfinite(qr)):
-        from ..robots import end_effector_position
-
-        ref_ee = np.asarray(
-            jax.jit(jax.vmap(lambda x: end_effector_position(robot, x)))(jnp.asarray(qr))
-        )
+        ref_ee = np.asarray(_ee_path(robot, jnp.asarray(qr)))
         ax.plot(*ref_ee.T, color="red", ls="--", lw=1.6, label="desired path")
     shades = np.linspace(0.3, 1.0, len(idx))
     for k, (i, a) in enumerate(zip(idx, shades)):
