@@ -173,7 +173,7 @@ class Cluster:
                 raise ClusterError("the cluster is not open (use 'with Cluster(...)')")
             return [Pending(self, i, thunk=lambda c=c: fn(shared, c)) for i, c in enumerate(chunks)]
         ray = self._ray
-        task = ray.remote(num_cpus=1, max_retries=0)(_call)
+        task = ray.remote(num_cpus=1)(_call)  # pure: Ray may rerun a task lost with its node
         try:
             ref = ray.put(shared)
             fn_ref = ray.put(fn)
