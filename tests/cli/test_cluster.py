@@ -212,3 +212,25 @@ def test_a_worker_with_other_sources_refuses():
     with pytest.raises(ClusterError, match="other armctl sources"):
         cluster_mod._call("0" * 16, lambda shared, chunk: chunk, None, 1)
     assert cluster_mod._call(cluster_mod.SOURCES, lambda shared, chunk: chunk + 1, None, 1) == 2
+
+
+#: a vmapped member against the same run alone: different XLA programs, rounding only
+VMAP_ATOL = 1e-12
+
+
+@pytest.mark.long
+def test_a_batched_sweep_starts_from_the_initial_velocity(files, tmp_path):
+    text = TINY.replace("[simulation]", "[initial]\nq = [0, 0]\nqd = [0.3, -0.2]\n[simulation]")
+    (tmp_path / "one.toml").write_text(text)
+    (tmp_path / "sw.toml").write_text(
+        text + '[sweep]\nset = "controller.Kc"\nvalues = [[1, 1], [2, 2]]\n'
+    )
+    assert main(["run", str(tmp_path / "one.toml"), "--out", str(tmp_path / "a"), *QUIET]) == 0
+    assert main(["sweep", str(tmp_path / "sw.toml"), "--out", str(tmp_path / "b"), *QUIET]) == 0
+    with (
+        np.load(tmp_path / "a" / "trajectory.npz") as a,
+        np.load(tmp_path / "b" / "trajectory.npz") as b,
+    ):
+        # qd(0) is recovered from p(0) = M(q0) qd0: equal up to rounding
+        np.testing.assert_allclose(b["run0_qd"][0], [0.3, -0.2], rtol=0, atol=VMAP_ATOL)
+        np.testing.assert_allclose(b["run0_q"], a["q"], rtol=0, atol=VMAP_ATOL)

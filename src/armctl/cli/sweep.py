@@ -124,14 +124,14 @@ def member_result(out: dict):
 
 def run_batch(shared: tuple, chunk: tuple) -> list[tuple]:
     """One vmapped batch: ``shared = (plant, reference, sim keywords)``, ``chunk =
-    (stacked controllers, q0 (B, n), m)``; the first ``m`` members, shipped."""
+    (stacked controllers, q0 (B, n), qd0 (B, n), m)``; the first ``m`` members, shipped."""
     import jax
 
     from ..sim import simulate_batch
 
     plant, reference, kw = shared
-    ctrls, q0, m = chunk
-    batch = simulate_batch(plant, ctrls, reference, q0, **kw)
+    ctrls, q0, qd0, m = chunk
+    batch = simulate_batch(plant, ctrls, reference, q0, qd0, **kw)
     return [_ship(jax.tree_util.tree_map(lambda a, i=i: a[i], batch)) for i in range(m)]
 
 
@@ -150,7 +150,8 @@ def batch_chunks(setups, size: int | None) -> list[tuple]:
         m = len(part)
         part += [part[-1]] * (size - m)
         q0 = jnp.stack([jnp.asarray(s.q0) for s in part])
-        chunks.append((stack([s.controller for s in part]), q0, m))
+        qd0 = jnp.stack([jnp.asarray(s.qd0) for s in part])
+        chunks.append((stack([s.controller for s in part]), q0, qd0, m))
     return chunks
 
 
