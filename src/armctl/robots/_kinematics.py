@@ -40,6 +40,29 @@ def _trans(x, y, z):
     return jnp.array([[o, n, n, x], [n, o, n, y], [n, n, o, z], [n, n, n, o]])
 
 
+def _dh_entries(alpha, a, d, theta, convention: Convention):
+    """The rotation (3x3 nested lists) and translation (3 list) of one DH row, in closed form."""
+    ca, sa = jnp.cos(alpha), jnp.sin(alpha)
+    ct, st = jnp.cos(theta), jnp.sin(theta)
+    zero = jnp.zeros_like(ct)
+    if convention == "modified":
+        # Rx(alpha) Tx(a) Rz(theta) Tz(d)  (000 eq 2.26)
+        R = [[ct, -st, zero], [st * ca, ct * ca, -sa], [st * sa, ct * sa, ca]]
+        p = [a + zero, -sa * d, ca * d]
+    else:
+        # Rz(theta) Tz(d) Tx(a) Rx(alpha)
+        R = [[ct, -st * ca, st * sa], [st, ct * ca, -ct * sa], [zero, sa + zero, ca + zero]]
+        p = [a * ct, a * st, d + zero]
+    return R, p
+
+
+def _assemble(R, p):
+    """The (..., 4, 4) transform of a nested-list rotation and translation."""
+    zero = jnp.zeros_like(p[0])
+    rows = [[*R[i], p[i]] for i in range(3)] + [[zero, zero, zero, zero + 1.0]]
+    return jnp.stack([jnp.stack(r, axis=-1) for r in rows], axis=-2)
+
+
 def dh_transform(
     alpha: Float[Array, ""],
     a: Float[Array, ""],
@@ -47,21 +70,33 @@ def dh_transform(
     theta: Float[Array, ""],
     convention: Convention,
 ) -> Float[Array, "4 4"]:
-    """The homogeneous transform of one DH row (2.26 for ``modified``)."""
-    zero = jnp.zeros_like(a)
-    if convention == "modified":
-        ca, sa = jnp.cos(alpha), jnp.sin(alpha)
-        ct, st = jnp.cos(theta), jnp.sin(theta)
-        one = jnp.ones_like(a)
-        return jnp.array(
-            [
-                [ct, -st, zero, a],
-                [st * ca, ct * ca, -sa, -sa * d],
-                [st * sa, ct * sa, ca, ca * d],
-                [zero, zero, zero, one],
-            ]
-        )
-    return _rot_z(theta) @ _trans(zero, zero, d) @ _trans(a, zero, zero) @ _rot_x(alpha)
+    """The homogeneous transform of one DH row (2.26 for ``modified``), in closed form."""
+    R, p = _dh_entries(alpha, a, d, theta, convention)
+    return _assemble(R, p)
+
+
+def _compose_arrays(R1, p1, R2, p2):
+    """(R1, p1) * (R2, p2) for (3, 3) and (3,) arrays as broadcast multiply-sums.
+
+    A reduction is a fusion root for XLA, so every frame is computed once and then read,
+    rather than inlined (recomputed) into each of its users.
+    """
+    R = jnp.sum(R1[:, :, None] * R2[None, :, :], axis=1)
+    p = jnp.sum(R1 * p2[None, :], axis=1) + p1
+    return R, p
+
+
+def chain_arrays(dh, q, convention: Convention, base):
+    """Base-to-frame rotations (n+1, 3, 3) and origins (n+1, 3); entry 0 is the base (2.27)."""
+    R, p = base[:3, :3], base[:3, 3]
+    Rs, ps = [R], [p]
+    for i in range(dh.shape[0]):
+        Ri, pi = _dh_entries(dh[i, 0], dh[i, 1], dh[i, 2], q[i] + dh[i, 3], convention)
+        Ri = jnp.stack([jnp.stack(r) for r in Ri])
+        R, p = _compose_arrays(R, p, Ri, jnp.stack(pi))
+        Rs.append(R)
+        ps.append(p)
+    return jnp.stack(Rs), jnp.stack(ps)
 
 
 def chain_frames(
@@ -71,13 +106,19 @@ def chain_frames(
     base: Float[Array, "4 4"],
 ) -> Float[Array, "n 4 4"]:
     """Base-to-frame transforms ``T_{0,i}`` for i = 1..n (2.27)."""
-    T = base
-    frames = []
-    for i in range(dh.shape[0]):
-        alpha, a, d, offset = dh[i, 0], dh[i, 1], dh[i, 2], dh[i, 3]
-        T = T @ dh_transform(alpha, a, d, q[i] + offset, convention)
-        frames.append(T)
-    return jnp.stack(frames)
+    R, p = chain_arrays(dh, q, convention, base)
+    n = dh.shape[0]
+    top = jnp.concatenate([R[1:], p[1:, :, None]], axis=2)
+    bottom = jnp.broadcast_to(jnp.array([0.0, 0.0, 0.0, 1.0], dtype=top.dtype), (n, 1, 4))
+    return jnp.concatenate([top, bottom], axis=1)
+
+
+def _dh_transform_matmul(alpha, a, d, theta, convention: Convention):
+    """Reference form of :func:`dh_transform`: the product of the elementary transforms."""
+    zero = jnp.zeros_like(a)
+    if convention == "modified":
+        return _rot_x(alpha) @ _trans(a, zero, zero) @ _rot_z(theta) @ _trans(zero, zero, d)
+    return _rot_z(theta) @ _trans(zero, zero, d) @ _trans(a, zero, zero) @ _rot_x(alpha)
 
 
 def joint_axes(

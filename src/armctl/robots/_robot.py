@@ -17,7 +17,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ._kinematics import Convention, chain_frames, joint_axes
+from ._kinematics import Convention, _compose_arrays, chain_arrays, chain_frames, joint_axes
 
 InertiaModel = Literal["rigid-body", "thesis"]
 INERTIA_MODELS: tuple[str, ...] = ("rigid-body", "thesis")
@@ -132,7 +132,10 @@ class DHRobot(AbstractRobot):
         return chain_frames(self.dh, jnp.asarray(q), self.convention, self.base)
 
     def tool_frame(self, q):
-        return self.link_frames(q)[-1] @ self.tool
+        R, p = chain_arrays(self.dh, jnp.asarray(q), self.convention, self.base)
+        Rt, pt = _compose_arrays(R[-1], p[-1], self.tool[:3, :3], self.tool[:3, 3])
+        top = jnp.concatenate([Rt, pt[:, None]], axis=1)
+        return jnp.concatenate([top, jnp.array([[0.0, 0.0, 0.0, 1.0]], dtype=top.dtype)], axis=0)
 
     def com_positions(self, q: Float[Array, " n"]) -> Float[Array, "n 3"]:
         """Centres of mass of the bodies in the world frame, m."""
