@@ -86,3 +86,24 @@ def test_tune_an_experiment_scenario_writes_a_runnable_scenario(short, tmp_path)
     np.testing.assert_allclose(
         np.asarray(setup.controller.alpha), rec["tuned_gains"]["alpha"], rtol=0, atol=0
     )
+
+
+def test_shipped_tuned_scenario_meets_the_constraints():
+    """pera3-circle-exp-tuned: the experiment scenario with (5.14) replaced by the tuned
+    gains; alpha within (5.7) and (5.14)'s alpha, the x_c Euler step inside the unit circle."""
+    from armctl.control import alpha_bound
+
+    scn = load_scenario("pera3-circle-exp-tuned")
+    base = load_scenario("pera3-circle-exp")
+    assert scn.data["simulation"]["mode"] == "experiment"
+    for section in ("plant", "reference", "hardware", "initial", "simulation"):
+        assert scn.data[section] == base.data[section]
+    setup = build(scn)
+    c = setup.controller
+    t = np.linspace(0.0, scn.data["simulation"]["duration"], 301)
+    bound = np.asarray(alpha_bound(c.robot, setup.reference, t)["alpha"])
+    alpha = np.asarray(c.alpha)
+    assert np.all(alpha <= bound) and np.all(alpha <= np.asarray(build(base).controller.alpha))
+    gains = {"alpha": alpha, "beta": c.beta, "Kc": np.diag(c.Kc), "Rc": np.diag(c.Rc)}
+    Ts = 1.0 / scn.data["simulation"]["rate"]
+    assert np.all(np.abs(xc_euler_factor(gains, Ts)) < 1.0)
