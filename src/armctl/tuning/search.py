@@ -282,12 +282,13 @@ def score(problem, gains: list[dict[str, np.ndarray]], res: dict) -> dict:
     ok &= np.all(np.array([[np.all(g[k] > 0) for k in GAINS] for g in gains]), axis=-1)
     if problem.objective != "tracking":
         ok &= np.asarray(res["tracking"]) <= problem.max_error
-    if problem.xc_factor_max is not None:
+    xc_max = getattr(problem, "xc_factor_max", None)  # duck-typed problems have none
+    if xc_max is not None:
         from ._experiment import xc_euler_factor
 
         Ts = 1.0 / float(problem.sim["rate"])
         f = np.array([np.abs(xc_euler_factor(g, Ts)) for g in gains]).reshape(len(gains), -1)
-        ok &= np.all(f < problem.xc_factor_max, axis=-1)
+        ok &= np.all(f < xc_max, axis=-1)
     res["feasible"] = ok
     res["cost"] = np.where(ok, np.asarray(res[problem.objective], dtype=float), np.inf)
     return res
