@@ -104,48 +104,6 @@ def explicit_tableau(solver) -> diffrax.ButcherTableau | None:
     return None
 
 
-def fixed_step_scan_aux(f, solver, t0: float, dt: float, nsteps: int, y0, save_every: int = 1):
-    """:func:`fixed_step_scan` of ``dy/dt = f(t, y)[0]`` that also returns ``f(t, y)[1]``
-    (e.g. the controller's torque) at every saved state, from the solver's own first stage.
-
-    The auxiliary values ride along as extra state components whose derivative they are
-    (their integral is discarded); the step's first stage k_1 = dt f(t, y) then holds
-    dt aux at the step's start, so aux = k_1 / dt (to one rounding) at no extra evaluation.
-    The other components are integrated exactly as by :func:`fixed_step_scan`.  Only for
-    explicit Runge-Kutta solvers (:func:`explicit_tableau` not ``None``).
-
-    Returns ``(y_end, ys, aux)``: the state after the last step, the states after every
-    ``save_every``-th step, and aux at the start of every block of ``save_every`` steps
-    (leading axis ``nsteps // save_every`` for both).
-    """
-    aux_shape = jax.eval_shape(lambda: f(t0, y0)[1])
-    acc0 = jax.tree_util.tree_map(lambda s: jnp.zeros(s.shape, s.dtype), aux_shape)
-
-    def rhs(t, ya, args):
-        return f(t, ya[0])
-
-    term = diffrax.ODETerm(rhs)
-    state = solver.init(term, t0, t0 + dt, (y0, acc0), None)
-
-    def one(carry, k):
-        ya, st = carry
-        t = t0 + k * dt
-        ya1, _, dense, st1, _ = solver.step(term, t, t + dt, ya, None, st, made_jump=False)
-        aux = jax.tree_util.tree_map(lambda kk: kk[0] / dt, dense["k"][1])
-        return (ya1, st1), aux
-
-    def block(carry, j):
-        ks = j * save_every + jnp.arange(save_every, dtype=float)
-        carry, auxs = jax.lax.scan(one, carry, ks)
-        return carry, (carry[0][0], jax.tree_util.tree_map(lambda a: a[0], auxs))
-
-    nblocks = nsteps // save_every
-    ((y, _), _), (ys, aux) = jax.lax.scan(
-        block, ((y0, acc0), state), jnp.arange(nblocks, dtype=float)
-    )
-    return y, ys, aux
-
-
 def _tree_axpy(y, coeffs, ks):
     """y + sum_j coeffs[j] * ks[j] over the leaves of a pytree (zero coefficients skipped)."""
     terms = [(float(a), k) for a, k in zip(coeffs, ks) if a != 0.0]
@@ -160,15 +118,23 @@ def _tree_axpy(y, coeffs, ks):
 
 
 def unrolled_step_scan_aux(f, solver, t0: float, dt: float, nsteps: int, y0, save_every: int = 1):
-    """:func:`fixed_step_scan_aux` with the Runge-Kutta stages written out in the trace
-    (k_i = dt f(t + c_i dt, y + sum_j a_ij k_j), y1 = y + sum_j b_j k_j from the solver's
-    tableau; first-same-as-last tableaus carry the last stage into the next step, as
-    diffrax does).  Same method, same results to round-off.
+    """Fixed explicit Runge-Kutta steps of ``dy/dt = f(t, y)[0]`` with the stages written
+    out in the trace: k_i = dt f(t + c_i dt, y + sum_j a_ij k_j), y1 = y + sum_j b_j k_j
+    from the solver's tableau (first-same-as-last tableaus carry the last stage into the
+    next step, as diffrax does).  The same method as :func:`fixed_step_scan`, the same
+    results to round-off.  ``f(t, y)`` returns ``(dy, aux)``; aux (the controller's torque,
+    the velocity) is kept from the first stage of each saved step, so it is f's value at
+    each saved state with no second evaluation.
 
     Used for batched runs: under ``vmap`` diffrax's stage loop (a while-loop over stage
-    buffers) costs about 1.5x this per run on XLA:CPU, while for a single run it is the
-    other way round (the unrolled step is about 3x slower there), so ``simulate`` keeps
-    diffrax's ``step``.
+    buffers) cost about 1.5x this per run on XLA:CPU (B = 64), while for a single run it is
+    the other way round (about 3x slower unrolled), so ``simulate`` keeps diffrax's ``step``
+    and evaluates u and qd at the saved states afterwards (carrying them through diffrax's
+    stage buffers instead made a dopri8 run 1.7x slower).
+
+    Returns ``(y_end, ys, aux)``: the state after the last step, the states after every
+    ``save_every``-th step and aux at the start of every block of ``save_every`` steps
+    (leading axis ``nsteps // save_every`` for both).
     """
     tableau = solver.tableau
     fsal = bool(tableau.fsal)
@@ -211,8 +177,9 @@ def _segments(t1: float, resets: tuple[float, ...]) -> list[tuple[float, float]]
 
 
 def _run_continuous(plant, controller, reference, y0, cfg: SimConfig, unrolled: bool = False):
-    """(t, q, p, x_c, u, qd) at the saved times; u and qd are ``None`` where the solver's
-    stages are not available (adaptive steps, Euler): :func:`_fill_u_qd` evaluates them."""
+    """(t, q, p, x_c, u, qd) at the saved times.  u and qd come from the first stages where
+    the stages are unrolled (``unrolled``, batched runs, explicit Runge-Kutta solvers);
+    otherwise they are ``None`` and :func:`_fill_u_qd` evaluates them at the saved states."""
     solver = get_solver(cfg.solver)
     tableau = None if cfg.adaptive else explicit_tableau(solver)
     if cfg.adaptive:
@@ -249,14 +216,13 @@ def _run_continuous(plant, controller, reference, y0, cfg: SimConfig, unrolled: 
                     f"phase [{a}, {b}] s is not a whole number of {cfg.save_every} x {cfg.dt} s "
                     "steps; choose dt (and save_every) that divide every phase"
                 )
-            if tableau is None:
+            if tableau is None or not unrolled:
                 y_end, ys = fixed_step_scan(
                     term, solver, a, cfg.dt, nsteps, y, save_every=cfg.save_every
                 )
                 aux = None
             else:
-                scan_aux = unrolled_step_scan_aux if unrolled else fixed_step_scan_aux
-                y_end, ys, aux = scan_aux(
+                y_end, ys, aux = unrolled_step_scan_aux(
                     rhs_aux, solver, a, cfg.dt, nsteps, y, save_every=cfg.save_every
                 )
             qs, ps, xs = (jnp.concatenate([y[i][None], ys[i]]) for i in range(3))
@@ -321,7 +287,7 @@ def _run_sampled(plant, controller, reference, y0, cfg: SimConfig, unrolled: boo
         t = k * Ts
         x_c = jnp.where(reset, jnp.zeros_like(x_c), x_c)
         u, x_c_dot = _control(plant, controller, reference, t, q, p, x_c)
-        if tableau is None:
+        if tableau is None or not unrolled:
             (q1, p1), _ = fixed_step_scan(term, solver, t, h, cfg.substeps, (q, p), args=u)
             qd = plant.velocity(q, p)
         else:
@@ -330,8 +296,7 @@ def _run_sampled(plant, controller, reference, y0, cfg: SimConfig, unrolled: boo
                 qd_, pdot_ = plant.dynamics(y_[0], y_[1], u)
                 return (qd_, pdot_), qd_
 
-            scan_aux = unrolled_step_scan_aux if unrolled else fixed_step_scan_aux
-            (q1, p1), _, qds = scan_aux(f, solver, t, h, cfg.substeps, (q, p))
+            (q1, p1), _, qds = unrolled_step_scan_aux(f, solver, t, h, cfg.substeps, (q, p))
             qd = qds[0]
         return (q1, p1, x_c + Ts * x_c_dot), (q, p, x_c, u, qd)
 
