@@ -21,7 +21,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from . import _linalg
-from .robots._dynamics import gravity_torque
+from .robots._dynamics import gravity_torque, kinetic_energy_gradient
 from .robots._robot import AbstractRobot
 
 
@@ -92,7 +92,7 @@ def canonical_dynamics(
     M = robot.mass_matrix(q)
     qd = _linalg.solve_spd(M, p)
     # dH/dq at fixed p equals -d/dq (1/2 qd^T M(q) qd) at fixed qd, plus dV/dq.
-    dT = jax.grad(lambda q_: 0.5 * qd @ robot.mass_matrix(q_) @ qd)(q)
+    dT = kinetic_energy_gradient(robot, q, qd)
     pdot = dT - gravity_torque(robot, q) + u
     if damping is not None:
         pdot = pdot - damping @ qd

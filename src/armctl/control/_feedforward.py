@@ -26,7 +26,7 @@ from jaxtyping import Array, Float
 from .. import _linalg
 from ..hamiltonian import gyroscopic_matrix, psi
 from ..references import JointSample
-from ..robots._dynamics import coriolis_vector, gravity_torque
+from ..robots._dynamics import gravity_torque, inertial_torque
 from ..robots._robot import AbstractRobot
 
 
@@ -49,8 +49,11 @@ def gamma(robot: AbstractRobot, ref: JointSample) -> Float[Array, " n"]:
 
 
 def gamma_inverse_dynamics(robot: AbstractRobot, ref: JointSample) -> Float[Array, " n"]:
-    """gamma as ``M(q_d) qdd_d + C(q_d, qd_d) qd_d``: the same torque as (5.34), cheaper, N m."""
-    return robot.mass_matrix(ref.q) @ ref.qdd + coriolis_vector(robot, ref.q, ref.qd)
+    """gamma as ``M(q_d) qdd_d + C(q_d, qd_d) qd_d``: the same torque as (5.34), cheaper, N m.
+
+    One recursive Newton-Euler pass without gravity for DH robots (M and autodiff C qd else).
+    """
+    return inertial_torque(robot, ref.q, ref.qd, ref.qdd)
 
 
 def desired_input(robot: AbstractRobot, ref: JointSample) -> Float[Array, " n"]:

@@ -31,11 +31,11 @@ from jaxtyping import Array, Float
 
 from ..errors import InputError
 from ..references._fields import AbstractVelocityField
-from ..robots._dynamics import coriolis_matrix, gravity_torque
+from ..robots._dynamics import coriolis_matrix, gravity_torque, tool_kinematics
 from ..robots._robot import AbstractRobot
 from ._base import AbstractController
 from ._measurement import PositionMeasurement, StateMeasurement
-from ._potentials import AbstractTaskMap, PlanarPosition
+from ._potentials import AbstractTaskMap, PlanarPosition, Position3D
 
 
 def _vec(x) -> Array:
@@ -88,7 +88,13 @@ class TaskGyroscopic(AbstractGyroscopicTerm):
         return J.T @ self.task_force(x, xdot)
 
     def torque(self, t, q, qd):
-        x, J = self.resolved_task().value_and_jacobian(self.robot, q)
+        task = self.resolved_task()
+        if type(task) is Position3D:
+            # the tool position and its geometric Jacobian from one kinematics pass
+            x, _, J6 = tool_kinematics(self.robot, jnp.asarray(q, dtype=float))
+            J = J6[:3]
+        else:
+            x, J = task.value_and_jacobian(self.robot, q)
         return self.torque_from_task(x, J @ qd, J)
 
 

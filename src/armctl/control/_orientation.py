@@ -37,6 +37,7 @@ from jaxtyping import Array, Float
 
 from .._linalg import vee
 from ..errors import InputError
+from ..robots._dynamics import tool_kinematics
 from ..robots._robot import AbstractRobot
 from ._gyroscopic import AbstractGyroscopicTerm, gyroscopic_force
 from ._potentials import AbstractPotential, AbstractTaskMap
@@ -116,7 +117,12 @@ def tool_rotation(robot: AbstractRobot, q: Float[Array, " n"]) -> Float[Array, "
 
 
 def angular_jacobian(robot: AbstractRobot, q: Float[Array, " n"]) -> Float[Array, "3 n"]:
-    """J_o(q) with ``omega = J_o qdot``: column j is ``vee(dR/dq_j R^T)`` (forward-mode autodiff)."""
+    """J_o(q) with ``omega = J_o qdot``: column j is ``vee(dR/dq_j R^T)`` = the axis z_j (2.28)."""
+    return tool_kinematics(robot, jnp.asarray(q, dtype=float))[2][3:]
+
+
+def _angular_jacobian_autodiff(robot: AbstractRobot, q: Float[Array, " n"]) -> Float[Array, "3 n"]:
+    """:func:`angular_jacobian` by forward-mode autodiff of R(q) (the definition)."""
     q = jnp.asarray(q, dtype=float)
     R = tool_rotation(robot, q)
     dR = jax.jacfwd(lambda q_: tool_rotation(robot, q_))(q)  # (3, 3, n)
@@ -241,13 +247,17 @@ class OrientationGyroscopic(AbstractGyroscopicTerm):
 
     def force(self, q, qd) -> Float[Array, "3"]:
         """F_o at (q, qdot)."""
-        omega = angular_velocity(self.robot, q, qd)
-        return orientation_gyroscopic_force(
-            self.k, self.desired(tool_rotation(self.robot, q)), omega
-        )
+        _, R, J = tool_kinematics(self.robot, jnp.asarray(q, dtype=float))
+        return self._force(R, J[3:], qd)
+
+    def _force(self, R, Jo, qd):
+        omega = Jo @ jnp.asarray(qd, dtype=float)
+        return orientation_gyroscopic_force(self.k, self.desired(R), omega)
 
     def torque(self, t, q, qd):
-        return angular_jacobian(self.robot, q).T @ self.force(q, qd)
+        # R, J_o and omega = J_o qdot from one kinematics pass
+        _, R, J = tool_kinematics(self.robot, jnp.asarray(q, dtype=float))
+        return J[3:].T @ self._force(R, J[3:], qd)
 
 
 # ---------------------------------------------------------------------------
@@ -269,6 +279,19 @@ class Pose3D(AbstractTaskMap):
     def __call__(self, robot, q):
         T = robot.tool_frame(q)
         return jnp.concatenate([T[:3, 3], T[:3, :3].reshape(9)])
+
+    def value_and_jacobian(self, robot, q):
+        """x(q) and J(q) from one kinematics pass: ``dR/dq_j = [z_j]x R`` (geometric)."""
+        p, R, J = tool_kinematics(robot, jnp.asarray(q, dtype=float))
+        Jw = J[3:]  # (3, n): the joint axes z_j (zero for joints that do not move the tool)
+        # d R[a, b] / d q_j = (z_j x R[:, b])[a]
+        zx = [
+            [Jw[1] * R[2, b] - Jw[2] * R[1, b] for b in range(3)],
+            [Jw[2] * R[0, b] - Jw[0] * R[2, b] for b in range(3)],
+            [Jw[0] * R[1, b] - Jw[1] * R[0, b] for b in range(3)],
+        ]
+        dR = jnp.stack([zx[a][b] for a in range(3) for b in range(3)])
+        return jnp.concatenate([p, R.reshape(9)]), jnp.concatenate([J[:3], dR], axis=0)
 
 
 class PosePotential(AbstractPotential):

@@ -20,7 +20,7 @@ from jaxtyping import Array, Float
 
 from .. import _linalg
 from ..control._measurement import PositionMeasurement, StateMeasurement
-from ..robots._dynamics import gravity_torque
+from ..robots._dynamics import gravity_torque, kinetic_energy_gradient
 from ..robots._robot import AbstractRobot
 
 
@@ -68,9 +68,11 @@ class Plant(eqx.Module):
 
     def dynamics(self, q, p, u) -> tuple[Float[Array, " n"], Float[Array, " n"]]:
         """(qd, pdot) for a commanded torque u."""
+        # one M(q) (unrolled Cholesky); -dH/dq at fixed p = dT/dq at fixed qd - N(q), both
+        # by the recursive pass for DH robots (autodiff of M and V otherwise)
         M = self.robot.mass_matrix(q)
         qd = _linalg.solve_spd(M, p)
-        dT = jax.grad(lambda q_: 0.5 * qd @ self.robot.mass_matrix(q_) @ qd)(q)
+        dT = kinetic_energy_gradient(self.robot, q, qd)
         pdot = dT - gravity_torque(self.robot, q) - self.friction(qd) + self.applied_torque(u)
         return qd, pdot
 
