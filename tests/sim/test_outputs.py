@@ -1,10 +1,10 @@
 """What ``simulate`` keeps from the run and what a Trajectory derives on first read.
 
-The torque u and the velocity qd at each saved state come from the integrator's first
-stage (no second evaluation of the controller); P, the reference, the end-effector pose, H,
-the Lyapunov function and the work checks are computed from the saved states only when read.
-Both must equal what evaluating everything at the saved states gives (the eager
-``_simulate_core``), and a batched run (stages unrolled) must equal single runs.
+A single run saves t, q, p, x_c and evaluates u and qd at the saved states; P, the
+reference, the end-effector pose, H, the Lyapunov function and the work checks are computed
+from the saved states only when read.  A batched run unrolls the Runge-Kutta stages and
+takes u and qd from each step's first stage.  All of it must equal evaluating everything at
+the saved states (the eager ``_simulate_core``), and a batched run must equal single runs.
 """
 
 import jax
