@@ -105,3 +105,42 @@ def test_continuous_batch_matches_single_runs(setup, run):
     for i, single in enumerate((run, single_other)):
         for name in ("q", "p", "u", "energy", "ee"):
             _assert_close(np.asarray(getattr(batch, name))[i], getattr(single, name), name)
+
+
+_SHARDED = """
+import jax
+jax.config.update("jax_num_cpu_devices", 2)
+import jax.numpy as jnp, numpy as np
+import armctl.sim._batch as B
+from armctl.control import JointPD
+from armctl.references import Sinusoid
+from armctl.robots import get_robot
+from armctl.sim import Plant, simulate_batch, stack
+assert len(jax.devices()) == 2
+robot = get_robot("planar2")
+ctrls = stack([JointPD(robot, Kp=[5.0 + i, 10.0], Kd=[1.0, 1.0 + i]) for i in range(5)])
+ref = Sinusoid(offset=[0.2, -0.1], amplitude=[0.3, 0.2], omega=[2.0, 3.0])
+kw = dict(t1=0.2, dt=0.005, solver="rk4")
+sharded = simulate_batch(Plant(robot), ctrls, ref, jnp.array([0.1, 0.0]), **kw).arrays()
+B._shard = lambda args, axes, size: (args, size)
+plain = simulate_batch(Plant(robot), ctrls, ref, jnp.array([0.1, 0.0]), **kw).arrays()
+diff = max(float(np.nanmax(np.abs(plain[k] - sharded[k]), initial=0.0)) for k in plain)
+print("SHAPE", plain["q"].shape, "MAXDIFF", repr(diff))
+"""
+
+
+@pytest.mark.long  # a fresh process with two CPU devices and two compilations (~60 s)
+def test_batch_split_over_two_devices_equals_one_device():
+    """The armctl process splits a batch over the cores; padding 5 members to 6 and
+    sharding must change no member's result beyond round-off (the members are independent;
+    XLA may vectorise 3 members differently from 5)."""
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-c", _SHARDED], capture_output=True, text=True, timeout=600
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    shape, diff = out.stdout.split("SHAPE", 1)[1].split("MAXDIFF")
+    assert shape.strip() == "(5, 41, 2)", out.stdout
+    assert float(diff) < TOL_ROUNDOFF, out.stdout
