@@ -46,6 +46,10 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--viscous-scale", type=float, default=0.0, metavar="R",
                    help="robust: scale the plant's viscous damping by 1 +- R instead of adding "
                    "--viscous-max (an experiment scenario's friction is an estimate)")  # fmt: skip
+    p.add_argument("--refine", type=int, default=0, metavar="K",
+                   help="then K projected-gradient steps from the best candidate, by reverse-mode "
+                   "autodiff through the simulator (tracking and energy objectives; not for "
+                   "experiment scenarios)")  # fmt: skip
     p.add_argument("--out", metavar="DIR", help="results folder (default: out/tune-NAME)")
     p.add_argument(
         "--set",
@@ -89,6 +93,8 @@ def _check_args(args) -> None:
             raise InputError(f"--{name.replace('_', '-')}: must be finite and >= 0, got {v}")
     if args.robust < 0:
         raise InputError(f"--robust must be >= 0, got {args.robust}")
+    if args.refine < 0:
+        raise InputError(f"--refine must be >= 0, got {args.refine}")
 
 
 def cmd_tune(args: argparse.Namespace) -> int:
@@ -183,6 +189,10 @@ def _tune(args: argparse.Namespace, cluster) -> int:
             setup, args.objective, args.window, args.max_error, args.batch, family, scn=scn
         ),
     )
+    if args.refine:
+        from ..tuning.refine import check_refinable
+
+        check_refinable(problem)
     _make_out(out)
     space = default_space(problem.alpha_max, problem.ranges)
     baseline = _gains_of(setup.controller)
@@ -217,6 +227,15 @@ def _tune(args: argparse.Namespace, cluster) -> int:
         )
     except ClusterError as err:
         raise _kept(err, out, finished, baseline is not None) from None
+    if args.refine and ev.best_index() is not None:
+        from ..tuning.refine import refine
+        from ..tuning.search import _record
+
+        start = ev.gains[ev.best_index()]  # type: ignore[index]
+        progress.say(f"refining the best candidate: {args.refine} gradient steps (compiling)")
+        steps = refine(problem, space, start, args.refine, say=progress.say)
+        for gains, res in zip(steps.gains, steps.results):
+            _record(ev, [gains], res, "refine")
     wall = time.perf_counter() - t0
     best = ev.best_index()
     arrays = report.samples_arrays(ev)
@@ -250,6 +269,7 @@ def _tune(args: argparse.Namespace, cluster) -> int:
         "method": args.method,
         "budget": args.budget,
         "seed": args.seed,
+        "refine_steps": args.refine,
         "batch": args.batch,
         "window_start_s": args.window,
         "max_error": args.max_error if args.objective != "tracking" else None,
@@ -324,6 +344,7 @@ def _tune(args: argparse.Namespace, cluster) -> int:
     raw, _ = read_toml(scenario_path(args.scenario))
     raw, _ = apply_overrides(raw, args.overrides)
     note = f"armctl tune --objective {args.objective} --budget {args.budget} --seed {args.seed}"
+    note += f" --refine {args.refine}" if args.refine else ""
     tuned = report.tuned_scenario(raw, winner, note, scn.path.parent if scn.path else None)
     text = f"# Written by armctl tune ({scn.name}); see tuning.json beside this file.\n"
     text += report.to_toml(tuned)
