@@ -2,9 +2,11 @@
 single-machine results bit for bit; Ray missing, an address that does not answer and a
 cluster lost mid-run are one-line errors that keep what finished.
 
-The runs on Ray (and the tune and batched stand-ins, which compile runs of their own when
-run alone) are ``long``: each compiles in the driver and again in every Ray worker, minutes
-on 2 loaded cores.  They skip without Ray (``pip install 'armctl[cluster]'``)."""
+One run on a local Ray cluster is in the default suite (a batched sweep in two chunks,
+bit for bit the local run; Ray is in the ``dev`` extra, about 40 s here); the others (and
+the tune and batched stand-ins, which compile runs of their own when run alone) are
+``long``: each compiles in the driver and again in every Ray worker.  They skip without
+Ray (``pip install 'armctl[cluster]'``)."""
 
 import json
 import socket
@@ -125,8 +127,10 @@ def _same_npz(a, b) -> None:
             assert same, (k, np.nanmax(np.abs(x[k] - y[k])) if x[k].dtype.kind == "f" else None)
 
 
-@pytest.mark.long
-@pytest.mark.parametrize("name, argv", [("batched", ["--batch", "2"]), ("members", [])])
+@pytest.mark.parametrize(
+    "name, argv",
+    [("batched", ["--batch", "2"]), pytest.param("members", [], marks=pytest.mark.long)],
+)
 def test_sweep_on_ray_is_identical(name, argv, ray_cluster, files, tmp_path):
     outs = [tmp_path / "here", tmp_path / "ray"]
     assert main(["sweep", files[name], *argv, "--out", str(outs[0]), *QUIET]) == 0
