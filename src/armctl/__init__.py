@@ -18,7 +18,7 @@ _cache = _os.environ.get(
 )
 if _cache:
     _jax.config.update("jax_compilation_cache_dir", _cache)
-    _jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
+    _jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     _jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
 
 from ._precision import check_float64 as check_float64  # noqa: E402
