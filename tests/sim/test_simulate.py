@@ -188,6 +188,21 @@ def test_batch_matches_single_runs(thesis_model):
         np.testing.assert_allclose(np.asarray(batch.q)[i], np.asarray(single.q), rtol=0, atol=1e-12)
 
 
+@pytest.mark.parametrize(
+    "q0, qd0, words",
+    [
+        (np.zeros(3), np.zeros((3, 3)), "qd0 must have the shape of q0"),
+        (np.zeros((2, 3)), np.zeros(3), "qd0 must have the shape of q0"),
+        (np.zeros((1, 2, 3)), None, "q0 must have shape"),
+        (np.zeros((2, 3)), None, "3 stacked controllers but 2 initial states"),
+    ],
+)
+def test_batch_shapes_are_one_line_errors(thesis_model, q0, qd0, words):
+    ctrls = stack([SaturatedPBC(robot=thesis_model, **GAINS_5_9)] * 3)
+    with pytest.raises(InputError, match=words):
+        simulate_batch(Plant(thesis_model), ctrls, CircleReference(), q0, qd0, t1=0.1)
+
+
 def test_velocity_controller_refused_on_position_only_plant(thesis_model):
     ctrl = PDPBC(robot=thesis_model, Kp=[10.0, 10.0, 10.0], Kd=[1.0, 1.0, 1.0])
     with pytest.raises(InputError, match="needs joint velocities"):

@@ -66,6 +66,15 @@ def check_size(name: str, law: str, x, n: int) -> None:
         raise GainError(f"{law}: {name} has {a.shape[0]} entries for a {n}-joint robot")
 
 
+def _over(a: float, b: float) -> str:
+    """``"a > b"`` with enough significant digits (4 to 15) that the two differ."""
+    for digits in range(4, 16):
+        sa, sb = f"{a:.{digits}g}", f"{b:.{digits}g}"
+        if sa != sb:
+            break
+    return f"{sa} > {sb}"
+
+
 def warn_saturation(law: str, alpha: Array, bound: Array) -> bool:
     """Warn when alpha exceeds the saturation bound; return True when it does."""
     a, b = _concrete(alpha), _concrete(bound)
@@ -73,7 +82,7 @@ def warn_saturation(law: str, alpha: Array, bound: Array) -> bool:
         return False
     over = np.flatnonzero(a > b + 1e-12)
     if over.size:
-        joints = ", ".join(f"alpha_{i + 1} = {a[i]:.4g} > {b[i]:.4g}" for i in over)
+        joints = ", ".join(f"alpha_{i + 1} = {_over(a[i], b[i])}" for i in over)
         warnings.warn(
             f"{law}: {joints}: the commanded torque can exceed the torque limits "
             "(saturation bound of 000 eq 5.7 violated)",

@@ -91,7 +91,11 @@ def simulate_batch(
     batch_q = q0.ndim == 2
     if q0.shape[-1] != n:
         raise InputError(f"q0 must have {n} entries per run, got shape {q0.shape}")
+    if q0.ndim not in (1, 2):
+        raise InputError(f"q0 must have shape ({n},) or (B, {n}), got {q0.shape}")
     qd0 = jnp.zeros_like(q0) if qd0 is None else jnp.asarray(qd0, dtype=float)
+    if qd0.shape != q0.shape:
+        raise InputError(f"qd0 must have the shape of q0 {q0.shape}, got {qd0.shape}")
     cfg = SimConfig(
         t1=float(t1),
         dt=float(dt),
@@ -117,6 +121,10 @@ def simulate_batch(
     args = (controllers, q0, qd0)
     axes = (c_axis, q_axis, q_axis)
     size = _batch_size(args, axes)
+    if batch_controllers and batch_q and q0.shape[0] != size:
+        raise InputError(
+            f"simulate_batch: {size} stacked controllers but {q0.shape[0]} initial states"
+        )
     args, padded = _shard(args, axes, size)
     out = _run_batch(one, axes, *args)
     if padded != size:
