@@ -336,28 +336,18 @@ def run_arrays_metrics(out: dict, q_ref: np.ndarray, window: float, members: int
 def chunk_metrics(problem, chunk) -> dict:
     """One batch of an experiment scenario on the stand-in: as
     :func:`armctl.tuning.search.chunk_metrics` (worst case over ``problem.plants``)."""
-    from .search import _controllers
+    from .search import _controllers, worst_case
 
     padded, m = chunk
     si = problem.standin
     ctrls = _controllers(problem, padded)
     q_ref = reference_q(si)
-    worst: dict[str, np.ndarray] = {}
-    for plant in problem.plants:
-        r = run_arrays_metrics(run_standin(si, ctrls, plant), q_ref, problem.window, m)
-        r["tracking"] = np.where(r["diverged"], np.inf, r["tracking"])
-        if not worst:
-            worst = {key: np.array(v, dtype=float) for key, v in r.items()}
-        else:
-            for key in ("tracking", "energy", "overshoot", "max_u", "diverged"):
-                worst[key] = np.maximum(worst[key], np.asarray(r[key], dtype=float))
-    return {
-        "tracking": worst["tracking"],
-        "energy": worst["energy"],
-        "overshoot": worst["overshoot"],
-        "max_u": worst["max_u"],
-        "bad": worst["diverged"] > 0,
-    }
+    return worst_case(
+        [
+            run_arrays_metrics(run_standin(si, ctrls, plant), q_ref, problem.window, m)
+            for plant in problem.plants
+        ]
+    )
 
 
 def loop_result(si: StandIn, out: dict, i: int, law: str = ""):

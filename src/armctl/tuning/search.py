@@ -215,7 +215,7 @@ def chunk_metrics(problem: Problem, chunk: tuple[list[dict[str, np.ndarray]], in
     keep = ("t1", "dt", "mode", "rate", "substeps", "solver", "save_every")
     kw = {key: v for key, v in problem.sim.items() if key in keep}
     ctrls = _controllers(problem, padded)
-    worst: dict[str, np.ndarray] = {}
+    runs = []
     for plant in problem.plants:
         traj = simulate_batch(
             plant,
@@ -225,7 +225,17 @@ def chunk_metrics(problem: Problem, chunk: tuple[list[dict[str, np.ndarray]], in
             jnp.asarray(problem.qd0),
             **kw,
         )
-        r = run_metrics(traj, problem.window, m)
+        runs.append(run_metrics(traj, problem.window, m))
+    return worst_case(runs)
+
+
+def worst_case(runs: list[dict]) -> dict:
+    """The worst case over a plant family of per-plant metrics (as :func:`run_metrics`
+    gives them): a diverged member's tracking error counts as inf, every metric its
+    largest value, ``bad`` where any plant diverged."""
+    worst: dict[str, np.ndarray] = {}
+    for r in runs:
+        r = dict(r)
         r["tracking"] = np.where(r["diverged"], np.inf, r["tracking"])
         if not worst:
             worst = {key: np.array(v, dtype=float) for key, v in r.items()}
