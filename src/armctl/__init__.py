@@ -25,3 +25,12 @@ from ._precision import check_float64 as check_float64  # noqa: E402
 from .errors import ArmctlError as ArmctlError  # noqa: E402
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    # ``armctl.run`` is the scenario layer's entry point, imported on first use
+    if name in ("run", "load"):
+        from . import scenario
+
+        return getattr(scenario, name)
+    raise AttributeError(f"module 'armctl' has no attribute {name!r}")

@@ -111,3 +111,30 @@ def plvcc_dynamics(
     if damping is not None:
         Pdot = Pdot - Ps.T @ damping @ Ps @ P
     return qd, Pdot
+
+
+def model_quantities(robot: AbstractRobot, q, qd) -> dict[str, Array]:
+    """Every model quantity at (q, qd): M, V, dV/dq, Psi, J(q, p), C(q, qd) qd, the
+    end-effector position and rotation and the geometric Jacobian (what ``armctl model``
+    prints)."""
+    from .robots import (
+        coriolis_vector,
+        end_effector_position,
+        end_effector_rotation,
+        jacobian,
+    )
+
+    q, qd = jnp.asarray(q, dtype=float), jnp.asarray(qd, dtype=float)
+    M = robot.mass_matrix(q)
+    p = M @ qd
+    return {
+        "M": M,
+        "V": robot.potential_energy(q),
+        "dVdq": gravity_torque(robot, q),
+        "Psi": psi(robot, q),
+        "J": gyroscopic_matrix(robot, q, p),
+        "Cqdot": coriolis_vector(robot, q, qd),
+        "ee_position": end_effector_position(robot, q),
+        "ee_rotation": end_effector_rotation(robot, q),
+        "jacobian": jacobian(robot, q),
+    }

@@ -54,7 +54,7 @@ def test_a_clean_run_writes_the_drawing_and_its_metrics(drawn):
     out, code, stdout, stderr = drawn
     assert code == 0, stderr
     assert stderr == ""
-    for name in ("metrics.json", "drawing.npz", "drawing-force.png", "signals-force.png"):
+    for name in ("metrics.json", "drawing.npz", "drawings.png", "signals-force.png"):
         assert (out / name).is_file(), name
     rec = json.loads((out / "metrics.json").read_text())
     assert rec["robot"] == "pera3" and rec["shape"] == "circle" and rec["fit"] == "fourier"

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import armctl  # noqa: F401
-import armctl.cli._experiment as experiment
+import armctl.scenario._run_experiment as experiment
 from armctl.cli.main import main
 from armctl.errors import SimulationDiverged
 
@@ -76,7 +76,7 @@ def test_a_failing_member_does_not_lose_the_others(tmp_path, monkeypatch, capsys
 
 
 def test_atomic_write_leaves_no_half_file(tmp_path, monkeypatch):
-    from armctl.cli.run import _atomic_write
+    from armctl._io import atomic_write as _atomic_write
 
     target = tmp_path / "trajectory.npz"
 

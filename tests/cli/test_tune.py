@@ -30,10 +30,22 @@ SHORT = [
 
 @pytest.fixture(scope="module")
 def nominal(tmp_path_factory):
-    """One tiny nominal tuning run, shared by the tests below (compiles once)."""
+    """One tiny nominal tuning run, shared by the tests below (compiles once).  Five
+    candidates do not beat the scenario's gains (5.9): ``--accept-worse`` writes the best."""
     out = tmp_path_factory.mktemp("tune") / "t"
-    assert main(["tune", "pera3-circle-sim", *SHORT, "--out", str(out)]) == 0
+    assert main(["tune", "pera3-circle-sim", *SHORT, "--accept-worse", "--out", str(out)]) == 0
     return out
+
+
+def test_a_winner_worse_than_the_baseline_is_not_written_as_tuned(nominal, tmp_path, capsys):
+    out = tmp_path / "worse"
+    assert main(["tune", "pera3-circle-sim", *SHORT, "--out", str(out)]) == 0
+    rec = json.loads((out / "tuning.json").read_text())
+    assert rec["baseline"]["cost"] < rec["best"]["cost"]  # the case this test is about
+    assert rec["status"] == "baseline_better" and rec["beats_baseline"] is False
+    assert not (out / "tuned.toml").exists()
+    err = capsys.readouterr().err
+    assert "no candidate beats the scenario's own gains" in err and "--accept-worse" in err
 
 
 def test_tune_writes_a_report_and_a_runnable_scenario(nominal, capsys):

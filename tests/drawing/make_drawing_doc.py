@@ -20,9 +20,9 @@ import numpy as np
 
 import armctl  # noqa: F401  (float64)
 from armctl.drawing import build_setup, drawing_task, run_batch
-from armctl.drawing._render import grid_figure, signals_figure
-from armctl.drawing._report import drawing_window, evaluate, run_ink
-from armctl.drawing._scenario import load_drawing_scenario, scenario_runs
+from armctl.drawing import drawing_window, evaluate, grid_figure, run_ink, signals_figure
+from armctl.scenario import load_scenario as load_drawing_scenario
+from armctl.scenario._drawing import scenario_runs
 from armctl.references import (
     APPENDIX_F,
     CanvasFrame,

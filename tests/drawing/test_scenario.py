@@ -3,11 +3,9 @@
 import pytest
 
 from armctl.drawing import METHODS
-from armctl.drawing._scenario import (
-    drawing_scenario_from_dict,
-    load_drawing_scenario,
-    scenario_runs,
-)
+from armctl.scenario import load_scenario as load_drawing_scenario
+from armctl.scenario import scenario_from_dict as drawing_scenario_from_dict
+from armctl.scenario._drawing import scenario_runs
 from armctl.errors import ScenarioError
 from armctl.scenario import read_toml, scenario_path
 

@@ -24,5 +24,6 @@ from ._harness import stats as stats
 from ._report import WORKLOAD_KEYS as WORKLOAD_KEYS
 from ._report import find_suite as find_suite
 from ._report import machine_info as machine_info
+from ._report import parse_only as parse_only
 from ._report import render_table as render_table
 from ._report import run_bench as run_bench

@@ -1,17 +1,142 @@
-"""Shared CLI helpers: parsing numeric vectors, printing arrays and JSON."""
+"""What the commands share: argument groups, terminal progress, parsing, printing.
 
+Nothing here imports JAX or matplotlib: ``armctl --help`` builds every parser from this
+module and the command modules' ``add_parsers``.
+"""
+
+import argparse
 import json
-import math
-from typing import Any
+import sys
+import threading
+import time
+from collections.abc import Callable
+from typing import Any, TypeVar
 
-import numpy as np
+from .._io import to_jsonable
+from ..errors import InputError, SafetyStop, SimulationDiverged
+from ..progress import Progress
 
-from .._safe_eval import number
-from ..errors import InputError
+T = TypeVar("T")
 
 
-def parse_vector(text: str, name: str, length: int | None = None) -> np.ndarray:
+class TerminalProgress(Progress):
+    """Stage messages on stderr (nothing with ``quiet``); on a terminal, elapsed seconds
+    while a stage runs.  :meth:`total` is the wall time since the command started."""
+
+    def __init__(self, quiet: bool = False):
+        super().__init__()
+        self.quiet = quiet
+        self.tty = sys.stderr.isatty()
+        self.t0 = time.perf_counter()
+
+    def say(self, text: str) -> None:
+        if not self.quiet or text.startswith("warning:"):  # warnings print under -q too
+            print(f"armctl: {text}", file=sys.stderr, flush=True)
+
+    def stage(self, text: str, work: Callable[[], T]) -> T:
+        self.say(f"{text} ...")
+        stop = threading.Event()
+        t0 = time.perf_counter()
+
+        def tick():
+            while not stop.wait(2.0):
+                print(f"\r  {time.perf_counter() - t0:5.0f} s", end="", file=sys.stderr, flush=True)
+
+        ticker = threading.Thread(target=tick, daemon=True)
+        if self.tty and not self.quiet:
+            ticker.start()
+        try:
+            return super().stage(text, work)
+        finally:
+            stop.set()
+            if ticker.is_alive():
+                ticker.join()
+                print("\r", end="", file=sys.stderr)
+
+    def total(self) -> float:
+        return time.perf_counter() - self.t0
+
+    def done(self) -> None:
+        """The last line: the wall time the user waited, split into the timed phases."""
+        parts = ", ".join(f"{name} {secs:.1f} s" for name, secs in self.phases)
+        self.say(f"done in {self.total():.1f} s" + (f" ({parts})" if parts else ""))
+
+
+def add_set_argument(p: argparse.ArgumentParser, what: str = "one scenario entry") -> None:
+    p.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="SECTION.KEY=VALUE",
+        help=f"override {what}, the value as TOML (e.g. --set simulation.duration=5); repeatable",
+    )
+
+
+def add_cluster_argument(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument("--cluster", nargs="?", const="local", metavar="ADDR",
+                   help=f"run {what} on a Ray cluster: ray://HOST:PORT, HOST:PORT, or "
+                   "nothing (or 'local') for one started on this machine; the results are "
+                   "identical to a run without --cluster")  # fmt: skip
+
+
+def add_run_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``armctl run`` and ``armctl sweep``."""
+    p.add_argument("scenario", metavar="NAME_OR_PATH", help="scenario name or .toml file")
+    p.add_argument("--out", metavar="DIR", help="results folder (default: out/NAME)")
+    add_set_argument(p)
+    p.add_argument("--force", action="store_true", help="overwrite results already in DIR")
+    p.add_argument("--resume", action="store_true",
+                   help="a sweep: reuse the runs an earlier, interrupted run of it finished in DIR")  # fmt: skip
+    p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress messages on stderr")
+    add_cluster_argument(p, "a sweep's members")
+    p.add_argument("--batch", type=int, metavar="B",
+                   help="a sweep batched with vmap: B members per batch (default: all)")  # fmt: skip
+
+
+def run_and_report(args: argparse.Namespace, scn) -> int:
+    """``armctl run``/``sweep``: run, print the summary, write the figures, exit status."""
+    from pathlib import Path
+
+    from ..scenario import run
+
+    progress = TerminalProgress(args.quiet)
+    out = Path(args.out) if args.out else Path("out") / scn.name
+    result = run(
+        scn,
+        out=out,
+        progress=progress,
+        cluster=args.cluster,
+        resume=args.resume,
+        batch=args.batch,
+        force=args.force,
+    )
+    print(result.summary(), flush=True)  # the numbers first: the figures take longer
+    written = ["metrics.json", result.data_file]
+    if not args.no_plots:
+        written += progress.stage("figures", lambda: result.save(out, data=False))
+    print(f"wrote {out}/: {', '.join(written)}")
+    progress.done()
+    try:
+        result.check()
+    except KeyboardInterrupt as err:
+        print(f"armctl: interrupted: {err or 'the finished part is in ' + str(out)}",
+              file=sys.stderr)  # fmt: skip
+        return 130
+    except SimulationDiverged as err:
+        raise SimulationDiverged(f"{err}; partial results written to {out}") from None
+    except SafetyStop as err:
+        raise SafetyStop(f"{err}; results in {out}") from None
+    return 0
+
+
+def parse_vector(text: str, name: str, length: int | None = None):
     """``"0.1,0.2,pi/4"`` -> array; one clear error for a bad entry or length."""
+    import numpy as np
+
+    from .._safe_eval import number
+
     parts = [s for s in text.replace(" ", "").split(",")]
     if any(not s for s in parts):
         raise InputError(f"--{name}: empty entry in '{text}'")
@@ -21,27 +146,26 @@ def parse_vector(text: str, name: str, length: int | None = None) -> np.ndarray:
     return np.array(values, dtype=float)
 
 
-def to_jsonable(x: Any) -> Any:
-    """Arrays to nested lists; NaN/Inf to None (JSON has neither)."""
-    if isinstance(x, dict):
-        return {k: to_jsonable(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [to_jsonable(v) for v in x]
-    if hasattr(x, "shape") or isinstance(x, np.generic):
-        return to_jsonable(np.asarray(x).tolist())
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
-
-
 def dumps(obj: Any) -> str:
+    """JSON text of ``obj`` (arrays as lists, NaN as null)."""
     return json.dumps(to_jsonable(obj), indent=2)
 
 
 def format_array(name: str, value: Any) -> str:
+    """``name = value`` with the array printed in 6 significant digits."""
+    import numpy as np
+
     a = np.asarray(value, dtype=float)
     if a.ndim == 0:
         return f"{name} = {a:.6g}"
     text = np.array2string(a, precision=6, suppress_small=True, max_line_width=100)
     pad = " " * (len(name) + 3)
     return f"{name} = " + text.replace("\n", "\n" + pad)
+
+
+def first_line(doc: str | None) -> str | None:
+    """A module docstring's first line without its reST markup (for ``--help``)."""
+    if not doc:
+        return None
+    line = doc.strip().splitlines()[0]
+    return line.replace("``", "'").replace(":func:", "").replace("`", "")

@@ -4,7 +4,7 @@ import argparse
 import json
 import sys
 
-from ._common import to_jsonable
+from .._io import to_jsonable
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -23,8 +23,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from ..bench import render_table, run_bench
-    from ..bench._report import parse_only
+    from ..bench import parse_only, render_table, run_bench
 
     only = parse_only(args.only)
 

@@ -1,17 +1,16 @@
-"""``armctl draw``: simulate an arm drawing a shape on a canvas; write the drawing and its metrics."""
+"""``armctl draw``: simulate an arm drawing a shape on a canvas; write the drawing and its metrics.
+
+``armctl draw SHAPE`` is a shortcut for a drawing scenario built from the options;
+``armctl draw --scenario NAME`` runs a drawing scenario file (as ``armctl run`` does) with
+``--method`` and ``--canvas-offset`` as overrides of its ``[drawing]`` table.
+"""
 
 import argparse
 import math
 import re
-import sys
-from pathlib import Path
-
-import numpy as np
 
 from ..errors import InputError, unknown
 
-#: What a results folder of ``armctl draw`` holds (refused without --force).
-DRAW_FILES = ("metrics.json", "drawing.npz")
 SHAPES = ("circle", "lemniscate", "heart")
 ROBOTS = ("pera3", "pera5")
 METHOD_CHOICES = ("plain", "heuristic", "force", "all")
@@ -88,129 +87,76 @@ def _choice(value: str | None, choices, kind: str, default: str) -> str:
     return value
 
 
-def _say(args, text: str) -> None:
-    if not args.quiet:
-        print(f"armctl: {text}", file=sys.stderr, flush=True)
+def _scenario(args: argparse.Namespace):
+    """The drawing scenario the command line describes."""
+    from ..scenario import ALL_DRAWING_METHODS as ALL_METHODS
+    from ..scenario import drawing_scenario_data, load, scenario_from_dict
 
-
-def _label(method: str, offset: float, several_offsets: bool) -> str:
-    return f"{method}_{offset * 1e3:+.1f}mm" if several_offsets else method
-
-
-def _plan(args):
-    """(task, [(method, offset, setup)], name) from the command line or a scenario."""
-    from ..drawing import build_setup, drawing_task
-    from ..drawing._scenario import load_drawing_scenario, scenario_runs
-
+    method = (
+        None
+        if args.method is None
+        else _choice(args.method, METHOD_CHOICES, "drawing method", "plain")
+    )
+    methods = list(ALL_METHODS) if method == "all" else None if method is None else [method]
+    offset = None if args.canvas_offset is None else parse_length(args.canvas_offset)
     if args.scenario is not None:
         if args.shape is not None:
             raise InputError("give a SHAPE or --scenario, not both")
         for flag in ("robot", "fit", "periods", "period", "limits"):
             if getattr(args, flag) is not None:
                 raise InputError(f"--{flag} does not combine with --scenario (set it in the file)")
-        scn = load_drawing_scenario(args.scenario)
-        if args.method is not None:
-            scn.data["drawing"]["methods"] = (
-                ["plain", "heuristic", "force"] if args.method == "all" else [args.method]
-            )
-            _choice(args.method, METHOD_CHOICES, "drawing method", "plain")
-        if args.canvas_offset is not None:
-            scn.data["drawing"]["offsets"] = [parse_length(args.canvas_offset)]
-        task, runs = scenario_runs(scn)
-        return task, runs, scn.name
+        overrides = []
+        if methods is not None:
+            overrides.append("drawing.methods=[" + ", ".join(f'"{m}"' for m in methods) + "]")
+        if offset is not None:
+            overrides.append(f"drawing.offsets=[{offset!r}]")
+        scn = load(args.scenario, overrides)
+        if scn.kind != "drawing":
+            raise InputError(f"--scenario {args.scenario}: not a drawing scenario (no [shape])")
+        return scn
     if args.shape is None:
         raise InputError("give a SHAPE (circle, lemniscate, heart) or --scenario NAME_OR_FILE")
     shape = _choice(args.shape, SHAPES, "shape", "circle")
     robot = _choice(args.robot, ROBOTS, "robot", "pera3")
-    method = _choice(args.method, METHOD_CHOICES, "drawing method", "plain")
-    fit = _choice(args.fit, ("fourier", "polynomial", "thesis"), "fit", "fourier")
-    if robot == "pera5" and shape == "circle" and args.fit is None:
-        fit = "thesis"
-    offset = parse_length(args.canvas_offset) if args.canvas_offset is not None else 0.0
+    fit = (
+        None
+        if args.fit is None
+        else _choice(args.fit, ("fourier", "polynomial", "thesis"), "fit", "fourier")
+    )
     periods = 2 if args.periods is None else args.periods
     if periods < 2:
         raise InputError(f"--periods: at least 2 (the first lap calibrates), got {periods}")
     period = 15.0 if args.period is None else float(args.period)
     if not (math.isfinite(period) and 1.0 <= period <= 600.0):
         raise InputError(f"--period: seconds per lap between 1 and 600, got {args.period}")
-    heuristic = {} if args.limits is None else {"limits": args.limits}
-    _say(args, f"{robot} {shape}: inverse kinematics and the {fit} fit")
-    task = drawing_task(robot, shape, fit=fit, period=period)
-    methods = ["plain", "heuristic", "force"] if method == "all" else [method]
-    runs = [
-        (m, offset, build_setup(task, m, offset, periods=periods, heuristic=heuristic, substeps=2))
-        for m in methods
-    ]
-    return task, runs, f"draw-{robot}-{shape}"
+    raw = drawing_scenario_data(
+        shape,
+        robot=robot,
+        methods=methods or ["plain"],
+        offset=0.0 if offset is None else offset,
+        fit=fit,
+        periods=periods,
+        period=period,
+        limits=args.limits,
+    )
+    return scenario_from_dict(raw, name=f"draw-{robot}-{shape}")
 
 
 def cmd_draw(args: argparse.Namespace) -> int:
-    from .. import __version__
-    from ..drawing import run_batch, run_drawing
-    from ..drawing._report import drawing_window, evaluate, run_ink
-    from ..errors import SimulationDiverged
-    from .run import _atomic_write, _make_out, _write_json
+    from pathlib import Path
 
-    task, runs, name = _plan(args)
-    out = Path(args.out) if args.out else Path("out") / name
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out {out}: exists and is not a folder")
-    existing = sorted(p.name for p in out.iterdir() if p.name in DRAW_FILES) if out.is_dir() else []
-    if existing and not args.force:
-        raise InputError(
-            f"--out {out} already holds results ({', '.join(existing)}); use --force to overwrite them"
-        )
-    _make_out(out)
-    several = len({off for _, off, _ in runs}) > 1
-    _say(args, f"{len(runs)} run(s) of {runs[0][2].duration:g} s at {runs[0][2].rate:g} Hz "
-               "(compiling the first takes a while)")  # fmt: skip
-    try:
-        results = run_batch([s for _, _, s in runs]) if len(runs) > 1 else [run_drawing(runs[0][2])]
-    except SimulationDiverged as err:
-        raise SimulationDiverged(f"{name}: {err}") from None
-    records, arrays, written = [], {}, []
-    curve = np.asarray(task.shape.points(2000))
-    for (method, off, _), run in zip(runs, results):
-        label = _label(method, off, several)
-        m = evaluate(run, task)
-        records.append({"label": label, "method": method, "canvas_offset_m": off, **m})
-        arrays.update({f"{label}/{k}": v for k, v in run.arrays.items()})
-        if not args.no_plots:
-            from ..drawing._render import drawing_figure, signals_figure
+    from ._common import TerminalProgress
 
-            t0, t1 = drawing_window(run)
-            ink = run_ink(run).window(t0, t1)
-            title = f"{task.robot_name} {task.shape_name}, {method}, canvas {off * 1e3:+.1f} mm"
-            drawing_figure(ink, curve, m, out / f"drawing-{label}.png", title, method)
-            signals_figure(run, out / f"signals-{label}.png", title)
-            written += [f"drawing-{label}.png", f"signals-{label}.png"]
-    fit = task.fit
-    record = {
-        "name": name,
-        "robot": task.robot_name,
-        "shape": task.shape_name,
-        "fit": task.notes.get("fit"),
-        "fit_cartesian_max_m": None if fit is None else fit.cartesian_max,
-        "fit_cartesian_rms_m": None if fit is None else fit.cartesian_rms,
-        "ik_max_residual_m": None if fit is None else fit.ik.max_residual,
-        "runs": records,
-        "armctl_version": __version__,
-    }
-    _atomic_write(out / "drawing.npz", lambda f: np.savez(f, **arrays))
-    _write_json(out / "metrics.json", record)
-    print(f"{name}: {task.robot_name} draws the {task.shape_name} ({record['fit']} reference)")
-    print(
-        f"{'run':22s}{'drawn':>8s}{'in 1 cm':>9s}{'Chamfer':>10s}{'F mean':>9s}{'F std':>8s}"
-        f"{'F max':>8s}{'c max':>8s}{'s range (mm)':>16s}"
-    )
-    for r in records:
-        ch = r["chamfer_m"]
-        ch_txt = "-" if not np.isfinite(ch) else f"{ch * 1e3:.2f}mm"
-        lo, hi = r["offset_range_m"]
-        print(
-            f"{r['label']:22s}{100 * r['coverage']:7.1f}%{100 * r['coverage_loose']:8.1f}%{ch_txt:>10s}{r['force_mean_n']:8.2f}N"
-            f"{r['force_std_n']:7.2f}N{r['force_max_n']:7.1f}N{r['compensation_max_rad']:8.3f}"
-            f"{lo * 1e3:8.2f}..{hi * 1e3:.2f}"
-        )
-    print(f"wrote {out}/: {', '.join([*DRAW_FILES, *written])}")
+    scn = _scenario(args)
+    progress = TerminalProgress(args.quiet)
+    out = Path(args.out) if args.out else Path("out") / scn.name
+    from ..scenario import run
+
+    result = run(scn, out=out, progress=progress, force=args.force)
+    print(result.summary(), flush=True)
+    written = ["metrics.json", result.data_file]
+    if not args.no_plots:
+        written += progress.stage("figures", lambda: result.save(out, data=False))
+    print(f"wrote {out}/: {', '.join(written)}")
+    progress.done()
     return 0

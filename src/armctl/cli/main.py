@@ -1,7 +1,9 @@
 """Entry point: ``armctl COMMAND ...``.
 
 Every user error is an :class:`armctl.errors.ArmctlError`; it is printed as one
-line ``armctl: error: ...`` with a non-zero exit status, never a traceback.
+line ``armctl: error: ...`` with a non-zero exit status, never a traceback.  The parsers
+import nothing heavy: ``armctl --help``, ``--version`` and ``list`` answer without JAX or
+matplotlib, which a command imports when it runs.
 """
 
 import argparse
@@ -10,36 +12,44 @@ import sys
 
 from ..errors import ArmctlError
 
+#: The command modules, each with ``add_parsers(sub)``; none imports another.
+COMMANDS = ("model", "run", "sweep", "compare", "linearize", "tune", "bench", "draw")
+
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # one line, exit 2, like every other user error
         self.exit(2, f"armctl: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from . import model
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
 
-    parser = _Parser(prog="armctl", description=__doc__.splitlines()[0] if __doc__ else None)
+    try:
+        return version("armctl")
+    except PackageNotFoundError:  # pragma: no cover - run from a source tree
+        return "unknown"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    import importlib
+
+    parser = _Parser(
+        prog="armctl",
+        description="Model, simulate, tune and run energy-based controllers on robot arms.",
+    )
+    parser.add_argument("--version", action="version", version=f"armctl {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    model.add_parsers(sub)
-    # run.py: run, list
-    for extra in ("run", "sweep", "compare", "linearize", "tune", "bench", "draw"):
-        try:
-            module = __import__(f"armctl.cli.{extra}", fromlist=["add_parsers"])
-        except ModuleNotFoundError as err:  # pragma: no cover - command not built yet
-            if err.name != f"armctl.cli.{extra}":
-                raise  # a broken import inside the module must not hide the command
-            continue
-        module.add_parsers(sub)
+    for name in COMMANDS:
+        importlib.import_module(f"armctl.cli.{name}").add_parsers(sub)
     return parser
 
 
 def _cpu_devices() -> None:
-    """One JAX CPU device per core (at most 8; ``ARMCTL_CPU_DEVICES=N`` sets N), so that
+    """One XLA CPU device per core (at most 8; ``ARMCTL_CPU_DEVICES=N`` sets N), so that
     ``simulate_batch`` can split a batch between the cores (XLA:CPU runs one computation
-    on one core).  Only for the ``armctl`` process itself, before JAX starts its backend;
-    single runs are unaffected (they run on the first device)."""
+    on one core).  Only for the ``armctl`` process itself, set in the environment before
+    JAX starts (nothing is imported here); single runs are unaffected."""
     try:
         cores = len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
@@ -48,14 +58,10 @@ def _cpu_devices() -> None:
         n = int(os.environ.get("ARMCTL_CPU_DEVICES", min(cores, 8)))
     except ValueError:
         n = 1
-    if n < 2:
+    flags = os.environ.get("XLA_FLAGS", "")
+    if n < 2 or "xla_force_host_platform_device_count" in flags or "jax" in sys.modules:
         return
-    import jax
-
-    try:
-        jax.config.update("jax_num_cpu_devices", n)
-    except Exception:  # noqa: BLE001 - the backend already started (armctl used as a library)
-        pass
+    os.environ["XLA_FLAGS"] = f"{flags} --xla_force_host_platform_device_count={n}".strip()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -65,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-    except SystemExit as exit_:  # argparse: usage errors (status 2) and --help (status 0)
+    except SystemExit as exit_:  # argparse: usage errors (status 2), --help/--version (0)
         return int(exit_.code or 0)
     try:
         return int(args.func(args) or 0)

@@ -2,19 +2,6 @@
 
 import argparse
 
-import jax.numpy as jnp
-import numpy as np
-
-from .. import hamiltonian as ph
-from ..robots import (
-    coriolis_vector,
-    end_effector_position,
-    end_effector_rotation,
-    get_robot,
-    gravity_torque,
-    jacobian,
-    robot_names,
-)
 from ._common import dumps, format_array, parse_vector
 
 
@@ -30,31 +17,20 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_robots(args: argparse.Namespace) -> int:
+    from ..robots import get_robot, robot_names
+
     for name in robot_names():
         r = get_robot(name)
         print(f"{name:14s} {r.n} DoF  {getattr(r, 'summary', '')}")
     return 0
 
 
-def model_quantities(robot, q: np.ndarray, qd: np.ndarray) -> dict:
-    """Everything ``armctl model`` prints, as arrays."""
-    q, qd = jnp.asarray(q), jnp.asarray(qd)
-    M = robot.mass_matrix(q)
-    p = M @ qd
-    return {
-        "M": M,
-        "V": robot.potential_energy(q),
-        "dVdq": gravity_torque(robot, q),
-        "Psi": ph.psi(robot, q),
-        "J": ph.gyroscopic_matrix(robot, q, p),
-        "Cqdot": coriolis_vector(robot, q, qd),
-        "ee_position": end_effector_position(robot, q),
-        "ee_rotation": end_effector_rotation(robot, q),
-        "jacobian": jacobian(robot, q),
-    }
-
-
 def cmd_model(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ..hamiltonian import model_quantities
+    from ..robots import get_robot
+
     robot = get_robot(args.robot)
     q = parse_vector(args.q, "q", robot.n)
     qd = parse_vector(args.qdot, "qdot", robot.n) if args.qdot else np.zeros(robot.n)

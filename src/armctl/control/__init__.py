@@ -2,6 +2,7 @@
 transpose-Jacobian control with artificial potentials and gyroscopic force shaping."""
 
 from ._base import AbstractController as AbstractController
+from ._base import reset_times as reset_times
 from ._bounds import alpha_bound as alpha_bound
 from ._bounds import gravity_bound as gravity_bound
 from ._experiment import ElbowYawCompensation as ElbowYawCompensation

@@ -24,8 +24,15 @@ from ._loop import run_drawing as run_drawing
 from ._metrics import chamfer as chamfer
 from ._metrics import coverage as coverage
 from ._metrics import drawing_metrics as drawing_metrics
+from ._render import drawing_figure as drawing_figure
+from ._render import grid_figure as grid_figure
+from ._render import signals_figure as signals_figure
+from ._report import drawing_window as drawing_window
+from ._report import evaluate as evaluate
+from ._report import run_ink as run_ink
 from ._setup import ROBOTS as ROBOTS
 from ._setup import DrawingTask as DrawingTask
 from ._setup import build_setup as build_setup
+from ._setup import default_canvas_frame as default_canvas_frame
 from ._setup import drawing_task as drawing_task
 from ._wrist import WristModel as WristModel

@@ -10,13 +10,23 @@ from ..contact import Ink
 _METHOD_COLOURS = {"plain": "tab:blue", "heuristic": "tab:red", "force": "tab:green"}
 
 
-def _pyplot():
-    import matplotlib
+def _figure(**kw):
+    """A figure on the Agg canvas (no pyplot: no global state, no window)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    fig = Figure(**kw)
+    FigureCanvasAgg(fig)
+    return fig
 
-    return plt
+
+def _done(fig, path: Path | None):
+    """The figure, or (with ``path``) the path it was saved to."""
+    fig.tight_layout()
+    if path is None:
+        return fig
+    fig.savefig(path)
+    return path
 
 
 def draw_canvas(
@@ -67,30 +77,32 @@ def _caption(m: dict) -> str:
 
 
 def drawing_figure(
-    ink: Ink, curve: np.ndarray, metrics: dict, path: Path, title: str = "", method: str = ""
+    ink: Ink,
+    curve: np.ndarray,
+    metrics: dict,
+    path: Path | None = None,
+    title: str = "",
+    method: str = "",
 ):
-    """One canvas with its metrics, written to ``path`` (PNG)."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(3.6, 3.6), dpi=110)
+    """One canvas with its metrics (written to ``path`` as a PNG when given)."""
+    fig = _figure(figsize=(3.6, 3.6), dpi=110)
+    ax = fig.add_subplot()
     draw_canvas(ax, ink, curve, colour=_METHOD_COLOURS.get(method, "k"))
     ax.set_xlabel("u (mm)", fontsize=7)
     ax.set_ylabel("v (mm)", fontsize=7)
     ax.set_title((title + "\n" if title else "") + _caption(metrics), fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return _done(fig, path)
 
 
-def signals_figure(run, path: Path, title: str = ""):
+def signals_figure(run, path: Path | None = None, title: str = ""):
     """Normal force, the heuristic's signal with its limits and c (Figure 5.26), the force
     regulator's offset s, against time."""
     from ._heuristics import limits_at
 
-    plt = _pyplot()
     s = run.setup
     t = run.t
-    fig, axes = plt.subplots(3, 1, figsize=(5.5, 4.6), dpi=100, sharex=True)
+    fig = _figure(figsize=(5.5, 4.6), dpi=100)
+    axes = fig.subplots(3, 1, sharex=True)
     ax = axes[0]
     ax.plot(t, run.normal_force, lw=0.7, color="k")
     ax.set_ylabel("F_n (N)", fontsize=7)
@@ -115,19 +127,16 @@ def signals_figure(run, path: Path, title: str = ""):
         a.grid(alpha=0.3)
     if title:
         axes[0].set_title(title, fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return _done(fig, path)
 
 
-def grid_figure(cells: dict, curve_of: dict, path: Path, rows: list, cols: list, title: str = ""):
+def grid_figure(
+    cells: dict, curve_of: dict, path: Path | None, rows: list, cols: list, title: str = ""
+):
     """A grid of canvases: ``cells[(row, col)] = (ink, metrics, method)``; rows and cols are
     labels (e.g. canvas offsets and methods); ``curve_of[row]`` the desired curve."""
-    plt = _pyplot()
-    fig, axes = plt.subplots(
-        len(rows), len(cols), figsize=(2.2 * len(cols), 2.35 * len(rows)), dpi=80, squeeze=False
-    )
+    fig = _figure(figsize=(2.2 * len(cols), 2.35 * len(rows)), dpi=80)
+    axes = fig.subplots(len(rows), len(cols), squeeze=False)
     for i, r in enumerate(rows):
         for j, c in enumerate(cols):
             ax = axes[i][j]
@@ -141,7 +150,4 @@ def grid_figure(cells: dict, curve_of: dict, path: Path, rows: list, cols: list,
             ax.set_title(f"{c}, {r}\n" + _caption(m), fontsize=6)
     if title:
         fig.suptitle(title, fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return _done(fig, path)

@@ -31,9 +31,25 @@ def _new(width: float = 7.5, height: float = 4.2) -> Figure:
     return fig
 
 
-def _save(fig: Figure, path: Path) -> Path:
+def _save(fig: Figure, path: Path | None):
+    """``fig`` itself, or (with ``path``) the path it was saved to."""
+    if path is None:
+        return fig
     fig.savefig(path)
     return path
+
+
+def _axes(ax, panels: int, width: float, height: float):
+    """The axes to draw on: the given ``ax`` (one Axes, or a sequence of ``panels``), or
+    new ones on a new figure; and their figure."""
+    if ax is None:
+        fig = _new(width, height)
+        axes = fig.subplots(panels, 1) if panels > 1 else fig.add_subplot()
+        return fig, axes
+    if panels > 1 and (not hasattr(ax, "__len__") or len(ax) != panels):
+        raise ValueError(f"ax: expected a sequence of {panels} Axes")
+    first = ax[0] if panels > 1 else ax
+    return first.figure, ax
 
 
 def _joint_labels(n: int, names: tuple[str, ...] = (), symbol: str = "q") -> list[str]:
@@ -49,19 +65,19 @@ def _window(t: np.ndarray, t_max: float | None) -> np.ndarray:
 
 def plot_positions(
     traj: Trajectory,
-    path: Path,
+    path: Path | None = None,
     t_max: float | None = None,
     title: str = "",
     joint_names: tuple[str, ...] = (),
-) -> Path:
+    ax=None,
+):
     """Joint positions (solid) and their references (dashed, same colour) against time.
 
     000 Figure 5.3 (the whole run) and, with ``t_max=1``, Figure 5.4 (the first second).
     """
     t, q, qr = (np.asarray(a) for a in (traj.t, traj.q, traj.q_ref))
     m = _window(t, t_max)
-    fig = _new()
-    ax = fig.add_subplot()
+    fig, ax = _axes(ax, 1, 7.5, 4.2)
     for i, label in enumerate(_joint_labels(q.shape[1], joint_names)):
         ax.plot(t[m], q[m, i], color=_color(i), lw=1.6, label=label)
         ax.plot(t[m], qr[m, i], color=_color(i), lw=1.2, ls="--")
@@ -76,16 +92,20 @@ def plot_positions(
 
 
 def plot_errors(
-    traj: Trajectory, path: Path, zoom_from: float = 1.0, title: str = "", joint_names=()
-) -> Path:
+    traj: Trajectory,
+    path: Path | None = None,
+    zoom_from: float = 1.0,
+    title: str = "",
+    joint_names=(),
+    ax=None,
+):
     """Position errors q - q_d: the whole run (top) and from ``zoom_from`` s on (bottom).
 
     The bottom panel has its own scale, so the steady-state tracking error is
     visible beside the large initial one (000 Figures 5.8, 5.12, 5.39).
     """
     t, e = np.asarray(traj.t), np.asarray(traj.error)
-    fig = _new(7.5, 5.6)
-    top, bottom = fig.subplots(2, 1)
+    fig, (top, bottom) = _axes(ax, 2, 7.5, 5.6)
     labels = _joint_labels(e.shape[1], joint_names)
     late = t >= zoom_from
     for i, label in enumerate(labels):
@@ -108,20 +128,20 @@ def plot_errors(
 
 def plot_inputs(
     traj: Trajectory,
-    path: Path,
+    path: Path | None = None,
     torque_limits=None,
     title: str = "",
     joint_names=(),
     first: float = 1.0,
-) -> Path:
+    ax=None,
+):
     """Commanded joint torques, torque limits dotted (000 Figures 5.9, 5.40).
 
     Top: the whole run; bottom: the first ``first`` seconds, where a start-up transient
     too short to see on the whole run lives.
     """
     t, u = np.asarray(traj.t), np.asarray(traj.u)
-    fig = _new(7.5, 5.6)
-    panels = fig.subplots(2, 1)
+    fig, panels = _axes(ax, 2, 7.5, 5.6)
     early = _window(t, first)
     for ax, m in zip(panels, (np.ones_like(early), early)):
         for i, label in enumerate(_joint_labels(u.shape[1], joint_names, "u")):
@@ -175,10 +195,10 @@ def _ee_path(robot, qs):
 def plot_arm(
     traj: Trajectory,
     robot,
-    path: Path,
+    path: Path | None = None,
     instants=None,
     title: str = "",
-) -> Path:
+):
     """3-D view: the arm at a few instants, the end-effector trail, the desired path.
 
     000 Figure 5.5 (and 5.2 for the desired path, the red line).  The desired
@@ -223,11 +243,12 @@ def plot_arm(
     return _save(fig, path)
 
 
-def plot_counts(t, counts, motor_names, path: Path, title: str = "", limits=None) -> Path:
+def plot_counts(
+    t, counts, motor_names, path: Path | None = None, title: str = "", limits=None, ax=None
+):
     """Board commands per motor in counts (000 Figures 5.9, 5.13), board limits dotted."""
     t, c = np.asarray(t), np.asarray(counts)
-    fig = _new()
-    ax = fig.subplots()
+    fig, ax = _axes(ax, 1, 7.5, 4.2)
     for i, name in enumerate(motor_names):
         if np.any(c[:, i] != c[0, i]) or name != "G":  # the gripper's constant hold is noise
             ax.plot(t, c[:, i], color=_color(i), lw=1.0, label=name)
@@ -241,26 +262,35 @@ def plot_counts(t, counts, motor_names, path: Path, title: str = "", limits=None
     return _save(fig, path)
 
 
-def write_figures(traj: Trajectory, robot, folder: Path, title: str = "") -> list[Path]:
-    """All figures of a run into ``folder``; their paths."""
-    folder = Path(folder)
+def run_figures(traj: Trajectory, robot, title: str = "") -> dict[str, Figure]:
+    """The figures of a joint-space run, by file name: positions (whole run and first
+    second), errors, inputs and the 3-D arm (000 Figures 5.3-5.5, 5.8, 5.9)."""
     names = tuple(getattr(robot, "joint_names", ()) or ())
     T = float(np.asarray(traj.t)[-1])
-    out = [
-        plot_positions(traj, folder / "positions.png", title=title, joint_names=names),
-        plot_positions(
+    return {
+        "positions.png": plot_positions(traj, title=title, joint_names=names),
+        "positions_first_second.png": plot_positions(
             traj,
-            folder / "positions_first_second.png",
             t_max=min(1.0, T),
             title=f"{title} (first second)" if title else "first second",
             joint_names=names,
         ),
-        plot_errors(
-            traj, folder / "errors.png", zoom_from=min(1.0, 0.5 * T), title=title, joint_names=names
+        "errors.png": plot_errors(
+            traj, zoom_from=min(1.0, 0.5 * T), title=title, joint_names=names
         ),
-        plot_inputs(
-            traj, folder / "inputs.png", robot.torque_limits, title=title, joint_names=names
+        "inputs.png": plot_inputs(
+            traj, torque_limits=robot.torque_limits, title=title, joint_names=names
         ),
-        plot_arm(traj, robot, folder / "arm3d.png", title=title),
-    ]
-    return out
+        "arm3d.png": plot_arm(traj, robot, title=title),
+    }
+
+
+def save_figures(figures: dict[str, Figure], folder: Path) -> list[Path]:
+    """Each figure into ``folder`` under its name; their paths."""
+    folder = Path(folder)
+    return [_save(fig, folder / name) for name, fig in figures.items()]
+
+
+def write_figures(traj: Trajectory, robot, folder: Path, title: str = "") -> list[Path]:
+    """All figures of a run into ``folder``; their paths."""
+    return save_figures(run_figures(traj, robot, title), folder)

@@ -1,7 +1,10 @@
-"""Scenarios: declarative TOML files describing one closed-loop run.
+"""Scenarios: declarative TOML files describing one run, and :func:`run`, which runs them.
 
 A scenario names a robot, a plant, a controller, a reference, the initial state
-and the simulation settings; ``armctl run NAME`` runs it.  The shipped ones live
+and the simulation settings; ``armctl.run(NAME)`` (and ``armctl run NAME``) runs it and
+returns a :class:`Result`.  Kinds (:data:`KINDS`): ``simulation``, ``sampled``,
+``experiment`` (the real-time loop), ``drawing`` (a ``[shape]`` on a canvas); a
+``[sweep]`` table makes any of the first three a family of runs.  The shipped ones live
 in ``armctl/scenarios/*.toml`` (``armctl list``).  Format (every number may be a
 safe expression such as ``"pi/2"``, see :mod:`armctl._safe_eval`)::
 
@@ -71,6 +74,9 @@ example::
     )
 """
 
+from .._catalogue import ShippedScenario as ShippedScenario
+from .._catalogue import raw_kind as raw_kind
+from .._catalogue import shipped_scenarios as shipped_scenarios
 from . import _experiment as _experiment  # registers the experiment laws  # noqa: F401
 from . import _phased as _phased  # registers the "phased" reference  # noqa: F401
 from . import _task_space as _task_space  # registers transpose_jacobian, joint_gyroscopic, none  # noqa: F401
@@ -78,6 +84,12 @@ from ._build import Setup as Setup
 from ._build import build as build
 from ._build import saturation_warnings as saturation_warnings
 from ._build import scale_mass as scale_mass
+from ._compare import COMPARE_FILES as COMPARE_FILES
+from ._compare import Comparison as Comparison
+from ._compare import compare_experiments as compare_experiments
+from ._drawing import ALL_DRAWING_METHODS as ALL_DRAWING_METHODS
+from ._drawing import drawing_scenario_data as drawing_scenario_data
+from ._loader import KINDS as KINDS
 from ._loader import SECTIONS as SECTIONS
 from ._loader import Scenario as Scenario
 from ._loader import apply_overrides as apply_overrides
@@ -94,4 +106,14 @@ from ._registry import ReferenceType as ReferenceType
 from ._registry import matrix as matrix
 from ._registry import register_controller as register_controller
 from ._registry import register_reference as register_reference
+from ._result import VOLATILE_KEYS as VOLATILE_KEYS
+from ._result import DrawingResult as DrawingResult
+from ._result import ExperimentResult as ExperimentResult
+from ._result import Result as Result
+from ._result import SimulationResult as SimulationResult
+from ._result import SweepResult as SweepResult
+from ._run import RESULT_FILES as RESULT_FILES
+from ._run import RUNNERS as RUNNERS
+from ._run import load as load
+from ._run import run as run
 from ._schema import Key as Key

@@ -6,14 +6,15 @@ default filled in, every per-joint list checked against the robot.  Nothing is
 simulated or compiled here.
 """
 
+import os
 import re
 import tomllib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from .._catalogue import raw_kind, scenario_dir, scenario_names
 from ..errors import ArmctlError, ScenarioError, did_you_mean, unknown
 from ..robots import AbstractRobot, get_robot, load_robot_file
 from ..sim import SOLVERS
@@ -85,6 +86,10 @@ SECTIONS: dict[str, tuple[bool, dict[str, Key]]] = {
 }
 
 
+#: The kinds of scenario: what a run of it is (:func:`armctl.scenario.run` dispatches on it).
+KINDS = ("simulation", "sampled", "experiment", "drawing")
+
+
 @dataclass(frozen=True)
 class Scenario:
     """A validated scenario.
@@ -93,6 +98,10 @@ class Scenario:
     - ``data``: the resolved table (what ``metrics.json`` echoes).
     - ``robot``: the plant's robot as described (before ``mass_scale``);
       ``model``: the controller's internal model.
+    - ``kind``: one of :data:`KINDS` -- ``"simulation"`` (control inside the integrator),
+      ``"sampled"`` (sampled-data, zero-order hold), ``"experiment"`` (the real-time loop
+      against the simulated arm) or ``"drawing"`` (a shape on a canvas).  A ``[sweep]``
+      scenario has the kind of its members.
     """
 
     name: str
@@ -103,33 +112,62 @@ class Scenario:
     #: for a ``[sweep]`` file: one validated scenario per swept value, and their labels
     members: tuple["Scenario", ...] = ()
     labels: tuple[str, ...] = ()
+    kind: str = "simulation"
 
     @property
     def description(self) -> str:
         return self.data["description"]
 
+    @property
+    def is_sweep(self) -> bool:
+        return bool(self.members)
 
-def _scenario_dir() -> Path:
-    return Path(str(resources.files("armctl") / "scenarios"))
+    @property
+    def kind_label(self) -> str:
+        """``"simulation"``, ``"sweep of 5 (simulation)"``, ...: what ``armctl list`` prints."""
+        if self.members:
+            return f"sweep of {len(self.members)} ({self.kind})"
+        return self.kind
 
 
-def scenario_names() -> list[str]:
-    """Names of the scenarios shipped with armctl."""
-    return sorted(p.stem for p in _scenario_dir().glob("*.toml"))
+def kind_of(data: dict[str, Any]) -> str:
+    """The kind of a resolved closed-loop scenario table (see :class:`Scenario`)."""
+    mode = data["simulation"]["mode"]
+    return {"continuous": "simulation", "sampled": "sampled", "experiment": "experiment"}[mode]
 
 
-def scenario_path(name_or_path: str) -> Path:
-    """The file of a shipped scenario, or the given path if it is a file."""
-    p = Path(name_or_path)
-    if p.suffix == ".toml" or p.exists():
+def is_path(name_or_path: str) -> bool:
+    """Whether a scenario argument is a path (ends in ``.toml`` or holds a path separator)
+    rather than the name of a shipped scenario."""
+    seps = {"/", os.sep} | ({os.altsep} if os.altsep else set())
+    return name_or_path.endswith(".toml") or any(c in name_or_path for c in seps)
+
+
+def scenario_path(name_or_path: str | Path) -> Path:
+    """The file of a shipped scenario (a bare name), or the given path.
+
+    A bare name is always a shipped scenario: a file or folder of that name in the working
+    directory does not hide it.  A path is anything ending in ``.toml`` or holding a path
+    separator (``./my-scenario`` for a file without the suffix).
+    """
+    text = str(name_or_path)
+    if not text.strip():
+        raise ScenarioError(
+            "no scenario given (a shipped name, see 'armctl list', or a .toml file)"
+        )
+    if isinstance(name_or_path, Path) or is_path(text):
+        p = Path(name_or_path)
         if p.is_dir():
-            raise ScenarioError(f"scenario file '{name_or_path}' is a folder, not a file")
+            raise ScenarioError(f"scenario file '{text}' is a folder, not a file")
         if not p.is_file():
-            raise ScenarioError(f"no scenario file '{name_or_path}'")
+            raise ScenarioError(f"no scenario file '{text}'")
         return p
-    if name_or_path in scenario_names():
-        return _scenario_dir() / f"{name_or_path}.toml"
-    raise unknown("scenario", name_or_path, scenario_names())
+    if text in scenario_names():
+        return scenario_dir() / f"{text}.toml"
+    err = unknown("scenario", text, scenario_names())
+    if Path(text).exists():
+        raise type(err)(f"{err} (for the file in this folder, write ./{text})")
+    raise err
 
 
 _AT_LINE = re.compile(r"\s*\(at line (\d+), column (\d+)\)\s*$")
@@ -413,11 +451,14 @@ def scenario_from_dict(
     """
     data, paths = apply_overrides(raw, overrides)
     src = Source(file=str(path) if path else name, text=text, overrides=paths)
+    if raw_kind(data) == "drawing":
+        return _drawing_scenario(data, name, path, src)
     sweep = data.pop("sweep", None)
     resolved = resolve(data, src)
     robot, model = check_robot(resolved, path.parent if path else None, src)
+    kind = kind_of(resolved)
     if sweep is None:
-        return Scenario(name=name, path=path, data=resolved, robot=robot, model=model)
+        return Scenario(name=name, path=path, data=resolved, robot=robot, model=model, kind=kind)
     (section, key), values, labels = _sweep(sweep, src)
     members = []
     import copy
@@ -430,7 +471,9 @@ def scenario_from_dict(
             rb, md = check_robot(r, path.parent if path else None, src)
         except ScenarioError as err:
             raise ScenarioError(f"[sweep] member '{label}': {err}") from None
-        members.append(Scenario(name=f"{name}[{label}]", path=path, data=r, robot=rb, model=md))
+        members.append(
+            Scenario(name=f"{name}[{label}]", path=path, data=r, robot=rb, model=md, kind=kind)
+        )
     resolved["sweep"] = {"set": f"{section}.{key}", "values": values, "labels": labels}
     return Scenario(
         name=name,
@@ -440,11 +483,29 @@ def scenario_from_dict(
         model=model,
         members=tuple(members),
         labels=tuple(labels),
+        kind=kind,
     )
 
 
-def load_scenario(name_or_path: str, overrides: Iterable[str] = ()) -> Scenario:
-    """A shipped scenario by name, or a scenario file, validated (with ``--set`` overrides)."""
+def _drawing_scenario(data: dict[str, Any], name: str, path: Path | None, src: Source) -> Scenario:
+    """A scenario of kind ``"drawing"`` (a ``[shape]`` table; :mod:`._drawing`)."""
+    from ._drawing import resolve_drawing
+
+    if "sweep" in data:
+        raise ScenarioError(
+            f"{src.where(('sweep',), table=True)}: a drawing scenario sweeps with "
+            "[drawing] methods and offsets, not [sweep]"
+        )
+    resolved = resolve_drawing(data, src)
+    robot = get_robot(resolved["robot"]["name"])
+    return Scenario(name=name, path=path, data=resolved, robot=robot, model=robot, kind="drawing")
+
+
+def load_scenario(name_or_path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
+    """A shipped scenario by name, or a scenario file, validated (with ``--set`` overrides).
+
+    Every kind loads here (:data:`KINDS`): a file with a ``[shape]`` table is a drawing.
+    """
     path = scenario_path(name_or_path)
     raw, text = read_toml(path)
     return scenario_from_dict(raw, name=path.stem, path=path, text=text, overrides=overrides)

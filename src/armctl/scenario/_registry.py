@@ -41,6 +41,11 @@ class ControllerType:
     - ``saturated``: the law has an ``alpha`` that the saturation bound
       (:func:`armctl.control.alpha_bound`) applies to; ``armctl run`` checks it.
     - ``nested``: as for :class:`ReferenceType` (the ``phased`` controller).
+    - ``report(model, table, trajectory) -> dict``: the metrics of a run that matter for
+      this law beyond the joint-tracking ones (a task-space law's path deviation, ...);
+      they go into the run's record and its summary.  ``None``: joint tracking only.
+    - ``figure(model, table, trajectories, labels) -> (file name, Figure)``: the law's own
+      figure of one run or of a sweep's runs (the path over the velocity field, ...).
     """
 
     build: Callable[[AbstractRobot, Table], AbstractController]
@@ -48,6 +53,8 @@ class ControllerType:
     doc: str
     saturated: bool = False
     nested: Callable[[Table, tuple, Source, int | None, str], Table] | None = None
+    report: Callable[[AbstractRobot, Table, Any], dict[str, Any]] | None = None
+    figure: Callable[[AbstractRobot, Table, list, list], tuple[str, Any]] | None = None
 
 
 @dataclass(frozen=True)

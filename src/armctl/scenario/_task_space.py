@@ -314,6 +314,11 @@ def _register() -> None:
                 build=_build_tj,
                 keys=_TJ_KEYS,
                 doc="transpose-Jacobian control (001 eq 3.1) + gyroscopic force (3.13)/(4.5)",
+                report=lambda model, table, traj: path_metrics(model, table, traj),
+                figure=lambda model, table, trajs, labels: (
+                    "path.png",
+                    path_figure(model, table, trajs, labels=labels),
+                ),
             ),
         )
     if "joint_gyroscopic" not in CONTROLLERS:
@@ -323,6 +328,11 @@ def _register() -> None:
                 build=_build_jg,
                 keys=_JG_KEYS,
                 doc="joint-space gyroscopic control (001 eq A.1), needs velocities",
+                report=lambda model, table, traj: direction_metrics(table, traj),
+                figure=lambda model, table, trajs, labels: (
+                    "direction.png",
+                    direction_figure(table, trajs, labels),
+                ),
             ),
         )
     if "none" not in REFERENCES:
@@ -342,9 +352,14 @@ _register()
 # ---------------------------------------------------------------- results of a run
 
 
-def _path_of(field, c: Table):
+def _path_of(field, c: Table, start=None):
+    """The declared path of a run: the field's curve, or (no field) the straight line
+    from the start ``start`` to the target, the path the gyroscopic term would enforce."""
     if field is None:
-        return None
+        if start is None:
+            return None
+        m = 3 if c["task"] == "position3d" else 2
+        return Segment(np.asarray(start, dtype=float)[:m], np.asarray(c["target"])[:m])
     if c["field"] == "line":
         curve = np.asarray(field.curve(2))
         m = 3 if c["task"] == "position3d" else 2  # the SE(2) line is in (x1, x2, theta)
@@ -358,16 +373,19 @@ def path_metrics(model, table: Table, traj, tol: float = REACH_TOL) -> dict[str,
     """Task-space metrics of a ``transpose_jacobian`` run (issue 4's ``metrics.json`` keys).
 
     ``max_path_deviation_m``: max distance of the end effector from the declared path
-    (segment, circle, or the sampled ellipse) in the plane; ``final_distance_m``,
+    (segment, circle, or the sampled ellipse) in the plane, or without a field from the
+    straight line between the start and the target; ``path``: which one; ``final_distance_m``,
     ``reach_time_s`` (settling within ``tol``), ``max_abs_torque`` (N m), and for the
     pose task ``max_orientation_error_deg``.  ``max_abs_work_check`` is
     ``max |qdot^T tau_g|`` over the run (W).
     """
     target = np.asarray(table["target"], dtype=float)
     pos = target[:2] if table["task"] != "position3d" else target
-    path = _path_of(controller_field(model, table), table)
+    field = controller_field(model, table)
+    path = _path_of(field, table, np.asarray(traj.ee)[0])
     out: dict[str, Any] = {
-        "max_path_deviation_m": float(max_path_deviation(traj.ee, path)) if path else None,
+        "max_path_deviation_m": float(max_path_deviation(traj.ee, path)),
+        "path": table["field"] if field is not None else "straight line start-target",
         "final_distance_m": float(final_distance(traj.ee, pos)),
         "reach_time_s": float(reach_time(traj.t, traj.ee, pos, tol)),
         "reach_tolerance_m": tol,
@@ -468,6 +486,31 @@ def direction_metrics(table: Table, traj, after: float = BAND_AFTER) -> dict[str
         "theta_max_deg": float(hi),
         "max_abs_work_check": float(np.max(np.abs(w))) if w.size else 0.0,
     }
+
+
+def direction_figure(table: Table, trajectories, labels=()):
+    """001 Figure A.2: the direction error theta = angle(qdot, qbar_dot) against time, one
+    line per run, with the band after :data:`BAND_AFTER` s shaded."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from ..analysis._path import direction_error_deg
+
+    fig = Figure(figsize=(7.5, 4.2), dpi=130, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    labels = list(labels) or [f"run {i + 1}" for i in range(len(trajectories))]
+    qbar = np.asarray(table["qbar_dot"], dtype=float)
+    for tr, lab in zip(trajectories, labels):
+        theta = np.asarray(direction_error_deg(tr.qd, qbar))
+        ax.plot(np.asarray(tr.t), theta, lw=1.0, label=lab)
+    ax.axvspan(BAND_AFTER, float(np.asarray(trajectories[0].t)[-1]), color="0.9", zorder=0)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(r"direction error $\theta$ [deg]")
+    ax.set_title(r"angle between $\dot q$ and $\bar{\dot q}$ (001 Figure A.2)", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
 
 
 def task_space_report(model, table: Table, traj, out=None) -> dict[str, Any] | None:

@@ -8,4 +8,5 @@ from ._simulate import simulate as simulate
 from ._solvers import RK4 as RK4
 from ._solvers import SOLVERS as SOLVERS
 from ._solvers import get_solver as get_solver
+from ._trajectory import TRAJECTORY_ARRAYS as TRAJECTORY_ARRAYS
 from ._trajectory import Trajectory as Trajectory

@@ -195,3 +195,6 @@ ARRAYS = (
     "work_checks",
     "diverged_at",
 )
+
+#: the keys of ``trajectory.npz`` (a public name for :data:`ARRAYS`)
+TRAJECTORY_ARRAYS = ARRAYS

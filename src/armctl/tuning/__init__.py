@@ -1,1 +1,10 @@
-"""Gain tuning (issue 10): the Appendix D grid, batched searches, reports."""
+"""Gain tuning: the Appendix D grid, batched searches, gradient refinement, reports.
+
+:func:`tune` is the entry point (``armctl tune``): it returns a :class:`TuneResult` that
+saves itself.  The search itself lives in :mod:`armctl.tuning.search`, the report's
+pieces in :mod:`armctl.tuning.report`, refinement in :mod:`armctl.tuning.refine`.
+"""
+
+from ._tune import TUNE_FILES as TUNE_FILES
+from ._tune import TuneResult as TuneResult
+from ._tune import tune as tune

@@ -317,7 +317,7 @@ def run_arrays_metrics(out: dict, q_ref: np.ndarray, window: float, members: int
     max |u| (commanded), and ``diverged`` = a safety fault latched (or a non-finite run)."""
     from types import SimpleNamespace
 
-    from .search import run_metrics
+    from ._metrics import run_metrics
 
     t = np.asarray(out["t"], dtype=float)
     B = out["q"].shape[0]
@@ -336,11 +336,11 @@ def run_arrays_metrics(out: dict, q_ref: np.ndarray, window: float, members: int
 def chunk_metrics(problem, chunk) -> dict:
     """One batch of an experiment scenario on the stand-in: as
     :func:`armctl.tuning.search.chunk_metrics` (worst case over ``problem.plants``)."""
-    from .search import _controllers, worst_case
+    from ._metrics import controllers_for, worst_case
 
     padded, m = chunk
     si = problem.standin
-    ctrls = _controllers(problem, padded)
+    ctrls = controllers_for(problem, padded)
     q_ref = reference_q(si)
     return worst_case(
         [
@@ -377,12 +377,12 @@ def loop_result(si: StandIn, out: dict, i: int, law: str = ""):
 def standin_trajectories(problem, gains: list[dict]) -> list:
     """The measured-run :class:`~armctl.sim.Trajectory` of each gain set on the nominal
     plant, by the stand-in (one padded batch: the search's compiled run)."""
-    from .search import _controllers
+    from ._metrics import controllers_for
 
     si = problem.standin
     B = max(problem.batch, len(gains))
     padded = list(gains) + [gains[-1]] * (B - len(gains))
-    out = run_standin(si, _controllers(problem, padded), problem.plants[0])
+    out = run_standin(si, controllers_for(problem, padded), problem.plants[0])
     law = str(getattr(problem.controller, "law", ""))
     return [
         loop_result(si, out, i, law).trajectory(problem.controller.robot, si.reference, si.chain)
@@ -442,9 +442,9 @@ def scaled_family(
     docs/hardware.md); the box's four corners first, then Sobol points.  Returns the plants
     and their (mass scale, viscous scale)."""
     from ..errors import InputError
-    from ..scenario._build import scale_mass
+    from ..scenario import scale_mass
     from ..sim import Plant
-    from .search import sample_unit
+    from ._metrics import sample_unit
 
     if count < 1:
         raise InputError(f"--robust must be at least 1, got {count}")

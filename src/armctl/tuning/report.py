@@ -106,13 +106,27 @@ def samples_arrays(ev: Evaluation) -> dict[str, np.ndarray]:
     return out
 
 
-def plot_history(ev: Evaluation, path: Path, objective: str, baseline: float | None) -> None:
-    import matplotlib
+def _figure(width: float, height: float):
+    """A figure on the Agg canvas (no pyplot: no global state) and its axes."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    fig = Figure(figsize=(width, height))
+    FigureCanvasAgg(fig)
+    return fig, fig.add_subplot()
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+
+def _done(fig, path: Path | None):
+    fig.tight_layout()
+    if path is None:
+        return fig
+    fig.savefig(path, dpi=120)
+    return path
+
+
+def plot_history(ev: Evaluation, path: Path | None, objective: str, baseline: float | None):
+    """The cost of every candidate and the best so far, the scenario's gains dashed."""
+    fig, ax = _figure(6.4, 4.0)
     c = np.asarray(ev.cost, dtype=float)
     k = np.arange(1, c.size + 1)
     fin = np.isfinite(c)
@@ -125,22 +139,15 @@ def plot_history(ev: Evaluation, path: Path, objective: str, baseline: float | N
     ax.set_ylabel(objective)
     ax.legend()
     ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return _done(fig, path)
 
 
-def plot_tradeoff(ev: Evaluation, path: Path, best: int | None, baseline: dict | None) -> None:
+def plot_tradeoff(ev: Evaluation, path: Path | None, best: int | None, baseline: dict | None):
     """Tracking error against control effort for every candidate (the Pareto picture)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     tr, en = np.asarray(ev.tracking), np.asarray(ev.energy)
     ok = np.asarray(ev.feasible)
     fin = np.isfinite(tr) & np.isfinite(en)
-    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    fig, ax = _figure(6.4, 4.6)
     ax.loglog(en[fin & ~ok], tr[fin & ~ok], "x", ms=3, color="0.6", label="infeasible")
     ax.loglog(en[fin & ok], tr[fin & ok], ".", ms=4, label="feasible")
     # Pareto front of the feasible ones
@@ -169,6 +176,4 @@ def plot_tradeoff(ev: Evaluation, path: Path, best: int | None, baseline: dict |
     ax.set_ylabel("max |q - q_d| over the window [rad]")
     ax.legend(fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return _done(fig, path)

@@ -27,7 +27,6 @@ batch is padded to the same size so one compiled run serves the whole search.
 
 import math
 import time
-import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -36,6 +35,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import InputError, ScenarioError
+from ._metrics import controllers_for, run_metrics, sample_unit, worst_case
 
 OBJECTIVES = ("tracking", "energy", "overshoot")
 METHODS = ("sobol", "random", "es")
@@ -135,36 +135,6 @@ class Evaluation:
         return np.minimum.accumulate(np.where(np.isfinite(c), c, np.inf))
 
 
-def run_metrics(traj, window: float, members: int) -> dict[str, np.ndarray]:
-    """Vectorised per-member metrics of a batched Trajectory (leading axis B)."""
-    t = np.asarray(traj.t, dtype=float)[0]
-    e = np.asarray(traj.q, dtype=float) - np.asarray(traj.q_ref, dtype=float)
-    u = np.asarray(traj.u, dtype=float)
-    mask = t >= window - 1e-9
-    if not mask.any():
-        raise InputError(f"--window {window:g} s: after the end of the run ({t[-1]:g} s)")
-    track = np.max(np.abs(e[:, mask, :]), axis=(1, 2))
-    u2 = np.sum(u**2, axis=-1)
-    energy = np.sum(0.5 * (u2[:, 1:] + u2[:, :-1]) * np.diff(t), axis=-1)
-    # overshoot as armctl.analysis.overshoot, vectorised over members and joints
-    e0 = e[:, :1, :]
-    s = np.sign(e0)
-    crossed = s * e <= 0
-    first = np.where(crossed.any(1), np.argmax(crossed, axis=1), e.shape[1])
-    k = np.arange(e.shape[1])[None, :, None]
-    after = k >= first[:, None, :]
-    over = np.where(after, -s * e, -np.inf).max(axis=1)
-    over = np.where(crossed.any(1), np.maximum(over, 0.0), 0.0)
-    over = np.where(np.abs(e0[:, 0, :]) <= 1e-12, 0.0, over)
-    return {
-        "tracking": track[:members],
-        "energy": energy[:members],
-        "overshoot": np.max(over, axis=-1)[:members],
-        "max_u": np.max(np.abs(u), axis=1)[:members],
-        "diverged": np.isfinite(np.asarray(traj.diverged_at))[:members],
-    }
-
-
 @dataclass(frozen=True)
 class Problem:
     """What one tuning run evaluates: the scenario's pieces and the search's settings."""
@@ -191,17 +161,6 @@ class Problem:
     ranges: dict | None = None
 
 
-def _controllers(problem: Problem, gains: list[dict[str, np.ndarray]]):
-    from ..sim import stack
-
-    c: Any = problem.controller
-    mods = [
-        type(c)(robot=c.robot, alpha=g["alpha"], beta=g["beta"], Kc=g["Kc"], Rc=g["Rc"])
-        for g in gains
-    ]
-    return stack(mods)
-
-
 def chunk_metrics(problem: Problem, chunk: tuple[list[dict[str, np.ndarray]], int]) -> dict:
     """One batch: ``chunk = (gains padded to problem.batch, m)``; the worst case over the
     family of the first ``m`` candidates (the unit of work of a cluster task)."""
@@ -214,7 +173,7 @@ def chunk_metrics(problem: Problem, chunk: tuple[list[dict[str, np.ndarray]], in
         return loop_chunk(problem, chunk)
     keep = ("t1", "dt", "mode", "rate", "substeps", "solver", "save_every")
     kw = {key: v for key, v in problem.sim.items() if key in keep}
-    ctrls = _controllers(problem, padded)
+    ctrls = controllers_for(problem, padded)
     runs = []
     for plant in problem.plants:
         traj = simulate_batch(
@@ -227,28 +186,6 @@ def chunk_metrics(problem: Problem, chunk: tuple[list[dict[str, np.ndarray]], in
         )
         runs.append(run_metrics(traj, problem.window, m))
     return worst_case(runs)
-
-
-def worst_case(runs: list[dict]) -> dict:
-    """The worst case over a plant family of per-plant metrics (as :func:`run_metrics`
-    gives them): a diverged member's tracking error counts as inf, every metric its
-    largest value, ``bad`` where any plant diverged."""
-    worst: dict[str, np.ndarray] = {}
-    for r in runs:
-        r = dict(r)
-        r["tracking"] = np.where(r["diverged"], np.inf, r["tracking"])
-        if not worst:
-            worst = {key: np.array(v, dtype=float) for key, v in r.items()}
-        else:
-            for key in ("tracking", "energy", "overshoot", "max_u", "diverged"):
-                worst[key] = np.maximum(worst[key], np.asarray(r[key], dtype=float))
-    return {
-        "tracking": worst["tracking"],
-        "energy": worst["energy"],
-        "overshoot": worst["overshoot"],
-        "max_u": worst["max_u"],
-        "bad": worst["diverged"] > 0,
-    }
 
 
 def evaluate(problem: Problem, gains: list[dict[str, np.ndarray]], cluster=None) -> dict:
@@ -304,7 +241,8 @@ def score(problem, gains: list[dict[str, np.ndarray]], res: dict) -> dict:
     return res
 
 
-def _record(ev: Evaluation, gains, res, phase: str) -> None:
+def record_candidates(ev: Evaluation, gains, res, phase: str) -> None:
+    """Append the evaluated ``gains`` and their results ``res`` to ``ev``."""
     for i, g in enumerate(gains):
         ev.gains.append({k: np.asarray(v, dtype=float) for k, v in g.items()})
         ev.cost.append(float(res["cost"][i]))
@@ -314,17 +252,6 @@ def _record(ev: Evaluation, gains, res, phase: str) -> None:
         ev.max_u.append(np.asarray(res["max_u"][i]))
         ev.feasible.append(bool(res["feasible"][i]))
         ev.phase.append(phase)
-
-
-def sample_unit(method: str, count: int, dim: int, seed: int) -> np.ndarray:
-    """``count`` points of [0, 1]^dim: scrambled Sobol (scipy.stats.qmc) or uniform."""
-    if method in ("sobol", "es"):
-        from scipy.stats import qmc
-
-        with warnings.catch_warnings():  # a count that is not a power of 2 is still fine
-            warnings.simplefilter("ignore")
-            return qmc.Sobol(d=dim, scramble=True, seed=seed).random(count)
-    return np.random.default_rng(seed).uniform(size=(count, dim))
 
 
 def search(
@@ -358,7 +285,7 @@ def search(
     t0 = time.perf_counter()
     u = sample_unit(method, n_init, space.dim, seed)
     gains = space.from_unit(u)
-    _record(ev, gains, run(problem, gains), method if method != "es" else "sobol")
+    record_candidates(ev, gains, run(problem, gains), method if method != "es" else "sobol")
     say(f"{len(ev)} candidates in {time.perf_counter() - t0:.1f} s; best {_best(ev)}")
     if method == "es":
         rng = np.random.default_rng(seed + 1)
@@ -379,7 +306,7 @@ def search(
                 u = np.clip(mix + sigma * rng.standard_normal((k, space.dim)), 0, 1)
             gains = space.from_unit(u)
             before = _rank_key(ev, feasibility_first(ev)[:1])
-            _record(ev, gains, run(problem, gains), "es")
+            record_candidates(ev, gains, run(problem, gains), "es")
             gen += 1
             improved = _rank_key(ev, feasibility_first(ev)[:1]) < before
             sigma = sigma * (1.2 if improved else 0.82)
@@ -426,7 +353,7 @@ def plant_family(
     """The nominal plant and ``count - 1`` perturbed ones: mass scale in
     ``[1 - mass_range, 1 + mass_range]`` and viscous damping in ``[0, viscous_max]``
     (every joint the same, N m s/rad) drawn by Sobol, the box's two extreme corners first."""
-    from ..scenario._build import scale_mass
+    from ..scenario import scale_mass
     from ..sim import Plant
 
     if count < 1:

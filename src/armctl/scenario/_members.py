@@ -6,24 +6,25 @@ runner records what finished, what failed and what was not run, and ``armctl run
 reuses every finished member whose resolved scenario is unchanged.
 """
 
-import json
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._io import json_roundtrip, write_json, write_npz
 from ..errors import ArmctlError
 
 
 class MemberStore:
     """Where the members of one sweep keep their results."""
 
-    def __init__(self, out: Path, resume: bool):
-        self.root = Path(out) / "members"
-        self.resume = resume
+    def __init__(self, out: Path | None, resume: bool):
+        self.root = None if out is None else Path(out) / "members"
+        self.resume = resume and out is not None
 
     def folder(self, i: int) -> Path:
+        assert self.root is not None
         return self.root / f"{i:03d}"
 
     def finished(self, i: int, scenario: dict) -> tuple[dict, dict] | None:
@@ -31,24 +32,27 @@ class MemberStore:
         if not self.resume:
             return None
         f = self.folder(i)
+        import json
+        import zipfile
+
         try:
             record = json.loads((f / "metrics.json").read_text(encoding="utf-8"))
             with np.load(f / "trajectory.npz") as z:
                 arrays = {k: z[k] for k in z.files}
-        except (OSError, ValueError):
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile, UnicodeDecodeError):
+            return None  # missing, truncated or corrupt: the member is simply run again
+        if not isinstance(record, dict):
             return None
-        from ._common import to_jsonable
-
-        same = record.get("member_scenario") == json.loads(json.dumps(to_jsonable(scenario)))
+        same = record.get("member_scenario") == json_roundtrip(scenario)
         return (record, arrays) if same and record.get("status") == "completed" else None
 
     def save(self, i: int, record: dict, arrays: dict, scenario: dict) -> None:
-        from .run import _atomic_write, _write_json
-
+        if self.root is None:  # a run without a results folder keeps its members in memory
+            return
         f = self.folder(i)
         f.mkdir(parents=True, exist_ok=True)
-        _atomic_write(f / "trajectory.npz", lambda fh: np.savez(fh, **arrays))
-        _write_json(f / "metrics.json", {**record, "member_scenario": scenario})
+        write_npz(f / "trajectory.npz", arrays)
+        write_json(f / "metrics.json", {**record, "member_scenario": scenario})
 
 
 def run_members(

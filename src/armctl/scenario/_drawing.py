@@ -1,11 +1,12 @@
-"""Drawing scenarios: TOML files for ``armctl draw --scenario FILE``.
+"""The drawing kind of scenario: a shape on a canvas (``armctl run``, ``armctl draw``).
 
-``armctl run`` reads closed-loop scenarios (``armctl.scenario``), whose sections do not
-include a canvas; a drawing scenario is read here, with the same validation helpers
-(:mod:`armctl.scenario._schema`: one :class:`~armctl.errors.ScenarioError` per mistake,
-naming the file, line and key, with a did-you-mean for a misspelt key).  The format is
-documented in ``docs/drawing.md``; every table but ``description``, ``[robot]`` and
-``[shape]`` is optional::
+A scenario file with a ``[shape]`` table is a drawing scenario.  It is read by
+:func:`armctl.scenario.load_scenario` like every other kind, with the same validation
+helpers (:mod:`armctl.scenario._schema`: one :class:`~armctl.errors.ScenarioError` per
+mistake, naming the file, line and key, with a did-you-mean for a misspelt key), and gives
+a :class:`~armctl.scenario.Scenario` of kind ``"drawing"``.  The format is documented in
+``docs/drawing.md``; every table but ``description``, ``[robot]`` and ``[shape]`` is
+optional::
 
     description = "one line"
     [robot]      name = "pera3"                   # pera3 | pera5
@@ -23,13 +24,12 @@ documented in ``docs/drawing.md``; every table but ``description``, ``[robot]`` 
     [simulation] rate = 200; substeps = 2; solver = "rk4"; seed = 0; force_noise = 0
 """
 
-from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
-from ..errors import ArmctlError, ScenarioError
-from ..scenario._schema import Key, Source, check_table, check_value
-from ._loop import METHODS
+from ..drawing import METHODS, THESIS_LIMITS, build_setup, default_canvas_frame, drawing_task
+from ..errors import ArmctlError, ScenarioError, did_you_mean
+from ..references import CanvasFrame, Circle, Heart, Lemniscate, ParametricShape, PolylineShape
+from ._schema import Key, Source, check_lengths, check_table, check_value
 
 SHAPE_KEYS: dict[str, dict[str, Key]] = {
     "circle": {
@@ -131,19 +131,8 @@ TABLES: dict[str, dict[str, Key]] = {
     },
 }
 REQUIRED = ("robot", "shape")
-
-
-@dataclass(frozen=True)
-class DrawingScenario:
-    """A validated drawing scenario: the resolved tables (floats, defaults filled)."""
-
-    name: str
-    path: Path | None
-    data: dict[str, Any]
-
-    @property
-    def description(self) -> str:
-        return self.data["description"]
+#: The top-level names a drawing scenario may hold.
+DRAWING_SECTIONS = ("description", "shape", *TABLES)
 
 
 def _methods(value: Any, src: Source) -> list[str]:
@@ -160,8 +149,6 @@ def _methods(value: Any, src: Source) -> list[str]:
 def _limits(value: Any, src: Source) -> Any:
     where = src.where(("heuristic", "limits"))
     if isinstance(value, str):
-        from ._heuristics import THESIS_LIMITS
-
         return check_value(
             Key("str", choices=("thesis", "calibrated", *THESIS_LIMITS)), value, where
         )
@@ -173,16 +160,11 @@ def _limits(value: Any, src: Source) -> Any:
     return nums
 
 
-def drawing_scenario_from_dict(
-    raw: dict, name: str = "drawing", path: Path | None = None, text: str = ""
-) -> DrawingScenario:
-    """Validate a drawing scenario given as a dict (as parsed from TOML)."""
-    src = Source(file=str(path) if path else name, text=text)
-    allowed = ["description", "shape", *TABLES]
+def resolve_drawing(raw: dict, src: Source) -> dict[str, Any]:
+    """The resolved tables of a drawing scenario given as a dict (as parsed from TOML)."""
+    allowed = list(DRAWING_SECTIONS)
     for key in raw:
         if key not in allowed:
-            from ..errors import did_you_mean
-
             what = "section" if isinstance(raw[key], dict) else "key"
             raise ScenarioError(
                 f"{src.where((key,), table=isinstance(raw[key], dict))}: unknown {what} '{key}'"
@@ -225,8 +207,6 @@ def drawing_scenario_from_dict(
     if ("heuristic", "limits") in held:
         out["heuristic"]["limits"] = _limits(held[("heuristic", "limits")], src)
     n = 3 if out["robot"]["name"] == "pera3" else 5
-    from ..scenario._schema import check_lengths
-
     for section in ("controller", "plant"):
         check_lengths(out[section], TABLES[section], n, out["robot"]["name"], (section,), src)
     for key, size in (("center", 2),):
@@ -247,30 +227,11 @@ def drawing_scenario_from_dict(
             raise ScenarioError(
                 f"{src.where(('shape', 'points'))}: expected a list of [u, v] pairs"
             )
-    return DrawingScenario(name=name, path=path, data=out)
-
-
-def load_drawing_scenario(name_or_path: str) -> DrawingScenario:
-    """A shipped drawing scenario by name or a file, validated."""
-    from ..scenario import read_toml, scenario_path
-
-    path = scenario_path(name_or_path)
-    raw, text = read_toml(path)
-    return drawing_scenario_from_dict(raw, name=path.stem, path=path, text=text)
+    return out
 
 
 def build_shape(data: dict, robot_name: str):
     """The shape object of a resolved ``[shape]`` (and ``[canvas]`` plane) table."""
-    from ..references._shapes import (
-        CanvasFrame,
-        Circle,
-        Heart,
-        Lemniscate,
-        ParametricShape,
-        PolylineShape,
-    )
-    from ._setup import default_canvas_frame
-
     s, cv = data["shape"], data["canvas"]
     frame = default_canvas_frame(robot_name)
     if any(k in cv for k in ("origin", "normal", "u_axis")):
@@ -301,10 +262,8 @@ def build_shape(data: dict, robot_name: str):
         raise ScenarioError(f"[shape] {err}") from None
 
 
-def scenario_runs(scn: DrawingScenario):
-    """(task, list of (method, offset, setup)) for a validated scenario."""
-    from ._setup import build_setup, drawing_task
-
+def scenario_runs(scn):
+    """(task, list of (method, offset, setup)) for a validated drawing scenario."""
     d = scn.data
     robot = d["robot"]["name"]
     shape = build_shape(d, robot)
@@ -364,3 +323,34 @@ def scenario_runs(scn: DrawingScenario):
                 raise ScenarioError(f"{where}: {err}") from None
             runs.append((method, float(off), setup))
     return task, runs
+
+
+#: The methods ``armctl draw --method all`` compares.
+ALL_DRAWING_METHODS = ("plain", "heuristic", "force")
+
+
+def drawing_scenario_data(
+    shape: str,
+    *,
+    robot: str = "pera3",
+    methods=("plain",),
+    offset: float = 0.0,
+    fit: str | None = None,
+    periods: int = 2,
+    period: float = 15.0,
+    limits: str | None = None,
+) -> dict[str, Any]:
+    """The scenario table of a thesis shape drawn by a built-in robot (``armctl draw SHAPE``),
+    as a scenario file would hold it: ``load`` it with
+    :func:`armctl.scenario.scenario_from_dict`."""
+    raw: dict[str, Any] = {
+        "description": f"{robot} draws the {shape} ({', '.join(methods)})",
+        "robot": {"name": robot},
+        "shape": {"type": shape, "period": float(period)},
+        "drawing": {"methods": list(methods), "periods": int(periods), "offsets": [offset]},
+    }
+    if fit is not None:
+        raw["fit"] = {"method": fit}
+    if limits is not None:
+        raw["heuristic"] = {"limits": limits}
+    return raw

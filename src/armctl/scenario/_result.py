@@ -1,0 +1,277 @@
+"""What :func:`armctl.run` returns: immutable results that print, plot and save themselves.
+
+Every result holds the scenario, its ``metrics`` (exactly the record ``metrics.json``
+holds: JSON types, NaN as ``None``) and the arrays of its data file.  Per kind it adds the
+trajectory (:class:`SimulationResult`, :class:`ExperimentResult`), the members
+(:class:`SweepResult`) or the drawing runs (:class:`DrawingResult`), and knows its
+summary (:meth:`Result.summary`), its figures (:meth:`Result.figures`, matplotlib
+``Figure`` objects by file name) and how to save itself (:meth:`Result.save`, atomic).
+A run that did not complete still returns its result (nothing computed is lost);
+:meth:`Result.check` raises the error that says why.
+"""
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._io import json_roundtrip, make_out, write_json, write_npz
+from ..errors import SafetyStop, SimulationDiverged, SweepIncomplete
+from ._loader import Scenario
+from ._registry import CONTROLLERS
+from ._summary import (
+    drawing_summary,
+    experiment_summary,
+    member_line,
+    simulation_summary,
+)
+
+#: Keys of a record that differ between two runs of the same scenario (wall-clock times).
+VOLATILE_KEYS = ("wall_time_s", "timing", "compute", "period")
+
+
+@dataclass(frozen=True)
+class Result:
+    """The result of one scenario run (see the module docstring)."""
+
+    scenario: Scenario
+    metrics: dict[str, Any]
+    arrays: dict[str, np.ndarray] = field(repr=False)
+
+    #: the data file :meth:`save` writes beside ``metrics.json``
+    data_file = "trajectory.npz"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "metrics", json_roundtrip(self.metrics))
+
+    @property
+    def kind(self) -> str:
+        return self.scenario.kind
+
+    @property
+    def status(self) -> str:
+        return str(self.metrics.get("status", "completed"))
+
+    @property
+    def warnings(self) -> list[str]:
+        return list(self.metrics.get("warnings", []))
+
+    def summary(self) -> str:
+        """What the command line prints: the figures that matter for this kind."""
+        raise NotImplementedError
+
+    def figures(self) -> dict[str, Any]:
+        """The result's matplotlib figures, by the file name :meth:`save` gives them."""
+        return {}
+
+    def check(self) -> "Result":
+        """``self`` if the run completed; else raise the error that says why."""
+        return self
+
+    def save(self, out: str | Path, *, data: bool = True, figures: bool = True) -> list[str]:
+        """Write ``metrics.json``, the data file and (``figures``) the PNGs into ``out``
+        (created if needed; every file atomically); the names written."""
+        out = make_out(Path(out))
+        written: list[str] = []
+        if data:
+            write_npz(out / self.data_file, self.arrays)
+            write_json(out / "metrics.json", self.metrics)
+            written += ["metrics.json", self.data_file]
+        if figures:
+            for name, fig in self.figures().items():
+                fig.savefig(out / name)
+                written.append(name)
+        return written
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.scenario.name!r}, kind={self.kind!r}, status={self.status!r})"
+
+
+@dataclass(frozen=True, repr=False)
+class SimulationResult(Result):
+    """One simulated run (kinds ``simulation`` and ``sampled``)."""
+
+    trajectory: Any = None
+    setup: Any = None
+    error: str | None = None
+
+    def summary(self) -> str:
+        scn = self.scenario
+        return simulation_summary(scn.name, scn.description, self.metrics, scn.robot.n)
+
+    def figures(self) -> dict[str, Any]:
+        from ..plotting import plot_arm, plot_inputs, plot_positions, run_figures
+
+        tr, scn = self.trajectory, self.scenario
+        if tr is None or len(tr) < 2:
+            return {}
+        title = f"{scn.name}: {self.metrics['law']}"
+        robot = self.setup.plant.robot
+        ctype = CONTROLLERS[scn.data["controller"]["type"]]
+        if self.setup.reference is not None or ctype.figure is None:
+            return run_figures(tr, robot, title)
+        name, fig = ctype.figure(scn.model, scn.data["controller"], [tr], ["end effector"])
+        names = tuple(getattr(robot, "joint_names", ()) or ())
+        out = {name: fig}
+        out["positions.png"] = plot_positions(tr, title=title, joint_names=names)
+        out["inputs.png"] = plot_inputs(
+            tr, torque_limits=robot.torque_limits, title=title, joint_names=names
+        )
+        if ctype.report is not None and "theta_min_deg" not in self.metrics:
+            out["arm3d.png"] = plot_arm(tr, robot, title=title)
+        return out
+
+    def check(self) -> "SimulationResult":
+        if self.status == "diverged":
+            raise SimulationDiverged(f"{self.scenario.name}: {self.error}", partial=self.trajectory)
+        return self
+
+
+@dataclass(frozen=True, repr=False)
+class ExperimentResult(Result):
+    """One experiment run through the real-time loop (kind ``experiment``)."""
+
+    trajectory: Any = None
+    loop: Any = None
+    chain: Any = None
+
+    def summary(self) -> str:
+        scn = self.scenario
+        setpoint = scn.data["reference"]["type"] == "setpoint"
+        return experiment_summary(scn.name, scn.description, self.metrics, setpoint)
+
+    def figures(self) -> dict[str, Any]:
+        from ..plotting import plot_counts, run_figures
+
+        scn, res = self.scenario, self.loop
+        if self.trajectory is None or len(self.trajectory) < 2:
+            return {}
+        title = f"{scn.name}: {res.law}"
+        figs = run_figures(self.trajectory, scn.model, title)
+        figs["counts.png"] = plot_counts(res.t, res.counts, self.chain.motor_names, title=title)
+        return figs
+
+    def check(self) -> "ExperimentResult":
+        if self.metrics.get("interrupted"):
+            raise KeyboardInterrupt
+        if self.metrics.get("mode", "run") != "run":
+            faults = "; ".join(
+                f"{f['kind']} at t = {f['t']:g} s"
+                for f in self.metrics.get("faults", [])
+                if f["kind"] != "saturation"
+            )
+            raise SafetyStop(f"{self.scenario.name}: the safety layer stopped the run ({faults})")
+        return self
+
+
+@dataclass(frozen=True, repr=False)
+class SweepResult(Result):
+    """A ``[sweep]`` scenario: one record per member in ``metrics["runs"]``."""
+
+    trajectories: tuple = ()
+    done: tuple[int, ...] = ()
+    outcome: dict = field(default_factory=dict, repr=False)
+    out: Path | None = None
+
+    @property
+    def runs(self) -> list[dict[str, Any]]:
+        """One record per member that has one (finished, resumed or failed)."""
+        return list(self.metrics["runs"])
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return self.scenario.labels
+
+    def summary(self) -> str:
+        scn = self.scenario
+        lines = [f"{scn.name}: {scn.description}"]
+        lines += [member_line(scn.name, r) for r in self.runs]
+        lines += [f"{scn.name} [{lab}]: not run" for lab in self.metrics.get("not_run", [])]
+        return "\n".join(lines)
+
+    def figures(self) -> dict[str, Any]:
+        scn = self.scenario
+        if not self.trajectories:
+            return {}
+        labels = [scn.labels[i] for i in self.done]
+        if scn.kind == "experiment":
+            return {"positions.png": _overlay(self.trajectories, labels, scn.name)}
+        ctype = CONTROLLERS[scn.data["controller"]["type"]]
+        member = scn.members[0]
+        if ctype.figure is not None:
+            name, fig = ctype.figure(member.model, member.data["controller"],
+                                     list(self.trajectories), labels)  # fmt: skip
+            return {name: fig}
+        return {"positions.png": _overlay(self.trajectories, labels, scn.name)}
+
+    def check(self) -> "SweepResult":
+        from ._members import outcome_line
+
+        if self.status == "completed":
+            return self
+        out = self.out if self.out is not None else Path("(not saved)")
+        line = outcome_line(self.scenario.name, len(self.scenario.members), self.outcome, out)
+        if self.outcome.get("interrupted"):
+            raise KeyboardInterrupt(line)
+        raise SweepIncomplete(line)
+
+
+def _overlay(trajectories, labels, title: str):
+    """Joint positions of several runs in one figure (one panel per joint)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    n = int(np.asarray(trajectories[0].q).shape[-1])
+    fig = Figure(figsize=(7.5, 1.6 + 1.5 * n), dpi=130, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
+    for tr, lab in zip(trajectories, labels):
+        t, q = np.asarray(tr.t), np.asarray(tr.q)
+        for i, ax in enumerate(axes):
+            ax.plot(t, q[:, i], lw=1.1, label=lab if i == 0 else None)
+    for i, ax in enumerate(axes):
+        ax.set_ylabel(f"$q_{{{i + 1}}}$ [rad]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, ncols=min(len(labels), 3))
+    axes[0].set_title(f"{title}: joint positions of every run", fontsize=10)
+    axes[-1].set_xlabel("time [s]")
+    return fig
+
+
+@dataclass(frozen=True, repr=False)
+class DrawingResult(Result):
+    """A drawing scenario: one record per (canvas offset, method) in ``metrics["runs"]``."""
+
+    task: Any = None
+    runs: tuple = ()
+
+    data_file = "drawing.npz"
+
+    def summary(self) -> str:
+        return drawing_summary(self.metrics)
+
+    def figures(self) -> dict[str, Any]:
+        from ..drawing import drawing_window, grid_figure, run_ink, signals_figure
+
+        task = self.task
+        curve = np.asarray(task.shape.points(2000))
+        cells, rows, cols = {}, [], []
+        for (method, off, run), rec in zip(self.runs, self.metrics["runs"]):
+            row = f"canvas {off * 1e3:+.1f} mm"
+            rows += [row] if row not in rows else []
+            cols += [method] if method not in cols else []
+            t0, t1 = drawing_window(run)
+            cells[(row, method)] = (run_ink(run).window(t0, t1), rec, method)
+        title = (
+            f"{task.robot_name} draws the {task.shape_name}: canvas offset (rows) x method "
+            "(columns)"
+        )
+        figs = {
+            "drawings.png": grid_figure(cells, {r: curve for r in rows}, None, rows, cols, title)
+        }
+        if len(self.runs) <= 3:
+            for (method, off, run), rec in zip(self.runs, self.metrics["runs"]):
+                head = f"{task.robot_name} {task.shape_name}, {method}, canvas {off * 1e3:+.1f} mm"
+                figs[f"signals-{rec['label']}.png"] = signals_figure(run, None, head)
+        return figs

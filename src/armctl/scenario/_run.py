@@ -1,0 +1,157 @@
+"""``armctl.run``: a scenario from its file (or name) to an immutable result.
+
+One entry point for every kind of scenario (:data:`armctl.scenario.KINDS`)::
+
+    import armctl
+    r = armctl.run("planar3-se2-line")
+    print(r.summary())
+    r.figures()["path.png"]
+
+``run`` loads and validates the scenario (a shipped name, a path, or a loaded
+:class:`~armctl.scenario.Scenario`), runs it by its kind (:data:`RUNNERS`) and returns a
+:class:`~armctl.scenario.Result`.  With ``out`` the data files are written there as soon
+as they exist (a sweep's members as each finishes, so an interruption loses nothing);
+``result.save(out)`` writes the figures as well.
+"""
+
+from collections.abc import Callable, Iterable
+from pathlib import Path
+from typing import Any
+
+from .._io import check_creatable, check_out
+from ..errors import InputError
+from ..progress import Progress, as_progress
+from ._loader import Scenario, load_scenario
+from ._result import Result
+
+#: What a results folder holds; a folder with any of these is not overwritten without force.
+RESULT_FILES = (
+    "metrics.json",
+    "trajectory.npz",
+    "drawing.npz",
+    "positions.png",
+    "positions_first_second.png",
+    "errors.png",
+    "inputs.png",
+    "arm3d.png",
+    "counts.png",
+    "path.png",
+    "direction.png",
+    "drawings.png",
+)
+
+
+def _run_simulation(scn: Scenario, progress: Progress, **kw) -> Result:
+    from ._run_simulation import run_simulation
+
+    return run_simulation(scn, progress)
+
+
+def _run_experiment(scn: Scenario, progress: Progress, **kw) -> Result:
+    from ._run_experiment import run_experiment_scenario
+
+    return run_experiment_scenario(scn, progress, out=kw["out"], resume=kw["resume"])
+
+
+def _run_drawing(scn: Scenario, progress: Progress, **kw) -> Result:
+    from ._run_drawing import run_drawing_scenario
+
+    return run_drawing_scenario(scn, progress)
+
+
+#: kind -> runner(scenario, progress, out=, resume=, cluster=, batch=) for a single run;
+#: simulated sweeps of any kind go through :func:`armctl.scenario._run_sweep.run_sweep`.
+RUNNERS: dict[str, Callable[..., Result]] = {
+    "simulation": _run_simulation,
+    "sampled": _run_simulation,
+    "experiment": _run_experiment,
+    "drawing": _run_drawing,
+}
+
+
+def _check_options(scn: Scenario, cluster, batch, resume: bool) -> None:
+    name = scn.name
+    if (cluster is not None or batch is not None) and not scn.members:
+        opt = "cluster" if cluster is not None else "batch"
+        raise InputError(f"--{opt} applies to [sweep] scenarios; {name} is not a sweep")
+    if (cluster is not None or batch is not None) and scn.kind == "experiment":
+        opt = "cluster" if cluster is not None else "batch"
+        raise InputError(
+            f"--{opt}: an experiment-mode sweep runs through the real-time loop, member by "
+            "member on this machine"
+        )
+    if batch is not None and batch < 1:
+        raise InputError(f"--batch must be at least 1, got {batch}")
+    if resume and not scn.members:
+        raise InputError(f"--resume applies to [sweep] scenarios; {name} is not a sweep")
+
+
+def load(scenario: "str | Path | Scenario", overrides: Iterable[str] | None = None) -> Scenario:
+    """A :class:`Scenario` from a shipped name, a path or a loaded scenario (with overrides)."""
+    if isinstance(scenario, Scenario):
+        if overrides:
+            if scenario.path is None:
+                raise InputError("overrides need a scenario file; change the Scenario's data")
+            return load_scenario(scenario.path, list(overrides))
+        return scenario
+    if not isinstance(scenario, str | Path):
+        raise InputError(
+            f"run: expected a scenario name, a path or a Scenario, got {type(scenario).__name__}"
+        )
+    return load_scenario(scenario, list(overrides or ()))
+
+
+def run(
+    scenario: "str | Path | Scenario",
+    *,
+    overrides: Iterable[str] | None = None,
+    out: str | Path | None = None,
+    progress: Any = None,
+    cluster: Any = None,
+    resume: bool = False,
+    batch: int | None = None,
+    force: bool = False,
+) -> Result:
+    """Run a scenario and return its :class:`~armctl.scenario.Result`.
+
+    **Arguments:**
+
+    - ``scenario``: a shipped scenario's name (``armctl list``), a path to a ``.toml``
+      file, or a :class:`~armctl.scenario.Scenario`.
+    - ``overrides``: ``"section.key=value"`` strings, as ``armctl run --set``.
+    - ``out``: a results folder; the data files (``metrics.json``, ``trajectory.npz``,
+      a sweep's members) are written there as soon as they exist.  A folder that already
+      holds results is refused unless ``force`` (or ``resume`` for a sweep).
+    - ``progress``: ``None`` (silent), a callable ``say(text)`` or a
+      :class:`~armctl.progress.Progress`.
+    - ``cluster``: a sweep's members on a Ray cluster: an address (``"local"``,
+      ``"ray://HOST:PORT"``) or an open :class:`armctl.cluster.Cluster`.  ``batch``: a
+      batched sweep's members per vmapped batch.
+    - ``resume``: a sweep reuses the members an interrupted run finished in ``out``.
+
+    A run that diverges or stops early returns its result too: :meth:`Result.check`
+    raises the error.  Invalid input raises an :class:`~armctl.errors.ArmctlError`.
+    """
+    scn = load(scenario, overrides)
+    _check_options(scn, cluster, batch, resume)
+    prog = as_progress(progress)
+    out_path = None if out is None else Path(out)
+    if out_path is not None:
+        check_out(out_path, RESULT_FILES, force or (resume and bool(scn.members)))
+        check_creatable(out_path)  # before the run: a folder that cannot be made fails now
+    result = _dispatch(scn, prog, out_path, resume, cluster, batch)
+    if out_path is not None:
+        result.save(out_path, figures=False)
+    return result
+
+
+def _dispatch(scn: Scenario, prog: Progress, out, resume: bool, cluster, batch) -> Result:
+    if scn.members and scn.kind in ("simulation", "sampled"):
+        from ..cluster import Cluster
+        from ._run_sweep import run_sweep
+
+        if cluster is None or isinstance(cluster, str):
+            with Cluster(cluster) as opened:
+                return run_sweep(scn, prog, out=out, resume=resume, cluster=opened, batch=batch)
+        return run_sweep(scn, prog, out=out, resume=resume, cluster=cluster, batch=batch)
+    return RUNNERS[scn.kind](scn, prog, out=out, resume=resume, cluster=cluster, batch=batch)

@@ -1,0 +1,119 @@
+"""One closed-loop simulation of a scenario (kinds ``simulation`` and ``sampled``)."""
+
+import time
+from typing import Any
+
+import numpy as np
+
+from ..errors import SimulationDiverged
+from ..progress import Progress
+from ._build import Setup, build, saturation_warnings
+from ._loader import Scenario
+from ._registry import CONTROLLERS
+
+
+def header(scn: Scenario, setup: Setup) -> str:
+    """One line: the scenario, the law, the robot and the run's settings."""
+    sim = scn.data["simulation"]
+    step = f"dt = {sim['dt']:g} s" if sim["mode"] == "continuous" else f"{sim['rate']:g} Hz"
+    return (
+        f"{scn.name}: {setup.controller.law} on {scn.robot.name}, "
+        f"{sim['duration']:g} s {sim['mode']} ({sim['solver']}, {step})"
+    )
+
+
+def check_saturation(setup: Setup, progress: Progress) -> list[str]:
+    """The saturation-bound warnings of a saturated law (000 eq 5.7), reported."""
+    if not setup.controller_type.saturated:
+        return []
+    warns = progress.stage(
+        "checking alpha against the saturation bound", lambda: saturation_warnings(setup)
+    )
+    for w in warns:
+        progress.say(f"warning: {w}")
+    return warns
+
+
+def run_record(scn: Scenario, trajectory, status: str = "completed") -> dict[str, Any]:
+    """The metrics of one simulated run: the joint-tracking summary, the law's own
+    metrics (its registry ``report``), and what the run was."""
+    from ..analysis import summary
+
+    d = scn.data
+    record: dict[str, Any] = {"status": status, **summary(trajectory)}
+    report = CONTROLLERS[d["controller"]["type"]].report
+    if report is not None:
+        record.update(report(scn.model, d["controller"], trajectory))
+    return record
+
+
+def torque_warnings(scn: Scenario, setup: Setup, record: dict[str, Any]) -> list[str]:
+    """A warning when the commanded torque exceeds the limits of an unsaturated plant."""
+    limits = np.asarray(setup.plant.robot.torque_limits, dtype=float)
+    over = [i for i, u in enumerate(record["max_abs_u"]) if u > limits[i]]
+    if not over or scn.data["plant"]["saturate"]:
+        return []
+    joints = ", ".join(f"u{i + 1} {record['max_abs_u'][i]:.3g} > {limits[i]:.3g}" for i in over)
+    return [
+        f"the commanded torque exceeds the torque limits ({joints} N m); "
+        "the plant applies it in full ([plant] saturate = false)"
+    ]
+
+
+def run_simulation(scn: Scenario, progress: Progress):
+    """Build and simulate one scenario; a :class:`~armctl.scenario.SimulationResult`.
+
+    A run that diverges keeps its finite part: the result's status is ``"diverged"`` and
+    :meth:`~armctl.scenario.Result.check` raises :class:`~armctl.errors.SimulationDiverged`.
+    """
+    from .. import __version__
+    from ..sim import simulate
+    from ._result import SimulationResult
+
+    setup = build(scn)
+    progress.say(header(scn, setup))
+    warns = check_saturation(setup, progress)
+    diverged: SimulationDiverged | None = None
+
+    def work():
+        return simulate(
+            setup.plant, setup.controller, setup.reference, setup.q0, setup.qd0, **setup.sim
+        )
+
+    t0 = time.perf_counter()
+    try:
+        traj = progress.stage("compiling and running", work)
+        wall = time.perf_counter() - t0
+    except SimulationDiverged as err:
+        if err.partial is None:
+            raise
+        diverged, traj, wall = err, err.partial, float("nan")
+    status = "completed" if diverged is None else "diverged"
+    metrics = run_record(scn, traj, status)
+    over = torque_warnings(scn, setup, metrics) if diverged is None else []
+    for w in over:
+        progress.say(f"warning: {w}")
+    warns = warns + over
+    record = {
+        "scenario_name": scn.name,
+        "scenario_file": str(scn.path) if scn.path else None,
+        "kind": scn.kind,
+        "status": status,
+        "diverged_at": float(np.asarray(traj.diverged_at)),
+        "robot": scn.robot.name,
+        "law": setup.controller.law,
+        "joints": scn.robot.n,
+        **{k: v for k, v in metrics.items() if k != "status"},
+        "warnings": warns,
+        "wall_time_s": wall,
+        "armctl_version": __version__,
+        "scenario": scn.data,
+    }
+    return SimulationResult(
+        scenario=scn,
+        metrics=record,
+        arrays=traj.arrays(),
+        trajectory=traj,
+        setup=setup,
+        error=None if diverged is None else str(diverged),
+    )
