@@ -17,7 +17,7 @@ each sample k, t = k T_s:
 4. u is held (zero-order hold) while the plant, with the contact torque
    ``J^T F`` added at every solver stage (:func:`armctl.contact.contact_dynamics`), is
    integrated over the period with ``substeps`` fixed steps of ``solver``
-   (``armctl.sim._simulate.fixed_step_scan``, the sampled mode of ``simulate``);
+   (:func:`armctl.sim.hold_step`, as the sampled mode of ``simulate``);
 5. the controller state advances by forward Euler, x_c + T_s x_c_dot.
 
 Everything that selects a method or places the canvas is an array, so all methods and
@@ -26,7 +26,6 @@ canvas offsets for one robot and reference share one compilation.
 
 from dataclasses import dataclass
 
-import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -39,9 +38,7 @@ from ..control._measurement import PositionMeasurement, StateMeasurement
 from ..errors import InputError, SimulationDiverged
 from ..hardware import WristForceSensors
 from ..references import AbstractJointReference, JointSample
-from ..sim import Plant
-from ..sim._simulate import fixed_step_scan
-from ..sim._solvers import get_solver
+from ..sim import Plant, control_step, get_solver, hold_step
 from ._force import ForceControlParams, ForceState, force_step, normal_displacement
 from ._heuristics import HeuristicParams, HeuristicState, heuristic_step
 from ._wrist import WristModel
@@ -127,19 +124,14 @@ def _run_scan(setup: DrawingSetup):
     canvas, marker, ctrl = setup.canvas, setup.marker, setup.controller
     Ts = setup.period
     K = setup.samples
-    solver = get_solver(setup.solver)
-    h = Ts / setup.substeps
     n = robot.n
     offset = jnp.zeros(n) if setup.encoder_offset is None else jnp.asarray(setup.encoder_offset)
     e_j = jnp.zeros(n).at[setup.heuristic.joint].set(1.0)
     normal = canvas.frame.normal
     key = jax.random.PRNGKey(setup.seed)
 
-    def rhs(t, y, u):
-        q, p = y
+    def dynamics(t, q, p, u):  # the plant with the canvas's contact torque J^T F
         return contact_dynamics(plant, canvas, marker, q, p, u, t)
-
-    term = diffrax.ODETerm(rhs)
 
     def hand_velocity(q, qd):
         return jax.jvp(lambda q_: setup.wrist.hand_com_world(robot.tool_frame(q_)), (q,), (qd,))[1]
@@ -194,8 +186,8 @@ def _run_scan(setup: DrawingSetup):
             meas = PositionMeasurement(q=q_meas)
         else:
             meas = StateMeasurement(q=q_meas, qd=qd)
-        u, xc_dot = ctrl(t, meas, ref_cmd, xc)
-        (q1, p1), _ = fixed_step_scan(term, solver, t, h, setup.substeps, (q, p), args=u)
+        u, xc1 = control_step(ctrl, t, meas, ref_cmd, xc, Ts)
+        q1, p1 = hold_step(dynamics, setup.solver, t, Ts, setup.substeps, q, p, u)
         out = dict(
             q=q,
             qd=qd,
@@ -216,7 +208,7 @@ def _run_scan(setup: DrawingSetup):
             s=s,
             force_filtered=fs1.force,
         )
-        carry1 = (q1, p1, xc + Ts * xc_dot, hs1, fs1, vh, plant.applied_torque(u))
+        carry1 = (q1, p1, xc1, hs1, fs1, vh, plant.applied_torque(u))
         return carry1, out
 
     ks = jnp.arange(K, dtype=float)

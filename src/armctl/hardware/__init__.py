@@ -5,6 +5,7 @@ currents are commanded, encoder offsets, force-sensor calibration) and the torqu
 computed from it next to (3.14) and (5.39).
 """
 
+from . import checks as checks
 from ._actuation import GRIPPER_HOLD_COUNTS as GRIPPER_HOLD_COUNTS
 from ._actuation import JOINT_ALIASES as JOINT_ALIASES
 from ._actuation import TABLE_3_5_KD as TABLE_3_5_KD
@@ -27,6 +28,8 @@ from ._interface import end_stops as end_stops
 from ._interface import joint_map as joint_map
 from ._loop import LoopResult as LoopResult
 from ._loop import run_loop as run_loop
+from ._period import PlantPeriod as PlantPeriod
+from ._period import RunningPeriod as RunningPeriod
 from ._safety import Fault as Fault
 from ._safety import SafetyLayer as SafetyLayer
 from ._sensors import DEFAULT_OFFSET_BAND_DEG as DEFAULT_OFFSET_BAND_DEG

@@ -3,8 +3,8 @@
 The plant (:class:`armctl.sim.Plant`: the model plus viscous and Coulomb friction) is
 integrated between writes, sampled-data with zero-order hold: ``write(c)`` turns the
 counts into joint torques by the inverse chain (counts -> current -> torque), holds them
-for one period ``1/rate`` and integrates ``substeps`` fixed solver steps with
-:func:`armctl.sim._simulate.fixed_step_scan` (one compiled function).  ``read()`` returns
+for one period ``1/rate`` and integrates ``substeps`` fixed solver steps
+(:class:`~armctl.hardware.PlantPeriod`, one compiled function).  ``read()`` returns
 what the encoders of Table 3.7 give: quantised counts per motor of the true angles plus a
 start-up offset drawn at ``start()`` (and optional noise).
 
@@ -16,29 +16,17 @@ previous command would act for longer).
 
 from typing import Any
 
-import diffrax
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 from ..errors import InputError
-from ..sim._plant import Plant
-from ..sim._simulate import fixed_step_scan
-from ..sim._solvers import get_solver
+from ..sim import Plant, get_solver
 from ._actuation import ActuationChain, pera_chain
 from ._interface import AbstractBackend, JointMap, Reading, joint_map
+from ._period import PlantPeriod
 from ._sensors import Encoders, default_offset_band, pera_encoders, startup_offset
-
-
-def _advance(objs, t, q, p, counts):
-    """One zero-order-hold period of the plant for board commands ``counts``."""
-    plant, chain, idx, solver_name, substeps, Ts = objs
-    term = diffrax.ODETerm(lambda t, y, u: plant.dynamics(y[0], y[1], u))
-    u = chain.torque_from_counts(counts)[jnp.asarray(idx)]
-    (q1, p1), _ = fixed_step_scan(
-        term, get_solver(solver_name), t, Ts / substeps, substeps, (q, p), args=u
-    )
-    return q1, p1
+from .checks import encoder_counts
 
 
 class SimulatedPeraBackend(AbstractBackend):
@@ -109,12 +97,23 @@ class SimulatedPeraBackend(AbstractBackend):
     def simulated(self) -> bool:
         return True
 
-    def _compile(self, solver_name: str, substeps: int):
-        plant, chain, idx, Ts = self.plant, self.chain, self.jmap.index, jnp.asarray(self.Ts)
+    def plant_period(self, plant: Plant | None = None) -> PlantPeriod:
+        """One zero-order-hold period of this backend's plant (or of ``plant``)."""
+        return PlantPeriod(
+            plant=self.plant if plant is None else plant,
+            chain=self.chain,
+            Ts=jnp.asarray(self.Ts),
+            index=tuple(self.jmap.index),
+            solver=self.solver,
+            substeps=self.substeps,
+        )
 
-        objs = (plant, chain, idx, solver_name, substeps, Ts)
+    def _compile(self, solver_name: str, substeps: int):
+        self.solver, self.substeps = solver_name, substeps
+        get_solver(solver_name)
+        period = self.plant_period()
         # the models are compile-time constants: a write passes three small arrays
-        return jax.jit(lambda *args: _advance(objs, *args))
+        return jax.jit(lambda *args: period(*args))
 
     # the protocol ------------------------------------------------------------
     def start(self) -> Reading:
@@ -141,11 +140,14 @@ class SimulatedPeraBackend(AbstractBackend):
     def read(self) -> Reading:
         if not self.started:
             raise InputError("simulated backend: read() before start()")
-        gear = (self.true_arm_angles() + self.offset) @ self._angle.T
-        raw = gear / self._res
-        if self.noise:
-            self.key, sub = jax.random.split(self.key)
-            raw = raw + self.noise * np.asarray(jax.random.normal(sub, raw.shape))
+        if not self.noise:
+            counts = encoder_counts(
+                np, self.true_arm_angles(), self.offset, self._angle.T, self._res
+            )
+            return self.reading(self.t, counts)
+        raw = ((self.true_arm_angles() + self.offset) @ self._angle.T) / self._res
+        self.key, sub = jax.random.split(self.key)
+        raw = raw + self.noise * np.asarray(jax.random.normal(sub, raw.shape))
         return self.reading(self.t, np.round(raw))
 
     def write(self, counts) -> None:

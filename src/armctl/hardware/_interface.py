@@ -104,7 +104,9 @@ class AbstractBackend(abc.ABC):
         if cache is None:
             cache = (np.asarray(self.encoders.resolution), np.linalg.inv(self.chain.angle_map).T)
             self.__dict__["_reading_maps"] = cache
-        return Reading(t=float(t), counts=counts, q=(counts * cache[0]) @ cache[1])
+        from .checks import angles_from_counts
+
+        return Reading(t=float(t), counts=counts, q=angles_from_counts(counts, *cache))
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""The safety layer between a controller and a backend (issue 5 item 4).
+"""The safety layer between a controller and a backend.
 
 Safety lives here, not in each controller:
 
@@ -50,8 +50,10 @@ import numpy as np
 
 from ..control._pd import TABLE_3_8
 from ..robots._dynamics import gravity_torque
+from . import checks
 from ._actuation import GRIPPER_HOLD_COUNTS, ActuationChain
 from ._interface import JointMap, Reading, end_stops, fast_jit
+from ._period import RunningPeriod
 
 
 @dataclasses.dataclass(frozen=True)
@@ -65,34 +67,6 @@ class Fault:
 
 def _raw_counts(chain, tau):
     return chain.counts(tau, saturate=False)
-
-
-def _running_period(objs, t, q_arm, q_arm_prev, x_c, q_hold, Ts):
-    """One running period as one compiled function (the loop's hot path).
-
-    The controller on the model's joints, the hold law (Table 3.8) on the others, the
-    gripper's constant command (4.43) and torque -> counts by the chain, unsaturated.
-    Returns ``concatenate([u, x_c + Ts x_c_dot, counts])`` (one transfer to the host).
-    """
-    from ..control._measurement import PositionMeasurement, StateMeasurement
-
-    controller, reference, chain, idx, offset, Kp, Kd, gripper, gripper_motor, g_counts = objs
-    ix = jnp.asarray(idx)
-    qd_arm = (q_arm - q_arm_prev) / Ts
-    q = q_arm[ix] + offset
-    if controller.measurement is StateMeasurement:
-        meas = StateMeasurement(q=q, qd=qd_arm[ix])
-    else:
-        meas = PositionMeasurement(q=q)
-    ref = None if reference is None else reference.sample(t)
-    u, x_c_dot = controller(t, meas, ref, x_c)
-    tau = (-Kp * (q_arm - q_hold) - Kd * qd_arm).at[ix].set(u)
-    if gripper is not None:
-        tau = tau.at[gripper].set(0.0)
-    counts = chain.counts(tau, saturate=False)
-    if gripper_motor is not None:
-        counts = counts.at[gripper_motor].set(g_counts)
-    return jnp.concatenate([u, x_c + Ts * x_c_dot, counts])
 
 
 class SafetyLayer:
@@ -218,7 +192,7 @@ class SafetyLayer:
                 )
             return self.last_good
         step = np.abs(reading.q - self.q_last)
-        jump = np.flatnonzero(step > self.max_step)
+        jump = np.flatnonzero(checks.encoder_jumps(np, reading.q, self.q_last, self.max_step))
         if jump.size and self.mode != "safe_stop":
             names = ", ".join(
                 f"{self.chain.joints[i]} by {math.degrees(step[i]):.2f} deg" for i in jump
@@ -227,9 +201,7 @@ class SafetyLayer:
             self.last_good = reading
             self.q_last = np.array(reading.q, dtype=float)
             return reading
-        changed = (counts != self.counts_last).astype(int)
-        joint_changed = self.read_by.T.astype(int) @ changed > 0
-        self.still = np.where(joint_changed | ~self.read_by.any(axis=0), 0, self.still + 1)
+        self.still = checks.still_periods(np, counts, self.counts_last, self.read_by, self.still)
         self.counts_last = counts
         self.last_good = reading
         self.q_last = np.array(reading.q, dtype=float)
@@ -238,13 +210,14 @@ class SafetyLayer:
     def watch_torque(self, t: float, tau_joints) -> None:
         """Frozen-encoder check: the torque on a still joint keeps moving."""
         tau = np.asarray(tau_joints, dtype=float)
-        still = self.still > 0
-        self.tau_lo = np.where(still, np.minimum(self.tau_lo, tau), tau)
-        self.tau_hi = np.where(still, np.maximum(self.tau_hi, tau), tau)
-        frozen = (
-            self.controlled
-            & (self.still >= self.frozen_periods)
-            & (self.tau_hi - self.tau_lo > self.frozen_torque)
+        self.tau_lo, self.tau_hi = checks.torque_band(np, self.still, tau, self.tau_lo, self.tau_hi)
+        frozen = checks.frozen_joints(
+            self.controlled,
+            self.still,
+            self.frozen_periods,
+            self.tau_lo,
+            self.tau_hi,
+            self.frozen_torque,
         )
         if frozen.any() and self.mode == "run":
             i = int(np.flatnonzero(frozen)[0])
@@ -260,7 +233,7 @@ class SafetyLayer:
         """End stops on a reading; returns :attr:`running`."""
         q = reading.q
         lo, hi = self.stops[:, 0] - self.tol, self.stops[:, 1] + self.tol
-        bad = np.flatnonzero((q < lo) | (q > hi))
+        bad = np.flatnonzero(checks.outside(q, lo, hi))
         if bad.size and self.mode != "safe_stop":
             parts = [
                 f"{self.chain.joints[i]} at {math.degrees(q[i]):.2f} deg outside "
@@ -288,6 +261,21 @@ class SafetyLayer:
             self.q_hold = np.array(self.q_prev if self.q_prev is not None else self.q_hold)
 
     # commands ---------------------------------------------------------------------
+    def running_period(self, controller, reference) -> RunningPeriod:
+        """The running period of this layer's chain, joint map and hold law."""
+        return RunningPeriod(
+            controller=controller,
+            reference=reference,
+            chain=self.chain,
+            index=tuple(self.jmap.index),
+            offset=jnp.asarray(self.jmap.offset, dtype=float),
+            Kp=jnp.asarray(self.Kp, dtype=float),
+            Kd=jnp.asarray(self.Kd, dtype=float),
+            gripper=self.gripper,
+            gripper_motor=self.gripper_motor,
+            gripper_counts=self.gripper_counts,
+        )
+
     def compile_running(self, controller, reference):
         """The fused hot path for a running period: ``run(t, q_arm, x_c) -> (u, x_c, counts)``.
 
@@ -300,21 +288,10 @@ class SafetyLayer:
         Compiles on the first call.
         """
         n = len(self.jmap.index)
-        objs = (
-            controller,
-            reference,
-            self.chain,
-            tuple(self.jmap.index),
-            jnp.asarray(self.jmap.offset, dtype=float),
-            jnp.asarray(self.Kp, dtype=float),
-            jnp.asarray(self.Kd, dtype=float),
-            self.gripper,
-            self.gripper_motor,
-            self.gripper_counts,
-        )
+        period = self.running_period(controller, reference)
         # The models are baked into the compiled function as constants: a call passes five
         # small arrays instead of flattening every leaf of robot, controller and chain.
-        f = jax.jit(lambda *args: _running_period(objs, *args))
+        f = jax.jit(lambda *args: period(*args))
         Ts = np.float64(self.Ts)
 
         def run(t, q_arm, x_c):
@@ -355,7 +332,7 @@ class SafetyLayer:
     def saturate(self, t: float, counts) -> np.ndarray:
         """(3.11)/(3.12): clip to the board limits; log each motor's onset of saturation."""
         counts = np.asarray(counts, dtype=float)
-        over = np.abs(counts) > self.limits
+        clipped, over = checks.saturate_counts(np, counts, self.limits)
         if over.any():
             self.saturated_samples += 1
         onset = np.flatnonzero(over & ~self.saturated)
@@ -370,4 +347,4 @@ class SafetyLayer:
                 ),
             )
         self.saturated = over
-        return np.clip(counts, -self.limits, self.limits)
+        return clipped

@@ -89,6 +89,7 @@ from ._compare import Comparison as Comparison
 from ._compare import compare_experiments as compare_experiments
 from ._drawing import ALL_DRAWING_METHODS as ALL_DRAWING_METHODS
 from ._drawing import drawing_scenario_data as drawing_scenario_data
+from ._experiment import build_backend as build_backend
 from ._loader import KINDS as KINDS
 from ._loader import SECTIONS as SECTIONS
 from ._loader import Scenario as Scenario

@@ -97,6 +97,7 @@ def compare_experiments(
         raise InputError("compare: the scenarios drive different numbers of joints")
     tables = []
     for s in scns:
+
         def work(s=s) -> dict[str, Any]:
             return run_one(s)
 

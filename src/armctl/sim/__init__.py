@@ -3,6 +3,9 @@
 from ._batch import simulate_batch as simulate_batch
 from ._batch import stack as stack
 from ._plant import Plant as Plant
+from ._sampled import control_step as control_step
+from ._sampled import hold_step as hold_step
+from ._sampled import plant_dynamics as plant_dynamics
 from ._simulate import SimConfig as SimConfig
 from ._simulate import simulate as simulate
 from ._solvers import RK4 as RK4

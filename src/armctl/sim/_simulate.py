@@ -30,7 +30,8 @@ from ..control._measurement import StateMeasurement
 from ..errors import InputError, SimulationDiverged
 from ..robots._dynamics import end_effector_position, end_effector_rotation
 from ._plant import Plant
-from ._solvers import ADAPTIVE, get_solver
+from ._sampled import control_step, hold_step, plant_dynamics
+from ._solvers import ADAPTIVE, fixed_step_scan, get_solver
 from ._trajectory import Trajectory
 
 Mode = Literal["continuous", "sampled"]
@@ -66,33 +67,6 @@ class SimConfig(eqx.Module):
         if self.adaptive and self.solver not in ADAPTIVE:
             raise InputError(f"solver '{self.solver}' has no error estimate for adaptive steps")
         get_solver(self.solver)
-
-
-def fixed_step_scan(
-    term, solver, t0: float, dt: float, nsteps: int, y0, args=None, save_every: int = 1
-):
-    """Integrate ``nsteps`` fixed steps with a diffrax solver's own ``step``, in one ``lax.scan``.
-
-    For fixed steps this avoids ``diffeqsolve``'s adaptive while-loop, checkpointing
-    and dense-output machinery: one step is traced once and XLA fuses it.  Returns the
-    states after every ``save_every``-th step (shape (nsteps // save_every, ...)).
-    """
-    state = solver.init(term, t0, t0 + dt, y0, args)
-
-    def one(carry, k):
-        y, st = carry
-        t = t0 + k * dt
-        y1, _, _, st1, _ = solver.step(term, t, t + dt, y, args, st, made_jump=False)
-        return (y1, st1), None
-
-    def block(carry, j):
-        ks = j * save_every + jnp.arange(save_every, dtype=float)
-        carry, _ = jax.lax.scan(one, carry, ks)
-        return carry, carry[0]
-
-    nblocks = nsteps // save_every
-    (y, _), ys = jax.lax.scan(block, (y0, state), jnp.arange(nblocks, dtype=float))
-    return y, ys
 
 
 def explicit_tableau(solver) -> diffrax.ButcherTableau | None:
@@ -274,23 +248,19 @@ def _run_sampled(plant, controller, reference, y0, cfg: SimConfig, unrolled: boo
     solver = get_solver(cfg.solver)
     tableau = explicit_tableau(solver)
     h = Ts / cfg.substeps
-
-    def plant_rhs(t, y, u):
-        q, p = y
-        return plant.dynamics(q, p, u)
-
-    term = diffrax.ODETerm(plant_rhs)
+    dynamics = plant_dynamics(plant)
 
     def step(carry, inp):
         q, p, x_c = carry
         k, reset = inp
         t = k * Ts
         x_c = jnp.where(reset, jnp.zeros_like(x_c), x_c)
-        u, x_c_dot = _control(plant, controller, reference, t, q, p, x_c)
+        meas = plant.measure(controller.measurement, q, p)
+        u, x_c1 = control_step(controller, t, meas, _reference_sample(reference, t), x_c, Ts)
         if tableau is None or not unrolled:
-            (q1, p1), _ = fixed_step_scan(term, solver, t, h, cfg.substeps, (q, p), args=u)
+            q1, p1 = hold_step(dynamics, cfg.solver, t, Ts, cfg.substeps, q, p, u)
             qd = plant.velocity(q, p)
-        else:
+        else:  # batched runs: the same hold with the stages written out (see above)
 
             def f(t_, y_):
                 qd_, pdot_ = plant.dynamics(y_[0], y_[1], u)
@@ -298,7 +268,7 @@ def _run_sampled(plant, controller, reference, y0, cfg: SimConfig, unrolled: boo
 
             (q1, p1), _, qds = unrolled_step_scan_aux(f, solver, t, h, cfg.substeps, (q, p))
             qd = qds[0]
-        return (q1, p1, x_c + Ts * x_c_dot), (q, p, x_c, u, qd)
+        return (q1, p1, x_c1), (q, p, x_c, u, qd)
 
     ks = jnp.arange(K + 1, dtype=float)
     _, (q, p, x, u, qd) = jax.lax.scan(step, y0, (ks, jnp.asarray(resets)))

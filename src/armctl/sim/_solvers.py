@@ -10,6 +10,8 @@ from collections.abc import Callable
 from typing import ClassVar
 
 import diffrax
+import jax
+import jax.numpy as jnp
 import numpy as np
 from diffrax._local_interpolation import ThirdOrderHermitePolynomialInterpolation
 
@@ -53,3 +55,30 @@ def get_solver(name: str) -> diffrax.AbstractSolver:
     if name not in SOLVERS:
         raise unknown("solver", name, SOLVERS)
     return SOLVERS[name]()
+
+
+def fixed_step_scan(
+    term, solver, t0: float, dt: float, nsteps: int, y0, args=None, save_every: int = 1
+):
+    """Integrate ``nsteps`` fixed steps with a diffrax solver's own ``step``, in one ``lax.scan``.
+
+    For fixed steps this avoids ``diffeqsolve``'s adaptive while-loop, checkpointing
+    and dense-output machinery: one step is traced once and XLA fuses it.  Returns the
+    states after every ``save_every``-th step (shape (nsteps // save_every, ...)).
+    """
+    state = solver.init(term, t0, t0 + dt, y0, args)
+
+    def one(carry, k):
+        y, st = carry
+        t = t0 + k * dt
+        y1, _, _, st1, _ = solver.step(term, t, t + dt, y, args, st, made_jump=False)
+        return (y1, st1), None
+
+    def block(carry, j):
+        ks = j * save_every + jnp.arange(save_every, dtype=float)
+        carry, _ = jax.lax.scan(one, carry, ks)
+        return carry, carry[0]
+
+    nblocks = nsteps // save_every
+    (y, _), ys = jax.lax.scan(block, (y0, state), jnp.arange(nblocks, dtype=float))
+    return y, ys

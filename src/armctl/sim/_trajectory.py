@@ -1,5 +1,6 @@
 """The result of a run: :class:`Trajectory`.  Analysis and plots read it; it knows nothing of them."""
 
+import weakref
 from collections.abc import Callable
 from typing import Any
 
@@ -97,15 +98,19 @@ class Trajectory(eqx.Module):
 
     def _get(self, name: str):
         v = getattr(self, "_" + name)
-        if v is None:
-            # ``derive(t, q, qd, p, x_c)`` -> every derived field; computed once, on the
-            # first read of any of them, from this Trajectory's own (possibly sliced) states
+        if v is not None:
+            return v
+        # ``derive(t, q, qd, p, x_c)`` -> every derived field; computed once, on the first
+        # read of any of them, from this Trajectory's own (possibly sliced) states, and kept
+        # beside the instance (never in it: its pytree stays what it was built as)
+        key = id(self)
+        out = _DERIVED_MEMO.get(key)
+        if out is None:
             assert self._derive is not None
             out = self._derive(self.t, self.q, self.qd, self.p, self.x_c)
-            for k in DERIVED:
-                object.__setattr__(self, "_" + k, out[k])
-            v = out[name]
-        return v
+            _DERIVED_MEMO[key] = out
+            weakref.finalize(self, _DERIVED_MEMO.pop, key, None)
+        return out[name]
 
     @property
     def P(self) -> Float[Array, "k n"]:
@@ -161,6 +166,10 @@ class Trajectory(eqx.Module):
 
         return jax.tree_util.tree_map(lambda a: a[:stop] if getattr(a, "ndim", 0) >= 1 else a, self)
 
+
+#: derived fields of lazily derived trajectories, by ``id`` of the instance (an entry goes
+#: with its instance)
+_DERIVED_MEMO: dict[int, dict[str, Any]] = {}
 
 #: the quantities derived from the saved states (computed on first read for a simulated run)
 DERIVED = (

@@ -1,4 +1,4 @@
-"""A batched stand-in of an experiment scenario's real-time loop, for tuning (issue 10).
+"""A batched stand-in of an experiment scenario's real-time loop, for tuning.
 
 An experiment scenario (``[simulation] mode = "experiment"``) runs through
 :func:`armctl.hardware.run_loop` against :class:`armctl.hardware.SimulatedPeraBackend`: one
@@ -12,18 +12,17 @@ compiled run).  Per period k (t_k = k T_s, as the loop)::
     (safety checks: end stops, encoder jump, frozen encoder -- SafetyLayer.sensors/check/
      watch_torque; any of them latching ends the "run" mode: the candidate is infeasible)
     x_c        = 0 at the reference's phase switches          # run_loop's resets
-    u, x_c, c  = _running_period(...)                          # SafetyLayer.compile_running's
-                                                               # fused period, reused as is
+    u, x_c, c  = RunningPeriod(...)(...)                       # the loop's fused period
     c          = clip(c, -limit, limit)                        # SafetyLayer.saturate (3.12)
-    (q, p)     = _advance(..., c)                              # the backend's ZOH period:
+    (q, p)     = PlantPeriod(...)(..., c)                      # the backend's ZOH period:
                                                                # counts -> torque, substeps
 
-The two pieces that hold the physics and the control law (``_running_period`` of
-:mod:`armctl.hardware._safety` and ``_advance`` of :mod:`armctl.hardware._backend_sim`) are
-imported, not copied; the encoder and safety-check arithmetic is the loop's NumPy code
-written in ``jax.numpy`` with the same matrices and the same operation order.  The encoder
-maps have entries 0, +-1, +-0.5 only, so those products and sums are exact and the
-encoder counts agree bit for bit as long as the true state does;
+The pieces that hold the physics, the control law and the safety checks
+(:class:`~armctl.hardware.RunningPeriod`, :class:`~armctl.hardware.PlantPeriod` and the
+checks of :mod:`armctl.hardware.checks`) are the ones the loop and the simulated backend
+call, here with ``jax.numpy`` as the array module.  The encoder maps have entries 0, +-1,
++-0.5 only, so those products and sums are exact and the encoder counts agree bit for bit
+as long as the true state does;
 ``tests/tuning/test_experiment_tuning.py`` checks counts and angles against ``run_loop``.
 
 Not reproduced (refused or outside a feasible candidate): encoder noise (``[hardware]
@@ -101,9 +100,9 @@ def check_standin(scn) -> None:
 
 def standin_from_experiment(scn, setup) -> StandIn:
     """The stand-in of an experiment scenario (same backend and safety layer settings)."""
-    from ..control._base import reset_times
-    from ..hardware._sensors import default_offset_band, startup_offset
-    from ..scenario._experiment import build_backend
+    from ..control import reset_times
+    from ..hardware import default_offset_band, startup_offset
+    from ..scenario import build_backend
 
     check_standin(scn)
     sim = scn.data["simulation"]
@@ -161,8 +160,7 @@ def standin_from_experiment(scn, setup) -> StandIn:
 
 def _run_one(si: StandIn, controller, plant):
     """One run of the loop as a scan; returns per-period histories (see :func:`run_standin`)."""
-    from ..hardware._backend_sim import _advance
-    from ..hardware._safety import _running_period
+    from ..hardware import PlantPeriod, RunningPeriod, checks
 
     idx = jnp.asarray(si.index)
     A_T = jnp.asarray(si.angle_map.T)
@@ -173,28 +171,35 @@ def _run_one(si: StandIn, controller, plant):
     joff = jnp.asarray(si.joint_offset)
     enc_off = jnp.asarray(si.encoder_offset)
     read_by = jnp.asarray(si.read_by)
-    reads_any = jnp.asarray(si.read_by.any(axis=0))
     controlled = jnp.asarray(si.controlled)
-    n, nj = len(si.index), si.q_arm0.size
+    nj = si.q_arm0.size
+    n = len(si.index)
     Ts = np.float64(si.Ts)
-    period_objs = (  # as SafetyLayer.compile_running builds them
-        controller,
-        si.reference,
-        si.chain,
-        tuple(si.index),
-        jnp.asarray(si.joint_offset, dtype=float),
-        jnp.asarray(si.Kp, dtype=float),
-        jnp.asarray(si.Kd, dtype=float),
-        si.gripper,
-        si.gripper_motor,
-        si.gripper_counts,
+    period = RunningPeriod(  # as SafetyLayer.running_period builds it
+        controller=controller,
+        reference=si.reference,
+        chain=si.chain,
+        index=tuple(si.index),
+        offset=jnp.asarray(si.joint_offset, dtype=float),
+        Kp=jnp.asarray(si.Kp, dtype=float),
+        Kd=jnp.asarray(si.Kd, dtype=float),
+        gripper=si.gripper,
+        gripper_motor=si.gripper_motor,
+        gripper_counts=si.gripper_counts,
     )
-    advance_objs = (plant, si.chain, si.index, si.solver, si.substeps, jnp.asarray(si.Ts))
+    plant_period = PlantPeriod(  # as SimulatedPeraBackend.plant_period builds it
+        plant=plant,
+        chain=si.chain,
+        Ts=jnp.asarray(si.Ts),
+        index=si.index,
+        solver=si.solver,
+        substeps=si.substeps,
+    )
 
     def read(q):
         true_arm = q_arm0.at[idx].set(q - joff)  # JointMap.to_arm
-        counts = jnp.round(((true_arm + enc_off) @ A_T) / res)
-        return counts, (counts * res) @ inv_T  # Reading.q
+        counts = checks.encoder_counts(jnp, true_arm, enc_off, A_T, res)
+        return counts, checks.angles_from_counts(counts, res, inv_T)  # Reading.q
 
     q0 = jnp.asarray(si.q0)
     p0 = plant.robot.mass_matrix(q0) @ jnp.asarray(si.qd0)
@@ -219,29 +224,27 @@ def _run_one(si: StandIn, controller, plant):
         counts, q_arm = read(q)
         first = k == 0
         # SafetyLayer.sensors (periods k >= 1): jump, frozen-encoder bookkeeping
-        jump = ~first & jnp.any(jnp.abs(q_arm - q_last) > si.max_step)
-        changed = (counts != c_last).astype(jnp.int32)
-        joint_changed = read_by.T.astype(jnp.int32) @ changed > 0
-        still = jnp.where(first, still, jnp.where(joint_changed | ~reads_any, 0, still + 1))
+        jump = ~first & jnp.any(checks.encoder_jumps(jnp, q_arm, q_last, si.max_step))
+        still = jnp.where(first, still, checks.still_periods(jnp, counts, c_last, read_by, still))
         bad_read = ~jnp.all(jnp.isfinite(counts))
         # SafetyLayer.check: end stops
-        stop = jnp.any((q_arm < si.stops_lo) | (q_arm > si.stops_hi))
+        stop = jnp.any(checks.outside(q_arm, si.stops_lo, si.stops_hi))
         x_c = jnp.where(reset, jnp.zeros_like(x_c), x_c)
         prev = jnp.where(first, q_arm, q_prev)
-        out = _running_period(period_objs, tk, q_arm, prev, x_c, qa0, Ts)
+        out = period(tk, q_arm, prev, x_c, qa0, Ts)
         u, x_next, raw = out[:n], out[n : n + m], out[n + m :]
         nonfinite = ~jnp.all(jnp.isfinite(out))
-        cmd = jnp.clip(raw, -lim, lim)
+        cmd, _ = checks.saturate_counts(jnp, raw, lim)
         # SafetyLayer.watch_torque
         tau = jnp.zeros(nj).at[idx].set(u)
-        moving = still > 0
-        tau_lo = jnp.where(moving, jnp.minimum(tau_lo, tau), tau)
-        tau_hi = jnp.where(moving, jnp.maximum(tau_hi, tau), tau)
+        tau_lo, tau_hi = checks.torque_band(jnp, still, tau, tau_lo, tau_hi)
         frozen = jnp.any(
-            controlled & (still >= si.frozen_periods) & (tau_hi - tau_lo > si.frozen_torque)
+            checks.frozen_joints(
+                controlled, still, si.frozen_periods, tau_lo, tau_hi, si.frozen_torque
+            )
         )
         fault = jump | bad_read | stop | nonfinite | frozen
-        q1, p1 = _advance(advance_objs, tk, q, p, cmd)
+        q1, p1 = plant_period(tk, q, p, cmd)
         q_model = q_arm[idx] + joff  # JointMap.to_model
         carry = (q1, p1, q_arm, x_next, counts, q_arm, still, tau_lo, tau_hi)
         return carry, (q_model, q_arm, counts, cmd, u, x_next, fault, q)
@@ -407,7 +410,7 @@ def loop_metrics(result, robot, reference, chain, window=(6.0, 20.0)) -> dict:
     max and RMS tracking error of the measured angles, max |u| (commanded), the
     chatter (:func:`chatter`) of u and of the joint's first motor's counts; per motor max
     |counts|; the safety layer's final mode."""
-    from ..analysis._experiment import joint_motors
+    from ..analysis import joint_motors
     from ..hardware import joint_map
 
     t = np.asarray(result.t, dtype=float)
