@@ -21,8 +21,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from . import _linalg
-from .robots._dynamics import gravity_torque, kinetic_energy_gradient
-from .robots._robot import AbstractRobot
+from .robots import AbstractRobot, gravity_torque, kinetic_energy_gradient
 
 
 def momentum(robot: AbstractRobot, q, qd) -> Float[Array, " n"]:

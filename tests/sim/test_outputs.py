@@ -16,7 +16,8 @@ from armctl.control import JointPD
 from armctl.references import Sinusoid
 from armctl.robots import get_robot
 from armctl.sim import Plant, Trajectory, simulate, simulate_batch, stack
-from armctl.sim._simulate import SimConfig, _control, _simulate_core
+from armctl.sim._simulate import SimConfig, _simulate_core
+from armctl.sim._simulate import closed_loop_control as _control
 from armctl.sim._trajectory import ARRAYS, DERIVED
 
 #: the same quantity computed along two paths (first stage vs re-evaluation, a Python-level

@@ -107,13 +107,13 @@ def stability_verdict(eigenvalues, rtol: float = VERDICT_RTOL) -> str:
 
 def closed_loop_rhs(plant, controller, reference):
     """``f(t, y)`` of the continuous closed loop, ``y = (q, p, x_c)`` flattened."""
-    from ..sim._simulate import _control
+    from ..sim import closed_loop_control
 
     n = plant.n
 
     def f(t, y):
         q, p, x_c = y[:n], y[n : 2 * n], y[2 * n :]
-        u, x_c_dot = _control(plant, controller, reference, t, q, p, x_c)
+        u, x_c_dot = closed_loop_control(plant, controller, reference, t, q, p, x_c)
         qd, pdot = plant.dynamics(q, p, u)
         return jnp.concatenate([qd, pdot, jnp.atleast_1d(x_c_dot)])
 

@@ -22,7 +22,7 @@ before the last one or two), like :mod:`armctl.analysis._path`.  Rotations are t
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ..control._orientation import matrix_rpy
+from ..control import matrix_rpy
 from ._path import Segment, max_path_deviation
 
 

@@ -25,7 +25,7 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from ..errors import InputError
-from ..references._shapes import CanvasFrame
+from ..references import CanvasFrame
 
 
 def _positive(value, name: str, what: str, allow_zero: bool = False) -> None:

@@ -27,8 +27,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Bool, Float
 
-from ..robots._dynamics import jacobian
-from ..robots._robot import AbstractRobot
+from ..robots import AbstractRobot, jacobian
 from ._canvas import Canvas, MarkerHolder
 
 

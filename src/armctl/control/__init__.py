@@ -25,6 +25,7 @@ from ._measurement import AbstractMeasurement as AbstractMeasurement
 from ._measurement import PositionMeasurement as PositionMeasurement
 from ._measurement import StateMeasurement as StateMeasurement
 from ._measurement import needs_velocity as needs_velocity
+from ._orientation import BODY_AXES as BODY_AXES
 from ._orientation import OrientationGyroscopic as OrientationGyroscopic
 from ._orientation import Pose3D as Pose3D
 from ._orientation import PosePotential as PosePotential
@@ -32,8 +33,11 @@ from ._orientation import angular_jacobian as angular_jacobian
 from ._orientation import axis_angular_velocity as axis_angular_velocity
 from ._orientation import axis_potential as axis_potential
 from ._orientation import desired_angular_velocity as desired_angular_velocity
+from ._orientation import matrix_rpy as matrix_rpy
 from ._orientation import orientation_error as orientation_error
 from ._orientation import orientation_gyroscopic_force as orientation_gyroscopic_force
+from ._orientation import pose_matrix as pose_matrix
+from ._orientation import rpy_matrix as rpy_matrix
 from ._orientation import so3_potential as so3_potential
 from ._orientation import tilt_deg as tilt_deg
 from ._pbc import PBC as PBC

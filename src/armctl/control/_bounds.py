@@ -12,8 +12,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
-from ..robots._dynamics import gravity_torque
-from ..robots._robot import AbstractRobot
+from ..robots import AbstractRobot, gravity_torque
 from ._feedforward import gamma_bound
 
 #: Projected gradient ascent in gravity_bound: fixed step size and number of steps.

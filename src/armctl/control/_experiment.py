@@ -19,8 +19,7 @@ from jaxtyping import Array, Float
 
 from ..errors import InputError
 from ..references import JointSample
-from ..robots._dynamics import gravity_torque
-from ..robots._robot import AbstractRobot
+from ..robots import AbstractRobot, gravity_torque
 from ._base import AbstractController
 from ._feedforward import gamma_inverse_dynamics
 from ._measurement import PositionMeasurement

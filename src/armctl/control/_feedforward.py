@@ -26,8 +26,7 @@ from jaxtyping import Array, Float
 from .. import _linalg
 from ..hamiltonian import gyroscopic_matrix, psi
 from ..references import JointSample
-from ..robots._dynamics import gravity_torque, inertial_torque
-from ..robots._robot import AbstractRobot
+from ..robots import AbstractRobot, gravity_torque, inertial_torque
 
 
 def desired_canonical_momentum(robot: AbstractRobot, ref: JointSample) -> Float[Array, " n"]:

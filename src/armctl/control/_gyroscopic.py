@@ -30,9 +30,8 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from ..errors import InputError
-from ..references._fields import AbstractVelocityField
-from ..robots._dynamics import coriolis_matrix, gravity_torque, tool_kinematics
-from ..robots._robot import AbstractRobot
+from ..references import AbstractVelocityField
+from ..robots import AbstractRobot, coriolis_matrix, gravity_torque, tool_kinematics
 from ._base import AbstractController
 from ._measurement import PositionMeasurement, StateMeasurement
 from ._potentials import AbstractTaskMap, PlanarPosition, Position3D

@@ -37,8 +37,7 @@ from jaxtyping import Array, Float
 
 from .._linalg import vee
 from ..errors import InputError
-from ..robots._dynamics import tool_kinematics
-from ..robots._robot import AbstractRobot
+from ..robots import AbstractRobot, tool_kinematics
 from ._gyroscopic import AbstractGyroscopicTerm, gyroscopic_force
 from ._potentials import AbstractPotential, AbstractTaskMap
 

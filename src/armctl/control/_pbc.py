@@ -21,8 +21,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from ..references import JointSample
-from ..robots._dynamics import gravity_torque
-from ..robots._robot import AbstractRobot
+from ..robots import AbstractRobot, gravity_torque
 from ._base import AbstractController
 from ._feedforward import canonical_momentum_error, gamma_inverse_dynamics
 from ._gains import check_positive, check_size, check_spd

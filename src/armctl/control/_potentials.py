@@ -26,7 +26,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from ..errors import GainError, InputError
-from ..robots._robot import AbstractRobot
+from ..robots import AbstractRobot
 from ._gains import check_positive, check_spd
 
 

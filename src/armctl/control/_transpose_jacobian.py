@@ -21,8 +21,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ..robots._dynamics import gravity_torque
-from ..robots._robot import AbstractRobot
+from ..robots import AbstractRobot, gravity_torque
 from ._base import AbstractController
 from ._gains import check_spd
 from ._gyroscopic import AbstractGyroscopicTerm, TaskGyroscopic

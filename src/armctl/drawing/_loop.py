@@ -33,8 +33,7 @@ import numpy as np
 from jaxtyping import Array, Float, Int
 
 from ..contact import Canvas, MarkerHolder, contact_dynamics, tool_contact
-from ..control._base import AbstractController
-from ..control._measurement import PositionMeasurement, StateMeasurement
+from ..control import AbstractController, PositionMeasurement, StateMeasurement
 from ..errors import InputError, SimulationDiverged
 from ..hardware import WristForceSensors
 from ..references import AbstractJointReference, JointSample

@@ -31,11 +31,16 @@ from ..contact import Canvas, MarkerHolder
 from ..control import SaturatedPBC
 from ..errors import InputError, unknown
 from ..hardware import WristForceSensors
-from ..references import CircleReference
-from ..references._fit import ShapeFit, fit_shape
-from ..references._shapes import AbstractShape, CanvasFrame, Circle, thesis_shape
-from ..robots import get_robot
-from ..robots._robot import AbstractRobot
+from ..references import (
+    AbstractShape,
+    CanvasFrame,
+    Circle,
+    CircleReference,
+    ShapeFit,
+    fit_shape,
+    thesis_shape,
+)
+from ..robots import AbstractRobot, get_robot
 from ..sim import Plant
 from ._force import ForceControlParams
 from ._heuristics import THESIS_LIMITS, HeuristicParams

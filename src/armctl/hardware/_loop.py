@@ -28,7 +28,7 @@ import time
 
 import numpy as np
 
-from ..control._base import reset_times
+from ..control import reset_times
 from ..errors import InputError
 from ._interface import AbstractBackend, SensorDropout, joint_map
 from ._safety import Fault, SafetyLayer
@@ -75,7 +75,7 @@ class LoopResult:
         import jax
         import jax.numpy as jnp
 
-        from ..robots._dynamics import end_effector_position, end_effector_rotation
+        from ..robots import end_effector_position, end_effector_rotation
         from ..sim import Trajectory
         from ._interface import joint_map
 

@@ -48,8 +48,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..control._pd import TABLE_3_8
-from ..robots._dynamics import gravity_torque
+from ..control import TABLE_3_8
+from ..robots import gravity_torque
 from . import checks
 from ._actuation import GRIPPER_HOLD_COUNTS, ActuationChain
 from ._interface import JointMap, Reading, end_stops, fast_jit

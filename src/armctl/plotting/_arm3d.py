@@ -21,8 +21,7 @@ AXIS_LENGTH = 0.12
 
 
 def _orientation_error(R, target_rotation, target_axis, axis: int):
-    from ..analysis._orientation import axis_tilt_deg
-    from ..analysis._path import rotation_angle_deg
+    from ..analysis import axis_tilt_deg, rotation_angle_deg
 
     if target_rotation is not None:
         return np.asarray(rotation_angle_deg(R, np.asarray(target_rotation))), "angle of Rbar^T R"
@@ -48,7 +47,7 @@ def pose_figure(
     ``target_rotation`` (3x3) or ``target_axis`` (3,) with ``axis`` (0 x, 1 y, 2 z) choose the
     orientation error plotted; with neither, only the path panels are drawn.
     """
-    from ..analysis._path import Segment, contour_error
+    from ..analysis import Segment, contour_error
 
     trajs = list(trajectories)
     labels = list(labels) or [f"run {i + 1}" for i in range(len(trajs))]

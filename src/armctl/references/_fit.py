@@ -29,7 +29,7 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from ..errors import InputError
-from ..robots._robot import AbstractRobot
+from ..robots import AbstractRobot
 from ._ik import IKReport, solve_ik
 from ._joint import AbstractJointReference
 from ._shapes import AbstractShape

@@ -28,8 +28,7 @@ import numpy as np
 
 from .. import _linalg
 from ..errors import InputError
-from ..robots._dynamics import jacobian
-from ..robots._robot import AbstractRobot
+from ..robots import AbstractRobot, jacobian
 
 
 class UnreachableError(InputError):

@@ -12,10 +12,13 @@ from ._dynamics import end_effector_position as end_effector_position
 from ._dynamics import end_effector_rotation as end_effector_rotation
 from ._dynamics import forward_dynamics as forward_dynamics
 from ._dynamics import gravity_torque as gravity_torque
+from ._dynamics import inertial_torque as inertial_torque
 from ._dynamics import inverse_dynamics as inverse_dynamics
 from ._dynamics import jacobian as jacobian
 from ._dynamics import kinetic_energy as kinetic_energy
+from ._dynamics import kinetic_energy_gradient as kinetic_energy_gradient
 from ._dynamics import mass_matrix_derivative as mass_matrix_derivative
+from ._dynamics import tool_kinematics as tool_kinematics
 from ._kinematics import chain_frames as chain_frames
 from ._kinematics import dh_transform as dh_transform
 from ._loader import load_robot_file as load_robot_file

@@ -318,7 +318,7 @@ def resolve(raw: dict[str, Any], src: Source) -> dict[str, Any]:
             "'continuous' only (sampled and experiment runs use 'substeps' fixed steps "
             "per sample)"
         )
-    from ..sim._solvers import ADAPTIVE
+    from ..sim import ADAPTIVE
 
     if sim["adaptive"] and sim["solver"] not in ADAPTIVE:
         raise ScenarioError(
@@ -353,7 +353,7 @@ def _mounted(robot: AbstractRobot, table: dict[str, Any], src: Source) -> Abstra
     """The robot with ``base_offset`` before its base and ``tool_offset`` after its tool."""
     import jax.numpy as jnp
 
-    from ..control._orientation import pose_matrix
+    from ..control import pose_matrix
     from ..robots import DHRobot
 
     changes = {}

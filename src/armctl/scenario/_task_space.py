@@ -53,7 +53,7 @@ from typing import Any
 import jax.numpy as jnp
 import numpy as np
 
-from ..analysis._path import (
+from ..analysis import (
     Circle,
     SampledCurve,
     Segment,
@@ -64,6 +64,7 @@ from ..analysis._path import (
     reach_time,
 )
 from ..control import (
+    BODY_AXES,
     JointGyroscopicControl,
     LogCoshPotential,
     OrientationGyroscopic,
@@ -75,8 +76,8 @@ from ..control import (
     QuadraticPotential,
     TaskGyroscopic,
     TransposeJacobian,
+    rpy_matrix,
 )
-from ..control._orientation import BODY_AXES, rpy_matrix
 from ..errors import GainError, InputError
 from ..references import circle_field, ellipse_field, rectilinear_field
 from ._registry import (
@@ -412,8 +413,8 @@ def pose_metrics(table: Table, traj) -> dict[str, Any]:
     convention), ``max_orientation_error_deg`` and ``final_orientation_error_deg`` (angle of
     Rbar^T R); for ``"axis"`` ``max_tilt_deg`` and ``final_tilt_deg`` of the body axis.
     """
-    from ..analysis import _orientation as ao
-    from ..analysis._path import rotation_angle_deg
+    from .. import analysis as ao
+    from ..analysis import rotation_angle_deg
 
     ee, R = np.asarray(traj.ee), np.asarray(traj.ee_rotation)
     target = np.asarray(table["target"], dtype=float)
@@ -439,10 +440,10 @@ def pose_metrics(table: Table, traj) -> dict[str, Any]:
 
 def path_figure(model, table: Table, trajectories, labels=(), path=None):
     """The end-effector path(s) over the declared field (or the straight line to the target)."""
-    from ..plotting._fields import plot_paths_over_field, save_paths_over_field
+    from ..plotting import plot_paths_over_field, save_paths_over_field
 
     if table["task"] == "position3d":
-        from ..plotting._arm3d import pose_figure
+        from ..plotting import pose_figure
 
         orient = _orientation_target(table)
         return pose_figure(
@@ -475,7 +476,7 @@ BAND_AFTER = 20.0
 
 def direction_metrics(table: Table, traj, after: float = BAND_AFTER) -> dict[str, Any]:
     """``joint_gyroscopic`` runs: the band of theta = angle(qdot, qbar_dot) after ``after`` s."""
-    from ..analysis._path import direction_error_deg, oscillation_band_deg
+    from ..analysis import direction_error_deg, oscillation_band_deg
 
     theta = direction_error_deg(traj.qd, np.asarray(table["qbar_dot"], dtype=float))
     lo, hi = oscillation_band_deg(traj.t, theta, after)
@@ -494,7 +495,7 @@ def direction_figure(table: Table, trajectories, labels=()):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from ..analysis._path import direction_error_deg
+    from ..analysis import direction_error_deg
 
     fig = Figure(figsize=(7.5, 4.2), dpi=130, layout="constrained")
     FigureCanvasAgg(fig)

@@ -7,7 +7,11 @@ from ._sampled import control_step as control_step
 from ._sampled import hold_step as hold_step
 from ._sampled import plant_dynamics as plant_dynamics
 from ._simulate import SimConfig as SimConfig
+from ._simulate import closed_loop_control as closed_loop_control
+from ._simulate import reference_sample as reference_sample
+from ._simulate import run_states as run_states
 from ._simulate import simulate as simulate
+from ._solvers import ADAPTIVE as ADAPTIVE
 from ._solvers import RK4 as RK4
 from ._solvers import SOLVERS as SOLVERS
 from ._solvers import get_solver as get_solver

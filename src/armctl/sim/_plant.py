@@ -19,9 +19,8 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .. import _linalg
-from ..control._measurement import PositionMeasurement, StateMeasurement
-from ..robots._dynamics import gravity_torque, kinetic_energy_gradient
-from ..robots._robot import AbstractRobot
+from ..control import PositionMeasurement, StateMeasurement
+from ..robots import AbstractRobot, gravity_torque, kinetic_energy_gradient
 
 
 def _vec(x):

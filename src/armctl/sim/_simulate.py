@@ -25,10 +25,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import hamiltonian as ph
-from ..control._base import AbstractController, reset_times
-from ..control._measurement import StateMeasurement
+from ..control import AbstractController, StateMeasurement, reset_times
 from ..errors import InputError, SimulationDiverged
-from ..robots._dynamics import end_effector_position, end_effector_rotation
+from ..robots import end_effector_position, end_effector_rotation
 from ._plant import Plant
 from ._sampled import control_step, hold_step, plant_dynamics
 from ._solvers import ADAPTIVE, fixed_step_scan, get_solver
@@ -136,13 +135,13 @@ def unrolled_step_scan_aux(f, solver, t0: float, dt: float, nsteps: int, y0, sav
     return y, ys, aux
 
 
-def _reference_sample(reference, t):
+def reference_sample(reference, t):
     return None if reference is None else reference.sample(t)
 
 
-def _control(plant: Plant, controller: AbstractController, reference, t, q, p, x_c):
+def closed_loop_control(plant: Plant, controller: AbstractController, reference, t, q, p, x_c):
     meas = plant.measure(controller.measurement, q, p)
-    return controller(t, meas, _reference_sample(reference, t), x_c)
+    return controller(t, meas, reference_sample(reference, t), x_c)
 
 
 def _segments(t1: float, resets: tuple[float, ...]) -> list[tuple[float, float]]:
@@ -163,7 +162,7 @@ def _run_continuous(plant, controller, reference, y0, cfg: SimConfig, unrolled: 
 
     def rhs_aux(t, y):
         q, p, x_c = y
-        u, x_c_dot = _control(plant, controller, reference, t, q, p, x_c)
+        u, x_c_dot = closed_loop_control(plant, controller, reference, t, q, p, x_c)
         qd, pdot = plant.dynamics(q, p, u)
         return (qd, pdot, x_c_dot), (u, qd)
 
@@ -256,7 +255,7 @@ def _run_sampled(plant, controller, reference, y0, cfg: SimConfig, unrolled: boo
         t = k * Ts
         x_c = jnp.where(reset, jnp.zeros_like(x_c), x_c)
         meas = plant.measure(controller.measurement, q, p)
-        u, x_c1 = control_step(controller, t, meas, _reference_sample(reference, t), x_c, Ts)
+        u, x_c1 = control_step(controller, t, meas, reference_sample(reference, t), x_c, Ts)
         if tableau is None or not unrolled:
             q1, p1 = hold_step(dynamics, cfg.solver, t, Ts, cfg.substeps, q, p, u)
             qd = plant.velocity(q, p)
@@ -281,14 +280,16 @@ def _fill_u_qd(plant, controller, reference, t, q, p, x, u, qd):
     """u (the controller at each saved state) and qd where the run did not keep them."""
     if u is None:
         u = jax.vmap(
-            lambda t_, q_, p_, x_: _control(plant, controller, reference, t_, q_, p_, x_)[0]
+            lambda t_, q_, p_, x_: closed_loop_control(
+                plant, controller, reference, t_, q_, p_, x_
+            )[0]
         )(t, q, p, x)
     if qd is None:
         qd = jax.vmap(plant.velocity)(q, p)
     return u, qd
 
 
-def _states(plant, controller, reference, q0, qd0, x_c0, cfg: SimConfig, unrolled: bool = False):
+def run_states(plant, controller, reference, q0, qd0, x_c0, cfg: SimConfig, unrolled: bool = False):
     """The run itself: t, q, qd, p, u, u_applied, x_c and power at the saved samples."""
     p0 = plant.robot.mass_matrix(q0) @ qd0
     y0 = (q0, p0, x_c0)
@@ -314,7 +315,7 @@ def _derived(plant, controller, reference, t, q, qd, p, x):
     robot = plant.robot
 
     def at(t, q, qd, p, x):
-        ref = _reference_sample(reference, t)
+        ref = reference_sample(reference, t)
         nan = jnp.full_like(q, jnp.nan)
         qr, qdr, qddr = (ref.q, ref.qd, ref.qdd) if ref is not None else (nan, nan, nan)
         checks = getattr(controller, "work_terms", None)
@@ -335,7 +336,7 @@ def _derived(plant, controller, reference, t, q, qd, p, x):
     return jax.vmap(at)(t, q, qd, p, x)
 
 
-_states_jit = eqx.filter_jit(_states)
+_states_jit = eqx.filter_jit(run_states)
 _derived_jit = eqx.filter_jit(_derived)
 
 
@@ -344,7 +345,7 @@ def _simulate_core(
     plant, controller, reference, q0, qd0, x_c0, cfg: SimConfig, unrolled: bool = False
 ):
     """Everything a Trajectory holds (the states and their derived quantities), one trace."""
-    out = _states(plant, controller, reference, q0, qd0, x_c0, cfg, unrolled)
+    out = run_states(plant, controller, reference, q0, qd0, x_c0, cfg, unrolled)
     der = _derived(
         plant, controller, reference, out["t"], out["q"], out["qd"], out["p"], out["x_c"]
     )

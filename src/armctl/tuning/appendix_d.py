@@ -31,7 +31,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..robots._printed import appendix_e_psi
+from ..robots import appendix_e_psi
 
 #: Line 56: R = diag(1e-4, 1e-5, 0.055), K = diag(10, 20, 100), a = (11, 2, 6), b = (120, 100, 120).
 TRIAL_GAINS = {

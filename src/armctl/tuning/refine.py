@@ -84,7 +84,7 @@ def _gains_of_unit(space: Space, u):
 def objective_fn(problem: Problem, space: Space) -> Callable:
     """``f(u) -> (surrogate, aux)`` of one candidate at unit-cube point ``u``: the worst
     surrogate over the plant family, and ``aux`` with the search's metrics (worst case)."""
-    from ..sim._simulate import SimConfig, _reference_sample, _states
+    from ..sim import SimConfig, reference_sample, run_states
 
     keep = ("t1", "dt", "mode", "rate", "substeps", "solver", "save_every")
     cfg = SimConfig(**{k: v for k, v in problem.sim.items() if k in keep})
@@ -97,9 +97,9 @@ def objective_fn(problem: Problem, space: Space) -> Callable:
         ctrl = type(c)(robot=c.robot, **g)  # type: ignore[attr-defined]
         worst = None
         for plant in problem.plants:
-            out = _states(plant, ctrl, problem.reference, q0, qd0, ctrl.init(), cfg)
+            out = run_states(plant, ctrl, problem.reference, q0, qd0, ctrl.init(), cfg)
             t, q, u_cmd = out["t"], out["q"], out["u"]
-            q_ref = jax.vmap(lambda s: _reference_sample(problem.reference, s).q)(t)
+            q_ref = jax.vmap(lambda s: reference_sample(problem.reference, s).q)(t)
             inside = (t >= window - 1e-9)[:, None]
             e = jnp.where(inside, jnp.abs(q - q_ref), 0.0)
             e_max = jnp.max(e)

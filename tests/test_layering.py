@@ -1,0 +1,193 @@
+"""The package's structure, from its source: no import cycles, no private reach-ins.
+
+Every import in ``src/armctl`` is read from the AST -- top-level and function-level ones
+alike -- and resolved to the armctl module it names.  The checks:
+
+* no cycle among armctl's packages (``armctl.robots``, ``armctl.sim``, ..., and each
+  top-level module on its own), and none among modules;
+* no import of a private name (a module or a name starting with ``_``) from another
+  package: a package's private parts are used within that package (or by the packages it
+  contains) only;
+* the command modules of ``armctl.cli`` do not import each other (what they share lives in
+  ``armctl.cli._common``).
+"""
+
+import ast
+from collections import defaultdict
+from pathlib import Path
+
+import armctl
+
+SRC = Path(armctl.__file__).resolve().parent
+ROOT = "armctl"
+
+
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(SRC.parent).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+MODULES = {_module_name(p): p for p in SRC.rglob("*.py")}
+
+
+def _is_package(name: str) -> bool:
+    return MODULES.get(name, Path()).name == "__init__.py"
+
+
+def _package_of(module: str) -> str:
+    """The package a module's relative imports start from."""
+    return module if _is_package(module) else module.rsplit(".", 1)[0]
+
+
+def _imports(module: str) -> list[tuple[str, str | None, int]]:
+    """(imported module, imported name or None, line) of every import in ``module``."""
+    tree = ast.parse(MODULES[module].read_text(encoding="utf-8"))
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.split(".")[0] == ROOT:
+                    out.append((a.name, None, node.lineno))
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = _package_of(module).split(".")
+                base = base[: len(base) - (node.level - 1)]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            if target.split(".")[0] != ROOT:
+                continue
+            for a in node.names:
+                sub = f"{target}.{a.name}"
+                if sub in MODULES:
+                    out.append((sub, None, node.lineno))
+                else:
+                    out.append((target, a.name, node.lineno))
+    return out
+
+
+def _ancestors(module: str) -> set[str]:
+    parts = module.split(".")
+    return {".".join(parts[:i]) for i in range(1, len(parts))}
+
+
+def _unit(module: str) -> str:
+    """The layer a module belongs to: ``armctl.<package>`` or a top-level module."""
+    parts = module.split(".")
+    return ".".join(parts[:2]) if len(parts) > 1 else module
+
+
+def _edges(level) -> dict[str, set[str]]:
+    graph: dict[str, set[str]] = defaultdict(set)
+    for module in MODULES:
+        for target, _, _ in _imports(module):
+            # a module's parent packages are imported before it: not a dependency
+            if target in _ancestors(module) or target == module:
+                continue
+            a, b = level(module), level(target)
+            if a != b:
+                graph[a].add(b)
+    return graph
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Strongly connected components with more than one node (Tarjan)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    out: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in list(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_the_reader_sees_the_imports():
+    # not vacuous: the graph holds the layers' known dependencies
+    packages = _edges(_unit)
+    assert "armctl.robots" in packages["armctl.sim"]
+    assert "armctl.sim" in packages["armctl.scenario"]
+    assert "armctl.scenario" in packages["armctl.cli"]
+    assert len(MODULES) > 100
+
+
+def test_no_import_cycles_between_packages():
+    assert _cycles(_edges(_unit)) == []
+
+
+def test_no_import_cycles_between_modules():
+    assert _cycles(_edges(lambda m: m)) == []
+
+
+def _private(target: str, name: str | None) -> bool:
+    parts = target.split(".") + ([name] if name else [])
+    return any(p.startswith("_") and not p.startswith("__") for p in parts[1:])
+
+
+def _owner(target: str, name: str | None) -> str:
+    """The package a private part belongs to: the one holding the first private part."""
+    parts = target.split(".") + ([name] if name else [])
+    for i, p in enumerate(parts):
+        if i and p.startswith("_") and not p.startswith("__"):
+            return ".".join(parts[:i])
+    return target
+
+
+def test_no_private_names_from_other_packages():
+    bad = []
+    for module in MODULES:
+        for target, name, line in _imports(module):
+            if not _private(target, name):
+                continue
+            owner = _owner(target, name)
+            if owner == module or owner in _ancestors(module) or module.startswith(owner + "."):
+                continue
+            shown = f"{target}.{name}" if name else target
+            bad.append(f"{MODULES[module].relative_to(SRC.parent)}:{line} imports {shown}")
+    assert bad == []
+
+
+def test_a_private_reach_in_is_caught():
+    # the rule above on a made-up import: sim reaching into hardware's private module
+    assert _private("armctl.hardware._safety", "x")
+    owner = _owner("armctl.hardware._safety", "x")
+    assert owner == "armctl.hardware" and not "armctl.sim._simulate".startswith(owner + ".")
+
+
+def test_cli_commands_do_not_import_each_other():
+    commands = [m for m in MODULES if m.startswith("armctl.cli.") and not m.split(".")[-1].startswith("_")]
+    commands = [m for m in commands if m != "armctl.cli.main"]
+    assert len(commands) >= 8
+    bad = [
+        (m, t)
+        for m in [*commands, "armctl.cli._common"]
+        for t, _, _ in _imports(m)
+        if t in commands and t != m
+    ]
+    assert bad == []
