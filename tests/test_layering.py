@@ -191,3 +191,17 @@ def test_cli_commands_do_not_import_each_other():
         if t in commands and t != m
     ]
     assert bad == []
+
+
+def test_the_cli_is_thin_and_the_design_doc_says_how_thin():
+    import re
+
+    lines = sum(
+        len(p.read_text(encoding="utf-8").splitlines()) for p in (SRC / "cli").glob("*.py")
+    )
+    assert lines < 1000
+    doc = (SRC.parents[1] / "docs" / "design.md").read_text(encoding="utf-8")
+    m = re.search(r"<!-- cli-lines -->(\d+)<!-- /cli-lines -->", doc)
+    assert m is not None and int(m.group(1)) == lines, (
+        f"docs/design.md says armctl.cli is {m and m.group(1)} lines; it is {lines}"
+    )

@@ -475,9 +475,13 @@ BAND_AFTER = 20.0
 
 
 def direction_metrics(table: Table, traj, after: float = BAND_AFTER) -> dict[str, Any]:
-    """``joint_gyroscopic`` runs: the band of theta = angle(qdot, qbar_dot) after ``after`` s."""
+    """``joint_gyroscopic`` runs: the band of theta = angle(qdot, qbar_dot) after ``after`` s
+    (after half the run for a run no longer than ``after``: the band of its second half)."""
     from ..analysis import direction_error_deg, oscillation_band_deg
 
+    T = float(np.asarray(traj.t)[-1])
+    if T <= after:
+        after = T / 2
     theta = direction_error_deg(traj.qd, np.asarray(table["qbar_dot"], dtype=float))
     lo, hi = oscillation_band_deg(traj.t, theta, after)
     w = np.asarray(traj.work_checks)
@@ -505,7 +509,8 @@ def direction_figure(table: Table, trajectories, labels=()):
     for tr, lab in zip(trajectories, labels):
         theta = np.asarray(direction_error_deg(tr.qd, qbar))
         ax.plot(np.asarray(tr.t), theta, lw=1.0, label=lab)
-    ax.axvspan(BAND_AFTER, float(np.asarray(trajectories[0].t)[-1]), color="0.9", zorder=0)
+    T = float(np.asarray(trajectories[0].t)[-1])
+    ax.axvspan(BAND_AFTER if T > BAND_AFTER else T / 2, T, color="0.9", zorder=0)
     ax.set_xlabel("time [s]")
     ax.set_ylabel(r"direction error $\theta$ [deg]")
     ax.set_title(r"angle between $\dot q$ and $\bar{\dot q}$ (001 Figure A.2)", fontsize=10)
