@@ -181,7 +181,9 @@ def test_a_private_reach_in_is_caught():
 
 
 def test_cli_commands_do_not_import_each_other():
-    commands = [m for m in MODULES if m.startswith("armctl.cli.") and not m.split(".")[-1].startswith("_")]
+    commands = [
+        m for m in MODULES if m.startswith("armctl.cli.") and not m.split(".")[-1].startswith("_")
+    ]
     commands = [m for m in commands if m != "armctl.cli.main"]
     assert len(commands) >= 8
     bad = [
@@ -196,9 +198,7 @@ def test_cli_commands_do_not_import_each_other():
 def test_the_cli_is_thin_and_the_design_doc_says_how_thin():
     import re
 
-    lines = sum(
-        len(p.read_text(encoding="utf-8").splitlines()) for p in (SRC / "cli").glob("*.py")
-    )
+    lines = sum(len(p.read_text(encoding="utf-8").splitlines()) for p in (SRC / "cli").glob("*.py"))
     assert lines < 1000
     doc = (SRC.parents[1] / "docs" / "design.md").read_text(encoding="utf-8")
     m = re.search(r"<!-- cli-lines -->(\d+)<!-- /cli-lines -->", doc)

@@ -4,11 +4,12 @@ Every file a run writes goes through :func:`atomic_write` (a temporary file besi
 target, then a rename), so an interrupted write never leaves half a file.
 """
 
+import contextlib
 import json
 import math
 import os
 import tempfile
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import IO, Any
 
@@ -116,3 +117,69 @@ def make_out(out: Path) -> Path:
     if not os.access(out, os.W_OK):
         raise InputError(f"--out {out}: the folder is not writable")
     return out
+
+
+#: The lock file a run keeps in its results folder while it writes there.
+LOCK_NAME = ".armctl.lock"
+_HELD: dict[str, int] = {}  # lock path -> depth, for this process
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's live process
+        return True
+    return True
+
+
+@contextlib.contextmanager
+def results_lock(out: Path) -> Iterator[None]:
+    """Hold ``out`` for this process while a run writes there: a second run into the same
+    folder is refused with one line.  The lock is released on every way out of the block;
+    a lock left by a process that no longer exists (killed) is detected and taken over.
+    Nested use within one process is allowed; a folder the block created and left empty
+    (the run was refused) is removed again."""
+    created = not Path(out).exists()
+    out = make_out(Path(out))
+    lock = out / LOCK_NAME
+    key = str(lock.resolve())
+    if key in _HELD:
+        _HELD[key] += 1
+        try:
+            yield
+        finally:
+            _HELD[key] -= 1
+        return
+    for _ in range(2):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            try:
+                pid = int(lock.read_text(encoding="utf-8").split()[0])
+            except (OSError, ValueError, IndexError):
+                pid = -1
+            if pid > 0 and pid != os.getpid() and _alive(pid):
+                raise InputError(
+                    f"--out {out}: another armctl run (process {pid}) is writing there; "
+                    "wait for it or choose another folder"
+                ) from None
+            with contextlib.suppress(FileNotFoundError):  # stale: its process is gone
+                lock.unlink()
+            continue
+        with os.fdopen(fd, "w") as f:
+            f.write(f"{os.getpid()}\n")
+        break
+    else:  # pragma: no cover - a race lost twice
+        raise InputError(f"--out {out}: cannot take the folder's lock {lock}")
+    _HELD[key] = 1
+    try:
+        yield
+    finally:
+        del _HELD[key]
+        with contextlib.suppress(FileNotFoundError):
+            lock.unlink()
+        if created:
+            with contextlib.suppress(OSError):  # only if empty
+                out.rmdir()

@@ -73,6 +73,12 @@ def add_set_argument(p: argparse.ArgumentParser, what: str = "one scenario entry
     )
 
 
+def add_limit_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--limit", action="append", default=[], metavar="KEY=VALUE",
+                   help="raise a resource limit: steps, samples, periods, memory_gib, joints, "
+                   "batch, budget (e.g. --limit memory_gib=16); repeatable")  # fmt: skip
+
+
 def add_cluster_argument(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("--cluster", nargs="?", const="local", metavar="ADDR",
                    help=f"run {what} on a Ray cluster: ray://HOST:PORT, HOST:PORT, or "
@@ -93,29 +99,34 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
     add_cluster_argument(p, "a sweep's members")
     p.add_argument("--batch", type=int, metavar="B",
                    help="a sweep batched with vmap: B members per batch (default: all)")  # fmt: skip
+    add_limit_argument(p)
 
 
 def run_and_report(args: argparse.Namespace, scn) -> int:
     """``armctl run``/``sweep``: run, print the summary, write the figures, exit status."""
     from pathlib import Path
 
-    from ..scenario import run
+    from .._io import results_lock
+    from ..scenario import parse_limits, run
 
+    limits = parse_limits(args.limit)
     progress = TerminalProgress(args.quiet)
     out = Path(args.out) if args.out else Path("out") / scn.name
-    result = run(
-        scn,
-        out=out,
-        progress=progress,
-        cluster=args.cluster,
-        resume=args.resume,
-        batch=args.batch,
-        force=args.force,
-    )
-    print(result.summary(), flush=True)  # the numbers first: the figures take longer
-    written = ["metrics.json", result.data_file]
-    if not args.no_plots:
-        written += progress.stage("figures", lambda: result.save(out, data=False))
+    with results_lock(out):  # held until the figures are written too
+        result = run(
+            scn,
+            out=out,
+            progress=progress,
+            cluster=args.cluster,
+            resume=args.resume,
+            batch=args.batch,
+            force=args.force,
+            limits=limits,
+        )
+        print(result.summary(), flush=True)  # the numbers first: the figures take longer
+        written = ["metrics.json", result.data_file]
+        if not args.no_plots:
+            written += progress.stage("figures", lambda: result.save(out, data=False))
     print(f"wrote {out}/: {', '.join(written)}")
     progress.done()
     try:

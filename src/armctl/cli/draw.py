@@ -10,6 +10,7 @@ import math
 import re
 
 from ..errors import InputError, unknown
+from ._common import add_limit_argument
 
 SHAPES = ("circle", "lemniscate", "heart")
 ROBOTS = ("pera3", "pera5")
@@ -58,6 +59,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--force", action="store_true", help="overwrite results already in DIR")
     p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages on stderr")
+    add_limit_argument(p)
     p.set_defaults(func=cmd_draw)
 
 
@@ -150,13 +152,16 @@ def cmd_draw(args: argparse.Namespace) -> int:
     scn = _scenario(args)
     progress = TerminalProgress(args.quiet)
     out = Path(args.out) if args.out else Path("out") / scn.name
-    from ..scenario import run
+    from .._io import results_lock
+    from ..scenario import parse_limits, run
 
-    result = run(scn, out=out, progress=progress, force=args.force)
-    print(result.summary(), flush=True)
-    written = ["metrics.json", result.data_file]
-    if not args.no_plots:
-        written += progress.stage("figures", lambda: result.save(out, data=False))
+    limits = parse_limits(args.limit)
+    with results_lock(out):
+        result = run(scn, out=out, progress=progress, force=args.force, limits=limits)
+        print(result.summary(), flush=True)
+        written = ["metrics.json", result.data_file]
+        if not args.no_plots:
+            written += progress.stage("figures", lambda: result.save(out, data=False))
     print(f"wrote {out}/: {', '.join(written)}")
     progress.done()
     return 0

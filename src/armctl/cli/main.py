@@ -73,16 +73,35 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exit_:  # argparse: usage errors (status 2), --help/--version (0)
         return int(exit_.code or 0)
+    if sys.stdout is None or sys.stdout.closed:  # ``armctl ... >&-``: nothing could be said
+        print("armctl: error: standard output is closed", file=sys.stderr)
+        return 1
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()
+        return code
     except ArmctlError as err:
         print(f"armctl: error: {err}", file=sys.stderr)
         return err.exit_code
     except KeyboardInterrupt:
         print("armctl: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:
-        return 0
+    except BrokenPipeError:  # the reader went away (``armctl list | head``): stop quietly
+        _silence_stdout()
+        return 141
+    except OSError as err:  # the disk or the terminal: one line, not a traceback
+        where = f" ({err.filename})" if err.filename else ""
+        print(f"armctl: error: cannot write{where}: {err.strerror or err}", file=sys.stderr)
+        return 1
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so that Python's exit-time flush raises nothing more."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -2,7 +2,7 @@
 
 import argparse
 
-from ._common import TerminalProgress, add_cluster_argument, add_set_argument
+from ._common import TerminalProgress, add_cluster_argument, add_limit_argument, add_set_argument
 
 #: what ``--objective`` and ``--method`` accept (checked again by the library)
 OBJECTIVES = ("tracking", "energy", "overshoot")
@@ -54,6 +54,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages on stderr")
     add_cluster_argument(p, "the batches")
+    add_limit_argument(p)
     p.set_defaults(func=cmd_tune)
 
 
@@ -64,7 +65,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
 
     from .._io import check_out
     from ..cluster import Cluster
-    from ..scenario import load
+    from ..scenario import load, parse_limits
     from ..tuning import TUNE_FILES, tune
 
     scn = load(args.scenario, args.overrides)
@@ -76,10 +77,13 @@ def cmd_tune(args: argparse.Namespace) -> int:
         batch=args.batch, window=args.window, max_error=args.max_error, robust=args.robust,
         mass_range=args.mass_range, viscous_max=args.viscous_max,
         viscous_scale=args.viscous_scale, refine=args.refine, accept_worse=args.accept_worse,
+        limits=parse_limits(args.limit),
     )  # fmt: skip
-    with Cluster(args.cluster) as cluster:
+    from .._io import results_lock
+
+    with results_lock(out), Cluster(args.cluster) as cluster:
         result = tune(scn, progress=progress, cluster=cluster, out=out, **options)
-    written = result.save(out, figures=not args.no_plots)
+        written = result.save(out, figures=not args.no_plots)
     rec = result.record
     if result.status == "infeasible":
         result.check()

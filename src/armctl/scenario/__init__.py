@@ -90,6 +90,11 @@ from ._compare import compare_experiments as compare_experiments
 from ._drawing import ALL_DRAWING_METHODS as ALL_DRAWING_METHODS
 from ._drawing import drawing_scenario_data as drawing_scenario_data
 from ._experiment import build_backend as build_backend
+from ._limits import LIMITS as LIMITS
+from ._limits import ResourceLimit as ResourceLimit
+from ._limits import check_resources as check_resources
+from ._limits import check_tuning_resources as check_tuning_resources
+from ._limits import parse_limits as parse_limits
 from ._loader import KINDS as KINDS
 from ._loader import SECTIONS as SECTIONS
 from ._loader import Scenario as Scenario

@@ -18,9 +18,10 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
-from .._io import check_creatable, check_out
+from .._io import check_creatable, check_out, results_lock
 from ..errors import InputError
 from ..progress import Progress, as_progress
+from ._limits import check_resources
 from ._loader import Scenario, load_scenario
 from ._result import Result
 
@@ -111,6 +112,7 @@ def run(
     resume: bool = False,
     batch: int | None = None,
     force: bool = False,
+    limits: dict[str, float] | None = None,
 ) -> Result:
     """Run a scenario and return its :class:`~armctl.scenario.Result`.
 
@@ -128,19 +130,24 @@ def run(
       ``"ray://HOST:PORT"``) or an open :class:`armctl.cluster.Cluster`.  ``batch``: a
       batched sweep's members per vmapped batch.
     - ``resume``: a sweep reuses the members an interrupted run finished in ``out``.
+    - ``limits``: the resource limits (:data:`armctl.scenario.LIMITS`); a run estimated
+      beyond one is refused before anything is compiled.
 
     A run that diverges or stops early returns its result too: :meth:`Result.check`
     raises the error.  Invalid input raises an :class:`~armctl.errors.ArmctlError`.
     """
     scn = load(scenario, overrides)
     _check_options(scn, cluster, batch, resume)
+    check_resources(scn, limits)
     prog = as_progress(progress)
     out_path = None if out is None else Path(out)
     if out_path is not None:
         check_out(out_path, RESULT_FILES, force or (resume and bool(scn.members)))
         check_creatable(out_path)  # before the run: a folder that cannot be made fails now
-    result = _dispatch(scn, prog, out_path, resume, cluster, batch)
-    if out_path is not None:
+    if out_path is None:
+        return _dispatch(scn, prog, None, resume, cluster, batch)
+    with results_lock(out_path):  # one run at a time writes into a folder
+        result = _dispatch(scn, prog, out_path, resume, cluster, batch)
         result.save(out_path, figures=False)
     return result
 

@@ -149,6 +149,7 @@ def tune(
     cluster: Any = None,
     out: str | Path | None = None,
     accept_worse: bool = False,
+    limits: dict[str, float] | None = None,
 ) -> TuneResult:
     """Tune the saturated PBC's gains of ``scenario`` (a name, a path or a Scenario).
 
@@ -162,7 +163,7 @@ def tune(
     finished candidates are kept.  See the module docstring for ``accept_worse``.
     """
     from ..cluster import LOCAL, ClusterError
-    from ..scenario import build, load
+    from ..scenario import build, check_tuning_resources, load
     from . import report
     from ._experiment import scaled_family
     from .search import (
@@ -184,6 +185,7 @@ def tune(
         raise ScenarioError(f"{scn.name}: a [sweep] scenario; tune one plain scenario")
     if scn.kind == "drawing":
         raise ScenarioError(f"{scn.name}: a drawing scenario; tune a closed-loop scenario")
+    check_tuning_resources(scn, budget, batch, max(robust, 1), limits)
     setup = build(scn)
     check_tunable(setup, objective, batch, scn)
     family, family_desc = [setup.plant], [(1.0, 0.0)]

@@ -1,0 +1,163 @@
+"""What the run layer does with runs that go wrong: nothing computed is lost, nothing mixed,
+nothing too large started, one line per mistake."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+import armctl
+from armctl._io import LOCK_NAME, results_lock
+from armctl.cli.main import main
+from armctl.errors import ArmctlError, InputError
+from armctl.scenario import LIMITS, ResourceLimit, check_resources, load_scenario
+
+
+def one_line_error(capsys, code, *needles):
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code != 0 and len(err) == 1 and err[0].startswith("armctl: error: "), err
+    for n in needles:
+        assert n in err[0], err[0]
+
+
+# ---------------------------------------------------------------- the results folder lock
+
+
+def test_a_folder_in_use_is_refused(tmp_path, capsys):
+    out = tmp_path / "busy"
+    out.mkdir()
+    (out / LOCK_NAME).write_text("1\n")  # process 1 is alive: a run is writing there
+    code = main(["run", "pera3-circle-sim", "--out", str(out), "-q"])
+    one_line_error(capsys, code, "another armctl run", "process 1")
+    assert sorted(p.name for p in out.iterdir()) == [LOCK_NAME]  # nothing written
+
+
+def test_a_stale_lock_is_taken_over_and_every_exit_releases_it(tmp_path):
+    done = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True)  # fmt: skip
+    dead = int(done.stdout)  # a process that has exited
+    out = tmp_path / "stale"
+    out.mkdir()
+    (out / LOCK_NAME).write_text(f"{dead}\n")
+    with results_lock(out):
+        assert (out / LOCK_NAME).read_text().split()[0] == str(os.getpid())
+    assert not (out / LOCK_NAME).exists()
+    with pytest.raises(RuntimeError), results_lock(out):
+        raise RuntimeError("a crash inside the run")
+    assert not (out / LOCK_NAME).exists()
+
+
+def test_two_runs_into_one_folder_do_not_mix(tmp_path, capsys):
+    out = tmp_path / "one"
+    holder = subprocess.Popen(  # another process holding the folder while it "runs"
+        [sys.executable, "-c",
+         "import sys, time; from armctl._io import results_lock\n"
+         "with results_lock(sys.argv[1]):\n    print('held', flush=True); time.sleep(60)",
+         str(out)],
+        stdout=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        code = main(["run", "pera3-circle-sim", "--out", str(out), "-q"])
+        one_line_error(capsys, code, "another armctl run", f"process {holder.pid}")
+    finally:
+        holder.kill()
+        holder.wait()
+    assert not (out / "metrics.json").exists()
+
+
+# ------------------------------------------------------------------ runs cut short
+
+
+def test_an_experiment_shorter_than_its_table_window_keeps_the_run(tmp_path, capsys):
+    out = tmp_path / "short"
+    code = main(["run", "pera3-circle-exp", "--out", str(out), "-q", "--no-plots",
+                 "--set", "simulation.duration=0.5"])  # fmt: skip
+    assert code == 0
+    rec = json.loads((out / "metrics.json").read_text())
+    assert rec["table_5_1"] is None and "before Table 5.1's window" in rec["table_5_1_missing"]
+    assert (out / "trajectory.npz").is_file()
+    assert "before Table 5.1's window" in capsys.readouterr().out
+
+
+def test_resume_reuses_members_with_null_metrics_and_reruns_a_truncated_one(tmp_path, capsys):
+    out = tmp_path / "gc"
+    args = ["run", "pera3-gravity-comp", "--out", str(out), "-q", "--no-plots",
+            "--set", "simulation.duration=0.2"]  # fmt: skip
+    assert main(args) == 0
+    m0 = out / "members" / "000" / "metrics.json"
+    rec = json.loads(m0.read_text())
+    assert rec["settle_time"] is None  # a metric saved as null (no reference: NaN)
+    npz = out / "members" / "001" / "trajectory.npz"
+    npz.write_bytes(npz.read_bytes()[:100])  # a truncated member file
+    capsys.readouterr()
+    assert main([*args, "--resume"]) == 0
+    text = capsys.readouterr().out
+    assert text.count("[start") == 5 or text.count("drift") == 5, text
+    again = json.loads((out / "metrics.json").read_text())
+    assert [r.get("resumed", False) for r in again["runs"]] == [True, False, True, True, True]
+
+
+def test_resume_of_a_plain_run_is_refused(capsys):
+    code = main(["run", "pera3-circle-sim", "--resume", "-q"])
+    one_line_error(capsys, code, "--resume applies to [sweep] scenarios")
+
+
+# ------------------------------------------------------------------ resource limits
+
+
+@pytest.mark.parametrize(
+    ("name", "override", "key"),
+    [
+        ("pera3-circle-sim", "simulation.dt=1e-12", "steps"),
+        ("pera3-circle-sim", "simulation.duration=1e308", "steps"),
+        ("pera3-circle-exp", "simulation.rate=1e9", "periods"),
+        ("pera3-circle-sampled", "simulation.rate=1e12", "steps"),
+    ],
+)
+def test_a_run_beyond_a_limit_is_refused_before_it_starts(name, override, key, capsys, tmp_path):
+    code = main(["run", name, "--set", override, "--out", str(tmp_path / "x")])
+    one_line_error(capsys, code, "beyond the limit", f"--limit {key}=")
+    assert not (tmp_path / "x").exists()
+
+
+def test_a_limit_can_be_raised(tmp_path):
+    scn = load_scenario("pera3-circle-sim", ["simulation.dt=1e-6"])
+    with pytest.raises(ResourceLimit):
+        check_resources(scn)
+    est = check_resources(scn, {**LIMITS, "steps": 1e8, "samples": 1e8, "memory_gib": 64})
+    assert est["steps"] == pytest.approx(2e7)
+
+
+@pytest.mark.parametrize(
+    ("flags", "needle"),
+    [(["--batch", "1000000000"], "--batch 1000000000"), (["--budget", "1000000000"], "--budget")],
+)
+def test_tuning_beyond_a_limit_is_refused(flags, needle, capsys, tmp_path):
+    argv = ["tune", "pera3-circle-sim", "--budget", "8", *flags, "--out", str(tmp_path / "t")]
+    one_line_error(capsys, main(argv), needle, "beyond the limit")
+
+
+def test_a_bad_limit_is_one_line(capsys):
+    code = main(["run", "pera3-circle-sim", "--limit", "speed=2"])
+    one_line_error(capsys, code, "--limit 'speed=2'", "memory_gib")
+
+
+def test_tune_refuses_a_negative_seed(capsys, tmp_path):
+    code = main(["tune", "pera3-circle-sim", "--budget", "8", "--seed", "-1",
+                 "--out", str(tmp_path / "t")])  # fmt: skip
+    one_line_error(capsys, code, "--seed must be >= 0")
+
+
+def test_a_closed_stdout_is_an_error_not_a_silent_success():
+    cmd = [sys.executable, "-c", "import sys; from armctl.cli.main import main; sys.exit(main(['robots']))"]
+    done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                          close_fds=True, preexec_fn=lambda: os.close(1))  # fmt: skip
+    assert done.returncode != 0 and "standard output is closed" in done.stderr
+
+
+def test_run_rejects_a_non_scenario(capsys):
+    with pytest.raises(ArmctlError):
+        armctl.run(3.5)  # type: ignore[arg-type]
