@@ -517,25 +517,3 @@ def direction_figure(table: Table, trajectories, labels=()):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return fig
-
-
-def task_space_report(model, table: Table, traj, out=None) -> dict[str, Any] | None:
-    """The extra metrics of this module's controller types (None for other types).
-
-    With ``out`` (a folder) a ``transpose_jacobian`` run also gets ``path.png``: the
-    end-effector path over the declared velocity field.  For ``armctl run``::
-
-        extra = task_space_report(scn.model, d["controller"], traj, out)
-        if extra: record.update(extra)
-    """
-    kind = table.get("type")
-    if kind == "transpose_jacobian":
-        metrics = path_metrics(model, table, traj)
-        if out is not None and len(traj) >= 2:
-            from pathlib import Path
-
-            path_figure(model, table, [traj], labels=["end effector"], path=Path(out) / "path.png")
-        return metrics
-    if kind == "joint_gyroscopic":
-        return direction_metrics(table, traj)
-    return None
