@@ -17,6 +17,8 @@ from ..errors import InputError, SafetyStop, SimulationDiverged
 from ..progress import Progress
 
 T = TypeVar("T")
+#: When the command started (this module is imported first): the wall time the user waits.
+STARTED = time.perf_counter()
 
 
 class TerminalProgress(Progress):
@@ -27,7 +29,7 @@ class TerminalProgress(Progress):
         super().__init__()
         self.quiet = quiet
         self.tty = sys.stderr.isatty()
-        self.t0 = time.perf_counter()
+        self.t0 = STARTED
 
     def say(self, text: str) -> None:
         if not self.quiet or text.startswith("warning:"):  # warnings print under -q too

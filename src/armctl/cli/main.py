@@ -65,6 +65,9 @@ def _cpu_devices() -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from . import _common
+
+    _common.STARTED = _common.time.perf_counter()  # the user's wait starts here
     os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "3")
     if argv is None:  # the console script, not a call from Python (tests, notebooks)
         _cpu_devices()
