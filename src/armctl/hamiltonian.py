@@ -20,6 +20,10 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from ._precision import configure_jax
+
+configure_jax()  # float64 before any array of this module
+
 from . import _linalg
 from .robots._dynamics import gravity_torque, kinetic_energy_gradient
 from .robots._robot import AbstractRobot

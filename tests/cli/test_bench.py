@@ -6,7 +6,6 @@ entries, self-timed results and the W7-style nesting by size.
 """
 
 import json
-import sys
 import types
 from pathlib import Path
 
@@ -50,7 +49,7 @@ def _counting(value, calls):
 
 
 def fake_suite(peer_offset: float = 0.0) -> types.ModuleType:
-    """A suite module like benchmarks/armbench/workloads.py, with trivial workloads."""
+    """A suite module like armctl.bench.workloads.suite, with trivial workloads."""
     mod = types.ModuleType("fake_suite")
     ref = np.linspace(0.0, 1.0, 5)
 
@@ -240,24 +239,19 @@ def test_cli_table_and_a_disagreeing_peer(monkeypatch, capsys):
     assert "W2" in text and "disagrees" in text
 
 
-def test_missing_benchmarks_folder_is_one_line(monkeypatch, tmp_path, capsys):
-    import armctl.bench._report as report
+def test_the_suite_ships_inside_the_package():
+    import armctl.bench.workloads as package
+    from armctl.bench import find_suite
 
-    monkeypatch.setattr(report, "_candidates", lambda: [tmp_path])
-    assert main(["bench", "--quick"]) != 0
-    err = capsys.readouterr().err
-    assert "benchmarks/ folder" in err and err.count("\n") == 1
+    suite = find_suite()
+    assert suite.__name__ == "armctl.bench.workloads.suite"
+    assert Path(suite.__file__).parent == Path(package.__file__).parent
 
 
 def test_the_real_suite_builds_its_workloads_without_running_them():
-    root = Path(__file__).resolve().parents[2] / "benchmarks"
-    if not (root / "armbench" / "workloads.py").exists():
-        pytest.skip("no benchmarks/ folder beside the tests")
-    sys.path.insert(0, str(root))
-    try:
-        from armbench import workloads as suite
-    finally:
-        sys.path.remove(str(root))
+    from armctl.bench import find_suite
+
+    suite = find_suite()
     for quick in (True, False):
         ws = suite.workloads(quick, WORKLOAD_KEYS)
         assert {w.key for w in ws} == set(WORKLOAD_KEYS)

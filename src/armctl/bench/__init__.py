@@ -1,10 +1,10 @@
-"""``armctl bench``: armctl against the tools users would otherwise use (issue 8).
+"""``armctl bench``: armctl against the tools users would otherwise use.
 
 The harness (:mod:`armctl.bench._harness`) is generic: workloads of entries, timing after
 warm-up, the peer-agreement check, peak memory, one JSON record.  The workloads W1-W7 and
-the peers (NumPy/SciPy, roboticstoolbox-python, MuJoCo, Pinocchio) live in the source
-checkout's ``benchmarks/armbench`` package, found beside the installed sources or through
-``ARMCTL_BENCHMARKS``.  See ``docs/performance.md``.
+the peers (NumPy/SciPy, roboticstoolbox-python, MuJoCo, Pinocchio) ship with armctl in
+:mod:`armctl.bench.workloads`; the peers' tools are optional (``pip install 'armctl[bench]'``)
+and a missing one is a skipped entry.  See ``docs/performance.md``.
 """
 
 from ._harness import DISAGREES as DISAGREES

@@ -1,13 +1,11 @@
-"""Finding the suite, the machine record, the run as a whole and its text table."""
+"""Loading the suite, the machine record, the run as a whole and its text table."""
 
 import importlib
 import os
 import platform
-import sys
 import time
 from collections.abc import Callable
 from datetime import UTC, datetime
-from pathlib import Path
 from types import ModuleType
 from typing import Any
 
@@ -29,27 +27,12 @@ PACKAGES = (
 )
 
 
-def _candidates() -> list[Path]:
-    env = os.environ.get("ARMCTL_BENCHMARKS")
-    out = [Path(env)] if env else []
-    here = Path(__file__).resolve()
-    out.append(here.parents[3] / "benchmarks")  # src/armctl/bench -> repository root
-    out.append(Path.cwd() / "benchmarks")
-    return out
-
-
 def find_suite() -> ModuleType:
-    """The ``armbench.workloads`` module of the source checkout's ``benchmarks/`` folder."""
-    for folder in _candidates():
-        if (folder / "armbench" / "workloads.py").is_file():
-            if str(folder) not in sys.path:
-                sys.path.insert(0, str(folder))
-            return importlib.import_module("armbench.workloads")
-    raise InputError(
-        "armctl bench needs the benchmarks/ folder of an armctl source checkout "
-        "(not found beside the installed sources or in the current folder; "
-        "set ARMCTL_BENCHMARKS to its path)"
-    )
+    """The module of workloads W1-W7 shipped with armctl (:mod:`armctl.bench.workloads.suite`).
+
+    Imported on first use: it imports no peer (SciPy, MuJoCo, roboticstoolbox-python,
+    Pinocchio) until a workload prepares it."""
+    return importlib.import_module("armctl.bench.workloads.suite")
 
 
 def _version(dist: str) -> str | None:

@@ -1,6 +1,10 @@
 """Controllers: the calling convention, measurement types, PBC laws, PD baseline,
 transpose-Jacobian control with artificial potentials and gyroscopic force shaping."""
 
+from .._precision import configure_jax
+
+configure_jax()  # float64 before any array of this package
+
 from ._base import AbstractController as AbstractController
 from ._bounds import alpha_bound as alpha_bound
 from ._bounds import gravity_bound as gravity_bound

@@ -1,5 +1,9 @@
 """References: joint-space trajectories and task-space desired velocity fields."""
 
+from .._precision import configure_jax
+
+configure_jax()  # float64 before any array of this package
+
 from ._fields import AbstractVelocityField as AbstractVelocityField
 from ._fields import AffineField as AffineField
 from ._fields import Circular as Circular

@@ -1,8 +1,8 @@
-"""The workloads W1-W7 of ``armctl bench`` (issue 8), their budgets and speed targets.
+"""The workloads W1-W7 of ``armctl bench``, their budgets and speed targets.
 
 armctl runs each workload through its public API (``armctl.scenario``, ``armctl.sim``,
-``armctl.control``, ``armctl.robots``); the peers are the code of :mod:`armbench`'s other
-modules, each given the same model and gains as numbers.  Every random draw is seeded
+``armctl.control``, ``armctl.robots``); the peers are the code of the other modules of
+:mod:`armctl.bench.workloads`, each given the same model and gains as numbers.  Every random draw is seeded
 (:data:`SEED`).  docs/performance.md describes every workload and the choices made here.
 """
 
@@ -21,8 +21,11 @@ import numpy as np
 from armctl.bench import Budget, Entry, Measured, Prepared, Skip, Workload
 
 SEED = 8
-REPO = Path(__file__).resolve().parents[2]
-SHARED_WAM_URDF = REPO.parent / "shared" / "robots" / "wam" / "wam7dof_dh.urdf"
+#: the WAM URDF of the shared folder beside a source checkout (``src/armctl/bench/workloads``
+#: -> ``../shared``); an installed armctl has none, and W5 gives MuJoCo armctl's own export
+SHARED_WAM_URDF = (
+    Path(__file__).resolve().parents[5] / "shared" / "robots" / "wam" / "wam7dof_dh.urdf"
+)
 
 #: agreement tolerances (rad unless noted); docs/performance.md says where they come from
 TOL_SAME_METHOD = 1e-4  # the same fixed-step method in (q, qd) instead of armctl's (q, p)

@@ -1,0 +1,62 @@
+"""What ``import armctl`` costs and guarantees: no JAX or matplotlib, float64 afterwards."""
+
+import os
+import subprocess
+import sys
+from importlib import metadata
+
+import pytest
+
+import armctl
+
+
+def _python(code: str, **env: str) -> str:
+    """Run ``code`` in a fresh interpreter; its stdout (stripped).  Fails on a non-zero exit."""
+    environ = {**os.environ, **env}
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=environ, timeout=300
+    )
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout.strip()
+
+
+def test_import_armctl_imports_neither_jax_nor_matplotlib():
+    out = _python(
+        "import sys, armctl; "
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('jax', 'jaxlib', "
+        "'matplotlib', 'equinox', 'diffrax', 'scipy')))"
+    )
+    assert out == "[]"
+
+
+@pytest.mark.parametrize(
+    "code, env",
+    [
+        ("import armctl.robots", {}),
+        ("import armctl.hardware", {}),
+        ("import jax; import armctl.sim", {}),  # JAX imported before armctl
+        ("import armctl.robots", {"JAX_ENABLE_X64": "0"}),
+        ("import armctl; import jax; import armctl.control", {"ARMCTL_CACHE_DIR": ""}),
+    ],
+)
+def test_every_entry_point_computes_in_float64(code, env):
+    out = _python(
+        code + "; import jax.numpy as jnp; import armctl; armctl.check_float64(); "
+        "print(jnp.zeros(()).dtype, jnp.asarray(1.0).dtype)",
+        **env,
+    )
+    assert out == "float64 float64"
+
+
+def test_the_compilation_cache_follows_ARMCTL_CACHE_DIR(tmp_path):
+    code = "import armctl.robots, jax; print(jax.config.jax_compilation_cache_dir)"
+    assert _python(code, ARMCTL_CACHE_DIR=str(tmp_path)) == str(tmp_path)
+    assert _python(code, ARMCTL_CACHE_DIR="") == "None"
+
+
+def test_top_level_names():
+    assert issubclass(armctl.ArmctlError, Exception)
+    armctl.check_float64()
+    assert armctl.__version__ == metadata.version("armctl")
+    with pytest.raises(AttributeError, match="no attribute 'no_such_name'"):
+        armctl.no_such_name  # noqa: B018
