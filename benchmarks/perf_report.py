@@ -120,7 +120,7 @@ def tables(result) -> str:
         out.append("")
     targets = meta.get("targets", [])
     if targets:
-        out.append("**Targets** (issue 8), from the medians above:\n")
+        out.append("**Targets**, from the medians above:\n")
         out.append("| workload | target | value | met |")
         out.append("|---|---|---|---|")
         for t in targets:

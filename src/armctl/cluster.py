@@ -1,4 +1,4 @@
-"""Run a pure function over chunks of work, here or on a Ray cluster (issue 10 item 5).
+"""Run a pure function over chunks of work, here or on a Ray cluster.
 
 One concept: ``Cluster(address).map(fn, chunks, shared)`` returns
 ``[fn(shared, chunk) for chunk in chunks]``, in chunk order.

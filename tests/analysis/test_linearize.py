@@ -1,4 +1,4 @@
-"""Linearisation by autodiff and Lyapunov's first method (issue 10, item 1)."""
+"""Linearisation by autodiff and Lyapunov's first method."""
 
 import jax.numpy as jnp
 import numpy as np

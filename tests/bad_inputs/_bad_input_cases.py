@@ -1,4 +1,4 @@
-"""The bad-input catalogue (issue 9, item 1): one row per mistake a user can make.
+"""The bad-input catalogue: one row per mistake a user can make.
 
 Each :class:`Case` says what was tried, how the input is made (``argv(tmp)`` gives the
 ``armctl`` command line, writing any files it needs under the folder ``tmp``), the

@@ -1,4 +1,4 @@
-"""Scale out (issue 10 item 5): ``armctl tune`` and sweeps on a Ray cluster give the
+"""Scale out: ``armctl tune`` and sweeps on a Ray cluster give the
 single-machine results bit for bit; Ray missing, an address that does not answer and a
 cluster lost mid-run are one-line errors that keep what finished.
 

@@ -1,4 +1,4 @@
-"""``armctl robots`` and ``armctl model``: output and one-line errors (issue 2, items 5-6)."""
+"""``armctl robots`` and ``armctl model``: output and one-line errors."""
 
 import json
 

@@ -1,4 +1,4 @@
-"""Nothing finished is lost (issue 9 item 3): an interrupted or failing sweep keeps every
+"""Nothing finished is lost: an interrupted or failing sweep keeps every
 finished run on disk, says what was lost and resumes; writes are atomic; Ctrl-C in the
 hardware loop keeps the finished periods."""
 
@@ -58,7 +58,7 @@ def test_interrupted_sweep_keeps_finished_runs_and_resumes(tmp_path, monkeypatch
     ]
     with np.load(out / "trajectory.npz") as z:
         assert {f"run{i}_q" for i in range(5)} <= set(z.files)
-    # every result is inside --out: nothing escapes it (issue 9 item 6)
+    # every result is inside --out: nothing escapes it
     assert all(
         p.resolve().is_relative_to(out.resolve()) for p in tmp_path.rglob("*") if p.is_file()
     )

@@ -1,4 +1,4 @@
-"""``armctl tune`` end to end on a tiny budget and short horizon (issue 10, items 3 and 6)."""
+"""``armctl tune`` end to end on a tiny budget and short horizon."""
 
 import json
 import tomllib

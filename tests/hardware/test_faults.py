@@ -1,4 +1,4 @@
-"""Faults injected through the hardware interface (issue 9 item 2): each is detected,
+"""Faults injected through the hardware interface: each is detected,
 logged with its time, and leads to the documented safe behaviour (``_safety.py``)."""
 
 import numpy as np

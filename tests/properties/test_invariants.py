@@ -1,4 +1,4 @@
-"""Invariants on random robots and states, property-tested with hypothesis (issue 9 item 4).
+"""Invariants on random robots and states, property-tested with hypothesis.
 
 Random serial arms (modified DH, 2 or 3 joints, random link geometry, masses, centres of
 mass and inertia tensors) and random states; each property holds to a named tolerance.

@@ -1,5 +1,4 @@
-"""armctl against MuJoCo and Pinocchio on models generated from the same description
-(issue 9 item 5): M, gravity, C qd and forward dynamics at random states, and a closed-loop
+"""armctl against MuJoCo and Pinocchio on models generated from the same description: M, gravity, C qd and forward dynamics at random states, and a closed-loop
 run with MuJoCo as the plant.
 
 The MuJoCo model is armctl's URDF export (``robot_to_urdf``) loaded by MuJoCo's own URDF

@@ -1,4 +1,4 @@
-"""Scenario files are data (issue 9 item 6): numbers may be safe arithmetic expressions
+"""Scenario files are data: numbers may be safe arithmetic expressions
 (``armctl._safe_eval``), nothing else runs; every refusal is one InputError."""
 
 import pytest

@@ -1,4 +1,4 @@
-"""Scenario files of issue 4 (thesis 001): they validate, build, and carry the thesis's numbers."""
+"""Scenario files of thesis 001: they validate, build, and carry the thesis's numbers."""
 
 import jax.numpy as jnp
 import numpy as np
@@ -156,7 +156,7 @@ def test_path_mistakes_are_one_clear_error(tmp_path, old, new, message):
 
 
 def test_path_metrics_of_a_hand_made_run():
-    """metrics.json keys of issue 4 on a trajectory whose answers are known."""
+    """metrics.json keys of the task-space runs on a trajectory whose answers are known."""
     scn = load_scenario("planar3-gyro-circle")
     k = 50
     t = np.linspace(0, 1, k)

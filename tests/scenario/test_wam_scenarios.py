@@ -1,4 +1,4 @@
-"""WAM pose scenarios of issue 7 (thesis 001 §3.5, §4.3-4.5): the scenario keys for 3-D pose
+"""WAM pose scenarios (thesis 001 §3.5, §4.3-4.5): the scenario keys for 3-D pose
 tasks build the laws (4.11), (4.12) corrected and (4.13)/(4.16), refuse mistakes with one line,
 start where the thesis prints, do no gyroscopic work along a run and reach the target pose.
 

@@ -1,4 +1,4 @@
-"""The closed-loop simulator against the claims of issue 3 (000 chapter 4, section 5.2)."""
+"""The closed-loop simulator against the claims of thesis 000 (chapter 4, section 5.2)."""
 
 import warnings
 

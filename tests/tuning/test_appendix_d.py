@@ -1,4 +1,4 @@
-"""Thesis 000 Appendix D vectorised (issue 10, item 2): the grid, the Jacobian, the search."""
+"""Thesis 000 Appendix D vectorised: the grid, the Jacobian, the search."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Tuning an experiment scenario on the batched stand-in of its real-time loop (issue 10).
+"""Tuning an experiment scenario on the batched stand-in of its real-time loop.
 
 The stand-in (:mod:`armctl.tuning._experiment`) must be the loop: for gains (5.14) on
 ``pera3-circle-exp`` shortened to 1 s with the circle starting at 0.5 s (so the run crosses

@@ -1,4 +1,4 @@
-"""Gradient refinement through the simulator (issue 10, item 3): the gradient is the
+"""Gradient refinement through the simulator: the gradient is the
 simulator's own (finite differences agree), the refined best never gets worse and does
 improve a poor start, and what is not differentiable is refused in one line."""
 

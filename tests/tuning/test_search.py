@@ -1,4 +1,4 @@
-"""Batched gain search (issue 10, item 3): space, constraints, metrics, ES, TOML output."""
+"""Batched gain search: space, constraints, metrics, ES, TOML output."""
 
 import jax.numpy as jnp
 import numpy as np

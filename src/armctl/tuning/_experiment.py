@@ -1,4 +1,4 @@
-"""A batched stand-in of an experiment scenario's real-time loop, for tuning (issue 10).
+"""A batched stand-in of an experiment scenario's real-time loop, for tuning.
 
 An experiment scenario (``[simulation] mode = "experiment"``) runs through
 :func:`armctl.hardware.run_loop` against :class:`armctl.hardware.SimulatedPeraBackend`: one

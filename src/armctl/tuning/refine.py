@@ -1,4 +1,4 @@
-"""Gradient refinement of tuned gains through the simulator (issue 10, item 3).
+"""Gradient refinement of tuned gains through the simulator.
 
 After the batched search (:mod:`armctl.tuning.search`) has found a good candidate, the
 run is differentiable in the gains wherever the simulation is (a fixed-step integration of

@@ -569,7 +569,7 @@ def w4() -> Workload:
 
 # -- W5: the 7-DoF WAM pose run of the orientation issue --------------------------------------
 
-WAM_SCENARIO = "wam7-gyro-pose"  # 001 Figure 4.5 (issue 7), shipped with armctl
+WAM_SCENARIO = "wam7-gyro-pose"  # 001 Figure 4.5, shipped with armctl
 WAM_SAMPLE = 0.001  # the trajectories are compared at 1 kHz
 
 
@@ -877,7 +877,7 @@ def _target(workload, text, value, ok):
 
 
 def targets(results) -> list[dict]:
-    """The issue's speed targets, evaluated on this run's numbers (ratios of medians)."""
+    """The speed targets of docs/performance.md, evaluated on this run's numbers (ratios of medians)."""
     out = []
     for peer in ("numpy_rk4", "scipy_solve_ivp"):
         r = _get(results, "W1", peer, "ratio_to_armctl")
