@@ -24,6 +24,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._repr import params_repr
 from ._measurement import AbstractMeasurement
 
 
@@ -32,6 +33,10 @@ class AbstractController(eqx.Module):
 
     measurement: ClassVar[type[AbstractMeasurement]]
     law: ClassVar[str] = ""
+
+    def __repr__(self) -> str:
+        """The class and its parameters, small arrays by value (:mod:`armctl._repr`)."""
+        return params_repr(self)
 
     @property
     def state_size(self) -> int:

@@ -29,6 +29,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._repr import params_repr
 from ..errors import InputError
 from ..references._fields import AbstractVelocityField
 from ..robots._dynamics import coriolis_matrix, gravity_torque, tool_kinematics
@@ -52,6 +53,10 @@ def gyroscopic_force(k, vbar: Float[Array, " m"], xdot: Float[Array, " m"]) -> F
 
 class AbstractGyroscopicTerm(eqx.Module):
     """A joint torque ``tau_g(t, q, qdot)`` with ``qdot^T tau_g = 0``."""
+
+    def __repr__(self) -> str:
+        """The class and its parameters, small arrays by value (:mod:`armctl._repr`)."""
+        return params_repr(self)
 
     @abc.abstractmethod
     def torque(self, t, q: Float[Array, " n"], qd: Float[Array, " n"]) -> Float[Array, " n"]:

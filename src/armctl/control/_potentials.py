@@ -25,6 +25,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._repr import params_repr
 from ..errors import GainError, InputError
 from ..robots._robot import AbstractRobot
 from ._gains import check_positive, check_spd
@@ -46,6 +47,10 @@ def _wrap(a):
 
 class AbstractTaskMap(eqx.Module):
     """A smooth map q -> x from joint positions to task coordinates."""
+
+    def __repr__(self) -> str:
+        """The class and its parameters, small arrays by value (:mod:`armctl._repr`)."""
+        return params_repr(self)
 
     @property
     @abc.abstractmethod
@@ -136,6 +141,10 @@ class PlanarPose(AbstractTaskMap):
 
 class AbstractPotential(eqx.Module):
     """A smooth artificial potential U(x) with its minimum at ``target``."""
+
+    def __repr__(self) -> str:
+        """The class and its parameters, small arrays by value (:mod:`armctl._repr`)."""
+        return params_repr(self)
 
     @abc.abstractmethod
     def __call__(self, x: Float[Array, " m"]) -> Float[Array, ""]:

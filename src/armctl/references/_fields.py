@@ -29,6 +29,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._repr import params_repr
 from ..errors import InputError
 
 
@@ -48,6 +49,10 @@ def _concrete_positive(name: str, value) -> None:
 
 class AbstractVelocityField(eqx.Module):
     """A desired velocity field on R^m."""
+
+    def __repr__(self) -> str:
+        """The class and its parameters, small arrays by value (:mod:`armctl._repr`)."""
+        return params_repr(self)
 
     @property
     @abc.abstractmethod

@@ -14,6 +14,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._repr import params_repr
 from ..errors import InputError
 
 
@@ -27,6 +28,10 @@ class JointSample(eqx.Module):
 
 class AbstractJointReference(eqx.Module):
     """A desired joint trajectory t -> q_d(t)."""
+
+    def __repr__(self) -> str:
+        """The class and its parameters, small arrays by value (:mod:`armctl._repr`)."""
+        return params_repr(self)
 
     @abc.abstractmethod
     def position(self, t: Float[Array, ""]) -> Float[Array, " n"]:

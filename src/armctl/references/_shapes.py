@@ -35,6 +35,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
+from .._repr import params_repr
 from .._safe_eval import compile_expression
 from ..errors import InputError
 
@@ -61,6 +62,10 @@ class CanvasFrame(eqx.Module):
     (u, v, normal).  Canvas coordinates of a world point p are ``(u, v, w)`` with
     ``w = (p - origin) . normal`` its signed distance: ``w > 0`` is behind the surface.
     """
+
+    def __repr__(self) -> str:
+        """The class and its parameters, small arrays by value (:mod:`armctl._repr`)."""
+        return params_repr(self)
 
     origin: Float[Array, "3"]
     normal: Float[Array, "3"]
@@ -110,6 +115,10 @@ class AbstractShape(eqx.Module):
 
     Subclasses implement :meth:`point`; everything else follows.
     """
+
+    def __repr__(self) -> str:
+        """The class and its parameters, small arrays by value (:mod:`armctl._repr`)."""
+        return params_repr(self)
 
     canvas: eqx.AbstractVar[CanvasFrame]
     period: eqx.AbstractVar[float]
