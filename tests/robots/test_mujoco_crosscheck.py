@@ -1,5 +1,6 @@
-"""armctl against MuJoCo and Pinocchio on models generated from the same description: M, gravity, C qd and forward dynamics at random states, and a closed-loop
-run with MuJoCo as the plant.
+"""armctl against MuJoCo and Pinocchio on models generated from the same description:
+M, gravity, C qd and forward dynamics at random states, and a closed-loop run with MuJoCo
+as the plant.
 
 The MuJoCo model is armctl's URDF export (``robot_to_urdf``) loaded by MuJoCo's own URDF
 parser; the Pinocchio model is built from the description with NumPy only
