@@ -1,5 +1,7 @@
-"""armctl installed with its runtime dependencies only (``pip install .``, no extras) runs each
-command that needs nothing optional, from a folder outside the checkout.
+"""armctl installed with its runtime dependencies only (``pip install .``, no extras) runs,
+from a folder outside the checkout: ``--help``, ``list``, ``robots``, ``model``, ``run`` and
+``linearize`` of ``pera3-circle-sim`` (1 s), ``tune pera3-circle-sim --budget 8`` and
+``bench --quick --only W1`` (armctl and its NumPy and SciPy peers).
 
 The checkout's tracked and untracked-but-not-ignored files are copied first, so a stale
 ``build/`` folder or an ignored file cannot reach the wheel; pip's cache makes the install
@@ -78,6 +80,14 @@ def test_every_command_runs_after_pip_install_dot(tmp_path):
     assert "usage: armctl" in _run([str(armctl), "--help"], work, env, 120)
     listed = _run([str(armctl), "list"], work, env, 120)
     assert "pera3-circle-sim" in listed and "planar3-se2-line" in listed
+
+    assert "pera3" in _run([str(armctl), "robots"], work, env, 300)
+    model = [str(armctl), "model", "pera3", "--q", "0.1,0.2,0.3", "--qdot", "0,0.1,0"]
+    assert "M = [[" in _run(model, work, env, 300)
+    one_second = ["--set", "simulation.duration=1", "--out", str(work / "run"), "-q"]
+    _run([str(armctl), "run", "pera3-circle-sim", *one_second], work, env, 600)
+    assert (work / "run" / "metrics.json").is_file()
+    assert "stable" in _run([str(armctl), "linearize", "pera3-circle-sim"], work, env, 600)
 
     out = _run(
         [str(armctl), "tune", "pera3-circle-sim", "--budget", "8", "--out", str(work / "tune")],
