@@ -60,3 +60,12 @@ def test_top_level_names():
     assert armctl.__version__ == metadata.version("armctl")
     with pytest.raises(AttributeError, match="no attribute 'no_such_name'"):
         armctl.no_such_name  # noqa: B018
+
+
+def test_check_float64_refuses_32_bit_mode():
+    out = _python(
+        "import armctl.robots, jax; jax.config.update('jax_enable_x64', False)\n"
+        "from armctl.errors import PrecisionError\n"
+        "try:\n    armctl.check_float64()\nexcept PrecisionError as e:\n    print('refused:', e)"
+    )
+    assert out.startswith("refused: JAX is in 32-bit mode")
