@@ -18,11 +18,11 @@ __version__ = "0.1.0"
 _prepare_jax()
 
 #: names of ``armctl`` that live in a subpackage, imported on first use: name -> module
-_LAZY = {"run": "armctl.scenario"}
+_LAZY = {"run": "armctl.scenario", "load": "armctl.scenario"}
 
 
 def __getattr__(name: str) -> Any:
-    """``armctl.run`` and the other lazy names: import their subpackage on first use."""
+    """``armctl.run``, ``armctl.load``: import their subpackage on first use."""
     module = _LAZY.get(name)
     if module is not None:
         import importlib

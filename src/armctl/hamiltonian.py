@@ -25,8 +25,7 @@ from ._precision import configure_jax
 configure_jax()  # float64 before any array of this module
 
 from . import _linalg
-from .robots._dynamics import gravity_torque, kinetic_energy_gradient
-from .robots._robot import AbstractRobot
+from .robots import AbstractRobot, gravity_torque, kinetic_energy_gradient
 
 
 def momentum(robot: AbstractRobot, q, qd) -> Float[Array, " n"]:
@@ -115,3 +114,30 @@ def plvcc_dynamics(
     if damping is not None:
         Pdot = Pdot - Ps.T @ damping @ Ps @ P
     return qd, Pdot
+
+
+def model_quantities(robot: AbstractRobot, q, qd) -> dict[str, Array]:
+    """Every model quantity at (q, qd): M, V, dV/dq, Psi, J(q, p), C(q, qd) qd, the
+    end-effector position and rotation and the geometric Jacobian (what ``armctl model``
+    prints)."""
+    from .robots import (
+        coriolis_vector,
+        end_effector_position,
+        end_effector_rotation,
+        jacobian,
+    )
+
+    q, qd = jnp.asarray(q, dtype=float), jnp.asarray(qd, dtype=float)
+    M = robot.mass_matrix(q)
+    p = M @ qd
+    return {
+        "M": M,
+        "V": robot.potential_energy(q),
+        "dVdq": gravity_torque(robot, q),
+        "Psi": psi(robot, q),
+        "J": gyroscopic_matrix(robot, q, p),
+        "Cqdot": coriolis_vector(robot, q, qd),
+        "ee_position": end_effector_position(robot, q),
+        "ee_rotation": end_effector_rotation(robot, q),
+        "jacobian": jacobian(robot, q),
+    }

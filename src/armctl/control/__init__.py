@@ -6,6 +6,7 @@ from .._precision import configure_jax
 configure_jax()  # float64 before any array of this package
 
 from ._base import AbstractController as AbstractController
+from ._base import reset_times as reset_times
 from ._bounds import alpha_bound as alpha_bound
 from ._bounds import gravity_bound as gravity_bound
 from ._experiment import ElbowYawCompensation as ElbowYawCompensation
@@ -28,6 +29,7 @@ from ._measurement import AbstractMeasurement as AbstractMeasurement
 from ._measurement import PositionMeasurement as PositionMeasurement
 from ._measurement import StateMeasurement as StateMeasurement
 from ._measurement import needs_velocity as needs_velocity
+from ._orientation import BODY_AXES as BODY_AXES
 from ._orientation import OrientationGyroscopic as OrientationGyroscopic
 from ._orientation import Pose3D as Pose3D
 from ._orientation import PosePotential as PosePotential
@@ -35,8 +37,11 @@ from ._orientation import angular_jacobian as angular_jacobian
 from ._orientation import axis_angular_velocity as axis_angular_velocity
 from ._orientation import axis_potential as axis_potential
 from ._orientation import desired_angular_velocity as desired_angular_velocity
+from ._orientation import matrix_rpy as matrix_rpy
 from ._orientation import orientation_error as orientation_error
 from ._orientation import orientation_gyroscopic_force as orientation_gyroscopic_force
+from ._orientation import pose_matrix as pose_matrix
+from ._orientation import rpy_matrix as rpy_matrix
 from ._orientation import so3_potential as so3_potential
 from ._orientation import tilt_deg as tilt_deg
 from ._pbc import PBC as PBC

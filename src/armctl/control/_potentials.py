@@ -27,7 +27,7 @@ from jaxtyping import Array, Float
 
 from .._repr import params_repr
 from ..errors import GainError, InputError
-from ..robots._robot import AbstractRobot
+from ..robots import AbstractRobot
 from ._gains import check_positive, check_spd
 
 

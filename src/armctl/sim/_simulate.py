@@ -25,12 +25,12 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import hamiltonian as ph
-from ..control._base import AbstractController, reset_times
-from ..control._measurement import StateMeasurement
+from ..control import AbstractController, StateMeasurement, reset_times
 from ..errors import InputError, SimulationDiverged
-from ..robots._dynamics import end_effector_position, end_effector_rotation
+from ..robots import end_effector_position, end_effector_rotation
 from ._plant import Plant
-from ._solvers import ADAPTIVE, get_solver
+from ._sampled import control_step, hold_step, plant_dynamics
+from ._solvers import ADAPTIVE, fixed_step_scan, get_solver
 from ._trajectory import Trajectory
 
 Mode = Literal["continuous", "sampled"]
@@ -66,33 +66,6 @@ class SimConfig(eqx.Module):
         if self.adaptive and self.solver not in ADAPTIVE:
             raise InputError(f"solver '{self.solver}' has no error estimate for adaptive steps")
         get_solver(self.solver)
-
-
-def fixed_step_scan(
-    term, solver, t0: float, dt: float, nsteps: int, y0, args=None, save_every: int = 1
-):
-    """Integrate ``nsteps`` fixed steps with a diffrax solver's own ``step``, in one ``lax.scan``.
-
-    For fixed steps this avoids ``diffeqsolve``'s adaptive while-loop, checkpointing
-    and dense-output machinery: one step is traced once and XLA fuses it.  Returns the
-    states after every ``save_every``-th step (shape (nsteps // save_every, ...)).
-    """
-    state = solver.init(term, t0, t0 + dt, y0, args)
-
-    def one(carry, k):
-        y, st = carry
-        t = t0 + k * dt
-        y1, _, _, st1, _ = solver.step(term, t, t + dt, y, args, st, made_jump=False)
-        return (y1, st1), None
-
-    def block(carry, j):
-        ks = j * save_every + jnp.arange(save_every, dtype=float)
-        carry, _ = jax.lax.scan(one, carry, ks)
-        return carry, carry[0]
-
-    nblocks = nsteps // save_every
-    (y, _), ys = jax.lax.scan(block, (y0, state), jnp.arange(nblocks, dtype=float))
-    return y, ys
 
 
 def explicit_tableau(solver) -> diffrax.ButcherTableau | None:
@@ -162,13 +135,13 @@ def unrolled_step_scan_aux(f, solver, t0: float, dt: float, nsteps: int, y0, sav
     return y, ys, aux
 
 
-def _reference_sample(reference, t):
+def reference_sample(reference, t):
     return None if reference is None else reference.sample(t)
 
 
-def _control(plant: Plant, controller: AbstractController, reference, t, q, p, x_c):
+def closed_loop_control(plant: Plant, controller: AbstractController, reference, t, q, p, x_c):
     meas = plant.measure(controller.measurement, q, p)
-    return controller(t, meas, _reference_sample(reference, t), x_c)
+    return controller(t, meas, reference_sample(reference, t), x_c)
 
 
 def _segments(t1: float, resets: tuple[float, ...]) -> list[tuple[float, float]]:
@@ -189,7 +162,7 @@ def _run_continuous(plant, controller, reference, y0, cfg: SimConfig, unrolled: 
 
     def rhs_aux(t, y):
         q, p, x_c = y
-        u, x_c_dot = _control(plant, controller, reference, t, q, p, x_c)
+        u, x_c_dot = closed_loop_control(plant, controller, reference, t, q, p, x_c)
         qd, pdot = plant.dynamics(q, p, u)
         return (qd, pdot, x_c_dot), (u, qd)
 
@@ -274,23 +247,19 @@ def _run_sampled(plant, controller, reference, y0, cfg: SimConfig, unrolled: boo
     solver = get_solver(cfg.solver)
     tableau = explicit_tableau(solver)
     h = Ts / cfg.substeps
-
-    def plant_rhs(t, y, u):
-        q, p = y
-        return plant.dynamics(q, p, u)
-
-    term = diffrax.ODETerm(plant_rhs)
+    dynamics = plant_dynamics(plant)
 
     def step(carry, inp):
         q, p, x_c = carry
         k, reset = inp
         t = k * Ts
         x_c = jnp.where(reset, jnp.zeros_like(x_c), x_c)
-        u, x_c_dot = _control(plant, controller, reference, t, q, p, x_c)
+        meas = plant.measure(controller.measurement, q, p)
+        u, x_c1 = control_step(controller, t, meas, reference_sample(reference, t), x_c, Ts)
         if tableau is None or not unrolled:
-            (q1, p1), _ = fixed_step_scan(term, solver, t, h, cfg.substeps, (q, p), args=u)
+            q1, p1 = hold_step(dynamics, cfg.solver, t, Ts, cfg.substeps, q, p, u)
             qd = plant.velocity(q, p)
-        else:
+        else:  # batched runs: the same hold with the stages written out (see above)
 
             def f(t_, y_):
                 qd_, pdot_ = plant.dynamics(y_[0], y_[1], u)
@@ -298,7 +267,7 @@ def _run_sampled(plant, controller, reference, y0, cfg: SimConfig, unrolled: boo
 
             (q1, p1), _, qds = unrolled_step_scan_aux(f, solver, t, h, cfg.substeps, (q, p))
             qd = qds[0]
-        return (q1, p1, x_c + Ts * x_c_dot), (q, p, x_c, u, qd)
+        return (q1, p1, x_c1), (q, p, x_c, u, qd)
 
     ks = jnp.arange(K + 1, dtype=float)
     _, (q, p, x, u, qd) = jax.lax.scan(step, y0, (ks, jnp.asarray(resets)))
@@ -311,14 +280,16 @@ def _fill_u_qd(plant, controller, reference, t, q, p, x, u, qd):
     """u (the controller at each saved state) and qd where the run did not keep them."""
     if u is None:
         u = jax.vmap(
-            lambda t_, q_, p_, x_: _control(plant, controller, reference, t_, q_, p_, x_)[0]
+            lambda t_, q_, p_, x_: closed_loop_control(
+                plant, controller, reference, t_, q_, p_, x_
+            )[0]
         )(t, q, p, x)
     if qd is None:
         qd = jax.vmap(plant.velocity)(q, p)
     return u, qd
 
 
-def _states(plant, controller, reference, q0, qd0, x_c0, cfg: SimConfig, unrolled: bool = False):
+def run_states(plant, controller, reference, q0, qd0, x_c0, cfg: SimConfig, unrolled: bool = False):
     """The run itself: t, q, qd, p, u, u_applied, x_c and power at the saved samples."""
     p0 = plant.robot.mass_matrix(q0) @ qd0
     y0 = (q0, p0, x_c0)
@@ -344,7 +315,7 @@ def _derived(plant, controller, reference, t, q, qd, p, x):
     robot = plant.robot
 
     def at(t, q, qd, p, x):
-        ref = _reference_sample(reference, t)
+        ref = reference_sample(reference, t)
         nan = jnp.full_like(q, jnp.nan)
         qr, qdr, qddr = (ref.q, ref.qd, ref.qdd) if ref is not None else (nan, nan, nan)
         checks = getattr(controller, "work_terms", None)
@@ -365,7 +336,7 @@ def _derived(plant, controller, reference, t, q, qd, p, x):
     return jax.vmap(at)(t, q, qd, p, x)
 
 
-_states_jit = eqx.filter_jit(_states)
+_states_jit = eqx.filter_jit(run_states)
 _derived_jit = eqx.filter_jit(_derived)
 
 
@@ -374,7 +345,7 @@ def _simulate_core(
     plant, controller, reference, q0, qd0, x_c0, cfg: SimConfig, unrolled: bool = False
 ):
     """Everything a Trajectory holds (the states and their derived quantities), one trace."""
-    out = _states(plant, controller, reference, q0, qd0, x_c0, cfg, unrolled)
+    out = run_states(plant, controller, reference, q0, qd0, x_c0, cfg, unrolled)
     der = _derived(
         plant, controller, reference, out["t"], out["q"], out["qd"], out["p"], out["x_c"]
     )
