@@ -127,9 +127,7 @@ ISSUE = re.compile(r"\bissues? #?\d+|\bissue-\d+|\bthe issue\b", re.I)
 #: files of the run-layer rewrite that still name issues; each is expected to fail until
 #: that work cleans it (strict: a cleaned file fails here until it leaves this list)
 NOT_YET_CLEAN = {
-    "src/armctl/cli/sweep.py",
     "src/armctl/hardware/_loop.py",
-    "src/armctl/hardware/_safety.py",
     "src/armctl/scenario/_task_space.py",
 }
 SOURCES = sorted(

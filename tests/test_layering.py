@@ -181,7 +181,9 @@ def test_a_private_reach_in_is_caught():
 
 
 def test_cli_commands_do_not_import_each_other():
-    commands = [m for m in MODULES if m.startswith("armctl.cli.") and not m.split(".")[-1].startswith("_")]
+    commands = [
+        m for m in MODULES if m.startswith("armctl.cli.") and not m.split(".")[-1].startswith("_")
+    ]
     commands = [m for m in commands if m != "armctl.cli.main"]
     assert len(commands) >= 8
     bad = [

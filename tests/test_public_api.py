@@ -42,9 +42,7 @@ def public_names(name: str) -> list[str]:
     module = importlib.import_module(name)
     names = getattr(module, "__all__", None) or dir(module)
     return sorted(
-        n
-        for n in names
-        if not n.startswith("_") and not inspect.ismodule(getattr(module, n, None))
+        n for n in names if not n.startswith("_") and not inspect.ismodule(getattr(module, n, None))
     )
 
 

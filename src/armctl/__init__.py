@@ -7,7 +7,7 @@ package that computes with JAX switches it on again if it was switched off
 switched it off after that.  See ``docs/design.md``.
 """
 
-from typing import Any
+import typing as _typing
 
 from ._precision import check_float64 as check_float64
 from ._precision import prepare_jax as _prepare_jax
@@ -21,7 +21,7 @@ _prepare_jax()
 _LAZY = {"run": "armctl.scenario", "load": "armctl.scenario"}
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> _typing.Any:
     """``armctl.run``, ``armctl.load``: import their subpackage on first use."""
     module = _LAZY.get(name)
     if module is not None:

@@ -10,10 +10,10 @@ run at trace time: ``n`` is a static Python integer.
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ._precision import configure_jax
+from ._precision import configure_jax as _configure_jax
 
 # the first armctl module that robots, sim and drawing import: float64 before their arrays
-configure_jax()
+_configure_jax()
 
 
 def cholesky(A: Float[Array, "n n"]) -> Float[Array, "n n"]:

@@ -20,9 +20,9 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ._precision import configure_jax
+from ._precision import configure_jax as _configure_jax
 
-configure_jax()  # float64 before any array of this module
+_configure_jax()  # float64 before any array of this module
 
 from . import _linalg
 from .robots import AbstractRobot, gravity_torque, kinetic_energy_gradient

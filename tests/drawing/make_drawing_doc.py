@@ -19,10 +19,16 @@ import jax.numpy as jnp
 import numpy as np
 
 import armctl  # noqa: F401  (float64)
-from armctl.drawing import build_setup, drawing_task, run_batch
-from armctl.drawing import drawing_window, evaluate, grid_figure, run_ink, signals_figure
-from armctl.scenario import load_scenario as load_drawing_scenario
-from armctl.scenario._drawing import scenario_runs
+from armctl.drawing import (
+    build_setup,
+    drawing_task,
+    drawing_window,
+    evaluate,
+    grid_figure,
+    run_batch,
+    run_ink,
+    signals_figure,
+)
 from armctl.references import (
     APPENDIX_F,
     CanvasFrame,
@@ -36,6 +42,8 @@ from armctl.references import (
     solve_ik,
 )
 from armctl.robots import get_robot
+from armctl.scenario import load_scenario as load_drawing_scenario
+from armctl.scenario._drawing import scenario_runs
 
 ROOT = Path(__file__).resolve().parents[2]
 IMG = ROOT / "docs" / "img" / "drawing"

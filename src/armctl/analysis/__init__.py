@@ -4,9 +4,9 @@ Analysis depends on the result object, never the reverse: every function here is
 a pure function of a trajectory's arrays.
 """
 
-from .._precision import configure_jax
+from .._precision import configure_jax as _configure_jax
 
-configure_jax()  # float64 before any array of this package
+_configure_jax()  # float64 before any array of this package
 
 from ._experiment import THESIS_TABLE_5_1 as THESIS_TABLE_5_1
 from ._experiment import joint_motors as joint_motors

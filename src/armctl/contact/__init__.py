@@ -4,9 +4,9 @@ See :mod:`armctl.contact._model` for the contact law and ``docs/drawing.md`` for
 design and the assumed numbers.
 """
 
-from .._precision import configure_jax
+from .._precision import configure_jax as _configure_jax
 
-configure_jax()  # float64 before any array of this package
+_configure_jax()  # float64 before any array of this package
 
 from ._canvas import Canvas as Canvas
 from ._canvas import MarkerHolder as MarkerHolder

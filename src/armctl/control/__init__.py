@@ -1,9 +1,9 @@
 """Controllers: the calling convention, measurement types, PBC laws, PD baseline,
 transpose-Jacobian control with artificial potentials and gyroscopic force shaping."""
 
-from .._precision import configure_jax
+from .._precision import configure_jax as _configure_jax
 
-configure_jax()  # float64 before any array of this package
+_configure_jax()  # float64 before any array of this package
 
 from ._base import AbstractController as AbstractController
 from ._base import reset_times as reset_times

@@ -4,9 +4,9 @@ Plotting is a leaf: it reads a :class:`~armctl.sim.Trajectory` (and, for the 3-D
 view, the robot's kinematics) and nothing depends on it.
 """
 
-from .._precision import configure_jax
+from .._precision import configure_jax as _configure_jax
 
-configure_jax()  # float64 before any array of this package
+_configure_jax()  # float64 before any array of this package
 
 from ._arm3d import pose_figure as pose_figure
 from ._fields import field_grid as field_grid

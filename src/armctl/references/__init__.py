@@ -1,8 +1,8 @@
 """References: joint-space trajectories and task-space desired velocity fields."""
 
-from .._precision import configure_jax
+from .._precision import configure_jax as _configure_jax
 
-configure_jax()  # float64 before any array of this package
+_configure_jax()  # float64 before any array of this package
 
 from ._fields import AbstractVelocityField as AbstractVelocityField
 from ._fields import AffineField as AffineField

@@ -5,9 +5,9 @@ saves itself.  The search itself lives in :mod:`armctl.tuning.search`, the repor
 pieces in :mod:`armctl.tuning.report`, refinement in :mod:`armctl.tuning.refine`.
 """
 
-from .._precision import configure_jax
+from .._precision import configure_jax as _configure_jax
 
-configure_jax()  # float64 before any array of this package
+_configure_jax()  # float64 before any array of this package
 
 from ._tune import TUNE_FILES as TUNE_FILES
 from ._tune import TuneResult as TuneResult
