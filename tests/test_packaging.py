@@ -29,6 +29,23 @@ def test_import_armctl_imports_neither_jax_nor_matplotlib():
     assert out == "[]"
 
 
+@pytest.mark.parametrize("argv", [["--help"], ["--version"], ["list"]])
+def test_the_quick_commands_import_neither_jax_nor_matplotlib(argv):
+    code = (
+        "import sys\n"
+        "from armctl.cli.main import main\n"
+        "try:\n"
+        f"    main({argv!r})\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        "heavy = sorted(m for m in sys.modules if m.split('.')[0] in ('jax', 'matplotlib'))\n"
+        "print('imported:', heavy)\n"
+    )
+    lines = _python(code).splitlines()
+    assert len(lines) > 1, "the command printed nothing"
+    assert lines[-1] == "imported: []"
+
+
 @pytest.mark.parametrize(
     "code, env",
     [
