@@ -198,9 +198,7 @@ def test_cli_commands_do_not_import_each_other():
 def test_the_cli_is_thin_and_the_design_doc_says_how_thin():
     import re
 
-    lines = sum(
-        len(p.read_text(encoding="utf-8").splitlines()) for p in (SRC / "cli").glob("*.py")
-    )
+    lines = sum(len(p.read_text(encoding="utf-8").splitlines()) for p in (SRC / "cli").glob("*.py"))
     assert lines < 1000
     doc = (SRC.parents[1] / "docs" / "design.md").read_text(encoding="utf-8")
     m = re.search(r"<!-- cli-lines -->(\d+)<!-- /cli-lines -->", doc)
