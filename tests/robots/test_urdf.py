@@ -47,7 +47,7 @@ def model_values(robot, Q):
     ],
 )
 def test_shared_wam_urdfs_import_to_barretts_dh_rows(file, key):
-    imported, ours = load_urdf(shared(file), check=False), get_robot(key)
+    imported, ours = load_urdf(shared(file), check=False, representation="dh"), get_robot(key)
     for field in ("dh", "mass", "com", "inertia", "joint_limits"):
         a, b = np.asarray(getattr(imported, field)), np.asarray(getattr(ours, field))
         assert max_abs(a - b) < TOL, field
@@ -62,7 +62,7 @@ def test_shared_wam_urdfs_import_to_barretts_dh_rows(file, key):
 def test_standard_dh_round_trip_is_exact():
     """Export then import gives the same standard-DH description back, field by field."""
     robot = get_robot("wam7")
-    back = robot_from_urdf(robot_to_urdf(robot), "<export>", check=False)
+    back = robot_from_urdf(robot_to_urdf(robot), "<export>", check=False, representation="dh")
     for field in ("dh", "tool", "base", "mass", "com", "inertia", "joint_limits", "torque_limits"):
         a, b = np.asarray(getattr(back, field)), np.asarray(getattr(robot, field))
         assert max_abs(a - b) < TOL, field
@@ -74,7 +74,7 @@ def test_standard_dh_round_trip_is_exact():
 def test_modified_dh_round_trip(key):
     """A modified-DH robot comes back in standard DH with the same M, V and tool frame."""
     robot = get_robot(key).replace(inertia_model="rigid-body")
-    back = robot_from_urdf(robot_to_urdf(robot), "<export>")
+    back = robot_from_urdf(robot_to_urdf(robot), "<export>", representation="dh")
     assert back.convention == "standard"
     Q = configurations(robot, n=8, seed=3)
     for a, b in zip(model_values(robot, Q), model_values(back, Q)):
@@ -127,7 +127,7 @@ def test_generic_urdf_matches_pinocchio():
     """A URDF whose frames are not DH frames: the DH chain built from its axes has the same
     M, gravity and tool position as Pinocchio's model of the URDF itself."""
     pin = pytest.importorskip("pinocchio")
-    robot = robot_from_urdf(GENERIC_URDF, "generic.urdf")
+    robot = robot_from_urdf(GENERIC_URDF, "generic.urdf", representation="dh")
     assert robot.n == 3 and robot.joint_names == ("j1", "j2", "j3")
     assert np.allclose(np.asarray(robot.joint_limits)[1], [-math.pi, math.pi])
     assert np.isinf(np.asarray(robot.torque_limits)[1])
@@ -167,9 +167,15 @@ def test_generic_urdf_matches_pinocchio():
 )
 def test_refusals(change, message):
     with pytest.raises(DescriptionError, match=message):
-        robot_from_urdf(GENERIC_URDF.replace(*change), "bad.urdf")
+        robot_from_urdf(GENERIC_URDF.replace(*change), "bad.urdf", representation="dh")
 
 
 def test_get_robot_loads_a_urdf_path():
-    robot = get_robot(str(shared("wam4dof_dh.urdf")))
-    assert robot.n == 4 and robot.convention == "standard"
+    """A URDF path loads as written (a ChainRobot), with the same model as its DH import."""
+    path = shared("wam4dof_dh.urdf")
+    robot = get_robot(str(path))
+    dh = load_urdf(path, check=False, representation="dh")
+    assert robot.n == 4 and type(robot).__name__ == "ChainRobot"
+    Q = configurations(dh, n=4, seed=2)
+    for a, b in zip(model_values(robot, Q), model_values(dh, Q)):
+        assert max_abs(a - b) < TOL * max(1.0, max_abs(b))

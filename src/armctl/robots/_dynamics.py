@@ -27,6 +27,7 @@ from jaxtyping import Array, Float
 
 from .. import _linalg
 from ._kinematics import _compose_arrays, chain_arrays
+from ._chain import ChainRobot
 from ._robot import AbstractRobot, DHRobot
 
 # ---------------------------------------------------------------------------
@@ -88,20 +89,31 @@ class _Chain:
 
     Every 3-vector is a list of three (n,) arrays (x, y, z components over the joints),
     every 3x3 matrix a nested list of (n,) arrays: elementwise arithmetic only.  ``z, o``:
-    axis and point of joint j (0-based), ``s = o x z``; ``c``, ``I``: centre of mass and
-    inertia tensor about it (world axes) of body j (attached to frame j + 1 of the DH table).
+    axis and point of joint j (0-based); ``sw, sv``: its unit twist about the world origin,
+    ``(z, o x z)`` for a revolute and ``(0, z)`` for a prismatic joint; ``c``, ``I``: centre of
+    mass and inertia tensor about it (world axes) of body j (attached to frame j + 1).
     """
 
-    def __init__(self, robot: DHRobot, q):
+    def __init__(self, robot, q):
         q = jnp.asarray(q, dtype=float)
-        Rf, pf = chain_arrays(robot.dh, q, robot.convention, robot.base)
         self.robot = robot
         self.n = n = robot.n
+        if isinstance(robot, ChainRobot):
+            Rf, pf, z, o = robot.chain_arrays(q)
+            sw, sv = robot.twist_axes(z, o)
+            self.z = [z[:, i] for i in range(3)]
+            self.o = [o[:, i] for i in range(3)]
+            self.sw = [sw[:, i] for i in range(3)]
+            self.sv = [sv[:, i] for i in range(3)]
+            self.general = True
+        else:
+            Rf, pf = chain_arrays(robot.dh, q, robot.convention, robot.base)
+            k = slice(1, None) if robot.convention == "modified" else slice(0, n)
+            self.z = [Rf[k, i, 2] for i in range(3)]
+            self.o = [pf[k, i] for i in range(3)]
+            self.sw, self.sv = self.z, _cross(self.o, self.z)
+            self.general = False
         self.Rf, self.pf = Rf, pf
-        k = slice(1, None) if robot.convention == "modified" else slice(0, n)
-        self.z = [Rf[k, i, 2] for i in range(3)]
-        self.o = [pf[k, i] for i in range(3)]
-        self.s = _cross(self.o, self.z)
         R = [[Rf[1:, i, j] for j in range(3)] for i in range(3)]
         p = [pf[1:, i] for i in range(3)]
         com = [robot.com[:, i] for i in range(3)]
@@ -123,16 +135,16 @@ class _Chain:
 
 def _twists(ch: _Chain, qd):
     """Body twists (omega, nu) and ``Sdot_j = V_j x S_j`` (angular, linear), per joint."""
-    w = [_prefix(ch.z[i] * qd) for i in range(3)]
-    nu = [_prefix(ch.s[i] * qd) for i in range(3)]
-    sd_w = _cross(w, ch.z)
-    sd_v = _add(_cross(w, ch.s), _cross(nu, ch.z))
+    w = [_prefix(ch.sw[i] * qd) for i in range(3)]
+    nu = [_prefix(ch.sv[i] * qd) for i in range(3)]
+    sd_w = _cross(w, ch.sw)
+    sd_v = _add(_cross(w, ch.sv), _cross(nu, ch.sw))
     return w, nu, sd_w, sd_v
 
 
 def _project(ch: _Chain, F, Mu):
     """Joint torques ``S_k^T`` (suffix sums of the body wrenches about the origin)."""
-    return _dot(ch.z, [_suffix(m) for m in Mu]) + _dot(ch.s, [_suffix(f) for f in F])
+    return _dot(ch.sw, [_suffix(m) for m in Mu]) + _dot(ch.sv, [_suffix(f) for f in F])
 
 
 def _rnea(ch: _Chain, qd, qdd, with_gravity: bool, with_velocity: bool, with_accel: bool):
@@ -145,8 +157,8 @@ def _rnea(ch: _Chain, qd, qdd, with_gravity: bool, with_velocity: bool, with_acc
         wd_terms = _add(wd_terms, _scale(sd_w, qd))
         nud_terms = _add(nud_terms, _scale(sd_v, qd))
     if with_accel:
-        wd_terms = _add(wd_terms, _scale(ch.z, qdd))
-        nud_terms = _add(nud_terms, _scale(ch.s, qdd))
+        wd_terms = _add(wd_terms, _scale(ch.sw, qdd))
+        nud_terms = _add(nud_terms, _scale(ch.sv, qdd))
     wd = [_prefix(x) for x in wd_terms]
     nud = [_prefix(x) for x in nud_terms]
     if with_gravity:
@@ -158,7 +170,11 @@ def _rnea(ch: _Chain, qd, qdd, with_gravity: bool, with_velocity: bool, with_acc
         a_c = _add(a_c, _cross(w, v_c))
         n_c = _add(n_c, _cross(w, _matvec(ch.I, w)))
     F = _scale(a_c, robot.mass)
-    return _project(ch, F, _add(n_c, _cross(ch.c, F)))
+    tau = _project(ch, F, _add(n_c, _cross(ch.c, F)))
+    armature = _armature(robot)
+    if with_accel and armature is not None:
+        tau = tau + armature * qdd
+    return tau
 
 
 def _dT_dq(ch: _Chain, qd):
@@ -182,19 +198,32 @@ def _gravity_rnea(ch: _Chain):
 
 def _geometric_jacobian(ch: _Chain, point, upto: int):
     """[Jv; Jw] of a point moved by joints 0..upto-1 (000 eq 2.28), (6, n)."""
-    Jv = _cross(ch.z, _sub([point[i] for i in range(3)], ch.o))
-    J = jnp.stack(Jv + ch.z, axis=-2)
+    if ch.general:  # Sv + Sw x p: the velocity of the point under each unit twist
+        Jv = _add(ch.sv, _cross(ch.sw, [point[i] for i in range(3)]))
+    else:
+        Jv = _cross(ch.z, _sub([point[i] for i in range(3)], ch.o))
+    J = jnp.stack(Jv + ch.sw, axis=-2)
     if upto < ch.n:
         J = J * (jnp.arange(ch.n) < upto)
     return J
 
 
-def _dh_of(robot: AbstractRobot) -> DHRobot | None:
-    """The DH robot whose kinematics ``robot`` has (itself, or a printed model's), else None."""
-    if isinstance(robot, DHRobot):
-        return robot
+def _armature(robot) -> Float[Array, " n"] | None:
+    """The reflected rotor inertias ``J_m G^2`` on M's diagonal, or None where there are none."""
+    return getattr(robot, "armature", None)
+
+
+def _recursive(robot: AbstractRobot) -> bool:
+    """Does ``robot`` have the data of the recursive pass (a DH or a general serial chain)?"""
+    return isinstance(robot, (DHRobot, ChainRobot))
+
+
+def _dh_of(robot: AbstractRobot) -> DHRobot | ChainRobot | None:
+    """The chain whose kinematics ``robot`` has (itself, or a printed model's), else None."""
+    if _recursive(robot):
+        return robot  # type: ignore[return-value]
     kin = getattr(robot, "kinematics", None)
-    return kin if isinstance(kin, DHRobot) else None
+    return kin if _recursive(kin) else None
 
 
 # ---------------------------------------------------------------------------
@@ -269,7 +298,7 @@ def _jacobian_autodiff(
 
 def gravity_torque(robot: AbstractRobot, q: Float[Array, " n"]) -> Float[Array, " n"]:
     """N(q) = dV/dq (000 eq 2.34, 3.4), N m."""
-    if isinstance(robot, DHRobot):
+    if _recursive(robot):
         return _gravity_rnea(_Chain(robot, q))
     return _gravity_torque_autodiff(robot, q)
 
@@ -301,7 +330,7 @@ def coriolis_vector(
     robot: AbstractRobot, q: Float[Array, " n"], qd: Float[Array, " n"]
 ) -> Float[Array, " n"]:
     """C(q, qd) qd: the RNEA with qdd = 0 and no gravity (DH robots), N m."""
-    if isinstance(robot, DHRobot):
+    if _recursive(robot):
         qd = jnp.asarray(qd, dtype=float)
         return _rnea(_Chain(robot, q), qd, None, False, True, False)
     return _coriolis_vector_autodiff(robot, q, qd)
@@ -322,7 +351,7 @@ def kinetic_energy_gradient(
 ) -> Float[Array, " n"]:
     """``d/dq (1/2 qd^T M(q) qd)`` at fixed qd (= -dH/dq at fixed p, without V), N m."""
     qd = jnp.asarray(qd, dtype=float)
-    if isinstance(robot, DHRobot):
+    if _recursive(robot):
         return _dT_dq(_Chain(robot, q), qd)
     return _kinetic_energy_gradient_autodiff(robot, q, qd)
 
@@ -342,7 +371,7 @@ def forward_dynamics(
     robot: AbstractRobot, q: Float[Array, " n"], qd: Float[Array, " n"], tau: Float[Array, " n"]
 ) -> Float[Array, " n"]:
     """Joint accelerations ``qdd = M^-1 (tau - C qd - N)``, rad/s^2."""
-    if isinstance(robot, DHRobot):
+    if _recursive(robot):
         qd = jnp.asarray(qd, dtype=float)
         bias = _rnea(_Chain(robot, q), qd, None, True, True, False)
         return _linalg.solve_spd(robot.mass_matrix(q), tau - bias)
@@ -352,7 +381,7 @@ def forward_dynamics(
 
 def inverse_dynamics(robot: AbstractRobot, q, qd, qdd) -> Float[Array, " n"]:
     """Joint torques ``tau = M qdd + C qd + N`` (the RNEA for DH robots), N m."""
-    if isinstance(robot, DHRobot):
+    if _recursive(robot):
         qd, qdd = jnp.asarray(qd, dtype=float), jnp.asarray(qdd, dtype=float)
         return _rnea(_Chain(robot, q), qd, qdd, True, True, True)
     return _inverse_dynamics_autodiff(robot, q, qd, qdd)
@@ -369,7 +398,7 @@ def _inverse_dynamics_autodiff(robot: AbstractRobot, q, qd, qdd) -> Float[Array,
 
 def inertial_torque(robot: AbstractRobot, q, qd, qdd) -> Float[Array, " n"]:
     """``M(q) qdd + C(q, qd) qd`` without gravity (the gamma term of 000 (5.34)), N m."""
-    if isinstance(robot, DHRobot):
+    if _recursive(robot):
         qd, qdd = jnp.asarray(qd, dtype=float), jnp.asarray(qdd, dtype=float)
         return _rnea(_Chain(robot, q), qd, qdd, False, True, True)
     return robot.mass_matrix(q) @ qdd + _coriolis_vector_autodiff(robot, q, qd)

@@ -38,6 +38,11 @@ class AbstractRobot(eqx.Module):
         """Number of joints (degrees of freedom)."""
         return int(self.joint_limits.shape[0])
 
+    @property
+    def prismatic(self) -> tuple[bool, ...]:
+        """Per joint: does it slide (True, metres and newtons) or turn (False, radians)."""
+        return (False,) * self.n
+
     @abc.abstractmethod
     def link_frames(self, q: Float[Array, " n"]) -> Float[Array, "n 4 4"]:
         """Base-to-frame transforms of the n joint frames (thesis 000 eq 2.27)."""
@@ -74,6 +79,9 @@ class DHRobot(AbstractRobot):
     - ``gravity``: (3,) gravitational acceleration in the world frame, m/s^2.
     - ``inertia_model``: ``"rigid-body"`` (``inertia`` tensors, composite formula)
       or ``"thesis"`` (000 eq 2.30 with only the cuboid moment about z).
+    - ``armature``: (n,) or None, reflected rotor inertia ``J_m G^2`` added to M's
+      diagonal, kg m^2; ``viscous`` (N m s/rad), ``coulomb`` (N m): joint friction for the
+      plant; ``velocity_limits``: rad/s.  None: not stated (zero, zero, zero, no limit).
     """
 
     name: str = eqx.field(static=True)
@@ -91,6 +99,10 @@ class DHRobot(AbstractRobot):
     inertia_model: InertiaModel = eqx.field(static=True, default="rigid-body")
     joint_names: tuple[str, ...] = eqx.field(static=True, default=())
     summary: str = eqx.field(static=True, default="")
+    armature: Float[Array, " n"] | None = None
+    viscous: Float[Array, " n"] | None = None
+    coulomb: Float[Array, " n"] | None = None
+    velocity_limits: Float[Array, " n"] | None = None
 
     def __check_init__(self):
         n = self.dh.shape[0]
@@ -106,6 +118,10 @@ class DHRobot(AbstractRobot):
             "torque_limits": (self.torque_limits.shape, (n,)),
             "gravity": (self.gravity.shape, (3,)),
         }
+        for key in ("armature", "viscous", "coulomb", "velocity_limits"):
+            value = getattr(self, key)
+            if value is not None:
+                shapes[key] = (value.shape, (n,))
         for key, (got, want) in shapes.items():
             if tuple(got) != want:
                 from ..errors import DescriptionError
@@ -152,7 +168,7 @@ class DHRobot(AbstractRobot):
 
     # -- dynamics ---------------------------------------------------------
     def mass_matrix(self, q):
-        """M(q) = sum_i m_i Jv_i^T Jv_i + Jw_i^T R_i I_i R_i^T Jw_i (000 eq 2.30).
+        """M(q) = sum_i m_i Jv_i^T Jv_i + Jw_i^T R_i I_i R_i^T Jw_i (000 eq 2.30) (+ armature).
 
         Jv_i is the Jacobian of body i's CoM, Jw_i its angular Jacobian, both from the
         joint axes of the forward kinematics by the geometric formula (2.28) applied with
@@ -173,7 +189,8 @@ class DHRobot(AbstractRobot):
         I_world = jnp.einsum("bij,bjk,blk->bil", R, self.body_inertia(), R)
         M = jnp.einsum("b,bin,bim->nm", self.mass, Jv, Jv)
         M = M + jnp.einsum("bin,bij,bjm->nm", Jw, I_world, Jw)
-        return 0.5 * (M + M.T)
+        M = 0.5 * (M + M.T)
+        return M if self.armature is None else M + jnp.diag(self.armature)
 
     def potential_energy(self, q):
         """V(q) = -sum_i m_i g . c_i(q) (000 eq 2.31-2.34 without the constant V_ref), J."""

@@ -39,6 +39,7 @@ import numpy as np
 
 from ..errors import DescriptionError
 from ._loader import check_inertia, check_mass_matrix
+from ._chain import ChainRobot
 from ._robot import DHRobot
 
 _TOL = 1e-9
@@ -135,8 +136,8 @@ class _Inertial:
 
     def __add__(self, other: "_Inertial") -> "_Inertial":
         m = self.mass + other.mass
-        if m == 0.0:
-            return _Inertial()
+        if m == 0.0:  # no mass, but rotational inertia all the same (a rotor, a thin disc)
+            return _Inertial(0.0, self.com.copy(), self.inertia + other.inertia)
         c = (self.mass * self.com + other.mass * other.com) / m
         total = np.zeros((3, 3))
         for part in (self, other):
@@ -292,13 +293,49 @@ def _dh_row(prev: np.ndarray, frame: np.ndarray, where: str) -> list[float]:
 
 
 def robot_from_urdf(
-    text: str,
+    text: str | bytes,
     source: str = "<urdf>",
     *,
     name: str | None = None,
     tip: str | None = None,
     gravity=(0.0, 0.0, -9.81),
     check: bool = True,
+    locked: dict[str, float] | None = None,
+    representation: str = "chain",
+) -> ChainRobot | DHRobot:
+    """The robot of URDF text: exactly as written (``representation="chain"``, the default).
+
+    ``"chain"``: a :class:`ChainRobot` with the file's joint origins and axes, revolute and
+    prismatic joints, a chosen ``tip`` link and ``locked`` joints (see
+    :mod:`armctl.robots._urdf_import`).  ``"dh"``: a standard-DH :class:`DHRobot` built by the
+    construction of this module's docstring (serial revolute arms only).
+    """
+    if representation == "chain":
+        from ._urdf_import import chain_from_urdf
+
+        robot = chain_from_urdf(
+            text, source, name=name, tip=tip, locked=locked, gravity=gravity
+        )
+        if check:
+            check_mass_matrix(robot)
+        return robot
+    if representation != "dh":
+        raise DescriptionError(
+            f"{source}: representation must be 'chain' or 'dh', not '{representation}'"
+        )
+    if locked:
+        raise DescriptionError(f"{source}: locked joints need representation='chain'")
+    return _dh_from_urdf(text, source, name=name, tip=tip, gravity=gravity, check=check)
+
+
+def _dh_from_urdf(
+    text: str | bytes,
+    source: str,
+    *,
+    name: str | None,
+    tip: str | None,
+    gravity,
+    check: bool,
 ) -> DHRobot:
     """A standard-DH :class:`DHRobot` from URDF text (see the module docstring).
 
@@ -308,10 +345,10 @@ def robot_from_urdf(
     ``tip``: the link whose origin is the end effector (default: the last link fixed to the
     last moving body, when that is unique, else the last moving body's own link).
     """
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as err:
-        raise DescriptionError(f"{source}: XML syntax error: {err}") from None
+    from ._urdf_tree import parse_tree
+
+    parse_tree(text, source)  # every check of the file (numbers, links, cycles) first
+    root = ET.fromstring(text)
     links, joints = _parse(root, source)
     children: dict[str, list[_Joint]] = {}
     for j in joints:
@@ -445,14 +482,18 @@ def robot_from_urdf(
     return robot
 
 
-def load_urdf(path: str | Path, **options) -> DHRobot:
-    """Read a URDF file (see :func:`robot_from_urdf` for ``options``)."""
+def load_urdf(path: str | Path, **options) -> ChainRobot | DHRobot:
+    """Read a URDF file (see :func:`robot_from_urdf` for ``options``).
+
+    The bytes go to the XML parser, which decodes them as the XML declaration says (UTF-8 by
+    default); a file in another encoding is refused with one line.
+    """
     path = Path(path)
     try:
-        text = path.read_text()
+        data = path.read_bytes()
     except OSError as err:
         raise DescriptionError(f"cannot read URDF file '{path}': {err.strerror}") from None
-    return robot_from_urdf(text, str(path), **options)
+    return robot_from_urdf(data, str(path), **options)
 
 
 # ---------------------------------------------------------------------------
