@@ -22,6 +22,10 @@ class DescriptionError(ArmctlError, ValueError):
     """A robot description is malformed or physically impossible."""
 
 
+class DescriptionWarning(UserWarning):
+    """Robot data that is accepted but unusual (e.g. published inertias no rigid body has)."""
+
+
 class UnknownNameError(ArmctlError, KeyError):
     """A robot, scenario, controller or key name that does not exist."""
 

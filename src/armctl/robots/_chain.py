@@ -71,6 +71,7 @@ class ChainRobot(AbstractRobot):
     gravity: Float[Array, "3"]
     joint_names: tuple[str, ...] = eqx.field(static=True, default=())
     link_names: tuple[str, ...] = eqx.field(static=True, default=())
+    tip_link: str = eqx.field(static=True, default="")
     summary: str = eqx.field(static=True, default="")
 
     def __check_init__(self):

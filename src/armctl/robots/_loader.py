@@ -22,6 +22,7 @@ any number may be a safe arithmetic expression such as ``"pi/2"``)::
 
 import math
 import tomllib
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -31,32 +32,16 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._safe_eval import number, numbers
-from ..errors import DescriptionError, InputError, did_you_mean
+from ..errors import DescriptionError, DescriptionWarning, InputError, did_you_mean
 from ._kinematics import dh_transform
 from ._robot import INERTIA_MODELS, DHRobot
+from ._schema import JOINT, TOP, names
 
-TOP_KEYS = (
-    "name",
-    "summary",
-    "convention",
-    "inertia_model",
-    "gravity",
-    "tool",
-    "tool_matrix",
-    "base_matrix",
-    "joint",
-)
-JOINT_KEYS = (
-    "name",
-    "dh",
-    "limits",
-    "limits_deg",
-    "torque_limit",
-    "mass",
-    "com",
-    "inertia",
-    "cuboid",
-)
+RIGID_TOLERANCE = 1e-9  # |R^T R - I| and |det R - 1| up to which a 4x4 is a rigid transform
+
+TOP_KEYS = names(TOP)
+JOINT_KEYS = names(JOINT)
+INERTIA_CHECKS = ("warn", "accept", "strict")
 REQUIRED_JOINT_KEYS = ("dh", "mass")
 
 
@@ -83,8 +68,13 @@ def inertia_tensor(value: Any, where: str) -> np.ndarray:
     return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
 
 
-def check_inertia(I: np.ndarray, where: str) -> None:
-    """Refuse a tensor that no rigid body has: not PSD or breaking the triangle inequality."""
+def check_inertia(I: np.ndarray, where: str, mode: str = "strict") -> None:
+    """Refuse a tensor that is not PSD; the triangle inequality per ``mode``.
+
+    ``mode``: ``"strict"`` refuses principal moments a, b, c with ``a + b < c``, ``"warn"``
+    accepts them with a :class:`~armctl.errors.DescriptionWarning` that gives the numbers,
+    ``"accept"`` takes them silently (published data that is known to be so).
+    """
     eig = np.linalg.eigvalsh(0.5 * (I + I.T))
     tol = 1e-12 * max(1.0, float(np.max(np.abs(eig))))
     if eig[0] < -tol:
@@ -93,11 +83,56 @@ def check_inertia(I: np.ndarray, where: str) -> None:
             f"(smallest principal moment {eig[0]:.3g} kg m^2)"
         )
     a, b, c = eig
-    if a + b < c - tol:
-        raise DescriptionError(
-            f"{where}: principal moments {a:.3g}, {b:.3g}, {c:.3g} break the triangle "
-            "inequality, so no rigid body has them"
+    if a + b < c - tol and mode != "accept":
+        message = (
+            f"{where}: principal moments {a:.3g}, {b:.3g}, {c:.3g} kg m^2 break the triangle "
+            f"inequality ({a:.3g} + {b:.3g} < {c:.3g}), so no rigid body has them"
         )
+        if mode == "strict":
+            raise DescriptionError(message + "; inertia_check = \"accept\" takes them as given")
+        warnings.warn(message, DescriptionWarning, stacklevel=3)
+
+
+def check_rigid(T: np.ndarray, where: str) -> None:
+    """Refuse a 4x4 that is not a rigid transform (rotation block orthonormal, det +1)."""
+    R = T[:3, :3]
+    err = float(np.max(np.abs(R.T @ R - np.eye(3))))
+    if (
+        not np.all(np.isfinite(T))
+        or err > RIGID_TOLERANCE
+        or abs(float(np.linalg.det(R)) - 1.0) > RIGID_TOLERANCE
+        or np.max(np.abs(T[3] - [0.0, 0.0, 0.0, 1.0])) > 0.0
+    ):
+        raise DescriptionError(
+            f"{where}: not a rigid transform (rotation block off orthonormal by {err:.3g}, "
+            f"det {float(np.linalg.det(R)):.6g}, last row {T[3].tolist()})"
+        )
+
+
+def _actuator(joint: dict, jw: str) -> tuple[float, float, float, float]:
+    """(armature kg m^2, viscous, coulomb, velocity limit) of a [[joint]] table."""
+    values = {}
+    for key, default in (
+        ("gear_ratio", 1.0),
+        ("rotor_inertia", 0.0),
+        ("armature", 0.0),
+        ("viscous", 0.0),
+        ("coulomb", 0.0),
+        ("velocity_limit", math.inf),
+    ):
+        v = number(joint[key], f"{jw}: {key}") if key in joint else default
+        if key != "gear_ratio" and not v >= 0:
+            raise DescriptionError(f"{jw}: {key} must be non-negative, got {v}")
+        values[key] = v
+    if "armature" in joint and ("rotor_inertia" in joint or "gear_ratio" in joint):
+        raise DescriptionError(f"{jw}: give 'armature' or 'rotor_inertia' and 'gear_ratio'")
+    armature = values["armature"] + values["rotor_inertia"] * values["gear_ratio"] ** 2
+    if not math.isfinite(armature):
+        raise DescriptionError(f"{jw}: rotor_inertia * gear_ratio^2 must be finite")
+    velocity = values["velocity_limit"]
+    if velocity == 0:
+        raise DescriptionError(f"{jw}: velocity_limit must be positive")
+    return armature, values["viscous"], values["coulomb"], velocity
 
 
 def cuboid_inertia(mass: float, size: list[float]) -> np.ndarray:
@@ -125,12 +160,19 @@ def robot_from_dict(data: dict, source: str = "<dict>") -> DHRobot:
             f"{where}: inertia_model must be one of {', '.join(INERTIA_MODELS)}, not "
             f"'{inertia_model}'{did_you_mean(str(inertia_model), INERTIA_MODELS)}"
         )
+    inertia_check = data.get("inertia_check", "warn")
+    if inertia_check not in INERTIA_CHECKS:
+        raise DescriptionError(
+            f"{where}: inertia_check must be one of {', '.join(INERTIA_CHECKS)}, not "
+            f"'{inertia_check}'{did_you_mean(str(inertia_check), INERTIA_CHECKS)}"
+        )
     joints = data.get("joint")
     if not isinstance(joints, list) or not joints:
         raise DescriptionError(f"{where}: needs at least one [[joint]] table")
     try:
         gravity = numbers(data.get("gravity", [0.0, 0.0, -9.81]), f"{where}: gravity", 3)
         dh, mass, com, inertia, cuboid, limits, tlim, names = [], [], [], [], [], [], [], []
+        actuators = []
         for i, joint in enumerate(joints):
             jw = f"{where}: joint {i + 1}"
             if not isinstance(joint, dict):
@@ -154,7 +196,7 @@ def robot_from_dict(data: dict, source: str = "<dict>") -> DHRobot:
                 I = inertia_tensor(joint["inertia"], f"{jw}: inertia")
             else:
                 I = cuboid_inertia(m, size)
-            check_inertia(I, f"{jw}: inertia")
+            check_inertia(I, f"{jw}: inertia", inertia_check)
             inertia.append(I)
             if "limits" in joint and "limits_deg" in joint:
                 raise DescriptionError(f"{jw}: give 'limits' or 'limits_deg', not both")
@@ -175,6 +217,7 @@ def robot_from_dict(data: dict, source: str = "<dict>") -> DHRobot:
             if t <= 0:
                 raise DescriptionError(f"{jw}: torque_limit must be positive, got {t}")
             tlim.append(t)
+            actuators.append(_actuator(joint, jw))
         if "tool" in data and "tool_matrix" in data:
             raise DescriptionError(f"{where}: give 'tool' or 'tool_matrix', not both")
         if "tool_matrix" in data:
@@ -197,6 +240,8 @@ def robot_from_dict(data: dict, source: str = "<dict>") -> DHRobot:
             if "base_matrix" in data
             else np.eye(4)
         )
+        check_rigid(tool, f"{where}: tool")
+        check_rigid(base, f"{where}: base_matrix")
     except InputError as err:
         raise DescriptionError(str(err)) from None
     robot = DHRobot(
@@ -215,9 +260,25 @@ def robot_from_dict(data: dict, source: str = "<dict>") -> DHRobot:
         inertia_model=inertia_model,
         joint_names=tuple(names),
         summary=str(data.get("summary", "")),
+        **_actuator_fields(actuators),
     )
     check_mass_matrix(robot)
     return robot
+
+
+def _actuator_fields(actuators: list) -> dict:
+    """The DHRobot actuator fields that a file states (None for those all at their default)."""
+    arm, visc, coul, vel = (np.array(col, dtype=float) for col in zip(*actuators))
+    out = {}
+    for key, v, default in (
+        ("armature", arm, 0.0),
+        ("viscous", visc, 0.0),
+        ("coulomb", coul, 0.0),
+        ("velocity_limits", vel, math.inf),
+    ):
+        if np.any(v != default):
+            out[key] = jnp.asarray(v)
+    return out
 
 
 @eqx.filter_jit
@@ -246,11 +307,19 @@ def load_robot_file(path: str | Path) -> DHRobot:
     """Read a robot description TOML file."""
     path = Path(path)
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except OSError as err:
         raise DescriptionError(f"cannot read robot file '{path}': {err.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise DescriptionError(
+            f"{path}: not UTF-8 text (byte {err.start}: 0x{raw[err.start]:02x}); TOML files are UTF-8"
+        ) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise DescriptionError(f"{path}: TOML syntax error: {err}") from None
+    except RecursionError:
+        raise DescriptionError(f"{path}: TOML nested too deeply") from None
     return robot_from_dict(data, str(path))

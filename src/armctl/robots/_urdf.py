@@ -522,12 +522,27 @@ def _fixed(root: ET.Element, name: str, parent: str, child: str, T: np.ndarray) 
     _set_origin(j, T)
 
 
-def robot_to_urdf(robot: DHRobot) -> str:
-    """URDF text of a DHRobot: link ``link_i`` is DH frame i (see the module docstring).
+def _actuator_fields(robot: DHRobot, i: int) -> dict[str, float]:
+    out = {}
+    for key in ("armature", "viscous", "coulomb", "velocity_limits"):
+        value = getattr(robot, key)
+        if value is not None:
+            out[key] = float(np.asarray(value)[i])
+    return out
 
-    The ``thesis`` inertia model is written as its tensors (:meth:`DHRobot.body_inertia`).
-    Gravity is not part of URDF and is not written.
+
+def robot_to_urdf(robot: DHRobot | ChainRobot) -> str:
+    """URDF text of a robot: for a DHRobot, link ``link_i`` is DH frame i (module docstring).
+
+    A :class:`ChainRobot` is written as it is held (:func:`armctl.robots._export.chain_to_urdf`).
+    The ``thesis`` inertia model is written as its tensors (:meth:`DHRobot.body_inertia`);
+    velocity limits, ``<dynamics damping friction>`` and the armature (armctl's ``<actuator>``
+    element) where the robot states them.  Gravity is not part of URDF and is not written.
     """
+    if isinstance(robot, ChainRobot):
+        from ._export import chain_to_urdf
+
+        return chain_to_urdf(robot)
     dh = np.asarray(robot.dh, dtype=float)
     mass = np.asarray(robot.mass, dtype=float)
     com = np.asarray(robot.com, dtype=float)
@@ -559,8 +574,19 @@ def robot_to_urdf(robot: DHRobot) -> str:
         ET.SubElement(joint, "axis", xyz="0 0 1")
         lim = {"lower": _num(limits[i, 0]), "upper": _num(limits[i, 1])}
         lim["effort"] = _num(effort[i]) if math.isfinite(effort[i]) else "0"
-        lim["velocity"] = "0"
+        act = _actuator_fields(robot, i)
+        vel = act.get("velocity_limits", math.inf)
+        lim["velocity"] = _num(vel) if math.isfinite(vel) else "0"
         ET.SubElement(joint, "limit", **lim)
+        if "viscous" in act or "coulomb" in act:
+            ET.SubElement(
+                joint,
+                "dynamics",
+                damping=_num(act.get("viscous", 0.0)),
+                friction=_num(act.get("coulomb", 0.0)),
+            )
+        if act.get("armature", 0.0) != 0.0:
+            ET.SubElement(joint, "actuator", gear_ratio="1", rotor_inertia=_num(act["armature"]))
         if robot.convention == "standard":
             ET.SubElement(root, "link", name=f"theta_{i + 1}")
             _fixed(
@@ -592,6 +618,6 @@ def robot_to_urdf(robot: DHRobot) -> str:
     return '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 
 
-def save_urdf(robot: DHRobot, path: str | Path) -> None:
+def save_urdf(robot: DHRobot | ChainRobot, path: str | Path) -> None:
     """Write :func:`robot_to_urdf` to a file."""
     Path(path).write_text(robot_to_urdf(robot))

@@ -170,6 +170,7 @@ def chain_from_tree(
         gravity=jnp.asarray(gravity, dtype=float),
         joint_names=tuple(j.name for j in chain),
         link_names=tuple(j.child for j in chain),
+        tip_link=tip,
         summary=f"imported from {Path(source).name}, tip '{tip}'",
     )
 
