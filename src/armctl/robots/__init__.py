@@ -1,10 +1,14 @@
 """Robot descriptions and everything derived from them.
 
 A robot is described once (:class:`DHRobot`: DH rows, tool, per-body inertial
-data, limits, gravity); forward kinematics, Jacobians, M(q), V(q), N(q) and
-C(q, qd) follow by autodiff.
+data, limits, gravity, actuators; or :class:`ChainRobot`: a URDF's joint
+origins and axes as written, revolute and prismatic joints); forward kinematics,
+Jacobians, M(q), V(q), N(q) and C(q, qd) follow by the recursive pass and autodiff.
 """
 
+from ._chain import ChainRobot as ChainRobot
+from ._convert import as_chain as as_chain
+from ._convert import chain_from_dh as chain_from_dh
 from ._dynamics import christoffel as christoffel
 from ._dynamics import coriolis_matrix as coriolis_matrix
 from ._dynamics import coriolis_vector as coriolis_vector
@@ -16,12 +20,20 @@ from ._dynamics import inverse_dynamics as inverse_dynamics
 from ._dynamics import jacobian as jacobian
 from ._dynamics import kinetic_energy as kinetic_energy
 from ._dynamics import mass_matrix_derivative as mass_matrix_derivative
+from ._dynamics import joint_friction as joint_friction
+from ._export import chain_to_mjcf as chain_to_mjcf
+from ._export import chain_to_urdf as chain_to_urdf
+from ._export import save_mjcf as save_mjcf
 from ._kinematics import chain_frames as chain_frames
 from ._kinematics import dh_transform as dh_transform
 from ._loader import load_robot_file as load_robot_file
 from ._loader import robot_from_dict as robot_from_dict
 from ._printed import PrintedPera3 as PrintedPera3
 from ._printed import appendix_e_psi as appendix_e_psi
+from ._reach import Reach as Reach
+from ._reach import check_reachable as check_reachable
+from ._reach import reach_radius as reach_radius
+from ._reach import require_reachable as require_reachable
 from ._registry import get_robot as get_robot
 from ._registry import robot_names as robot_names
 from ._robot import AbstractRobot as AbstractRobot

@@ -302,19 +302,34 @@ def robot_from_urdf(
     check: bool = True,
     locked: dict[str, float] | None = None,
     representation: str = "chain",
+    inertia_check: str = "warn",
 ) -> ChainRobot | DHRobot:
     """The robot of URDF text: exactly as written (``representation="chain"``, the default).
 
     ``"chain"``: a :class:`ChainRobot` with the file's joint origins and axes, revolute and
     prismatic joints, a chosen ``tip`` link and ``locked`` joints (see
     :mod:`armctl.robots._urdf_import`).  ``"dh"``: a standard-DH :class:`DHRobot` built by the
-    construction of this module's docstring (serial revolute arms only).
+    construction of this module's docstring (serial revolute arms only).  ``inertia_check``:
+    ``"warn"``, ``"accept"`` or ``"strict"`` for tensors breaking the triangle inequality.
     """
+    from ._loader import INERTIA_CHECKS
+
+    if inertia_check not in INERTIA_CHECKS:
+        raise DescriptionError(
+            f"{source}: inertia_check must be one of {', '.join(INERTIA_CHECKS)}, not "
+            f"'{inertia_check}'"
+        )
     if representation == "chain":
         from ._urdf_import import chain_from_urdf
 
         robot = chain_from_urdf(
-            text, source, name=name, tip=tip, locked=locked, gravity=gravity
+            text,
+            source,
+            name=name,
+            tip=tip,
+            locked=locked,
+            gravity=gravity,
+            inertia_check=inertia_check,
         )
         if check:
             check_mass_matrix(robot)
@@ -325,7 +340,9 @@ def robot_from_urdf(
         )
     if locked:
         raise DescriptionError(f"{source}: locked joints need representation='chain'")
-    return _dh_from_urdf(text, source, name=name, tip=tip, gravity=gravity, check=check)
+    return _dh_from_urdf(
+        text, source, name=name, tip=tip, gravity=gravity, check=check, mode=inertia_check
+    )
 
 
 def _dh_from_urdf(
@@ -336,6 +353,7 @@ def _dh_from_urdf(
     tip: str | None,
     gravity,
     check: bool,
+    mode: str = "warn",
 ) -> DHRobot:
     """A standard-DH :class:`DHRobot` from URDF text (see the module docstring).
 
@@ -442,7 +460,7 @@ def _dh_from_urdf(
         for link in body_links[i + 1]:
             part = _link_inertial(links[link], f"{source}: link '{link}'")
             total = total + part.moved(_inv(frames[i + 1]) @ world[link])
-        check_inertia(total.inertia, f"{source}: body {i + 1}")
+        check_inertia(total.inertia, f"{source}: body {i + 1}", mode)
         mass.append(total.mass)
         com.append(total.com)
         inertia.append(0.5 * (total.inertia + total.inertia.T))

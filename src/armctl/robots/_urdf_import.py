@@ -95,8 +95,13 @@ def chain_from_tree(
     tip: str | None = None,
     locked: dict[str, float] | None = None,
     gravity=(0.0, 0.0, -9.81),
+    inertia_check: str = "warn",
 ) -> ChainRobot:
-    """The :class:`ChainRobot` of a checked tree (see the module docstring)."""
+    """The :class:`ChainRobot` of a checked tree (see the module docstring).
+
+    ``inertia_check``: what a body whose principal moments break the triangle inequality gets,
+    ``"warn"``, ``"accept"`` or ``"strict"`` (:func:`armctl.robots._loader.check_inertia`).
+    """
     locked = dict(locked or {})
     for key, value in locked.items():
         if key not in tree.joints:
@@ -142,6 +147,10 @@ def chain_from_tree(
     parts = [Inertial() for _ in range(n + 1)]
     for link, b in body.items():
         parts[b] = parts[b] + tree.links[link].moved(pose[link])
+    from ._loader import check_inertia
+
+    for i, part in enumerate(parts[1:]):
+        check_inertia(part.inertia, f"{source}: body {i + 1} ('{chain[i].child}')", inertia_check)
     mass = np.array([p.mass for p in parts[1:]])
     com = np.array([p.com for p in parts[1:]])
     inertia = np.array([0.5 * (p.inertia + p.inertia.T) for p in parts[1:]])
