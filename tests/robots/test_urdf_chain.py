@@ -77,7 +77,8 @@ PRISMATIC_URDF = """<?xml version="1.0"?>
 
 def pinocchio_values(pin, text, robot, Q, Qd, tip):
     model = pin.buildModelFromXML(text)
-    model.armature[:] = np.asarray(robot.armature)
+    if getattr(robot, "armature", None) is not None:
+        model.armature[:] = np.asarray(robot.armature)
     data = model.createData()
     fid = model.getFrameId(tip)
     out = []
