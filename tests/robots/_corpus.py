@@ -25,7 +25,11 @@ CORPUS = [
     ("so_arm_description/urdf/so100.urdf", None, "SO-100 low-cost arm (5 DoF + jaw)"),
     ("so_arm_description/urdf/so101.urdf", None, "SO-101 low-cost arm (5 DoF + jaw)"),
     ("talos_data/robots/talos_left_arm.urdf", None, "TALOS humanoid's left arm"),
-    ("tiago_description/robots/tiago_no_hand.urdf", "arm_tool_link", "TIAGo: prismatic torso + arm"),
+    (
+        "tiago_description/robots/tiago_no_hand.urdf",
+        "arm_tool_link",
+        "TIAGo: prismatic torso + arm",
+    ),
     ("baxter_description/urdf/baxter.urdf", "left_gripper", "Baxter's left arm, the rest locked"),
     ("double_pendulum_description/urdf/double_pendulum.urdf", None, "double pendulum"),
     ("finger_edu_description/robots/finger_edu.urdf", None, "TriFinger's single finger"),

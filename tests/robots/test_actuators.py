@@ -125,7 +125,12 @@ def test_actuator_keys_reach_the_robot():
     }
     robot = robot_from_dict(data)
     assert float(robot.armature[0]) == pytest.approx(2e-5 * 2500)
-    base = robot_from_dict({**data, "joint": [{k: v for k, v in data["joint"][0].items() if k in ("dh", "mass", "cuboid")}]})
+    base = robot_from_dict(
+        {
+            **data,
+            "joint": [{k: v for k, v in data["joint"][0].items() if k in ("dh", "mass", "cuboid")}],
+        }
+    )
     assert base.armature is None
     q = jnp.zeros(1)
     assert float(robot.mass_matrix(q)[0, 0] - base.mass_matrix(q)[0, 0]) == pytest.approx(0.05)

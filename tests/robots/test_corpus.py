@@ -6,7 +6,6 @@ their other joints locked at 0 by both.
 """
 
 import pytest
-
 from _corpus import CORPUS, compare, package_root
 
 #: relative agreement with Pinocchio required of every quantity of every corpus arm

@@ -4,12 +4,19 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-
 from _corpus import package_root
+from test_urdf_chain import PRISMATIC_URDF, armctl_values, assert_close, pinocchio_values, states
+
 from _dynamics_helpers import max_abs
 from armctl.errors import DescriptionError
-from armctl.robots import as_chain, chain_to_mjcf, chain_to_urdf, get_robot, load_urdf, robot_from_urdf
-from test_urdf_chain import PRISMATIC_URDF, armctl_values, assert_close, pinocchio_values, states
+from armctl.robots import (
+    as_chain,
+    chain_to_mjcf,
+    chain_to_urdf,
+    get_robot,
+    load_urdf,
+    robot_from_urdf,
+)
 
 #: agreement of the exported files' models with armctl's, relative to the largest entry
 TOL = 1e-12
@@ -71,8 +78,17 @@ def test_urdf_export_matches_pinocchio_and_reimports(key):
     back = robot_from_urdf(text, f"{key}.urdf", tip="tool", check=False, inertia_check="accept")
     assert_close(armctl_values(back, Q, Qd), ours, TOL)
     chain = as_chain(robot)
-    for field in ("joint_limits", "torque_limits", "velocity_limits", "armature", "viscous", "coulomb"):
-        assert np.array_equal(np.asarray(getattr(back, field)), np.asarray(getattr(chain, field))), field
+    for field in (
+        "joint_limits",
+        "torque_limits",
+        "velocity_limits",
+        "armature",
+        "viscous",
+        "coulomb",
+    ):
+        assert np.array_equal(
+            np.asarray(getattr(back, field)), np.asarray(getattr(chain, field))
+        ), field
 
 
 def test_mjcf_refuses_what_mujoco_refuses():
@@ -84,6 +100,10 @@ def test_dh_and_chain_forms_agree():
     robot = get_robot("wam7")
     chain = as_chain(robot)
     q = jnp.linspace(-1, 1, 7)
-    for f in (lambda r: r.mass_matrix(q), lambda r: r.tool_frame(q), lambda r: jax.grad(r.potential_energy)(q)):
+    for f in (
+        lambda r: r.mass_matrix(q),
+        lambda r: r.tool_frame(q),
+        lambda r: jax.grad(r.potential_energy)(q),
+    ):
         a, b = f(robot), f(chain)
         assert max_abs(a - b) < TOL * max(1.0, max_abs(b))

@@ -3,10 +3,10 @@
 import time
 
 import pytest
+from test_urdf_chain import PRISMATIC_URDF
 
 from armctl.errors import DescriptionError
 from armctl.robots import load_robot_file, load_urdf, robot_from_dict
-from test_urdf_chain import PRISMATIC_URDF
 
 #: every refusal here must come well within this (no hang, no runaway loop), s
 FAST = 5.0
@@ -32,22 +32,34 @@ URDF_CASES = {
         "closed loop",
     ),
     "cycle of fixed joints": (
-        ("</robot>", '<link name="x"/><link name="y"/><joint name="f1" type="fixed"><parent link="x"/>'
-         '<child link="y"/></joint><joint name="f2" type="fixed"><parent link="y"/>'
-         '<child link="x"/></joint></robot>'),
+        (
+            "</robot>",
+            '<link name="x"/><link name="y"/><joint name="f1" type="fixed"><parent link="x"/>'
+            '<child link="y"/></joint><joint name="f2" type="fixed"><parent link="y"/>'
+            '<child link="x"/></joint></robot>',
+        ),
         "not connected to the root",
     ),
     "cycle of moving joints": (
-        ("</robot>", '<link name="x"/><joint name="m1" type="revolute"><parent link="x"/>'
-         '<child link="x"/><limit lower="-1" upper="1"/></joint></robot>'),
+        (
+            "</robot>",
+            '<link name="x"/><joint name="m1" type="revolute"><parent link="x"/>'
+            '<child link="x"/><limit lower="-1" upper="1"/></joint></robot>',
+        ),
         "not connected to the root",
     ),
     "floating joint": (('type="prismatic"', 'type="floating"'), "is not one of"),
     "mimic of an undeclared joint": (
-        ('<limit effort="20" velocity="3"/>', '<limit effort="20" velocity="3"/><mimic joint="nope"/>'),
+        (
+            '<limit effort="20" velocity="3"/>',
+            '<limit effort="20" velocity="3"/><mimic joint="nope"/>',
+        ),
         "not declared",
     ),
-    "200 joints": (("</robot>", CHAIN.replace('parent link="l0"', 'parent link="tip"') + "</robot>"), "more than 64"),
+    "200 joints": (
+        ("</robot>", CHAIN.replace('parent link="l0"', 'parent link="tip"') + "</robot>"),
+        "more than 64",
+    ),
     "negative damping": (('damping="20"', 'damping="-1"'), "damping must be non-negative"),
     "not a URDF": (("<robot", "<rbt"), "XML syntax error|not a URDF"),
 }
@@ -85,7 +97,12 @@ PROJECTIVE = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0.5, 1]]
 
 @pytest.mark.parametrize(
     ("key", "matrix"),
-    [("tool_matrix", SHEAR), ("tool_matrix", SCALED), ("base_matrix", MIRROR), ("base_matrix", PROJECTIVE)],
+    [
+        ("tool_matrix", SHEAR),
+        ("tool_matrix", SCALED),
+        ("base_matrix", MIRROR),
+        ("base_matrix", PROJECTIVE),
+    ],
 )
 def test_tool_and_base_must_be_rigid(key, matrix):
     with pytest.raises(DescriptionError, match="not a rigid transform"):

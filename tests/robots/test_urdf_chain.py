@@ -7,8 +7,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-
 from _corpus import package_root, pinocchio_q
+
 from _dynamics_helpers import fast_jit, max_abs
 from armctl.errors import DescriptionError
 from armctl.robots import (
@@ -20,12 +20,12 @@ from armctl.robots import (
     jacobian,
 )
 from armctl.robots._dynamics import (
-    kinetic_energy_gradient,
     _coriolis_vector_autodiff,
     _gravity_torque_autodiff,
     _inverse_dynamics_autodiff,
     _jacobian_autodiff,
     _kinetic_energy_gradient_autodiff,
+    kinetic_energy_gradient,
 )
 from armctl.robots._urdf import robot_from_urdf, robot_to_urdf
 
@@ -185,7 +185,9 @@ def test_prismatic_chain_matches_pinocchio_and_its_own_definitions():
     assert float(robot.armature[1]) == pytest.approx(1e-5 * 100**2)
     # Pinocchio normalises the axis too; it reads the file as written
     Q, Qd = states(3, seed=2)
-    assert_close(armctl_values(robot, Q, Qd), pinocchio_values(pin, PRISMATIC_URDF, robot, Q, Qd, "tip"))
+    assert_close(
+        armctl_values(robot, Q, Qd), pinocchio_values(pin, PRISMATIC_URDF, robot, Q, Qd, "tip")
+    )
     # the recursive kernels against autodiff of M(q) and V(q)
     q, qd, qdd = (jnp.asarray(x) for x in (Q[0], Qd[0], Qd[1]))
     pairs = [

@@ -18,9 +18,9 @@ from ._dynamics import forward_dynamics as forward_dynamics
 from ._dynamics import gravity_torque as gravity_torque
 from ._dynamics import inverse_dynamics as inverse_dynamics
 from ._dynamics import jacobian as jacobian
+from ._dynamics import joint_friction as joint_friction
 from ._dynamics import kinetic_energy as kinetic_energy
 from ._dynamics import mass_matrix_derivative as mass_matrix_derivative
-from ._dynamics import joint_friction as joint_friction
 from ._export import chain_to_mjcf as chain_to_mjcf
 from ._export import chain_to_urdf as chain_to_urdf
 from ._export import save_mjcf as save_mjcf

@@ -26,8 +26,8 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .. import _linalg
-from ._kinematics import _compose_arrays, chain_arrays
 from ._chain import ChainRobot
+from ._kinematics import _compose_arrays, chain_arrays
 from ._robot import AbstractRobot, DHRobot
 
 # ---------------------------------------------------------------------------

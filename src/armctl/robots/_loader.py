@@ -89,7 +89,7 @@ def check_inertia(I: np.ndarray, where: str, mode: str = "strict") -> None:
             f"inequality ({a:.3g} + {b:.3g} < {c:.3g}), so no rigid body has them"
         )
         if mode == "strict":
-            raise DescriptionError(message + "; inertia_check = \"accept\" takes them as given")
+            raise DescriptionError(message + '; inertia_check = "accept" takes them as given')
         warnings.warn(message, DescriptionWarning, stacklevel=3)
 
 

@@ -20,7 +20,12 @@ class Key(NamedTuple):
 TOP = (
     Key("name", "text", "the file's stem", "the robot's name"),
     Key("summary", "text", '""', "one line shown by `armctl robots`"),
-    Key("convention", "text", '"modified"', 'DH convention of the rows: "modified" (Craig) or "standard"'),
+    Key(
+        "convention",
+        "text",
+        '"modified"',
+        'DH convention of the rows: "modified" (Craig) or "standard"',
+    ),
     Key(
         "inertia_model",
         "text",
@@ -56,7 +61,12 @@ JOINT = (
         "from `cuboid`",
         "about the CoM, frame axes: [ixx, iyy, izz, ixy, ixz, iyz] or a 3x3 list",
     ),
-    Key("cuboid", "m", "[0, 0, 0]", "box sizes (x, y, z); the inertia of a uniform box if no `inertia`"),
+    Key(
+        "cuboid",
+        "m",
+        "[0, 0, 0]",
+        "box sizes (x, y, z); the inertia of a uniform box if no `inertia`",
+    ),
     Key("gear_ratio", "1", "1", "motor turns per joint turn, G (its sign is ignored)"),
     Key("rotor_inertia", "kg m^2", "0", "motor rotor inertia J_m; adds J_m G^2 to M's diagonal"),
     Key("armature", "kg m^2", "0", "reflected inertia J_m G^2 directly (instead of the two above)"),
@@ -66,7 +76,9 @@ JOINT = (
 
 URDF = (
     Key("<joint type>", "text", "", "revolute, continuous (unbounded), prismatic or fixed"),
-    Key("<origin xyz rpy>", "m, rad", "0 0 0", "the joint frame in the parent link, kept as written"),
+    Key(
+        "<origin xyz rpy>", "m, rad", "0 0 0", "the joint frame in the parent link, kept as written"
+    ),
     Key(
         "<axis xyz>",
         "1",
@@ -102,7 +114,9 @@ IMPORT_OPTIONS = (
     Key("tip", "link name", "the one leaf", "the end effector; the chain is root to tip"),
     Key("locked", "{joint: rad or m}", "{} (0)", "joints held fixed; every joint off the chain is"),
     Key("gravity", "m/s^2", "[0, 0, -9.81]", "not part of URDF"),
-    Key("representation", "text", '"chain"', '"chain" (as written) or "dh" (rebuilt as standard DH)'),
+    Key(
+        "representation", "text", '"chain"', '"chain" (as written) or "dh" (rebuilt as standard DH)'
+    ),
 )
 
 

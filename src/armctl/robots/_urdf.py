@@ -38,8 +38,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import DescriptionError
-from ._loader import check_inertia, check_mass_matrix
 from ._chain import ChainRobot
+from ._loader import check_inertia, check_mass_matrix
 from ._robot import DHRobot
 
 _TOL = 1e-9

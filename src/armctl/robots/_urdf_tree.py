@@ -151,7 +151,10 @@ def _inertial(link: ET.Element, where: str) -> Inertial:
     if mass < 0:
         raise DescriptionError(f"{where}: mass must be non-negative, got {mass} kg")
     ie = el.find("inertia")
-    v = {k: _number(ie, k, f"{where}: inertia", 0.0) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+    v = {
+        k: _number(ie, k, f"{where}: inertia", 0.0)
+        for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+    }
     I = np.array(
         [
             [v["ixx"], v["ixy"], v["ixz"]],
@@ -165,7 +168,9 @@ def _inertial(link: ET.Element, where: str) -> Inertial:
 
 def _axis(el: ET.Element, where: str) -> np.ndarray:
     axis_el = el.find("axis")
-    axis = np.array(numbers(axis_el.get("xyz") if axis_el is not None else None, 3, f"{where}: axis", "1 0 0"))
+    axis = np.array(
+        numbers(axis_el.get("xyz") if axis_el is not None else None, 3, f"{where}: axis", "1 0 0")
+    )
     norm = float(np.linalg.norm(axis))
     if abs(norm - 1.0) > AXIS_TOLERANCE:
         raise DescriptionError(
