@@ -97,8 +97,8 @@ BAD_FILES = {
         ),
         "not positive semi-definite",
     ),
-    "triangle inequality": (
-        GOOD_ROBOT.replace(
+    "triangle inequality (strict)": (
+        GOOD_ROBOT.replace('name = "tiny"', 'name = "tiny"\ninertia_check = "strict"').replace(
             "inertia = [0.01, 0.01, 0.01, 0, 0, 0]\n[[joint]]",
             "inertia = [0.001, 0.001, 0.01, 0, 0, 0]\n[[joint]]",
         ),

@@ -23,3 +23,43 @@ def test_corpus_arm_matches_pinocchio(file, tip, what):
     assert robot.n >= 2
     bad = {k: v for k, v in worst.items() if not v < CORPUS_RTOL}
     assert not bad, f"{what}: {bad}"
+
+
+#: storage-function increase allowed between samples of an RK4 run at 5 ms, J
+TOL_STORAGE_INCREASE = 1e-9
+PBC_ARMS = [
+    ("panda_description/urdf/panda.urdf", "panda_hand"),
+    ("ur_description/urdf/ur5_robot.urdf", "tool0"),
+    ("tiago_description/robots/tiago_no_hand.urdf", "arm_tool_link"),
+]
+
+
+@pytest.mark.long
+@pytest.mark.parametrize(("file", "tip"), PBC_ARMS, ids=["panda", "ur5", "tiago"])
+def test_corpus_arm_runs_saturated_pbc(file, tip):
+    """Saturated PBC for 2 s to a set point 0.2 rad (m) from mid-range: the storage decreases."""
+    import jax.numpy as jnp
+    import numpy as np
+
+    from armctl.control import SaturatedPBC
+    from armctl.references import SetPoint
+    from armctl.robots import joint_friction, load_urdf
+    from armctl.sim import Plant, simulate
+
+    root = package_root()
+    if root is None:
+        pytest.skip("example-robot-data is not installed")
+    robot = load_urdf(root / file, tip=tip, check=False)
+    lo, hi = np.asarray(robot.joint_limits).T
+    q0 = np.where(np.isfinite(lo + hi), 0.5 * (lo + hi), 0.0)
+    viscous, coulomb = joint_friction(robot)
+    plant = Plant(robot, viscous=viscous, coulomb=coulomb, saturate=True)
+    n = robot.n
+    ctrl = SaturatedPBC(
+        robot=robot, alpha=np.full(n, 2.0), beta=np.full(n, 20.0), Kc=np.eye(n), Rc=0.5 * np.eye(n)
+    )
+    ref = SetPoint(jnp.asarray(q0 + np.minimum(0.2, 0.25 * (hi - lo))))
+    run = simulate(plant, ctrl, ref, jnp.asarray(q0), t1=2.0, dt=0.005, solver="rk4")
+    L = np.asarray(run.lyapunov)
+    assert np.isnan(float(run.diverged_at))
+    assert np.max(np.diff(L)) <= TOL_STORAGE_INCREASE and L[-1] < L[0]

@@ -162,6 +162,7 @@ def _solve_each(robot, seeds, targets, axis_targets, axis_local, settings):
 
 def _seeds(robot: AbstractRobot, q0) -> jnp.ndarray:
     lo, hi = np.asarray(robot.joint_limits, dtype=float).T
+    lo, hi = np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
     mid = 0.5 * (lo + hi)
     rng = np.random.default_rng(0)
     rand = lo + (hi - lo) * rng.uniform(0.1, 0.9, size=(6, robot.n))
@@ -209,6 +210,7 @@ def solve_ik(
     if not np.all(np.isfinite(x)):
         raise InputError("inverse kinematics: targets contain NaN or Inf")
     lo, hi = np.asarray(robot.joint_limits, dtype=float).T
+    lo, hi = np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
     q0 = 0.5 * (lo + hi) if q0 is None else np.asarray(q0, dtype=float)
     if q0.shape != (robot.n,):
         raise InputError(f"inverse kinematics: q0 must have {robot.n} entries, got {q0.shape}")

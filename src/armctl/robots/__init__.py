@@ -6,6 +6,7 @@ origins and axes as written, revolute and prismatic joints); forward kinematics,
 Jacobians, M(q), V(q), N(q) and C(q, qd) follow by the recursive pass and autodiff.
 """
 
+from ._actuators import joint_friction as joint_friction
 from ._chain import ChainRobot as ChainRobot
 from ._convert import as_chain as as_chain
 from ._convert import chain_from_dh as chain_from_dh
@@ -18,7 +19,6 @@ from ._dynamics import forward_dynamics as forward_dynamics
 from ._dynamics import gravity_torque as gravity_torque
 from ._dynamics import inverse_dynamics as inverse_dynamics
 from ._dynamics import jacobian as jacobian
-from ._dynamics import joint_friction as joint_friction
 from ._dynamics import kinetic_energy as kinetic_energy
 from ._dynamics import mass_matrix_derivative as mass_matrix_derivative
 from ._export import chain_to_mjcf as chain_to_mjcf

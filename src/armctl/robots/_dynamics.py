@@ -402,15 +402,3 @@ def inertial_torque(robot: AbstractRobot, q, qd, qdd) -> Float[Array, " n"]:
         qd, qdd = jnp.asarray(qd, dtype=float), jnp.asarray(qdd, dtype=float)
         return _rnea(_Chain(robot, q), qd, qdd, False, True, True)
     return robot.mass_matrix(q) @ qdd + _coriolis_vector_autodiff(robot, q, qd)
-
-
-def joint_friction(robot: AbstractRobot) -> tuple[Float[Array, " n"], Float[Array, " n"]]:
-    """The robot's joint friction ``(viscous, coulomb)`` (N m s/rad, N m; zeros if unstated).
-
-    For the plant: ``Plant(robot, viscous=..., coulomb=...)`` makes ``<dynamics damping
-    friction>`` of a URDF, or ``viscous``/``coulomb`` of a robot file, the simulated friction.
-    """
-    zero = jnp.zeros(robot.n)
-    viscous = getattr(robot, "viscous", None)
-    coulomb = getattr(robot, "coulomb", None)
-    return (zero if viscous is None else viscous), (zero if coulomb is None else coulomb)
