@@ -77,3 +77,32 @@ def test_reach_bound_refuses_a_far_target_and_keeps_reachable_ones():
     assert not r.ok and r.index == 3 and r.margin == pytest.approx(-0.25)
     with pytest.raises(InputError, match=r"point 3 .* beyond its reach of .* by 0\.25 m"):
         require_reachable(robot, np.vstack([tips[:3], far]))
+
+
+#: agreement of the pH forms of the prismatic arm, relative to the largest entry
+TOL_PH = 1e-10
+
+
+def test_port_hamiltonian_form_of_a_prismatic_arm():
+    """Canonical (2.15) and PLvCC (2.21) dynamics of a slide + two revolute joints agree, and
+    -dH/dq by the recursive pass is the autodiff gradient of H."""
+    import jax
+
+    from armctl import hamiltonian as ham
+
+    robot = robot_from_urdf(PRISMATIC_URDF, "slide.urdf", check=False)
+    rng = np.random.default_rng(5)
+    q, qd, u = (jnp.asarray(rng.normal(size=3) * 0.5) for _ in range(3))
+
+    def both(q, qd, u):
+        p = ham.momentum(robot, q, qd)
+        qdot, pdot = ham.canonical_dynamics(robot, q, p, u)
+        minus_dH = -jax.grad(lambda q_: ham.hamiltonian(robot, q_, p))(q) + u
+        Psi, dPsi = jax.jvp(lambda q_: ham.psi(robot, q_), (q,), (qdot,))
+        P = Psi.T @ p
+        qdot_plvcc, Pdot = ham.plvcc_dynamics(robot, q, P, u)
+        return qdot, qdot_plvcc, pdot, minus_dH, dPsi.T @ p + Psi.T @ pdot, Pdot
+
+    qdot, qdot_plvcc, pdot, minus_dH, Pdot_chain, Pdot = jax.jit(both)(q, qd, u)
+    for a, b in ((qdot, qdot_plvcc), (pdot, minus_dH), (Pdot_chain, Pdot)):
+        assert float(jnp.max(jnp.abs(a - b))) < TOL_PH * float(jnp.max(jnp.abs(b)))
