@@ -5,7 +5,12 @@ its message on one line and exits with a non-zero status, never a traceback.
 """
 
 import difflib
-from collections.abc import Iterable
+import functools
+from collections.abc import Callable, Iterable
+from typing import ParamSpec, TypeVar
+
+_P = ParamSpec("_P")
+_R = TypeVar("_R")
 
 
 class ArmctlError(Exception):
@@ -51,6 +56,27 @@ class SimulationDiverged(ArmctlError, RuntimeError):
     def __init__(self, message: str, partial=None):
         super().__init__(message)
         self.partial = partial
+
+
+def one_line(text: str) -> str:
+    """``text`` with control characters (newlines, escape codes) written as escapes."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def one_line_errors(f: Callable[_P, _R]) -> Callable[_P, _R]:
+    """``f`` with the message of any :class:`DescriptionError` it raises put on one line."""
+
+    @functools.wraps(f)
+    def wrapper(*args: _P.args, **kwargs: _P.kwargs) -> _R:
+        try:
+            return f(*args, **kwargs)
+        except DescriptionError as err:
+            text = str(err)
+            if one_line(text) == text:
+                raise
+            raise DescriptionError(one_line(text)) from None
+
+    return wrapper
 
 
 def did_you_mean(name: str, choices: Iterable[str]) -> str:

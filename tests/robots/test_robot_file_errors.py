@@ -121,3 +121,19 @@ def test_robot_toml_nested_too_deeply(tmp_path):
     path.write_text("x = " + "[" * 100_000 + "]" * 100_000 + "\n")
     with pytest.raises(DescriptionError):
         load_robot_file(path)
+
+
+def test_control_characters_in_names_and_values_stay_on_one_line():
+    with pytest.raises(DescriptionError) as err:
+        robot_from_dict({**GOOD, "joint": [{**GOOD["joint"][0], "mass": "1\n\x1b[31m2"}]})
+    assert "\n" not in str(err.value) and "\x1b" not in str(err.value)
+    text = PRISMATIC_URDF.replace('<parent link="upper"/>', '<parent link="gh&#10;ost&#27;"/>')
+    with pytest.raises(DescriptionError) as err:
+        load_urdf_text(text)
+    assert "\n" not in str(err.value) and "\x1b" not in str(err.value)
+
+
+def load_urdf_text(text):
+    from armctl.robots import robot_from_urdf
+
+    return robot_from_urdf(text, "x.urdf", check=False)

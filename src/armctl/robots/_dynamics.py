@@ -1,11 +1,11 @@
-"""Quantities derived from any :class:`AbstractRobot`: recursive for DH robots, autodiff otherwise.
+"""Quantities derived from any :class:`AbstractRobot`: recursive for serial chains, else autodiff.
 
 Euler-Lagrange view (001 section 2.1.2): ``M(q) qdd + C(q, qd) qd + N(q) = tau``
 with ``N = dV/dq`` and C from the Christoffel symbols of M.
 
-For a :class:`DHRobot` (either inertia model: the ``thesis`` model of 000 eq 2.30 is the
-rigid-body model with the inertia tensor ``diag(0, 0, I_zz)`` of eq 2.29, which is how
-:meth:`DHRobot.body_inertia` states it and :meth:`DHRobot.mass_matrix` uses it) the
+For a :class:`DHRobot` or a :class:`ChainRobot` (for a DH robot either inertia model: the
+``thesis`` model of 000 eq 2.30 is the rigid-body model with the inertia tensor
+``diag(0, 0, I_zz)`` of eq 2.29, which is how :meth:`DHRobot.body_inertia` states it and :meth:`DHRobot.mass_matrix` uses it) the
 torques ``C qd``, ``N``, ``M qdd + C qd (+ N)``, the derivative ``dT/dq`` of the kinetic
 energy at fixed qd and the Jacobians come from one forward pass over the joints in explicit
 3-vector arithmetic (the recursive Newton-Euler algorithm, RNEA, in world-frame spatial
@@ -16,7 +16,9 @@ check the recursive forms.  The Christoffel symbols and C(q, qd) itself are alwa
 autodiff of M(q): they are the definition.
 
 Notation of the recursion (all in world coordinates, about the world origin): joint j has unit
-axis z_j through the point o_j and the twist ``S_j = (z_j, o_j x z_j)``; body b moves with the
+axis z_j through the point o_j and the twist ``S_j = (z_j, o_j x z_j)`` (revolute) or
+``(0, z_j)`` (prismatic); a reflected rotor inertia (armature) adds ``armature_j qdd_j`` to
+``tau_j``, as it adds to M's diagonal; body b moves with the
 twist ``V_b = (omega_b, nu_b) = sum_{j<=b} S_j qd_j`` (nu_b: the velocity of the body point at
 the origin) and the spatial acceleration ``A_b = sum_{j<=b} S_j qdd_j + V_j x S_j qd_j``.
 """

@@ -32,7 +32,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._safe_eval import number, numbers
-from ..errors import DescriptionError, DescriptionWarning, InputError, did_you_mean
+from ..errors import DescriptionError, DescriptionWarning, InputError, did_you_mean, one_line_errors
 from ._kinematics import dh_transform
 from ._robot import INERTIA_MODELS, DHRobot
 from ._schema import JOINT, TOP, names
@@ -75,6 +75,8 @@ def check_inertia(I: np.ndarray, where: str, mode: str = "strict") -> None:
     accepts them with a :class:`~armctl.errors.DescriptionWarning` that gives the numbers,
     ``"accept"`` takes them silently (published data that is known to be so).
     """
+    if not np.all(np.isfinite(I)):
+        raise DescriptionError(f"{where}: inertia tensor is not finite (values too large)")
     eig = np.linalg.eigvalsh(0.5 * (I + I.T))
     tol = 1e-12 * max(1.0, float(np.max(np.abs(eig))))
     if eig[0] < -tol:
@@ -141,8 +143,9 @@ def cuboid_inertia(mass: float, size: list[float]) -> np.ndarray:
     return mass / 12.0 * np.diag([y * y + z * z, x * x + z * z, x * x + y * y])
 
 
+@one_line_errors
 def robot_from_dict(data: dict, source: str = "<dict>") -> DHRobot:
-    """Build and validate a :class:`DHRobot` from a parsed description."""
+    """Build and validate a :class:`DHRobot` from a parsed description (errors on one line)."""
     if not isinstance(data, dict):
         raise DescriptionError(f"{source}: a robot description must be a table")
     _check_keys(data, TOP_KEYS, source)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import DescriptionError
+from ..errors import DescriptionError, one_line_errors
 from ._chain import ChainRobot
 from ._loader import check_mass_matrix
 from ._robot import DHRobot
@@ -26,6 +26,7 @@ from ._urdf_dh import matrix_rpy as matrix_rpy
 from ._urdf_dh import rpy_matrix as rpy_matrix
 
 
+@one_line_errors
 def robot_from_urdf(
     text: str | bytes,
     source: str = "<urdf>",

@@ -26,6 +26,7 @@ from ..errors import DescriptionError
 
 AXIS_TOLERANCE = 1e-3  # | |axis| - 1 | up to which an axis is normalised (CAD rounding)
 MAX_LINKS = 10_000  # a URDF with more links is refused before anything is built
+MAX_MAGNITUDE = 1e12  # lengths (m), masses (kg) and inertias (kg m^2) beyond this are refused
 JOINT_KINDS = ("revolute", "continuous", "prismatic", "fixed")
 
 
@@ -49,8 +50,14 @@ def homog(R: np.ndarray, p) -> np.ndarray:
     return T
 
 
-def numbers(text: str | None, count: int, where: str, default: str | None) -> list[float]:
-    """``count`` finite numbers from a space-separated attribute (``default`` if absent)."""
+def numbers(
+    text: str | None, count: int, where: str, default: str | None, bound: float = math.inf
+) -> list[float]:
+    """``count`` finite numbers from a space-separated attribute (``default`` if absent).
+
+    ``bound``: the largest magnitude accepted (geometry and inertia: :data:`MAX_MAGNITUDE`, so
+    that nothing overflows when bodies are combined).
+    """
     if text is None:
         if default is None:
             raise DescriptionError(f"{where}: missing")
@@ -63,21 +70,25 @@ def numbers(text: str | None, count: int, where: str, default: str | None) -> li
         raise DescriptionError(f"{where}: expected {count} numbers, got '{text[:40]}'")
     if not all(math.isfinite(v) for v in values):
         raise DescriptionError(f"{where}: numbers must be finite, got '{text[:40]}'")
+    if any(abs(v) > bound for v in values):
+        raise DescriptionError(f"{where}: numbers beyond {bound:g} in magnitude, got '{text[:40]}'")
     return values
 
 
-def _number(el: ET.Element | None, attr: str, where: str, default: float) -> float:
+def _number(
+    el: ET.Element | None, attr: str, where: str, default: float, bound: float = math.inf
+) -> float:
     if el is None or el.get(attr) is None:
         return default
-    return numbers(el.get(attr), 1, f"{where} {attr}", None)[0]
+    return numbers(el.get(attr), 1, f"{where} {attr}", None, bound)[0]
 
 
 def origin(el: ET.Element | None, where: str) -> np.ndarray:
     """The transform of an ``<origin xyz rpy>`` element (identity when absent)."""
     if el is None:
         return np.eye(4)
-    xyz = numbers(el.get("xyz"), 3, f"{where}: origin xyz", "0 0 0")
-    rpy = numbers(el.get("rpy"), 3, f"{where}: origin rpy", "0 0 0")
+    xyz = numbers(el.get("xyz"), 3, f"{where}: origin xyz", "0 0 0", MAX_MAGNITUDE)
+    rpy = numbers(el.get("rpy"), 3, f"{where}: origin rpy", "0 0 0", MAX_MAGNITUDE)
     return homog(rpy_matrix(*rpy), xyz)
 
 
@@ -147,12 +158,12 @@ def _inertial(link: ET.Element, where: str) -> Inertial:
     if el is None:
         return Inertial()
     T = origin(el.find("origin"), where)
-    mass = _number(el.find("mass"), "value", f"{where}: mass", 0.0)
+    mass = _number(el.find("mass"), "value", f"{where}: mass", 0.0, MAX_MAGNITUDE)
     if mass < 0:
         raise DescriptionError(f"{where}: mass must be non-negative, got {mass} kg")
     ie = el.find("inertia")
     v = {
-        k: _number(ie, k, f"{where}: inertia", 0.0)
+        k: _number(ie, k, f"{where}: inertia", 0.0, MAX_MAGNITUDE)
         for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
     }
     I = np.array(
