@@ -128,7 +128,8 @@ def _actuator(joint: dict, jw: str) -> tuple[float, float, float, float]:
         values[key] = v
     if "armature" in joint and ("rotor_inertia" in joint or "gear_ratio" in joint):
         raise DescriptionError(f"{jw}: give 'armature' or 'rotor_inertia' and 'gear_ratio'")
-    armature = values["armature"] + values["rotor_inertia"] * values["gear_ratio"] ** 2
+    gear = values["gear_ratio"]
+    armature = values["armature"] + values["rotor_inertia"] * gear * gear  # inf, not OverflowError
     if not math.isfinite(armature):
         raise DescriptionError(f"{jw}: rotor_inertia * gear_ratio^2 must be finite")
     velocity = values["velocity_limit"]

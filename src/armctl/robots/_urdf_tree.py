@@ -235,6 +235,9 @@ def _joint(el: ET.Element, source: str, links: dict) -> Joint:
     for key, value in values.items():
         if value < 0:
             raise DescriptionError(f"{where}: {key} must be non-negative, got {value}")
+    armature = values["rotor_inertia"] * values["gear_ratio"] * values["gear_ratio"]
+    if not math.isfinite(armature):
+        raise DescriptionError(f"{where}: actuator rotor_inertia * gear_ratio^2 is not finite")
     mimic = None
     mel = el.find("mimic")
     if mel is not None:
@@ -258,7 +261,7 @@ def _joint(el: ET.Element, source: str, links: dict) -> Joint:
         velocity=velocity if velocity > 0 else math.inf,
         viscous=values["damping"],
         coulomb=values["friction"],
-        armature=values["rotor_inertia"] * values["gear_ratio"] ** 2,
+        armature=armature,
         mimic=mimic,
     )
 
