@@ -10,7 +10,11 @@ only this grammar is accepted:
 * for parametric curves, caller-supplied variable names (``t``).
 
 Anything else (attribute access, indexing, calls of other names, strings,
-comprehensions, lambdas) is refused with :class:`armctl.errors.InputError`.
+comprehensions, lambdas) is refused with :class:`armctl.errors.InputError`, and so are
+a function called with the wrong number of arguments (``atan2(1)``), an expression longer
+than :data:`MAX_LENGTH` characters or nested deeper than :data:`MAX_DEPTH`.  Error
+messages quote at most :data:`SHOWN` characters of the expression, control characters
+escaped, so every error is one short line.
 """
 
 import ast
@@ -35,6 +39,15 @@ FUNCTIONS: tuple[str, ...] = (
     "log",
     "abs",
 )
+#: How many arguments each function takes.
+ARITY: dict[str, int] = {name: 2 if name == "atan2" else 1 for name in FUNCTIONS}
+#: The longest expression accepted, characters.
+MAX_LENGTH = 1000
+#: The deepest nesting accepted (operators, calls and their operands), levels.
+MAX_DEPTH = 100
+#: How many characters of an expression an error message quotes.
+SHOWN = 60
+_BUILTIN: dict[str, Callable[..., Any]] = {"abs": abs}  # math has fabs, not abs
 _BINOPS: dict[type, Callable[[Any, Any], Any]] = {
     ast.Add: operator.add,
     ast.Sub: operator.sub,
@@ -45,20 +58,39 @@ _BINOPS: dict[type, Callable[[Any, Any], Any]] = {
 _UNOPS: dict[type, Callable[[Any], Any]] = {ast.UAdd: operator.pos, ast.USub: operator.neg}
 
 
+def shown(text: str) -> str:
+    """``text`` for an error message: at most :data:`SHOWN` characters, control chars escaped."""
+    cut = text if len(text) <= SHOWN else text[: SHOWN - 3] + "..."
+    return "".join(c if c.isprintable() else ascii(c)[1:-1] for c in cut)
+
+
 def compile_expression(text: str, variables: tuple[str, ...] = ()) -> Callable[..., Any]:
     """Parse ``text`` once; return ``f(namespace, **variables)`` evaluating it.
 
     ``namespace`` maps function names to implementations (``math`` or
     ``jax.numpy``), so the same expression can be evaluated on floats or traced.
     """
+    if not isinstance(text, str):
+        raise InputError(f"expected an expression string, got {type(text).__name__}")
+    show = shown(text)
+    if len(text) > MAX_LENGTH:
+        raise InputError(
+            f"expression '{show}': {len(text)} characters, longer than the limit {MAX_LENGTH}"
+        )
     try:
         tree = ast.parse(text.strip(), mode="eval")
     except SyntaxError as err:
-        raise InputError(f"cannot read expression '{text}': {err.msg}") from None
+        raise InputError(f"cannot read expression '{show}': {err.msg}") from None
+    except (ValueError, RecursionError, MemoryError) as err:  # null bytes, deep nesting
+        reason = str(err) or "nested too deeply"
+        raise InputError(f"cannot read expression '{show}': {reason}") from None
+    text = show  # what the messages below quote
 
-    def check(node: ast.AST) -> None:
+    def check(node: ast.AST, depth: int = 0) -> None:
+        if depth > MAX_DEPTH:
+            raise InputError(f"expression '{text}': nested deeper than {MAX_DEPTH} levels")
         if isinstance(node, ast.Expression):
-            check(node.body)
+            check(node.body, depth)
         elif isinstance(node, ast.Constant):
             if not isinstance(node.value, int | float) or isinstance(node.value, bool):
                 raise InputError(f"expression '{text}': only numbers are allowed")
@@ -69,10 +101,10 @@ def compile_expression(text: str, variables: tuple[str, ...] = ()) -> Callable[.
                     f"expression '{text}': unknown name '{node.id}' (allowed: {', '.join(allowed)})"
                 )
         elif isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
-            check(node.left)
-            check(node.right)
+            check(node.left, depth + 1)
+            check(node.right, depth + 1)
         elif isinstance(node, ast.UnaryOp) and type(node.op) in _UNOPS:
-            check(node.operand)
+            check(node.operand, depth + 1)
         elif isinstance(node, ast.Call):
             if not isinstance(node.func, ast.Name) or node.func.id not in FUNCTIONS:
                 raise InputError(
@@ -80,8 +112,14 @@ def compile_expression(text: str, variables: tuple[str, ...] = ()) -> Callable[.
                 )
             if node.keywords:
                 raise InputError(f"expression '{text}': keyword arguments are not allowed")
+            want = ARITY[node.func.id]
+            if len(node.args) != want or any(isinstance(a, ast.Starred) for a in node.args):
+                raise InputError(
+                    f"expression '{text}': {node.func.id} takes {want} "
+                    f"argument{'s' if want > 1 else ''}, got {len(node.args)}"
+                )
             for arg in node.args:
-                check(arg)
+                check(arg, depth + 1)
         else:
             raise InputError(f"expression '{text}': '{type(node).__name__}' is not allowed")
 
@@ -107,7 +145,7 @@ def compile_expression(text: str, variables: tuple[str, ...] = ()) -> Callable[.
         name = {"asin": "arcsin", "acos": "arccos", "atan": "arctan", "atan2": "arctan2"}.get(
             node.func.id, node.func.id
         )
-        fn = getattr(ns, name, None) or getattr(ns, node.func.id)
+        fn = getattr(ns, name, None) or getattr(ns, node.func.id, None) or _BUILTIN[name]
         return fn(*[evaluate(a, ns, env) for a in node.args])
 
     def run(ns: Any = math, **env: Any) -> Any:
@@ -116,7 +154,9 @@ def compile_expression(text: str, variables: tuple[str, ...] = ()) -> Callable[.
             raise InputError(f"expression '{text}': no value for {', '.join(missing)}")
         try:
             return evaluate(tree, ns, env)
-        except (ZeroDivisionError, ValueError, OverflowError) as err:
+        except OverflowError:
+            raise InputError(f"expression '{text}': the result is too large") from None
+        except (ZeroDivisionError, ValueError) as err:
             raise InputError(f"expression '{text}': {err}") from None
 
     return run

@@ -6,7 +6,16 @@ import pytest
 
 import armctl  # noqa: F401
 from armctl.control import AbstractController, PositionMeasurement, SaturatedPBC
-from armctl.hardware import AbstractBackend, SensorDropout, SimulatedPeraBackend, run_loop
+from armctl.errors import InputError, SafetyStop
+from armctl.hardware import (
+    AbstractBackend,
+    SafetyLayer,
+    SensorDropout,
+    SimulatedPeraBackend,
+    joint_map,
+    run_loop,
+)
+from armctl.hardware._safety import SAFE_COUNTS
 from armctl.references import CircleReference
 from armctl.robots import get_robot
 from armctl.sim import Plant
@@ -177,3 +186,70 @@ def test_controller_nan_is_never_written(setup):
     assert len(nan) == 1 and nan[0].t == pytest.approx(10 * TS) and res.mode == "hold"
     assert all(np.all(np.isfinite(c)) for c in spy.written)
     assert np.all(np.isnan(res.u[10:])) and np.all(np.isfinite(res.u[:10]))
+
+
+class BadStart(Faulty):
+    """A backend whose start-up reading is altered by ``fault(backend, reading)``."""
+
+    def start(self):
+        self.k, self.written = 0, []
+        return self.fault(self, self.inner.start())
+
+
+@pytest.mark.parametrize("value", [np.nan, np.inf, 2.0**31, -1e300])
+def test_a_bad_first_reading_is_never_used(setup, value):
+    """The start-up reading is period 0 and the hold target: a NaN, infinite or overflowed
+    count there refuses to start, and nothing is written."""
+    robot, ctrl, backend = setup
+
+    def bad(b, r):
+        c = r.counts.copy()
+        c[_motor(b, "E1")] = value
+        return b.reading(r.t, c)
+
+    spy = BadStart(backend, bad, at=0)
+    with pytest.raises(SafetyStop, match="first reading.*E1.*not started"):
+        run_loop(spy, ctrl, CircleReference(), duration=0.05)
+    assert spy.written == []
+
+
+def test_a_dropout_at_start_is_a_safety_stop(setup):
+    robot, ctrl, backend = setup
+
+    def drop(b, r):
+        raise SensorDropout("USB timeout")
+
+    spy = BadStart(backend, drop, at=0)
+    with pytest.raises(SafetyStop, match="no first reading.*USB timeout"):
+        run_loop(spy, ctrl, CircleReference(), duration=0.05)
+    assert spy.written == []
+
+
+def test_saturate_never_passes_a_non_finite_count(setup):
+    """A NaN or infinite count becomes SAFE_COUNTS, the fault is logged once and holds."""
+    robot, ctrl, backend = setup
+    chain = backend.chain
+    safety = SafetyLayer(chain, joint_map(robot, chain), robot=robot)
+    safety.start(backend.start())
+    counts = np.full(len(chain.motors), 100.0)
+    counts[_motor(backend, "S1")] = np.nan
+    counts[_motor(backend, "G")] = -np.inf
+    for k in range(3):
+        out = safety.saturate(k * TS, counts)
+        assert np.all(np.isfinite(out)) and np.all(np.abs(out) <= np.asarray(chain.count_limits))
+        assert (
+            out[_motor(backend, "S1")] == SAFE_COUNTS and out[_motor(backend, "G")] == SAFE_COUNTS
+        )
+    nan = [f for f in safety.faults if f.kind == "command_nan"]
+    assert len(nan) == 1 and "S1" in nan[0].detail and "G" in nan[0].detail
+    assert safety.mode == "hold"
+
+
+def test_a_rigid_joint_the_encoders_cannot_count_is_refused(setup):
+    """Y_E = 1e308 rad (pera3 has no Y_E: it is rigid) gave NaN counts in every period."""
+    robot, ctrl, backend = setup
+    q_arm = np.zeros(len(backend.chain.joints))
+    for value, match in ((1e308, "end stops"), (np.nan, "finite")):
+        q_arm[backend.chain.joint_index("Y_E")] = value
+        with pytest.raises(InputError, match=match):
+            SimulatedPeraBackend(Plant(robot, sensors="position"), [0.0] * 3, q_arm=q_arm)

@@ -26,7 +26,7 @@ from ..sim._plant import Plant
 from ..sim._simulate import fixed_step_scan
 from ..sim._solvers import get_solver
 from ._actuation import ActuationChain, pera_chain
-from ._interface import AbstractBackend, JointMap, Reading, joint_map
+from ._interface import AbstractBackend, JointMap, Reading, end_stops, joint_map
 from ._sensors import Encoders, default_offset_band, pera_encoders, startup_offset
 
 
@@ -90,6 +90,7 @@ class SimulatedPeraBackend(AbstractBackend):
         if self.q_arm0.shape != (nj,):
             raise InputError(f"simulated backend: q_arm needs {nj} entries {self.chain.joints}")
         self.fixed_offset = None if offset is None else np.asarray(offset, dtype=float)
+        self._check_start_state()
         self.noise = float(noise)
         if self.noise and key is None:
             raise InputError("simulated backend: encoder noise needs a jax.random key")
@@ -108,6 +109,33 @@ class SimulatedPeraBackend(AbstractBackend):
     @property
     def simulated(self) -> bool:
         return True
+
+    def _check_start_state(self) -> None:
+        """Finite start state and offset; rigid joints inside their end stops (Table 3.1).
+
+        The joints the model does not have never move, so one outside its range could
+        only give readings the encoders cannot count.
+        """
+        for name, v in (("q0", self.q0), ("qd0", self.qd0), ("q_arm", self.q_arm0)):
+            if not np.all(np.isfinite(v)):
+                raise InputError(f"simulated backend: {name} must be finite, got {v.tolist()}")
+        if self.fixed_offset is not None and (
+            self.fixed_offset.shape != self.q_arm0.shape
+            or not np.all(np.isfinite(self.fixed_offset))
+        ):
+            raise InputError(
+                f"simulated backend: offset needs {self.q_arm0.size} finite angles, rad"
+            )
+        stops = end_stops(self.chain)
+        rigid = [i for i in range(len(self.chain.joints)) if i not in self.jmap.index]
+        for i in rigid:
+            lo, hi = stops[i]
+            if not lo <= self.q_arm0[i] <= hi:
+                raise InputError(
+                    f"simulated backend: the rigid joint {self.chain.joints[i]} at "
+                    f"{self.q_arm0[i]:.6g} rad is outside its end stops "
+                    f"[{np.degrees(lo):g}, {np.degrees(hi):g}] deg (Table 3.1)"
+                )
 
     def _compile(self, solver_name: str, substeps: int):
         plant, chain, idx, Ts = self.plant, self.chain, self.jmap.index, jnp.asarray(self.Ts)

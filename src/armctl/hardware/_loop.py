@@ -3,10 +3,13 @@
 Per period k (scheduled start ``t0 + k Ts``)::
 
     reading = backend.read()                      # encoder counts -> joint angles
+    reading = safety.sensors(t_k, reading)        # dropout, overflow, jump, frozen
     safety.check(t_k, reading)                    # end stops
     u, x_c, counts = run_period(t_k, reading.q, x_c)   # ONE compiled call, see below
     backend.write(counts)                         # saturated counts, held joints, gripper
 
+Period 0 uses the reading ``backend.start()`` returned, after the same sensor checks
+(:meth:`SafetyLayer.check_start`: the loop does not start on a reading that fails them).
 ``run_period`` (:meth:`SafetyLayer.compile_running`) builds the measurement the controller
 declares (q on the model's joints, plus the backward-difference velocity for controllers
 that ask for it), calls ``controller(t_k, measurement, reference.sample(t_k), x_c)``, takes
@@ -29,7 +32,7 @@ import time
 import numpy as np
 
 from ..control._base import reset_times
-from ..errors import InputError
+from ..errors import InputError, SafetyStop
 from ._interface import AbstractBackend, SensorDropout, joint_map
 from ._safety import Fault, SafetyLayer
 
@@ -159,6 +162,9 @@ def run_loop(
     joints it drives.  ``safety``: default a :class:`SafetyLayer` with the thesis's
     settings and the model's gravity in the hold law.  ``realtime``: default ``True``
     for a real backend and ``False`` for a simulated one.
+
+    Raises :class:`~armctl.errors.SafetyStop` (after ``backend.stop()``, nothing written)
+    when the start-up reading fails the sensor checks.
     """
     if not rate > 0 or not duration > 0:
         raise InputError("loop: rate and duration must be positive")
@@ -197,8 +203,15 @@ def run_loop(
     missed = np.zeros(K, dtype=bool)
     interrupted = False
     done = 0
-    reading = backend.start()
     try:
+        reading = backend.start()
+    except SensorDropout as err:
+        backend.stop()
+        raise SafetyStop(
+            f"hardware: no first reading ({err or 'sensor dropout'}): the arm was not started"
+        ) from None
+    try:
+        reading = safety.check_start(reading)  # period 0 and the hold target: checked first
         if hasattr(controller, "with_arm_reading"):  # a law that reads non-model joints (5.47)
             controller = controller.with_arm_reading(backend.chain, reading.q)
         safety.start(reading)

@@ -33,10 +33,19 @@ Safety lives here, not in each controller:
 
 * **Controller faults:** ``"controller_nan"``: the controller returned a non-finite torque
   or state; nothing non-finite is ever written; *hold* at once.
+* **Start-up:** the reading ``backend.start()`` returns is the first period's reading and
+  the hold target, so it passes the sensor checks first (:meth:`SafetyLayer.check_start`):
+  a non-finite count or joint angle, or a count outside ``count_range``, refuses to start
+  (:class:`~armctl.errors.SafetyStop`; nothing is written).
+* **Commands:** ``"command_nan"``: a non-finite count reached :meth:`SafetyLayer.saturate`
+  (from any law, the hold law included): that motor gets ``SAFE_COUNTS`` (0 counts, no
+  current beyond the amplifier's dead band) and the arm is *held*.  Every count written
+  is finite and inside its board limit (3.11)/(3.12), so every applied torque is inside
+  (3.14)/(5.39).
 
 Every fault is a :class:`Fault` ``(t, kind, detail)`` in :attr:`SafetyLayer.faults`; kinds
-are ``"saturation"``, ``"end_stop"``, ``"deadline_miss"``, ``"watchdog"``, and the sensor and
-controller faults above.  ``"saturation"`` and ``"deadline_miss"`` are logged and do not
+are ``"saturation"``, ``"end_stop"``, ``"deadline_miss"``, ``"watchdog"``, and the sensor,
+controller and command faults above.  ``"saturation"`` and ``"deadline_miss"`` are logged and do not
 latch by themselves.
 """
 
@@ -49,9 +58,13 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..control._pd import TABLE_3_8
+from ..errors import SafetyStop
 from ..robots._dynamics import gravity_torque
 from ._actuation import GRIPPER_HOLD_COUNTS, ActuationChain
 from ._interface import JointMap, Reading, end_stops, fast_jit
+
+#: The command that replaces a non-finite count, counts: no current beyond the dead band.
+SAFE_COUNTS = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -151,6 +164,8 @@ class SafetyLayer:
         self.q_prev: np.ndarray | None = None
         self.saturated = np.zeros(len(chain.motors), dtype=bool)
         self.saturated_samples = 0
+        self.non_finite = np.zeros(len(chain.motors), dtype=bool)
+        self._compiled: tuple | None = None
 
     # state ----------------------------------------------------------------------
     def start(self, reading: Reading) -> None:
@@ -162,6 +177,7 @@ class SafetyLayer:
         self.q_prev = None
         self.saturated[:] = False
         self.saturated_samples = 0
+        self.non_finite[:] = False
         self.dropouts = 0
         self.last_good = reading
         self.q_last = np.array(reading.q, dtype=float)
@@ -170,6 +186,32 @@ class SafetyLayer:
         self.tau_lo = np.full(len(self.chain.joints), np.inf)
         self.tau_hi = np.full(len(self.chain.joints), -np.inf)
         jax.block_until_ready(self._counts(jnp.zeros(len(self.chain.joints))))
+
+    def check_start(self, reading: Reading) -> Reading:
+        """The start-up reading through the sensor checks; :class:`SafetyStop` if it fails.
+
+        It becomes period 0's reading and the hold target, and there is no earlier good
+        reading to fall back on: one motor without a finite count, a count outside
+        ``count_range`` or a non-finite joint angle, and the loop does not start.
+        """
+        counts = np.asarray(reading.counts, dtype=float)
+        q = np.asarray(reading.q, dtype=float)
+        if counts.shape != (len(self.chain.motors),) or q.shape != (len(self.chain.joints),):
+            raise SafetyStop(
+                f"hardware: the first reading has {counts.size} counts and {q.size} angles, "
+                f"expected {len(self.chain.motors)} and {len(self.chain.joints)}: not started"
+            )
+        bad = ~np.isfinite(counts) | (np.abs(counts) > self.count_range)
+        if bad.any() or not np.all(np.isfinite(q)):
+            names = ", ".join(
+                f"{self.chain.motor_names[i]} = {counts[i]:.6g}" for i in np.flatnonzero(bad)
+            )
+            raise SafetyStop(
+                "hardware: the first reading is not usable "
+                f"({names or 'non-finite joint angles'}; counts must be finite and within "
+                f"+-{self.count_range:.0f}): the arm was not started"
+            )
+        return reading
 
     @property
     def running(self) -> bool:
@@ -205,6 +247,8 @@ class SafetyLayer:
         if not np.all(np.isfinite(counts)):
             bad = [self.chain.motor_names[i] for i in np.flatnonzero(~np.isfinite(counts))]
             return self.dropout(t, f"no count from {', '.join(bad)}")
+        if not np.all(np.isfinite(reading.q)):
+            return self.dropout(t, "non-finite joint angles from finite counts")
         self.dropouts = 0
         over = np.flatnonzero(np.abs(counts) > self.count_range)
         if over.size:
@@ -297,8 +341,15 @@ class SafetyLayer:
         Equivalent to calling the controller, then :meth:`command` with its torques, but as
         one compiled call (controller, hold law, gripper, torque -> counts) followed by
         :meth:`saturate`; ``x_c`` is returned after its Euler step ``x_c + Ts x_c_dot``.
-        Compiles on the first call.
+        Compiles on the first call; the compiled function is kept for the next call with
+        the same ``controller`` and ``reference`` objects.
         """
+        if (
+            self._compiled is not None
+            and self._compiled[0] is controller
+            and self._compiled[1] is reference
+        ):
+            return self._compiled[2]
         n = len(self.jmap.index)
         objs = (
             controller,
@@ -328,6 +379,7 @@ class SafetyLayer:
                 return u, x_next, None
             return u, x_next, self.saturate(t, out[n + m :])
 
+        self._compiled = (controller, reference, run)
         return run
 
     def command(self, t: float, reading: Reading, u_model=None) -> np.ndarray:
@@ -352,9 +404,32 @@ class SafetyLayer:
             counts[self.gripper_motor] = self.gripper_counts
         return self.saturate(t, counts)
 
-    def saturate(self, t: float, counts) -> np.ndarray:
-        """(3.11)/(3.12): clip to the board limits; log each motor's onset of saturation."""
+    def replace_non_finite(self, t: float, counts) -> np.ndarray:
+        """``counts`` with every non-finite entry replaced by :data:`SAFE_COUNTS`.
+
+        The first period a motor's command is not finite is logged (``"command_nan"``) and
+        latches *hold*.
+        """
         counts = np.asarray(counts, dtype=float)
+        bad = ~np.isfinite(counts)
+        onset = np.flatnonzero(bad & ~self.non_finite)
+        self.non_finite = bad
+        if onset.size:
+            names = ", ".join(f"{self.chain.motor_names[i]} = {counts[i]}" for i in onset)
+            self.latch(
+                t,
+                "hold",
+                "command_nan",
+                f"non-finite command {names}: wrote {SAFE_COUNTS:g} counts, holding the arm",
+            )
+        return np.where(bad, SAFE_COUNTS, counts) if bad.any() else counts
+
+    def saturate(self, t: float, counts) -> np.ndarray:
+        """(3.11)/(3.12): clip to the board limits; log each motor's onset of saturation.
+
+        A non-finite count never passes: :meth:`replace_non_finite` first.
+        """
+        counts = self.replace_non_finite(t, counts)
         over = np.abs(counts) > self.limits
         if over.any():
             self.saturated_samples += 1
