@@ -14,12 +14,13 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from .._safe_eval import shown
 from ..errors import ArmctlError, ScenarioError, did_you_mean, unknown
 from ..robots import AbstractRobot, get_robot, load_robot_file
 from ..sim import SOLVERS
 from ._experiment import HARDWARE_KEYS
 from ._registry import CONTROLLERS, REFERENCES
-from ._schema import Key, Source, check_lengths, check_table, check_value
+from ._schema import Key, Source, check_lengths, check_table, check_value, printable
 
 TOP_KEYS: dict[str, Key] = {
     "description": Key("str", required=True, doc="one line: what the scenario shows"),
@@ -143,6 +144,8 @@ def read_toml(path: Path) -> tuple[dict[str, Any], str]:
         raise ScenarioError(f"cannot read scenario file {path}: {err}") from None
     try:
         return tomllib.loads(text), text
+    except (RecursionError, MemoryError):
+        raise ScenarioError(f"{path}: TOML nested too deeply to read") from None
     except tomllib.TOMLDecodeError as err:
         msg = str(err)
         m = _AT_LINE.search(msg)
@@ -176,6 +179,8 @@ def parse_override(text: str) -> tuple[tuple[str | int, ...], Any]:
     rhs = rhs.strip()
     try:
         value = tomllib.loads(f"v = {rhs}")["v"]
+    except (RecursionError, MemoryError):
+        raise ScenarioError(f"--set {shown(lhs.strip())}: the value is nested too deeply") from None
     except tomllib.TOMLDecodeError:
         if not _BARE.match(rhs):
             raise ScenarioError(
@@ -244,12 +249,13 @@ def resolve(raw: dict[str, Any], src: Source) -> dict[str, Any]:
             what = "section" if isinstance(raw[name], dict) else "key"
             raise ScenarioError(
                 f"{src.where((name,), table=isinstance(raw[name], dict))}: unknown {what} "
-                f"'{name}'{did_you_mean(name, allowed)}; allowed: {', '.join(allowed)}"
+                f"'{printable(name)}'{did_you_mean(name, allowed)}; allowed: {', '.join(allowed)}"
             )
     out = check_table({k: raw[k] for k in TOP_KEYS if k in raw}, TOP_KEYS, (), src)
     if "\n" in out["description"].strip():
         raise ScenarioError(f"{src.where(('description',))}: must be one line")
     out["description"] = out["description"].strip()
+    check_printable(out["description"], src.where(("description",)))
     for section, (required, keys) in SECTIONS.items():
         if section not in raw:
             if required:
@@ -280,6 +286,7 @@ def resolve(raw: dict[str, Any], src: Source) -> dict[str, Any]:
             "'continuous' only (sampled and experiment runs use 'substeps' fixed steps "
             "per sample)"
         )
+    check_phase_starts(out, src)
     from ..sim._solvers import ADAPTIVE
 
     if sim["adaptive"] and sim["solver"] not in ADAPTIVE:
@@ -290,13 +297,55 @@ def resolve(raw: dict[str, Any], src: Source) -> dict[str, Any]:
     return out
 
 
-def _load_robot(table: dict[str, Any], key: str, base: Path | None, src: Source) -> AbstractRobot:
+def check_printable(text: str, where: str) -> None:
+    """A string printed to the terminal holds no control characters (escape codes, CR)."""
+    bad = sorted({c for c in text if not c.isprintable()})
+    if bad:
+        codes = ", ".join(ascii(c) for c in bad)
+        raise ScenarioError(f"{where}: must be printable text, got the control characters {codes}")
+
+
+def check_phase_starts(data: dict[str, Any], src: Source) -> None:
+    """Every phase of a ``phased`` controller or reference starts before the run ends."""
+    duration = data["simulation"]["duration"]
+    for section in ("controller", "reference"):
+        table = data[section]
+        if table.get("type") != "phased":
+            continue
+        for i, phase in enumerate(table["phases"]):
+            if phase["start"] >= duration:
+                raise ScenarioError(
+                    f"{src.where((section, 'phases', i, 'start'))}: the phase starts at "
+                    f"{phase['start']:g} s, not before the end of the run ([simulation] "
+                    f"duration = {duration:g} s)"
+                )
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    """Whether ``path`` (links followed) lies under ``folder``; looks at no file's content."""
+    try:
+        path.resolve().relative_to(folder.resolve())
+    except (ValueError, OSError, RuntimeError):  # elsewhere, or a link loop
+        return False
+    return True
+
+
+def _load_robot(
+    table: dict[str, Any], key: str, base: Path | None, src: Source, allow_outside: bool = False
+) -> AbstractRobot:
     where = src.where(("robot", key))
     try:
         if key == "file":
             p = Path(table["file"])
             if not p.is_absolute() and base is not None:
                 p = base / p
+            folder = Path.cwd() if base is None else base
+            if not allow_outside and not _inside(p, folder):
+                raise ScenarioError(
+                    f"{where}: '{shown(table['file'])}' is not under the scenario's folder; a "
+                    "scenario may name only files under its own folder (allow_outside=True, "
+                    "--allow-outside on the command line, permits others)"
+                )
             if not p.is_file():
                 raise ScenarioError(f"{where}: no robot file '{p}'")
             if p.suffix.lower() == ".urdf":
@@ -340,10 +389,14 @@ def _mounted(robot: AbstractRobot, table: dict[str, Any], src: Source) -> Abstra
     return robot.replace(**{k: jnp.asarray(v) for k, v in changes.items()})
 
 
-def check_robot(data: dict[str, Any], base: Path | None, src: Source):
-    """The plant and model robots; per-joint lengths checked; per-joint defaults filled."""
+def check_robot(data: dict[str, Any], base: Path | None, src: Source, allow_outside: bool = False):
+    """The plant and model robots; per-joint lengths checked; per-joint defaults filled.
+
+    ``[robot] file`` must lie under ``base`` (the scenario's folder; the current folder for
+    a scenario without a file) unless ``allow_outside``.
+    """
     rt = data["robot"]
-    robot = _load_robot(rt, "file" if "file" in rt else "name", base, src)
+    robot = _load_robot(rt, "file" if "file" in rt else "name", base, src, allow_outside)
     model = _load_robot(rt, "model", base, src) if "model" in rt else robot
     robot = _mounted(robot, rt, src)
     model = _mounted(model, rt, src) if "model" in rt else robot
@@ -396,7 +449,26 @@ def _sweep(raw: Any, src: Source) -> tuple[tuple[str, ...], list[Any], list[str]
     labels = raw.get("labels", [f"{key}={v}" for v in values])
     if not isinstance(labels, list) or len(labels) != len(values):
         raise ScenarioError(f"{where}: 'labels' must have one string per value")
+    for label in labels:
+        check_printable(str(label), f"{where} labels")
     return (section, key), values, [str(x) for x in labels]
+
+
+#: The deepest nesting of tables and lists a scenario may have, levels.
+MAX_NESTING = 32
+
+
+def check_nesting(raw: Any, where: str) -> None:
+    """Tables and lists nested at most :data:`MAX_NESTING` deep (no recursion)."""
+    stack = [(raw, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_NESTING:
+            raise ScenarioError(f"{where}: tables or lists nested deeper than {MAX_NESTING}")
+        if isinstance(node, dict):
+            stack.extend((v, depth + 1) for v in node.values())
+        elif isinstance(node, list | tuple):
+            stack.extend((v, depth + 1) for v in node)
 
 
 def scenario_from_dict(
@@ -405,17 +477,25 @@ def scenario_from_dict(
     path: Path | None = None,
     text: str = "",
     overrides: Iterable[str] = (),
+    *,
+    allow_outside: bool = False,
 ) -> Scenario:
     """Validate a scenario given as a dict (as parsed from TOML).
 
     A ``[sweep]`` table makes it a family of runs: each value of ``values`` is set at
     ``set`` (``"section.key"``) and validated as its own scenario (``members``).
+    ``allow_outside``: ``[robot] file`` may name a file outside the scenario's folder.
     """
+    where = str(path) if path else name
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{where}: expected a table of sections, got {type(raw).__name__}")
+    check_nesting(raw, where)
     data, paths = apply_overrides(raw, overrides)
+    check_nesting(data, where)
     src = Source(file=str(path) if path else name, text=text, overrides=paths)
     sweep = data.pop("sweep", None)
     resolved = resolve(data, src)
-    robot, model = check_robot(resolved, path.parent if path else None, src)
+    robot, model = check_robot(resolved, path.parent if path else None, src, allow_outside)
     if sweep is None:
         return Scenario(name=name, path=path, data=resolved, robot=robot, model=model)
     (section, key), values, labels = _sweep(sweep, src)
@@ -427,7 +507,7 @@ def scenario_from_dict(
         one.setdefault(section, {})[key] = value
         try:
             r = resolve(one, src)
-            rb, md = check_robot(r, path.parent if path else None, src)
+            rb, md = check_robot(r, path.parent if path else None, src, allow_outside)
         except ScenarioError as err:
             raise ScenarioError(f"[sweep] member '{label}': {err}") from None
         members.append(Scenario(name=f"{name}[{label}]", path=path, data=r, robot=rb, model=md))
@@ -443,8 +523,16 @@ def scenario_from_dict(
     )
 
 
-def load_scenario(name_or_path: str, overrides: Iterable[str] = ()) -> Scenario:
-    """A shipped scenario by name, or a scenario file, validated (with ``--set`` overrides)."""
+def load_scenario(
+    name_or_path: str, overrides: Iterable[str] = (), *, allow_outside: bool = False
+) -> Scenario:
+    """A shipped scenario by name, or a scenario file, validated (with ``--set`` overrides).
+
+    The files a scenario names (``[robot] file``) must lie under its own folder unless
+    ``allow_outside``; the refusal says nothing about the other path.
+    """
     path = scenario_path(name_or_path)
     raw, text = read_toml(path)
-    return scenario_from_dict(raw, name=path.stem, path=path, text=text, overrides=overrides)
+    return scenario_from_dict(
+        raw, name=path.stem, path=path, text=text, overrides=overrides, allow_outside=allow_outside
+    )

@@ -75,10 +75,19 @@ class Source:
         """
         for k in range(len(path), 0, -1):
             if path[:k] in self.overrides:
-                return "--set " + ".".join(str(p) for p in path)
+                return printable(
+                    "--set " + ".".join(str(p + 1) if isinstance(p, int) else p for p in path)
+                )
         line = _line_of(self.text, path, table)
         head = f"{self.file}:{line}" if line else self.file
-        return f"{head}: {_describe(path, table)}"
+        return printable(f"{head}: {_describe(path, table)}")
+
+
+def printable(text: str) -> str:
+    """``text`` with control characters (escape codes, CR, newlines) written as escapes."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else ascii(c)[1:-1] for c in text)
 
 
 def _label(path: tuple[str | int, ...]) -> str:
@@ -185,7 +194,7 @@ def check_value(key: Key, value: Any, where: str) -> Any:
             )
         if key.choices and value not in key.choices:
             raise ScenarioError(
-                f"{where}: '{value}' is not one of {', '.join(key.choices)}"
+                f"{where}: '{printable(value)}' is not one of {', '.join(key.choices)}"
                 f"{did_you_mean(value, key.choices)}"
             )
         return value
@@ -249,7 +258,8 @@ def check_table(
     for name in table:
         if name not in keys:
             raise ScenarioError(
-                f"{src.where((*path, name))}: unknown key '{name}'{did_you_mean(name, keys)}; "
+                f"{src.where((*path, name))}: unknown key '{printable(str(name))}'"
+                f"{did_you_mean(name, keys)}; "
                 f"allowed: {', '.join(sorted(keys))}"
             )
     out: dict[str, Any] = {}
