@@ -20,6 +20,7 @@ escaped, so every error is one short line.
 import ast
 import math
 import operator
+import warnings
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -78,7 +79,9 @@ def compile_expression(text: str, variables: tuple[str, ...] = ()) -> Callable[.
             f"expression '{show}': {len(text)} characters, longer than the limit {MAX_LENGTH}"
         )
     try:
-        tree = ast.parse(text.strip(), mode="eval")
+        with warnings.catch_warnings():  # "invalid decimal literal" would print a 2nd line
+            warnings.simplefilter("ignore", SyntaxWarning)
+            tree = ast.parse(text.strip(), mode="eval")
     except SyntaxError as err:
         raise InputError(f"cannot read expression '{show}': {err.msg}") from None
     except (ValueError, RecursionError, MemoryError) as err:  # null bytes, deep nesting

@@ -210,6 +210,112 @@ def _argv(*args: str) -> Callable[[Path], list[str]]:
     return lambda tmp: list(args)
 
 
+#: An experiment through the hardware loop on the PERA: joint PD to a set point.
+EXP = """\
+description = "tiny: pera3 experiment"
+[robot]
+name = "pera3"
+[controller]
+type = "joint_pd"
+Kp = [10, 10, 10]
+Kd = [1, 1, 1]
+[reference]
+type = "setpoint"
+q = [0.1, 0.1, 0.5]
+[initial]
+q = [0, 0, 0.5]
+[simulation]
+duration = 0.05
+mode = "experiment"
+solver = "rk4"
+[hardware]
+offset = "none"
+"""
+
+#: A phased reference: a set point, then another from t = 0.1 s.
+PHASED = edit(
+    TINY,
+    'type = "setpoint"\nq = [0.5, 0.5]',
+    'type = "phased"\n[[reference.phases]]\nstart = 0\ntype = "setpoint"\nq = [0, 0]\n'
+    '[[reference.phases]]\nstart = 0.1\ntype = "setpoint"\nq = [0.5, 0.5]',
+)
+
+
+def scn(id: str, area: str, tried: str, base: str, old: str, new: str, message: str,
+        exc=ScenarioError) -> Case:  # fmt: skip
+    """A scenario case: ``base`` with ``old`` replaced by ``new``."""
+    return scenario(id, area, tried, edit(base, old, new), message, exc)
+
+
+def add(id: str, area: str, tried: str, base: str, extra: str, message: str,
+        exc=ScenarioError) -> Case:  # fmt: skip
+    """A scenario case: ``base`` with ``extra`` appended."""
+    return scenario(id, area, tried, base + extra, message, exc)
+
+
+def sets(id: str, area: str, tried: str, base: str, message: str, *overrides: str) -> Case:
+    """``armctl run`` of ``base`` with ``--set`` overrides (the command line only)."""
+    extra = [a for o in overrides for a in ("--set", o)]
+    return Case(id, area, tried, message, argv=run_file(base, *extra))
+
+
+def runs(id: str, area: str, tried: str, text: str, message: str) -> Case:
+    """``armctl run`` of ``text`` only: the mistake is found when the run is set up."""
+    return Case(id, area, tried, message, argv=run_file(text))
+
+
+def cli(id: str, area: str, tried: str, message: str, *argv: str) -> Case:
+    return Case(id, area, tried, message, argv=_argv(*argv))
+
+
+def _scenario_robot_file(name: str) -> Callable[[Path], list[str]]:
+    """A scenario in ``tmp/a`` whose ``[robot] file`` is ``name`` (``tmp/r.toml`` exists)."""
+
+    def argv(tmp: Path) -> list[str]:
+        (tmp / "a").mkdir(exist_ok=True)
+        (tmp / "r.toml").write_text(ROBOT)
+        p = _write(tmp / "a", edit(TINY, 'name = "planar2"', f'file = "{name}"'))
+        return ["run", str(p), "--out", str(tmp / "o"), "-q"]
+
+    return argv
+
+
+def _scenario_robot_library(name: str) -> Callable[[Path], object]:
+    def call(tmp: Path) -> object:
+        from armctl.scenario import load_scenario
+
+        _scenario_robot_file(name)(tmp)
+        return load_scenario(str(tmp / "a" / "s.toml"))
+
+    return call
+
+
+def outside(id: str, tried: str, name: str) -> Case:
+    """A scenario naming a file outside its folder: refused, the same line if it exists."""
+    return Case(
+        id,
+        "files",
+        tried,
+        "is not under the scenario's folder",
+        argv=_scenario_robot_file(name),
+        library=_scenario_robot_library(name),
+        exc=ScenarioError,
+    )
+
+
+def expression(id: str, text: str, message: str) -> Case:
+    """``[simulation] duration = "<text>"``."""
+    quoted = text.replace("\\", "\\\\").replace('"', '\\"')
+    shown = f"{text[:40]!r}" + ("..." if len(text) > 40 else "")
+    return scenario(id, "expressions", f"duration = {shown}",
+                    edit(TINY, "duration = 0.2", f'duration = "{quoted}"'), message)  # fmt: skip
+
+
+def long_sum(n: int) -> str:
+    """``1+1+...+1`` with ``n`` additions."""
+    return "1" + "+1" * n
+
+
 R = ROBOT
 J2 = "dh = [0, 0.3, 0, 0]\nmass = 0.5"
 
@@ -694,3 +800,250 @@ CASES: tuple[Case, ...] = (
         exc=InputError,
     ),
 )
+
+#: robot file cases: a top-level key added after ``convention``
+_TOP = 'convention = "modified"'
+
+
+def _top(extra: str) -> str:
+    return edit(R, _TOP, f"{_TOP}\n{extra}")
+
+
+_INERTIA = "inertia = [0.01, 0.01, 0.01, 0, 0, 0]"
+
+#: More cases: every command, the expression grammar, files a scenario names, nesting,
+#: control characters, the hardware section, robot files.
+MORE: tuple[Case, ...] = (
+    # -- each command's own options ------------------------------------------------------
+    cli("cli-robots-extra", "cli", "armctl robots pera3", "unrecognized arguments: pera3", "robots", "pera3"),
+    cli("cli-list-extra", "cli", "armctl list extra", "unrecognized arguments: extra", "list", "extra"),
+    cli("cli-list-option", "cli", "armctl list --keys", "unrecognized arguments: --keys", "list", "--keys"),
+    cli("cli-model-no-q", "cli", "armctl model pera3", "the following arguments are required: --q", "model", "pera3"),
+    cli("cli-model-unknown-robot", "cli", "armctl model pear3 --q 0", "unknown robot 'pear3' (did you mean 'pera3'?)", "model", "pear3", "--q", "0"),
+    cli("cli-model-q-short", "cli", "armctl model pera3 --q 0,0", "--q: expected 3 values", "model", "pera3", "--q", "0,0"),
+    cli("cli-model-q-empty", "cli", "armctl model pera3 --q ''", "--q: empty entry", "model", "pera3", "--q", ""),
+    cli("cli-model-q-gap", "cli", "armctl model pera3 --q 0,,0", "--q: empty entry in '0,,0'", "model", "pera3", "--q", "0,,0"),
+    cli("cli-model-q-word", "cli", "armctl model pera3 --q a,b,c", "unknown name 'a'", "model", "pera3", "--q", "a,b,c"),
+    cli("cli-model-q-inf", "cli", "armctl model pera3 --q 1e999,0,0", "'1e999' is not finite", "model", "pera3", "--q", "1e999,0,0"),
+    cli("cli-model-q-atan2", "cli", "armctl model pera3 --q atan2(1),0,0", "atan2 takes 2 arguments, got 1", "model", "pera3", "--q", "atan2(1),0,0"),
+    cli("cli-model-q-sqrt2", "cli", "armctl model pera3 --q sqrt(1,2),0,0", "'(' was never closed", "model", "pera3", "--q", "sqrt(1,2),0,0"),
+    cli("cli-model-q-decimal", "cli", "armctl model planar2 --q 1if,0 (Python warns on it)", "cannot read expression '1if'", "model", "planar2", "--q", "1if,0"),
+    cli("cli-model-q-sin0", "cli", "armctl model pera3 --q sin(),0,0", "sin takes 1 argument, got 0", "model", "pera3", "--q", "sin(),0,0"),
+    cli("cli-model-qdot-nan", "cli", "armctl model pera3 --q 0,0,0 --qdot nan,0,0", "--qdot entry 'nan'", "model", "pera3", "--q", "0,0,0", "--qdot", "nan,0,0"),
+    cli("cli-model-qdot-long", "cli", "armctl model pera3 --q 0,0,0 --qdot 0,0,0,0", "--qdot: expected 3 values", "model", "pera3", "--q", "0,0,0", "--qdot", "0,0,0,0"),
+    cli("cli-run-unknown-name", "cli", "armctl run pera3-circle-sm", "unknown scenario 'pera3-circle-sm' (did you mean 'pera3-circle-sim'?)", "run", "pera3-circle-sm"),
+    cli("cli-sweep-no-scenario", "cli", "armctl sweep", "the following arguments are required: NAME_OR_PATH", "sweep"),
+    cli("cli-sweep-unknown", "cli", "armctl sweep nope-sweep", "unknown scenario 'nope-sweep'", "sweep", "nope-sweep"),
+    cli("cli-compare-unknown", "cli", "armctl compare nope1 nope2", "unknown scenario 'nope1'", "compare", "nope1", "nope2"),
+    cli("cli-compare-not-experiments", "cli", "armctl compare pera3-circle-sim pera3-circle-exp", "is not an experiment scenario", "compare", "pera3-circle-sim", "pera3-circle-exp"),
+    cli("cli-linearize-none", "cli", "armctl linearize", "the following arguments are required: NAME_OR_PATH", "linearize"),
+    cli("cli-linearize-unknown", "cli", "armctl linearize nope", "unknown scenario 'nope'", "linearize", "nope"),
+    cli("cli-linearize-at-word", "cli", "armctl linearize pera3-circle-sim --at soon", "argument --at: invalid float value: 'soon'", "linearize", "pera3-circle-sim", "--at", "soon"),
+    cli("cli-linearize-q-short", "cli", "armctl linearize pera3-circle-sim --q 0", "--q: expected 3 values", "linearize", "pera3-circle-sim", "--q", "0"),
+    cli("cli-linearize-q-nan", "cli", "armctl linearize pera3-circle-sim --q nan,0,0", "unknown name 'nan'", "linearize", "pera3-circle-sim", "--q", "nan,0,0"),
+    cli("cli-linearize-bad-set", "cli", "armctl linearize pera3-circle-sim --set x.y=1", "unknown section 'x'", "linearize", "pera3-circle-sim", "--set", "x.y=1"),
+    cli("cli-tune-no-budget", "cli", "armctl tune pera3-circle-sim", "the following arguments are required: --budget", "tune", "pera3-circle-sim"),
+    cli("cli-tune-budget-zero", "cli", "armctl tune pera3-circle-sim --budget 0", "--budget must be at least 1", "tune", "pera3-circle-sim", "--budget", "0"),
+    cli("cli-tune-budget-word", "cli", "armctl tune pera3-circle-sim --budget many", "argument --budget: invalid int value: 'many'", "tune", "pera3-circle-sim", "--budget", "many"),
+    cli("cli-tune-objective", "cli", "armctl tune pera3-circle-sim --budget 4 --objective speed", "argument --objective: invalid choice: 'speed'", "tune", "pera3-circle-sim", "--budget", "4", "--objective", "speed"),
+    cli("cli-tune-method", "cli", "armctl tune pera3-circle-sim --budget 4 --method grid", "argument --method: invalid choice: 'grid'", "tune", "pera3-circle-sim", "--budget", "4", "--method", "grid"),
+    cli("cli-tune-not-saturated", "cli", "armctl tune pera3-circle-pdpbc-sim --budget 4", "only the saturated PBC", "tune", "pera3-circle-pdpbc-sim", "--budget", "4"),
+    cli("cli-tune-unknown", "cli", "armctl tune nope --budget 4", "unknown scenario 'nope'", "tune", "nope", "--budget", "4"),
+    cli("cli-tune-batch-word", "cli", "armctl tune pera3-circle-sim --budget 4 --batch x", "argument --batch: invalid int value: 'x'", "tune", "pera3-circle-sim", "--budget", "4", "--batch", "x"),
+    cli("cli-bench-only-unknown", "cli", "armctl bench --only W99", "--only: unknown workload W99", "bench", "--only", "W99"),
+    cli("cli-bench-extra", "cli", "armctl bench now", "unrecognized arguments: now", "bench", "now"),
+    cli("cli-draw-no-shape", "cli", "armctl draw", "give a SHAPE", "draw"),
+    cli("cli-draw-unknown-shape", "cli", "armctl draw hart", "unknown shape 'hart' (did you mean 'heart'?)", "draw", "hart"),
+    cli("cli-draw-robot", "cli", "armctl draw heart --robot wam7", "unknown robot 'wam7'", "draw", "heart", "--robot", "wam7"),
+    cli("cli-draw-method", "cli", "armctl draw heart --method magic", "unknown drawing method 'magic'", "draw", "heart", "--method", "magic"),
+    cli("cli-draw-offset-word", "cli", "armctl draw heart --canvas-offset near", "--canvas-offset: cannot read 'near' as a length", "draw", "heart", "--canvas-offset", "near"),
+    cli("cli-draw-fit", "cli", "armctl draw heart --fit spline", "unknown fit 'spline'", "draw", "heart", "--fit", "spline"),
+    cli("cli-draw-periods-zero", "cli", "armctl draw heart --periods 0", "--periods: at least 2", "draw", "heart", "--periods", "0"),
+    cli("cli-draw-period-negative", "cli", "armctl draw heart --period -1", "--period: seconds per lap between 1 and 600", "draw", "heart", "--period", "-1"),
+    cli("cli-draw-limits", "cli", "armctl draw heart --method heuristic --limits loose", "unknown heuristic limits 'loose'", "draw", "heart", "--method", "heuristic", "--limits", "loose", "-q"),
+    cli("cli-draw-shape-and-scenario", "cli", "armctl draw heart --scenario nope.toml", "give a SHAPE or --scenario, not both", "draw", "heart", "--scenario", "nope.toml"),
+    Case("cli-run-batch-plain", "cli", "armctl run TINY --batch 0 (not a sweep)", "--batch applies to [sweep] scenarios", argv=run_file(TINY, "--batch", "0")),
+    # -- --set overrides ----------------------------------------------------------------
+    sets("set-index-zero", "overrides", "--set reference.phases.0.start=0", PHASED, "array positions count from 1", "reference.phases.0.start=0"),
+    sets("set-index-beyond", "overrides", "--set reference.phases.3.start=0", PHASED, "no entry 3 in reference.phases", "reference.phases.3.start=0"),
+    sets("set-into-number", "overrides", "--set simulation.duration.x=1", TINY, "--set simulation.duration.x: expected section.key=value", "simulation.duration.x=1"),
+    sets("set-empty-part", "overrides", "--set simulation..dt=1", TINY, "expected section.key=value", "simulation..dt=1"),
+    sets("set-unreadable", "overrides", "--set controller.Kp=[1,", TINY, "cannot read '[1,' as a TOML value", "controller.Kp=[1,"),
+    sets("set-deep", "overrides", "--set initial.q=[[[...]]] (5000 deep)", TINY, "--set initial.q: the value is nested too deeply", "initial.q=" + "[" * 5000 + "]" * 5000),
+    sets("set-escape", "overrides", "--set '\\x1b[31m.x=1'", TINY, "unknown section '\\x1b[31m'", "\x1b[31m.x=1"),
+    sets("set-cr-value", "overrides", "--set controller.type='a\\rb'", TINY, "'a\\rb' is not one of", 'controller.type="a\\rb"'),
+    sets("set-wrong-type", "overrides", "--set simulation.substeps=1.5", TINY, "--set simulation.substeps: expected an integer", "simulation.substeps=1.5"),
+    sets("set-table-to-value", "overrides", "--set controller=3", TINY, "--set controller: expected a table", "controller=3"),
+    sets("set-phase-after-end", "overrides", "--set simulation.duration=0.05 (phase 2 at 0.1 s)", PHASED, "not before the end of the run ([simulation] duration = 0.05 s)", "simulation.duration=0.05"),
+    sets("set-elbow-yaw-huge", "hardware", "--set hardware.elbow_yaw=1e308", EXP, "the rigid joint Y_E at 1e+308 rad is outside its end stops", "hardware.elbow_yaw=1e308"),
+    sets("set-elbow-yaw-end-stop", "hardware", "--set hardware.elbow_yaw=2 (beyond 105 deg)", EXP, "the rigid joint Y_E at 2 rad is outside its end stops", "hardware.elbow_yaw=2"),
+    # -- the expression grammar ------------------------------------------------------------
+    expression("expr-atan2-one", "atan2(1)", "atan2 takes 2 arguments, got 1"),
+    expression("expr-sqrt-two", "sqrt(1, 2)", "sqrt takes 1 argument, got 2"),
+    expression("expr-sin-none", "sin()", "sin takes 1 argument, got 0"),
+    expression("expr-atan2-three", "atan2(1, 2, 3)", "atan2 takes 2 arguments, got 3"),
+    expression("expr-starred", "atan2(*[1, 2])", "atan2 takes 2 arguments, got 1"),
+    expression("expr-keyword", "sqrt(x=1)", "keyword arguments are not allowed"),
+    expression("expr-100k-terms", long_sum(100_000), "longer than the limit 1000"),
+    expression("expr-deep-unary", "-" * 900 + "1", "nested deeper than 100 levels"),
+    expression("expr-deep-calls", "sin(" * 120 + "1" + ")" * 120, "nested deeper than 100 levels"),
+    expression("expr-deep-parens", "(" * 300 + "1" + ")" * 300, "too many nested parentheses"),
+    expression("expr-overflow", "10**400", "the result is too large"),
+    expression("expr-exp-overflow", "exp(1000)", "the result is too large"),
+    expression("expr-log-zero", "log(0)", "math domain error"),
+    expression("expr-sqrt-negative", "sqrt(-1)", "math domain error"),
+    expression("expr-complex", "(-8)**(1/3)", "not a real number"),
+    expression("expr-inf", "1e308*10", "is not finite"),
+    expression("expr-attribute", "pi.real", "'Attribute' is not allowed"),
+    expression("expr-lambda", "(lambda: 1)()", "only the functions"),
+    expression("expr-compare", "1 < 2", "'Compare' is not allowed"),
+    expression("expr-string", "'a'", "only numbers are allowed"),
+    expression("expr-unknown-name", "tau2", "unknown name 'tau2'"),
+    expression("expr-syntax", "1 +", "cannot read expression"),
+    expression("expr-empty", "", "cannot read expression ''"),
+    expression("expr-huge-integer", "9" * 400, "the result is too large"),
+    expression("expr-complex-literal", "1j", "only numbers are allowed"),
+    expression("expr-modulo", "7 % 2", "'BinOp' is not allowed"),
+    expression("expr-floor-division", "7 // 2", "'BinOp' is not allowed"),
+    # -- files a scenario names ----------------------------------------------------------
+    outside("file-robot-etc-passwd", '[robot] file = "/etc/passwd"', "/etc/passwd"),
+    outside("file-robot-parent", '[robot] file = "../r.toml" (it exists)', "../r.toml"),
+    outside("file-robot-parent-missing", '[robot] file = "../nope.toml" (it does not exist)', "../nope.toml"),
+    outside("file-robot-climb", '[robot] file = "sub/../../r.toml"', "sub/../../r.toml"),
+    outside("file-robot-absolute", '[robot] file = "/tmp" (a folder elsewhere)', "/tmp"),
+    scn("file-robot-both", "scenario", "[robot] with name and file", TINY, 'name = "planar2"', 'name = "planar2"\nfile = "r.toml"', "give exactly one of 'name'"),
+    scn("file-robot-not-toml", "files", "[robot] file naming the scenario itself", TINY, 'name = "planar2"', 'file = "s.toml"', "unknown key 'description'"),
+    # -- nesting, encodings, control characters ------------------------------------------------
+    add("scn-toml-deep-arrays", "scenario", "q = [[[...]]] 5000 deep", TINY, "[plant]\nviscous = " + "[" * 5000 + "]" * 5000 + "\n", "nested too deeply"),
+    add("scn-toml-deep-tables", "scenario", "x = {a = {a = ...}} 2000 deep", TINY, "x = " + "{a = " * 2000 + "1" + "}" * 2000 + "\n", "TOML nested too deeply to read"),
+    add("scn-toml-nested-40", "scenario", "[plant] viscous nested 40 deep", TINY, "[plant]\nviscous = " + "[" * 40 + "]" * 40 + "\n", "nested deeper than 32"),
+    scenario("scn-not-utf8-latin1", "files", "a Latin-1 description", 'description = "caf\xe9"\n'.encode("latin-1"), "cannot read scenario file"),
+    scenario("scn-utf16", "files", "a UTF-16 file", TINY.encode("utf-16"), "cannot read scenario file"),
+    scenario("scn-bom", "files", "a UTF-8 file with a byte-order mark", "\ufeff" + TINY, "TOML syntax error"),
+    scn("scn-description-escape", "scenario", "description with terminal escape codes", TINY, '"tiny: planar2 joint PD to a set point"', '"\\u001b[2J\\u001b[31mred"', "control characters"),
+    scn("scn-description-cr", "scenario", "description with a carriage return", TINY, '"tiny: planar2 joint PD to a set point"', '"ok\\rhidden"', "control characters"),
+    scn("scn-description-bell", "scenario", "description with a bell", TINY, '"tiny: planar2 joint PD to a set point"', '"ding\\u0007"', "control characters"),
+    scn("scn-description-number", "scenario", "description = 3", TINY, '"tiny: planar2 joint PD to a set point"', "3", "description: expected a string"),
+    add("scn-key-escape", "scenario", "a key named with escape codes", TINY, '"\\u001b[31m" = 1\n', "\\x1b[31m"),
+    add("scn-labels-escape", "scenario", "a sweep label with escape codes", TINY, '[sweep]\nset = "controller.Kd"\nvalues = [[1, 1]]\nlabels = ["\\u001b[31m"]\n', "control characters"),
+    scn("scn-choice-escape", "scenario", 'solver = "\\x1b[31m"', TINY, 'solver = "rk4"', 'solver = "\\u001b[31m"', "is not one of"),
+    # -- TOML itself ------------------------------------------------------------------------
+    add("toml-syntax", "scenario", "a line 'x = '", TINY, "x = \n", "TOML syntax error"),
+    add("toml-duplicate-key", "scenario", "duration given twice", TINY, "duration = 1\n", "TOML syntax error"),
+    add("toml-duplicate-table", "scenario", "[simulation] twice", TINY, "[simulation]\n", "TOML syntax error"),
+    scn("toml-unclosed-string", "scenario", "an unclosed string", TINY, '"tiny: planar2 joint PD to a set point"', '"tiny', "TOML syntax error"),
+    add("toml-section-array", "scenario", "[[simulation]] as an array of tables", TINY.replace('[simulation]\nduration = 0.2\ndt = 0.01\nsolver = "rk4"\n', ""), "[[simulation]]\nduration = 0.2\n", "[simulation]: expected a table, got list"),
+    add("toml-top-level-key", "scenario", "an unknown top-level key", "frobnicate = 1\n" + TINY, "", "unknown key 'frobnicate'"),
+    add("toml-null-key", "scenario", "a key holding a NUL character", TINY, '"\\u0000" = 1\n', "unknown key '\\x00'"),
+    add("toml-datetime", "scenario", "duration = 1979-05-27 (a date)", TINY.replace("duration = 0.2\n", ""), "duration = 1979-05-27\n", "[simulation] duration: expected a number, got date"),
+    # -- [simulation] -----------------------------------------------------------------------
+    scn("sim-duration-word", "scenario", 'duration = "long"', TINY, "duration = 0.2", 'duration = "long"', "unknown name 'long'"),
+    scn("sim-duration-list", "scenario", "duration = [1]", TINY, "duration = 0.2", "duration = [1]", "expected a number"),
+    scn("sim-duration-bool", "scenario", "duration = true", TINY, "duration = 0.2", "duration = true", "expected a number"),
+    scn("sim-duration-inf", "scenario", "duration = inf", TINY, "duration = 0.2", "duration = inf", "is not finite"),
+    scn("sim-duration-missing", "scenario", "no duration", TINY, "duration = 0.2\n", "", "missing required key 'duration'"),
+    scn("sim-rate-zero", "scenario", "rate = 0", TINY, 'solver = "rk4"', 'solver = "rk4"\nrate = 0', "rate: must be positive"),
+    scn("sim-rtol-negative", "scenario", "rtol = -1e-8", TINY, 'solver = "rk4"', 'solver = "rk4"\nrtol = -1e-8', "rtol: must be positive"),
+    scn("sim-atol-string", "scenario", 'atol = "small"', TINY, 'solver = "rk4"', 'solver = "rk4"\natol = "small"', "unknown name 'small'"),
+    scn("sim-solver-typo", "scenario", 'solver = "rk5"', TINY, 'solver = "rk4"', 'solver = "rk5"', "is not one of"),
+    scn("sim-adaptive-string", "scenario", 'adaptive = "yes"', TINY, 'solver = "rk4"', 'solver = "rk4"\nadaptive = "yes"', "expected true or false"),
+    scn("sim-adaptive-fixed-solver", "scenario", "adaptive = true with rk4", TINY, 'solver = "rk4"', 'solver = "rk4"\nadaptive = true', "has no error estimate"),
+    scn("sim-adaptive-sampled", "scenario", "adaptive = true in mode sampled", TINY, 'solver = "rk4"', 'solver = "dopri5"\nadaptive = true\nmode = "sampled"', "adaptive steps apply to mode"),
+    scn("sim-substeps-zero", "scenario", "substeps = 0", TINY, 'solver = "rk4"', 'solver = "rk4"\nsubsteps = 0', "substeps: must be at least 1"),
+    scn("sim-save-every-string", "scenario", 'save_every = "2"', TINY, 'solver = "rk4"', 'solver = "rk4"\nsave_every = "2"', "expected an integer"),
+    scn("sim-missing-section", "scenario", "no [simulation]", TINY, '[simulation]\nduration = 0.2\ndt = 0.01\nsolver = "rk4"\n', "", "missing required section [simulation]"),
+    scn("sim-unknown-key", "scenario", "[simulation] steps = 10", TINY, 'solver = "rk4"', 'solver = "rk4"\nsteps = 10', "unknown key 'steps'"),
+    # -- [robot] and [plant] -------------------------------------------------------------------
+    scn("robot-name-unknown", "scenario", 'name = "pear3"', TINY, 'name = "planar2"', 'name = "pear3"', "unknown robot 'pear3'"),
+    scn("robot-name-number", "scenario", "name = 3", TINY, 'name = "planar2"', "name = 3", "expected a string"),
+    scn("robot-model-unknown", "scenario", 'model = "nope"', TINY, 'name = "planar2"', 'name = "planar2"\nmodel = "nope"', "unknown robot 'nope'"),
+    scn("robot-mass-scale-negative", "scenario", "mass_scale = -1", TINY, 'name = "planar2"', 'name = "planar2"\nmass_scale = -1', "mass_scale: must be positive"),
+    scn("robot-mass-scale-expr", "scenario", 'mass_scale = "1/0"', TINY, 'name = "planar2"', 'name = "planar2"\nmass_scale = "1/0"', "division by zero"),
+    scn("robot-base-offset-length", "scenario", "base_offset = [1, 2]", TINY, 'name = "planar2"', 'name = "planar2"\nbase_offset = [1, 2]', "expected [x, y, z]"),
+    scn("robot-tool-offset-nan", "scenario", "tool_offset = [nan, 0, 0]", TINY, 'name = "planar2"', 'name = "planar2"\ntool_offset = [nan, 0, 0]', "is not finite"),
+    scn("robot-section-missing", "scenario", "no [robot]", TINY, '[robot]\nname = "planar2"\n', "", "missing required section [robot]"),
+    add("plant-coulomb-velocity-zero", "plant", "coulomb_velocity = 0", TINY, "[plant]\ncoulomb_velocity = 0\n", "coulomb_velocity: must be positive"),
+    add("plant-unknown-key", "plant", "[plant] damping = 1", TINY, "[plant]\ndamping = 1\n", "unknown key 'damping'"),
+    add("plant-coulomb-string", "plant", 'coulomb = "lots"', TINY, '[plant]\ncoulomb = "lots"\n', "unknown name 'lots'"),
+    add("plant-viscous-table", "plant", "viscous = {a = 1}", TINY, "[plant]\nviscous = {a = 1}\n", "[plant] viscous: expected a number, got table"),
+    # -- [controller] ------------------------------------------------------------------------
+    scn("ctrl-type-missing", "gains", "[controller] without type", TINY, 'type = "joint_pd"\n', "", "missing required key 'type'"),
+    scn("ctrl-type-typo", "gains", 'type = "joint_dp"', TINY, 'type = "joint_pd"', 'type = "joint_dp"', "is not one of"),
+    scn("ctrl-type-number", "gains", "type = 1", TINY, 'type = "joint_pd"', "type = 1", "expected a string"),
+    scn("ctrl-kp-missing", "gains", "joint_pd without Kp", TINY, "Kp = [10, 10]\n", "", "missing required key 'Kp'"),
+    scn("ctrl-kp-string", "gains", 'Kp = "10"', TINY, "Kp = [10, 10]", 'Kp = "10"', "Kp: expected a list of numbers, got string"),
+    scn("ctrl-ki-mixed", "gains", "pbc KI = [1, [1, 2]]", PBC, "KI = [1, 1]", "KI = [1, [1, 2]]", "mixes numbers and lists"),
+    scn("ctrl-ki-ragged", "gains", "pbc KI = [[1, 0], [0]]", PBC, "KI = [1, 1]", "KI = [[1, 0], [0]]", "expected a 2x2 matrix"),
+    scn("ctrl-kp-empty", "gains", "Kp = []", TINY, "Kp = [10, 10]", "Kp = []", "Kp: expected 2 numbers"),
+    scn("ctrl-kd-inf", "gains", "Kd = [inf, 1]", TINY, "Kd = [1, 1]", "Kd = [inf, 1]", "is not finite"),
+    scn("ctrl-sat-alpha-nan", "gains", "alpha = [nan, 1]", SAT, "alpha = [1, 1]", "alpha = [nan, 1]", "is not finite"),
+    scn("ctrl-sat-alpha-expr", "gains", 'alpha = ["atan2(1)", 1]', SAT, "alpha = [1, 1]", 'alpha = ["atan2(1)", 1]', "atan2 takes 2 arguments"),
+    scn("ctrl-pbc-rc-negative", "gains", "pbc Rc = [-1, 1]", PBC, "Rc = [1, 1]", "Rc = [-1, 1]", "Rc must be positive definite", GainError),
+    scn("ctrl-pbc-kc-zero", "gains", "pbc Kc = [0, 1]", PBC, "Kc = [1, 1]", "Kc = [0, 1]", "Kc must be positive definite", GainError),
+    scn("ctrl-phased-no-phases", "gains", "phased controller, phases = []", TINY, 'type = "joint_pd"\nKp = [10, 10]\nKd = [1, 1]', 'type = "phased"\nphases = []', "needs at least one phase"),
+    scn("ctrl-phased-not-tables", "gains", "phased controller, phases = [1, 2]", TINY, 'type = "joint_pd"\nKp = [10, 10]\nKd = [1, 1]', 'type = "phased"\nphases = [1, 2]', "expected an array of tables"),
+    # -- [reference] -------------------------------------------------------------------------
+    scn("ref-type-missing", "reference", "[reference] without type", TINY, 'type = "setpoint"\n', "", "missing required key 'type'"),
+    scn("ref-setpoint-q-string", "reference", 'q = "up"', TINY, "q = [0.5, 0.5]", 'q = "up"', "expected a list of numbers"),
+    scn("ref-setpoint-q-length", "reference", "q = [0.5]", TINY, "q = [0.5, 0.5]", "q = [0.5]", "expected 2 numbers"),
+    scn("ref-circle-radius-word", "reference", 'radius = "big"', CIRCLE, "radius = 0.2", 'radius = "big"', "unknown name 'big'"),
+    scn("ref-circle-unknown-key", "reference", "circle centre = [0, 0]", CIRCLE, "radius = 0.2", "radius = 0.2\ncentre = [0, 0]", "unknown key 'centre'"),
+    scn("ref-phase-after-end", "reference", "a phase that starts after the run ends", PHASED, "start = 0.1", "start = 5", "not before the end of the run"),
+    scn("ref-phase-at-end", "reference", "a phase that starts when the run ends", PHASED, "start = 0.1", "start = 0.2", "not before the end of the run"),
+    scn("ref-phase-first-not-zero", "reference", "the first phase starts at 0.05 s", PHASED, "start = 0\n", "start = 0.05\n", "must begin at 0"),
+    scn("ref-phase-decreasing", "reference", "phase starts 0, 0", PHASED, "start = 0.1", "start = 0", "must begin at 0 and increase"),
+    scn("ref-phase-no-type", "reference", "a phase without type", PHASED, 'start = 0.1\ntype = "setpoint"\n', "start = 0.1\n", "missing required key 'type'"),
+    scn("ref-phase-phased", "reference", "a phase of type phased", PHASED, 'start = 0.1\ntype = "setpoint"', 'start = 0.1\ntype = "phased"', "is not one of"),
+    scn("ref-phase-start-nan", "reference", "start = nan", PHASED, "start = 0.1", "start = nan", "is not finite"),
+    scn("ref-phase-q-length", "reference", "a phase with q of 3 numbers", PHASED, "q = [0, 0]", "q = [0, 0, 0]", "expected 2 numbers"),
+    scn("ref-phase-local-time", "reference", 'local_time = "yes"', PHASED, 'type = "phased"', 'type = "phased"\nlocal_time = "yes"', "expected true or false"),
+    # -- [initial] ---------------------------------------------------------------------------
+    scn("init-q-string", "initial", 'q = "zero"', TINY, "q = [0, 0]", 'q = "zero"', "expected a list of numbers"),
+    scn("init-q-expr", "initial", 'q = ["sqrt(1, 2)", 0]', TINY, "q = [0, 0]", 'q = ["sqrt(1, 2)", 0]', "sqrt takes 1 argument"),
+    scn("init-unknown-key", "initial", "[initial] p = [0, 0]", TINY, "q = [0, 0]", "q = [0, 0]\np = [0, 0]", "unknown key 'p'"),
+    scn("init-qd-length", "initial", "qd = [0]", TINY, "q = [0, 0]", "q = [0, 0]\nqd = [0]", "expected 2 numbers"),
+    # -- [sweep] -----------------------------------------------------------------------------
+    add("sweep-set-number", "scenario", "set = 3", TINY, "[sweep]\nset = 3\nvalues = [1]\n", "'set' must be a string"),
+    add("sweep-set-no-dot", "scenario", 'set = "Kp"', TINY, '[sweep]\nset = "Kp"\nvalues = [1]\n', "'set' must be a string 'section.key'"),
+    add("sweep-set-section", "scenario", 'set = "control.Kp"', TINY, '[sweep]\nset = "control.Kp"\nvalues = [1]\n', "names no section 'control'"),
+    add("sweep-values-table", "scenario", "values = {a = 1}", TINY, '[sweep]\nset = "controller.Kd"\nvalues = {a = 1}\n', "'values' must be a non-empty list"),
+    add("sweep-unknown-key", "scenario", "[sweep] over = 1", TINY, '[sweep]\nset = "controller.Kd"\nvalues = [[1, 1]]\nover = 1\n', "unknown key 'over'"),
+    add("sweep-not-table", "scenario", "sweep = 1", "sweep = 1\n" + TINY, "", "[sweep] must be a table"),
+    add("sweep-member-nan", "scenario", "a sweep member with Kd = [nan, 1]", TINY, '[sweep]\nset = "controller.Kd"\nvalues = [[1, 1], [nan, 1]]\n', "is not finite"),
+    add("sweep-member-phase-after-end", "scenario", "a sweep of durations shorter than a phase start", PHASED, '[sweep]\nset = "simulation.duration"\nvalues = [0.2, 0.05]\n', "not before the end of the run"),
+    # -- [hardware] --------------------------------------------------------------------------
+    scn("hw-section-continuous", "hardware", "[hardware] in mode continuous", TINY, 'solver = "rk4"', 'solver = "rk4"\n[hardware]\nseed = 1', "applies to mode 'experiment' only"),
+    scn("hw-elbow-yaw-nan", "hardware", "elbow_yaw = nan", EXP, 'offset = "none"', 'offset = "none"\nelbow_yaw = nan', "is not finite"),
+    runs("hw-elbow-yaw-huge", "hardware", "elbow_yaw = 1e308 (every count was NaN)", edit(EXP, 'offset = "none"', 'offset = "none"\nelbow_yaw = 1e308'), "outside its end stops"),
+    runs("hw-elbow-yaw-beyond", "hardware", "elbow_yaw = 2 rad (beyond Table 3.1)", edit(EXP, 'offset = "none"', 'offset = "none"\nelbow_yaw = 2'), "outside its end stops"),
+    scn("hw-offset-typo", "hardware", 'offset = "randon"', EXP, 'offset = "none"', 'offset = "randon"', "did you mean 'random'?"),
+    runs("hw-noise-negative", "hardware", "noise = -1", edit(EXP, 'offset = "none"', 'offset = "none"\nnoise = -1'), "noise must be non-negative"),
+    scn("hw-seed-float", "hardware", "seed = 1.5", EXP, 'offset = "none"', 'offset = "none"\nseed = 1.5', "expected an integer"),
+    scn("hw-watchdog-zero", "hardware", "watchdog_misses = 0", EXP, 'offset = "none"', 'offset = "none"\nwatchdog_misses = 0', "must be at least 1"),
+    scn("hw-realtime-string", "hardware", 'realtime = "yes"', EXP, 'offset = "none"', 'offset = "none"\nrealtime = "yes"', "expected true or false"),
+    scn("hw-unknown-key", "hardware", "[hardware] port = 1", EXP, 'offset = "none"', 'offset = "none"\nport = 1', "unknown key 'port'"),
+    runs("hw-planar-arm", "hardware", "mode experiment on planar2", edit(TINY, 'solver = "rk4"', 'solver = "rk4"\nmode = "experiment"'), "unknown joint 'q1'"),
+    # -- robot files -------------------------------------------------------------------------
+    robot_case("robot-tool-matrix-shape", "tool_matrix = [[1, 0], [0, 1]]", _top("tool_matrix = [[1, 0], [0, 1]]"), "tool_matrix: expected a 4x4"),
+    robot_case("robot-tool-both", "tool and tool_matrix", _top("tool = [0, 0, 0, 0]\ntool_matrix = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]"), "give 'tool' or 'tool_matrix', not both"),
+    robot_case("robot-base-matrix-rows", "base_matrix with 3 rows", _top("base_matrix = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0]]"), "base_matrix: expected a 4x4"),
+    robot_case("robot-gravity-length", "gravity = [0, -9.81]", _top("gravity = [0, -9.81]"), "gravity: expected 3 numbers, got 2"),
+    robot_case("robot-inertia-model-typo", 'inertia_model = "rigid"', _top('inertia_model = "rigid"'), "did you mean 'rigid-body'?"),
+    robot_case("robot-unknown-top-key", "colour = 1", _top("colour = 1"), "unknown key 'colour'"),
+    robot_case("robot-joint-key-typo", "masss = 1", edit(R, "mass = 1.0", "mass = 1.0\nmasss = 1"), "unknown key 'masss' (did you mean 'mass'?)"),
+    robot_case("robot-dh-length", "dh = [0, 0, 0]", edit(R, "dh = [0, 0, 0, 0]", "dh = [0, 0, 0]"), "expected 4 numbers, got 3"),
+    robot_case("robot-mass-negative", "mass = -1", edit(R, "mass = 1.0", "mass = -1"), "mass must be non-negative"),
+    robot_case("robot-mass-word", 'mass = "heavy"', edit(R, "mass = 1.0", 'mass = "heavy"'), "unknown name 'heavy'"),
+    robot_case("robot-mass-atan2", 'mass = "atan2(1)"', edit(R, "mass = 1.0", 'mass = "atan2(1)"'), "atan2 takes 2 arguments"),
+    robot_case("robot-cuboid-negative", "cuboid = [-1, 1, 1]", edit(R, "mass = 1.0", "mass = 1.0\ncuboid = [-1, 1, 1]"), "cuboid sizes must be non-negative"),
+    robot_case("robot-limits-both", "limits and limits_deg", edit(R, "mass = 1.0", "mass = 1.0\nlimits = [-1, 1]\nlimits_deg = [-9, 9]"), "give 'limits' or 'limits_deg', not both"),
+    robot_case("robot-inertia-not-psd", "inertia = [0.01, 0.01, -0.01, 0, 0, 0]", edit(R, _INERTIA, "inertia = [0.01, 0.01, -0.01, 0, 0, 0]"), "not positive semi-definite"),
+    robot_case("robot-inertia-triangle", "inertia = [0.01, 0.01, 1, 0, 0, 0]", edit(R, _INERTIA, "inertia = [0.01, 0.01, 1, 0, 0, 0]"), "break the triangle inequality"),
+    robot_case("robot-inertia-asymmetric", "a 3x3 inertia that is not symmetric", edit(R, _INERTIA, "inertia = [[0.01, 0.001, 0], [0, 0.01, 0], [0, 0, 0.01]]"), "inertia tensor is not symmetric"),
+    robot_case("robot-joint-not-table", "joint = [1, 2]", 'name = "tiny"\njoint = [1, 2]\n', "joint 1: must be a table"),
+    robot_case("robot-torque-limit-zero", "torque_limit = 0", edit(R, "mass = 1.0", "mass = 1.0\ntorque_limit = 0"), "torque_limit must be positive"),
+    robot_case("robot-com-inf", "com = [inf, 0, 0]", edit(R, "com = [0.1, 0, 0]", "com = [inf, 0, 0]"), "com[0]: inf is not finite"),
+    robot_case("robot-toml-syntax", "a robot file with a syntax error", R + "mass = \n", "TOML syntax error"),
+)  # fmt: skip
+
+CASES = CASES + MORE

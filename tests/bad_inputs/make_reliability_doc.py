@@ -1,4 +1,4 @@
-"""Write ``docs/reliability.md`` from the bad-input catalogue (issue 9).
+"""Write ``docs/reliability.md`` from the bad-input catalogue.
 
     .venv/bin/python tests/bad_inputs/make_reliability_doc.py
 
@@ -67,6 +67,23 @@ SECTIONS = (
         ),
     ),
     (
+        "Random fault schedules",
+        "A property test of the whole hardware path (hypothesis, derandomized): each example "
+        "is a schedule of up to 5 faults at random periods of a 140-period run at 200 Hz "
+        "(0.7 s, the first period included): sensor dropouts (1-5 periods), NaN or infinite "
+        "counts, huge counts (10^4 to 10^308, either sign), encoder jumps, frozen encoders, a "
+        "controller that returns NaN from some period on, and late periods (1-12, each 1.5 "
+        "periods late, on a virtual clock) that expire the watchdog.  The saturated PBC "
+        "(5.9) tracks the circle on the simulated PERA.  Whatever the schedule, every count "
+        "written is finite and inside its board's limit (3.11)/(3.12), every applied torque "
+        "is inside the chain's limits and (3.14)/(5.39) as printed, and a start-up reading "
+        "that fails the sensor checks (NaN, infinite, beyond the counter) writes nothing "
+        "(SafetyStop).  Budget: 30 schedules, about 20 s on one core; `ARMCTL_FUZZ_SCALE=N` "
+        "runs N times as many.  Before the start-up reading was checked, a NaN count there "
+        "was the hold target and NaN was written in every period.",
+        ("tests/hardware/test_fault_schedules.py",),
+    ),
+    (
         "Nothing lost",
         "Sweep members are saved as each finishes (`OUT/members/NNN/`, atomic writes); an "
         "interruption or a failing member keeps the others, the command says what was lost, "
@@ -96,7 +113,74 @@ SECTIONS = (
         "everything else is refused, and results are written only under `--out`.",
         ("tests/scenario/test_data_only.py",),
     ),
+    (
+        "Files from elsewhere",
+        "A scenario names only files under its own folder (links followed; a scenario given "
+        "as a dict: under the current folder) unless the caller passes "
+        "`load_scenario(..., allow_outside=True)`; the refusal is the same line whether the "
+        "other file exists or not, and nothing of it is read.  TOML nested deeper than the "
+        "parser's recursion, tables or lists nested deeper than 32 levels, control "
+        "characters (escape codes, carriage returns) in a description or a sweep label, and "
+        "a phase that starts at or after the end of the run are one-line errors; names "
+        "echoed in errors are escaped.",
+        ("tests/scenario/test_untrusted_files.py",),
+    ),
+    (
+        "Fuzzing",
+        "Hypothesis fuzzing of the loaders (`tests/properties/test_fuzz_loaders.py`, in the "
+        "default suite): shipped scenarios as dicts with 1-4 random edits (values of every "
+        "TOML type and None, dates, deep lists and tables, key and type names the schema "
+        "knows, hostile strings) through `scenario_from_dict`; shipped scenario files with "
+        "1-4 edits of lines, characters, numbers or bytes (now and then not UTF-8) through "
+        "`load_scenario`; random `--set` overrides; the shipped robot files with 1-3 edited "
+        "lines through `load_robot_file`; random text and random grammar trees (every "
+        "function with 0-3 arguments) through the expression evaluator.  Contract: each "
+        "example returns or raises one `ArmctlError` line, no other exception, no Python "
+        "warning on stderr, none runs longer than 20 s (a timer interrupts it) or than the "
+        "5 s hypothesis deadline.  The budget is fixed and derandomized (the counts below, "
+        "about 30 s on one core); a longer run: `ARMCTL_FUZZ_SCALE=100 "
+        "ARMCTL_FUZZ_RANDOM=1 .venv/bin/python -m pytest -p no:xdist "
+        "tests/properties/test_fuzz_loaders.py` (100 times the examples, fresh ones each "
+        "run).  What it found, fixed: `--set` text with a carriage return or escape codes "
+        "echoed raw into the error line; `1if` made Python print a SyntaxWarning, a second "
+        "stderr line.  Found and open (the robot loader): an inertia of 1e308 overflows to "
+        "inf and `numpy.linalg.eigvalsh` raises LinAlgError (a longer run, scale 15).  Found "
+        "by hand while writing the fuzzers, fixed: `abs(...)` failed on floats (the math "
+        "module has no `abs`), wrong argument counts were TypeErrors, a 100,000-term sum "
+        "a RecursionError, a 100,000-deep unary minus a MemoryError.",
+        ("tests/properties/test_fuzz_loaders.py",),
+    ),
 )
+
+#: What is limited so far, and what is not yet.
+RESOURCE_LIMITS = (
+    "## Resource limits",
+    "",
+    "| input | limit | what it gets |",
+    "|---|---|---|",
+    "| a safe expression | 1000 characters, nesting depth 100 | one InputError line |",
+    "| a scenario's tables and lists | nesting depth 32; TOML the parser cannot nest | "
+    "one ScenarioError line |",
+    "| a `--set` value | TOML the parser cannot nest | one ScenarioError line |",
+    "| steps, samples, memory and compile size of a run, tuning batch and budget, URDF "
+    "size and joint cycles, `dt`, `rate`, `duration` | not yet | not estimated before the "
+    "start |",
+    "",
+)
+
+
+def _value(node, module: dict) -> float:
+    """A number written in a test module: a literal, a module constant or their product;
+    a value read from the environment counts as its default scale, 1."""
+    import ast
+
+    if isinstance(node, ast.Constant) and isinstance(node.value, int | float):
+        return node.value
+    if isinstance(node, ast.Name) and node.id in module:
+        return _value(module[node.id], module)
+    if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Mult):
+        return _value(node.left, module) * _value(node.right, module)
+    return 1
 
 
 def _cases(fn, module: dict) -> int:
@@ -105,11 +189,14 @@ def _cases(fn, module: dict) -> int:
 
     count = 1
     for dec in fn.decorator_list:
+        if isinstance(dec, ast.Call) and getattr(dec.func, "id", "") == "fuzz_settings":
+            count *= int(_value(dec.args[0], module))  # a fuzzing budget
+            continue
         settings = module.get(dec.id) if isinstance(dec, ast.Name) else dec
         if isinstance(settings, ast.Call) and getattr(settings.func, "id", "") == "settings":
             for kw in settings.keywords:  # hypothesis: its number of examples
-                if kw.arg == "max_examples" and isinstance(kw.value, ast.Constant):
-                    count *= int(kw.value.value)
+                if kw.arg == "max_examples":
+                    count *= int(_value(kw.value, module))
         if not (isinstance(dec, ast.Call) and getattr(dec.func, "attr", "") == "parametrize"):
             continue
         arg = dec.args[1] if len(dec.args) > 1 else None
@@ -165,8 +252,8 @@ def render() -> str:
     lines = [
         "# Reliability",
         "",
-        "Generated by `tests/bad_inputs/make_reliability_doc.py` from the test suite "
-        "(issue 9); do not edit by hand.",
+        "Generated by `tests/bad_inputs/make_reliability_doc.py` from the test suite; "
+        "do not edit by hand.",
         "",
         "## Bad input",
         "",
@@ -187,7 +274,7 @@ def render() -> str:
         text, how = _message(c)
         kind = how if c.exc is None else f"{how}; {c.exc.__name__}"
         lines.append(f"| {c.id} | {_cell(c.tried)} | {kind} | {_cell(text)} |")
-    lines += ["", *_suite_sections()]
+    lines += ["", *_suite_sections(), *RESOURCE_LIMITS]
     return "\n".join(lines)
 
 

@@ -19,7 +19,7 @@ def run_cli(argv: list[str]) -> tuple[int, str, str]:
 
 
 def test_catalogue_is_big_enough_and_ids_unique():
-    assert len(BY_ID) == len(CASES) >= 40
+    assert len(BY_ID) == len(CASES) >= 200
 
 
 @pytest.mark.parametrize("case", [c for c in CASES if c.argv], ids=lambda c: c.id)

@@ -168,14 +168,14 @@ def parse_override(text: str) -> tuple[tuple[str | int, ...], Any]:
     tables, counting from 1 (``reference.phases.2.q``).
     """
     if "=" not in text:
-        raise ScenarioError(f"--set '{text}': expected section.key=value")
+        raise ScenarioError(f"--set '{shown(text)}': expected section.key=value")
     lhs, rhs = text.split("=", 1)
     parts = [p.strip() for p in lhs.strip().split(".")]
     if len(parts) < 1 or any(not p for p in parts):
-        raise ScenarioError(f"--set '{text}': expected section.key=value")
+        raise ScenarioError(f"--set '{shown(text)}': expected section.key=value")
     path = tuple(int(p) - 1 if p.isdigit() else p for p in parts)
     if any(isinstance(p, int) and p < 0 for p in path):
-        raise ScenarioError(f"--set '{text}': array positions count from 1")
+        raise ScenarioError(f"--set '{shown(text)}': array positions count from 1")
     rhs = rhs.strip()
     try:
         value = tomllib.loads(f"v = {rhs}")["v"]
@@ -184,7 +184,7 @@ def parse_override(text: str) -> tuple[tuple[str | int, ...], Any]:
     except tomllib.TOMLDecodeError:
         if not _BARE.match(rhs):
             raise ScenarioError(
-                f"--set {lhs.strip()}: cannot read '{rhs}' as a TOML value "
+                f"--set {shown(lhs.strip())}: cannot read '{shown(rhs)}' as a TOML value "
                 "(quote a string, write lists as [1, 2, 3])"
             ) from None
         value = rhs
@@ -203,18 +203,23 @@ def apply_overrides(
         path, value = parse_override(text)
         node: Any = data
         for i, p in enumerate(path[:-1]):
-            where = ".".join(str(x) for x in path[: i + 1])
+            container = path[:i] if isinstance(p, int) else path[: i + 1]
+            where = ".".join(str(x + 1) if isinstance(x, int) else x for x in container)
             if isinstance(p, int):
                 if not isinstance(node, list) or p >= len(node):
-                    raise ScenarioError(f"--set {text.split('=')[0]}: no entry {p + 1} in {where}")
+                    raise ScenarioError(
+                        f"--set {shown(text.split('=')[0])}: no entry {p + 1} in {shown(where)}"
+                    )
                 node = node[p]
             else:
                 if not isinstance(node, dict):
-                    raise ScenarioError(f"--set {text.split('=')[0]}: {where} is not a table")
+                    raise ScenarioError(
+                        f"--set {shown(text.split('=')[0])}: {shown(where)} is not a table"
+                    )
                 node = node.setdefault(p, {})
         last = path[-1]
         if isinstance(last, int) or not isinstance(node, dict):
-            raise ScenarioError(f"--set {text.split('=')[0]}: expected section.key=value")
+            raise ScenarioError(f"--set {shown(text.split('=')[0])}: expected section.key=value")
         node[last] = value
         paths.add(path)
     return data, paths
