@@ -45,8 +45,8 @@ Safety lives here, not in each controller:
 
 Every fault is a :class:`Fault` ``(t, kind, detail)`` in :attr:`SafetyLayer.faults`; kinds
 are ``"saturation"``, ``"end_stop"``, ``"deadline_miss"``, ``"watchdog"``, and the sensor,
-controller and command faults above.  ``"saturation"`` and ``"deadline_miss"`` are logged and do not
-latch by themselves.
+controller and command faults above.  ``"saturation"`` and ``"deadline_miss"`` are logged
+and do not latch by themselves.
 """
 
 import collections
