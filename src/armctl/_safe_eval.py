@@ -170,7 +170,12 @@ def number(value: Any, where: str) -> float:
     if isinstance(value, bool):
         raise InputError(f"{where}: expected a number, got {value!r}")
     if isinstance(value, int | float):
-        result = float(value)
+        try:
+            result = float(value)
+        except OverflowError:
+            raise InputError(
+                f"{where}: an integer of {value.bit_length()} bits is too large"
+            ) from None
     elif isinstance(value, str):
         try:
             result = float(compile_expression(value)(math))

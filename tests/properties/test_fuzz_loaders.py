@@ -160,11 +160,12 @@ def leaves():
         st.none(),
         st.dates(),
         st.times(),
+        st.sampled_from([10**400, -(10**5000), 2**63]),
     )
 
 
 def values():
-    keys = st.one_of(st.sampled_from(KEY_NAMES), st.text(max_size=6))
+    keys = st.one_of(st.sampled_from(KEY_NAMES), st.text(max_size=6), st.integers(-2, 2))
     return st.recursive(
         leaves(),
         lambda inner: st.one_of(
@@ -258,6 +259,8 @@ LINES = [
     "dt = 1e308",
     "substeps = 0",
     "'\\u0000' = 1",
+    "duration = " + "9" * 5000,
+    "duration = " + "9" * 400,
 ]
 
 
@@ -312,6 +315,7 @@ OVERRIDE_VALUES = [
     "true",
     "{a = 1}",
     "[" * 2000 + "]" * 2000,
+    "9" * 5000,
     "sampled",
     "experiment",
     "'\\u001b'",

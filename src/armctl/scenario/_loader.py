@@ -155,6 +155,8 @@ def read_toml(path: Path) -> tuple[dict[str, Any], str]:
                 f"{path}:{m.group(1)}: TOML syntax error (column {m.group(2)}): {msg}"
             ) from None
         raise ScenarioError(f"{path}: TOML syntax error: {msg}") from None
+    except ValueError:  # an integer of more than 4300 digits
+        raise ScenarioError(f"{path}: a TOML value too large to read") from None
 
 
 _BARE = re.compile(r"^[A-Za-z_][A-Za-z0-9_.+\-/]*$")
@@ -188,6 +190,8 @@ def parse_override(text: str) -> tuple[tuple[str | int, ...], Any]:
                 "(quote a string, write lists as [1, 2, 3])"
             ) from None
         value = rhs
+    except ValueError:  # an integer of more than 4300 digits
+        raise ScenarioError(f"--set {shown(lhs.strip())}: the value is too large to read") from None
     return path, value
 
 
@@ -335,6 +339,14 @@ def _inside(path: Path, folder: Path) -> bool:
     return True
 
 
+def _is_file(path: Path) -> bool:
+    """``path.is_file()``, False for a name the system cannot look up (too long, NUL)."""
+    try:
+        return path.is_file()
+    except (OSError, ValueError):
+        return False
+
+
 def _load_robot(
     table: dict[str, Any], key: str, base: Path | None, src: Source, allow_outside: bool = False
 ) -> AbstractRobot:
@@ -351,8 +363,8 @@ def _load_robot(
                     "scenario may name only files under its own folder (allow_outside=True, "
                     "--allow-outside on the command line, permits others)"
                 )
-            if not p.is_file():
-                raise ScenarioError(f"{where}: no robot file '{p}'")
+            if not _is_file(p):
+                raise ScenarioError(f"{where}: no robot file '{shown(str(p))}'")
             if p.suffix.lower() == ".urdf":
                 from ..robots import load_urdf
 
@@ -464,13 +476,17 @@ MAX_NESTING = 32
 
 
 def check_nesting(raw: Any, where: str) -> None:
-    """Tables and lists nested at most :data:`MAX_NESTING` deep (no recursion)."""
+    """Tables and lists nested at most :data:`MAX_NESTING` deep (no recursion), and every
+    key a string (as TOML's are)."""
     stack = [(raw, 0)]
     while stack:
         node, depth = stack.pop()
         if depth > MAX_NESTING:
             raise ScenarioError(f"{where}: tables or lists nested deeper than {MAX_NESTING}")
         if isinstance(node, dict):
+            for key in node:
+                if not isinstance(key, str):
+                    raise ScenarioError(f"{where}: a key must be a string, got {key!r:.40}")
             stack.extend((v, depth + 1) for v in node.values())
         elif isinstance(node, list | tuple):
             stack.extend((v, depth + 1) for v in node)
