@@ -141,13 +141,16 @@ SECTIONS = (
         "about 30 s on one core); a longer run: `ARMCTL_FUZZ_SCALE=100 "
         "ARMCTL_FUZZ_RANDOM=1 .venv/bin/python -m pytest -p no:xdist "
         "tests/properties/test_fuzz_loaders.py` (100 times the examples, fresh ones each "
-        "run).  What it found, fixed: `--set` text with a carriage return or escape codes "
-        "echoed raw into the error line; `1if` made Python print a SyntaxWarning, a second "
-        "stderr line.  Found and open (the robot loader): an inertia of 1e308 overflows to "
-        "inf and `numpy.linalg.eigvalsh` raises LinAlgError (a longer run, scale 15).  Found "
-        "by hand while writing the fuzzers, fixed: `abs(...)` failed on floats (the math "
-        "module has no `abs`), wrong argument counts were TypeErrors, a 100,000-term sum "
-        "a RecursionError, a 100,000-deep unary minus a MemoryError.",
+        "run).  What it found, fixed: a function called with a wrong number of arguments "
+        "was a TypeError (`asin()`); `--set` text with a carriage return or escape codes was "
+        "echoed raw into the error line; an integer of more than 4300 digits (a TOML file, "
+        "a `--set` value or a dict) was a ValueError from Python's int-to-text limit; `1if` "
+        "made Python print a SyntaxWarning, a second stderr line.  Found and open (the robot "
+        "loader): an inertia of 1e308 overflows to inf and `numpy.linalg.eigvalsh` raises "
+        "LinAlgError (a longer run, scale 15).  Found by hand beside the fuzzers, fixed: "
+        "`abs(...)` failed on floats (the math module has no `abs`), a 100,000-term sum was "
+        "a RecursionError, a 100,000-deep unary minus a MemoryError, a dict key that is not "
+        "a string an AttributeError, a 5000-character file name an OSError.",
         ("tests/properties/test_fuzz_loaders.py",),
     ),
 )
