@@ -933,6 +933,8 @@ MORE: tuple[Case, ...] = (
     add("toml-duplicate-table", "scenario", "[simulation] twice", TINY, "[simulation]\n", "TOML syntax error"),
     scn("toml-unclosed-string", "scenario", "an unclosed string", TINY, '"tiny: planar2 joint PD to a set point"', '"tiny', "TOML syntax error"),
     add("toml-section-array", "scenario", "[[simulation]] as an array of tables", TINY.replace('[simulation]\nduration = 0.2\ndt = 0.01\nsolver = "rk4"\n', ""), "[[simulation]]\nduration = 0.2\n", "[simulation]: expected a table, got list"),
+    scn("toml-huge-integer", "scenario", "duration = 999...9 (5000 digits)", TINY, "duration = 0.2", "duration = " + "9" * 5000, "a TOML value too large to read"),
+    sets("set-huge-integer", "overrides", "--set simulation.duration=999...9 (5000 digits)", TINY, "the value is too large to read", "simulation.duration=" + "9" * 5000),
     add("toml-top-level-key", "scenario", "an unknown top-level key", "frobnicate = 1\n" + TINY, "", "unknown key 'frobnicate'"),
     add("toml-null-key", "scenario", "a key holding a NUL character", TINY, '"\\u0000" = 1\n', "unknown key '\\x00'"),
     add("toml-datetime", "scenario", "duration = 1979-05-27 (a date)", TINY.replace("duration = 0.2\n", ""), "duration = 1979-05-27\n", "[simulation] duration: expected a number, got date"),

@@ -137,3 +137,27 @@ def test_a_phase_that_starts_after_the_run_ends_is_refused(start):
         "pera3-circle-exp", ["simulation.duration=0.2", "reference.phases.2.start=0.1"]
     )
     assert scn.data["reference"]["phases"][1]["start"] == 0.1
+
+
+def test_values_python_cannot_print_or_look_up_are_one_line(tmp_path):
+    """An integer past Python's 4300-digit text limit, a non-string key, a file name the
+    system cannot look up: each was a raw ValueError, AttributeError or OSError."""
+    import tomllib
+
+    raw = tomllib.loads(TINY.format(robot='name = "planar2"'))
+    for edit, match in (
+        (lambda d: d["simulation"].update(duration=10**5000), "too large"),
+        (lambda d: d["simulation"].update(solver=10**5000), "expected a string"),
+        (lambda d: d["controller"].update({5: 1}), "a key must be a string"),
+        (lambda d: d.update({3: {}}), "a key must be a string"),
+        (lambda d: d.update(robot={"file": "a" * 5000}), "no robot file"),
+    ):
+        d = __import__("copy").deepcopy(raw)
+        edit(d)
+        with pytest.raises(ScenarioError, match=match):
+            scenario_from_dict(d, allow_outside=True)
+    p = tmp_path / "s.toml"
+    p.write_text(TINY.format(robot='name = "planar2"').replace("0.2", "9" * 5000))
+    assert "too large" in _error(p)
+    with pytest.raises(ScenarioError, match="too large"):
+        load_scenario("pera3-circle-sim", ["simulation.duration=" + "9" * 5000])
