@@ -48,7 +48,10 @@ MAX_LENGTH = 1000
 MAX_DEPTH = 100
 #: How many characters of an expression an error message quotes.
 SHOWN = 60
-_BUILTIN: dict[str, Callable[..., Any]] = {"abs": abs}  # math has fabs, not abs
+_BUILTIN: dict[str, Callable[..., Any]] = {"abs": abs}
+_FLOAT_MAX = int(
+    1.7976931348623157e308
+)  # the largest finite float, as an integer  # math has fabs, not abs
 _BINOPS: dict[type, Callable[[Any, Any], Any]] = {
     ast.Add: operator.add,
     ast.Sub: operator.sub,
@@ -169,13 +172,10 @@ def number(value: Any, where: str) -> float:
     """A float from a TOML number or a constant expression string."""
     if isinstance(value, bool):
         raise InputError(f"{where}: expected a number, got {value!r}")
+    if isinstance(value, int) and abs(value) > _FLOAT_MAX:
+        raise InputError(f"{where}: an integer of {value.bit_length()} bits is too large")
     if isinstance(value, int | float):
-        try:
-            result = float(value)
-        except OverflowError:
-            raise InputError(
-                f"{where}: an integer of {value.bit_length()} bits is too large"
-            ) from None
+        result = float(value)
     elif isinstance(value, str):
         try:
             result = float(compile_expression(value)(math))
