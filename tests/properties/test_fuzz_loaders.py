@@ -344,6 +344,7 @@ _ROBOT_TEXT: dict = {}
 @given(raw=mutated_dicts())
 @fuzz_settings(150)
 def test_fuzz_scenario_dicts(raw):
+    """A shipped scenario as a dict with 1-4 random edits: a scenario or one error line."""
     base = _scenario_path("planar2-joint-gyro")
     only_armctl_errors(scenario_from_dict, raw, path=base)  # files relative to the shipped folder
 
@@ -351,6 +352,7 @@ def test_fuzz_scenario_dicts(raw):
 @given(data=mutated_texts())
 @fuzz_settings(150)
 def test_fuzz_scenario_files(data, tmp_path_factory):
+    """A shipped scenario file with 1-4 edited lines, characters, numbers or bytes."""
     folder = tmp_path_factory.mktemp("fuzz", numbered=True)
     (folder / "robots").mkdir()
     (folder / "robots" / "planar2-free.toml").write_text(
@@ -374,6 +376,7 @@ def test_fuzz_scenario_files(data, tmp_path_factory):
 )
 @fuzz_settings(100)
 def test_fuzz_scenario_overrides(name, sets):
+    """1-3 random ``--set`` overrides of a shipped scenario."""
     only_armctl_errors(load_scenario, name, [f"{k}={v}" for k, v in sets])
 
 
@@ -422,6 +425,7 @@ def mutated_robots(draw):
 @given(text=mutated_robots())
 @fuzz_settings(40)
 def test_fuzz_robot_files(text, tmp_path_factory):
+    """A shipped robot file with 1-3 edited lines: a robot or one error line."""
     p = tmp_path_factory.mktemp("robot", numbered=True) / "r.toml"
     p.write_text(text)
     only_armctl_errors(load_robot_file, p)
@@ -454,6 +458,7 @@ def grammar():
 @given(text=st.one_of(st.text(alphabet=ALPHABET, max_size=40), st.text(max_size=20), grammar()))
 @fuzz_settings(600)
 def test_fuzz_expressions(text):
+    """Random text and random grammar trees: a finite float or one InputError line."""
     out = only_armctl_errors(number, text, "x")
     assert isinstance(out, InputError) or (isinstance(out, float) and math.isfinite(out))
     f = only_armctl_errors(compile_expression, text, ("t",))
