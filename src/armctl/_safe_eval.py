@@ -62,6 +62,15 @@ _BINOPS: dict[type, Callable[[Any, Any], Any]] = {
 _UNOPS: dict[type, Callable[[Any], Any]] = {ast.UAdd: operator.pos, ast.USub: operator.neg}
 
 
+def shown_value(value: Any) -> str:
+    """``repr(value)`` for an error message, shortened like :func:`shown`; a value Python
+    cannot print (an integer of more than 4300 digits inside) is named, not printed."""
+    try:
+        return shown(repr(value))
+    except ValueError:
+        return f"a {type(value).__name__} holding an integer too large to print"
+
+
 def shown(text: str) -> str:
     """``text`` for an error message: at most :data:`SHOWN` characters, control chars escaped."""
     cut = text if len(text) <= SHOWN else text[: SHOWN - 3] + "..."
@@ -171,7 +180,7 @@ def compile_expression(text: str, variables: tuple[str, ...] = ()) -> Callable[.
 def number(value: Any, where: str) -> float:
     """A float from a TOML number or a constant expression string."""
     if isinstance(value, bool):
-        raise InputError(f"{where}: expected a number, got {value!r}")
+        raise InputError(f"{where}: expected a number, got {shown_value(value)}")
     if isinstance(value, int) and abs(value) > _FLOAT_MAX:
         raise InputError(f"{where}: an integer of {value.bit_length()} bits is too large")
     if isinstance(value, int | float):
@@ -182,16 +191,18 @@ def number(value: Any, where: str) -> float:
         except InputError as err:
             raise InputError(f"{where}: {err}") from None
     else:
-        raise InputError(f"{where}: expected a number, got {type(value).__name__} {value!r}")
+        raise InputError(
+            f"{where}: expected a number, got {type(value).__name__} {shown_value(value)}"
+        )
     if not math.isfinite(result):
-        raise InputError(f"{where}: {value!r} is not finite")
+        raise InputError(f"{where}: {shown_value(value)} is not finite")
     return result
 
 
 def numbers(value: Any, where: str, length: int | None = None) -> list[float]:
     """A list of floats (numbers or expression strings) of an optional exact length."""
     if not isinstance(value, list | tuple):
-        raise InputError(f"{where}: expected a list of numbers, got {value!r}")
+        raise InputError(f"{where}: expected a list of numbers, got {shown_value(value)}")
     if length is not None and len(value) != length:
         raise InputError(f"{where}: expected {length} numbers, got {len(value)}")
     return [number(v, f"{where}[{i}]") for i, v in enumerate(value)]

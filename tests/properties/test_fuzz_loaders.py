@@ -160,7 +160,9 @@ def leaves():
         st.none(),
         st.dates(),
         st.times(),
-        st.sampled_from([10**400, -(10**5000), 2**63]),
+        st.integers(0, 2).map(
+            lambda k: (2**63, 10**400, -(10**5000))[k]
+        ),  # no repr past 4300 digits
     )
 
 

@@ -14,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from .._safe_eval import shown
+from .._safe_eval import shown, shown_value
 from ..errors import ArmctlError, ScenarioError, did_you_mean, unknown
 from ..robots import AbstractRobot, get_robot, load_robot_file
 from ..sim import SOLVERS
@@ -364,7 +364,7 @@ def _load_robot(
                     "--allow-outside on the command line, permits others)"
                 )
             if not _is_file(p):
-                raise ScenarioError(f"{where}: no robot file '{shown(str(p))}'")
+                raise ScenarioError(f"{where}: no robot file '{shown(table['file'])}'")
             if p.suffix.lower() == ".urdf":
                 from ..robots import load_urdf
 
@@ -454,7 +454,9 @@ def _sweep(raw: Any, src: Source) -> tuple[tuple[str, ...], list[Any], list[str]
             )
     target = raw.get("set")
     if not isinstance(target, str) or target.count(".") != 1:
-        raise ScenarioError(f"{where}: 'set' must be a string 'section.key', got {target!r}")
+        raise ScenarioError(
+            f"{where}: 'set' must be a string 'section.key', got {shown_value(target)}"
+        )
     section, key = target.split(".")
     if section not in SECTIONS:
         raise ScenarioError(
@@ -486,7 +488,7 @@ def check_nesting(raw: Any, where: str) -> None:
         if isinstance(node, dict):
             for key in node:
                 if not isinstance(key, str):
-                    raise ScenarioError(f"{where}: a key must be a string, got {key!r:.40}")
+                    raise ScenarioError(f"{where}: a key must be a string, got {shown_value(key)}")
             stack.extend((v, depth + 1) for v in node.values())
         elif isinstance(node, list | tuple):
             stack.extend((v, depth + 1) for v in node)

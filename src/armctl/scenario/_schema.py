@@ -17,7 +17,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from .._safe_eval import number
+from .._safe_eval import number, shown_value
 from ..errors import InputError, ScenarioError, did_you_mean
 
 #: The kinds of value a key may hold.
@@ -157,11 +157,7 @@ def _type_name(value: Any) -> str:
 
 
 def _show(value: Any) -> str:
-    try:
-        text = repr(value)
-    except ValueError:  # an integer of more than 4300 digits
-        return f"an integer of {value.bit_length()} bits"
-    return text if len(text) <= 60 else text[:57] + "..."
+    return shown_value(value)
 
 
 def _number(value: Any, where: str, positive: bool) -> float:
