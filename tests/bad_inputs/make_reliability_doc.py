@@ -78,7 +78,7 @@ SECTIONS = (
         "written is finite and inside its board's limit (3.11)/(3.12), every applied torque "
         "is inside the chain's limits and (3.14)/(5.39) as printed, and a start-up reading "
         "that fails the sensor checks (NaN, infinite, beyond the counter) writes nothing "
-        "(SafetyStop).  Budget: 30 schedules, about 20 s on one core; `ARMCTL_FUZZ_SCALE=N` "
+        "(SafetyStop).  Budget: 30 schedules, 15-40 s on a shared 2-core machine; `ARMCTL_FUZZ_SCALE=N` "
         "runs N times as many.  Before the start-up reading was checked, a NaN count there "
         "was the hold target and NaN was written in every period.",
         ("tests/hardware/test_fault_schedules.py",),
@@ -138,7 +138,7 @@ SECTIONS = (
         "example returns or raises one `ArmctlError` line, no other exception, no Python "
         "warning on stderr, none runs longer than 20 s (a timer interrupts it) or than the "
         "5 s hypothesis deadline.  The budget is fixed and derandomized (the counts below, "
-        "about 30 s on one core); a longer run: `ARMCTL_FUZZ_SCALE=100 "
+        "about 10 s on one core); a longer run: `ARMCTL_FUZZ_SCALE=100 "
         "ARMCTL_FUZZ_RANDOM=1 .venv/bin/python -m pytest -p no:xdist "
         "tests/properties/test_fuzz_loaders.py` (100 times the examples, fresh ones each "
         "run).  What it found, fixed: a function called with a wrong number of arguments "

@@ -7,8 +7,8 @@ the boards is finite and inside its board's limit (3.11)/(3.12), and every torqu
 counts apply is inside (3.14)/(5.39); a start-up reading that fails the sensor checks
 writes nothing at all.
 
-The budget: ``EXAMPLES`` schedules of ``PERIODS`` periods each (about 15 s on one core
-after a 10 s compile), derandomized; ``ARMCTL_FUZZ_SCALE=N`` runs N times as many
+The budget: ``EXAMPLES`` schedules of ``PERIODS`` periods each (15-40 s, compile included,
+on a shared 2-core machine), derandomized; ``ARMCTL_FUZZ_SCALE=N`` runs N times as many
 (``docs/reliability.md``).
 """
 

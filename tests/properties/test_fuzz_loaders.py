@@ -9,7 +9,7 @@ exception (0 tracebacks) and no example longer than ``HANG_S`` (0 hangs: a timer
 it).  The seeds are the shipped scenarios and robots.
 
 The budget is fixed and derandomized (the same examples every run): ``budget(n)`` examples
-per target, about 30 s in all on one core.  ``ARMCTL_FUZZ_SCALE=N`` multiplies every budget
+per target, about 10 s in all on one core.  ``ARMCTL_FUZZ_SCALE=N`` multiplies every budget
 (a longer run: ``ARMCTL_FUZZ_SCALE=100 .venv/bin/python -m pytest -p no:xdist
 tests/properties/test_fuzz_loaders.py``); ``ARMCTL_FUZZ_RANDOM=1`` draws fresh examples.
 """
