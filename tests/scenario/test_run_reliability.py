@@ -11,7 +11,7 @@ import pytest
 import armctl
 from armctl._io import LOCK_NAME, results_lock
 from armctl.cli.main import main
-from armctl.errors import ArmctlError, InputError
+from armctl.errors import ArmctlError
 from armctl.scenario import LIMITS, ResourceLimit, check_resources, load_scenario
 
 
@@ -152,7 +152,11 @@ def test_tune_refuses_a_negative_seed(capsys, tmp_path):
 
 
 def test_a_closed_stdout_is_an_error_not_a_silent_success():
-    cmd = [sys.executable, "-c", "import sys; from armctl.cli.main import main; sys.exit(main(['robots']))"]
+    cmd = [
+        sys.executable,
+        "-c",
+        "import sys; from armctl.cli.main import main; sys.exit(main(['robots']))",
+    ]
     done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                           close_fds=True, preexec_fn=lambda: os.close(1))  # fmt: skip
     assert done.returncode != 0 and "standard output is closed" in done.stderr

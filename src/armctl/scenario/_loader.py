@@ -15,12 +15,13 @@ from pathlib import Path
 from typing import Any
 
 from .._catalogue import raw_kind, scenario_dir, scenario_names
+from .._safe_eval import shown, shown_value
 from ..errors import ArmctlError, ScenarioError, did_you_mean, unknown
 from ..robots import AbstractRobot, get_robot, load_robot_file
 from ..sim import SOLVERS
 from ._experiment import HARDWARE_KEYS
 from ._registry import CONTROLLERS, REFERENCES
-from ._schema import Key, Source, check_lengths, check_table, check_value
+from ._schema import Key, Source, check_lengths, check_table, check_value, printable
 
 TOP_KEYS: dict[str, Key] = {
     "description": Key("str", required=True, doc="one line: what the scenario shows"),
@@ -181,6 +182,8 @@ def read_toml(path: Path) -> tuple[dict[str, Any], str]:
         raise ScenarioError(f"cannot read scenario file {path}: {err}") from None
     try:
         return tomllib.loads(text), text
+    except (RecursionError, MemoryError):
+        raise ScenarioError(f"{path}: TOML nested too deeply to read") from None
     except tomllib.TOMLDecodeError as err:
         msg = str(err)
         m = _AT_LINE.search(msg)
@@ -190,6 +193,8 @@ def read_toml(path: Path) -> tuple[dict[str, Any], str]:
                 f"{path}:{m.group(1)}: TOML syntax error (column {m.group(2)}): {msg}"
             ) from None
         raise ScenarioError(f"{path}: TOML syntax error: {msg}") from None
+    except ValueError:  # an integer of more than 4300 digits
+        raise ScenarioError(f"{path}: a TOML value too large to read") from None
 
 
 _BARE = re.compile(r"^[A-Za-z_][A-Za-z0-9_.+\-/]*$")
@@ -203,24 +208,28 @@ def parse_override(text: str) -> tuple[tuple[str | int, ...], Any]:
     tables, counting from 1 (``reference.phases.2.q``).
     """
     if "=" not in text:
-        raise ScenarioError(f"--set '{text}': expected section.key=value")
+        raise ScenarioError(f"--set '{shown(text)}': expected section.key=value")
     lhs, rhs = text.split("=", 1)
     parts = [p.strip() for p in lhs.strip().split(".")]
     if len(parts) < 1 or any(not p for p in parts):
-        raise ScenarioError(f"--set '{text}': expected section.key=value")
+        raise ScenarioError(f"--set '{shown(text)}': expected section.key=value")
     path = tuple(int(p) - 1 if p.isdigit() else p for p in parts)
     if any(isinstance(p, int) and p < 0 for p in path):
-        raise ScenarioError(f"--set '{text}': array positions count from 1")
+        raise ScenarioError(f"--set '{shown(text)}': array positions count from 1")
     rhs = rhs.strip()
     try:
         value = tomllib.loads(f"v = {rhs}")["v"]
+    except (RecursionError, MemoryError):
+        raise ScenarioError(f"--set {shown(lhs.strip())}: the value is nested too deeply") from None
     except tomllib.TOMLDecodeError:
         if not _BARE.match(rhs):
             raise ScenarioError(
-                f"--set {lhs.strip()}: cannot read '{rhs}' as a TOML value "
+                f"--set {shown(lhs.strip())}: cannot read '{shown(rhs)}' as a TOML value "
                 "(quote a string, write lists as [1, 2, 3])"
             ) from None
         value = rhs
+    except ValueError:  # an integer of more than 4300 digits
+        raise ScenarioError(f"--set {shown(lhs.strip())}: the value is too large to read") from None
     return path, value
 
 
@@ -236,18 +245,23 @@ def apply_overrides(
         path, value = parse_override(text)
         node: Any = data
         for i, p in enumerate(path[:-1]):
-            where = ".".join(str(x) for x in path[: i + 1])
+            container = path[:i] if isinstance(p, int) else path[: i + 1]
+            where = ".".join(str(x + 1) if isinstance(x, int) else x for x in container)
             if isinstance(p, int):
                 if not isinstance(node, list) or p >= len(node):
-                    raise ScenarioError(f"--set {text.split('=')[0]}: no entry {p + 1} in {where}")
+                    raise ScenarioError(
+                        f"--set {shown(text.split('=')[0])}: no entry {p + 1} in {shown(where)}"
+                    )
                 node = node[p]
             else:
                 if not isinstance(node, dict):
-                    raise ScenarioError(f"--set {text.split('=')[0]}: {where} is not a table")
+                    raise ScenarioError(
+                        f"--set {shown(text.split('=')[0])}: {shown(where)} is not a table"
+                    )
                 node = node.setdefault(p, {})
         last = path[-1]
         if isinstance(last, int) or not isinstance(node, dict):
-            raise ScenarioError(f"--set {text.split('=')[0]}: expected section.key=value")
+            raise ScenarioError(f"--set {shown(text.split('=')[0])}: expected section.key=value")
         node[last] = value
         paths.add(path)
     return data, paths
@@ -282,12 +296,13 @@ def resolve(raw: dict[str, Any], src: Source) -> dict[str, Any]:
             what = "section" if isinstance(raw[name], dict) else "key"
             raise ScenarioError(
                 f"{src.where((name,), table=isinstance(raw[name], dict))}: unknown {what} "
-                f"'{name}'{did_you_mean(name, allowed)}; allowed: {', '.join(allowed)}"
+                f"'{printable(name)}'{did_you_mean(name, allowed)}; allowed: {', '.join(allowed)}"
             )
     out = check_table({k: raw[k] for k in TOP_KEYS if k in raw}, TOP_KEYS, (), src)
     if "\n" in out["description"].strip():
         raise ScenarioError(f"{src.where(('description',))}: must be one line")
     out["description"] = out["description"].strip()
+    check_printable(out["description"], src.where(("description",)))
     for section, (required, keys) in SECTIONS.items():
         if section not in raw:
             if required:
@@ -318,6 +333,7 @@ def resolve(raw: dict[str, Any], src: Source) -> dict[str, Any]:
             "'continuous' only (sampled and experiment runs use 'substeps' fixed steps "
             "per sample)"
         )
+    check_phase_starts(out, src)
     from ..sim import ADAPTIVE
 
     if sim["adaptive"] and sim["solver"] not in ADAPTIVE:
@@ -328,15 +344,65 @@ def resolve(raw: dict[str, Any], src: Source) -> dict[str, Any]:
     return out
 
 
-def _load_robot(table: dict[str, Any], key: str, base: Path | None, src: Source) -> AbstractRobot:
+def check_printable(text: str, where: str) -> None:
+    """A string printed to the terminal holds no control characters (escape codes, CR)."""
+    bad = sorted({c for c in text if not c.isprintable()})
+    if bad:
+        codes = ", ".join(ascii(c) for c in bad)
+        raise ScenarioError(f"{where}: must be printable text, got the control characters {codes}")
+
+
+def check_phase_starts(data: dict[str, Any], src: Source) -> None:
+    """Every phase of a ``phased`` controller or reference starts before the run ends."""
+    duration = data["simulation"]["duration"]
+    for section in ("controller", "reference"):
+        table = data[section]
+        if table.get("type") != "phased":
+            continue
+        for i, phase in enumerate(table["phases"]):
+            if phase["start"] >= duration:
+                raise ScenarioError(
+                    f"{src.where((section, 'phases', i, 'start'))}: the phase starts at "
+                    f"{phase['start']:g} s, not before the end of the run ([simulation] "
+                    f"duration = {duration:g} s)"
+                )
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    """Whether ``path`` (links followed) lies under ``folder``; looks at no file's content."""
+    try:
+        path.resolve().relative_to(folder.resolve())
+    except (ValueError, OSError, RuntimeError):  # elsewhere, or a link loop
+        return False
+    return True
+
+
+def _is_file(path: Path) -> bool:
+    """``path.is_file()``, False for a name the system cannot look up (too long, NUL)."""
+    try:
+        return path.is_file()
+    except (OSError, ValueError):
+        return False
+
+
+def _load_robot(
+    table: dict[str, Any], key: str, base: Path | None, src: Source, allow_outside: bool = False
+) -> AbstractRobot:
     where = src.where(("robot", key))
     try:
         if key == "file":
             p = Path(table["file"])
             if not p.is_absolute() and base is not None:
                 p = base / p
-            if not p.is_file():
-                raise ScenarioError(f"{where}: no robot file '{p}'")
+            folder = Path.cwd() if base is None else base
+            if not allow_outside and not _inside(p, folder):
+                raise ScenarioError(
+                    f"{where}: '{shown(table['file'])}' is not under the scenario's folder; a "
+                    "scenario may name only files under its own folder (allow_outside=True, "
+                    "--allow-outside on the command line, permits others)"
+                )
+            if not _is_file(p):
+                raise ScenarioError(f"{where}: no robot file '{shown(table['file'])}'")
             if p.suffix.lower() == ".urdf":
                 from ..robots import load_urdf
 
@@ -378,10 +444,14 @@ def _mounted(robot: AbstractRobot, table: dict[str, Any], src: Source) -> Abstra
     return robot.replace(**{k: jnp.asarray(v) for k, v in changes.items()})
 
 
-def check_robot(data: dict[str, Any], base: Path | None, src: Source):
-    """The plant and model robots; per-joint lengths checked; per-joint defaults filled."""
+def check_robot(data: dict[str, Any], base: Path | None, src: Source, allow_outside: bool = False):
+    """The plant and model robots; per-joint lengths checked; per-joint defaults filled.
+
+    ``[robot] file`` must lie under ``base`` (the scenario's folder; the current folder for
+    a scenario without a file) unless ``allow_outside``.
+    """
     rt = data["robot"]
-    robot = _load_robot(rt, "file" if "file" in rt else "name", base, src)
+    robot = _load_robot(rt, "file" if "file" in rt else "name", base, src, allow_outside)
     model = _load_robot(rt, "model", base, src) if "model" in rt else robot
     robot = _mounted(robot, rt, src)
     model = _mounted(model, rt, src) if "model" in rt else robot
@@ -422,7 +492,9 @@ def _sweep(raw: Any, src: Source) -> tuple[tuple[str, ...], list[Any], list[str]
             )
     target = raw.get("set")
     if not isinstance(target, str) or target.count(".") != 1:
-        raise ScenarioError(f"{where}: 'set' must be a string 'section.key', got {target!r}")
+        raise ScenarioError(
+            f"{where}: 'set' must be a string 'section.key', got {shown_value(target)}"
+        )
     section, key = target.split(".")
     if section not in SECTIONS:
         raise ScenarioError(
@@ -434,7 +506,30 @@ def _sweep(raw: Any, src: Source) -> tuple[tuple[str, ...], list[Any], list[str]
     labels = raw.get("labels", [f"{key}={v}" for v in values])
     if not isinstance(labels, list) or len(labels) != len(values):
         raise ScenarioError(f"{where}: 'labels' must have one string per value")
+    for label in labels:
+        check_printable(str(label), f"{where} labels")
     return (section, key), values, [str(x) for x in labels]
+
+
+#: The deepest nesting of tables and lists a scenario may have, levels.
+MAX_NESTING = 32
+
+
+def check_nesting(raw: Any, where: str) -> None:
+    """Tables and lists nested at most :data:`MAX_NESTING` deep (no recursion), and every
+    key a string (as TOML's are)."""
+    stack = [(raw, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_NESTING:
+            raise ScenarioError(f"{where}: tables or lists nested deeper than {MAX_NESTING}")
+        if isinstance(node, dict):
+            for key in node:
+                if not isinstance(key, str):
+                    raise ScenarioError(f"{where}: a key must be a string, got {shown_value(key)}")
+            stack.extend((v, depth + 1) for v in node.values())
+        elif isinstance(node, list | tuple):
+            stack.extend((v, depth + 1) for v in node)
 
 
 def scenario_from_dict(
@@ -443,19 +538,27 @@ def scenario_from_dict(
     path: Path | None = None,
     text: str = "",
     overrides: Iterable[str] = (),
+    *,
+    allow_outside: bool = False,
 ) -> Scenario:
     """Validate a scenario given as a dict (as parsed from TOML).
 
     A ``[sweep]`` table makes it a family of runs: each value of ``values`` is set at
     ``set`` (``"section.key"``) and validated as its own scenario (``members``).
+    ``allow_outside``: ``[robot] file`` may name a file outside the scenario's folder.
     """
+    where = str(path) if path else name
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{where}: expected a table of sections, got {type(raw).__name__}")
+    check_nesting(raw, where)
     data, paths = apply_overrides(raw, overrides)
+    check_nesting(data, where)
     src = Source(file=str(path) if path else name, text=text, overrides=paths)
     if raw_kind(data) == "drawing":
         return _drawing_scenario(data, name, path, src)
     sweep = data.pop("sweep", None)
     resolved = resolve(data, src)
-    robot, model = check_robot(resolved, path.parent if path else None, src)
+    robot, model = check_robot(resolved, path.parent if path else None, src, allow_outside)
     kind = kind_of(resolved)
     if sweep is None:
         return Scenario(name=name, path=path, data=resolved, robot=robot, model=model, kind=kind)
@@ -468,7 +571,7 @@ def scenario_from_dict(
         one.setdefault(section, {})[key] = value
         try:
             r = resolve(one, src)
-            rb, md = check_robot(r, path.parent if path else None, src)
+            rb, md = check_robot(r, path.parent if path else None, src, allow_outside)
         except ScenarioError as err:
             raise ScenarioError(f"[sweep] member '{label}': {err}") from None
         members.append(
@@ -501,11 +604,17 @@ def _drawing_scenario(data: dict[str, Any], name: str, path: Path | None, src: S
     return Scenario(name=name, path=path, data=resolved, robot=robot, model=robot, kind="drawing")
 
 
-def load_scenario(name_or_path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
+def load_scenario(
+    name_or_path: str | Path, overrides: Iterable[str] = (), *, allow_outside: bool = False
+) -> Scenario:
     """A shipped scenario by name, or a scenario file, validated (with ``--set`` overrides).
 
     Every kind loads here (:data:`KINDS`): a file with a ``[shape]`` table is a drawing.
+    The files a scenario names (``[robot] file``) must lie under its own folder unless
+    ``allow_outside``; the refusal says nothing about the other path.
     """
     path = scenario_path(name_or_path)
     raw, text = read_toml(path)
-    return scenario_from_dict(raw, name=path.stem, path=path, text=text, overrides=overrides)
+    return scenario_from_dict(
+        raw, name=path.stem, path=path, text=text, overrides=overrides, allow_outside=allow_outside
+    )

@@ -17,7 +17,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from .._safe_eval import number
+from .._safe_eval import number, shown_value
 from ..errors import InputError, ScenarioError, did_you_mean
 
 #: The kinds of value a key may hold.
@@ -75,10 +75,19 @@ class Source:
         """
         for k in range(len(path), 0, -1):
             if path[:k] in self.overrides:
-                return "--set " + ".".join(str(p) for p in path)
+                return printable(
+                    "--set " + ".".join(str(p + 1) if isinstance(p, int) else p for p in path)
+                )
         line = _line_of(self.text, path, table)
         head = f"{self.file}:{line}" if line else self.file
-        return f"{head}: {_describe(path, table)}"
+        return printable(f"{head}: {_describe(path, table)}")
+
+
+def printable(text: str) -> str:
+    """``text`` with control characters (escape codes, CR, newlines) written as escapes."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else ascii(c)[1:-1] for c in text)
 
 
 def _label(path: tuple[str | int, ...]) -> str:
@@ -148,8 +157,7 @@ def _type_name(value: Any) -> str:
 
 
 def _show(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
+    return shown_value(value)
 
 
 def _number(value: Any, where: str, positive: bool) -> float:
@@ -185,7 +193,7 @@ def check_value(key: Key, value: Any, where: str) -> Any:
             )
         if key.choices and value not in key.choices:
             raise ScenarioError(
-                f"{where}: '{value}' is not one of {', '.join(key.choices)}"
+                f"{where}: '{printable(value)}' is not one of {', '.join(key.choices)}"
                 f"{did_you_mean(value, key.choices)}"
             )
         return value
@@ -249,7 +257,8 @@ def check_table(
     for name in table:
         if name not in keys:
             raise ScenarioError(
-                f"{src.where((*path, name))}: unknown key '{name}'{did_you_mean(name, keys)}; "
+                f"{src.where((*path, name))}: unknown key '{printable(str(name))}'"
+                f"{did_you_mean(name, keys)}; "
                 f"allowed: {', '.join(sorted(keys))}"
             )
     out: dict[str, Any] = {}
