@@ -1,0 +1,26 @@
+"""Generated C for the controller period and the plant: deploy a law on a real-time computer.
+
+``generate(scenario, out_dir)`` writes one dependency-free C99 ``.c`` and one ``.h`` from
+the same JAX definitions that simulate: the real-time period (measurement, reference
+sample and controller state in; torque -- or board counts through the PERA's actuation
+chain -- and the new state out; finiteness checks and saturation as the safety layer
+does), the reference, the control law, the plant's right-hand side, a fixed-step RK4
+integrator and the two fixed-step run modes of ``simulate``.  The header documents the
+ABI.  ``load(scenario)`` compiles it into the cache and returns the functions callable
+from Python.  See ``docs/design.md`` ("Generated C") and ``examples/realtime_c/``.
+"""
+
+from ._compile import CFLAGS as CFLAGS
+from ._compile import Compiled as Compiled
+from ._compile import CompileError as CompileError
+from ._compile import build_shared as build_shared
+from ._compile import cache_dir as cache_dir
+from ._compile import compiler as compiler
+from ._compile import load as load
+from ._emit import CodegenError as CodegenError
+from ._function import Arg as Arg
+from ._function import c_function as c_function
+from ._generate import Generated as Generated
+from ._generate import generate as generate
+from ._generate import prefix_of as prefix_of
+from ._model import Gain as Gain
