@@ -300,8 +300,11 @@ int ${P}_simulate_continuous(double dt, long steps, const double *q0, const doub
             yi[i] = y[i] + k3[i];
         }
         ${P}_cl_rhs(t + dt, yi, gains, k4, u_);
-        for (i = 0; i < NY; i++)
-            y[i] = y[i] + ARMCTL_RK4_B1 * k1[i] + ARMCTL_RK4_B2 * k2[i] + ARMCTL_RK4_B2 * k3[i] + ARMCTL_RK4_B1 * k4[i];
+        for (i = 0; i < NY; i++) {
+            k4[i] *= dt;
+            y[i] = y[i] + ARMCTL_RK4_B1 * k1[i] + ARMCTL_RK4_B2 * k2[i] + ARMCTL_RK4_B2 * k3[i]
+                + ARMCTL_RK4_B1 * k4[i];
+        }
     }
     return ARMCTL_OK;
 }

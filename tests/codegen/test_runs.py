@@ -1,0 +1,82 @@
+"""Whole fixed-step runs in generated C equal ``simulate``'s JAX runs to ``RUN_RTOL``.
+
+Sampled-data (the law at 200 Hz, u held over 4 RK4 steps, x_c by forward Euler) and
+continuous (the law at every RK4 stage), over the scenario's whole duration, and across a
+phase switch (x_c reset to 0 at t = 5 s).
+"""
+
+import numpy as np
+import pytest
+from _codegen_helpers import RUN_RTOL, rel_err
+
+from armctl.sim import simulate
+
+
+def _check(c, traj):
+    assert rel_err(c["q"], traj.q) <= RUN_RTOL
+    assert rel_err(c["p"], traj.p) <= RUN_RTOL
+    assert rel_err(c["u"], traj.u) <= RUN_RTOL
+    if c["x_c"].size:
+        assert rel_err(c["x_c"], traj.x_c) <= RUN_RTOL
+
+
+def _sampled(lib, setup, t1, rate=200.0, substeps=4):
+    traj = simulate(
+        setup.plant,
+        setup.controller,
+        setup.reference,
+        setup.q0,
+        setup.qd0,
+        t1=t1,
+        mode="sampled",
+        rate=rate,
+        substeps=substeps,
+        solver="rk4",
+    )
+    periods = int(round(t1 * rate))
+    return lib.simulate_sampled(rate, substeps, periods, setup.q0, setup.qd0), traj
+
+
+def _continuous(lib, setup, t1, dt=0.005):
+    traj = simulate(
+        setup.plant,
+        setup.controller,
+        setup.reference,
+        setup.q0,
+        setup.qd0,
+        t1=t1,
+        dt=dt,
+        mode="continuous",
+        solver="rk4",
+    )
+    return lib.simulate_continuous(dt, int(round(t1 / dt)), setup.q0, setup.qd0), traj
+
+
+def test_sampled_run(compiled):
+    """pera3-circle-sampled, its 20 s: 4000 periods, 16000 RK4 steps."""
+    lib, _, setup = compiled("pera3-circle-sampled")
+    c, traj = _sampled(lib, setup, float(setup.sim["t1"]))
+    assert c["q"].shape == traj.q.shape == (4001, 3)
+    _check(c, traj)
+
+
+def test_continuous_run(compiled):
+    """The PERA-3 circle (W1: 20 s, 4000 RK4 steps of 5 ms, the law at every stage)."""
+    lib, _, setup = compiled("pera3-circle-sim")
+    c, traj = _continuous(lib, setup, float(setup.sim["t1"]))
+    assert c["q"].shape == traj.q.shape == (4001, 3)
+    _check(c, traj)
+    # the run tracks: a wrong sign anywhere would not stay near the circle
+    assert np.max(np.abs(c["q"][-800:] - np.asarray(traj.q_ref)[-800:])) < 0.05
+
+
+@pytest.mark.parametrize("mode", ["sampled", "continuous"])
+def test_runs_across_phase_switch(compiled, mode):
+    """Phased law and reference (switch at 5 s), the experiment's plant with friction."""
+    lib, _, setup = compiled("pera3-circle-exp-nonsat")
+    assert lib.gen.resets == (5.0,)
+    run = _sampled if mode == "sampled" else _continuous
+    c, traj = run(lib, setup, 6.0)
+    k = 1000 if mode == "sampled" else 1000  # the sample at t = 5 s
+    assert np.all(c["x_c"][k] == 0.0) and np.any(c["x_c"][k - 1] != 0.0)
+    _check(c, traj)
