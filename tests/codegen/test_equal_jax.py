@@ -15,6 +15,9 @@ from _codegen_helpers import EQUAL_RTOL, STATES, rel_err
 from armctl.codegen._model import measurement
 from armctl.references import JointSample
 
+#: generation, gcc and XLA take 15-40 s for each of the larger models on 2 cores
+LONG = pytest.mark.long
+
 #: one scenario per controller type x robot that the shipped scenarios use
 SCENARIOS = [
     "pera3-circle-sim",  # saturated_pbc x pera3-thesis
@@ -25,12 +28,12 @@ SCENARIOS = [
     "pera3-circle-variable-gains",  # variable_gain_pbc x pera3-thesis
     "pera3-circle-exp-nonsat",  # phased (saturated then pbc), counts
     "pera3-gravity-comp",  # gravity_compensation, counts
-    "pera5-circle-exp",  # saturated_pbc with the elbow-yaw correction (5.47), counts
-    "planar2-gyro-kg-sweep",  # transpose_jacobian x planar2
+    pytest.param("pera5-circle-exp", marks=LONG),  # saturated_pbc with the elbow-yaw correction (5.47), counts
+    pytest.param("planar2-gyro-kg-sweep", marks=LONG),  # transpose_jacobian x planar2
     "planar2-joint-gyro",  # joint_gyroscopic x planar2-free
-    "planar3-se2-line",  # transpose_jacobian x planar3
-    "wam4-gyro-line",  # transpose_jacobian x wam4
-    "wam7-gyro-pose",  # transpose_jacobian x wam7
+    pytest.param("planar3-se2-line", marks=LONG),  # transpose_jacobian x planar3
+    pytest.param("wam4-gyro-line", marks=LONG),  # transpose_jacobian x wam4
+    pytest.param("wam7-gyro-pose", marks=LONG),  # transpose_jacobian x wam7
 ]
 
 

@@ -160,6 +160,11 @@ def generate(source, out_dir, *, prefix: str | None = None) -> Generated:
         cmd_limits=_array(F.cmd_limits),
         n_resets=len(F.resets),
         resets=_array(F.resets),
+        joint_index=", ".join(str(i) for i in F.joint_index),
+        joint_offset=_array(F.joint_offset),
+        rate=literal(float(sim.get("rate", 200.0))),
+        substeps=int(sim.get("substeps", 4)),
+        duration=literal(float(sim["t1"])),
     )
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

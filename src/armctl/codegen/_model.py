@@ -117,10 +117,14 @@ class Functions:
         self.needs_qd = controller.measurement is StateMeasurement
         self.resets = tuple(float(r) for r in reset_times(controller, reference))
         if hardware is None:
+            self.joint_index = tuple(range(self.n))
+            self.joint_offset = np.zeros(self.n)
             self.n_q = self.n_cmd = self.n
             lim = np.asarray(model.torque_limits, dtype=float)
             self.cmd_limits = np.broadcast_to(lim, (self.n,)).copy()
         else:
+            self.joint_index = tuple(int(i) for i in hardware.jmap.index)
+            self.joint_offset = np.asarray(hardware.jmap.offset, dtype=float)
             self.n_q = len(hardware.chain.joints)
             self.n_cmd = len(hardware.chain.motors)
             self.cmd_limits = np.asarray(hardware.safety.limits, dtype=float)

@@ -35,6 +35,10 @@ extern "C" {
 #define ${U}_NGAINS $n_gains
 #define ${U}_NEEDS_VELOCITY $needs_qd  /* the law reads a velocity (backward difference in period) */
 #define ${U}_COMMAND_IS_COUNTS $counts
+#define ${U}_NRESETS $n_resets     /* phase switches: x_c = 0 at ${P}_resets[k] s */
+#define ${U}_RATE $rate           /* the scenario's control rate, Hz */
+#define ${U}_SUBSTEPS $substeps   /* its plant steps per period */
+#define ${U}_DURATION $duration   /* its duration, s */
 
 #ifndef ARMCTL_OK
 #define ARMCTL_OK 0                /* the period ran; outputs written */
@@ -47,6 +51,14 @@ $gain_doc */
 $gain_macros
 /* The scenario's gains, in that layout. */
 extern const double ${P}_gains_default[${U}_NGAINS + 1];
+
+/* Where the model's joints sit among the NQ measured joints:
+ * q_model[i] = q[${P}_joint_index[i]] + ${P}_joint_offset[i] (rad). */
+extern const int ${P}_joint_index[${U}_N];
+extern const double ${P}_joint_offset[${U}_N];
+
+/* The phase switches (s): the caller resets x_c to 0 in the period that starts there. */
+extern const double ${P}_resets[${U}_NRESETS + 1];
 
 /* Board (or torque) limits of the commands: |cmd[i]| <= ${P}_cmd_limits[i]. */
 extern const double ${P}_cmd_limits[${U}_NCMD];
@@ -125,7 +137,9 @@ static inline long long armctl_isign(long long a) { return (a > 0) - (a < 0); }
 
 const double ${P}_gains_default[${U}_NGAINS + 1] = {$gains_default};
 const double ${P}_cmd_limits[${U}_NCMD] = {$cmd_limits};
-static const double ${P}_resets[$n_resets + 1] = {$resets};
+const int ${P}_joint_index[${U}_N] = {$joint_index};
+const double ${P}_joint_offset[${U}_N] = {$joint_offset};
+const double ${P}_resets[${U}_NRESETS + 1] = {$resets};
 
 """
 )
@@ -229,7 +243,7 @@ int ${P}_simulate_sampled(double rate, long substeps, long periods, const double
     ${P}_plant_momentum(q, qd0, p);
     for (k = 0; k <= periods; k++) {
         const double t = (double)k * Ts;
-        for (r = 0; r < $n_resets; r++)
+        for (r = 0; r < ${U}_NRESETS; r++)
             if (k > 0 && k == lround(${P}_resets[r] / Ts))
                 for (i = 0; i < ${U}_M; i++)
                     x[i] = 0.0;
@@ -268,7 +282,7 @@ int ${P}_simulate_continuous(double dt, long steps, const double *q0, const doub
         y[2 * ${U}_N + i] = x_c0[i];
     for (k = 0; k <= steps; k++) {
         double t;
-        for (r = 0; r < $n_resets; r++)
+        for (r = 0; r < ${U}_NRESETS; r++)
             if (k > 0 && k < steps && k == lround(${P}_resets[r] / dt)) {
                 for (i = 0; i < ${U}_M; i++)
                     y[2 * ${U}_N + i] = 0.0;
