@@ -30,6 +30,7 @@ TOL_SAME_METHOD_BATCH = 1e-3  # the same, over gain sets whose RK4 error is larg
 TOL_ACCURATE = 5e-4  # solve_ivp (tight tolerances) against armctl's dopri8 5 ms run
 TOL_WAM = 1e-3  # W5: 10 s of the 7-DoF closed loop, different integrators
 TOL_KERNEL = 1e-8  # W6/W3: relative to the largest entry
+TOL_GENERATED = 1e-9  # armctl's generated C against its JAX run (the same arithmetic)
 
 # -- budgets ----------------------------------------------------------------------------------
 
@@ -138,6 +139,29 @@ def _solve_ivp():
     return prepare
 
 
+def _armctl_c_pera3():
+    def prepare():
+        from armctl import codegen
+
+        s = _pera3_setup("rk4")
+        lib = codegen.load("pera3-circle-sim")
+        steps = int(round(s.sim["t1"] / s.sim["dt"]))
+        return lambda: lib.simulate_continuous(s.sim["dt"], steps, s.q0, s.qd0)["q"]
+
+    return prepare
+
+
+def _c_reference():
+    def prepare():
+        from . import pera3_c
+
+        s = _pera3_setup("rk4")
+        lib, p = pera3_c.load(), pera3_c.params_array(_params(s))
+        return lambda: pera3_c.simulate_rk4(lib, p, s.q0, s.sim["t1"], s.sim["dt"])
+
+    return prepare
+
+
 def w1() -> Workload:
     return Workload(
         "W1",
@@ -150,6 +174,22 @@ def w1() -> Workload:
                 _armctl_pera3("dopri8"),
                 kind="armctl-variant",
                 note="the scenario as shipped: fixed-step dopri8 (Simulink ode8), 5 ms",
+            ),
+            Entry(
+                "armctl_c",
+                _armctl_c_pera3(),
+                check=_max_dev("armctl"),
+                tolerance=TOL_GENERATED,
+                kind="armctl-variant",
+                note="armctl.codegen: the same run as generated C (simulate_continuous), ctypes",
+            ),
+            Entry(
+                "c_reference",
+                _c_reference(),
+                check=_max_dev("armctl"),
+                tolerance=TOL_SAME_METHOD,
+                first_call_counts=True,
+                note="benchmarks/armbench/pera3_c.c: the loop written by hand in C, cc -O2",
             ),
             Entry(
                 "numpy_rk4",
@@ -414,6 +454,48 @@ def _armctl_step():
     return prepare
 
 
+def _c_step():
+    def prepare():
+        import ctypes
+
+        from armctl import codegen
+
+        s = _pera5_setup()
+        lib = codegen.load("pera5-circle-sim")
+        D = ctypes.POINTER(ctypes.c_double)
+        n = 5
+        ref, out, cmd = np.zeros(3 * n), np.zeros(2 * n), np.zeros(n)
+        gains = np.ascontiguousarray(lib.gains_default)
+        r0, r1, r2 = (ref[k * n :].ctypes.data_as(D) for k in range(3))
+        u, x = out[:n].ctypes.data_as(D), out[n:].ctypes.data_as(D)
+        g, c = gains.ctypes.data_as(D), cmd.ctypes.data_as(D)
+        mask = ctypes.c_ulong(0)
+        pm = ctypes.byref(mask)
+        states = []
+        for t, q, xc in _pera5_states(s):
+            q, xc = np.ascontiguousarray(q), np.ascontiguousarray(xc)
+            states.append((t, q.ctypes.data_as(D), xc.ctypes.data_as(D), q, xc))  # keep memory
+        sample, period = lib.fn["reference"], lib.fn["period"]
+        i = [0]
+
+        def step(t, q, xc):
+            sample(t, r0, r1, r2)
+            period(t, TS_PERA, q, q, q, r0, r1, r2, xc, g, u, x, c, pm)
+            return out
+
+        def call():
+            t, q, xc = states[i[0] % len(states)][:3]
+            i[0] += 1
+            return step(t, q, xc)
+
+        def output():
+            return np.array([step(*st[:3]).copy() for st in states])
+
+        return Prepared(call, output)
+
+    return prepare
+
+
 def _pinocchio_step():
     def prepare():
         from armctl.robots import robot_to_urdf
@@ -458,6 +540,15 @@ def w3(quick: bool) -> Workload:
         "(models baked in as constants, NumPy in, one array out); per-call latency",
         [
             Entry("armctl", _armctl_step(), kind="armctl", calls=calls),
+            Entry(
+                "armctl_c",
+                _c_step(),
+                check=_max_dev("armctl", relative=True),
+                tolerance=TOL_KERNEL,
+                calls=calls,
+                kind="armctl-variant",
+                note="armctl.codegen: the generated period (reference sample + period), ctypes",
+            ),
             Entry(
                 "pinocchio",
                 _pinocchio_step(),
@@ -897,6 +988,31 @@ def targets(results) -> list[dict]:
             "armctl p99 < 200 us",
             _get(results, "W3", "armctl", "p99_s"),
             lambda v: v < 200e-6,
+        )
+    )
+    out.append(
+        _target(
+            "W3",
+            "armctl_c median <= 10 us",
+            _get(results, "W3", "armctl_c"),
+            lambda v: v <= 10e-6,
+        )
+    )
+    out.append(
+        _target(
+            "W3",
+            "armctl_c p99 <= 30 us",
+            _get(results, "W3", "armctl_c", "p99_s"),
+            lambda v: v <= 30e-6,
+        )
+    )
+    c1, cref = _get(results, "W1", "armctl_c"), _get(results, "W1", "c_reference")
+    out.append(
+        _target(
+            "W1",
+            "armctl_c / c_reference <= 2",
+            None if not (c1 and cref) else c1 / cref,
+            lambda v: v <= 2.0,
         )
     )
     out.append(_target("W4", "warm start < 3 s", _get(results, "W4", "armctl"), lambda v: v < 3.0))
