@@ -4,6 +4,7 @@ import pytest
 
 from armctl import codegen
 
+
 @pytest.fixture(scope="session")
 def needs_cc():
     if codegen.compiler() is None:

@@ -28,7 +28,7 @@ SCENARIOS = [
     "pera3-circle-variable-gains",  # variable_gain_pbc x pera3-thesis
     "pera3-circle-exp-nonsat",  # phased (saturated then pbc), counts
     "pera3-gravity-comp",  # gravity_compensation, counts
-    pytest.param("pera5-circle-exp", marks=LONG),  # saturated_pbc with the elbow-yaw correction (5.47), counts
+    pytest.param("pera5-circle-exp", marks=LONG),  # saturated_pbc with (5.47), counts
     pytest.param("planar2-gyro-kg-sweep", marks=LONG),  # transpose_jacobian x planar2
     "planar2-joint-gyro",  # joint_gyroscopic x planar2-free
     pytest.param("planar3-se2-line", marks=LONG),  # transpose_jacobian x planar3

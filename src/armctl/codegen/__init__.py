@@ -23,6 +23,6 @@ from ._function import c_function as c_function
 from ._generate import Generated as Generated
 from ._generate import generate as generate
 from ._generate import prefix_of as prefix_of
-from ._model import Gain as Gain
 from ._loop import CompiledPeriod as CompiledPeriod
 from ._loop import compiled_running as compiled_running
+from ._model import Gain as Gain

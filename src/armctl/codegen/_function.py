@@ -30,9 +30,9 @@ class Arg:
 
 
 def c_signature(name: str, inputs: Sequence[Arg], outputs: Sequence[Arg], static: bool) -> str:
-    parts = [
-        f"double {a.name}" if not a.shape else f"const double *{a.name}" for a in inputs
-    ] + [f"double *{a.name}" for a in outputs]
+    parts = [f"double {a.name}" if not a.shape else f"const double *{a.name}" for a in inputs] + [
+        f"double *{a.name}" for a in outputs
+    ]
     return f"{'static ' if static else ''}void {name}({', '.join(parts) or 'void'})"
 
 

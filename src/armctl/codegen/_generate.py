@@ -93,7 +93,9 @@ def generate(source, out_dir, *, prefix: str | None = None) -> Generated:
     if not re.fullmatch(r"[A-Za-z_][0-9A-Za-z_]*", P):
         raise InputError(f"codegen: prefix '{P}' is not a C identifier")
     sim = dict(setup.sim)
-    hw = _hardware(model, float(sim.get("rate", 200.0))) if sim.get("mode") == "experiment" else None
+    hw = (
+        _hardware(model, float(sim.get("rate", 200.0))) if sim.get("mode") == "experiment" else None
+    )
     F = Functions(setup.plant, setup.controller, setup.reference, hw, model)
     if F.n_cmd > 32:
         raise InputError(f"codegen: {F.n_cmd} commands do not fit the saturation bit mask")
@@ -170,9 +172,7 @@ def generate(source, out_dir, *, prefix: str | None = None) -> Generated:
     out.mkdir(parents=True, exist_ok=True)
     h, c = out / f"{P}.h", out / f"{P}.c"
     h.write_text(HEADER.substitute(subst))
-    c.write_text(
-        SOURCE_HEAD.substitute(subst) + "\n".join(bodies) + SOURCE_TAIL.substitute(subst)
-    )
+    c.write_text(SOURCE_HEAD.substitute(subst) + "\n".join(bodies) + SOURCE_TAIL.substitute(subst))
     return Generated(
         c=c,
         h=h,

@@ -12,7 +12,16 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ._emit import Body, CodegenError, _Cond, _const_array, atom_text, ctype_of, emit_jaxpr, is_const
+from ._emit import (
+    Body,
+    CodegenError,
+    _Cond,
+    _const_array,
+    atom_text,
+    ctype_of,
+    emit_jaxpr,
+    is_const,
+)
 
 # --- elementwise ---------------------------------------------------------------------------
 
@@ -124,8 +133,8 @@ def _binary(name: str, dtype, body: Body, a, b):
         return _ew(body, dtype, _COMPARE_FOLD[name], f"({{}} {op} {{}})".format, [a, b])
     if name in ("and", "or", "xor"):
         op = {"and": "&", "or": "|", "xor": "^"}[name]
-        fold = {"and": lambda x, y: x & y, "or": lambda x, y: x | y, "xor": lambda x, y: x ^ y}
-        return _ew(body, dtype, fold[name], f"({{}} {op} {{}})".format, [a, b])
+        bits = {"and": operator.and_, "or": operator.or_, "xor": operator.xor}[name]
+        return _ew(body, dtype, bits, f"({{}} {op} {{}})".format, [a, b])
     return None
 
 
@@ -214,7 +223,9 @@ def _select(body: Body, dtype, pred, cases):
         vals = [c[idx] for c in cs]
         if is_const(k):
             out[idx] = vals[int(k)]
-        elif all(v is vals[0] or (is_const(v) and is_const(vals[0]) and v == vals[0]) for v in vals):
+        elif all(
+            v is vals[0] or (is_const(v) and is_const(vals[0]) and v == vals[0]) for v in vals
+        ):
             out[idx] = vals[0]
         else:
             expr = atom_text(vals[-1])
@@ -269,7 +280,11 @@ def _reduce(body: Body, name: str, dtype, x, axes):
     for i in range(xt.shape[0]):
         acc = None
         for v in xt[i]:
-            acc = v if acc is None else _binary(op[name], dtype, body, np.asarray(acc), np.asarray(v))[()]
+            acc = (
+                v
+                if acc is None
+                else _binary(op[name], dtype, body, np.asarray(acc), np.asarray(v))[()]
+            )
         out[i] = acc
     return out.reshape(oshape)
 
@@ -340,7 +355,9 @@ def _move(eqn, ins):
     shape = tuple(eqn.outvars[0].aval.shape)
     if name == "slice":
         strides = p["strides"] or (1,) * x.ndim
-        sl = tuple(slice(a, b, s) for a, b, s in zip(p["start_indices"], p["limit_indices"], strides))
+        sl = tuple(
+            slice(a, b, s) for a, b, s in zip(p["start_indices"], p["limit_indices"], strides)
+        )
         return [x[sl]]
     if name in ("squeeze", "reshape", "expand_dims", "copy", "copy_p"):
         return [x.reshape(shape)]
@@ -385,7 +402,9 @@ def _cond(body: Body, eqn, ins):
         sub = Body(body.counter)
         jx, consts = _closed(br)
         results.append((sub, emit_jaxpr(sub, jx, consts, ops)))
-    outs, names, atoms = [], [], [[] for _ in branches]
+    outs: list[np.ndarray] = []
+    names: list[tuple[str, str]] = []
+    atoms: list[list] = [[] for _ in branches]
     for k, v in enumerate(eqn.outvars):
         o = np.empty(v.aval.shape, dtype=object)
         ct = ctype_of(v.aval.dtype)
@@ -476,7 +495,15 @@ def apply(body: Body, eqn, ins) -> list:
         return [_ew(body, out_dtype, lambda v: fold(_f(v)), c.format, [ins[0]])]
     if name == "not":
         dt = np.dtype(out_dtype)
-        return [_ew(body, dt, lambda v: not v if dt.kind == "b" else ~v, "(!{})".format if dt.kind == "b" else "(~{})".format, [ins[0]])]
+        return [
+            _ew(
+                body,
+                dt,
+                lambda v: not v if dt.kind == "b" else ~v,
+                "(!{})".format if dt.kind == "b" else "(~{})".format,
+                [ins[0]],
+            )
+        ]
     if name == "integer_pow":
         return [_integer_pow(body, out_dtype, ins[0], int(eqn.params["y"]))]
     if name == "convert_element_type":
