@@ -74,6 +74,8 @@ def _move(eqn, ins):
             slice(a, b, s) for a, b, s in zip(p["start_indices"], p["limit_indices"], strides)
         )
         return [x[sl]]
+    if name in ("stop_gradient", "optimization_barrier"):  # values pass through
+        return list(ins)
     if name in ("squeeze", "reshape", "expand_dims", "copy", "copy_p"):
         return [x.reshape(shape)]
     if name == "broadcast_in_dim":
