@@ -20,6 +20,20 @@ def _check(c, traj):
         assert rel_err(c["x_c"], traj.x_c) <= RUN_RTOL
 
 
+def test_fixed_step_states_are_simulates(compiled):
+    """codegen.fixed_step_states: every field simulate() computes, for backend="c"."""
+    from armctl import codegen
+
+    lib, _, setup = compiled("pera3-circle-sampled")
+    kw = dict(t1=2.0, mode="sampled", rate=200.0, substeps=4, solver="rk4")
+    states = codegen.fixed_step_states(
+        setup.plant, setup.controller, setup.reference, setup.q0, setup.qd0, lib=lib, **kw
+    )
+    traj = simulate(setup.plant, setup.controller, setup.reference, setup.q0, setup.qd0, **kw)
+    for k in ("t", "q", "qd", "p", "u", "u_applied", "x_c", "power"):
+        assert rel_err(states[k], getattr(traj, k)) <= RUN_RTOL, k
+
+
 def _sampled(lib, setup, t1, rate=200.0, substeps=4):
     traj = simulate(
         setup.plant,

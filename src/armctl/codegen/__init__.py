@@ -26,3 +26,5 @@ from ._generate import prefix_of as prefix_of
 from ._loop import CompiledPeriod as CompiledPeriod
 from ._loop import compiled_running as compiled_running
 from ._model import Gain as Gain
+from ._runs import compile_run as compile_run
+from ._runs import fixed_step_states as fixed_step_states

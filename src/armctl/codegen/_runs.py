@@ -1,0 +1,92 @@
+"""A fixed-step ``simulate`` run computed by the generated C.
+
+:func:`fixed_step_states` returns what ``armctl.sim.simulate`` computes before it builds
+its :class:`~armctl.sim.Trajectory` (t, q, q̇, p, u, the applied torque, x_c and the power
+at every saved sample), for the fixed-step RK4 modes: ``continuous`` (the law at every
+stage) and ``sampled`` (zero-order hold, ``substeps`` plant steps per period).  The
+controller's gains are the C function's argument, so a gain sweep over one structure
+compiles once per distinct source (the defaults are part of the source).
+"""
+
+import ctypes
+
+import numpy as np
+
+from ..errors import InputError
+from ._compile import Compiled, load
+
+_D = ctypes.POINTER(ctypes.c_double)
+
+
+def _setup(plant, controller, reference, q0, qd0, sim):
+    from ..scenario import Setup
+
+    return Setup(plant, controller, reference, q0, qd0, sim, None, None)  # type: ignore[arg-type]
+
+
+def compile_run(plant, controller, reference, *, mode: str = "continuous") -> Compiled:
+    """The compiled functions of one closed loop (cached by source, see :func:`load`)."""
+    z = np.zeros(plant.n)
+    return load(_setup(plant, controller, reference, z, z, {"mode": mode, "t1": 1.0}))
+
+
+def fixed_step_states(
+    plant,
+    controller,
+    reference,
+    q0,
+    qd0=None,
+    *,
+    t1: float,
+    dt: float = 0.005,
+    mode: str = "continuous",
+    rate: float = 200.0,
+    substeps: int = 4,
+    solver: str = "rk4",
+    x_c0=None,
+    gains=None,
+    lib: Compiled | None = None,
+) -> dict[str, np.ndarray]:
+    """The states of ``simulate(plant, controller, reference, q0, qd0, t1=..., ...)`` in C.
+
+    Only ``solver="rk4"`` with fixed steps; phase switches reset x_c as ``simulate`` does.
+    ``gains``: default the controller's; ``lib``: a :func:`compile_run` result to reuse.
+    """
+    if solver != "rk4":
+        raise InputError(f"codegen: the C runs integrate with rk4 only, not '{solver}'")
+    if mode not in ("continuous", "sampled"):
+        raise InputError(f"mode must be 'continuous' or 'sampled', not '{mode}'")
+    lib = compile_run(plant, controller, reference, mode=mode) if lib is None else lib
+    n = plant.n
+    q0 = np.asarray(q0, dtype=float)
+    qd0 = np.zeros(n) if qd0 is None else np.asarray(qd0, dtype=float)
+    if mode == "continuous":
+        steps = int(round(t1 / dt))
+        out = lib.simulate_continuous(dt, steps, q0, qd0, x_c0, gains)
+        t = np.arange(steps + 1) * dt
+        t[-1] = t1
+    else:
+        K = int(round(t1 * rate))
+        out = lib.simulate_sampled(rate, substeps, K, q0, qd0, x_c0, gains)
+        t = np.arange(K + 1) / rate
+    velocity = lib.fn["plant_velocity"]
+    qd = np.zeros_like(out["q"])
+    for k in range(qd.shape[0]):
+        qk, pk, vk = out["q"][k], out["p"][k], qd[k]
+        velocity(qk.ctypes.data_as(_D), pk.ctypes.data_as(_D), vk.ctypes.data_as(_D))
+    u = out["u"]
+    if plant.saturate:
+        lim = np.asarray(plant.robot.torque_limits, dtype=float)
+        u_applied = np.clip(u, -lim, lim)
+    else:
+        u_applied = u.copy()
+    return dict(
+        t=t,
+        q=out["q"],
+        qd=qd,
+        p=out["p"],
+        u=u,
+        u_applied=u_applied,
+        x_c=out["x_c"],
+        power=np.sum(qd * u_applied, axis=-1),
+    )
