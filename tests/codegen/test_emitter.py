@@ -122,3 +122,10 @@ def test_runtime_while_is_refused():
 def test_generate_refuses_bad_prefix(tmp_path):
     with pytest.raises(InputError, match="not a C identifier"):
         codegen.generate("pera3-gravity-comp", tmp_path, prefix="9bad-name")
+
+
+def test_module_command_reports_user_errors(tmp_path, capsys):
+    from armctl.codegen.__main__ import main
+
+    assert main(["pera3-gravity-comp", "--out", str(tmp_path), "--prefix", "1x"]) == 2
+    assert "not a C identifier" in capsys.readouterr().err

@@ -94,3 +94,27 @@ def test_runs_across_phase_switch(compiled, mode):
     k = 1000 if mode == "sampled" else 1000  # the sample at t = 5 s
     assert np.all(c["x_c"][k] == 0.0) and np.any(c["x_c"][k - 1] != 0.0)
     _check(c, traj)
+
+
+def test_batch_on_threads(compiled):
+    """Members with their own gains on a thread pool: each equals its own JAX run."""
+    import equinox as eqx
+
+    from armctl import codegen
+
+    lib, _, setup = compiled("pera3-circle-sampled")
+    ctrl = setup.controller
+    members = [
+        eqx.tree_at(lambda c: (c.alpha, c.beta), ctrl, (ctrl.alpha * s, ctrl.beta * s))
+        for s in (1.0, 0.8, 0.6)
+    ]
+    gains = np.stack([codegen.gains_of(c) for c in members])
+    q0s = np.stack([setup.q0, setup.q0 + 0.05, setup.q0 - 0.05])
+    kw = dict(t1=1.0, mode="sampled", rate=200.0, substeps=4)
+    batch = codegen.fixed_step_batch(lib, gains, q0s, threads=2, **kw)
+    assert batch["q"].shape == (3, 201, 3)
+    for i in (1, 2):
+        traj = simulate(setup.plant, members[i], setup.reference, q0s[i], solver="rk4", **kw)
+        assert rel_err(batch["q"][i], traj.q) <= RUN_RTOL
+        assert rel_err(batch["u"][i], traj.u) <= RUN_RTOL
+    assert rel_err(batch["q"][1], batch["q"][0]) > 1e-6  # the gains did reach the C runs

@@ -27,4 +27,6 @@ from ._loop import CompiledPeriod as CompiledPeriod
 from ._loop import compiled_running as compiled_running
 from ._model import Gain as Gain
 from ._runs import compile_run as compile_run
+from ._runs import fixed_step_batch as fixed_step_batch
 from ._runs import fixed_step_states as fixed_step_states
+from ._runs import gains_of as gains_of

@@ -24,6 +24,58 @@ def _setup(plant, controller, reference, q0, qd0, sim):
     return Setup(plant, controller, reference, q0, qd0, sim, None, None)  # type: ignore[arg-type]
 
 
+def gains_of(controller) -> np.ndarray:
+    """The flat ``gains`` argument of a controller (the layout of :attr:`Generated.gains`)."""
+    from ._model import split_gains
+
+    return split_gains(controller)[1]
+
+
+def fixed_step_batch(
+    lib: Compiled,
+    gains,
+    q0s,
+    *,
+    t1: float,
+    dt: float = 0.005,
+    mode: str = "continuous",
+    rate: float = 200.0,
+    substeps: int = 4,
+    threads: int | None = None,
+) -> dict[str, np.ndarray]:
+    """Fixed-step RK4 runs of one compiled loop for B members, on a thread pool.
+
+    ``gains``: (B, NGAINS) (rows from :func:`gains_of`); ``q0s``: (B, n), from rest.
+    The C runs release the GIL, so members run in parallel on ``threads`` threads
+    (default: one per CPU).  Returns q, p, u, x_c with a leading member axis.
+    """
+    import concurrent.futures
+    import os
+
+    G = np.atleast_2d(np.asarray(gains, dtype=float))
+    Q = np.atleast_2d(np.asarray(q0s, dtype=float))
+    if G.shape[0] != Q.shape[0]:
+        raise InputError(f"codegen: {G.shape[0]} gain sets for {Q.shape[0]} initial states")
+    if mode == "continuous":
+        steps = int(round(t1 / dt))
+
+        def one(i):
+            return lib.simulate_continuous(dt, steps, Q[i], gains=G[i])
+
+    elif mode == "sampled":
+        K = int(round(t1 * rate))
+
+        def one(i):
+            return lib.simulate_sampled(rate, substeps, K, Q[i], gains=G[i])
+
+    else:
+        raise InputError(f"mode must be 'continuous' or 'sampled', not '{mode}'")
+    workers = threads or os.cpu_count() or 1
+    with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as pool:
+        runs = list(pool.map(one, range(G.shape[0])))
+    return {k: np.stack([r[k] for r in runs]) for k in ("q", "p", "u", "x_c")}
+
+
 def compile_run(plant, controller, reference, *, mode: str = "continuous") -> Compiled:
     """The compiled functions of one closed loop (cached by source, see :func:`load`)."""
     z = np.zeros(plant.n)

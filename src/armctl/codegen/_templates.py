@@ -20,6 +20,10 @@ HEADER = string.Template(
  * Sizes: N model joints, M controller states, NQ measured joints (the arm's joints in
  * the actuation chain's order for a PERA experiment, else N), NCMD commands (motors for
  * a PERA experiment, in counts; else N joint torques, N m), NGAINS gains.
+ *
+ * Model joints (N):     $model_names
+ * Measured joints (NQ): $q_names
+ * Commands (NCMD):      $cmd_names
  */
 #ifndef ${U}_H
 #define ${U}_H
