@@ -129,3 +129,12 @@ def test_module_command_reports_user_errors(tmp_path, capsys):
 
     assert main(["pera3-gravity-comp", "--out", str(tmp_path), "--prefix", "1x"]) == 2
     assert "not a C identifier" in capsys.readouterr().err
+
+
+def test_cache_dir_follows_armctl_cache_dir(tmp_path, monkeypatch):
+    monkeypatch.setenv("ARMCTL_CACHE_DIR", str(tmp_path))
+    assert codegen.cache_dir() == tmp_path / "codegen"
+    monkeypatch.setenv("ARMCTL_CACHE_DIR", "")
+    assert codegen.cache_dir() != tmp_path / "codegen"  # a fresh temporary directory
+    monkeypatch.delenv("ARMCTL_CACHE_DIR")
+    assert str(codegen.cache_dir()).endswith(".cache/armctl/codegen")

@@ -164,6 +164,25 @@ def test_period_refuses_non_finite(compiled):
     st, u, x, cmd, mask = lib.period(0.0, 0.005, bad_q, z, z, z, z, z, np.zeros(m))
     assert st == 1  # ARMCTL_NONFINITE_INPUT, nothing written
     assert not np.any(u) and not np.any(cmd)
+    # q_hold may be NULL where there are no held joints (NQ == N)
+    import ctypes
+
+    D = ctypes.POINTER(ctypes.c_double)
+    bufs = [np.full(n, 0.1), z, *(z.copy() for _ in range(3)), np.zeros(m)]
+    outs = [np.zeros(n), np.zeros(m), np.zeros(n)]
+    args = [a.ctypes.data_as(D) for a in bufs]
+    st = lib.fn["period"](
+        0.0,
+        0.005,
+        args[0],
+        args[1],
+        None,
+        *args[2:],
+        lib.gains_default.ctypes.data_as(D),
+        *(o.ctypes.data_as(D) for o in outs),
+        None,
+    )
+    assert st == 0 and np.any(outs[0])
     huge = lib.gains_default.copy()
     huge[:] = 1e308  # alpha tanh(beta z) * Rc overflows to inf
     st = lib.period(0.0, 0.005, z + 0.1, z, z, z, z, z, np.zeros(m) + 1e300, gains=huge)[0]

@@ -80,7 +80,8 @@ void ${P}_law(double t, const double *q, const double *qd, const double *q_d,
 /* One real-time period at time t (s) with period Ts (s):
  *   in:  q[NQ] measured angles (rad), q_prev[NQ] the previous period's (q itself in the
  *        first period), q_hold[NQ] the hold-law targets of joints the law does not drive
- *        (the start-up angles; unused unless NQ > N), the reference sample (N each),
+ *        (the start-up angles; unused, may be NULL, when NQ == N), the reference sample
+ *        (N each),
  *        x_c[M], gains[NGAINS];
  *   out: u[N] the law's torque (N m), x_c_next[M] = x_c + Ts x_c_dot, cmd[NCMD] the
  *        command clipped to ${P}_cmd_limits, *saturated bit i set where cmd[i] was clipped.
@@ -173,9 +174,12 @@ int ${P}_period(double t, double Ts, const double *q, const double *q_prev,
     double u_[${U}_N], x_[${U}_M + 1], c_[${U}_NCMD];
     unsigned long mask = 0;
     int i;
-    if (!(isfinite(t) && isfinite(Ts) && ${P}_finite(q, ${U}_NQ) && ${P}_finite(q_prev, ${U}_NQ)
-          && ${P}_finite(q_hold, ${U}_NQ) && ${P}_finite(q_d, ${U}_N) && ${P}_finite(qd_d, ${U}_N)
-          && ${P}_finite(qdd_d, ${U}_N) && ${P}_finite(x_c, ${U}_M) && ${P}_finite(gains, ${U}_NGAINS)))
+    if (!(isfinite(t) && isfinite(Ts) && ${P}_finite(q, ${U}_NQ)
+          && ${P}_finite(q_prev, ${U}_NQ)
+          && (${U}_NQ == ${U}_N || ${P}_finite(q_hold, ${U}_NQ))
+          && ${P}_finite(q_d, ${U}_N) && ${P}_finite(qd_d, ${U}_N)
+          && ${P}_finite(qdd_d, ${U}_N) && ${P}_finite(x_c, ${U}_M)
+          && ${P}_finite(gains, ${U}_NGAINS)))
         return ARMCTL_NONFINITE_INPUT;
     ${P}_period_raw(t, Ts, q, q_prev, q_hold, q_d, qd_d, qdd_d, x_c, gains, u_, x_, c_);
     if (!(${P}_finite(u_, ${U}_N) && ${P}_finite(x_, ${U}_M) && ${P}_finite(c_, ${U}_NCMD)))
