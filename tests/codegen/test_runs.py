@@ -25,7 +25,7 @@ def test_fixed_step_states_are_simulates(compiled):
     from armctl import codegen
 
     lib, _, setup = compiled("pera3-circle-sampled")
-    kw = dict(t1=2.0, mode="sampled", rate=200.0, substeps=4, solver="rk4")
+    kw = dict(t1=2.0, mode="sampled", rate=200.0, substeps=4, solver="rk4", save_every=4)
     states = codegen.fixed_step_states(
         setup.plant, setup.controller, setup.reference, setup.q0, setup.qd0, lib=lib, **kw
     )
@@ -118,3 +118,33 @@ def test_batch_on_threads(compiled):
         assert rel_err(batch["q"][i], traj.q) <= RUN_RTOL
         assert rel_err(batch["u"][i], traj.u) <= RUN_RTOL
     assert rel_err(batch["q"][1], batch["q"][0]) > 1e-6  # the gains did reach the C runs
+
+
+#: the other controller types and robots over their whole duration (RK4 at their dt), but
+#: two runs that pass a stretch where the closed loop amplifies any difference (two JAX
+#: evaluation orders would part there as well) are compared before it:
+#: planar3-se2-line (RK4 at its 5 ms is unstable, it ships with dopri8: 1 ms) up to 3.5 s --
+#: a 2e-14 difference (relative to max |p|) at 3.5 s grows to 1.4e-10 by 4.5 s and 2.5e-10
+#: near 5 s, then decays to 2e-14 by 30 s; wam7-gyro-pose up to 1 s -- 1e-13 at 1.0 s grows to 1e-10 by 1.085 s and 5e-5 by
+#: 2 s, then decays to 1e-6 by 10 s.
+LONG_RUNS = [
+    ("pera5-circle-sim", None, None),
+    ("pera3-circle-nonsat-sim", None, None),
+    ("pera3-circle-pdpbc-sim", None, None),
+    ("pera3-circle-variable-gains", None, None),
+    ("planar2-joint-gyro", None, None),
+    ("planar2-gyro-kg-sweep", None, None),
+    ("planar3-se2-line", 0.001, 3.5),
+    ("wam4-gyro-line", None, None),
+    ("wam7-gyro-pose", None, 1.0),
+]
+
+
+@pytest.mark.long
+@pytest.mark.parametrize("name, dt, t1", LONG_RUNS, ids=[r[0] for r in LONG_RUNS])
+def test_continuous_runs_of_every_law(compiled, name, dt, t1):
+    lib, _, setup = compiled(name)
+    dt = float(setup.sim["dt"]) if dt is None else dt
+    t1 = float(setup.sim["t1"]) if t1 is None else t1
+    c, traj = _continuous(lib, setup, t1, dt=dt)
+    _check(c, traj)

@@ -95,13 +95,15 @@ def fixed_step_states(
     rate: float = 200.0,
     substeps: int = 4,
     solver: str = "rk4",
+    save_every: int = 1,
     x_c0=None,
     gains=None,
     lib: Compiled | None = None,
 ) -> dict[str, np.ndarray]:
     """The states of ``simulate(plant, controller, reference, q0, qd0, t1=..., ...)`` in C.
 
-    Only ``solver="rk4"`` with fixed steps; phase switches reset x_c as ``simulate`` does.
+    Only ``solver="rk4"`` with fixed steps; phase switches reset x_c as ``simulate`` does;
+    ``save_every`` keeps every k-th sample as ``simulate`` does.
     ``gains``: default the controller's; ``lib``: a :func:`compile_run` result to reuse.
     """
     if solver != "rk4":
@@ -132,13 +134,7 @@ def fixed_step_states(
         u_applied = np.clip(u, -lim, lim)
     else:
         u_applied = u.copy()
-    return dict(
-        t=t,
-        q=out["q"],
-        qd=qd,
-        p=out["p"],
-        u=u,
-        u_applied=u_applied,
-        x_c=out["x_c"],
-        power=np.sum(qd * u_applied, axis=-1),
-    )
+    every = slice(None, None, int(save_every))
+    res = dict(t=t, q=out["q"], qd=qd, p=out["p"], u=u, u_applied=u_applied, x_c=out["x_c"])
+    res["power"] = np.sum(qd * u_applied, axis=-1)
+    return {k: v[every] for k, v in res.items()}
