@@ -126,10 +126,7 @@ def test_the_generated_drawing_sections_have_their_markers():
 ISSUE = re.compile(r"\bissues? #?\d+|\bissue-\d+|\bthe issue\b", re.I)
 #: files of the run-layer rewrite that still name issues; each is expected to fail until
 #: that work cleans it (strict: a cleaned file fails here until it leaves this list)
-NOT_YET_CLEAN = {
-    "src/armctl/hardware/_loop.py",
-    "src/armctl/scenario/_task_space.py",
-}
+NOT_YET_CLEAN: set[str] = set()
 SOURCES = sorted(
     p
     for top in ("src", "docs", "tests", "benchmarks")

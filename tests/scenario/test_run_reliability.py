@@ -165,3 +165,10 @@ def test_a_closed_stdout_is_an_error_not_a_silent_success():
 def test_run_rejects_a_non_scenario(capsys):
     with pytest.raises(ArmctlError):
         armctl.run(3.5)  # type: ignore[arg-type]
+
+
+def test_a_target_out_of_reach_is_refused_before_anything_is_compiled(capsys, tmp_path):
+    code = main(["run", "wam7-tj-pose", "--set", "controller.target=[3.0, 0.0, 0.5]",
+                 "--out", str(tmp_path / "far")])  # fmt: skip
+    one_line_error(capsys, code, "[controller] target", "beyond its reach")
+    assert not (tmp_path / "far").exists()

@@ -73,6 +73,16 @@ def add_set_argument(p: argparse.ArgumentParser, what: str = "one scenario entry
         metavar="SECTION.KEY=VALUE",
         help=f"override {what}, the value as TOML (e.g. --set simulation.duration=5); repeatable",
     )
+    p.add_argument("--allow-outside", action="store_true",
+                   help="let the scenario name files outside its own folder ([robot] file)")  # fmt: skip
+
+
+def load_from_args(args: argparse.Namespace, name: str | None = None):
+    """The scenario a command names, with its ``--set`` overrides."""
+    from ..scenario import load
+
+    return load(args.scenario if name is None else name, args.overrides,
+                allow_outside=getattr(args, "allow_outside", False))  # fmt: skip
 
 
 def add_limit_argument(p: argparse.ArgumentParser) -> None:
@@ -148,12 +158,12 @@ def parse_vector(text: str, name: str, length: int | None = None):
     """``"0.1,0.2,pi/4"`` -> array; one clear error for a bad entry or length."""
     import numpy as np
 
-    from .._safe_eval import number
+    from .._safe_eval import number, shown
 
     parts = [s for s in text.replace(" ", "").split(",")]
     if any(not s for s in parts):
-        raise InputError(f"--{name}: empty entry in '{text}'")
-    values = [number(s, f"--{name} entry '{s}'") for s in parts]
+        raise InputError(f"--{name}: empty entry in '{shown(text)}'")
+    values = [number(s, f"--{name} entry '{shown(s)}'") for s in parts]
     if length is not None and len(values) != length:
         raise InputError(f"--{name}: expected {length} values (one per joint), got {len(values)}")
     return np.array(values, dtype=float)

@@ -35,7 +35,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("out") / ("compare-" + "-vs-".join(stems))
     check_out(out, COMPARE_FILES[:1], args.force)
     progress = TerminalProgress(args.quiet)
-    comparison = compare_experiments(args.scenarios, args.overrides, progress)
+    comparison = compare_experiments(
+        args.scenarios, args.overrides, progress, allow_outside=args.allow_outside
+    )
     print(comparison.text())
     written = comparison.save(out)
     print(f"wrote {out}/: {', '.join(written)}")

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from ..errors import InputError, ScenarioError
-from ._common import dumps, parse_vector
+from ._common import add_set_argument, dumps, load_from_args, parse_vector
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -31,24 +31,17 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
         "reference (needed for task-space laws)",
     )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="SECTION.KEY=VALUE",
-        help="override one scenario entry (value as TOML); repeatable",
-    )
+    add_set_argument(p)
     p.set_defaults(func=cmd_linearize)
 
 
 def cmd_linearize(args: argparse.Namespace) -> int:
     from ..analysis import linearize
-    from ..scenario import build, load_scenario
+    from ..scenario import build
 
     if not math.isfinite(args.at) or args.at < 0:
         raise InputError(f"--at: the time must be finite and non-negative, got {args.at}")
-    scn = load_scenario(args.scenario, args.overrides)
+    scn = load_from_args(args)
     if scn.members:
         raise ScenarioError(
             f"{scn.name}: a [sweep] scenario; linearize one member (e.g. --set on a plain file)"

@@ -13,7 +13,7 @@ import sys
 from ..errors import ArmctlError
 
 #: The command modules, each with ``add_parsers(sub)``; none imports another.
-COMMANDS = ("model", "run", "sweep", "compare", "linearize", "tune", "bench", "draw")
+COMMANDS = ("model", "run", "sweep", "compare", "linearize", "tune", "bench", "draw", "codegen")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -65,6 +65,15 @@ def _cpu_devices() -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``armctl`` with ``argv`` (default: the command line); the exit status."""
+    import warnings
+
+    with warnings.catch_warnings():  # the process's warning display is restored after
+        warnings.showwarning = _warning_line
+        return _main(argv)
+
+
+def _main(argv: list[str] | None) -> int:
     from . import _common
 
     _common.STARTED = _common.time.perf_counter()  # the user's wait starts here
@@ -96,6 +105,12 @@ def main(argv: list[str] | None = None) -> int:
         where = f" ({err.filename})" if err.filename else ""
         print(f"armctl: error: cannot write{where}: {err.strerror or err}", file=sys.stderr)
         return 1
+
+
+def _warning_line(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as one ``armctl: warning:`` line (not Python's two-line form)."""
+    text = str(message).replace("\n", " ")
+    print(f"armctl: warning: {text}", file=sys.stderr if file is None else file)
 
 
 def _silence_stdout() -> None:

@@ -2,7 +2,7 @@
 
 import argparse
 
-from ._common import add_run_arguments, run_and_report
+from ._common import add_run_arguments, load_from_args, run_and_report
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -25,9 +25,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from ..scenario import load
-
-    return run_and_report(args, load(args.scenario, args.overrides))
+    return run_and_report(args, load_from_args(args))
 
 
 def cmd_list(args: argparse.Namespace) -> int:

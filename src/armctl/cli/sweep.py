@@ -3,7 +3,7 @@
 import argparse
 
 from ..errors import ScenarioError
-from ._common import add_run_arguments, run_and_report
+from ._common import add_run_arguments, load_from_args, run_and_report
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -21,9 +21,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from ..scenario import load
-
-    scn = load(args.scenario, args.overrides)
+    scn = load_from_args(args)
     if not scn.is_sweep:
         raise ScenarioError(
             f"armctl sweep: {args.scenario} has no [sweep] table; run it with 'armctl run'"

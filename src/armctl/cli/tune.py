@@ -2,7 +2,13 @@
 
 import argparse
 
-from ._common import TerminalProgress, add_cluster_argument, add_limit_argument, add_set_argument
+from ._common import (
+    TerminalProgress,
+    add_cluster_argument,
+    add_limit_argument,
+    add_set_argument,
+    load_from_args,
+)
 
 #: what ``--objective`` and ``--method`` accept (checked again by the library)
 OBJECTIVES = ("tracking", "energy", "overshoot")
@@ -65,10 +71,10 @@ def cmd_tune(args: argparse.Namespace) -> int:
 
     from .._io import check_out
     from ..cluster import Cluster
-    from ..scenario import load, parse_limits
+    from ..scenario import parse_limits
     from ..tuning import TUNE_FILES, tune
 
-    scn = load(args.scenario, args.overrides)
+    scn = load_from_args(args)
     out = Path(args.out) if args.out else Path("out") / f"tune-{scn.name}"
     check_out(out, TUNE_FILES, args.force)
     progress = TerminalProgress(args.quiet)

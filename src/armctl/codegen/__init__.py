@@ -10,6 +10,7 @@ ABI.  ``load(scenario)`` compiles it into the cache and returns the functions ca
 from Python.  See ``docs/design.md`` ("Generated C") and ``examples/realtime_c/``.
 """
 
+from . import _rules as _rules  # installs the primitive rules of the emitter
 from ._compile import CFLAGS as CFLAGS
 from ._compile import Compiled as Compiled
 from ._compile import CompileError as CompileError
@@ -30,3 +31,16 @@ from ._runs import compile_run as compile_run
 from ._runs import fixed_step_batch as fixed_step_batch
 from ._runs import fixed_step_states as fixed_step_states
 from ._runs import gains_of as gains_of
+
+
+def _register() -> None:
+    """Offer the generated C by name: ``simulate(..., backend="c")`` and the real-time
+    loop's ``[hardware] period = "c"``."""
+    from ..scenario import register_period_backend
+    from ..sim import register_backend
+
+    register_backend("c", fixed_step_states)
+    register_period_backend("c", lambda scn: compiled_running(load(scn)))
+
+
+_register()

@@ -170,13 +170,25 @@ def _free(stmts: list, live: set[str]) -> set[str]:
     return live
 
 
+#: The rule table, ``apply(body, eqn, ins) -> output atoms`` (set by :mod:`._rules` when the
+#: package is imported: the rules call :func:`emit_jaxpr` for nested jaxprs, so this module
+#: does not import them).
+_RULES: list = []
+
+
+def set_rules(apply) -> None:
+    """Install the primitive rules :func:`emit_jaxpr` applies."""
+    _RULES[:] = [apply]
+
+
 def emit_jaxpr(body: Body, jaxpr, consts, args) -> list[np.ndarray]:
     """Atoms of ``jaxpr``'s outputs, its statements appended to ``body``.
 
     ``consts``: concrete values of the constvars; ``args``: atom arrays of the invars.
     """
-    from ._rules import apply
-
+    if not _RULES:  # pragma: no cover - the package's __init__ installs them
+        raise CodegenError("codegen: the primitive rules are not installed")
+    apply = _RULES[0]
     env: dict = {}
 
     def read(v):

@@ -31,10 +31,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..control._base import reset_times
-from ..control._measurement import PositionMeasurement, StateMeasurement
+from ..control import PositionMeasurement, StateMeasurement, reset_times
 from ..references import JointSample
-from ..robots._robot import AbstractRobot
+from ..robots import AbstractRobot
 
 
 @dataclasses.dataclass(frozen=True)
@@ -149,22 +148,9 @@ class Functions:
         if self.hardware is None:
             u, x_c_dot = c(t, measurement(c, q, (q - q_prev) / Ts), ref, x_c)
             return u, x_c + Ts * x_c_dot, u
-        from ..hardware._safety import _running_period
-
-        hw, s = self.hardware, self.hardware.safety
-        objs = (
-            c,
-            None if ref is None else _GivenSample(ref),
-            hw.chain,
-            tuple(hw.jmap.index),
-            jnp.asarray(hw.jmap.offset, dtype=float),
-            jnp.asarray(s.Kp, dtype=float),
-            jnp.asarray(s.Kd, dtype=float),
-            s.gripper,
-            s.gripper_motor,
-            s.gripper_counts,
-        )
-        out = _running_period(objs, t, q, q_prev, x_c, q_hold, Ts)
+        s = self.hardware.safety
+        period = s.running_period(c, None if ref is None else _GivenSample(ref))
+        out = period(t, q, q_prev, x_c, q_hold, Ts)
         n, m = self.n, self.m
         return out[:n], out[n : n + m], out[n + m :]
 

@@ -13,7 +13,16 @@ from collections.abc import Callable
 import numpy as np
 
 from ._control_flow import _CALLS, _closed, _cond, _scan, _while
-from ._emit import Body, CodegenError, _const_array, atom_text, ctype_of, emit_jaxpr, is_const
+from ._emit import (
+    Body,
+    CodegenError,
+    _const_array,
+    atom_text,
+    ctype_of,
+    emit_jaxpr,
+    is_const,
+    set_rules,
+)
 from ._movement import _move
 
 # --- elementwise ---------------------------------------------------------------------------
@@ -349,3 +358,6 @@ def apply(body: Body, eqn, ins) -> list:
     if moved is not None:
         return moved
     raise CodegenError(f"codegen: the primitive '{name}' is not supported by the C emitter")
+
+
+set_rules(apply)

@@ -1,4 +1,4 @@
-"""The real-time loop: a controller at a fixed rate against a backend (issue 5 item 5).
+"""The real-time loop: a controller at a fixed rate against a backend.
 
 Per period k (scheduled start ``t0 + k Ts``)::
 
@@ -155,13 +155,19 @@ def run_loop(
     spin: float = 5e-4,
     clock=time.perf_counter,
     sleep=time.sleep,
+    compile_period=None,
 ) -> LoopResult:
     """Run ``controller`` (tracking ``reference``) on ``backend`` for ``duration`` seconds.
 
     ``robot``: the controller's model (default ``controller.robot``), which says which arm
     joints it drives.  ``safety``: default a :class:`SafetyLayer` with the thesis's
     settings and the model's gravity in the hold law.  ``realtime``: default ``True``
-    for a real backend and ``False`` for a simulated one.
+    for a real backend and ``False`` for a simulated one.  ``compile_period``: how the
+    running period is built, ``compile_period(safety, controller, reference) -> run(t,
+    q_arm, x_c)``
+    returning ``(u, x_c_next, counts or None)`` (default
+    :meth:`SafetyLayer.compile_running`, the JAX period; ``armctl.codegen.compiled_running``
+    gives the generated C one).
 
     Raises :class:`~armctl.errors.SafetyStop` (after ``backend.stop()``, nothing written)
     when the start-up reading fails the sensor checks.
@@ -215,7 +221,8 @@ def run_loop(
         if hasattr(controller, "with_arm_reading"):  # a law that reads non-model joints (5.47)
             controller = controller.with_arm_reading(backend.chain, reading.q)
         safety.start(reading)
-        run_period = safety.compile_running(controller, reference)
+        make = SafetyLayer.compile_running if compile_period is None else compile_period
+        run_period = make(safety, controller, reference)
         run_period(0.0, reading.q, x_c)  # compile before the clock starts
         safety.start(reading)  # forget the warm-up call's state
         if realtime:  # no garbage-collector pauses inside the timed loop

@@ -37,7 +37,7 @@ def _vec(v) -> str:
 
 
 def _origin(parent: ET.Element, T: np.ndarray) -> None:
-    from ._urdf import matrix_rpy
+    from ._urdf_dh import matrix_rpy
 
     ET.SubElement(parent, "origin", xyz=_vec(T[:3, 3]), rpy=_vec(matrix_rpy(T[:3, :3])))
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..control import AbstractController
 from ..errors import GainError, InputError, ScenarioError
-from ..robots import AbstractRobot, DHRobot, PrintedPera3
+from ..robots import AbstractRobot, ChainRobot, DHRobot, PrintedPera3
 from ..sim import Plant
 from ._loader import Scenario
 from ._registry import CONTROLLERS, REFERENCES, ControllerType, ReferenceType
@@ -24,7 +24,7 @@ def scale_mass(robot: AbstractRobot, s: float) -> AbstractRobot:
     """
     if s == 1.0:
         return robot
-    if isinstance(robot, DHRobot):
+    if isinstance(robot, DHRobot | ChainRobot):
         return robot.replace(mass=robot.mass * s, inertia=robot.inertia * s)
     if isinstance(robot, PrintedPera3):
         names = ("m11", "m11s", "m13", "m22", "m33", "v1", "v2")
@@ -82,6 +82,25 @@ def _check_reference_limits(where: str, robot: AbstractRobot, reference, t1: flo
         )
 
 
+def _check_reach(where: str, robot: AbstractRobot, table: dict[str, Any]) -> None:
+    """Refuse a task-space target out of the arm's reach (before anything is compiled)."""
+    from ..robots import require_reachable
+
+    if table.get("type") != "transpose_jacobian" or not isinstance(robot, DHRobot | ChainRobot):
+        return
+    target = np.asarray(table["target"], dtype=float)
+    point = target[:3] if table["task"] == "position3d" else np.append(target[:2], 0.0)
+    points = [point]
+    if table.get("field") == "circle" and table.get("centre") is not None:
+        c = np.asarray(table["centre"], dtype=float)[:2]
+        r = float(table["radius"])
+        points += [np.append(c + r * np.array(d), 0.0) for d in ((1, 0), (-1, 0), (0, 1), (0, -1))]
+    try:
+        require_reachable(robot, np.stack(points), what="[controller] target")
+    except InputError as err:
+        raise ScenarioError(f"{where}: {err}") from None
+
+
 #: Where each fixed-step solver's stability region meets the negative real axis.
 REAL_STABILITY_LIMIT = {"euler": 2.0, "heun": 2.0, "rk4": 2.785}
 
@@ -131,6 +150,7 @@ def build(scn: Scenario) -> Setup:
     except InputError as err:
         raise ScenarioError(f"{where}: [reference] {err}") from None
     _check_reference_limits(where, scn.robot, reference, d["simulation"]["duration"])
+    _check_reach(where, scn.robot, d["controller"])
     p = d["plant"]
     try:
         plant = Plant(

@@ -76,14 +76,18 @@ class Comparison:
 
 
 def compare_experiments(
-    scenarios: Iterable[str], overrides: Iterable[str] = (), progress: Any = None
+    scenarios: Iterable[str],
+    overrides: Iterable[str] = (),
+    progress: Any = None,
+    *,
+    allow_outside: bool = False,
 ) -> Comparison:
     """Run each experiment scenario through the hardware loop; their :class:`Comparison`."""
     from ..analysis import THESIS_TABLE_5_1
     from ._run_experiment import run_one
 
     prog = as_progress(progress)
-    scns = [load_scenario(s, list(overrides)) for s in scenarios]
+    scns = [load_scenario(s, list(overrides), allow_outside=allow_outside) for s in scenarios]
     for s in scns:
         if s.kind != "experiment" or s.members:
             raise InputError(

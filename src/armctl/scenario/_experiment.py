@@ -16,6 +16,7 @@ encoders with a start-up offset, counts -> torques by the inverse chain)::
     elbow_yaw = 0.0            # the simulated arm's (rigid) elbow-yaw angle Y_E, rad
     watchdog_misses = 5        # the watchdog (counted in real time only)
     realtime = false           # true: wall-clock 200 Hz, as on the arm
+    period = "jax"             # or "c": the generated C period (armctl.codegen)
 
 This module also registers the experiment laws: ``gravity_compensation`` (5.10),
 ``phased`` controllers (SPR initialisation then tracking, §5.3.2–5.3.4) and the
@@ -120,6 +121,12 @@ HARDWARE_KEYS: dict[str, Key] = {
         "int", default=5, positive=True, doc="misses in 20 periods that hold the arm"
     ),
     "realtime": Key("bool", default=False, doc="run in wall-clock time, as on the arm"),
+    "period": Key(
+        "str",
+        default="jax",
+        choices=("jax", "c"),
+        doc="the running period: the JAX function, or the generated C (armctl.codegen)",
+    ),
 }
 
 
@@ -174,9 +181,12 @@ def build_backend(scn, setup) -> tuple[Any, Any]:
 def run_experiment(scn, setup):
     """Run an experiment scenario through the real-time loop: ``(LoopResult, backend)``."""
     from ..hardware import run_loop
+    from ._backends import period_backend
 
     backend, safety = build_backend(scn, setup)
     d = scn.data
+    hw = d["hardware"]
+    period = None if hw["period"] == "jax" else period_backend(hw["period"])(scn)
     res = run_loop(
         backend,
         setup.controller,
@@ -186,5 +196,6 @@ def run_experiment(scn, setup):
         realtime=d["hardware"]["realtime"],
         safety=safety,
         robot=scn.model,
+        compile_period=period,
     )
     return res, backend

@@ -31,6 +31,13 @@ ROBOT_KEYS: dict[str, Key] = {
     "name": Key("str", doc="a built-in robot (armctl robots); or give 'file'"),
     "file": Key("str", doc="a robot .toml file, relative to the scenario file"),
     "model": Key("str", doc="the controller's internal model robot, if not the plant's"),
+    "tip": Key("str", doc="URDF: the end-effector link (the chain runs from the root to it)"),
+    "inertia_check": Key(
+        "str",
+        default="warn",
+        choices=("warn", "accept", "strict"),
+        doc="robot file: inertia tensors that break the triangle inequality warn, pass or fail",
+    ),
     "mass_scale": Key(
         "number", default=1.0, positive=True, doc="scale the plant's masses and inertias"
     ),
@@ -406,7 +413,9 @@ def _load_robot(
             if p.suffix.lower() == ".urdf":
                 from ..robots import load_urdf
 
-                return load_urdf(p)
+                return load_urdf(p, tip=table.get("tip"), inertia_check=table["inertia_check"])
+            if "tip" in table:
+                raise ScenarioError(f"{src.where(('robot', 'tip'))}: 'tip' applies to URDF files")
             return load_robot_file(p)
         return get_robot(table[key])
     except ScenarioError:
@@ -420,7 +429,7 @@ def _mounted(robot: AbstractRobot, table: dict[str, Any], src: Source) -> Abstra
     import jax.numpy as jnp
 
     from ..control import pose_matrix
-    from ..robots import DHRobot
+    from ..robots import ChainRobot, DHRobot
 
     changes = {}
     for key in ("base_offset", "tool_offset"):
@@ -431,7 +440,7 @@ def _mounted(robot: AbstractRobot, table: dict[str, Any], src: Source) -> Abstra
             raise ScenarioError(
                 f"{where}: expected [x, y, z] or [x, y, z, roll, pitch, yaw], got {len(v)} numbers"
             )
-        if not isinstance(robot, DHRobot):
+        if not isinstance(robot, DHRobot | ChainRobot):
             raise ScenarioError(
                 f"{where}: robot '{robot.name}' has no base and tool frames to offset"
             )
@@ -439,7 +448,7 @@ def _mounted(robot: AbstractRobot, table: dict[str, Any], src: Source) -> Abstra
         changes["base" if key == "base_offset" else "tool"] = (
             T @ robot.base if key == "base_offset" else robot.tool @ T
         )
-    if not changes or not isinstance(robot, DHRobot):
+    if not changes or not isinstance(robot, DHRobot | ChainRobot):
         return robot
     return robot.replace(**{k: jnp.asarray(v) for k, v in changes.items()})
 

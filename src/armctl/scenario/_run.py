@@ -87,19 +87,25 @@ def _check_options(scn: Scenario, cluster, batch, resume: bool) -> None:
         raise InputError(f"--resume applies to [sweep] scenarios; {name} is not a sweep")
 
 
-def load(scenario: "str | Path | Scenario", overrides: Iterable[str] | None = None) -> Scenario:
-    """A :class:`Scenario` from a shipped name, a path or a loaded scenario (with overrides)."""
+def load(
+    scenario: "str | Path | Scenario",
+    overrides: Iterable[str] | None = None,
+    *,
+    allow_outside: bool = False,
+) -> Scenario:
+    """A :class:`Scenario` from a shipped name, a path or a loaded scenario (with overrides;
+    ``allow_outside``: the file may name files outside its own folder)."""
     if isinstance(scenario, Scenario):
         if overrides:
             if scenario.path is None:
                 raise InputError("overrides need a scenario file; change the Scenario's data")
-            return load_scenario(scenario.path, list(overrides))
+            return load_scenario(scenario.path, list(overrides), allow_outside=allow_outside)
         return scenario
     if not isinstance(scenario, str | Path):
         raise InputError(
             f"run: expected a scenario name, a path or a Scenario, got {type(scenario).__name__}"
         )
-    return load_scenario(scenario, list(overrides or ()))
+    return load_scenario(scenario, list(overrides or ()), allow_outside=allow_outside)
 
 
 def run(

@@ -371,7 +371,7 @@ def _path_of(field, c: Table, start=None):
 
 
 def path_metrics(model, table: Table, traj, tol: float = REACH_TOL) -> dict[str, Any]:
-    """Task-space metrics of a ``transpose_jacobian`` run (issue 4's ``metrics.json`` keys).
+    """Task-space metrics of a ``transpose_jacobian`` run (keys of its ``metrics.json``).
 
     ``max_path_deviation_m``: max distance of the end effector from the declared path
     (segment, circle, or the sampled ellipse) in the plane, or without a field from the

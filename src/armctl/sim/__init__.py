@@ -9,6 +9,7 @@ from ._sampled import plant_dynamics as plant_dynamics
 from ._simulate import SimConfig as SimConfig
 from ._simulate import closed_loop_control as closed_loop_control
 from ._simulate import reference_sample as reference_sample
+from ._simulate import register_backend as register_backend
 from ._simulate import run_states as run_states
 from ._simulate import simulate as simulate
 from ._solvers import ADAPTIVE as ADAPTIVE

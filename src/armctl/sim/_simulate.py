@@ -16,7 +16,7 @@ per model structure and cached across calls.  Phase switches of the reference
 """
 
 import functools
-from typing import Literal
+from typing import Any, Literal
 
 import diffrax
 import equinox as eqx
@@ -337,6 +337,32 @@ def _derived(plant, controller, reference, t, q, qd, p, x):
 
 
 _states_jit = eqx.filter_jit(run_states)
+
+#: name -> ``states(plant, controller, reference, q0, qd0, *, t1, dt, mode, rate, substeps,
+#: solver, save_every, x_c0)``: another implementation of :func:`run_states` (fixed steps),
+#: registered by the package that provides it when imported (:func:`register_backend`)
+BACKENDS: dict[str, Any] = {}
+#: the module that registers each backend name
+BACKEND_PROVIDERS = {"c": "armctl.codegen"}
+
+
+def register_backend(name: str, states) -> None:
+    """Offer ``simulate(..., backend=name)``: ``states`` computes a fixed-step run's states."""
+    BACKENDS[name] = states
+
+
+def _backend(name: str):
+    import importlib
+
+    if name not in BACKENDS and name in BACKEND_PROVIDERS:
+        importlib.import_module(BACKEND_PROVIDERS[name])
+    if name not in BACKENDS:
+        raise InputError(
+            f"simulate: no backend '{name}' (choose from jax, {', '.join(BACKENDS) or 'c'})"
+        )
+    return BACKENDS[name]
+
+
 _derived_jit = eqx.filter_jit(_derived)
 
 
@@ -381,6 +407,7 @@ def simulate(
     x_c0=None,
     divergence_margin: float = 1.0,
     check_divergence: bool = True,
+    backend: str = "jax",
 ) -> Trajectory:
     """Run ``controller`` on ``plant`` tracking ``reference`` from (q0, qd0) for t1 seconds.
 
@@ -398,6 +425,8 @@ def simulate(
     - ``divergence_margin``: a run whose joints leave the limits by more than this
       (rad), or that produces NaN/Inf, raises :class:`~armctl.errors.SimulationDiverged`
       carrying the finite part of the run as ``err.partial``.
+    - ``backend``: ``"jax"``, or ``"c"`` for a fixed-step RK4 run in generated C
+      (:mod:`armctl.codegen`; equal to the JAX run to round-off).
 
     **Returns:** a :class:`Trajectory`.
     """
@@ -430,7 +459,16 @@ def simulate(
         save_every=int(save_every),
         divergence_margin=float(divergence_margin),
     )
-    out = _states_jit(plant, controller, reference, q0, qd0, x_c0, cfg)
+    if backend == "jax":
+        out = _states_jit(plant, controller, reference, q0, qd0, x_c0, cfg)
+    else:
+        if adaptive:
+            raise InputError(f"simulate: backend '{backend}' runs fixed steps only")
+        out = _backend(backend)(
+            plant, controller, reference, q0, qd0, t1=cfg.t1, dt=cfg.dt, mode=mode,
+            rate=cfg.rate, substeps=cfg.substeps, solver=solver, save_every=cfg.save_every,
+            x_c0=x_c0,
+        )  # fmt: skip
     bad = (
         _first_bad(plant.robot, out["q"], out["qd"], divergence_margin)
         if check_divergence

@@ -361,7 +361,7 @@ def _tuned_text(scn, overrides, winner, objective, budget, seed, refine) -> str:
     with tempfile.TemporaryDirectory() as tmp:  # the text is a valid, buildable scenario
         p = Path(tmp) / "tuned.toml"
         p.write_text(text, encoding="utf-8")
-        build(load_scenario(p))
+        build(load_scenario(p, allow_outside=True))  # its robot file path is absolute
     return text
 
 
