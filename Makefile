@@ -24,8 +24,8 @@ demo: $(STAMP)
 	$(BIN)/armctl draw heart --method force --out out/draw-pera3-heart --force
 
 test: $(DEVSTAMP)
-	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks examples
+	$(BIN)/ruff format --check src tests benchmarks examples
 	$(BIN)/mypy
 	$(BIN)/python -m pytest -n 2 -q
 
