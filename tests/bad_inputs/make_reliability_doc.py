@@ -155,21 +155,43 @@ SECTIONS = (
     ),
 )
 
-#: What is limited so far, and what is not yet.
-RESOURCE_LIMITS = (
-    "## Resource limits",
-    "",
-    "| input | limit | what it gets |",
-    "|---|---|---|",
-    "| a safe expression | 1000 characters, nesting depth 100 | one InputError line |",
-    "| a scenario's tables and lists | nesting depth 32; TOML the parser cannot nest | "
-    "one ScenarioError line |",
-    "| a `--set` value | TOML the parser cannot nest | one ScenarioError line |",
-    "| steps, samples, memory and compile size of a run, tuning batch and budget, URDF "
-    "size and joint cycles, `dt`, `rate`, `duration` | not yet | not estimated before the "
-    "start |",
-    "",
-)
+
+def resource_limits() -> tuple[str, ...]:
+    """The resource limits, the numbers from :data:`armctl.scenario.LIMITS`."""
+    from armctl.scenario import LIMITS
+
+    est = (
+        "estimated from the resolved scenario before anything is compiled; one "
+        "ResourceLimit line with what was asked, the estimate and the limit; "
+        "`--limit KEY=VALUE` raises it"
+    )
+    return (
+        "## Resource limits",
+        "",
+        "| input | limit | what it gets |",
+        "|---|---|---|",
+        "| a safe expression | 1000 characters, nesting depth 100 | one InputError line |",
+        "| a scenario's tables and lists | nesting depth 32; TOML the parser cannot nest | "
+        "one ScenarioError line |",
+        "| a `--set` value | TOML the parser cannot nest | one ScenarioError line |",
+        f"| a run's integrator steps (`duration`/`dt`, or `duration` x `rate` x `substeps`) | "
+        f"{LIMITS['steps']:.3g} (`steps`) | {est} |",
+        f"| a run's saved samples | {LIMITS['samples']:.3g} (`samples`) | {est} |",
+        f"| an experiment's loop periods (`duration` x `rate`) | {LIMITS['periods']:.3g} "
+        f"(`periods`) | {est} |",
+        f"| the memory of a run's arrays (all members of a batch) | {LIMITS['memory_gib']:g} GiB "
+        f"(`memory_gib`) | {est} |",
+        f"| a robot's joints | {LIMITS['joints']:g} (`joints`) | {est} |",
+        f"| `armctl tune --batch`, `--budget` | {LIMITS['batch']:g}, {LIMITS['budget']:.3g} "
+        f"(`batch`, `budget`) | {est} |",
+        "| a non-finite `duration`, `dt` or `rate` | refused | one ResourceLimit line |",
+        "| a URDF's joint cycle, an undeclared or missing link | refused while the tree is "
+        "read | one DescriptionError line (nothing loops) |",
+        "| a results folder another run writes into | its lock (`.armctl.lock`, the writer's "
+        "process id) | one InputError line; a lock whose process is gone (killed) is taken "
+        "over; every way out of a run releases it |",
+        "",
+    )
 
 
 def _value(node, module: dict) -> float:
@@ -277,7 +299,7 @@ def render() -> str:
         text, how = _message(c)
         kind = how if c.exc is None else f"{how}; {c.exc.__name__}"
         lines.append(f"| {c.id} | {_cell(c.tried)} | {kind} | {_cell(text)} |")
-    lines += ["", *_suite_sections(), *RESOURCE_LIMITS]
+    lines += ["", *_suite_sections(), *resource_limits()]
     return "\n".join(lines)
 
 

@@ -172,3 +172,45 @@ def test_a_target_out_of_reach_is_refused_before_anything_is_compiled(capsys, tm
                  "--out", str(tmp_path / "far")])  # fmt: skip
     one_line_error(capsys, code, "[controller] target", "beyond its reach")
     assert not (tmp_path / "far").exists()
+
+
+def test_model_refuses_q_beyond_the_joint_limits(capsys):
+    code = main(["model", "pera3", "--q", "0,10,0"])
+    one_line_error(capsys, code, "--q: joint 2 at 10", "outside its limits")
+
+
+def test_bench_refuses_an_empty_only(capsys):
+    one_line_error(capsys, main(["bench", "--only", ""]), "--only: unknown workload")
+
+
+def test_a_full_disk_is_one_line_and_keeps_what_was_written(tmp_path, monkeypatch, capsys):
+    import armctl.scenario._result as result
+
+    def full(path, arrays):
+        raise OSError(28, "No space left on device", str(path))
+
+    monkeypatch.setattr(result, "write_npz", full)
+    code = main(["run", "pera3-circle-sim", "--out", str(tmp_path / "o"), "-q", "--no-plots",
+                 "--set", "simulation.duration=0.2"])  # fmt: skip
+    one_line_error(capsys, code, "cannot write", "No space left on device")
+
+
+def test_an_experiment_warns_of_alpha_above_the_saturation_bound(tmp_path, capsys):
+    code = main(["run", "pera3-spr", "--out", str(tmp_path / "a"), "-q", "--no-plots",
+                 "--set", "simulation.duration=0.2",
+                 "--set", "controller.alpha=[100, 100, 100]"])  # fmt: skip
+    assert code == 0
+    err = capsys.readouterr().err
+    assert "armctl: warning:" in err and "alpha" in err
+    rec = json.loads((tmp_path / "a" / "metrics.json").read_text())
+    assert rec["warnings"] and "alpha" in rec["warnings"][0]
+
+
+def test_an_unknown_robot_file_key_lists_the_allowed_keys(tmp_path, capsys):
+    p = tmp_path / "r.toml"
+    p.write_text(
+        'name = "x"\nconvention = "modified"\n[[joint]]\ndh = [0, 0, 0, 0]\nmass = 1\nbogus = 2\n'
+    )
+    one_line_error(
+        capsys, main(["model", str(p), "--q", "0"]), "unknown key 'bogus'", "allowed:", "mass"
+    )

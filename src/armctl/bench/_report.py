@@ -85,7 +85,7 @@ def machine_info() -> dict[str, Any]:
 
 def parse_only(text: str | None) -> list[str]:
     """``--only W1,W3`` -> ["W1", "W3"]; an unknown key is a one-line error."""
-    if not text:
+    if text is None:
         return list(WORKLOAD_KEYS)
     keys = [k.strip().upper() for k in text.split(",") if k.strip()]
     bad = [k for k in keys if k not in WORKLOAD_KEYS]

@@ -2,6 +2,7 @@
 
 import argparse
 
+from ..errors import InputError
 from ._common import dumps, format_array, parse_vector
 
 
@@ -33,6 +34,13 @@ def cmd_model(args: argparse.Namespace) -> int:
 
     robot = get_robot(args.robot)
     q = parse_vector(args.q, "q", robot.n)
+    lo, hi = np.asarray(robot.joint_limits, dtype=float).T
+    out = np.flatnonzero((q < lo) | (q > hi))
+    if out.size:
+        i = int(out[0])
+        raise InputError(
+            f"--q: joint {i + 1} at {q[i]:.6g} is outside its limits [{lo[i]:.6g}, {hi[i]:.6g}]"
+        )
     qd = parse_vector(args.qdot, "qdot", robot.n) if args.qdot else np.zeros(robot.n)
     out = model_quantities(robot, q, qd)
     if args.json:

@@ -48,7 +48,10 @@ REQUIRED_JOINT_KEYS = ("dh", "mass")
 def _check_keys(table: dict, allowed: tuple[str, ...], where: str) -> None:
     for key in table:
         if key not in allowed:
-            raise DescriptionError(f"{where}: unknown key '{key}'{did_you_mean(key, allowed)}")
+            raise DescriptionError(
+                f"{where}: unknown key '{key}'{did_you_mean(key, allowed)}; allowed: "
+                f"{', '.join(allowed)}"
+            )
 
 
 def _matrix(value: Any, where: str, shape: tuple[int, int]) -> np.ndarray:

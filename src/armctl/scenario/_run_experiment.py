@@ -108,6 +108,15 @@ def run_experiment_scenario(
         f"{scn.name}: experiment through the {sim['rate']:g} Hz hardware loop against the "
         f"simulated PERA, {sim['duration']:g} s" + (f", {len(members)} runs" if scn.members else "")
     )
+    from ._run_simulation import check_saturation
+
+    # the saturation bound (5.7), as a simulation checks it (laws with an alpha)
+    warns = []
+    for label, member in members:
+        head = f"[{label}] " if label else ""
+        warns += [head + w for w in check_saturation(build(member), Progress())]
+    for w in warns:
+        progress.say(f"warning: {w}")
     held: dict[int, dict] = {}
 
     def one(i: int):
@@ -125,6 +134,7 @@ def run_experiment_scenario(
         "robot": scn.robot.name,
         "model": scn.model.name,
         "joints": scn.robot.n,
+        "warnings": warns,
         "armctl_version": __version__,
         "scenario": d,
     }
