@@ -30,8 +30,8 @@ test: $(DEVSTAMP)
 	$(BIN)/python -m pytest -n 2 -q
 
 lint: $(DEVSTAMP)
-	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks examples
+	$(BIN)/ruff format --check src tests benchmarks examples
 
 clean:
 	rm -rf $(VENV) out .pytest_cache
