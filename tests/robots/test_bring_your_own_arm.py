@@ -1,5 +1,8 @@
 """Arms from URDF under armctl's controllers: a prismatic-joint arm and the stock Panda run PBC."""
 
+import math
+import re
+
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -106,3 +109,39 @@ def test_port_hamiltonian_form_of_a_prismatic_arm():
     qdot, qdot_plvcc, pdot, minus_dH, Pdot_chain, Pdot = jax.jit(both)(q, qd, u)
     for a, b in ((qdot, qdot_plvcc), (pdot, minus_dH), (Pdot_chain, Pdot)):
         assert float(jnp.max(jnp.abs(a - b))) < TOL_PH * float(jnp.max(jnp.abs(b)))
+
+
+def test_stock_panda_runs_a_scenario_file(tmp_path):
+    """A scenario names the stock panda.urdf, its tip and a finger position; saturated PBC runs."""
+    import armctl
+    from armctl.scenario import load_scenario
+
+    root = package_root()
+    if root is None:
+        pytest.skip("example-robot-data is not installed")
+    urdf = root / "panda_description/urdf/panda.urdf"
+    q0 = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]
+    path = tmp_path / "panda.toml"
+    path.write_text(
+        'description = "stock Panda, fingers locked open, saturated PBC to a set point"\n'
+        f'[robot]\nfile = "{urdf}"\ntip = "panda_hand"\n'
+        "locked = { panda_finger_joint1 = 0.02 }\n"
+        "[plant]\nsaturate = true\n"
+        '[controller]\ntype = "saturated_pbc"\nalpha = [2, 2, 2, 2, 2, 2, 2]\n'
+        "beta = [20, 20, 20, 20, 20, 20, 20]\nKc = [1, 1, 1, 1, 1, 1, 1]\n"
+        "Rc = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]\n"
+        f'[reference]\ntype = "setpoint"\nq = {[q + 0.1 for q in q0]}\n'
+        f"[initial]\nq = {q0}\n"
+        '[simulation]\nduration = 0.5\nsolver = "rk4"\ndt = 0.005\n'
+    )
+    scn = load_scenario(path, allow_outside=True)  # the wheel's file, outside tmp_path
+    assert scn.robot.n == 7 and scn.robot.tip_link == "panda_hand"
+    result = armctl.run(scn).check()
+    text = result.summary()
+    assert re.search(r"\bnan\b|\binf\b", text, flags=re.IGNORECASE) is None, text
+    m = result.metrics
+    assert m["status"] == "completed" and m["lyapunov_nonincreasing"] is True
+    assert m["lyapunov_final"] < m["lyapunov_initial"]
+    assert all(math.isfinite(v) for v in np.ravel(m["max_abs_error"]))
+    L = np.asarray(result.trajectory.lyapunov)
+    assert np.all(np.isfinite(L)) and np.max(np.diff(L)) <= TOL_STORAGE_INCREASE

@@ -32,11 +32,15 @@ ROBOT_KEYS: dict[str, Key] = {
     "file": Key("str", doc="a robot .toml file, relative to the scenario file"),
     "model": Key("str", doc="the controller's internal model robot, if not the plant's"),
     "tip": Key("str", doc="URDF: the end-effector link (the chain runs from the root to it)"),
+    "locked": Key(
+        "numbers_by_name",
+        doc="URDF: joints held fixed, name -> position (rad or m); their links lump into the chain",
+    ),
     "inertia_check": Key(
         "str",
         default="warn",
         choices=("warn", "accept", "strict"),
-        doc="robot file: inertia tensors that break the triangle inequality warn, pass or fail",
+        doc="URDF file: inertia tensors that break the triangle inequality warn, pass or fail",
     ),
     "mass_scale": Key(
         "number", default=1.0, positive=True, doc="scale the plant's masses and inertias"
@@ -392,6 +396,16 @@ def _is_file(path: Path) -> bool:
         return False
 
 
+def _urdf_only(table: dict[str, Any], src: Source) -> None:
+    """``tip`` and ``locked`` choose a URDF file's chain: refused for any other robot."""
+    for k in ("tip", "locked"):
+        if k in table:
+            raise ScenarioError(
+                f"{src.where(('robot', k))}: '{k}' applies to URDF files "
+                "([robot] file = \"arm.urdf\")"
+            )
+
+
 def _load_robot(
     table: dict[str, Any], key: str, base: Path | None, src: Source, allow_outside: bool = False
 ) -> AbstractRobot:
@@ -413,10 +427,16 @@ def _load_robot(
             if p.suffix.lower() == ".urdf":
                 from ..robots import load_urdf
 
-                return load_urdf(p, tip=table.get("tip"), inertia_check=table["inertia_check"])
-            if "tip" in table:
-                raise ScenarioError(f"{src.where(('robot', 'tip'))}: 'tip' applies to URDF files")
+                return load_urdf(
+                    p,
+                    tip=table.get("tip"),
+                    locked=table.get("locked"),
+                    inertia_check=table["inertia_check"],
+                )
+            _urdf_only(table, src)
             return load_robot_file(p)
+        if key == "name":
+            _urdf_only(table, src)
         return get_robot(table[key])
     except ScenarioError:
         raise

@@ -30,6 +30,7 @@ KINDS = (
     "number_or_vector",  # one number for every joint, or a list
     "matrix",  # a list (the diagonal) or a list of lists (the full matrix)
     "tables",  # an array of tables, checked by the owner of the key
+    "numbers_by_name",  # a table of names to numbers ({ joint = 0.02 })
 )
 
 
@@ -233,6 +234,16 @@ def check_value(key: Key, value: Any, where: str) -> Any:
                 f"got {_type_name(value)} {_show(value)}"
             )
         return _numbers(value, where, key.positive)
+    if kind == "numbers_by_name":
+        if not isinstance(value, dict):
+            raise ScenarioError(
+                f"{where}: expected a table of names to numbers ({{ name = 0.0 }}), "
+                f"got {_type_name(value)} {_show(value)}"
+            )
+        return {
+            name: _number(v, f"{where}.{printable(str(name))}", key.positive)
+            for name, v in value.items()
+        }
     if kind == "tables":
         if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
             raise ScenarioError(
