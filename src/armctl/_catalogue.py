@@ -44,6 +44,8 @@ def raw_kind(raw: dict[str, Any]) -> str:
         return "drawing"
     sim = raw.get("simulation")
     mode = sim.get("mode", "continuous") if isinstance(sim, dict) else "continuous"
+    if not isinstance(mode, str):  # a wrong type: the schema check names it later
+        return "simulation"
     return {"sampled": "sampled", "experiment": "experiment"}.get(mode, "simulation")
 
 

@@ -110,6 +110,8 @@ def check_creatable(out: Path) -> None:
 def make_out(out: Path) -> Path:
     """Create the results folder, or raise a one-line :class:`InputError`."""
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: exists and is not a folder")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as err:

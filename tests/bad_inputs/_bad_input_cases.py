@@ -860,7 +860,7 @@ MORE: tuple[Case, ...] = (
     cli("cli-draw-fit", "cli", "armctl draw heart --fit spline", "unknown fit 'spline'", "draw", "heart", "--fit", "spline"),
     cli("cli-draw-periods-zero", "cli", "armctl draw heart --periods 0", "--periods: at least 2", "draw", "heart", "--periods", "0"),
     cli("cli-draw-period-negative", "cli", "armctl draw heart --period -1", "--period: seconds per lap between 1 and 600", "draw", "heart", "--period", "-1"),
-    cli("cli-draw-limits", "cli", "armctl draw heart --method heuristic --limits loose", "unknown heuristic limits 'loose'", "draw", "heart", "--method", "heuristic", "--limits", "loose", "-q"),
+    cli("cli-draw-limits", "cli", "armctl draw heart --method heuristic --limits loose", "limits: 'loose' is not one of thesis, calibrated", "draw", "heart", "--method", "heuristic", "--limits", "loose", "-q"),
     cli("cli-draw-shape-and-scenario", "cli", "armctl draw heart --scenario nope.toml", "give a SHAPE or --scenario, not both", "draw", "heart", "--scenario", "nope.toml"),
     Case("cli-run-batch-plain", "cli", "armctl run TINY --batch 0 (not a sweep)", "--batch applies to [sweep] scenarios", argv=run_file(TINY, "--batch", "0")),
     # -- --set overrides ----------------------------------------------------------------
@@ -1040,7 +1040,7 @@ MORE: tuple[Case, ...] = (
     robot_case("robot-cuboid-negative", "cuboid = [-1, 1, 1]", edit(R, "mass = 1.0", "mass = 1.0\ncuboid = [-1, 1, 1]"), "cuboid sizes must be non-negative"),
     robot_case("robot-limits-both", "limits and limits_deg", edit(R, "mass = 1.0", "mass = 1.0\nlimits = [-1, 1]\nlimits_deg = [-9, 9]"), "give 'limits' or 'limits_deg', not both"),
     robot_case("robot-inertia-not-psd", "inertia = [0.01, 0.01, -0.01, 0, 0, 0]", edit(R, _INERTIA, "inertia = [0.01, 0.01, -0.01, 0, 0, 0]"), "not positive semi-definite"),
-    robot_case("robot-inertia-triangle", "inertia = [0.01, 0.01, 1, 0, 0, 0]", edit(R, _INERTIA, "inertia = [0.01, 0.01, 1, 0, 0, 0]"), "break the triangle inequality"),
+    robot_case("robot-inertia-triangle", 'inertia = [0.01, 0.01, 1, 0, 0, 0] with inertia_check = "strict"', 'inertia_check = "strict"\n' + edit(R, _INERTIA, "inertia = [0.01, 0.01, 1, 0, 0, 0]"), "break the triangle inequality"),
     robot_case("robot-inertia-asymmetric", "a 3x3 inertia that is not symmetric", edit(R, _INERTIA, "inertia = [[0.01, 0.001, 0], [0, 0.01, 0], [0, 0, 0.01]]"), "inertia tensor is not symmetric"),
     robot_case("robot-joint-not-table", "joint = [1, 2]", 'name = "tiny"\njoint = [1, 2]\n', "joint 1: must be a table"),
     robot_case("robot-torque-limit-zero", "torque_limit = 0", edit(R, "mass = 1.0", "mass = 1.0\ntorque_limit = 0"), "torque_limit must be positive"),

@@ -142,6 +142,7 @@ def test_stock_panda_runs_a_scenario_file(tmp_path):
     m = result.metrics
     assert m["status"] == "completed" and m["lyapunov_nonincreasing"] is True
     assert m["lyapunov_final"] < m["lyapunov_initial"]
-    assert all(math.isfinite(v) for v in np.ravel(m["max_abs_error"]))
+    errors = [v for window in m["max_abs_error"].values() for v in np.ravel(window)]
+    assert errors and all(math.isfinite(v) for v in errors)
     L = np.asarray(result.trajectory.lyapunov)
     assert np.all(np.isfinite(L)) and np.max(np.diff(L)) <= TOL_STORAGE_INCREASE

@@ -182,8 +182,10 @@ def test_path_metrics_of_a_hand_made_run():
     assert m["max_orientation_error_deg"] == 0.0
 
 
-def test_task_space_report_dispatches_on_the_type(tmp_path):
-    from armctl.scenario._task_space import task_space_report
+def test_the_controller_type_reports_its_own_metrics():
+    def report(scn, traj):
+        ctype = CONTROLLERS[scn.data["controller"]["type"]]
+        return None if ctype.report is None else ctype.report(scn.model, scn.data["controller"], traj)
 
     k = 40
     t = np.linspace(0, 30, k)
@@ -196,11 +198,9 @@ def test_task_space_report_dispatches_on_the_type(tmp_path):
         energy=t, lyapunov=t, power=t, work_checks=np.zeros((k, 1)),
         diverged_at=jnp.asarray(np.nan),
     )  # fmt: skip
-    scn = load_scenario("planar2-joint-gyro")
-    m = task_space_report(scn.model, scn.data["controller"], traj, tmp_path)
+    m = report(load_scenario("planar2-joint-gyro"), traj)
     late = 3.0 * np.sin(t[t >= 20])
     assert m["theta_min_deg"] == pytest.approx(late.min()) and m["theta_max_deg"] == pytest.approx(
         late.max()
     )
-    other = load_scenario("pera3-circle-sim")
-    assert task_space_report(other.model, other.data["controller"], traj) is None
+    assert report(load_scenario("pera3-circle-sim"), traj) is None

@@ -71,15 +71,22 @@ def test_two_runs_into_one_folder_do_not_mix(tmp_path, capsys):
 # ------------------------------------------------------------------ runs cut short
 
 
-def test_an_experiment_shorter_than_its_table_window_keeps_the_run(tmp_path, capsys):
+def test_an_experiment_cut_short_keeps_its_run_and_its_table_window(tmp_path, capsys):
+    """A run shortened into its last phase keeps everything and a Table 5.1 row over the part
+    of the window it reached; one shortened before the last phase starts is refused first."""
     out = tmp_path / "short"
     code = main(["run", "pera3-circle-exp", "--out", str(out), "-q", "--no-plots",
-                 "--set", "simulation.duration=0.5"])  # fmt: skip
+                 "--set", "simulation.duration=5.2"])  # fmt: skip
     assert code == 0
     rec = json.loads((out / "metrics.json").read_text())
-    assert rec["table_5_1"] is None and "before Table 5.1's window" in rec["table_5_1_missing"]
+    assert rec["table_5_1"] is not None and "table_5_1_missing" not in rec
     assert (out / "trajectory.npz").is_file()
-    assert "before Table 5.1's window" in capsys.readouterr().out
+    capsys.readouterr()
+    before = tmp_path / "before"
+    code = main(["run", "pera3-circle-exp", "--out", str(before), "-q", "--no-plots",
+                 "--set", "simulation.duration=0.5"])  # fmt: skip
+    one_line_error(capsys, code, "phases #2] start", "not before the end of the run")
+    assert not before.exists()
 
 
 def test_resume_reuses_members_with_null_metrics_and_reruns_a_truncated_one(tmp_path, capsys):
