@@ -38,7 +38,19 @@ DRAWING_KEYS = ("coverage", "chamfer_m", "force_mean_n")
 
 
 def short(name: str) -> list[str]:
-    return SHORT[load_scenario(name).kind]
+    """The shortened run of ``name``: past the last phase start of a phased experiment."""
+    scn = load_scenario(name)
+    sets = SHORT[scn.kind]
+    starts = [
+        p["start"]
+        for section in ("controller", "reference")
+        if scn.kind != "drawing" and scn.data[section].get("type") == "phased"
+        for p in scn.data[section]["phases"]
+    ]
+    if starts:
+        sets = [s for s in sets if not s.startswith("simulation.duration=")]
+        sets.append(f"simulation.duration={max(starts) + 0.2:g}")
+    return sets
 
 
 def _no_nan(text: str) -> bool:
