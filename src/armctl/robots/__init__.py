@@ -41,6 +41,9 @@ from ._registry import get_robot as get_robot
 from ._registry import robot_names as robot_names
 from ._robot import AbstractRobot as AbstractRobot
 from ._robot import DHRobot as DHRobot
+from ._shapes import CollisionShape as CollisionShape
+from ._skeleton import collision_poses as collision_poses
+from ._skeleton import joint_axis_points as joint_axis_points
 from ._urdf import load_urdf as load_urdf
 from ._urdf import robot_from_urdf as robot_from_urdf
 from ._urdf import robot_to_urdf as robot_to_urdf

@@ -24,6 +24,7 @@ from jaxtyping import Array, Float
 
 from ._kinematics import _compose_arrays
 from ._robot import AbstractRobot
+from ._shapes import CollisionShape
 
 JOINT_TYPES = ("revolute", "prismatic")
 
@@ -50,7 +51,9 @@ class ChainRobot(AbstractRobot):
     (4, 4) world -> body 0; ``tool`` (4, 4) body n -> end effector; ``mass`` (n,), ``com``
     (n, 3), ``inertia`` (n, 3, 3) of body i in frame i (about its CoM); ``joint_limits``
     (n, 2, ``+-inf`` for a continuous joint); ``torque_limits``, ``velocity_limits``,
-    ``armature``, ``viscous``, ``coulomb`` (n,); ``gravity`` (3,), m/s^2.
+    ``armature``, ``viscous``, ``coulomb`` (n,); ``gravity`` (3,), m/s^2; ``collision``: the
+    URDF's collision primitives (:class:`~armctl.robots.CollisionShape`, static, for figures;
+    empty for a robot not from URDF).
     """
 
     name: str = eqx.field(static=True)
@@ -73,6 +76,7 @@ class ChainRobot(AbstractRobot):
     link_names: tuple[str, ...] = eqx.field(static=True, default=())
     tip_link: str = eqx.field(static=True, default="")
     summary: str = eqx.field(static=True, default="")
+    collision: tuple[CollisionShape, ...] = eqx.field(static=True, default=(), repr=False)
 
     def __check_init__(self):
         from ..errors import DescriptionError
@@ -104,6 +108,8 @@ class ChainRobot(AbstractRobot):
             raise DescriptionError(
                 f"robot '{self.name}': joint_types must be {n} of {', '.join(JOINT_TYPES)}"
             )
+        if any(not 0 <= s.body <= n for s in self.collision):
+            raise DescriptionError(f"robot '{self.name}': a collision shape's body is not 0..{n}")
 
     @property
     def prismatic(self) -> tuple[bool, ...]:

@@ -15,6 +15,8 @@
   body i is the child link of chain joint i with the links fused to it, its inertial data the
   sum of theirs in that link's frame.  A link with zero mass keeps its inertia tensor.
 * **Tool**: the tip link's frame in body n.  The base is the root link's frame (identity).
+* **Collision shapes** (box, cylinder, sphere; meshes are not read) go with the body their link
+  is fused into, posed in that body's frame (a locked joint at its locked position).
 """
 
 import math
@@ -181,6 +183,11 @@ def chain_from_tree(
         link_names=tuple(j.child for j in chain),
         tip_link=tip,
         summary=f"imported from {Path(source).name}, tip '{tip}'",
+        collision=tuple(
+            shape.moved(body[link], pose[link])
+            for link in tree.links
+            for shape in tree.collisions.get(link, ())
+        ),
     )
 
 

@@ -14,6 +14,10 @@ friction>`` (viscous N m s/rad and Coulomb N m friction), ``<mimic joint multipl
 and armctl's extension ``<actuator gear_ratio="G" rotor_inertia="J_m"/>`` (a child of
 ``<joint>``, ignored by other URDF readers) whose reflected inertia ``J_m G^2`` is the joint's
 armature.
+
+Per link, ``<collision>`` elements with a ``<box size>``, ``<cylinder radius length>`` or
+``<sphere radius>`` geometry are kept (for figures; sizes must be finite and non-negative);
+``<mesh>`` and other geometries are skipped, since armctl reads no mesh files.
 """
 
 import math
@@ -23,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import DescriptionError
+from ._shapes import CollisionShape, as_tuples
 
 AXIS_TOLERANCE = 1e-3  # | |axis| - 1 | up to which an axis is normalised (CAD rounding)
 MAX_LINKS = 10_000  # a URDF with more links is refused before anything is built
@@ -151,6 +156,8 @@ class Tree:
     children: dict[str, list[Joint]]
     parent_joint: dict[str, Joint]
     root: str
+    #: per link, its collision primitives posed in the link frame (``body`` not yet known: 0)
+    collisions: dict[str, list[CollisionShape]] = field(default_factory=dict)
 
 
 def _inertial(link: ET.Element, where: str) -> Inertial:
@@ -175,6 +182,33 @@ def _inertial(link: ET.Element, where: str) -> Inertial:
     )
     R = T[:3, :3]
     return Inertial(mass, T[:3, 3].copy(), R @ I @ R.T)
+
+
+#: the attributes read per primitive, in the order of :attr:`CollisionShape.size`
+_PRIMITIVES = {"box": ("size",), "cylinder": ("radius", "length"), "sphere": ("radius",)}
+
+
+def _collisions(link: ET.Element, name: str, where: str) -> list[CollisionShape]:
+    shapes = []
+    for el in link.findall("collision"):
+        geometry = el.find("geometry")
+        found = [g for g in (geometry if geometry is not None else ()) if g.tag in _PRIMITIVES]
+        if not found:  # a mesh (or nothing): not drawn
+            continue
+        g = found[0]
+        size: list[float] = []
+        for attr in _PRIMITIVES[g.tag]:
+            count = 3 if attr == "size" else 1
+            size += numbers(
+                g.get(attr), count, f"{where}: collision {g.tag} {attr}", None, MAX_MAGNITUDE
+            )
+        if any(v < 0 for v in size):
+            raise DescriptionError(
+                f"{where}: collision {g.tag} sizes must be non-negative, got {size}"
+            )
+        T = origin(el.find("origin"), f"{where}: collision")
+        shapes.append(CollisionShape(0, name, g.tag, tuple(size), as_tuples(T)))
+    return shapes
 
 
 def _axis(el: ET.Element, where: str) -> np.ndarray:
@@ -280,6 +314,7 @@ def parse_tree(data: str | bytes, source: str = "<urdf>") -> Tree:
     if len(link_elements) > MAX_LINKS:
         raise DescriptionError(f"{source}: {len(link_elements)} links, more than {MAX_LINKS}")
     links: dict[str, Inertial] = {}
+    collisions: dict[str, list[CollisionShape]] = {}
     for el in link_elements:
         name = el.get("name")
         if not name:
@@ -287,6 +322,7 @@ def parse_tree(data: str | bytes, source: str = "<urdf>") -> Tree:
         if name in links:
             raise DescriptionError(f"{source}: link '{name}' is declared twice")
         links[name] = _inertial(el, f"{source}: link '{name}'")
+        collisions[name] = _collisions(el, name, f"{source}: link '{name}'")
     if not links:
         raise DescriptionError(f"{source}: no <link>")
     joints: dict[str, Joint] = {}
@@ -326,4 +362,4 @@ def parse_tree(data: str | bytes, source: str = "<urdf>") -> Tree:
             f"{source}: links {', '.join(lost[:5])} are not connected to the root "
             f"'{roots[0]}' (their joints form a cycle)"
         )
-    return Tree(root.get("name", ""), links, joints, children, parent_joint, roots[0])
+    return Tree(root.get("name", ""), links, joints, children, parent_joint, roots[0], collisions)
