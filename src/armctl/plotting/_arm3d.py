@@ -3,16 +3,19 @@ orientation error over time (thesis 001 Figures 3.11-3.12, 4.3-4.6).
 
 :func:`pose_figure` draws one or several runs of the same robot (a sweep): on the left the
 paths in 3-D with the straight line from the start to the target, the arm of the first run at
-a few instants with its tool axis; on the right the orientation error (the angle of
-``Rbar^T R`` for a full target rotation, the tilt of the body axis for a single axis) and the
-distance from the straight line, over time.  Agg canvas, no pyplot.
+a few instants with its tool axis (links between the joint axes, the joints along their axes,
+a URDF robot's collision boxes, cylinders and spheres; meshes are not drawn); on the right the
+orientation error (the angle of ``Rbar^T R`` for a full target rotation, the tilt of the body
+axis for a single axis) and the distance from the straight line, over time.  Agg canvas, no
+pyplot.
 """
 
 from pathlib import Path
 
 import numpy as np
 
-from ._figures import _color, _new, _save, arm_points
+from ._arm_drawing import arm_extent, arm_geometry, draw_arm
+from ._figures import _color, _new, _save
 
 #: the arm is drawn at these fractions of the run (0 = the start)
 ARM_FRACTIONS = (0.0, 0.08, 0.2, 1.0)
@@ -64,14 +67,15 @@ def pose_figure(
     t, q, R = np.asarray(first.t), np.asarray(first.q), np.asarray(first.ee_rotation)
     idx = sorted({int(round(f * (len(t) - 1))) for f in fractions})
     pts_all = [ee0, target[None]]
-    for k, i in enumerate(idx):
-        pts = arm_points(robot, q[i])
-        pts_all.append(pts)
+    arms = [arm_geometry(robot, q[i]) for i in idx]
+    size = arm_extent(arms)
+    for k, (i, arm) in enumerate(zip(idx, arms)):
+        pts_all.append(arm.extent_points())
         shade = 0.35 + 0.65 * k / max(len(idx) - 1, 1)
-        ax.plot(*pts.T, "-o", color="0.35", alpha=shade, lw=2.0, ms=3, zorder=3)
-        tip = pts[-1]
+        draw_arm(ax, arm, size, "0.35", alpha=shade, base_shapes=k == len(idx) - 1)
+        tip = arm.tool[:3, 3]
         a = R[i][:, axis] * AXIS_LENGTH
-        ax.plot(*np.stack([tip, tip + a]).T, color="green", lw=2.0, zorder=4)
+        ax.plot(*np.stack([tip, tip + a]).T, color="green", lw=2.0, zorder=6)
         ax.text(*tip, f" {t[i]:.2g} s", fontsize=7, color="0.2")
     ax.scatter(*start, color="k", marker="x", s=30, label="start")
     ax.scatter(*target, color="k", marker="o", s=30, facecolors="none", label="target")

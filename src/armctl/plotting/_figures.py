@@ -14,6 +14,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..sim import Trajectory
+from ._arm_drawing import arm_extent, arm_geometry, draw_arm
 
 #: The colour of joint i (matplotlib's default cycle, as the thesis's MATLAB plots use
 #: one colour per joint with its reference dashed in the same colour).
@@ -165,18 +166,10 @@ def plot_inputs(
     return _save(fig, path)
 
 
-@eqx.filter_jit
-def _frames(robot, q):
-    """(link frames, tool frame) at q, compiled (robots are pytrees: one compilation serves
-    every robot of a structure, and the persistent cache keeps it between processes)."""
-    return robot.link_frames(q), robot.tool_frame(q)
-
-
 def arm_points(robot, q) -> np.ndarray:
     """The arm as a polyline: the base, every joint frame's origin, the end effector (k, 3)."""
-    import jax.numpy as jnp
-
-    frames, tool = (np.asarray(a) for a in _frames(robot, jnp.asarray(q, dtype=float)))
+    arm = arm_geometry(robot, q)
+    frames, tool = arm.frames, arm.tool
     base = np.asarray(getattr(robot, "base", np.eye(4)))
     pts = np.vstack([base[:3, 3], frames[:, :3, 3], tool[:3, 3]])
     keep = np.ones(len(pts), dtype=bool)
@@ -201,6 +194,9 @@ def plot_arm(
 ):
     """3-D view: the arm at a few instants, the end-effector trail, the desired path.
 
+    The arm: links between the joint axes, each joint along its axis, and a URDF robot's
+    collision boxes, cylinders and spheres (meshes are not drawn).
+
     000 Figure 5.5 (and 5.2 for the desired path, the red line).  The desired
     path is the end effector of the reference ``q_d(t)``; the trail is the
     simulated one.  ``instants`` default to 0 s, 0.1 s (the start-up transient)
@@ -221,13 +217,15 @@ def plot_arm(
         ref_ee = np.asarray(_ee_path(robot, jnp.asarray(qr)))
         ax.plot(*ref_ee.T, color="red", ls="--", lw=1.6, label="desired path")
     shades = np.linspace(0.3, 1.0, len(idx))
-    for k, (i, a) in enumerate(zip(idx, shades)):
-        pts = arm_points(robot, q[i])
-        label = "arm at the marked times" if k == len(idx) - 1 else None
-        ax.plot(*pts.T, "-o", color=_color(0), alpha=float(a), lw=2.2, ms=3.5, label=label)
-        ax.text(*pts[-1], f" {t[i]:.2g} s", fontsize=7, color="0.2")
-    ax.scatter(*arm_points(robot, q[0])[0], color="k", marker="s", s=25)
-    allpts = np.vstack([ee, *(arm_points(robot, q[i]) for i in idx)])
+    arms = [arm_geometry(robot, q[i]) for i in idx]
+    size = arm_extent(arms)
+    for k, (i, a, arm) in enumerate(zip(idx, shades, arms)):
+        last = k == len(idx) - 1
+        label = "arm at the marked times" if last else None
+        draw_arm(ax, arm, size, _color(0), alpha=float(a), label=label, base_shapes=last)
+        ax.text(*arm.tool[:3, 3], f" {t[i]:.2g} s", fontsize=7, color="0.2")
+    ax.scatter(*arms[0].base, color="k", marker="s", s=25)
+    allpts = np.vstack([ee, *(arm.extent_points() for arm in arms)])
     centre = 0.5 * (allpts.max(axis=0) + allpts.min(axis=0))
     half = 0.5 * float(np.max(allpts.max(axis=0) - allpts.min(axis=0))) + 0.02
     ax.set_xlim(centre[0] - half, centre[0] + half)
