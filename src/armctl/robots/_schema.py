@@ -108,6 +108,13 @@ URDF = (
         "0",
         "per link; fused links sum (a zero-mass link keeps its tensor)",
     ),
+    Key(
+        "<collision> box, cylinder, sphere",
+        "m, rad",
+        "none",
+        "per link, for figures (robot.collision, on the body the link is fused into); meshes "
+        "are skipped",
+    ),
 )
 
 IMPORT_OPTIONS = (
