@@ -1,11 +1,18 @@
-"""Shared test set-up: armctl enables float64 on import; keep XLA to one thread per worker."""
+"""Shared test set-up: armctl enables float64 on import; keep XLA to one thread per worker;
+armctl's caches (compilation, bounds, generated C) in a folder of the system's temporary
+folder, not in ~/.cache, unless ARMCTL_CACHE_DIR says where."""
 
 import os
+import tempfile
 
 os.environ.setdefault(
     "XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
 )
 os.environ.setdefault("MPLBACKEND", "Agg")
+# One folder per user, kept between sessions so that the compilation cache stays warm
+os.environ.setdefault(
+    "ARMCTL_CACHE_DIR", os.path.join(tempfile.gettempdir(), f"armctl-tests-{os.getuid()}")
+)
 
 import pytest  # noqa: E402
 
