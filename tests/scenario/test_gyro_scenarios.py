@@ -185,7 +185,9 @@ def test_path_metrics_of_a_hand_made_run():
 def test_the_controller_type_reports_its_own_metrics():
     def report(scn, traj):
         ctype = CONTROLLERS[scn.data["controller"]["type"]]
-        return None if ctype.report is None else ctype.report(scn.model, scn.data["controller"], traj)
+        return (
+            None if ctype.report is None else ctype.report(scn.model, scn.data["controller"], traj)
+        )
 
     k = 40
     t = np.linspace(0, 30, k)

@@ -35,9 +35,9 @@ def cmd_model(args: argparse.Namespace) -> int:
     robot = get_robot(args.robot)
     q = parse_vector(args.q, "q", robot.n)
     lo, hi = np.asarray(robot.joint_limits, dtype=float).T
-    out = np.flatnonzero((q < lo) | (q > hi))
-    if out.size:
-        i = int(out[0])
+    outside = np.flatnonzero((q < lo) | (q > hi))
+    if outside.size:
+        i = int(outside[0])
         raise InputError(
             f"--q: joint {i + 1} at {q[i]:.6g} is outside its limits [{lo[i]:.6g}, {hi[i]:.6g}]"
         )

@@ -402,7 +402,7 @@ def _urdf_only(table: dict[str, Any], src: Source) -> None:
         if k in table:
             raise ScenarioError(
                 f"{src.where(('robot', k))}: '{k}' applies to URDF files "
-                "([robot] file = \"arm.urdf\")"
+                '([robot] file = "arm.urdf")'
             )
 
 
