@@ -89,6 +89,39 @@ def test_an_experiment_cut_short_keeps_its_run_and_its_table_window(tmp_path, ca
     assert not before.exists()
 
 
+def test_an_experiment_interrupted_before_its_window_keeps_its_run(tmp_path, monkeypatch):
+    """Ctrl-C before Table 5.1's window opens: the run so far is kept, the missing row says
+    why instead of failing the whole record."""
+    import armctl.scenario._experiment as experiment
+
+    real = experiment.build_backend
+
+    def build_backend(scn, setup):
+        backend, safety = real(scn, setup)
+        read, calls = backend.read, {"n": 0}
+
+        def interrupting_read():
+            calls["n"] += 1
+            if calls["n"] == 100:  # period 99, t = 0.495 s: long before the window at 5 s
+                raise KeyboardInterrupt
+            return read()
+
+        backend.read = interrupting_read
+        return backend, safety
+
+    monkeypatch.setattr(experiment, "build_backend", build_backend)
+    r = armctl.run("pera3-circle-exp", overrides=["simulation.duration=5.2"])
+    rec = r.metrics
+    assert rec["interrupted"] and rec["status"].startswith("interrupted at t = 0.49")
+    assert rec["table_5_1"] is None
+    assert "before Table 5.1's window (5, 5.2] s opens" in rec["table_5_1_missing"]
+    assert rec["table_5_1_missing"] in r.summary()
+    assert r.trajectory.t.size == 99
+    written = r.save(tmp_path / "cut")
+    assert "trajectory.npz" in written
+    assert json.loads((tmp_path / "cut" / "metrics.json").read_text())["table_5_1"] is None
+
+
 def test_resume_reuses_members_with_null_metrics_and_reruns_a_truncated_one(tmp_path, capsys):
     out = tmp_path / "gc"
     args = ["run", "pera3-gravity-comp", "--out", str(out), "-q", "--no-plots",
