@@ -142,7 +142,8 @@ def test_stock_panda_runs_a_scenario_file(tmp_path):
     m = result.metrics
     assert m["status"] == "completed" and m["lyapunov_nonincreasing"] is True
     assert m["lyapunov_final"] < m["lyapunov_initial"]
-    errors = [v for window in m["max_abs_error"].values() for v in np.ravel(window)]
-    assert errors and all(math.isfinite(v) for v in errors)
+    # the whole run's window; the [1, T] and [5, T] windows lie past a 0.5 s run (null)
+    errors = m["max_abs_error"]["[0, T]"]
+    assert len(errors) == 7 and all(math.isfinite(v) for v in errors)
     L = np.asarray(result.trajectory.lyapunov)
     assert np.all(np.isfinite(L)) and np.max(np.diff(L)) <= TOL_STORAGE_INCREASE
