@@ -67,7 +67,7 @@ def test_every_entry_point_computes_in_float64(code, env):
 
 def test_the_compilation_cache_follows_ARMCTL_CACHE_DIR(tmp_path):
     code = "import armctl.robots, jax; print(jax.config.jax_compilation_cache_dir)"
-    assert _python(code, ARMCTL_CACHE_DIR=str(tmp_path)) == str(tmp_path)
+    assert _python(code, ARMCTL_CACHE_DIR=str(tmp_path)) == str(tmp_path / "xla")
     assert _python(code, ARMCTL_CACHE_DIR="") == "None"
 
 

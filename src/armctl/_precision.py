@@ -20,9 +20,12 @@ _configured = False
 
 
 def cache_dir() -> str:
-    """The compilation cache folder (``ARMCTL_CACHE_DIR``, default ~/.cache/armctl/xla);
-    "" when the cache is off."""
-    return os.environ.get("ARMCTL_CACHE_DIR", DEFAULT_CACHE_DIR)
+    """The compilation cache folder (``$ARMCTL_CACHE_DIR/xla``, default ~/.cache/armctl/xla,
+    beside armctl's other caches); "" when the cache is off."""
+    root = os.environ.get("ARMCTL_CACHE_DIR")
+    if root is None:
+        return DEFAULT_CACHE_DIR
+    return os.path.join(root, "xla") if root else ""
 
 
 def _settings() -> dict[str, object]:

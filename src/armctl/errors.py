@@ -31,6 +31,11 @@ class DescriptionWarning(UserWarning):
     """Robot data that is accepted but unusual (e.g. published inertias no rigid body has)."""
 
 
+class ProgramCacheWarning(UserWarning):
+    """A program kept on disk (``$ARMCTL_CACHE_DIR/programs``) could not be used and was
+    traced again."""
+
+
 class UnknownNameError(ArmctlError, KeyError):
     """A robot, scenario, controller or key name that does not exist."""
 

@@ -25,6 +25,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import hamiltonian as ph
+from .._programs import compiled
 from ..control import AbstractController, StateMeasurement, reset_times
 from ..errors import InputError, SimulationDiverged
 from ..robots import end_effector_position, end_effector_rotation
@@ -336,7 +337,7 @@ def _derived(plant, controller, reference, t, q, qd, p, x):
     return jax.vmap(at)(t, q, qd, p, x)
 
 
-_states_jit = eqx.filter_jit(run_states)
+_states_jit = compiled(run_states)
 
 #: name -> ``states(plant, controller, reference, q0, qd0, *, t1, dt, mode, rate, substeps,
 #: solver, save_every, x_c0)``: another implementation of :func:`run_states` (fixed steps),
@@ -363,7 +364,7 @@ def _backend(name: str):
     return BACKENDS[name]
 
 
-_derived_jit = eqx.filter_jit(_derived)
+_derived_jit = compiled(_derived)
 
 
 @eqx.filter_jit
