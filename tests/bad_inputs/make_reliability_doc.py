@@ -20,6 +20,8 @@ from _bad_input_cases import CASES, Case  # noqa: E402
 from armctl.cli.main import main  # noqa: E402
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "reliability.md"
+#: The installed package's folder (a checkout's src/armctl, or site-packages/armctl).
+PACKAGE = Path(__import__("armctl").__file__).resolve().parent
 
 
 def _message(case: Case) -> tuple[str, str]:
@@ -39,7 +41,7 @@ def _message(case: Case) -> tuple[str, str]:
                 text, how = f"{type(exc).__name__}: {exc}", "library"
             else:  # pragma: no cover
                 text, how = "(no error)", "library"
-        return text.replace(str(tmp), "<tmp>"), how
+        return text.replace(str(tmp), "<tmp>").replace(str(PACKAGE), "<armctl>"), how
 
 
 def _cell(text: str) -> str:
@@ -286,7 +288,8 @@ def render() -> str:
         "`tests/bad_inputs/test_catalogue.py`: each command line exits non-zero with exactly "
         "one `armctl: error: ...` line on stderr and no traceback; where a library call "
         "reaches the same mistake, it raises the exception class named here "
-        "(from `armctl.errors`).  `<tmp>` is the test's temporary folder.",
+        "(from `armctl.errors`).  `<tmp>` is the test's temporary folder, `<armctl>` the "
+        "installed package's folder.",
         "",
         "| area | cases |",
         "|---|---|",
