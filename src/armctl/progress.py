@@ -5,6 +5,9 @@ can take more than a moment (:meth:`Progress.say`), and the phases themselves ru
 :meth:`Progress.stage`, which times them.  The default, :class:`Progress` itself, is
 silent; the command line passes one that prints to stderr.  Any object with these two
 methods will do (a notebook widget, a logger).
+
+Work of a known size (a sweep's members, tuning's candidates) is counted with a
+:class:`Countdown`, which says how much is done and about how long the rest takes.
 """
 
 import time
@@ -31,6 +34,65 @@ class Progress:
             return work()
         finally:
             self.phases.append((text, time.perf_counter() - t0))
+
+
+def seconds_text(seconds: float) -> str:
+    """A duration in seconds as a person reads it: ``"1.2 s"``, ``"42 s"``, ``"3 min 5 s"``."""
+    if seconds < 10:
+        return f"{seconds:.1f} s"
+    if seconds < 60:
+        return f"{seconds:.0f} s"
+    minutes, secs = divmod(round(seconds), 60)
+    if minutes < 60:
+        return f"{minutes} min {secs} s"
+    return f"{minutes // 60} h {minutes % 60} min"
+
+
+class Countdown:
+    """``total`` items of work counted as they finish, with an estimate of the time left.
+
+    :meth:`add` counts items and takes their wall time from ``clock`` (seconds, default
+    :func:`time.perf_counter`): the time since the previous :meth:`add` or :meth:`start`.
+    Items counted with ``timed=False`` (reused, not run) add nothing to the mean.  The
+    estimate is the mean time of the timed items times the items left.
+    """
+
+    def __init__(self, total: int, clock: Callable[[], float] = time.perf_counter):
+        self.total = total
+        self.clock = clock
+        #: items done so far (timed or not)
+        self.done = 0
+        #: items done with their time counted, and that time in seconds
+        self.timed = 0
+        self.seconds = 0.0
+        self._mark = clock()
+
+    def start(self) -> None:
+        """Start the clock now (the work before it, e.g. a compilation, is not counted)."""
+        self._mark = self.clock()
+
+    def add(self, n: int = 1, timed: bool = True) -> float:
+        """Count ``n`` more items done; returns the seconds since the previous count."""
+        now = self.clock()
+        dt, self._mark = now - self._mark, now
+        self.done += n
+        if timed:
+            self.timed += n
+            self.seconds += dt
+        return dt
+
+    def left(self) -> float | None:
+        """About how many seconds the items left take; ``None`` before any was timed."""
+        if self.timed == 0:
+            return None
+        return self.seconds / self.timed * max(self.total - self.done, 0)
+
+    def left_text(self) -> str:
+        """``"; about 2.4 s left"``, or ``""`` when nothing is left or nothing was timed."""
+        left = self.left()
+        if left is None or self.done >= self.total:
+            return ""
+        return f"; about {seconds_text(left)} left"
 
 
 def as_progress(progress: "Progress | Callable[[str], None] | None") -> Progress:
