@@ -6,6 +6,7 @@ runner records what finished, what failed and what was not run, and ``armctl run
 reuses every finished member whose resolved scenario is unchanged.
 """
 
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -14,6 +15,7 @@ import numpy as np
 
 from .._io import json_roundtrip, write_json, write_npz
 from ..errors import ArmctlError
+from ..progress import Countdown, seconds_text
 
 
 class MemberStore:
@@ -61,8 +63,13 @@ def run_members(
     run: Callable[[int], tuple[dict, dict]],
     store: MemberStore,
     say: Callable[[str], None],
+    clock: Callable[[], float] = time.perf_counter,
 ) -> dict[str, Any]:
     """Run member ``i`` by ``run(i) -> (record, arrays)`` unless already finished.
+
+    After each member, ``say`` gets one line: ``run 3 of 5 (kg=2) finished in 1.2 s; about
+    2.4 s left`` (the mean wall time of the members run so far, by ``clock`` in seconds,
+    times the members left; a reused member counts as done but not in the mean).
 
     Returns ``records`` (one per member that has one: finished, resumed or failed),
     ``arrays`` per finished member, ``failed`` (label -> message), ``not_run`` (labels)
@@ -74,18 +81,22 @@ def run_members(
     failed: dict[str, str] = {}
     interrupted = False
     not_run: list[str] = []
+    count = Countdown(len(labels), clock)
     for i, label in enumerate(labels):
         if interrupted:
             not_run.append(label)
             continue
+        which = f"run {i + 1} of {len(labels)} ({label})"
         saved = store.finished(i, scenarios[i])
         if saved is not None:
-            say(f"run {label}: finished earlier, reused (--resume)")
+            count.add(timed=False)
+            say(f"{which}: finished earlier, reused (--resume){count.left_text()}")
             rec, arr = saved
             rec = {k: v for k, v in rec.items() if k != "member_scenario"}
             records.append({**rec, "resumed": True})
             arrays[i] = arr
             continue
+        count.start()  # the time of this member only, not of loading the reused ones
         try:
             rec, arr = run(i)
         except KeyboardInterrupt:
@@ -93,6 +104,8 @@ def run_members(
             not_run.append(label)
             continue
         except ArmctlError as err:
+            secs = count.add()
+            say(f"{which} failed after {seconds_text(secs)}: {err}{count.left_text()}")
             failed[label] = str(err)
             records.append({"label": label, "status": "failed", "error": str(err)})
             partial = getattr(err, "partial", None)
@@ -103,6 +116,8 @@ def run_members(
         store.save(i, rec, arr, scenarios[i])
         records.append(rec)
         arrays[i] = arr
+        secs = count.add()
+        say(f"{which} finished in {seconds_text(secs)}{count.left_text()}")
     return {
         "records": records,
         "arrays": arrays,
