@@ -23,17 +23,24 @@ STARTED = time.perf_counter()
 
 class TerminalProgress(Progress):
     """Stage messages on stderr (nothing with ``quiet``); on a terminal, elapsed seconds
-    while a stage runs.  :meth:`total` is the wall time since the command started."""
+    while a stage runs.  :meth:`total` is the wall time since the command started; the
+    time until this object is made (imports, arguments) is the phase ``start-up``."""
 
     def __init__(self, quiet: bool = False):
         super().__init__()
         self.quiet = quiet
         self.tty = sys.stderr.isatty()
         self.t0 = STARTED
+        self.phases.append(("start-up", time.perf_counter() - STARTED))
+        self._lock = threading.Lock()
+        self._ticked = False  # the ticker's "  12 s" is on the current line
 
     def say(self, text: str) -> None:
         if not self.quiet or text.startswith("warning:"):  # warnings print under -q too
-            print(f"armctl: {text}", file=sys.stderr, flush=True)
+            with self._lock:
+                head = "\r" if self._ticked else ""  # over the ticker, which is shorter
+                self._ticked = False
+                print(f"{head}armctl: {text}", file=sys.stderr, flush=True)
 
     def stage(self, text: str, work: Callable[[], T]) -> T:
         self.say(f"{text} ...")
@@ -42,7 +49,9 @@ class TerminalProgress(Progress):
 
         def tick():
             while not stop.wait(2.0):
-                print(f"\r  {time.perf_counter() - t0:5.0f} s", end="", file=sys.stderr, flush=True)
+                with self._lock:
+                    print(f"\r  {time.perf_counter() - t0:5.0f} s", end="", file=sys.stderr, flush=True)  # fmt: skip
+                    self._ticked = True
 
         ticker = threading.Thread(target=tick, daemon=True)
         if self.tty and not self.quiet:
@@ -53,15 +62,21 @@ class TerminalProgress(Progress):
             stop.set()
             if ticker.is_alive():
                 ticker.join()
-                print("\r", end="", file=sys.stderr)
+                if self._ticked:
+                    print("\r", end="", file=sys.stderr)
 
     def total(self) -> float:
         return time.perf_counter() - self.t0
 
     def done(self) -> None:
-        """The last line: the wall time the user waited, split into the timed phases."""
-        parts = ", ".join(f"{name} {secs:.1f} s" for name, secs in self.phases)
-        self.say(f"done in {self.total():.1f} s" + (f" ({parts})" if parts else ""))
+        """The last line: the wall time the user waited, split into the timed phases (and
+        ``other``: the time outside them)."""
+        total = self.total()
+        parts = [f"{name} {secs:.1f} s" for name, secs in self.phases]
+        other = total - sum(secs for _, secs in self.phases)
+        if other >= 0.05:
+            parts.append(f"other {other:.1f} s")
+        self.say(f"done in {total:.1f} s" + (f" ({', '.join(parts)})" if parts else ""))
 
 
 def add_set_argument(p: argparse.ArgumentParser, what: str = "one scenario entry") -> None:

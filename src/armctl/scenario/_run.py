@@ -154,7 +154,7 @@ def run(
         return _dispatch(scn, prog, None, resume, cluster, batch)
     with results_lock(out_path):  # one run at a time writes into a folder
         result = _dispatch(scn, prog, out_path, resume, cluster, batch)
-        result.save(out_path, figures=False)
+        prog.stage("writing the results", lambda: result.save(out_path, figures=False))
     return result
 
 

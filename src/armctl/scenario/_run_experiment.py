@@ -108,22 +108,17 @@ def run_experiment_scenario(
         f"{scn.name}: experiment through the {sim['rate']:g} Hz hardware loop against the "
         f"simulated PERA, {sim['duration']:g} s" + (f", {len(members)} runs" if scn.members else "")
     )
-    from ._run_simulation import check_saturation
+    from ._run_simulation import saturation_checks
 
     # the saturation bound (5.7), as a simulation checks it (laws with an alpha)
-    warns = []
-    for label, member in members:
-        head = f"[{label}] " if label else ""
-        warns += [head + w for w in check_saturation(build(member), Progress())]
+    labels = [label for label, _ in members]
+    warns = saturation_checks(labels, [build(m) for _, m in members], progress)
     for w in warns:
         progress.say(f"warning: {w}")
     held: dict[int, dict] = {}
 
     def one(i: int):
-        label, member = members[i]
-        res = progress.stage(
-            f"run {label}" if label else "compiling and running", lambda: run_one(member)
-        )
+        res = run_one(members[i][1])
         held[i] = res
         return res["record"], res["arrays"]
 
@@ -139,7 +134,7 @@ def run_experiment_scenario(
         "scenario": d,
     }
     if not scn.members:
-        one(0)
+        progress.stage("compiling and running", lambda: one(0))
         last = held[0]
         return ExperimentResult(
             scenario=scn,
@@ -149,10 +144,11 @@ def run_experiment_scenario(
             loop=last["result"],
             chain=last["chain"],
         )
-    outcome = run_members(
-        [lab for lab, _ in members], [m.data for _, m in members], one, MemberStore(out, resume),
-        progress.say,
-    )  # fmt: skip
+    store = MemberStore(out, resume)
+    outcome = progress.stage(
+        f"{len(members)} runs one by one",
+        lambda: run_members(labels, [m.data for _, m in members], one, store, progress.say),
+    )
     complete = not (outcome["failed"] or outcome["not_run"])
     record = {
         **base,

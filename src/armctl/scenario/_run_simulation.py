@@ -34,6 +34,21 @@ def check_saturation(setup: Setup, progress: Progress) -> list[str]:
     return warns
 
 
+def saturation_checks(labels: list[str], setups: list[Setup], progress: Progress) -> list[str]:
+    """The saturation-bound warnings of a sweep's members (``[label] ...``), as one phase."""
+    if not any(s.controller_type.saturated for s in setups):
+        return []
+
+    def work() -> list[str]:
+        return [
+            f"[{label}] {w}" if label else w
+            for label, s in zip(labels, setups)
+            for w in check_saturation(s, Progress())
+        ]
+
+    return progress.stage("checking alpha against the saturation bound", work)
+
+
 def run_record(scn: Scenario, trajectory, status: str = "completed") -> dict[str, Any]:
     """The metrics of one simulated run: the joint-tracking summary, the law's own
     metrics (its registry ``report``), and what the run was."""

@@ -16,7 +16,7 @@ from ..progress import Progress
 from ._build import build
 from ._loader import Scenario
 from ._members import MemberStore, run_members
-from ._run_simulation import check_saturation, run_record
+from ._run_simulation import run_record, saturation_checks
 from ._sweep import (
     batch_chunks,
     batch_shared,
@@ -63,9 +63,7 @@ def run_sweep(
     setups = [build(m) for m in scn.members]
     d = scn.data
     progress.say(f"{scn.name}: sweep of {d['sweep']['set']} over {len(setups)} runs")
-    warns: list[str] = []
-    for label, s in zip(scn.labels, setups):
-        warns += [f"[{label}] {w}" for w in check_saturation(s, Progress())]
+    warns = saturation_checks(scn.labels, setups, progress)
     for w in warns:
         progress.say(f"warning: {w}")
     t0 = time.time()
@@ -95,12 +93,14 @@ def run_sweep(
         pending = dict(zip(todo, cluster.submit(run_member, [work[i] for i in todo])))
 
         def one(i: int):
-            tr = progress.stage(
-                f"run {scn.labels[i]}{where}", lambda: member_result(pending[i].result())
-            )
+            tr = member_result(pending[i].result())
             return run_record(scn.members[i], tr), tr.arrays()
 
-        outcome = run_members(scn.labels, [m.data for m in scn.members], one, store, progress.say)
+        data = [m.data for m in scn.members]
+        outcome = progress.stage(
+            f"{len(setups)} runs one by one{where}",
+            lambda: run_members(scn.labels, data, one, store, progress.say),
+        )
         runs, member_arrays = outcome["records"], outcome["arrays"]
         trajs = [trajectory_from_arrays(member_arrays[i]) for i in sorted(member_arrays)]
         batched = False

@@ -1,0 +1,39 @@
+"""Progress reports: the countdown's estimate, durations as text, the final line."""
+
+import pytest
+
+from armctl.cli._common import TerminalProgress
+from armctl.progress import Countdown, seconds_text
+
+
+@pytest.mark.parametrize(
+    ("seconds", "text"),
+    [(0.04, "0.0 s"), (1.25, "1.2 s"), (42.4, "42 s"), (185.0, "3 min 5 s"), (7300, "2 h 1 min")],
+)
+def test_durations_read_as_a_person_reads_them(seconds, text):
+    assert seconds_text(seconds) == text
+
+
+def test_the_countdown_estimates_from_the_timed_items_only():
+    now = [0.0]
+    count = Countdown(10, clock=lambda: now[0])
+    assert count.left() is None and count.left_text() == ""
+    now[0] = 30.0  # e.g. a compilation before the work: not counted after start()
+    count.start()
+    now[0] = 32.0
+    assert count.add(4) == 2.0  # 4 items in 2 s: 0.5 s each
+    assert count.left() == pytest.approx(3.0) and count.left_text() == "; about 3.0 s left"
+    count.add(2, timed=False)  # reused: done, but no time of their own
+    assert count.done == 6 and count.timed == 4 and count.left() == pytest.approx(2.0)
+    now[0] = 34.0
+    count.add(4)
+    assert count.left_text() == ""  # nothing left
+
+
+def test_the_last_line_splits_the_wall_time_into_its_phases(capsys):
+    progress = TerminalProgress()
+    assert progress.phases[0][0] == "start-up"
+    progress.phases[1:] = [("runs", 0.0)]
+    progress.done()
+    line = capsys.readouterr().err.strip()
+    assert line.startswith("armctl: done in ") and "(start-up " in line and ", runs 0.0 s" in line
