@@ -197,15 +197,24 @@ class Cluster:
             first = (str(err).strip().splitlines() or [type(err).__name__])[0]
             raise ClusterError(f"--cluster {self.address}: {first}") from None
 
-    def map(self, fn: Callable, chunks: Sequence[Any], shared: Any = None) -> list[Any]:
+    def map(
+        self,
+        fn: Callable,
+        chunks: Sequence[Any],
+        shared: Any = None,
+        each: Callable[[int], None] | None = None,
+    ) -> list[Any]:
         """``[fn(shared, c) for c in chunks]`` in order; a :class:`ClusterError` carries
-        the results finished before it in ``done``."""
+        the results finished before it in ``done``.  ``each(i)`` is called once chunk
+        ``i``'s result is here (to report progress)."""
         out: list[Any] = []
         for p in self.submit(fn, chunks, shared):
             try:
                 out.append(p.result())
             except ClusterError as err:
                 raise ClusterError(str(err), done=out) from None
+            if each is not None:
+                each(p.index)
         return out
 
 

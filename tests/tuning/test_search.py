@@ -114,7 +114,7 @@ def test_tuned_scenario_round_trips_through_the_loader():
 def _quadratic(target_unit):
     """An evaluator standing in for the simulations: squared distance in the unit cube."""
 
-    def run(problem, gains):
+    def run(problem, gains, each=None):
         u = np.array([problem.space.to_unit(g) for g in gains])
         c = np.sum((u - target_unit) ** 2, axis=1)
         c[u[:, 0] > 0.95] = np.inf  # an infeasible corner
@@ -207,3 +207,73 @@ def test_feasibility_first_ranking():
         tracking=[0.3, 0.01, 0.1, 0.02, np.inf],  # member 4 diverged
     )
     np.testing.assert_array_equal(feasibility_first(ev), [3, 1, 2, 0])
+
+
+def _timed(evaluator, clock, per_candidate, chunk=None):
+    """``evaluator`` taking ``per_candidate`` s of fake time each, reporting chunks of ``chunk``."""
+
+    def run(problem, gains, each=None):
+        if each is None:  # the baseline (search counts it apart): compiling, 100 s
+            clock[0] += 100.0
+        for start in range(0, len(gains), chunk or len(gains)):
+            m = min(chunk or len(gains), len(gains) - start)
+            clock[0] += per_candidate * m
+            if each is not None and chunk is not None:
+                each(m)
+        return evaluator(problem, gains)
+
+    return run
+
+
+def test_search_says_the_candidates_evaluated_and_about_how_long_the_rest_takes():
+    from types import SimpleNamespace
+
+    from armctl.tuning.search import search
+
+    space = default_space(np.array([10.0, 2.0, 5.0]))
+    target = np.full(space.dim, 0.5)
+    problem = SimpleNamespace(batch=16, space=space)
+    clock, said = [0.0], []
+    quiet, _ = search(problem, space, 64, method="es", seed=0, evaluator=_quadratic(target))
+    run = _timed(_quadratic(target), clock, 0.5, chunk=16)
+    baseline = {"alpha": np.ones(3), "beta": np.ones(3), "Kc": np.ones(3), "Rc": np.ones(3)}
+    ev, base = search(problem, space, 64, method="es", seed=0, say=said.append, evaluator=run,
+                      baseline=baseline, clock=lambda: clock[0])  # fmt: skip
+    assert base is not None
+    # the Sobol half in chunks of 16, a line each; then one ES generation of 16 per line
+    assert said[:2] == [
+        "candidates 16 of 64 evaluated; about 24 s left",  # 0.5 s each, 48 left, no 100 s
+        "candidates 32 of 64 evaluated; about 16 s left",
+    ]
+    assert said[2].startswith("32 candidates in ")
+    assert said[3].startswith("ES generation 1: candidates 48 of 64 evaluated, sigma ")
+    assert said[3].endswith("; about 8.0 s left") and said[4].startswith("ES generation 2: ")
+    assert "left" not in said[4] and len(said) == 5
+    # counting changes nothing the search computes
+    np.testing.assert_array_equal(np.asarray(ev.cost), np.asarray(quiet.cost))
+
+
+def test_an_evaluator_that_does_not_report_its_chunks_is_counted_per_call():
+    from types import SimpleNamespace
+
+    from armctl.tuning.search import search
+
+    space = default_space(np.array([10.0, 2.0, 5.0]))
+    problem = SimpleNamespace(batch=16, space=space)
+    clock, said = [0.0], []
+    run = _timed(_quadratic(np.full(space.dim, 0.5)), clock, 0.25)
+    search(problem, space, 40, method="sobol", seed=0, say=said.append, evaluator=run,
+           clock=lambda: clock[0])  # fmt: skip
+    assert said[0] == "candidates 40 of 40 evaluated" and said[1].startswith("40 candidates in")
+
+
+def test_evaluate_reports_each_chunk_as_it_finishes(monkeypatch):
+    from types import SimpleNamespace
+
+    import armctl.tuning.search as search_mod
+
+    monkeypatch.setattr(search_mod, "chunk_metrics", lambda problem, chunk: {"m": [chunk[1]]})
+    monkeypatch.setattr(search_mod, "_scored", lambda problem, gains, parts: parts)
+    seen: list[int] = []
+    parts = search_mod.evaluate(SimpleNamespace(batch=2), [{}] * 5, each=seen.append)
+    assert seen == [2, 2, 1] and parts == [{"m": [2]}, {"m": [2]}, {"m": [1]}]

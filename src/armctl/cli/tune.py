@@ -89,7 +89,10 @@ def cmd_tune(args: argparse.Namespace) -> int:
 
     with results_lock(out), Cluster(args.cluster) as cluster:
         result = tune(scn, progress=progress, cluster=cluster, out=out, **options)
-        written = result.save(out, figures=not args.no_plots)
+        written = progress.stage(
+            "writing the results" + ("" if args.no_plots else " and figures"),
+            lambda: result.save(out, figures=not args.no_plots),
+        )
     rec = result.record
     if result.status == "infeasible":
         result.check()
@@ -116,4 +119,5 @@ def cmd_tune(args: argparse.Namespace) -> int:
         )
         progress.say(f"warning: {rec['note']}; {what}")
     print(f"wrote {out}/: {', '.join(written)}")
+    progress.done()
     return 0

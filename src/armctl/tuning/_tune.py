@@ -210,9 +210,9 @@ def tune(
     )
     finished: list = []  # (gains, result) of every evaluation, kept if the cluster fails
 
-    def evaluator(problem, gains):
+    def evaluator(problem, gains, each=None):
         try:
-            r = evaluate(problem, gains, cluster=cluster)
+            r = evaluate(problem, gains, cluster=cluster, each=each)
         except ClusterError as err:
             if err.partial is not None:
                 finished.append(err.partial)
@@ -232,16 +232,19 @@ def tune(
     }
     t0 = time.perf_counter()
     try:
-        ev, base = search(problem, space, budget, method=method, seed=seed, baseline=baseline,
-                          say=prog.say, evaluator=evaluator)  # fmt: skip
+        ev, base = prog.stage(f"{method} search", lambda: search(
+            problem, space, budget, method=method, seed=seed, baseline=baseline, say=prog.say,
+            evaluator=evaluator))  # fmt: skip
     except ClusterError as err:
         raise _kept(err, out, finished, base_info) from None
     if refine and ev.best_index() is not None:
         from .refine import refine as refine_steps
 
         start = ev.gains[ev.best_index()]  # type: ignore[index]
-        prog.say(f"refining the best candidate: {refine} gradient steps (compiling)")
-        steps = refine_steps(problem, space, start, refine, say=prog.say)
+        steps = prog.stage(
+            f"refining the best candidate ({refine} gradient steps)",
+            lambda: refine_steps(problem, space, start, refine, say=prog.say),
+        )
         for gains, res in zip(steps.gains, steps.results):
             record_candidates(ev, [gains], res, "refine")
     wall = time.perf_counter() - t0

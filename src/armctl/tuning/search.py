@@ -35,6 +35,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import InputError, ScenarioError
+from ..progress import Countdown
 from ._metrics import controllers_for, run_metrics, sample_unit, worst_case
 
 OBJECTIVES = ("tracking", "energy", "overshoot")
@@ -188,13 +189,19 @@ def chunk_metrics(problem: Problem, chunk: tuple[list[dict[str, np.ndarray]], in
     return worst_case(runs)
 
 
-def evaluate(problem: Problem, gains: list[dict[str, np.ndarray]], cluster=None) -> dict:
+def evaluate(
+    problem: Problem,
+    gains: list[dict[str, np.ndarray]],
+    cluster=None,
+    each: Callable[[int], None] | None = None,
+) -> dict:
     """Simulate every candidate on every plant of the family; worst case per candidate.
 
     Candidates run in chunks of ``problem.batch`` (the last padded: one compiled batch
     size), here or on ``cluster`` (:class:`armctl.cluster.Cluster`, the same chunks, so
-    the same results).  A :class:`~armctl.cluster.ClusterError` carries the scored
-    candidates finished before it as ``partial = (gains, result)``."""
+    the same results); ``each(m)`` is called as each chunk of ``m`` candidates finishes.
+    A :class:`~armctl.cluster.ClusterError` carries the scored candidates finished
+    before it as ``partial = (gains, result)``."""
     from ..cluster import LOCAL, ClusterError
 
     B = problem.batch
@@ -203,7 +210,8 @@ def evaluate(problem: Problem, gains: list[dict[str, np.ndarray]], cluster=None)
         chunk = gains[start : start + B]
         chunks.append((chunk + [chunk[-1]] * (B - len(chunk)), len(chunk)))
     try:
-        parts = (cluster or LOCAL).map(chunk_metrics, chunks, shared=problem)
+        tally = None if each is None else (lambda i: each(chunks[i][1]))
+        parts = (cluster or LOCAL).map(chunk_metrics, chunks, shared=problem, each=tally)
     except ClusterError as err:
         n = sum(m for _, m in chunks[: len(err.done)])
         err.partial = (gains[:n], _scored(problem, gains[:n], err.done)) if n else None
@@ -265,10 +273,17 @@ def search(
     mu: int = 8,
     sigma0: float = 0.15,
     say: Callable[[str], None] | None = None,
-    evaluator: Callable[[Problem, list], dict] | None = None,
+    evaluator: Callable[..., dict] | None = None,
+    clock: Callable[[], float] = time.perf_counter,
 ) -> tuple[Evaluation, dict | None]:
     """Spend ``budget`` candidate evaluations; returns every evaluation and the baseline's
-    result (the scenario's own gains, evaluated first and not counted in the budget)."""
+    result (the scenario's own gains, evaluated first and not counted in the budget).
+
+    ``evaluator(problem, gains, each=...)`` stands in for :func:`evaluate` (it may call
+    ``each(m)`` as each chunk of ``m`` candidates finishes).  ``say`` gets a line per
+    chunk of the first sample and per ES generation: the candidates evaluated and about
+    how long the rest takes (the mean time per candidate so far, by ``clock`` in seconds,
+    the baseline's compilation left out)."""
     if method not in METHODS:
         raise InputError(f"--method: '{method}' is not one of {', '.join(METHODS)}")
     if budget < 1:
@@ -283,9 +298,25 @@ def search(
         base = {k: (np.asarray(v)[0]) for k, v in r.items()}
     n_init = budget if method != "es" else max(1, int(round(budget * (1 - es_fraction))))
     t0 = time.perf_counter()
+    count = Countdown(budget, clock)
+
+    def counted(gains: list, lines: bool) -> dict:
+        """``run`` on candidates of the budget, counted; a line per chunk if ``lines``."""
+        target = count.done + len(gains)
+
+        def each(m: int) -> None:
+            count.add(m)
+            if lines:
+                say(f"candidates {count.done} of {budget} evaluated{count.left_text()}")
+
+        res = run(problem, gains, each=each)
+        if count.done < target:  # an evaluator that does not report its chunks
+            each(target - count.done)
+        return res
+
     u = sample_unit(method, n_init, space.dim, seed)
     gains = space.from_unit(u)
-    record_candidates(ev, gains, run(problem, gains), method if method != "es" else "sobol")
+    record_candidates(ev, gains, counted(gains, True), method if method != "es" else "sobol")
     say(f"{len(ev)} candidates in {time.perf_counter() - t0:.1f} s; best {_best(ev)}")
     if method == "es":
         rng = np.random.default_rng(seed + 1)
@@ -306,12 +337,15 @@ def search(
                 u = np.clip(mix + sigma * rng.standard_normal((k, space.dim)), 0, 1)
             gains = space.from_unit(u)
             before = _rank_key(ev, feasibility_first(ev)[:1])
-            record_candidates(ev, gains, run(problem, gains), "es")
+            record_candidates(ev, gains, counted(gains, False), "es")
             gen += 1
             improved = _rank_key(ev, feasibility_first(ev)[:1]) < before
             sigma = sigma * (1.2 if improved else 0.82)
             sigma = float(np.clip(sigma, 0.005, 0.5))
-            say(f"ES generation {gen}: {len(ev)}/{budget}, sigma {sigma:.3g}, best {_best(ev)}")
+            say(
+                f"ES generation {gen}: candidates {len(ev)} of {budget} evaluated, sigma "
+                f"{sigma:.3g}, best {_best(ev)}{count.left_text()}"
+            )
     return ev, base
 
 
