@@ -1,5 +1,7 @@
 """Progress reports: the countdown's estimate, durations as text, the final line."""
 
+import time
+
 import pytest
 
 from armctl.cli._common import TerminalProgress
@@ -32,8 +34,10 @@ def test_the_countdown_estimates_from_the_timed_items_only():
 
 def test_the_last_line_splits_the_wall_time_into_its_phases(capsys):
     progress = TerminalProgress()
-    assert progress.phases[0][0] == "start-up"
-    progress.phases[1:] = [("runs", 0.0)]
+    assert [name for name, _ in progress.phases] == ["start-up"]  # the time until it was made
+    progress.t0 = time.perf_counter() - 5.0  # the command started 5 s ago
+    progress.phases[:] = [("start-up", 2.0), ("writing", 0.0), ("figures", 1.0)]
     progress.done()
     line = capsys.readouterr().err.strip()
-    assert line.startswith("armctl: done in ") and "(start-up " in line and ", runs 0.0 s" in line
+    # a phase under 0.05 s is left out; "other" is the time outside the phases
+    assert line == "armctl: done in 5.0 s (start-up 2.0 s, figures 1.0 s, other 2.0 s)"

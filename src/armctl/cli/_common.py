@@ -70,9 +70,9 @@ class TerminalProgress(Progress):
 
     def done(self) -> None:
         """The last line: the wall time the user waited, split into the timed phases (and
-        ``other``: the time outside them)."""
+        ``other``: the time outside them); phases under 0.05 s are left out."""
         total = self.total()
-        parts = [f"{name} {secs:.1f} s" for name, secs in self.phases]
+        parts = [f"{name} {secs:.1f} s" for name, secs in self.phases if secs >= 0.05]
         other = total - sum(secs for _, secs in self.phases)
         if other >= 0.05:
             parts.append(f"other {other:.1f} s")
