@@ -1,11 +1,14 @@
 """Progress reports: the countdown's estimate, durations as text, the final line."""
 
+import io
+import sys
 import time
 
 import pytest
 
+from armctl.cli import _common
 from armctl.cli._common import TerminalProgress
-from armctl.progress import Countdown, seconds_text
+from armctl.progress import Countdown, bar_text, seconds_text
 
 
 @pytest.mark.parametrize(
@@ -41,3 +44,38 @@ def test_the_last_line_splits_the_wall_time_into_its_phases(capsys):
     line = capsys.readouterr().err.strip()
     # a phase under 0.05 s is left out; "other" is the time outside the phases
     assert line == "armctl: done in 5.0 s (start-up 2.0 s, figures 1.0 s, other 2.0 s)"
+
+
+@pytest.mark.parametrize(
+    ("done", "total", "text"),
+    [
+        (0.0, 20.0, "[....................] 0.0 of 20 s"),
+        (5.0, 20.0, "[#####...............] 5.0 of 20 s"),
+        (20.0, 20.0, "[####################] 20.0 of 20 s"),
+        (25.0, 20.0, "[####################] 25.0 of 20 s"),  # past the end: a full bar
+    ],
+)
+def test_a_bar_shows_how_far_a_phase_has_come(done, total, text):
+    assert bar_text(done, total) == text
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_on_a_terminal_the_ticker_shows_the_bar_and_plain_stderr_never_does(monkeypatch):
+    monkeypatch.setattr(_common, "TICK_S", 0.01)
+    for stream, shown in ((_Terminal(), True), (io.StringIO(), False)):
+        monkeypatch.setattr(sys, "stderr", stream)
+        progress = TerminalProgress()
+
+        def work(progress=progress):
+            progress.advance(5.0, 20.0)
+            time.sleep(0.2)  # some ticks of 0.01 s
+            return 1
+
+        assert progress.stage("running", work) == 1
+        text = stream.getvalue()
+        assert ("[#####...............] 5.0 of 20 s" in text) is shown, text
+        assert ("\r" in text) is shown

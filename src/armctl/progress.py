@@ -27,6 +27,10 @@ class Progress:
     def say(self, text: str) -> None:
         """One line about what happens next (or a warning)."""
 
+    def advance(self, done: float, total: float, unit: str = "s") -> None:
+        """How far the running phase has come: ``done`` of ``total`` (e.g. simulated
+        seconds of an experiment through the hardware loop)."""
+
     def stage(self, text: str, work: Callable[[], T]) -> T:
         """Run ``work()`` as the phase ``text``; its wall time goes to :attr:`phases`."""
         t0 = time.perf_counter()
@@ -34,6 +38,13 @@ class Progress:
             return work()
         finally:
             self.phases.append((text, time.perf_counter() - t0))
+
+
+def bar_text(done: float, total: float, unit: str = "s", width: int = 20) -> str:
+    """``"[#####.....]  5.0 of 20 s"``: a text bar of ``done`` out of ``total``."""
+    frac = min(max(done / total, 0.0), 1.0) if total > 0 else 1.0
+    filled = int(round(frac * width))
+    return f"[{'#' * filled}{'.' * (width - filled)}] {done:.1f} of {total:g} {unit}"
 
 
 def seconds_text(seconds: float) -> str:

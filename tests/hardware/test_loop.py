@@ -138,3 +138,11 @@ def test_fine_encoders_reproduce_the_sampled_simulation(setup):
     )
     np.testing.assert_allclose(res.q, np.asarray(tr.q)[:100], atol=1e-7)
     np.testing.assert_allclose(res.u, np.asarray(tr.u)[:100], atol=1e-5)
+
+
+def test_the_loop_reports_its_time_every_tenth_of_a_second_and_at_the_end(setup):
+    robot, ctrl, backend = setup
+    seen = []
+    res = run_loop(backend, ctrl, CircleReference(), duration=0.52, on_time=seen.append)
+    assert res.t.size == 104  # 0.52 s at 200 Hz
+    np.testing.assert_allclose(seen, [0.1, 0.2, 0.3, 0.4, 0.5, 0.52], rtol=0, atol=1e-12)

@@ -14,11 +14,13 @@ from typing import Any, TypeVar
 
 from .._io import to_jsonable
 from ..errors import InputError, SafetyStop, SimulationDiverged
-from ..progress import Progress
+from ..progress import Progress, bar_text
 
 T = TypeVar("T")
 #: When the command started (this module is imported first): the wall time the user waits.
 STARTED = time.perf_counter()
+#: How often the terminal's ticker redraws its line (elapsed seconds, and a bar), s.
+TICK_S = 1.0
 
 
 class TerminalProgress(Progress):
@@ -34,6 +36,7 @@ class TerminalProgress(Progress):
         self.phases.append(("start-up", time.perf_counter() - STARTED))
         self._lock = threading.Lock()
         self._ticked = False  # the ticker's "  12 s" is on the current line
+        self._advanced: tuple[float, float, str] | None = None  # the running phase's bar
 
     def say(self, text: str) -> None:
         if not self.quiet or text.startswith("warning:"):  # warnings print under -q too
@@ -47,10 +50,15 @@ class TerminalProgress(Progress):
         stop = threading.Event()
         t0 = time.perf_counter()
 
+        self._advanced = None
+
         def tick():
-            while not stop.wait(2.0):
+            while not stop.wait(TICK_S):
                 with self._lock:
-                    print(f"\r  {time.perf_counter() - t0:5.0f} s", end="", file=sys.stderr, flush=True)  # fmt: skip
+                    line = f"\r  {time.perf_counter() - t0:5.0f} s"
+                    if self._advanced is not None:
+                        line += "  " + bar_text(*self._advanced)
+                    print(line, end="", file=sys.stderr, flush=True)
                     self._ticked = True
 
         ticker = threading.Thread(target=tick, daemon=True)
@@ -64,6 +72,10 @@ class TerminalProgress(Progress):
                 ticker.join()
                 if self._ticked:
                     print("\r", end="", file=sys.stderr)
+
+    def advance(self, done: float, total: float, unit: str = "s") -> None:
+        """Shown by the ticker, on a terminal only."""
+        self._advanced = (done, total, unit)
 
     def total(self) -> float:
         return time.perf_counter() - self.t0

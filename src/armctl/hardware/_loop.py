@@ -156,6 +156,7 @@ def run_loop(
     clock=time.perf_counter,
     sleep=time.sleep,
     compile_period=None,
+    on_time=None,
 ) -> LoopResult:
     """Run ``controller`` (tracking ``reference``) on ``backend`` for ``duration`` seconds.
 
@@ -167,7 +168,8 @@ def run_loop(
     q_arm, x_c)``
     returning ``(u, x_c_next, counts or None)`` (default
     :meth:`SafetyLayer.compile_running`, the JAX period; ``armctl.codegen.compiled_running``
-    gives the generated C one).
+    gives the generated C one).  ``on_time(t)``: called with the loop time reached (s)
+    every tenth of a simulated second and at the end (a progress report).
 
     Raises :class:`~armctl.errors.SafetyStop` (after ``backend.stop()``, nothing written)
     when the start-up reading fails the sensor checks.
@@ -193,6 +195,7 @@ def run_loop(
         safety = SafetyLayer(backend.chain, jmap, rate=rate, robot=robot)
     Ts = 1.0 / float(rate)
     K = int(round(duration / Ts))
+    report_every = max(1, int(round(0.1 / Ts)))  # periods per report: 0.1 s of loop time
     resets = {int(round(r / Ts)) for r in reset_times(controller, reference)}
     x_c = np.asarray(controller.init() if x_c0 is None else x_c0, dtype=float).reshape(-1)
     n, m = robot.n, x_c.shape[0]
@@ -284,6 +287,8 @@ def run_loop(
             counts_hist[k] = counts
             x_c_hist[k] = x_c
             done = k + 1
+            if on_time is not None and (done % report_every == 0 or done == K):
+                on_time(done * Ts)
     except KeyboardInterrupt:  # Ctrl-C: stop the arm, keep every finished period
         interrupted = True
     finally:

@@ -178,8 +178,10 @@ def build_backend(scn, setup) -> tuple[Any, Any]:
     return backend, safety
 
 
-def run_experiment(scn, setup):
-    """Run an experiment scenario through the real-time loop: ``(LoopResult, backend)``."""
+def run_experiment(scn, setup, on_time=None):
+    """Run an experiment scenario through the real-time loop: ``(LoopResult, backend)``.
+
+    ``on_time(t)``: the loop's progress in simulated seconds (:func:`armctl.hardware.run_loop`)."""
     from ..hardware import run_loop
     from ._backends import period_backend
 
@@ -197,5 +199,6 @@ def run_experiment(scn, setup):
         safety=safety,
         robot=scn.model,
         compile_period=period,
+        on_time=on_time,
     )
     return res, backend

@@ -36,7 +36,9 @@ def run_one(scn: Scenario, progress: Progress | None = None) -> dict[str, Any]:
     setup = build(scn)
     sim = scn.data["simulation"]
     t0 = time.perf_counter()
-    res, backend = run_experiment(scn, setup)
+    duration = float(sim["duration"])
+    on_time = None if progress is None else (lambda t: progress.advance(t, duration, "s"))
+    res, backend = run_experiment(scn, setup, on_time)
     wall = time.perf_counter() - t0
     if res.interrupted and res.t.size < 2:
         raise KeyboardInterrupt  # nothing worth keeping
@@ -118,7 +120,7 @@ def run_experiment_scenario(
     held: dict[int, dict] = {}
 
     def one(i: int):
-        res = run_one(members[i][1])
+        res = run_one(members[i][1], progress)
         held[i] = res
         return res["record"], res["arrays"]
 
