@@ -14,6 +14,8 @@ import time
 from collections.abc import Callable
 from typing import TypeVar
 
+__all__ = ["Countdown", "Progress", "as_progress", "bar_text", "seconds_text"]
+
 T = TypeVar("T")
 
 
