@@ -53,6 +53,7 @@ def test_prismatic_arm_runs_saturated_pbc():
     assert float(gravity_torque(robot, jnp.zeros(3))[0]) == pytest.approx(5.3 * 9.81)
 
 
+@pytest.mark.long  # the scenario-file test below runs the same law on the same arm
 def test_stock_panda_runs_saturated_pbc():
     root = package_root()
     if root is None:
