@@ -27,7 +27,7 @@ test: $(DEVSTAMP)
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/ruff format --check src tests benchmarks examples
 	$(BIN)/mypy
-	$(BIN)/python -m pytest -n 2 -q
+	$(BIN)/python -m pytest -n 2 --dist worksteal -q
 
 lint: $(DEVSTAMP)
 	$(BIN)/ruff check src tests benchmarks examples

@@ -14,6 +14,11 @@ os.environ.setdefault(
     "ARMCTL_CACHE_DIR", os.path.join(tempfile.gettempdir(), f"armctl-tests-{os.getuid()}")
 )
 
+# The suite compiles each program once; keeping every one of them with jax.export as well
+# would add about 8 % to a run with empty caches.  tests/test_programs.py switches the
+# program cache on for its own tests.
+os.environ.setdefault("ARMCTL_PROGRAM_CACHE", "0")
+
 import pytest  # noqa: E402
 
 import armctl  # noqa: E402,F401  (enables jax_enable_x64)

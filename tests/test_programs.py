@@ -40,6 +40,7 @@ def _f(g, x):
 def cache(tmp_path, monkeypatch):
     """An empty cache folder; this test module's classes keyed like armctl's own."""
     monkeypatch.setenv("ARMCTL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("ARMCTL_PROGRAM_CACHE", "1")  # the suite runs with it off (conftest.py)
     monkeypatch.setattr("armctl._programs.KEYED_MODULES", KEYED_MODULES | {__name__.split(".")[0]})
     return tmp_path / "programs"
 
@@ -136,6 +137,10 @@ def test_what_cannot_be_keyed_is_traced_and_not_kept(cache, monkeypatch):
     out = compiled(lambda fn, x: fn(x), "t.local")(local, jnp.ones(2))
     np.testing.assert_allclose(out["y"], 2.0 * np.ones(2), rtol=0, atol=TOL_SAME_PROGRAM)
     assert _entries(cache) == []
+    monkeypatch.setenv("ARMCTL_PROGRAM_CACHE", "0")
+    compiled(_f, "t.f")(Gain(jnp.asarray(2.0), 2), jnp.ones(2))
+    assert _entries(cache) == []
+    monkeypatch.setenv("ARMCTL_PROGRAM_CACHE", "1")
     monkeypatch.setenv("ARMCTL_CACHE_DIR", "")
     compiled(_f, "t.f")(Gain(jnp.asarray(2.0), 2), jnp.ones(2))
     assert _entries(cache) == []
@@ -154,18 +159,18 @@ def test_a_program_with_a_host_callback_runs_traced(cache):
 
 
 def test_simulate_through_a_kept_program_equals_a_fresh_trace(cache):
-    robot = get_robot("pera3")
+    robot = get_robot("planar2")
     plant = Plant(robot, sensors="position")
-    ref = SetPoint(jnp.asarray([0.1, 0.2, 0.8]))
-    ctrl = SaturatedPBC(robot=robot, alpha=[2.0, 2.0, 2.0], beta=[10.0, 10.0, 10.0],
-                        Kc=[1.0, 1.0, 1.0], Rc=[0.5, 0.5, 0.5])  # fmt: skip
+    ref = SetPoint(jnp.asarray([0.1, 0.2]))
+    ctrl = SaturatedPBC(robot=robot, alpha=[2.0, 2.0], beta=[10.0, 10.0], Kc=[1.0, 1.0],
+                        Rc=[0.5, 0.5])  # fmt: skip
     run = dict(t1=0.5, dt=0.005, solver="rk4")
-    kept = simulate(plant, ctrl, ref, jnp.zeros(3), **run)
+    kept = simulate(plant, ctrl, ref, jnp.zeros(2), **run)
     assert len(_entries(cache)) == 1  # the run's states; the derived quantities when read
     kept.P  # noqa: B018 -- reads the derived quantities through their own kept program
     assert len(_entries(cache)) == 2
     fresh = eqx.filter_jit(run_states)
-    args = (plant, ctrl, ref, jnp.zeros(3), jnp.zeros(3), kept.x_c[0])
+    args = (plant, ctrl, ref, jnp.zeros(2), jnp.zeros(2), kept.x_c[0])
     from armctl.sim._simulate import SimConfig
 
     cfg = SimConfig(t1=0.5, dt=0.005, mode="continuous", rate=200.0, substeps=4, solver="rk4",

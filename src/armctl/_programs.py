@@ -19,12 +19,14 @@ An entry that cannot be read or used (corrupt, written by another version under 
 name, for other argument shapes) is traced again and rewritten;
 :class:`~armctl.errors.ProgramCacheWarning`
 says so once per entry.  A function whose program cannot be exported (a host callback) is
-traced as usual.  ``ARMCTL_CACHE_DIR=""`` keeps nothing on disk.
+traced as usual.  ``ARMCTL_CACHE_DIR=""`` keeps nothing on disk; ``ARMCTL_PROGRAM_CACHE=0``
+keeps no programs (the other caches stay).
 """
 
 import functools
 import hashlib
 import io
+import os
 import pickle
 import warnings
 from collections.abc import Callable
@@ -157,7 +159,7 @@ def compiled(fn: Callable, name: str | None = None) -> Callable:
         import jax
 
         folder = cache_folder("programs")
-        if folder is None:
+        if folder is None or os.environ.get("ARMCTL_PROGRAM_CACHE") == "0":
             return jitted(*args)
         dyn, static = eqx.partition(args, eqx.is_array)
         leaves, treedef = jax.tree_util.tree_flatten(dyn)
