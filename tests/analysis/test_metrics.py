@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from armctl.analysis import (
+    excursion,
     integral_abs_input,
     lyapunov_max_increase,
     lyapunov_nonincreasing,
@@ -15,6 +16,7 @@ from armctl.analysis import (
     max_abs_input,
     mean_abs_error,
     overshoot,
+    overshoot_time,
     settle_time,
     summary,
     window_label,
@@ -127,6 +129,29 @@ def test_overshoot_definition():
     assert rel[0] == pytest.approx(0.3, abs=1e-15)  # |e(0)| = 1
     # same response from the other side: the sign of the initial error does not matter
     assert overshoot(make_traj(t, -2 * e))[0] == pytest.approx(0.6, abs=1e-15)
+    # the peak 0.3 is at t = 3; no time for a joint on its reference or one that never crosses
+    at = overshoot_time(traj)
+    assert at[0] == 3.0 and math.isnan(at[1]) and math.isnan(at[2])
+    assert overshoot_time(make_traj(t, -2 * e))[0] == 3.0
+    late = e.copy()
+    late[6] = 0.4  # a later excursion beyond the first peak is the overshoot, and its time
+    assert overshoot_time(make_traj(t, late))[0] == 6.0
+    touch = np.array([-1.0, 0.0, -0.5, -0.2])  # reaches the reference, never passes it
+    assert overshoot(make_traj(t[:4], touch))[0] == 0.0
+    assert math.isnan(overshoot_time(make_traj(t[:4], touch))[0])
+
+
+def test_excursion_definition():
+    t = np.arange(8.0)
+    e = np.array([-1.0, -0.5, 0.0, 0.3, 0.1, -0.45, 0.02, 0.0])  # reaches the ref at t = 2
+    pushed = np.array([0.0, 0.1, -0.2, 0.05, 0.0, 0.0, 0.0, 0.0])  # starts on it, pushed off
+    never = np.array([2.0, 1.5, 1.0, 0.8, 0.5, 0.4, 0.3, 0.2])
+    traj = make_traj(t, np.stack([e, pushed, never], axis=1))
+    size, when = excursion(traj)
+    # after reaching: |e| peaks at 0.45 on the starting side (the overshoot is 0.3)
+    np.testing.assert_allclose(size, [0.45, 0.2, 0.0], rtol=0, atol=1e-15)
+    assert overshoot(traj)[0] == pytest.approx(0.3, abs=1e-15)
+    assert when[0] == 5.0 and when[1] == 2.0 and math.isnan(when[2])
 
 
 def test_inputs():

@@ -1,34 +1,40 @@
 """PERA-5 saturation bounds against thesis 000 (5.33), (5.42), (5.43); see docs/reproduction.md.
 
-The thesis's 5-DoF M(q) (Appendix G, printed symbolically) is transcribed here as
-``appendix_g_mass_matrix`` and shown to be the frame-origin recipe of the notes:
-point masses [0, m1, m2, m3, m3] at the origins of frames 1..5 (the hand counted
-twice), the literal (2.28) Jacobian (column j uses z_{j-1}, o_{j-1}) and isotropic
-moments I_i.  Its gamma bound is compared with (5.42).
+Both models: the derived ``pera5`` and the thesis's printed Appendix G model
+``pera5-thesis``.  The printed M(q), transcribed term by term in ``tests/_appendix_g.py``,
+is shown to be the frame-origin recipe of the notes: point masses [0, m1, m2, m3, m3] at
+the origins of frames 1..5 (the hand counted twice), the literal (2.28) Jacobian (column j
+uses z_{j-1}, o_{j-1}) and isotropic moments I_i.  Its gamma bound is compared with (5.42).
 """
 
 import math
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
 import armctl  # noqa: F401  (float64)
+from _appendix_g import (
+    I1,
+    I2,
+    I3,
+    I4,
+    I5,
+    L1,
+    L2,
+    L3,
+    M1,
+    M2,
+    M3,
+    G,
+    appendix_g_mass_matrix,
+    frame_origin_recipe,
+)
 from armctl.control import alpha_bound, gamma
 from armctl.hamiltonian import gyroscopic_matrix, psi
 from armctl.references import CircleReference
-from armctl.robots import AbstractRobot, DHRobot, get_robot, gravity_torque
-
-M1, M2, M3 = 2.9, 0.8, 0.2  # Table 3.2 (kg)
-L1, L2, L3 = 0.32, 0.28, 0.20  # m
-G = 9.81
-# Cuboid moments (2.29), cross-sections as in pera3.toml / pera5.toml (not printed).
-I1 = M1 / 12 * (0.32**2 + 0.09**2)
-I2 = M1 / 12 * (0.09**2 + 0.09**2)
-I3 = M2 / 12 * (0.28**2 + 0.06**2)
-I4 = I5 = M3 / 12 * (0.20**2 + 0.06**2)
+from armctl.robots import get_robot, gravity_torque
 
 CIRCLE_5 = CircleReference(radius=0.14, length=0.28, n=5, wrist=True)  # (5.40)/(5.41)
 T_CIRCLE = jnp.linspace(0.0, 15.0, 3001)  # one period at the 200 Hz loop rate
@@ -38,93 +44,6 @@ WRIST_LIMIT = 1.95  # (5.39): |u4 +- u5| <= 1.95
 THESIS_5_33 = [7.74, 1.57, 1.57, 0.13, 0.13]
 THESIS_5_42 = [0.0032, 0.044, 0.0052, 0.0030, 6.89e-5]
 THESIS_5_43 = [11.03, 1.71, 6.14, 0.85, 0.85]
-
-
-def appendix_g_mass_matrix(q):
-    """M(q) of Appendix G (symbolic m_ij, i <= j; m34 = m35 = m43 = m53 = 0)."""
-    s1, s2, s3 = jnp.sin(q[0]), jnp.sin(q[1]), jnp.sin(q[2])
-    c1, c2, c3 = jnp.cos(q[0]), jnp.cos(q[1]), jnp.cos(q[2])
-    m11 = (
-        I1 + I2 + I3 + I4 + I5
-        + L1**2 * M1 + L1**2 * M2 + 2 * L1**2 * M3 + 2 * L2**2 * M3
-        - L1**2 * M1 * c1**2 - L1**2 * M2 * c1**2 - 2 * L1**2 * M3 * c1**2
-        - 2 * L2**2 * M3 * c2**2 + 4 * L1 * L2 * M3 * c3
-        + 2 * L2**2 * M3 * c1**2 * c2**2 - 2 * L2**2 * M3 * c1**2 * c3**2
-        + 2 * L2**2 * M3 * c2**2 * c3**2 - 2 * L2**2 * M3 * c1**2 * c2**2 * c3**2
-        - 4 * L1 * L2 * M3 * c1**2 * c3
-        + 4 * L2**2 * M3 * c1 * c2 * c3 * s1 * s3 + 4 * L1 * L2 * M3 * c1 * c2 * s1 * s3
-    )  # fmt: skip
-    m12 = (
-        -2 * L2 * M3 * s2 * (L1 * c1 * s3 - L2 * c2 * s1 + L2 * c1 * c3 * s3 + L2 * c2 * c3**2 * s1)
-    )
-    m13 = (
-        (I3 + I4 + I5) * c1 + 2 * L2**2 * M3 * c1 - 2 * L2**2 * M3 * c1 * c3**2
-        + 2 * L1 * L2 * M3 * c2 * s1 * s3 + 2 * L2**2 * M3 * c2 * c3 * s1 * s3
-    )  # fmt: skip
-    k = 2 * M3 * L2**2 + 2 * L1 * M3 * c3 * L2 + I4 + I5
-    m22 = (
-        I2 + I3 + I4 + I5 + L1**2 * M1 + L1**2 * M2 + 2 * L1**2 * M3
-        + 2 * L2**2 * M3 * c2**2 + 2 * L2**2 * M3 * c3**2 + 4 * L1 * L2 * M3 * c3
-        - 2 * L2**2 * M3 * c2**2 * c3**2
-    )  # fmt: skip
-    m23 = -2 * L2 * M3 * s2 * s3 * (L1 + L2 * c3)
-    m33 = I3 + I4 + I5 + 2 * L2**2 * M3 * s3**2
-    m44 = 2 * M3 * L2**2 + I4 + I5
-    z = jnp.zeros_like(s1)
-    i5 = I5 + z
-    return jnp.array(
-        [
-            [m11, m12, m13, s1 * s2 * k, I5 * s1 * s2],
-            [m12, m22, m23, c2 * k, I5 * c2],
-            [m13, m23, m33, z, z],
-            [s1 * s2 * k, c2 * k, z, m44 + z, i5],
-            [I5 * s1 * s2, I5 * c2, z, i5, i5],
-        ]
-    )
-
-
-def frame_origin_recipe(robot, q, masses, moments):
-    """(2.30) with the literal (2.28) columns [z_{j-1} x (o_i - o_{j-1}); z_{j-1}], j <= i,
-    point masses at the frame origins o_i and isotropic inertia I_i * eye(3)."""
-    T = robot.link_frames(q)
-    n = q.shape[0]
-    z = [jnp.array([0.0, 0.0, 1.0])] + [T[i, :3, 2] for i in range(n)]
-    o = [jnp.zeros(3)] + [T[i, :3, 3] for i in range(n)]
-    M = jnp.zeros((n, n))
-    for i in range(1, n + 1):
-        cols = range(1, n + 1)
-        Jv = jnp.stack([jnp.cross(z[j - 1], o[i] - o[j - 1]) * (j <= i) for j in cols], 1)
-        Jw = jnp.stack([z[j - 1] * (j <= i) for j in cols], 1)
-        M = M + masses[i - 1] * Jv.T @ Jv + moments[i - 1] * Jw.T @ Jw
-    return M
-
-
-class AppendixG(AbstractRobot):
-    """PERA-5 with the printed M(q) of Appendix G; kinematics and V(q) from ``pera5``
-    (whose V equals Appendix G's, tests/robots/test_pera5.py)."""
-
-    name: str = eqx.field(static=True)
-    kinematics: DHRobot
-
-    @property
-    def joint_limits(self):
-        return self.kinematics.joint_limits
-
-    @property
-    def torque_limits(self):
-        return self.kinematics.torque_limits
-
-    def link_frames(self, q):
-        return self.kinematics.link_frames(q)
-
-    def tool_frame(self, q):
-        return self.kinematics.tool_frame(q)
-
-    def mass_matrix(self, q):
-        return appendix_g_mass_matrix(q)
-
-    def potential_energy(self, q):
-        return self.kinematics.potential_energy(q)
 
 
 @pytest.fixture(scope="module")
@@ -238,8 +157,8 @@ APPENDIX_G_VARIANTS = {
 
 
 @pytest.mark.slow
-def test_appendix_g_model_gamma_vs_5_42(pera5):
-    robot = AppendixG("pera5-appendix-g", pera5)
+def test_appendix_g_model_gamma_vs_5_42():
+    robot = get_robot("pera5-thesis")  # Appendix G's M (and V, which equals pera5's)
     runs = jax.jit(jax.vmap(lambda t: gamma_variants(robot, CIRCLE_5.sample(t))))(T_CIRCLE)
     got = {k: np.max(np.abs(np.asarray(v)), axis=0) for k, v in runs.items()}
     for name, want in APPENDIX_G_VARIANTS.items():
@@ -253,3 +172,31 @@ def test_appendix_g_model_gamma_vs_5_42(pera5):
     # gamma_4 of (5.42) is m44 * a w^2, the wrist pitch's own inertia alone (see the docs)
     a, w = math.asin(0.5), 2 * math.pi / 15
     assert round((2 * M3 * L2**2 + I4 + I5) * a * w**2, 4) == THESIS_5_42[3]
+    # the printed model's bound by the thesis's own formula (5.43): limits less gravity (the
+    # exact sums, its V being pera5's) less this gamma; alpha_bound computes the same (long
+    # test below)
+    c1, c2, c3 = (M1 / 3 + M2 + M3) * G * L1, (M2 / 3 + M3) * G * L2, M3 * G * L3 / 3
+    limits = np.asarray(robot.torque_limits)
+    alpha = limits - np.array([c1 + c2 + c3, c2 + c3, c2 + c3, c3, c3]) - g
+    np.testing.assert_allclose(alpha, PERA5_THESIS_ALPHA, rtol=0, atol=1e-6)
+
+
+#: alpha_bound of pera5-thesis: (3.14) / 0.975 per wrist joint, less the gravity bound (the
+#: same V as pera5: the exact coefficient sums) and gamma ("5.34" above)
+PERA5_THESIS_ALPHA = [11.1799635, 1.8644614, 6.3031816, 0.8381505, 0.8441311]
+
+
+@pytest.mark.long
+def test_pera5_thesis_alpha_bound_vs_5_33_5_42_5_43():
+    """The saturation bounds of (5.33), (5.42), (5.43) on the printed model (16 s)."""
+    b = alpha_bound(get_robot("pera5-thesis"), CIRCLE_5, T_CIRCLE)
+    c1, c2, c3 = (M1 / 3 + M2 + M3) * G * L1, (M2 / 3 + M3) * G * L2, M3 * G * L3 / 3
+    np.testing.assert_allclose(b["gravity"], [c1 + c2 + c3, c2 + c3, c2 + c3, c3, c3], atol=1e-9)
+    np.testing.assert_allclose(b["gamma"], APPENDIX_G_VARIANTS["5.34"], rtol=1e-5, atol=0)
+    np.testing.assert_allclose(b["alpha"], PERA5_THESIS_ALPHA, rtol=0, atol=1e-6)
+    # against (5.43): q1 and q3 above the printed bounds (gravity 7.74 / 1.57 reused from
+    # PERA-3), q2 too, though alpha_2 = 2.0 (5.44) still exceeds it; the wrist pitch's
+    # larger gamma_4 puts its bound below the printed 0.85
+    assert np.all(b["alpha"][:3] > THESIS_5_43[:3])
+    assert b["alpha"][1] < 2.0
+    assert b["alpha"][3] < THESIS_5_43[3] and b["alpha"][4] < THESIS_5_43[4]

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import armctl  # noqa: F401  (float64)
+from _appendix_g import L1, L2, L3, M1, M2, M3, G, appendix_g_gravity
 from armctl.references import CircleReference
 from armctl.robots import (
     end_effector_position,
@@ -17,49 +18,12 @@ from armctl.robots import (
     robot_names,
 )
 
-M1, M2, M3 = 2.9, 0.8, 0.2  # Table 3.2: upper arm, lower arm, hand (kg)
-L1, L2, L3 = 0.32, 0.28, 0.20  # m
-G = 9.81
 CIRCLE_5 = CircleReference(radius=0.14, length=0.28, n=5, wrist=True)  # (5.40)/(5.41)
 
 
 @pytest.fixture(scope="module")
 def pera5():
     return get_robot("pera5")
-
-
-def appendix_g_gravity(q: np.ndarray) -> np.ndarray:
-    """dV/dq of the 5-DoF PERA as printed symbolically in Appendix G (v1 ... v5).
-
-    Transcribed with the OCR repairs of the notes: v2's hand term and v3's lower-arm
-    term print 1/2 where the substituted values (0.13 = m3 g L3 / 3, 1.3 =
-    (m2 / 3 + m3) g L2) need 1/3; the garbled tails of v3, v4 and v5 are rebuilt from
-    their legible brackets X, Y.  (The result is a gradient: its Jacobian is symmetric.)
-    """
-    s1, s2, s3, s4, s5 = np.sin(q)
-    c1, c2, c3, c4, c5 = np.cos(q)
-    A = s3 * s1 - c3 * c1 * c2
-    B = -c3 * s1 - s3 * c1 * c2
-    X = -c3 * c1 + s3 * c2 * s1
-    Y = s3 * c1 + c3 * c2 * s1
-    v1 = (
-        G * M2 * (L1 * s1 - L2 / 3 * B)
-        - G * M3 * (L3 / 3 * (c5 * (s4 * A + c4 * B) + c1 * s2 * s5) - L1 * s1 + L2 * B)
-        + L1 * G * M1 / 3 * s1
-    )
-    v2 = (
-        -G
-        * M3
-        * (
-            L3 / 3 * (c5 * (s3 * c4 * s1 * s2 + c3 * s1 * s2 * s4) + c2 * s1 * s5)
-            + L2 * s3 * s1 * s2
-        )
-        - L2 * G * M2 / 3 * s3 * s1 * s2
-    )
-    v3 = G * M3 * (L2 * Y - L3 / 3 * c5 * (s4 * X - c4 * Y)) + L2 * G * M2 / 3 * Y
-    v4 = -L3 * G * M3 / 3 * c5 * (s4 * X - c4 * Y)
-    v5 = -L3 * G * M3 / 3 * (s5 * (c4 * X + s4 * Y) + c5 * s1 * s2)
-    return np.array([v1, v2, v3, v4, v5])
 
 
 def test_pera5_is_built_in(pera5):

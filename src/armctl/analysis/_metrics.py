@@ -100,6 +100,30 @@ def settle_time(traj: Trajectory, band: float = SETTLE_BAND, joints=None) -> flo
     return float(t[0] if outside.size == 0 else t[outside[-1] + 1])
 
 
+def _overshoot_peaks(traj: Trajectory, atol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per joint: the overshoot (rad) and the sample index of its peak (-1 for none)."""
+    e = np.asarray(traj.error, dtype=float)
+    e0 = e[0]
+    out = np.full(e.shape[1], np.nan)
+    peak = np.full(e.shape[1], -1)
+    for i in range(e.shape[1]):
+        if not np.isfinite(e0[i]) or abs(e0[i]) <= atol:
+            continue
+        s = np.sign(e0[i])
+        crossed = np.flatnonzero(s * e[:, i] <= 0)
+        if crossed.size == 0:
+            out[i] = 0.0
+            continue
+        far = -s * e[crossed[0] :, i]
+        if np.all(np.isnan(far)):  # a run that diverged right after the crossing
+            out[i] = 0.0
+            continue
+        k = int(np.nanargmax(far))
+        out[i] = max(0.0, float(far[k]))
+        peak[i] = crossed[0] + k if out[i] > 0 else -1
+    return out, peak
+
+
 def overshoot(traj: Trajectory, relative: bool = False, atol: float = 1e-12) -> np.ndarray:
     """How far each joint goes past its reference after first reaching it, rad.
 
@@ -117,21 +141,62 @@ def overshoot(traj: Trajectory, relative: bool = False, atol: float = 1e-12) -> 
     it (``|e_i(t_0)| <= atol``: there is nothing to overshoot).  With
     ``relative=True`` the result is divided by ``|e_i(t_0)|`` (1.0 = 100 %).
     """
-    e = np.asarray(traj.error, dtype=float)
-    e0 = e[0]
-    out = np.full(e.shape[1], np.nan)
-    for i in range(e.shape[1]):
-        if not np.isfinite(e0[i]) or abs(e0[i]) <= atol:
-            continue
-        s = np.sign(e0[i])
-        crossed = np.flatnonzero(s * e[:, i] <= 0)
-        if crossed.size == 0:
-            out[i] = 0.0
-            continue
-        out[i] = max(0.0, float(np.nanmax(-s * e[crossed[0] :, i])))
-        if relative:
-            out[i] /= abs(e0[i])
+    out, _ = _overshoot_peaks(traj, atol)
+    if relative:
+        with np.errstate(divide="ignore", invalid="ignore"):  # NaN stays NaN
+            out = out / np.abs(np.asarray(traj.error, dtype=float)[0])
     return out
+
+
+def overshoot_time(traj: Trajectory, atol: float = 1e-12) -> np.ndarray:
+    """When each joint's :func:`overshoot` peaks: the sample time of ``max -s_i e_i``, s.
+
+    NaN for a joint with no overshoot (it never passes its reference, or it starts on
+    it), so the time of an overshoot of 0 is never reported.
+    """
+    t = np.asarray(traj.t, dtype=float)
+    _, peak = _overshoot_peaks(traj, atol)
+    return np.where(peak >= 0, t[np.maximum(peak, 0)], np.nan)
+
+
+def _first_reach(e: np.ndarray, atol: float) -> np.ndarray:
+    """Per joint: the first sample where the joint has reached its reference (0 for a joint
+    that starts on it, -1 for one that never reaches it or whose error is NaN at t_0)."""
+    out = np.full(e.shape[1], -1)
+    for i in range(e.shape[1]):
+        if not np.isfinite(e[0, i]):
+            continue
+        if abs(e[0, i]) <= atol:
+            out[i] = 0
+            continue
+        crossed = np.flatnonzero(np.sign(e[0, i]) * e[:, i] <= 0)
+        out[i] = crossed[0] if crossed.size else -1
+    return out
+
+
+def excursion(traj: Trajectory, atol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
+    """How far each joint strays from its reference once it has reached it: (rad, s).
+
+    ``max_{k >= k*} |e_i(t_k)|`` with k* the first sample where the joint has reached its
+    moving reference (as in :func:`overshoot`; k* = 0 for a joint that starts on it), and
+    the sample time of that maximum.  Unlike the overshoot it is defined for every joint:
+    for one that starts on its reference it is how far the start-up of the others pushes
+    it off; for one that starts off it, it is at least the overshoot (excursions back to
+    the starting side count too).  0 rad (time NaN) for a joint that never reaches its
+    reference; NaN for an error that is NaN throughout.
+    """
+    t = np.asarray(traj.t, dtype=float)
+    e = np.abs(np.asarray(traj.error, dtype=float))
+    k0 = _first_reach(np.asarray(traj.error, dtype=float), atol)
+    size = np.zeros(e.shape[1])
+    when = np.full(e.shape[1], np.nan)
+    for i, k in enumerate(k0):
+        if not np.isfinite(e[0, i]):
+            size[i] = np.nan
+        elif k >= 0 and not np.all(np.isnan(e[k:, i])):
+            j = k + int(np.nanargmax(e[k:, i]))
+            size[i], when[i] = e[j, i], t[j]
+    return size, when
 
 
 def max_abs_input(traj: Trajectory, applied: bool = False) -> np.ndarray:
@@ -186,6 +251,7 @@ def summary(
     """
     t = np.asarray(traj.t, dtype=float)
     n = int(np.asarray(traj.q).shape[-1])
+    away, away_at = excursion(traj)
     return {
         "T": float(t[-1]),
         "samples": int(t.size),
@@ -200,6 +266,9 @@ def summary(
         "settle_time_per_joint": [settle_time(traj, band, [i]) for i in range(n)],
         "overshoot": overshoot(traj).tolist(),
         "overshoot_relative": overshoot(traj, relative=True).tolist(),
+        "overshoot_time": overshoot_time(traj).tolist(),
+        "excursion": away.tolist(),
+        "excursion_time": away_at.tolist(),
         "max_abs_u": max_abs_input(traj).tolist(),
         "max_abs_u_applied": max_abs_input(traj, applied=True).tolist(),
         "integral_abs_u": integral_abs_input(traj).tolist(),

@@ -33,6 +33,7 @@ from ._loader import load_robot_file as load_robot_file
 from ._loader import robot_from_dict as robot_from_dict
 from ._printed import PrintedPera3 as PrintedPera3
 from ._printed import appendix_e_psi as appendix_e_psi
+from ._printed5 import PrintedPera5 as PrintedPera5
 from ._reach import Reach as Reach
 from ._reach import check_reachable as check_reachable
 from ._reach import reach_radius as reach_radius

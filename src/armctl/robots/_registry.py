@@ -1,5 +1,6 @@
 """Built-in robots, by name.  Each is a data file in ``robots/data`` (or, for
-``pera3-thesis``, the printed model built on ``pera3``'s kinematics)."""
+``pera3-thesis`` and ``pera5-thesis``, the printed model built on the kinematics of
+``pera3`` and ``pera5``)."""
 
 from collections.abc import Callable
 from functools import cache
@@ -9,6 +10,7 @@ from pathlib import Path
 from ..errors import UnknownNameError, unknown
 from ._loader import load_robot_file
 from ._printed import printed_pera3
+from ._printed5 import printed_pera5
 from ._robot import AbstractRobot
 
 
@@ -23,6 +25,7 @@ def _data_names() -> list[str]:
 
 _SPECIAL: dict[str, Callable[[], AbstractRobot]] = {
     "pera3-thesis": lambda: printed_pera3(load_robot_file(_data_file("pera3"))),  # type: ignore[arg-type]
+    "pera5-thesis": lambda: printed_pera5(load_robot_file(_data_file("pera5"))),  # type: ignore[arg-type]
 }
 
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..control import AbstractController
 from ..errors import GainError, InputError, ScenarioError
-from ..robots import AbstractRobot, ChainRobot, DHRobot, PrintedPera3
+from ..robots import AbstractRobot, ChainRobot, DHRobot, PrintedPera3, PrintedPera5
 from ..sim import Plant
 from ._loader import Scenario
 from ._registry import CONTROLLERS, REFERENCES, ControllerType, ReferenceType
@@ -20,7 +20,8 @@ def scale_mass(robot: AbstractRobot, s: float) -> AbstractRobot:
 
     For a :class:`~armctl.robots.DHRobot` the body masses and inertia tensors are
     scaled (cuboid inertias follow the mass); for ``pera3-thesis`` every printed
-    coefficient of M(q) and V(q) is, since each is a sum of mass terms.
+    coefficient of M(q) and V(q) is, since each is a sum of mass terms; for
+    ``pera5-thesis`` its masses and moments.
     """
     if s == 1.0:
         return robot
@@ -33,6 +34,8 @@ def scale_mass(robot: AbstractRobot, s: float) -> AbstractRobot:
             robot,
             tuple(getattr(robot, k) * s for k in names),
         )
+    if isinstance(robot, PrintedPera5):
+        return eqx.tree_at(lambda r: (r.mass, r.moment), robot, (robot.mass * s, robot.moment * s))
     raise ScenarioError(
         f"[robot] mass_scale: not supported for robot '{robot.name}' ({type(robot).__name__})"
     )

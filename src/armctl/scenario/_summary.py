@@ -37,6 +37,9 @@ def joint_table(m: dict, n: int, label: str = "") -> str:
     for w, v in m["mean_abs_error"].items():
         row(f"mean |e| {w} [rad]", v)
     row("overshoot [rad]", m["overshoot"])
+    row("overshoot at [s]", m.get("overshoot_time", ()))
+    row("excursion [rad]", m.get("excursion", ()))
+    row("excursion at [s]", m.get("excursion_time", ()))
     row("max |u| [N m]", m["max_abs_u"])
     row("int |u| dt [N m s]", m["integral_abs_u"])
     st = m["settle_time"]
