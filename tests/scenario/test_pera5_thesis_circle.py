@@ -1,21 +1,25 @@
 """000 section 5.3.8 (Figures 5.34-5.36) on the thesis's printed Appendix G model:
 ``pera5-thesis-circle-sim``, its claims file, and the contrast with ``pera5-circle-sim``.
 
-The default tests load and build the scenario and check, on a 0.2 s run, that every claim of
-``src/armctl/report/claims/000-5.3.8-pera5.toml`` names a metric the run's record holds.  The
-full 20 s runs and the claims' verdicts are a ``long`` test (``pytest --long``).
+The default tests load and build the scenario and check that every claim of
+``src/armctl/report/claims/000-5.3.8-pera5.toml`` names a metric a simulation's record holds
+(a 0.2 s run of the scenario is in tests/scenario/test_run_layer.py).  The full 20 s runs and
+the claims' verdicts are a ``long`` test (``pytest --long``).
 """
 
 import math
 import tomllib
 from importlib import resources
 
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
 import armctl
+from armctl.analysis import summary
 from armctl.robots import PrintedPera5
 from armctl.scenario import build, load_scenario, scenario_names
+from armctl.sim import Trajectory
 
 CLAIMS = "000-5.3.8-pera5.toml"
 CLAIM_KEYS = {
@@ -30,8 +34,6 @@ CLAIM_KEYS = {
     "explanation",
 }
 OPS = {"approx", "<=", ">=", "<", ">", "argmax", "none"}
-#: as tests/scenario/test_run_layer.py shortens a simulation (the same compiled programs)
-SHORT = ["simulation.duration=0.2", 'simulation.solver="rk4"']
 
 
 def claims() -> dict:
@@ -90,12 +92,37 @@ def test_claims_file_is_well_formed():
     assert all(f.split("/")[0] in c["scenarios"] for f in c["figures"])
 
 
-def test_short_run_record_holds_every_claimed_metric():
-    r = armctl.run("pera5-thesis-circle-sim", overrides=SHORT)
-    assert r.metrics["robot"] == "pera5-thesis" and r.metrics["status"] == "completed"
+def five_joint_trajectory() -> Trajectory:
+    """A made-up 5-joint run (joints 3 and 4 start off their references and overshoot)."""
+    t = np.linspace(0.0, 2.0, 41)
+    k = t.size
+    e = np.zeros((k, 5))
+    e[:, 2] = -np.cos(6 * t) * np.exp(-4 * t)
+    e[:, 3] = np.cos(9 * t) * np.exp(-5 * t)
+    z, a = jnp.zeros((k, 5)), jnp.asarray
+    return Trajectory(
+        t=a(t), q=a(e), qd=z, p=z, P=z, u=z, u_applied=z, x_c=jnp.zeros((k, 0)), q_ref=z,
+        qd_ref=z, qdd_ref=z, ee=jnp.zeros((k, 3)), ee_rotation=jnp.zeros((k, 3, 3)),
+        energy=jnp.zeros(k), lyapunov=a(np.exp(-t)), power=jnp.zeros(k),
+        work_checks=jnp.zeros((k, 0)), diverged_at=a(np.nan),
+    )  # fmt: skip
+
+
+def test_every_claimed_metric_is_in_the_run_record():
+    """A simulation's record holds :func:`armctl.analysis.summary` (``run_record``); every
+    claim's path resolves in it, to a number for the judged ones.  (The shipped scenario's
+    own short run is in tests/scenario/test_run_layer.py; the full runs in the long test.)"""
+    record = summary(five_joint_trajectory())
     for k in claims()["claim"]:
-        metric(r.metrics, k["metric"])  # a missing key or index raises (0.2 s: unsettled, null)
-    assert len(r.metrics["excursion"]) == len(r.metrics["overshoot_time"]) == 5
+        value = metric(record, k["metric"])  # a missing key or index raises
+        if k["check"]["op"] != "none":
+            assert np.all(np.isfinite(np.asarray(value, dtype=float))), k["id"]
+            assert verdict(k, record) in (
+                "agrees",
+                "differs (unexplained)",
+                "differs (known cause)",
+            )
+    assert len(record["excursion"]) == len(record["overshoot_time"]) == 5
 
 
 #: measured by armctl (20 s, dopri8, 5 ms); integration is deterministic to ~1e-10
