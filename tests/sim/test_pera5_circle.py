@@ -2,9 +2,10 @@
 
 The thesis: "the simulations smoothly converge to the desired trajectory. Considerable
 overshoots, like that of the elbow pitch joint (q3), are especially undesirable" and
-(Figure 5.36) "after the first second, the system indeed converges".  armctl runs the
-derived ``pera5`` model (the thesis's own 5-DoF model double-counts the hand mass in M;
-docs/models.md), so the figures are pinned as armctl measures them.
+(Figure 5.36) "after the first second, the system indeed converges".  This is the derived
+``pera5`` model (the thesis's own 5-DoF model, ``pera5-thesis``, double-counts the hand mass
+in M; docs/models.md section 6), so the figures are pinned as armctl measures them; the
+thesis's run on its printed model is tests/scenario/test_pera5_thesis_circle.py.
 """
 
 import jax.numpy as jnp
