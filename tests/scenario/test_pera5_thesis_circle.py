@@ -17,7 +17,7 @@ import pytest
 
 import armctl
 from armctl.analysis import summary
-from armctl.robots import PrintedPera5
+from armctl.robots import PrintedPera5, get_robot
 from armctl.scenario import build, load_scenario, scenario_names
 from armctl.sim import Trajectory
 
@@ -79,6 +79,14 @@ def test_scenario_is_the_derived_run_on_the_printed_model():
     setup = build(thesis)
     assert isinstance(setup.plant.robot, PrintedPera5)
     np.testing.assert_array_equal(setup.controller.alpha, [11.0, 2.0, 6.0, 0.85, 0.85])  # (5.44)
+
+
+def test_mass_scale_scales_the_printed_model():
+    scaled = build(load_scenario("pera5-thesis-circle-sim", ["robot.mass_scale=1.2"]))
+    robot, base = scaled.plant.robot, get_robot("pera5-thesis")
+    q = jnp.array([0.1, 0.4, 1.3, 0.3, -0.2])
+    np.testing.assert_allclose(robot.mass_matrix(q), 1.2 * base.mass_matrix(q), rtol=1e-14)
+    assert float(robot.potential_energy(q)) == pytest.approx(1.2 * float(base.potential_energy(q)))
 
 
 def test_claims_file_is_well_formed():
