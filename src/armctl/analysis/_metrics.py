@@ -100,27 +100,37 @@ def settle_time(traj: Trajectory, band: float = SETTLE_BAND, joints=None) -> flo
     return float(t[0] if outside.size == 0 else t[outside[-1] + 1])
 
 
+def _first_reach(e: np.ndarray, atol: float) -> np.ndarray:
+    """Per joint: the first sample where the joint has reached its reference (0 for a joint
+    that starts on it, -1 for one that never reaches it or whose error is NaN at t_0)."""
+    out = np.full(e.shape[1], -1)
+    for i in range(e.shape[1]):
+        if not np.isfinite(e[0, i]):
+            continue
+        if abs(e[0, i]) <= atol:
+            out[i] = 0
+            continue
+        crossed = np.flatnonzero(np.sign(e[0, i]) * e[:, i] <= 0)
+        out[i] = crossed[0] if crossed.size else -1
+    return out
+
+
 def _overshoot_peaks(traj: Trajectory, atol: float) -> tuple[np.ndarray, np.ndarray]:
     """Per joint: the overshoot (rad) and the sample index of its peak (-1 for none)."""
     e = np.asarray(traj.error, dtype=float)
-    e0 = e[0]
+    reach = _first_reach(e, atol)
     out = np.full(e.shape[1], np.nan)
     peak = np.full(e.shape[1], -1)
-    for i in range(e.shape[1]):
-        if not np.isfinite(e0[i]) or abs(e0[i]) <= atol:
-            continue
-        s = np.sign(e0[i])
-        crossed = np.flatnonzero(s * e[:, i] <= 0)
-        if crossed.size == 0:
+    for i, k in enumerate(reach):
+        if not np.isfinite(e[0, i]) or abs(e[0, i]) <= atol:
+            continue  # NaN, or on the reference from the start: nothing to overshoot
+        far = -np.sign(e[0, i]) * e[max(k, 0) :, i]
+        if k < 0 or np.all(np.isnan(far)):  # never reached, or diverged right after
             out[i] = 0.0
             continue
-        far = -s * e[crossed[0] :, i]
-        if np.all(np.isnan(far)):  # a run that diverged right after the crossing
-            out[i] = 0.0
-            continue
-        k = int(np.nanargmax(far))
-        out[i] = max(0.0, float(far[k]))
-        peak[i] = crossed[0] + k if out[i] > 0 else -1
+        j = int(np.nanargmax(far))
+        out[i] = max(0.0, float(far[j]))
+        peak[i] = k + j if out[i] > 0 else -1
     return out, peak
 
 
@@ -157,21 +167,6 @@ def overshoot_time(traj: Trajectory, atol: float = 1e-12) -> np.ndarray:
     t = np.asarray(traj.t, dtype=float)
     _, peak = _overshoot_peaks(traj, atol)
     return np.where(peak >= 0, t[np.maximum(peak, 0)], np.nan)
-
-
-def _first_reach(e: np.ndarray, atol: float) -> np.ndarray:
-    """Per joint: the first sample where the joint has reached its reference (0 for a joint
-    that starts on it, -1 for one that never reaches it or whose error is NaN at t_0)."""
-    out = np.full(e.shape[1], -1)
-    for i in range(e.shape[1]):
-        if not np.isfinite(e[0, i]):
-            continue
-        if abs(e[0, i]) <= atol:
-            out[i] = 0
-            continue
-        crossed = np.flatnonzero(np.sign(e[0, i]) * e[:, i] <= 0)
-        out[i] = crossed[0] if crossed.size else -1
-    return out
 
 
 def excursion(traj: Trajectory, atol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
