@@ -1,4 +1,5 @@
-"""Figures of simulation results (PNG, matplotlib's Agg canvas).
+"""Figures of simulation results (PNG, matplotlib's Agg canvas) and their animations
+(GIF, MP4: :func:`animate_arm`, :func:`animate_drawing`).
 
 Plotting is a leaf: it reads a :class:`~armctl.sim.Trajectory` (and, for the 3-D
 view, the robot's kinematics) and nothing depends on it.
@@ -8,6 +9,13 @@ from .._precision import configure_jax as _configure_jax
 
 _configure_jax()  # float64 before any array of this package
 
+from ._animate_arm import animate_arm as animate_arm
+from ._animate_arm import is_planar as is_planar
+from ._animate_drawing import animate_drawing as animate_drawing
+from ._animation import ANIMATION_FORMATS as ANIMATION_FORMATS
+from ._animation import at_times as at_times
+from ._animation import check_animation as check_animation
+from ._animation import frame_times as frame_times
 from ._arm3d import pose_figure as pose_figure
 from ._fields import field_grid as field_grid
 from ._fields import plot_field as plot_field

@@ -80,6 +80,7 @@ from .._catalogue import shipped_scenarios as shipped_scenarios
 from . import _experiment as _experiment  # registers the experiment laws  # noqa: F401
 from . import _phased as _phased  # registers the "phased" reference  # noqa: F401
 from . import _task_space as _task_space  # registers transpose_jacobian, joint_gyroscopic, none  # noqa: F401
+from ._animate_run import animate as animate
 from ._backends import register_period_backend as register_period_backend
 from ._build import Setup as Setup
 from ._build import build as build

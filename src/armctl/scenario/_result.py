@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .._io import json_roundtrip, make_out, write_json, write_npz
-from ..errors import SafetyStop, SimulationDiverged, SweepIncomplete
+from ..errors import InputError, SafetyStop, SimulationDiverged, SweepIncomplete
 from ._loader import Scenario
 from ._registry import CONTROLLERS
 from ._summary import (
@@ -68,6 +68,13 @@ class Result:
     def check(self) -> "Result":
         """``self`` if the run completed; else raise the error that says why."""
         return self
+
+    def animate(
+        self, path: str | Path, *, speed: float = 1.0, fps: int = 15, size: int = 480
+    ) -> Path:
+        """Write the run's animation to ``path`` (``.gif`` or ``.mp4``): ``speed`` simulated
+        seconds per second, ``fps`` frames per second, ``size`` pixels a side; ``path``."""
+        raise InputError(f"{self.scenario.name}: a {self.kind} result has no animation")
 
     def save(self, out: str | Path, *, data: bool = True, figures: bool = True) -> list[str]:
         """Write ``metrics.json``, the data file and (``figures``) the PNGs into ``out``
@@ -122,6 +129,18 @@ class SimulationResult(Result):
             out["arm3d.png"] = plot_arm(tr, robot, title=title)
         return out
 
+    def animate(
+        self, path: str | Path, *, speed: float = 1.0, fps: int = 15, size: int = 480
+    ) -> Path:
+        """The arm over time with its trail and desired path (and, planar, the field the
+        law uses), written to ``path`` (see :meth:`Result.animate`)."""
+        from ._animate import animate_trajectory
+
+        scn = self.scenario
+        return animate_trajectory(scn.data, self.setup.plant.robot, scn.model, self.trajectory,
+                                  path, title=f"{scn.name}: {self.metrics['law']}",
+                                  speed=speed, fps=fps, size=size)  # fmt: skip
+
     def check(self) -> "SimulationResult":
         if self.status == "diverged":
             raise SimulationDiverged(f"{self.scenario.name}: {self.error}", partial=self.trajectory)
@@ -151,6 +170,17 @@ class ExperimentResult(Result):
         figs = run_figures(self.trajectory, scn.model, title)
         figs["counts.png"] = plot_counts(res.t, res.counts, self.chain.motor_names, title=title)
         return figs
+
+    def animate(
+        self, path: str | Path, *, speed: float = 1.0, fps: int = 15, size: int = 480
+    ) -> Path:
+        """The measured arm over time (see :meth:`Result.animate`)."""
+        from ._animate import animate_trajectory
+
+        scn = self.scenario
+        return animate_trajectory(scn.data, scn.model, scn.model, self.trajectory, path,
+                                  title=f"{scn.name}: {self.metrics['law']}",
+                                  speed=speed, fps=fps, size=size)  # fmt: skip
 
     def check(self) -> "ExperimentResult":
         if self.metrics.get("interrupted"):
@@ -204,6 +234,33 @@ class SweepResult(Result):
                                      list(self.trajectories), labels)  # fmt: skip
             return {name: fig}
         return {"positions.png": _overlay(self.trajectories, labels, scn.name)}
+
+    def animate(
+        self,
+        path: str | Path,
+        *,
+        member: int | None = None,
+        speed: float = 1.0,
+        fps: int = 15,
+        size: int = 480,
+    ) -> Path:
+        """Member ``member``'s run (an index into the sweep's members) animated as a single
+        run is (see :meth:`Result.animate`); a sweep without a chosen member is refused."""
+        from ._animate import animate_trajectory
+
+        scn = self.scenario
+        n = len(scn.members)
+        if member is None or isinstance(member, bool) or not isinstance(member, int):
+            raise InputError(f"{scn.name} is a sweep of {n} runs: choose one with member=0..{n - 1}")  # fmt: skip
+        if not 0 <= member < n:
+            raise InputError(f"{scn.name}: member {member} out of range 0..{n - 1}")
+        if member not in self.done:
+            raise InputError(f"{scn.name}: member {member} ({scn.labels[member]}) did not finish")
+        one = scn.members[member]
+        robot = one.model if scn.kind == "experiment" else one.robot
+        traj = self.trajectories[self.done.index(member)]
+        return animate_trajectory(one.data, robot, one.model, traj, path, title=one.name,
+                                  speed=speed, fps=fps, size=size)  # fmt: skip
 
     def check(self) -> "SweepResult":
         from ._members import outcome_line
@@ -275,3 +332,28 @@ class DrawingResult(Result):
                 head = f"{task.robot_name} {task.shape_name}, {method}, canvas {off * 1e3:+.1f} mm"
                 figs[f"signals-{rec['label']}.png"] = signals_figure(run, None, head)
         return figs
+
+    def animate(
+        self,
+        path: str | Path,
+        *,
+        method: str | None = None,
+        offset: float | None = None,
+        speed: float = 1.0,
+        fps: int = 15,
+        size: int = 480,
+    ) -> Path:
+        """One run's canvas, ink and pen over time (default: the first method and offset;
+        ``offset`` in mm), written to ``path`` (see :meth:`Result.animate`)."""
+        from ._animate import animate_drawing_run, pick_run
+
+        i = pick_run(self.metrics["runs"], method, offset)
+        chosen, off, run = self.runs[i]
+        s = run.setup
+        return animate_drawing_run(
+            run.t, run.tip, run.normal_force, s.canvas.frame,
+            np.asarray(self.task.shape.points(2000)), path,
+            threshold=float(s.marker.ink_threshold), canvas_from=float(s.canvas.present_from),
+            method=chosen, title=f"{self.scenario.name}: {chosen}, canvas {off * 1e3:+.1f} mm",
+            speed=speed, fps=fps, size=size,
+        )  # fmt: skip
