@@ -210,6 +210,19 @@ def _argv(*args: str) -> Callable[[Path], list[str]]:
     return lambda tmp: list(args)
 
 
+def _animate(source, out, **kw) -> object:
+    from armctl.scenario import animate
+
+    return animate(source, out, **kw)
+
+
+def _sweep_folder(tmp: Path) -> list[str]:
+    """``armctl animate`` of a sweep's results folder (metrics.json and members/)."""
+    (tmp / "o" / "members" / "000").mkdir(parents=True)
+    (tmp / "o" / "metrics.json").write_text('{"runs": []}\n')
+    return ["animate", str(tmp / "o"), "--out", str(tmp / "x.gif")]
+
+
 #: An experiment through the hardware loop on the PERA: joint PD to a set point.
 EXP = """\
 description = "tiny: pera3 experiment"
@@ -862,6 +875,20 @@ MORE: tuple[Case, ...] = (
     cli("cli-draw-period-negative", "cli", "armctl draw heart --period -1", "--period: seconds per lap between 1 and 600", "draw", "heart", "--period", "-1"),
     cli("cli-draw-limits", "cli", "armctl draw heart --method heuristic --limits loose", "limits: 'loose' is not one of thesis, calibrated", "draw", "heart", "--method", "heuristic", "--limits", "loose", "-q"),
     cli("cli-draw-shape-and-scenario", "cli", "armctl draw heart --scenario nope.toml", "give a SHAPE or --scenario, not both", "draw", "heart", "--scenario", "nope.toml"),
+    Case("cli-animate-format", "cli", "armctl animate pera3-circle-sim --out x.avi", "unknown animation format (.avi); use .gif or .mp4", argv=lambda tmp: ["animate", "pera3-circle-sim", "--out", str(tmp / "x.avi")], library=lambda tmp: _animate("pera3-circle-sim", tmp / "x.avi"), exc=InputError),
+    Case("cli-animate-out-folder", "cli", "armctl animate pera3-circle-sim --out DIR (a folder)", "is a folder; give a file name ending in .gif or .mp4", argv=lambda tmp: ["animate", "pera3-circle-sim", "--out", str(tmp)], library=lambda tmp: _animate("pera3-circle-sim", tmp), exc=InputError),
+    Case("cli-animate-missing-folder", "cli", "armctl animate out/nope --out x.gif (no such folder)", "no saved run folder or scenario file", argv=lambda tmp: ["animate", str(tmp / "nope"), "--out", str(tmp / "x.gif")], library=lambda tmp: _animate(tmp / "nope", tmp / "x.gif"), exc=InputError),
+    Case("cli-animate-unknown-scenario", "cli", "armctl animate pera3-circel-sim --out x.gif", "unknown scenario 'pera3-circel-sim' (did you mean 'pera3-circle-sim'?)", argv=lambda tmp: ["animate", "pera3-circel-sim", "--out", str(tmp / "x.gif")]),
+    Case("cli-animate-speed-negative", "cli", "armctl animate pera3-circle-sim --out x.gif --speed -2", "--speed must be a positive number of simulated s per s, got -2.0", argv=lambda tmp: ["animate", "pera3-circle-sim", "--out", str(tmp / "x.gif"), "--speed", "-2"], library=lambda tmp: _animate("pera3-circle-sim", tmp / "x.gif", speed=-2.0), exc=InputError),
+    Case("cli-animate-speed-word", "cli", "armctl animate pera3-circle-sim --out x.gif --speed fast", "argument --speed: invalid float value: 'fast'", argv=lambda tmp: ["animate", "pera3-circle-sim", "--out", str(tmp / "x.gif"), "--speed", "fast"]),
+    Case("cli-animate-fps-zero", "cli", "armctl animate pera3-circle-sim --out x.gif --fps 0", "--fps must be a whole number from 1 to 60", argv=lambda tmp: ["animate", "pera3-circle-sim", "--out", str(tmp / "x.gif"), "--fps", "0"]),
+    Case("cli-animate-size-tiny", "cli", "armctl animate pera3-circle-sim --out x.gif --size 8", "--size must be a whole number of pixels from 64 to 2048", argv=lambda tmp: ["animate", "pera3-circle-sim", "--out", str(tmp / "x.gif"), "--size", "8"]),
+    Case("cli-animate-no-out", "cli", "armctl animate pera3-circle-sim", "the following arguments are required: --out", argv=_argv("animate", "pera3-circle-sim")),
+    Case("cli-animate-not-a-run", "cli", "armctl animate DIR --out x.gif (a folder without metrics.json)", "is a folder without metrics.json: not a saved run", argv=lambda tmp: ["animate", str(tmp), "--out", str(tmp / "x.gif")]),
+    Case("cli-animate-sweep-folder", "cli", "armctl animate OUT --out x.gif (a sweep's results folder)", "holds a sweep: animate one member's folder", argv=_sweep_folder),
+    Case("cli-animate-set-saved", "cli", "armctl animate OUT --out x.gif --set simulation.duration=1 (a saved run)", "--set changes a scenario before it runs; a saved run is as it ran", argv=lambda tmp: [*_sweep_folder(tmp)[:4], "--set", "simulation.duration=1"]),
+    Case("cli-animate-method-not-drawing", "cli", "armctl animate pera3-circle-sim --out x.gif --method force", "method and offset choose a drawing's run; this run is not a drawing", argv=lambda tmp: ["animate", "pera3-circle-sim", "--out", str(tmp / "x.gif"), "--method", "force"], library=lambda tmp: _animate("pera3-circle-sim", tmp / "x.gif", method="force"), exc=InputError),
+    Case("cli-animate-member-not-sweep", "cli", "armctl animate pera3-circle-sim --out x.gif --member 1", "member chooses a sweep's run; this run is not a sweep", argv=lambda tmp: ["animate", "pera3-circle-sim", "--out", str(tmp / "x.gif"), "--member", "1"]),
     Case("cli-run-batch-plain", "cli", "armctl run TINY --batch 0 (not a sweep)", "--batch applies to [sweep] scenarios", argv=run_file(TINY, "--batch", "0")),
     # -- --set overrides ----------------------------------------------------------------
     sets("set-index-zero", "overrides", "--set reference.phases.0.start=0", PHASED, "array positions count from 1", "reference.phases.0.start=0"),

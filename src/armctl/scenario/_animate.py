@@ -132,11 +132,9 @@ def _read_npz(file: Path) -> dict[str, np.ndarray]:
         raise InputError(f"{file}: not a readable data file ({err})") from None
 
 
-def animate_saved(
-    folder: Path, path, *, method: str | None = None, offset_mm: float | None = None, **knobs
-) -> Path:
-    """The animation of the run saved in ``folder`` (``armctl run --out``; a sweep's member
-    folder ``members/NNN``) written to ``path``."""
+def read_saved(folder: Path) -> tuple[dict, dict, str]:
+    """(record, scenario table, name) of the run saved in ``folder``; one error for a folder
+    that is not one run's (a sweep's folder: its members are)."""
     folder = Path(folder)
     record = _read_json(folder / "metrics.json")
     if (folder / "members").is_dir() and "member_scenario" not in record:
@@ -147,6 +145,16 @@ def animate_saved(
     if not isinstance(data, dict) or "robot" not in data:
         raise InputError(f"{folder / 'metrics.json'}: no scenario table in it (not a run's record)")
     name = str(record.get("scenario_name") or record.get("label") or folder.name)
+    return record, data, name
+
+
+def animate_saved(
+    folder: Path, path, *, method: str | None = None, offset_mm: float | None = None, **knobs
+) -> Path:
+    """The animation of the run saved in ``folder`` (``armctl run --out``; a sweep's member
+    folder ``members/NNN``) written to ``path``."""
+    folder = Path(folder)
+    record, data, name = read_saved(folder)
     if "shape" in data:
         return _saved_drawing(folder, record, data, name, path, method, offset_mm, knobs)
     if method is not None or offset_mm is not None:

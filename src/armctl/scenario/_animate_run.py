@@ -53,7 +53,7 @@ def animate(
     """
     from ..plotting import check_animation
     from ..progress import as_progress
-    from ._animate import animate_saved
+    from ._animate import animate_saved, read_saved
     from ._loader import is_path
     from ._run import load, run
 
@@ -70,6 +70,8 @@ def animate(
             raise InputError(f"member: give the member's folder, {folder / 'members' / '000'}")
         if overrides:
             raise InputError("--set changes a scenario before it runs; a saved run is as it ran")
+        _, data, _ = read_saved(folder)  # a folder not one run's fails before the stage
+        _check_choice("shape" in data, False, method, offset, None)
         return prog.stage(
             f"animating {folder}",
             lambda: animate_saved(folder, path, method=method, offset_mm=offset, **knobs),
@@ -78,6 +80,7 @@ def animate(
         if isinstance(source, str | Path) and is_path(str(source)) and not Path(source).exists():
             raise InputError(f"no saved run folder or scenario file '{source}'")
         scn = load(source, overrides)
+        _check_choice(scn.kind == "drawing", bool(scn.members), method, offset, member)
         if scn.kind == "drawing" and (method is not None or offset is not None):
             if scn.path is None:
                 raise InputError("method/offset of a Scenario without a file: run it and animate the result")  # fmt: skip
@@ -89,15 +92,19 @@ def animate(
     )
 
 
-def _animate_result(result: Result, path: Path, knobs, method, offset, member) -> Path:
-    if isinstance(result, DrawingResult):
-        if member is not None:
-            raise InputError("member chooses a sweep's run; this is a drawing")
-        return result.animate(path, method=method, offset=offset, **knobs)
-    if method is not None or offset is not None:
+def _check_choice(drawing: bool, sweep: bool, method, offset, member) -> None:
+    """``method``/``offset`` only for a drawing, ``member`` only for a sweep (before a run)."""
+    if not drawing and (method is not None or offset is not None):
         raise InputError("method and offset choose a drawing's run; this run is not a drawing")
+    if not sweep and member is not None:
+        raise InputError("member chooses a sweep's run; this run is not a sweep")
+
+
+def _animate_result(result: Result, path: Path, knobs, method, offset, member) -> Path:
+    _check_choice(isinstance(result, DrawingResult), isinstance(result, SweepResult),
+                  method, offset, member)  # fmt: skip
+    if isinstance(result, DrawingResult):
+        return result.animate(path, method=method, offset=offset, **knobs)
     if isinstance(result, SweepResult):
         return result.animate(path, member=member, **knobs)
-    if member is not None:
-        raise InputError("member chooses a sweep's run; this run is not a sweep")
     return result.animate(path, **knobs)
