@@ -49,7 +49,8 @@ def animate(
       :func:`armctl.run` (with ``overrides`` and ``progress``).
     - ``speed``, ``fps``, ``size``: see the module docstring.
     - ``method``, ``offset`` (mm): a drawing's run (default: its first method and offset);
-      a drawing scenario then runs only that one.  ``member``: a sweep's member (index).
+      a drawing scenario then runs only that one.  ``member``: a sweep's member (index;
+      of a sweep scenario only that member runs).
     """
     from ..plotting import check_animation
     from ..progress import as_progress
@@ -81,6 +82,11 @@ def animate(
             raise InputError(f"no saved run folder or scenario file '{source}'")
         scn = load(source, overrides)
         _check_choice(scn.kind == "drawing", bool(scn.members), method, offset, member)
+        if scn.members:  # only the chosen member runs
+            n = len(scn.members)
+            if member is None or not 0 <= member < n:
+                raise InputError(f"{scn.name} is a sweep of {n} runs: choose one with --member 0..{n - 1}")  # fmt: skip
+            scn, member = scn.members[member], None
         if scn.kind == "drawing" and (method is not None or offset is not None):
             if scn.path is None:
                 raise InputError("method/offset of a Scenario without a file: run it and animate the result")  # fmt: skip
