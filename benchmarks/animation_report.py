@@ -28,7 +28,7 @@ BEGIN, END = "<!-- animations:begin -->", "<!-- animations:end -->"
 CASES = (
     ("3-D PERA, joint reference", "pera3-circle-sim", (), None),
     ("planar arm over its field (001 Fig 3.9)", "planar3-gyro-circle", (), None),
-    ("WAM-4, 3-D line (001 Fig 3.11, k = 10)", "wam4-gyro-line", (), 1),
+    ("WAM-4, 3-D line (001 Fig 3.11, the member k = 10)", "wam4-gyro-line", (), 1),
     ("drawing, force control, nominal canvas", "pera3-draw-heart",
      ('drawing.methods=["force"]', "drawing.offsets=[0.0]"), None),
 )  # fmt: skip
@@ -38,19 +38,20 @@ def measure() -> dict:
     from PIL import Image
 
     import armctl
+    from armctl.scenario import load_scenario
 
     rows = []
     with tempfile.TemporaryDirectory() as d:
         for what, name, sets, member in CASES:
+            scn = load_scenario(name, list(sets))
             t0 = time.perf_counter()
-            result = armctl.run(name, overrides=list(sets))
+            result = armctl.run(scn if member is None else scn.members[member])
             run_s = time.perf_counter() - t0
             row = {"what": what, "scenario": name, "run_s": run_s}
             for fmt in ("gif", "mp4"):
                 out = Path(d) / f"{name}.{fmt}"
-                kw = {} if member is None else {"member": member}
                 t0 = time.perf_counter()
-                result.animate(out, **kw)
+                result.animate(out)
                 row[f"{fmt}_s"] = time.perf_counter() - t0
                 row[f"{fmt}_mb"] = out.stat().st_size / 1e6
             with Image.open(Path(d) / f"{name}.gif") as im:
@@ -80,7 +81,7 @@ def render(record: dict) -> str:
         f"Measured on {record['date']}, {record['cores']} cores (load average "
         f"{record['load_average']:.1f}), defaults (real time, 15 fps, 480 px):",
         "",
-        "| run | scenario | frames | GIF | GIF render | MP4 | MP4 render | the run itself |",
+        "| run | scenario | frames | GIF | GIF render | MP4 | MP4 render | the run |",
         "|---|---|---:|---:|---:|---:|---:|---:|",
     ]
     for r in record["rows"]:
@@ -91,7 +92,12 @@ def render(record: dict) -> str:
     c = record["cli"]
     lines += [
         "",
-        f"`{c['command']}` end to end (start-up, the run, the animation): {c['wall_s']:.0f} s, "
+        "Each GIF is its robot's first animation in the process, so its time includes compiling "
+        "the arm's kinematics (one `jit` of the joint axes, link frames and tool pose); the MP4 "
+        "made after it does not.  A drawing needs no kinematics.",
+        "",
+        f"`{c['command']}` end to end (start-up, the run, the animation; the XLA "
+        f"compilation cache holding the run's programs from the first row): {c['wall_s']:.0f} s, "
         f"{c['gif_mb']:.2f} MB.",
         END,
     ]

@@ -13,18 +13,7 @@ import sys
 from ..errors import ArmctlError
 
 #: The command modules, each with ``add_parsers(sub)``; none imports another.
-COMMANDS = (
-    "model",
-    "run",
-    "sweep",
-    "compare",
-    "linearize",
-    "tune",
-    "bench",
-    "draw",
-    "codegen",
-    "animate",
-)
+COMMANDS = ("model", "run", "sweep", "compare", "linearize", "tune", "bench", "draw", "codegen", "animate")  # fmt: skip
 
 
 class _Parser(argparse.ArgumentParser):
