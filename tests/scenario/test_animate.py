@@ -157,6 +157,8 @@ def test_a_real_short_run_animates(tmp_path, name, sets):
     argv += [a for s in sets for a in ("--set", s)]
     if name.startswith("pera3-draw"):
         argv += ["--method", "force", "--offset", "0"]
+    if name == "wam4-gyro-line":  # a sweep: one member runs
+        argv += ["--member", "1"]
     code, out, err = cli(*argv)
     assert code == 0, err
     shots = frames(tmp_path / "x.gif")
