@@ -119,6 +119,12 @@ def test_drawing_lays_ink(tmp_path):
                            speed=0.5, fps=3, size=128)  # fmt: skip
     shots = frames(path)
     assert len(shots) == 13
+    with Image.open(path) as im:  # 3 fps: 330 or 340 ms a frame, 13 frames in 13/3 s
+        durations = []
+        for i in range(im.n_frames):
+            im.seek(i)
+            durations.append(im.info["duration"])
+    assert set(durations) <= {330, 340} and abs(sum(durations) - 13000 / 3) <= 5
 
     def green(img):  # tab:green ink (44, 160, 44), not the canvas or the dashed curve
         return int(np.sum((img[..., 1] > img[..., 0] + 15) & (img[..., 1] > img[..., 2] + 15)))

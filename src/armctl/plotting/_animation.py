@@ -108,6 +108,13 @@ def time_text(fig: Figure, speed: float):
 GIF_COLORS = 255
 
 
+def gif_durations(n: int, fps: int) -> list[int]:
+    """Each frame's duration, ms: GIF counts in hundredths of a second, so 15 fps
+    (66.7 ms) alternates 70, 70 and 60 ms, and frame i still starts at i / fps (to 5 ms)."""
+    ends = [10 * round(100 * (i + 1) / fps) for i in range(n)]
+    return [b - a for a, b in zip([0, *ends], ends)]
+
+
 def _frame_writers():
     """Writers that take each frame from the Agg canvas as it stands (blitted), instead of
     redrawing the whole figure as matplotlib's ``grab_frame`` does: ``(gif, mp4)``."""
@@ -138,7 +145,7 @@ def _frame_writers():
             palette = sheet.quantize(colors=GIF_COLORS, dither=Image.Dither.NONE)
             out = [f.quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
             out[0].save(self.outfile, save_all=True, append_images=out[1:],
-                        duration=int(round(1000 / self.fps)), loop=0)  # fmt: skip
+                        duration=gif_durations(len(out), self.fps), loop=0)  # fmt: skip
 
     class Mp4Writer(FFMpegWriter):
         """``FFMpegWriter`` (H.264, yuv420p) fed the canvas's RGBA buffer."""
