@@ -130,3 +130,17 @@ def test_drawing_lays_ink(tmp_path):
         return int(np.sum((img[..., 1] > img[..., 0] + 15) & (img[..., 1] > img[..., 2] + 15)))
 
     assert green(shots[0]) == 0 < green(shots[6]) < green(shots[-1])
+
+
+def test_a_urdf_arm_moves_its_collision_shapes(tmp_path):
+    from test_arm_drawing import ARM_URDF
+
+    from armctl.robots import robot_from_urdf
+
+    robot = robot_from_urdf(ARM_URDF)
+    t = np.linspace(0.0, 1.0, 11)
+    q = np.outer(t, [1.2, 0.15])  # the shoulder turns, the slide extends
+    assert not is_planar([arm_geometry(robot, q[-1])])  # shapes are drawn in 3-D
+    path = animate_arm(robot, t, q, tmp_path / "u.gif", speed=0.5, fps=2, size=128)
+    shots = frames(path)
+    assert len(shots) == 5 and np.any(shots[0] != shots[-1])
