@@ -9,7 +9,9 @@ from .._precision import configure_jax as _configure_jax
 _configure_jax()  # float64 before any array of this package
 
 from ._arm3d import pose_figure as pose_figure
+from ._fields import draw_frames as draw_frames
 from ._fields import field_grid as field_grid
+from ._fields import fit_limits as fit_limits
 from ._fields import plot_field as plot_field
 from ._fields import plot_paths_over_field as plot_paths_over_field
 from ._fields import save_paths_over_field as save_paths_over_field

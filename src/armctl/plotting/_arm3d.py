@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._arm_drawing import arm_extent, arm_geometry, draw_arm
+from ._arm_drawing import arm_extent, arm_geometry, draw_arm, label_times
 from ._figures import _color, _new, _save
 
 #: the arm is drawn at these fractions of the run (0 = the start)
@@ -76,7 +76,7 @@ def pose_figure(
         tip = arm.tool[:3, 3]
         a = R[i][:, axis] * AXIS_LENGTH
         ax.plot(*np.stack([tip, tip + a]).T, color="green", lw=2.0, zorder=6)
-        ax.text(*tip, f" {t[i]:.2g} s", fontsize=7, color="0.2")
+    label_times(ax, [arm.tool[:3, 3] for arm in arms], [float(t[i]) for i in idx], size)
     ax.scatter(*start, color="k", marker="x", s=30, label="start")
     ax.scatter(*target, color="k", marker="o", s=30, facecolors="none", label="target")
     allpts = np.vstack(pts_all)

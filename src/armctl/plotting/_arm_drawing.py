@@ -97,6 +97,31 @@ def arm_extent(geometries) -> float:
     return max(float(np.max(pts.max(axis=0) - pts.min(axis=0))), 0.01)
 
 
+#: tool points closer than this fraction of the drawing's size share one time label
+LABEL_MERGE = 0.06
+
+
+def label_times(ax, tips, times, size: float) -> list[str]:
+    """Label the tool points ``tips`` (3-vectors) with their ``times`` (s) on a 3-D axes;
+    points closer than :data:`LABEL_MERGE` of ``size`` share one label ("5, 10, 15 s"), so
+    no two labels overlap.  Returns the texts written."""
+    groups: list[tuple[np.ndarray, list[float]]] = []
+    for tip, t in zip(tips, times):
+        tip = np.asarray(tip, dtype=float)
+        for g in groups:
+            if np.linalg.norm(g[0] - tip) < LABEL_MERGE * size:
+                g[1].append(t)
+                break
+        else:
+            groups.append((tip, [t]))
+    texts = []
+    for tip, ts in groups:
+        text = " " + ", ".join(f"{t:.2g}" for t in ts) + " s"
+        ax.text(*tip, text, fontsize=7, color="0.2")
+        texts.append(text.strip())
+    return texts
+
+
 # ---------------------------------------------------------------------------
 # low-polygon surfaces: lists of (4, 3) faces (quads) in the world frame
 # ---------------------------------------------------------------------------

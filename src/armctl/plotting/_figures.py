@@ -14,7 +14,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..sim import Trajectory
-from ._arm_drawing import arm_extent, arm_geometry, draw_arm
+from ._arm_drawing import arm_extent, arm_geometry, draw_arm, label_times
+from ._signals import signal_panels
 
 #: The colour of joint i (matplotlib's default cycle, as the thesis's MATLAB plots use
 #: one colour per joint with its reference dashed in the same colour).
@@ -60,8 +61,9 @@ def _joint_labels(n: int, names: tuple[str, ...] = (), symbol: str = "q") -> lis
     return [f"${symbol}_{{{i + 1}}}$" for i in range(n)]
 
 
-def _window(t: np.ndarray, t_max: float | None) -> np.ndarray:
-    return np.ones_like(t, dtype=bool) if t_max is None else t <= t_max + 1e-12
+def _window(t: np.ndarray, t_max: float | None, t_min: float | None = None) -> np.ndarray:
+    m = np.ones_like(t, dtype=bool) if t_max is None else t <= t_max + 1e-12
+    return m if t_min is None else m & (t >= t_min - 1e-12)
 
 
 def plot_positions(
@@ -71,13 +73,15 @@ def plot_positions(
     title: str = "",
     joint_names: tuple[str, ...] = (),
     ax=None,
+    t_min: float | None = None,
 ):
-    """Joint positions (solid) and their references (dashed, same colour) against time.
+    """Joint positions (solid) and their references (dashed, same colour) against time,
+    over ``[t_min, t_max]`` (default the whole run).
 
     000 Figure 5.3 (the whole run) and, with ``t_max=1``, Figure 5.4 (the first second).
     """
     t, q, qr = (np.asarray(a) for a in (traj.t, traj.q, traj.q_ref))
-    m = _window(t, t_max)
+    m = _window(t, t_max, t_min)
     fig, ax = _axes(ax, 1, 7.5, 4.2)
     for i, label in enumerate(_joint_labels(q.shape[1], joint_names)):
         ax.plot(t[m], q[m, i], color=_color(i), lw=1.6, label=label)
@@ -134,35 +138,25 @@ def plot_inputs(
     title: str = "",
     joint_names=(),
     first: float = 1.0,
-    ax=None,
+    first_from: float | None = None,
 ):
-    """Commanded joint torques, torque limits dotted (000 Figures 5.9, 5.40).
+    """Commanded joint torques, one row per joint, torque limits dotted (000 Figures 5.9,
+    5.40).
 
-    Top: the whole run; bottom: the first ``first`` seconds, where a start-up transient
-    too short to see on the whole run lives.
+    Left: the whole run on a robust scale (a start-up spike beyond it is marked with its
+    value, :func:`~armctl.plotting._signals.robust_limits`); right: ``first`` seconds from
+    ``first_from`` (default the start of the run; an experiment's trajectory phase), where a
+    start-up transient too short to see on the whole run lives.
     """
     t, u = np.asarray(traj.t), np.asarray(traj.u)
-    fig, panels = _axes(ax, 2, 7.5, 5.6)
-    early = _window(t, first)
-    for ax, m in zip(panels, (np.ones_like(early), early)):
-        for i, label in enumerate(_joint_labels(u.shape[1], joint_names, "u")):
-            ax.plot(t[m], u[m, i], color=_color(i), lw=1.3, label=label)
-        if torque_limits is not None:
-            lim = np.asarray(torque_limits, dtype=float)
-            span = float(np.nanmax(np.abs(u[m]))) if u.size else 1.0
-            for i, v in enumerate(lim):
-                if v <= 3 * span:  # a limit far outside the plotted range would flatten it
-                    for sign in (1, -1):
-                        ax.axhline(sign * v, color=_color(i), ls=":", lw=1.0)
-        ax.set_xlim(t[m][0], t[m][-1])
-        ax.grid(True, alpha=0.3)
-    if torque_limits is not None:
-        panels[0].plot([], [], color="0.3", ls=":", label="torque limits")
-    panels[0].set_ylabel("input torque $u$ [N m]")
-    panels[1].set_ylabel(f"$u$ [N m], first {first:g} s")
-    panels[1].set_xlabel("time [s]")
-    panels[0].legend(loc="best", fontsize=8, ncols=2 if u.shape[1] > 3 else 1)
-    panels[0].set_title(title, fontsize=10)
+    n = u.shape[1]
+    fig = _new(10.0, 1.2 + 1.55 * n)
+    start = float(t[0]) if first_from is None else float(first_from)
+    signal_panels(
+        fig, t, u, _joint_labels(n, joint_names, "u"), [_color(i) for i in range(n)],
+        unit="N m", ylabel="input torque $u$", limits=torque_limits, zoom_from=start,
+        zoom=first, title=title,
+    )  # fmt: skip
     return _save(fig, path)
 
 
@@ -219,11 +213,11 @@ def plot_arm(
     shades = np.linspace(0.3, 1.0, len(idx))
     arms = [arm_geometry(robot, q[i]) for i in idx]
     size = arm_extent(arms)
-    for k, (i, a, arm) in enumerate(zip(idx, shades, arms)):
+    for k, (a, arm) in enumerate(zip(shades, arms)):
         last = k == len(idx) - 1
         label = "arm at the marked times" if last else None
         draw_arm(ax, arm, size, _color(0), alpha=float(a), label=label, base_shapes=last)
-        ax.text(*arm.tool[:3, 3], f" {t[i]:.2g} s", fontsize=7, color="0.2")
+    label_times(ax, [arm.tool[:3, 3] for arm in arms], [float(t[i]) for i in idx], size)
     ax.scatter(*arms[0].base, color="k", marker="s", s=25)
     allpts = np.vstack([ee, *(arm.extent_points() for arm in arms)])
     centre = 0.5 * (allpts.max(axis=0) + allpts.min(axis=0))
@@ -242,43 +236,57 @@ def plot_arm(
 
 
 def plot_counts(
-    t, counts, motor_names, path: Path | None = None, title: str = "", limits=None, ax=None
-):
-    """Board commands per motor in counts (000 Figures 5.9, 5.13), board limits dotted."""
-    t, c = np.asarray(t), np.asarray(counts)
-    fig, ax = _axes(ax, 1, 7.5, 4.2)
-    for i, name in enumerate(motor_names):
-        if np.any(c[:, i] != c[0, i]) or name != "G":  # the gripper's constant hold is noise
-            ax.plot(t, c[:, i], color=_color(i), lw=1.0, label=name)
-    for v in (16000, -16000) if limits is None else limits:
-        ax.axhline(v, color="0.4", ls=":", lw=1.0)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("command [counts]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8, ncols=4)
-    ax.set_title(title, fontsize=10)
+    t, counts, motor_names, path: Path | None = None, title: str = "", limits=None,
+    first_from: float | None = None, first: float = 1.0,
+):  # fmt: skip
+    """Board commands per motor in counts, one row per motor (000 Figures 5.9, 5.13), the
+    board limits (default +-16000) dotted where near the signal; the gripper's constant
+    hold is left out.  Right: ``first`` seconds from ``first_from`` (default the start)."""
+    t, c = np.asarray(t), np.asarray(counts, dtype=float)
+    keep = [i for i, name in enumerate(motor_names) if np.any(c[:, i] != c[0, i]) or name != "G"]
+    fig = _new(10.0, 1.2 + 1.45 * len(keep))
+    bound = 16000.0 if limits is None else float(np.max(np.abs(np.asarray(limits, dtype=float))))
+    start = float(t[0]) if first_from is None else float(first_from)
+    signal_panels(
+        fig, t, c, list(motor_names), [_color(i) for i in range(c.shape[1])], unit="counts",
+        ylabel="board command", limits=np.full(c.shape[1], bound), zoom_from=start,
+        zoom=first, title=title, keep=keep,
+    )  # fmt: skip
     return _save(fig, path)
 
 
-def run_figures(traj: Trajectory, robot, title: str = "") -> dict[str, Figure]:
+def run_figures(
+    traj: Trajectory, robot, title: str = "", phase_start: float = 0.0
+) -> dict[str, Figure]:
     """The figures of a joint-space run, by file name: positions (whole run and first
-    second), errors, inputs and the 3-D arm (000 Figures 5.3-5.5, 5.8, 5.9)."""
+    second), errors, inputs and the 3-D arm (000 Figures 5.3-5.5, 5.8, 5.9).
+
+    ``phase_start`` (s): where the trajectory starts (an experiment's circle after its
+    set-point phase, 000 section 5.3.2); the "first second" zooms are of the second after it.
+    """
     names = tuple(getattr(robot, "joint_names", ()) or ())
     T = float(np.asarray(traj.t)[-1])
+    t0 = min(float(phase_start), T)
+    first = f"first second from {t0:g} s" if t0 > 0 else "first second"
     return {
         "positions.png": plot_positions(traj, title=title, joint_names=names),
         "positions_first_second.png": plot_positions(
             traj,
-            t_max=min(1.0, T),
-            title=f"{title} (first second)" if title else "first second",
+            t_min=t0,
+            t_max=min(t0 + 1.0, T),
+            title=f"{title} ({first})" if title else first,
             joint_names=names,
         ),
         "errors.png": plot_errors(
-            traj, zoom_from=min(1.0, 0.5 * T), title=title, joint_names=names
+            traj, zoom_from=min(t0 + 1.0, 0.5 * (t0 + T)), title=title, joint_names=names
         ),
         "inputs.png": plot_inputs(
-            traj, torque_limits=robot.torque_limits, title=title, joint_names=names
-        ),
+            traj,
+            torque_limits=robot.torque_limits,
+            title=title,
+            joint_names=names,
+            first_from=t0,
+        ),  # fmt: skip
         "arm3d.png": plot_arm(traj, robot, title=title),
     }
 

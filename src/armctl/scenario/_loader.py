@@ -505,11 +505,32 @@ def check_robot(data: dict[str, Any], base: Path | None, src: Source, allow_outs
     return robot, model
 
 
-SWEEP_KEYS = ("set", "values", "labels")
+SWEEP_KEYS = ("set", "values", "labels", "panels")
 
 
-def _sweep(raw: Any, src: Source) -> tuple[tuple[str, ...], list[Any], list[str]]:
-    """``[sweep]``: ``set = "section.key"``, ``values = [...]``, optional ``labels``."""
+def _sweep_target(target: Any, where: str) -> tuple[str, str]:
+    if not isinstance(target, str) or target.count(".") != 1:
+        raise ScenarioError(
+            f"{where}: 'set' must be a string 'section.key' (or a list of them), "
+            f"got {shown_value(target)}"
+        )
+    section, key = target.split(".")
+    if section not in SECTIONS:
+        raise ScenarioError(
+            f"{where}: 'set' names no section '{section}'{did_you_mean(section, SECTIONS)}"
+        )
+    return section, key
+
+
+def _sweep(raw: Any, src: Source) -> tuple[list[tuple[str, str]], list[Any], list[str], Any]:
+    """``[sweep]``: ``set = "section.key"``, ``values = [...]``, optional ``labels``.
+
+    ``set`` may be a list of keys: then each value is a list with one entry per key (the
+    keys vary together, e.g. a start ``initial.q`` and the line's ``controller.start_q``).
+    ``panels`` (optional, one of the keys): the runs' figure gets one panel per distinct
+    value of that key, side by side.  Returns the keys, the values (one list per member,
+    one entry per key), the labels and the panels key (or None).
+    """
     where = src.where(("sweep",), table=True)
     if not isinstance(raw, dict):
         raise ScenarioError(f"{where}: [sweep] must be a table")
@@ -520,24 +541,35 @@ def _sweep(raw: Any, src: Source) -> tuple[tuple[str, ...], list[Any], list[str]
                 f"allowed: {', '.join(SWEEP_KEYS)}"
             )
     target = raw.get("set")
-    if not isinstance(target, str) or target.count(".") != 1:
-        raise ScenarioError(
-            f"{where}: 'set' must be a string 'section.key', got {shown_value(target)}"
-        )
-    section, key = target.split(".")
-    if section not in SECTIONS:
-        raise ScenarioError(
-            f"{where}: 'set' names no section '{section}'{did_you_mean(section, SECTIONS)}"
-        )
+    several = isinstance(target, list)
+    names: list[Any] = list(target) if isinstance(target, list) else [target]
+    if several and not target:
+        raise ScenarioError(f"{where}: 'set' must name at least one 'section.key'")
+    keys = [_sweep_target(t, where) for t in names]
     values = raw.get("values")
     if not isinstance(values, list) or not values:
         raise ScenarioError(f"{where}: 'values' must be a non-empty list")
-    labels = raw.get("labels", [f"{key}={v}" for v in values])
+    if several:
+        for v in values:
+            if not isinstance(v, list) or len(v) != len(keys):
+                raise ScenarioError(
+                    f"{where}: with {len(keys)} keys in 'set' each value must be a list of "
+                    f"{len(keys)} entries (one per key), got {shown_value(v)}"
+                )
+    per_member = [list(v) if several else [v] for v in values]
+    last = keys[-1][1]
+    labels = raw.get("labels", [f"{last}={v[-1]}" for v in per_member])
     if not isinstance(labels, list) or len(labels) != len(values):
         raise ScenarioError(f"{where}: 'labels' must have one string per value")
     for label in labels:
         check_printable(str(label), f"{where} labels")
-    return (section, key), values, [str(x) for x in labels]
+    panels = raw.get("panels")
+    if panels is not None and panels not in names:
+        raise ScenarioError(
+            f"{where}: 'panels' must be one of the keys of 'set' ({', '.join(names)}), "
+            f"got {shown_value(panels)}"
+        )
+    return keys, per_member, [str(x) for x in labels], panels
 
 
 #: The deepest nesting of tables and lists a scenario may have, levels.
@@ -591,13 +623,14 @@ def scenario_from_dict(
     kind = kind_of(resolved)
     if sweep is None:
         return Scenario(name=name, path=path, data=resolved, robot=robot, model=model, kind=kind)
-    (section, key), values, labels = _sweep(sweep, src)
+    keys, values, labels, panels = _sweep(sweep, src)
     members = []
     import copy
 
     for value, label in zip(values, labels):
         one = copy.deepcopy(data)
-        one.setdefault(section, {})[key] = value
+        for (section, key), v in zip(keys, value):
+            one.setdefault(section, {})[key] = v
         try:
             r = resolve(one, src)
             rb, md = check_robot(r, path.parent if path else None, src, allow_outside)
@@ -606,7 +639,12 @@ def scenario_from_dict(
         members.append(
             Scenario(name=f"{name}[{label}]", path=path, data=r, robot=rb, model=md, kind=kind)
         )
-    resolved["sweep"] = {"set": f"{section}.{key}", "values": values, "labels": labels}
+    resolved["sweep"] = {
+        "set": sweep["set"],
+        "values": sweep["values"],
+        "labels": labels,
+        **({"panels": panels} if panels is not None else {}),
+    }
     return Scenario(
         name=name,
         path=path,

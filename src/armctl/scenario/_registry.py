@@ -44,8 +44,12 @@ class ControllerType:
     - ``report(model, table, trajectory) -> dict``: the metrics of a run that matter for
       this law beyond the joint-tracking ones (a task-space law's path deviation, ...);
       they go into the run's record and its summary.  ``None``: joint tracking only.
-    - ``figure(model, table, trajectories, labels) -> (file name, Figure)``: the law's own
-      figure of one run or of a sweep's runs (the path over the velocity field, ...).
+    - ``figure(model, tables, trajectories, labels, title) -> (file name, Figure)``: the
+      law's own figure of one run or of a sweep's runs (the path over the velocity field,
+      ...); ``tables``: each run's ``[controller]`` table.
+    - ``comparison(model, groups, title) -> (file name, Figure)``: the law's figure of a
+      sweep with ``panels``, one panel per group ``(panel title, tables, trajectories,
+      labels)`` side by side (001 Figures 3.2 and 3.8).
     """
 
     build: Callable[[AbstractRobot, Table], AbstractController]
@@ -54,7 +58,8 @@ class ControllerType:
     saturated: bool = False
     nested: Callable[[Table, tuple, Source, int | None, str], Table] | None = None
     report: Callable[[AbstractRobot, Table, Any], dict[str, Any]] | None = None
-    figure: Callable[[AbstractRobot, Table, list, list], tuple[str, Any]] | None = None
+    figure: Callable[[AbstractRobot, list, list, list, str], tuple[str, Any]] | None = None
+    comparison: Callable[[AbstractRobot, list, str], tuple[str, Any]] | None = None
 
 
 @dataclass(frozen=True)

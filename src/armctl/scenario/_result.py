@@ -111,7 +111,7 @@ class SimulationResult(Result):
         ctype = CONTROLLERS[scn.data["controller"]["type"]]
         if self.setup.reference is not None or ctype.figure is None:
             return run_figures(tr, robot, title)
-        name, fig = ctype.figure(scn.model, scn.data["controller"], [tr], ["end effector"])
+        name, fig = ctype.figure(scn.model, [scn.data["controller"]], [tr], ["end effector"], title)
         names = tuple(getattr(robot, "joint_names", ()) or ())
         out = {name: fig}
         out["positions.png"] = plot_positions(tr, title=title, joint_names=names)
@@ -148,8 +148,13 @@ class ExperimentResult(Result):
         if self.trajectory is None or len(self.trajectory) < 2:
             return {}
         title = f"{scn.name}: {res.law}"
-        figs = run_figures(self.trajectory, scn.model, title)
-        figs["counts.png"] = plot_counts(res.t, res.counts, self.chain.motor_names, title=title)
+        # the trajectory phase starts at Table 5.1's window (the last x_c reset)
+        table = self.metrics.get("table_5_1") or {}
+        start = float(table.get("window", [0.0])[0])
+        figs = run_figures(self.trajectory, scn.model, title, phase_start=start)
+        figs["counts.png"] = plot_counts(
+            res.t, res.counts, self.chain.motor_names, title=title, first_from=start
+        )
         return figs
 
     def check(self) -> "ExperimentResult":
@@ -199,11 +204,32 @@ class SweepResult(Result):
             return {"positions.png": _overlay(self.trajectories, labels, scn.name)}
         ctype = CONTROLLERS[scn.data["controller"]["type"]]
         member = scn.members[0]
-        if ctype.figure is not None:
-            name, fig = ctype.figure(member.model, member.data["controller"],
-                                     list(self.trajectories), labels)  # fmt: skip
-            return {name: fig}
-        return {"positions.png": _overlay(self.trajectories, labels, scn.name)}
+        if ctype.figure is None:
+            return {"positions.png": _overlay(self.trajectories, labels, scn.name)}
+        tables = [scn.members[i].data["controller"] for i in self.done]
+        title = f"{scn.name}: {scn.description}"
+        name, fig = ctype.figure(member.model, tables, list(self.trajectories), labels, title)
+        figs = {name: fig}
+        panels = scn.data["sweep"].get("panels")
+        if panels is not None and ctype.comparison is not None:
+            name, fig = ctype.comparison(member.model, self._groups(panels, tables), title)
+            figs[name] = fig
+        return figs
+
+    def _groups(self, panels: str, tables: list) -> list[tuple]:
+        """The finished runs grouped by their value of the ``panels`` key, in the order
+        the values first appear: ``(panel title, tables, trajectories, labels)``."""
+        scn = self.scenario
+        section, key = panels.split(".")
+        groups: dict[str, tuple] = {}
+        for table, i, tr in zip(tables, self.done, self.trajectories):
+            value = scn.members[i].data[section][key]
+            head = f"{key} = {value}"
+            g = groups.setdefault(head, (head, [], [], []))
+            g[1].append(table)
+            g[2].append(tr)
+            g[3].append(scn.labels[i])
+        return list(groups.values())
 
     def check(self) -> "SweepResult":
         from ._members import outcome_line

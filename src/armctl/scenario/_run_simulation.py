@@ -49,9 +49,68 @@ def saturation_checks(labels: list[str], setups: list[Setup], progress: Progress
     return progress.stage("checking alpha against the saturation bound", work)
 
 
-def run_record(scn: Scenario, trajectory, status: str = "completed") -> dict[str, Any]:
+#: the keys of a task-space law's record that are peaks over the run (read on the dense grid)
+REPORT_PEAKS = (
+    "max_path_deviation_m",
+    "max_abs_torque",
+    "max_orientation_error_deg",
+    "max_line_deviation_m",
+    "max_orientation_potential",
+    "rpy_at_max_potential_deg",
+    "max_tilt_deg",
+    "theta_min_deg",
+    "theta_max_deg",
+)
+
+
+def dense_of(setup: Setup | None, trajectory):
+    """The run on the dense grid (:func:`armctl.sim.dense_trajectory`) where its saved
+    samples are a continuous fixed-step run's steps; else None."""
+    if setup is None:
+        return None
+    sim = setup.sim
+    if sim.get("mode", "continuous") != "continuous" or sim.get("adaptive", False):
+        return None
+    if int(sim.get("save_every", 1)) != 1:
+        return None
+    from ..sim import dense_trajectory
+
+    return dense_trajectory(
+        setup.plant, setup.controller, setup.reference, trajectory, dt=float(sim["dt"])
+    )
+
+
+def peak_record(scn: Scenario, dense) -> dict[str, Any]:
+    """The peak metrics of a run (torques, errors, path deviations) on its dense grid."""
+    from ..analysis import DEFAULT_WINDOWS, max_abs_error, max_abs_input, overshoot, window_label
+
+    out: dict[str, Any] = {
+        "max_abs_error": {
+            window_label(a, b): max_abs_error(dense, a, b).tolist() for a, b in DEFAULT_WINDOWS
+        },
+        "overshoot": overshoot(dense).tolist(),
+        "overshoot_relative": overshoot(dense, relative=True).tolist(),
+        "max_abs_u": max_abs_input(dense).tolist(),
+        "max_abs_u_applied": max_abs_input(dense, applied=True).tolist(),
+    }
+    report = CONTROLLERS[scn.data["controller"]["type"]].report
+    if report is not None:
+        fine = report(scn.model, scn.data["controller"], dense)
+        out.update({k: fine[k] for k in REPORT_PEAKS if k in fine})
+    return out
+
+
+def run_record(
+    scn: Scenario, trajectory, status: str = "completed", setup: Setup | None = None
+) -> dict[str, Any]:
     """The metrics of one simulated run: the joint-tracking summary, the law's own
-    metrics (its registry ``report``), and what the run was."""
+    metrics (its registry ``report``), and what the run was.
+
+    With the run's ``setup`` (a continuous fixed-step run), the peaks (max |u|, max |e|,
+    overshoot, path deviation, orientation error, ...) are read on the dense grid of
+    :func:`armctl.sim.dense_trajectory` (``peak_step_s`` says its spacing; the saved grid's
+    max |u| stays as ``max_abs_u_saved``); means and integrals stay on the saved grid.
+    """
     from ..analysis import summary
 
     d = scn.data
@@ -59,6 +118,13 @@ def run_record(scn: Scenario, trajectory, status: str = "completed") -> dict[str
     report = CONTROLLERS[d["controller"]["type"]].report
     if report is not None:
         record.update(report(scn.model, d["controller"], trajectory))
+    dense = dense_of(setup, trajectory) if status == "completed" else None
+    step = np.diff(np.asarray(trajectory.t, dtype=float)[:2])
+    if dense is not None:
+        record["max_abs_u_saved"] = record["max_abs_u"]
+        record.update(peak_record(scn, dense))
+        step = np.diff(np.asarray(dense.t, dtype=float)[:2])
+    record["peak_step_s"] = float(step[0]) if step.size else float("nan")
     return record
 
 
@@ -104,7 +170,7 @@ def run_simulation(scn: Scenario, progress: Progress):
             raise
         diverged, traj, wall = err, err.partial, float("nan")
     status = "completed" if diverged is None else "diverged"
-    metrics = run_record(scn, traj, status)
+    metrics = run_record(scn, traj, status, setup)
     over = torque_warnings(scn, setup, metrics) if diverged is None else []
     for w in over:
         progress.say(f"warning: {w}")

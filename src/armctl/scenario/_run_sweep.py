@@ -62,7 +62,9 @@ def run_sweep(
     cluster = LOCAL if cluster is None else cluster
     setups = [build(m) for m in scn.members]
     d = scn.data
-    progress.say(f"{scn.name}: sweep of {d['sweep']['set']} over {len(setups)} runs")
+    keys = d["sweep"]["set"]
+    keys = ", ".join(keys) if isinstance(keys, list) else keys
+    progress.say(f"{scn.name}: sweep of {keys} over {len(setups)} runs")
     warns = saturation_checks(scn.labels, setups, progress)
     for w in warns:
         progress.say(f"warning: {w}")
@@ -80,8 +82,8 @@ def run_sweep(
             raise _keep_batches(err, scn, out) from None
         trajs = [unship(p) for part in parts for p in part]
         runs = [
-            {"label": lab, **run_record(member, tr)}
-            for lab, member, tr in zip(scn.labels, scn.members, trajs)
+            {"label": lab, **run_record(member, tr, setup=setup)}
+            for lab, member, tr, setup in zip(scn.labels, scn.members, trajs, setups)
         ]
         member_arrays = {i: tr.arrays() for i, tr in enumerate(trajs)}
         outcome = {"failed": {}, "not_run": [], "interrupted": False}
@@ -94,7 +96,7 @@ def run_sweep(
 
         def one(i: int):
             tr = member_result(pending[i].result())
-            return run_record(scn.members[i], tr), tr.arrays()
+            return run_record(scn.members[i], tr, setup=setups[i]), tr.arrays()
 
         data = [m.data for m in scn.members]
         outcome = progress.stage(

@@ -2,6 +2,8 @@
 
 from ._batch import simulate_batch as simulate_batch
 from ._batch import stack as stack
+from ._dense import REFINE as REFINE
+from ._dense import dense_trajectory as dense_trajectory
 from ._plant import Plant as Plant
 from ._sampled import control_step as control_step
 from ._sampled import hold_step as hold_step
