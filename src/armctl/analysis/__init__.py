@@ -8,7 +8,10 @@ from .._precision import configure_jax as _configure_jax
 
 _configure_jax()  # float64 before any array of this package
 
+from ._experiment import OSCILLATION_BAND as OSCILLATION_BAND
+from ._experiment import OSCILLATION_SETTLE as OSCILLATION_SETTLE
 from ._experiment import THESIS_TABLE_5_1 as THESIS_TABLE_5_1
+from ._experiment import input_oscillation as input_oscillation
 from ._experiment import joint_motors as joint_motors
 from ._experiment import table_5_1 as table_5_1
 from ._linearize import INCONCLUSIVE as INCONCLUSIVE

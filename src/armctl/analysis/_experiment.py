@@ -93,6 +93,52 @@ def table_5_1(result, robot, reference, chain, window=TABLE_5_1_WINDOW) -> dict[
     return out
 
 
+#: :func:`input_oscillation`'s band, Hz: above the references' content (the circle's
+#: 1/15 Hz, the set-point phase's 0.05 Hz and their first harmonics) up to Nyquist at 200 Hz
+OSCILLATION_BAND = (5.0, 100.0)
+#: :func:`input_oscillation` starts this long after the window opens (the x_c reset's
+#: transient at the phase switch is not an oscillation), s
+OSCILLATION_SETTLE = 1.0
+
+
+def input_oscillation(t, u, window, band=OSCILLATION_BAND) -> dict[str, Any]:
+    """The oscillation of each input in a frequency band: peak to peak of ``u`` (k, n)
+    band-passed to ``band`` (Hz) over ``window`` (s), and the frequency of its largest
+    spectral line there.
+
+    The band-pass is exact in the DFT of the window's samples (linear trend removed, the
+    bins outside ``band`` zeroed, transformed back): zero phase, no filter transient.  A
+    metric weighted toward the Nyquist frequency (the second difference of u over 4, gain
+    sin^2(pi f / f_s)) weighs an oscillation at a tenth of it ten times less; this one
+    weighs every frequency in the band alike.  Returns ``band_hz``, ``window``, ``peak_to_peak`` (per input, the unit of
+    ``u``) and ``frequency_hz`` (per input; NaN for a flat input).
+    """
+    t, u = np.asarray(t, dtype=float), np.asarray(u, dtype=float)
+    start, stop = (float(x) for x in window)
+    m = (t >= start - 1e-9) & (t <= stop + 1e-9)
+    n = u.shape[1]
+    out: dict[str, Any] = {"band_hz": [float(b) for b in band], "window": [start, stop]}
+    if m.sum() < 8:
+        out.update(peak_to_peak=[float("nan")] * n, frequency_hz=[float("nan")] * n)
+        return out
+    tw, uw = t[m], u[m]
+    dt = float(np.median(np.diff(tw)))
+    trend = np.polyfit(tw - tw[0], uw, 1)
+    rest = uw - (np.outer(tw - tw[0], trend[0]) + trend[1])
+    spec = np.fft.rfft(rest, axis=0)
+    f = np.fft.rfftfreq(len(tw), dt)
+    half = 0.5 / (len(tw) * dt)  # half a bin: the Nyquist bin of a 200 Hz loop is "100 Hz"
+    keep = (f >= band[0] - half) & (f <= band[1] + half)
+    spec[~keep] = 0.0
+    passed = np.fft.irfft(spec, n=len(tw), axis=0)
+    power = np.abs(spec)
+    peak = np.argmax(power, axis=0)
+    flat = power.max(axis=0) <= 1e-12 * max(1.0, float(np.abs(uw).max()))
+    out["peak_to_peak"] = (passed.max(axis=0) - passed.min(axis=0)).tolist()
+    out["frequency_hz"] = np.where(flat, np.nan, f[peak]).tolist()
+    return out
+
+
 #: Table 5.1 as printed (000 L1474-L1487): the thesis's *measured* experiment, for
 #: comparison only.  Columns: saturated (5.14), non-saturated (5.15)/(5.17).
 THESIS_TABLE_5_1: dict[str, dict[str, list[float]]] = {

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ._arm_drawing import arm_extent, arm_geometry, draw_arm, label_times
-from ._figures import _color, _new, _save
+from ._figures import _color, _new, _save, set_title
 
 #: the arm is drawn at these fractions of the run (0 = the start)
 ARM_FRACTIONS = (0.0, 0.08, 0.2, 1.0)
@@ -91,7 +91,7 @@ def pose_figure(
     ax.view_init(elev=22, azim=-50)
     ax.legend(loc="upper left", fontsize=7)
     if title:
-        ax.set_title(title, fontsize=9)
+        set_title(ax, title, 9)
     top, bottom = fig.add_subplot(grid[0, 1]), fig.add_subplot(grid[1, 1])
     for i, (tr, lab) in enumerate(zip(trajs, labels)):
         tt = np.asarray(tr.t)

@@ -33,6 +33,18 @@ def _new(width: float = 7.5, height: float = 4.2) -> Figure:
     return fig
 
 
+def set_title(ax, title: str, fontsize: float = 10) -> None:
+    """``title`` on ``ax``, wrapped to the axes' width (a long scenario name and law would
+    be clipped at the figure's edge)."""
+    import textwrap
+
+    if not title:
+        return
+    width = ax.figure.get_figwidth() * ax.get_position().width
+    chars = max(30, int(width * 120 / fontsize))
+    ax.set_title(textwrap.fill(title, chars), fontsize=fontsize)
+
+
 def _save(fig: Figure, path: Path | None):
     """``fig`` itself, or (with ``path``) the path it was saved to."""
     if path is None:
@@ -92,7 +104,7 @@ def plot_positions(
     ax.set_xlim(t[m][0], t[m][-1])
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8, ncols=2 if q.shape[1] > 3 else 1)
-    ax.set_title(title, fontsize=10)
+    set_title(ax, title)
     return _save(fig, path)
 
 
@@ -120,7 +132,7 @@ def plot_errors(
     top.set_ylabel(r"$\tilde q = q - q_d$ [rad]")
     top.set_xlim(t[0], t[-1])
     top.legend(loc="best", fontsize=8, ncols=2 if e.shape[1] > 3 else 1)
-    top.set_title(title, fontsize=10)
+    set_title(top, title)
     bottom.set_ylabel(r"$\tilde q$ [rad], $t \geq$" + f" {zoom_from:g} s")
     if late.any():
         bottom.set_xlim(t[late][0], t[-1])
@@ -231,7 +243,7 @@ def plot_arm(
     ax.set_zlabel("Z [m]")
     ax.view_init(elev=20, azim=-35)
     ax.legend(loc="upper left", fontsize=8)
-    ax.set_title(title, fontsize=10)
+    set_title(ax, title)
     return _save(fig, path)
 
 

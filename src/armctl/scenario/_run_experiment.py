@@ -31,7 +31,7 @@ def table_window(setup, duration: float) -> tuple[float, float]:
 def run_one(scn: Scenario, progress: Progress | None = None) -> dict[str, Any]:
     """Build and run one experiment scenario: its record, arrays, measured trajectory,
     :class:`~armctl.hardware.LoopResult` and actuation chain."""
-    from ..analysis import summary, table_5_1
+    from ..analysis import OSCILLATION_SETTLE, input_oscillation, summary, table_5_1
 
     setup = build(scn)
     sim = scn.data["simulation"]
@@ -78,6 +78,8 @@ def run_one(scn: Scenario, progress: Progress | None = None) -> dict[str, Any]:
             record["table_5_1"] = table_5_1(
                 res, scn.model, setup.reference, backend.chain, window=window
             )
+            settled = (window[0] + OSCILLATION_SETTLE, window[1])
+            record["input_oscillation"] = input_oscillation(res.t, res.u, settled)
         else:  # the run ended before the window opens: keep the run, say why the row is missing
             record["table_5_1"] = None
             record["table_5_1_missing"] = (

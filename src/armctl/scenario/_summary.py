@@ -188,6 +188,18 @@ def experiment_summary(name: str, description: str, r: dict, setpoint: bool) -> 
             lines.append("final error (true angles) [rad]: " + ", ".join(fmt(x) for x in final))
     else:
         lines.append("Table 5.1 " + experiment_row(r))
+    osc = r.get("input_oscillation")
+    if osc is not None:
+        lo, hi = osc["band_hz"]
+        w = osc["window"]
+        parts = [
+            f"u{i + 1} {fmt(p)} N m" + (f" at {fmt(f)} Hz" if fmt(f) != "n/a" else "")
+            for i, (p, f) in enumerate(zip(osc["peak_to_peak"], osc["frequency_hz"]))
+        ]
+        lines.append(
+            f"input oscillation {lo:g}-{hi:g} Hz on [{w[0]:g}, {w[1]:g}] s (peak to peak): "
+            + ", ".join(parts)
+        )
     tm = r.get("timing", {})
     if tm.get("compute_mean") is not None:
         lines.append(f"mean compute per period: {tm['compute_mean'] * 1e3:.2f} ms")

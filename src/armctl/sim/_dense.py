@@ -27,6 +27,37 @@ from ._trajectory import Trajectory
 REFINE = 5
 
 
+def refine_grid(t, y, f, refine: int, hold=None):
+    """Samples ``y`` (K+1, ...) at times ``t`` (K+1,) with their time derivatives ``f``,
+    and ``refine - 1`` points of the cubic Hermite interpolant inside each step between
+    them: times (K refine + 1,) and values (K refine + 1, ...), the saved samples kept.
+
+    ``hold`` (K,) bool: steps whose inner points take their start's time and value (a
+    jump at the step's end, which the interpolant would smear).
+    """
+    t, y, f = jnp.asarray(t), jnp.asarray(y), jnp.asarray(f)
+    K = t.shape[0] - 1
+    hold = jnp.zeros(K, dtype=bool) if hold is None else jnp.asarray(hold)
+    h = jnp.diff(t)
+    s = jnp.arange(1, refine, dtype=float) / refine
+    lead = (1,) * (y.ndim - 1)
+    w00, w10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    w01, w11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    col = [c.reshape((1, -1) + lead) for c in (w00, w10, w01, w11)]
+    hh = h.reshape((-1, 1) + lead)
+    a, b, da, db = y[:-1, None], y[1:, None], f[:-1, None], f[1:, None]
+    inner = col[0] * a + col[1] * hh * da + col[2] * b + col[3] * hh * db
+    inner = jnp.where(hold.reshape((-1, 1) + lead), jnp.broadcast_to(a, inner.shape), inner)
+    inner_t = jnp.where(hold[:, None], t[:-1, None], t[:-1, None] + h[:, None] * s[None, :])
+
+    def merge(saved, ins):  # per step: the saved sample, then its inner points; the last
+        both = jnp.concatenate([saved[:-1, None], ins], axis=1)
+        flat = both.reshape((both.shape[0] * both.shape[1], *saved.shape[1:]))
+        return jnp.concatenate([flat, saved[-1:]])
+
+    return merge(t, inner_t), merge(y, inner)
+
+
 @eqx.filter_jit  # python values (refine) are static
 def _dense(plant, controller, reference, t, q, p, x, reset, refine: int):
     def control(t_, q_, p_, x_):
@@ -38,32 +69,10 @@ def _dense(plant, controller, reference, t, q, p, x, reset, refine: int):
         return qd, pdot, x_dot
 
     fq, fp, fx = jax.vmap(rhs)(t, q, p, x)
-    h = jnp.diff(t)
-    s = jnp.arange(1, refine, dtype=float) / refine  # (r,)
-    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
-
-    def hermite(y, f):
-        # y (K+1, ...), f (K+1, ...) -> inner points (K, r, ...)
-        shape = (h.shape[0], s.shape[0]) + (1,) * (y.ndim - 1)
-        w = [c.reshape((1, -1) + (1,) * (y.ndim - 1)) for c in (h00, h10, h01, h11)]
-        hh = h.reshape((-1, 1) + (1,) * (y.ndim - 1))
-        a, b = y[:-1, None], y[1:, None]
-        da, db = f[:-1, None], f[1:, None]
-        out = w[0] * a + w[1] * hh * da + w[2] * b + w[3] * hh * db
-        # a step that ends at a phase switch (x_c jumps to 0 there): its inner points
-        # are its start's, so nothing is interpolated across the jump
-        hold = reset.reshape((-1, 1) + (1,) * (y.ndim - 1))
-        return jnp.where(hold, jnp.broadcast_to(a, out.shape), out).reshape(shape[:2] + y.shape[1:])
-
-    def merge(saved, inner):  # per step: the saved sample, then its inner points; the last
-        both = jnp.concatenate([saved[:-1, None], inner], axis=1)
-        flat = both.reshape((both.shape[0] * both.shape[1], *saved.shape[1:]))
-        return jnp.concatenate([flat, saved[-1:]])
-
-    inner_t = t[:-1, None] + h[:, None] * s[None, :]
-    T = merge(t, jnp.where(reset[:, None], t[:-1, None], inner_t))
-    Q, P, X = (merge(y, hermite(y, f)) for y, f in ((q, fq), (p, fp), (x, fx)))
+    # a step that ends at a phase switch (x_c jumps to 0 there) keeps its start's values
+    T, Q = refine_grid(t, q, fq, refine, reset)
+    _, P = refine_grid(t, p, fp, refine, reset)
+    _, X = refine_grid(t, x, fx, refine, reset)
     u = jax.vmap(lambda *a: control(*a)[0])(T, Q, P, X)
     qd = jax.vmap(plant.velocity)(Q, P)
     applied = jax.vmap(plant.applied_torque)(u)
