@@ -20,7 +20,12 @@ from armctl.scenario import VOLATILE_KEYS, Result, load_scenario, scenario_names
 #: (RK4 instead of dopri8 compiles in a third of the time; the numbers are not the point
 #: here, the records and summaries are.)
 SHORT = {
-    "simulation": ["simulation.duration=0.2", 'simulation.solver="rk4"'],
+    # peaks on the saved grid: the dense grid's own program is checked once, below
+    "simulation": [
+        "simulation.duration=0.2",
+        'simulation.solver="rk4"',
+        "simulation.peak_refine=1",
+    ],
     "sampled": ["simulation.duration=0.2"],
     "experiment": ["simulation.duration=0.2"],
     "drawing": [
@@ -124,6 +129,11 @@ def test_a_result_saves_itself_atomically_and_is_immutable(tmp_path):
     with pytest.raises(AttributeError):
         r.metrics = {}  # type: ignore[misc]
     assert "orientation error" in r.summary() and "path deviation" in r.summary()
+    # the peaks are read on the dense grid (5 points per 5 ms step), never below the saved one
+    m = r.metrics
+    assert m["peak_step_s"] == pytest.approx(0.001)
+    assert all(a >= b for a, b in zip(m["max_abs_u"], m["max_abs_u_saved"]))
+    assert m["max_abs_torque"] == pytest.approx(max(m["max_abs_u"]))
 
 
 def test_the_tj_initials_sweep_exits_0_with_its_four_path_deviations(tmp_path, capsys):

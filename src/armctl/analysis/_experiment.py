@@ -99,6 +99,8 @@ OSCILLATION_BAND = (5.0, 100.0)
 #: :func:`input_oscillation` starts this long after the window opens (the x_c reset's
 #: transient at the phase switch is not an oscillation), s
 OSCILLATION_SETTLE = 1.0
+#: :func:`input_oscillation` tapers this much of each end of its window, s
+EDGE = 0.5
 
 
 def input_oscillation(t, u, window, band=OSCILLATION_BAND) -> dict[str, Any]:
@@ -107,7 +109,8 @@ def input_oscillation(t, u, window, band=OSCILLATION_BAND) -> dict[str, Any]:
     spectral line there.
 
     The band-pass is exact in the DFT of the window's samples (linear trend removed, the
-    bins outside ``band`` zeroed, transformed back): zero phase, no filter transient.  A
+    ends tapered over :data:`EDGE` s, the bins outside ``band`` zeroed, transformed back;
+    the peak to peak is read inside the tapers): zero phase, no filter transient.  A
     metric weighted toward the Nyquist frequency (the second difference of u over 4, gain
     sin^2(pi f / f_s)) weighs an oscillation at a tenth of it ten times less; this one
     weighs every frequency in the band alike.  Returns ``band_hz``, ``window``, ``peak_to_peak`` (per input, the unit of
@@ -123,8 +126,15 @@ def input_oscillation(t, u, window, band=OSCILLATION_BAND) -> dict[str, Any]:
         return out
     tw, uw = t[m], u[m]
     dt = float(np.median(np.diff(tw)))
-    trend = np.polyfit(tw - tw[0], uw, 1)
-    rest = uw - (np.outer(tw - tw[0], trend[0]) + trend[1])
+    # the linear trend removed and the ends tapered to 0 over EDGE s (raised cosine), so the
+    # DFT's periodic extension has no jump to leak into the band; the peak to peak is read
+    # where the taper is 1
+    x = tw - tw[0]
+    trend = np.polyfit(x, uw, 1)
+    rest = uw - (np.outer(x, trend[0]) + trend[1])
+    ramp = np.clip(np.minimum(x, x[-1] - x) / EDGE, 0.0, 1.0)
+    rest = rest * (0.5 - 0.5 * np.cos(np.pi * ramp))[:, None]
+    inner = ramp >= 1.0
     spec = np.fft.rfft(rest, axis=0)
     f = np.fft.rfftfreq(len(tw), dt)
     half = 0.5 / (len(tw) * dt)  # half a bin: the Nyquist bin of a 200 Hz loop is "100 Hz"
@@ -134,7 +144,8 @@ def input_oscillation(t, u, window, band=OSCILLATION_BAND) -> dict[str, Any]:
     power = np.abs(spec)
     peak = np.argmax(power, axis=0)
     flat = power.max(axis=0) <= 1e-12 * max(1.0, float(np.abs(uw).max()))
-    out["peak_to_peak"] = (passed.max(axis=0) - passed.min(axis=0)).tolist()
+    kept = passed[inner] if inner.any() else passed
+    out["peak_to_peak"] = (kept.max(axis=0) - kept.min(axis=0)).tolist()
     out["frequency_hz"] = np.where(flat, np.nan, f[peak]).tolist()
     return out
 

@@ -51,11 +51,13 @@ class Setup:
     controller_type: ControllerType
     reference_type: ReferenceType
     period: float | None = None
+    #: points per step at which a continuous fixed-step run's peaks are read (1: saved grid)
+    peak_refine: int = 1
 
 
 def simulation_kwargs(table: dict[str, Any]) -> dict[str, Any]:
     """``[simulation]`` as keyword arguments of :func:`armctl.sim.simulate`."""
-    out = {k: v for k, v in table.items() if k not in ("duration",)}
+    out = {k: v for k, v in table.items() if k not in ("duration", "peak_refine")}
     out["t1"] = table["duration"]
     return out
 
@@ -179,6 +181,7 @@ def build(scn: Scenario) -> Setup:
         controller_type=ctype,
         reference_type=rtype,
         period=rtype.period(d["reference"]),
+        peak_refine=int(d["simulation"].get("peak_refine", 1)),
     )
 
 

@@ -84,6 +84,12 @@ SIMULATION_KEYS: dict[str, Key] = {
     "rtol": Key("number", default=1e-8, positive=True),
     "atol": Key("number", default=1e-10, positive=True),
     "save_every": Key("int", default=1, positive=True, doc="keep every k-th step"),
+    "peak_refine": Key(
+        "int",
+        default=5,
+        positive=True,
+        doc="continuous fixed steps: peaks read at this many points per step (1: the saved grid)",
+    ),
 }
 #: The sections of a scenario file: whether each is required, and its fixed keys
 #: (``controller`` and ``reference`` add the keys of their type from the registry).

@@ -66,7 +66,7 @@ REPORT_PEAKS = (
 def dense_of(setup: Setup | None, trajectory):
     """The run on the dense grid (:func:`armctl.sim.dense_trajectory`) where its saved
     samples are a continuous fixed-step run's steps; else None."""
-    if setup is None:
+    if setup is None or setup.peak_refine < 2:
         return None
     sim = setup.sim
     if sim.get("mode", "continuous") != "continuous" or sim.get("adaptive", False):
@@ -76,7 +76,12 @@ def dense_of(setup: Setup | None, trajectory):
     from ..sim import dense_trajectory
 
     return dense_trajectory(
-        setup.plant, setup.controller, setup.reference, trajectory, dt=float(sim["dt"])
+        setup.plant,
+        setup.controller,
+        setup.reference,
+        trajectory,
+        dt=float(sim["dt"]),
+        refine=setup.peak_refine,
     )
 
 
