@@ -1011,6 +1011,10 @@ MORE: tuple[Case, ...] = (
     add("sweep-values-table", "scenario", "values = {a = 1}", TINY, '[sweep]\nset = "controller.Kd"\nvalues = {a = 1}\n', "'values' must be a non-empty list"),
     add("sweep-unknown-key", "scenario", "[sweep] over = 1", TINY, '[sweep]\nset = "controller.Kd"\nvalues = [[1, 1]]\nover = 1\n', "unknown key 'over'"),
     add("sweep-not-table", "scenario", "sweep = 1", "sweep = 1\n" + TINY, "", "[sweep] must be a table"),
+    add("sweep-keys-short-value", "scenario", "two keys, a value of one entry", TINY, '[sweep]\nset = ["controller.Kd", "controller.Kp"]\nvalues = [[[1, 1]]]\n', "each value must be a list of 2 entries"),
+    add("sweep-keys-empty", "scenario", "set = []", TINY, '[sweep]\nset = []\nvalues = [1]\n', "'set' must name at least one"),
+    add("sweep-panels-foreign", "scenario", 'panels = "controller.Kp" (not swept)', TINY, '[sweep]\nset = "controller.Kd"\nvalues = [[1, 1]]\npanels = "controller.Kp"\n', "'panels' must be one of the keys"),
+    scn("sim-peak-refine-zero", "scenario", "peak_refine = 0", TINY, 'solver = "rk4"', 'solver = "rk4"\npeak_refine = 0', "must be at least 1"),
     add("sweep-member-nan", "scenario", "a sweep member with Kd = [nan, 1]", TINY, '[sweep]\nset = "controller.Kd"\nvalues = [[1, 1], [nan, 1]]\n', "is not finite"),
     add("sweep-member-phase-after-end", "scenario", "a sweep of durations shorter than a phase start", PHASED, '[sweep]\nset = "simulation.duration"\nvalues = [0.2, 0.05]\n', "not before the end of the run"),
     # -- [hardware] --------------------------------------------------------------------------
