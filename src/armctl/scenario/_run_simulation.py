@@ -87,14 +87,26 @@ def dense_of(setup: Setup | None, trajectory):
 
 def peak_record(scn: Scenario, dense) -> dict[str, Any]:
     """The peak metrics of a run (torques, errors, path deviations) on its dense grid."""
-    from ..analysis import DEFAULT_WINDOWS, max_abs_error, max_abs_input, overshoot, window_label
+    from ..analysis import (
+        DEFAULT_WINDOWS,
+        excursion,
+        max_abs_error,
+        max_abs_input,
+        overshoot,
+        overshoot_time,
+        window_label,
+    )
 
+    away, away_at = excursion(dense)
     out: dict[str, Any] = {
         "max_abs_error": {
             window_label(a, b): max_abs_error(dense, a, b).tolist() for a, b in DEFAULT_WINDOWS
         },
         "overshoot": overshoot(dense).tolist(),
         "overshoot_relative": overshoot(dense, relative=True).tolist(),
+        "overshoot_time": overshoot_time(dense).tolist(),
+        "excursion": away.tolist(),
+        "excursion_time": away_at.tolist(),
         "max_abs_u": max_abs_input(dense).tolist(),
         "max_abs_u_applied": max_abs_input(dense, applied=True).tolist(),
     }
