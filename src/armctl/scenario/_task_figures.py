@@ -99,7 +99,8 @@ def path_figure(model, tables, trajectories, labels=(), title: str = "", path=No
 def _panel_title(table: Table) -> str:
     if not uses_field(table):
         return "transpose-Jacobian control (3.1) alone"
-    return f"with the gyroscopic force (3.13): {law_label(table)}"
+    eq = "(4.5)" if table["task"] == "pose" else "(3.13)"
+    return f"with the gyroscopic force {eq}: {law_label(table)}"
 
 
 def comparison_figure(model, groups, title: str = ""):
