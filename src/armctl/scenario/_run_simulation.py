@@ -63,6 +63,31 @@ REPORT_PEAKS = (
 )
 
 
+#: the peak keys that are maxima (the others: a minimum, the pose or time at a peak)
+MAX_KEYS = (
+    "max_abs_error",
+    "max_abs_u",
+    "max_abs_u_applied",
+    "max_abs_torque",
+    "max_path_deviation_m",
+    "max_line_deviation_m",
+    "max_orientation_error_deg",
+    "max_tilt_deg",
+)
+
+
+def _at_least(fine, grid):
+    """``fine`` raised to ``grid`` where it is below (numbers, lists, dicts of lists; None
+    stays None)."""
+    if isinstance(fine, dict):
+        return {k: _at_least(v, grid.get(k)) for k, v in fine.items()}
+    if isinstance(fine, list):
+        return [_at_least(a, b) for a, b in zip(fine, grid)]
+    if fine is None or grid is None or not (fine == fine) or not (grid == grid):
+        return fine
+    return max(float(fine), float(grid))
+
+
 def dense_of(setup: Setup | None, trajectory):
     """The run on the dense grid (:func:`armctl.sim.dense_trajectory`) where its saved
     samples are a continuous fixed-step run's steps; else None."""
@@ -139,7 +164,13 @@ def run_record(
     step = np.diff(np.asarray(trajectory.t, dtype=float)[:2])
     if dense is not None:
         record["max_abs_u_saved"] = record["max_abs_u"]
-        record.update(peak_record(scn, dense))
+        fine = peak_record(scn, dense)
+        # the saved samples are on the dense grid too; the torque there is evaluated again,
+        # so a maximum is kept at least the saved grid's (no round-off below it)
+        for key in MAX_KEYS:
+            if key in fine and key in record:
+                fine[key] = _at_least(fine[key], record[key])
+        record.update(fine)
         step = np.diff(np.asarray(dense.t, dtype=float)[:2])
     record["peak_step_s"] = float(step[0]) if step.size else float("nan")
     return record
