@@ -42,10 +42,15 @@ JOINT_KEYS = ("max_abs_error", "settle_time", "lyapunov_nonincreasing")
 DRAWING_KEYS = ("coverage", "chamfer_m", "force_mean_n")
 
 
+#: Scenarios whose 5 ms steps are beyond rk4's stability (the k = 200 gyroscopic force of
+#: 001 Figure 4.2 diverges at 0.14 s): their shortened run keeps rk4 at 1 ms steps.
+STIFF = ("planar3-se2-line", "planar3-se2-tj-vs-gyro")
+
+
 def short(name: str) -> list[str]:
     """The shortened run of ``name``: past the last phase start of a phased experiment."""
     scn = load_scenario(name)
-    sets = SHORT[scn.kind]
+    sets = SHORT[scn.kind] + (["simulation.dt=0.001"] if name in STIFF else [])
     starts = [
         p["start"]
         for section in ("controller", "reference")
