@@ -17,7 +17,9 @@ from ._animation import at_times as at_times
 from ._animation import check_animation as check_animation
 from ._animation import frame_times as frame_times
 from ._arm3d import pose_figure as pose_figure
+from ._fields import draw_frames as draw_frames
 from ._fields import field_grid as field_grid
+from ._fields import fit_limits as fit_limits
 from ._fields import plot_field as plot_field
 from ._fields import plot_paths_over_field as plot_paths_over_field
 from ._fields import save_paths_over_field as save_paths_over_field

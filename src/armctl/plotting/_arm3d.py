@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._arm_drawing import arm_extent, arm_geometry, draw_arm
-from ._figures import _color, _new, _save
+from ._arm_drawing import arm_extent, arm_geometry, draw_arm, label_times
+from ._figures import _color, _new, _save, set_title
 
 #: the arm is drawn at these fractions of the run (0 = the start)
 ARM_FRACTIONS = (0.0, 0.08, 0.2, 1.0)
@@ -76,7 +76,7 @@ def pose_figure(
         tip = arm.tool[:3, 3]
         a = R[i][:, axis] * AXIS_LENGTH
         ax.plot(*np.stack([tip, tip + a]).T, color="green", lw=2.0, zorder=6)
-        ax.text(*tip, f" {t[i]:.2g} s", fontsize=7, color="0.2")
+    label_times(ax, [arm.tool[:3, 3] for arm in arms], [float(t[i]) for i in idx], size)
     ax.scatter(*start, color="k", marker="x", s=30, label="start")
     ax.scatter(*target, color="k", marker="o", s=30, facecolors="none", label="target")
     allpts = np.vstack(pts_all)
@@ -91,7 +91,7 @@ def pose_figure(
     ax.view_init(elev=22, azim=-50)
     ax.legend(loc="upper left", fontsize=7)
     if title:
-        ax.set_title(title, fontsize=9)
+        set_title(ax, title, 9)
     top, bottom = fig.add_subplot(grid[0, 1]), fig.add_subplot(grid[1, 1])
     for i, (tr, lab) in enumerate(zip(trajs, labels)):
         tt = np.asarray(tr.t)

@@ -45,12 +45,11 @@ An ellipse from a start to a target: ``field = "ellipse"``, ``centre``, ``semi_a
 ``angle`` (the a-axis, rad), ``alpha``, ``beta``.  :func:`path_metrics` gives the
 task-space numbers of a run (``max_path_deviation_m`` against the field's curve,
 ``final_distance_m``, ``reach_time_s``, ``max_abs_torque``, and for poses
-``max_orientation_error_deg``); :func:`path_figure` the paths over the field.
+``max_orientation_error_deg``); ``_task_figures.path_figure`` the paths over the field.
 """
 
 from typing import Any
 
-import jax.numpy as jnp
 import numpy as np
 
 from ..analysis import (
@@ -68,18 +67,14 @@ from ..control import (
     JointGyroscopicControl,
     LogCoshPotential,
     OrientationGyroscopic,
-    PlanarPose,
-    PlanarPosition,
     Pose3D,
     PosePotential,
     Position3D,
     QuadraticPotential,
     TaskGyroscopic,
     TransposeJacobian,
-    rpy_matrix,
 )
-from ..errors import GainError, InputError
-from ..references import circle_field, ellipse_field, rectilinear_field
+from ..errors import InputError
 from ._registry import (
     ControllerType,
     ReferenceType,
@@ -89,104 +84,21 @@ from ._registry import (
     register_reference,
 )
 from ._schema import Key
+from ._task_figures import comparison_figure, direction_figure, path_figure
+from ._task_tables import (
+    BAND_AFTER,
+    FIELDS,
+    ORIENTATIONS,
+    TASKS,
+    _field,
+    _need,
+    _orientation_target,
+    _task,
+    controller_field,
+)
 
-TASKS = {"position": PlanarPosition, "position3d": Position3D, "pose": PlanarPose}
-FIELDS = ("none", "line", "circle", "ellipse")
-ORIENTATIONS = ("none", "full", "axis")
-#: ``target_rotation`` must be orthonormal with det +1 to this accuracy (6 printed digits).
-ROTATION_TOL = 1e-6
-#: the keys of each orientation mode (given with another mode, they are refused)
-_MODE_KEYS = {
-    "full": ("target_rpy", "target_rotation", "Ko"),
-    "axis": ("target_axis", "body_axis", "gamma"),
-}
 #: ``reach_time_s`` tolerance: the 2-DoF experiment's "within 1.5 cm" (001 section 3.3).
 REACH_TOL = 0.015
-
-
-def _task(c: Table):
-    if c["task"] == "pose":
-        return PlanarPose(theta_center=float(c["target"][2]) if len(c["target"]) == 3 else 0.0)
-    return TASKS[c["task"]]()
-
-
-def _need(c: Table, *names: str, why: str) -> None:
-    missing = [n for n in names if c.get(n) is None]
-    if missing:
-        raise InputError(f"{why} needs {', '.join(repr(n) for n in missing)}")
-
-
-def _field(model, c: Table, task, dim: int):
-    kind = c["field"]
-    if kind == "line":
-        if c.get("start") is None and c.get("start_q") is None:
-            raise InputError("field 'line' needs 'start' (task coordinates) or 'start_q' (joints)")
-        start = (
-            np.asarray(c["start"], dtype=float)
-            if c.get("start") is not None
-            else np.asarray(task(model, jnp.asarray(c["start_q"], dtype=float)))
-        )
-        if start.shape != (dim,):
-            raise InputError(f"'start' must have {dim} entries for task '{c['task']}'")
-        return rectilinear_field(start, np.asarray(c["target"], dtype=float), c["rho"])
-    if dim != 2:
-        raise InputError(f"field '{kind}' is planar; task '{c['task']}' has {dim} coordinates")
-    if kind == "circle":
-        _need(c, "centre", "radius", why="field 'circle'")
-        return circle_field(c["centre"], c["radius"], c["alpha"], c["beta"])
-    _need(c, "centre", "semi_axes", why="field 'ellipse'")
-    if len(c["semi_axes"]) != 2:
-        raise InputError("'semi_axes' must have 2 entries (a, b)")
-    return ellipse_field(c["centre"], c["semi_axes"], c["alpha"], c["beta"], angle=c["angle"])
-
-
-def _orientation_target(c: Table) -> dict[str, Any]:
-    """The orientation part of a 3-D pose task: ``target_rotation``/``Ko`` or
-    ``target_axis``/``gamma``/``axis``, checked (one-line errors)."""
-    mode = c.get("orientation", "none")
-    if mode != "none" and c["task"] != "position3d":
-        raise InputError(f"orientation '{mode}' needs task = 'position3d' (the tool in 3-D)")
-    for other, keys in _MODE_KEYS.items():
-        for k in keys:
-            if other != mode and c.get(k) is not None and k != "body_axis":
-                raise InputError(f"'{k}' is a key of orientation '{other}', not '{mode}'")
-    if mode == "none":
-        if c.get("orientation_gyro_gain", 0.0) != 0.0:
-            raise InputError("'orientation_gyro_gain' needs orientation 'full' or 'axis'")
-        return {}
-    if mode == "axis":
-        _need(c, "target_axis", why="orientation 'axis'")
-        a = np.asarray(c["target_axis"], dtype=float)
-        if a.shape != (3,) or not np.linalg.norm(a) > 0:
-            raise InputError(f"'target_axis' must be a non-zero 3-vector, got {c['target_axis']}")
-        return {
-            "target_axis": a / np.linalg.norm(a),
-            "gamma": 1.0 if c.get("gamma") is None else c["gamma"],
-            "axis": BODY_AXES[c["body_axis"]],
-        }
-    if (c.get("target_rpy") is None) == (c.get("target_rotation") is None):
-        raise InputError("orientation 'full' needs one of 'target_rpy', 'target_rotation'")
-    if c.get("target_rpy") is not None:
-        if len(c["target_rpy"]) != 3:
-            raise InputError("'target_rpy' must have 3 entries (roll, pitch, yaw), rad")
-        Rbar = np.asarray(rpy_matrix(np.asarray(c["target_rpy"], dtype=float)))
-    else:
-        Rbar = np.asarray(c["target_rotation"], dtype=float)
-        if Rbar.shape != (3, 3):
-            raise InputError("'target_rotation' must be a 3x3 matrix (a list of 3 rows)")
-        err = float(np.max(np.abs(Rbar.T @ Rbar - np.eye(3))))
-        if err > ROTATION_TOL or np.linalg.det(Rbar) < 0:
-            raise InputError(
-                f"'target_rotation' is not a rotation matrix (max |R^T R - I| = {err:.2g}, "
-                f"det = {np.linalg.det(Rbar):.4g})"
-            )
-    Ko = matrix(c["Ko"] if c.get("Ko") is not None else [1.0, 1.0, 1.0])
-    if Ko.shape != (3, 3):
-        raise InputError("'Ko' must have 3 entries (the diagonal) or be 3x3")
-    Ko_np = np.asarray(Ko)
-    if not np.allclose(Ko_np, Ko_np.T) or np.min(np.linalg.eigvalsh(Ko_np)) <= 0:
-        raise GainError("'Ko' must be symmetric positive definite (001 eq 4.9)")
-    return {"target_rotation": Rbar, "Ko": Ko}
 
 
 def _build_tj(model, c: Table) -> TransposeJacobian:
@@ -229,14 +141,6 @@ def _build_tj(model, c: Table) -> TransposeJacobian:
         gyroscopic=gyro,
         gravity_compensation=c["gravity_compensation"],
     )
-
-
-def controller_field(model, c: Table):
-    """The velocity field a ``transpose_jacobian`` table declares (also with gyro_gain = 0)."""
-    if c["field"] == "none":
-        return None
-    task = _task(c)
-    return _field(model, c, task, task.dim)
 
 
 _TJ_KEYS = {
@@ -316,9 +220,13 @@ def _register() -> None:
                 keys=_TJ_KEYS,
                 doc="transpose-Jacobian control (001 eq 3.1) + gyroscopic force (3.13)/(4.5)",
                 report=lambda model, table, traj: path_metrics(model, table, traj),
-                figure=lambda model, table, trajs, labels: (
+                figure=lambda model, tables, trajs, labels, title: (
                     "path.png",
-                    path_figure(model, table, trajs, labels=labels),
+                    path_figure(model, tables, trajs, labels=labels, title=title),
+                ),
+                comparison=lambda model, groups, title: (
+                    "comparison.png",
+                    comparison_figure(model, groups, title),
                 ),
             ),
         )
@@ -330,9 +238,9 @@ def _register() -> None:
                 keys=_JG_KEYS,
                 doc="joint-space gyroscopic control (001 eq A.1), needs velocities",
                 report=lambda model, table, traj: direction_metrics(table, traj),
-                figure=lambda model, table, trajs, labels: (
+                figure=lambda model, tables, trajs, labels, title: (
                     "direction.png",
-                    direction_figure(table, trajs, labels),
+                    direction_figure(tables[0], trajs, labels, title),
                 ),
             ),
         )
@@ -438,42 +346,6 @@ def pose_metrics(table: Table, traj) -> dict[str, Any]:
     return out
 
 
-def path_figure(model, table: Table, trajectories, labels=(), path=None):
-    """The end-effector path(s) over the declared field (or the straight line to the target)."""
-    from ..plotting import plot_paths_over_field, save_paths_over_field
-
-    if table["task"] == "position3d":
-        from ..plotting import pose_figure
-
-        orient = _orientation_target(table)
-        return pose_figure(
-            model,
-            trajectories,
-            np.asarray(table["target"], dtype=float),
-            labels=labels,
-            target_rotation=orient.get("target_rotation"),
-            target_axis=orient.get("target_axis"),
-            axis=orient.get("axis", 2),
-            path=path,
-        )
-    field = controller_field(model, table)
-    if field is None:  # plain TJ: show the straight-line field it would follow
-        task = _task(table)
-        start = np.asarray(trajectories[0].ee)[0, : task.dim]
-        if task.dim == 3 and table["task"] == "pose":
-            start = np.asarray(task(model, trajectories[0].q[0]))
-        field = rectilinear_field(start, np.asarray(table["target"], dtype=float), 100.0)
-    paths = [np.asarray(tr.ee) for tr in trajectories]
-    kw = dict(labels=labels, target=np.asarray(table["target"])[:2])
-    if path is None:
-        return plot_paths_over_field(field, paths, **kw)
-    return save_paths_over_field(path, field, paths, **kw)
-
-
-#: Appendix A: the direction-error band is read after this time (001 Table A.1), s.
-BAND_AFTER = 20.0
-
-
 def direction_metrics(table: Table, traj, after: float = BAND_AFTER) -> dict[str, Any]:
     """``joint_gyroscopic`` runs: the band of theta = angle(qdot, qbar_dot) after ``after`` s
     (after half the run for a run no longer than ``after``: the band of its second half)."""
@@ -491,29 +363,3 @@ def direction_metrics(table: Table, traj, after: float = BAND_AFTER) -> dict[str
         "theta_max_deg": float(hi),
         "max_abs_work_check": float(np.max(np.abs(w))) if w.size else 0.0,
     }
-
-
-def direction_figure(table: Table, trajectories, labels=()):
-    """001 Figure A.2: the direction error theta = angle(qdot, qbar_dot) against time, one
-    line per run, with the band after :data:`BAND_AFTER` s shaded."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from ..analysis import direction_error_deg
-
-    fig = Figure(figsize=(7.5, 4.2), dpi=130, layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    labels = list(labels) or [f"run {i + 1}" for i in range(len(trajectories))]
-    qbar = np.asarray(table["qbar_dot"], dtype=float)
-    for tr, lab in zip(trajectories, labels):
-        theta = np.asarray(direction_error_deg(tr.qd, qbar))
-        ax.plot(np.asarray(tr.t), theta, lw=1.0, label=lab)
-    T = float(np.asarray(trajectories[0].t)[-1])
-    ax.axvspan(BAND_AFTER if T > BAND_AFTER else T / 2, T, color="0.9", zorder=0)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel(r"direction error $\theta$ [deg]")
-    ax.set_title(r"angle between $\dot q$ and $\bar{\dot q}$ (001 Figure A.2)", fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    return fig
