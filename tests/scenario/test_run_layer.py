@@ -74,6 +74,7 @@ def _records(result: Result) -> list[dict]:
 @pytest.mark.parametrize("name", scenario_names())
 def test_every_shipped_scenario_summarises_itself(name):
     r = armctl.run(name, overrides=short(name))
+    r.check()  # a run that diverged or stopped says so here, not as a plausible summary
     text = r.summary()
     assert text.startswith(name) and _no_nan(text), text
     scn = r.scenario
