@@ -1,5 +1,6 @@
 """Drawing on a canvas: the sampled-data drawing run, the thesis's heuristics, force control,
-metrics and pictures (000 sections 5.3.5-5.3.8).  See ``docs/drawing.md``."""
+the inverse-free method (001's gyroscopic path following), metrics and pictures (000
+sections 5.3.5-5.3.8).  See ``docs/drawing.md``."""
 
 from ._force import ForceControlParams as ForceControlParams
 from ._force import ForceState as ForceState
@@ -15,6 +16,12 @@ from ._heuristics import limits_at as limits_at
 from ._heuristics import sma_push as sma_push
 from ._heuristics import sma_value as sma_value
 from ._heuristics import update_compensation as update_compensation
+from ._inverse_free import GAIN_DOCS as INVERSE_FREE_GAINS
+from ._inverse_free import InverseFreeOutput as InverseFreeOutput
+from ._inverse_free import InverseFreeParams as InverseFreeParams
+from ._inverse_free import initial_arc as initial_arc
+from ._inverse_free import inverse_free_law as inverse_free_law
+from ._loop import INVERSE_FREE_METHODS as INVERSE_FREE_METHODS
 from ._loop import METHODS as METHODS
 from ._loop import DrawingRun as DrawingRun
 from ._loop import DrawingSetup as DrawingSetup

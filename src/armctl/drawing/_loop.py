@@ -11,9 +11,13 @@ each sample k, t = k T_s:
    ``plain`` leaves q_d alone; ``heuristic`` lowers q_d1 by c (5.28)/(5.48); ``force``
    moves the Cartesian reference along the canvas normal (:mod:`armctl.drawing._force`);
    the changed reference is clipped to the joint limits (the arm's end stops);
+   ``inverse_free`` moves the set depth of its normal impedance by the same regulator;
 3. the controller (any position-measured law, the thesis's saturated PBC) computes u from
    the encoder angles (plus an optional calibration offset) and the changed reference
    (q_d, qd_d, qdd_d; the feed-forward u_d follows the reference it is given);
+   ``inverse_free`` replaces it by the task-space law of
+   :mod:`armctl.drawing._inverse_free` (encoder angles and joint velocities, no joint
+   reference), which carries the curve's arc length as its state;
 4. u is held (zero-order hold) while the plant, with the contact torque
    ``J^T F`` added at every solver stage (:func:`armctl.contact.contact_dynamics`), is
    integrated over the period with ``substeps`` fixed steps of ``solver``
@@ -40,14 +44,18 @@ from ..references import AbstractJointReference, JointSample
 from ..sim import Plant, control_step, get_solver, hold_step
 from ._force import ForceControlParams, ForceState, force_step, normal_displacement
 from ._heuristics import HeuristicParams, HeuristicState, heuristic_step
+from ._inverse_free import InverseFreeParams, initial_arc, inverse_free_law
 from ._wrist import WristModel
 
 #: The drawing methods, in the order of their integer code.
-METHODS: tuple[str, ...] = ("plain", "heuristic", "force")
+METHODS: tuple[str, ...] = ("plain", "heuristic", "force", "inverse_free")
+#: The methods that need no joint reference (no inverse kinematics).
+INVERSE_FREE_METHODS: tuple[str, ...] = ("inverse_free",)
 
 
 def method_code(name: str) -> int:
-    """The integer code of a method name (``plain``, ``heuristic``, ``force``)."""
+    """The integer code of a method name (``plain``, ``heuristic``, ``force``,
+    ``inverse_free``)."""
     from ..errors import unknown
 
     if name not in METHODS:
@@ -64,10 +72,12 @@ class DrawingSetup(eqx.Module):
 
     - ``plant``, ``controller`` (a law of :mod:`armctl.control`), ``reference`` (a joint
       reference with ``sample(t)``), ``q0`` (start; the run starts on the reference with
-      its velocity, as the thesis's set-point phase left the arm);
+      its velocity, as the thesis's set-point phase left the arm; ``qd0`` overrides that
+      velocity, rad/s);
     - ``canvas``, ``marker``; ``sensors`` and ``wrist`` (the wrist force sensors);
-    - ``method``: 0 plain, 1 heuristic, 2 force (an array: :data:`METHODS`);
-    - ``heuristic``, ``force``: the methods' settings;
+    - ``method``: 0 plain, 1 heuristic, 2 force, 3 inverse_free (an array: :data:`METHODS`);
+    - ``heuristic``, ``force``, ``inverse_free``: the methods' settings (the last, with its
+      curve field, is needed for method 3 only);
     - ``encoder_offset`` (n,): what the encoders add to the true angles, rad (the
       start-up calibration error of section 3.7.2);
     - ``duration`` (s), ``rate`` (Hz), ``substeps``, ``solver``: the sampled-data loop;
@@ -85,6 +95,8 @@ class DrawingSetup(eqx.Module):
     method: Int[Array, ""] = eqx.field(default=0, converter=lambda x: jnp.asarray(x, dtype=int))
     heuristic: HeuristicParams = eqx.field(default_factory=HeuristicParams)
     force: ForceControlParams = eqx.field(default_factory=ForceControlParams)
+    inverse_free: InverseFreeParams | None = None
+    qd0: Float[Array, " n"] | None = None
     encoder_offset: Float[Array, " n"] | None = None
     duration: float = eqx.field(static=True, default=30.0)
     rate: float = eqx.field(static=True, default=200.0)
@@ -108,6 +120,15 @@ class DrawingSetup(eqx.Module):
             raise InputError(f"drawing: wrist joints {self.wrist.joints} beyond the {n} joints")
         if self.heuristic.joint >= n:
             raise InputError(f"drawing: heuristic joint {self.heuristic.joint + 1} beyond {n}")
+        if self.qd0 is not None and jnp.shape(self.qd0) != (n,):
+            raise InputError(f"drawing: qd0 must have {n} entries")
+        code = self.method
+        if (
+            self.inverse_free is None
+            and not isinstance(code, jax.core.Tracer)
+            and int(code) == METHODS.index("inverse_free")
+        ):
+            raise InputError("drawing: the inverse_free method needs its settings (inverse_free)")
 
     @property
     def period(self) -> float:
@@ -137,20 +158,25 @@ def _run_scan(setup: DrawingSetup):
 
     ref0 = setup.reference.sample(0.0)
     q0 = setup.q0
-    p0 = robot.mass_matrix(q0) @ ref0.qd
+    qd0 = ref0.qd if setup.qd0 is None else setup.qd0
+    p0 = robot.mass_matrix(q0) @ qd0
     x0 = ctrl.init()
+    ifp = setup.inverse_free
+    is_if = setup.method == 3
+    sigma0 = jnp.zeros(()) if ifp is None else initial_arc(ifp, robot, q0 + offset)
     carry0 = (
         q0,
         p0,
         x0,
         HeuristicState.zeros(setup.heuristic.window),
         ForceState.zeros(),
-        hand_velocity(q0, ref0.qd),
+        hand_velocity(q0, qd0),
         jnp.zeros(n),
+        sigma0,
     )
 
     def step(carry, k):
-        q, p, xc, hs, fs, vh_prev, u_prev = carry
+        q, p, xc, hs, fs, vh_prev, u_prev, sigma = carry
         t = k * Ts
         qd = plant.velocity(q, p)
         T = robot.tool_frame(q)
@@ -171,12 +197,12 @@ def _run_scan(setup: DrawingSetup):
         is_f = setup.method == 2
         c_prev = jnp.where(is_h, hs.c, 0.0)
         dqn = normal_displacement(robot, ref.q, normal, marker.axis)
-        s_prev = jnp.where(is_f, fs.s, 0.0)
+        s_prev = jnp.where(is_f | is_if, fs.s, 0.0)
         q_err = q_meas - (ref.q - c_prev * e_j + s_prev * dqn)
         hs1, signal, e = heuristic_step(setup.heuristic, hs, t, counts, q_err)
         fs1 = force_step(setup.force, fs, t, axial, Ts)
         c = jnp.where(is_h, hs1.c, 0.0)
-        s = jnp.where(is_f, fs1.s, 0.0)
+        s = jnp.where(is_f | is_if, fs1.s, 0.0)
         s_rate = jnp.where(is_f, fs1.rate, 0.0)
         lo, hi = robot.joint_limits[:, 0], robot.joint_limits[:, 1]
         q_cmd = jnp.clip(ref.q - c * e_j + s * dqn, lo, hi)  # the end stops bound any reference
@@ -186,6 +212,18 @@ def _run_scan(setup: DrawingSetup):
         else:
             meas = StateMeasurement(q=q_meas, qd=qd)
         u, xc1 = control_step(ctrl, t, meas, ref_cmd, xc, Ts)
+        storage = ctrl.lyapunov(q, p, ref_cmd, xc)
+        tau_g = jnp.zeros(n)
+        sigma1, distance, injected = sigma, jnp.zeros(()), jnp.zeros(())
+        if ifp is not None:  # the inverse-free law: encoder angles, joint velocities, no q_d
+            o = inverse_free_law(ifp, robot, q_meas, qd, sigma, ifp.depth + s, marker.axis)
+            u = jnp.where(is_if, o.u, u)
+            xc1 = jnp.where(is_if, xc, xc1)
+            storage = jnp.where(is_if, o.storage, storage)
+            tau_g = jnp.where(is_if, o.tau_g, tau_g)
+            sigma1 = jnp.where(is_if, o.sigma, sigma)
+            distance = jnp.where(is_if, o.distance, distance)
+            injected = jnp.where(is_if, o.damping_power, injected)
         q1, p1 = hold_step(dynamics, setup.solver, t, Ts, setup.substeps, q, p, u)
         out = dict(
             q=q,
@@ -206,8 +244,14 @@ def _run_scan(setup: DrawingSetup):
             c=c,
             s=s,
             force_filtered=fs1.force,
+            storage=storage,
+            gyro_power=qd @ tau_g,
+            gyro_torque=jnp.linalg.norm(tau_g),
+            sigma=sigma1,
+            curve_distance=distance,
+            dissipation=qd @ plant.friction(qd) + injected,
         )
-        carry1 = (q1, p1, xc1, hs1, fs1, vh, plant.applied_torque(u))
+        carry1 = (q1, p1, xc1, hs1, fs1, vh, plant.applied_torque(u), sigma1)
         return carry1, out
 
     ks = jnp.arange(K, dtype=float)
@@ -227,7 +271,13 @@ class DrawingRun:
     controller was given; ``u`` torque; ``tool``, ``tip`` (k, 3) world; ``normal_force``,
     ``axial_force`` (N), ``force`` (k, 3); ``penetration``, ``compression`` (m); ``counts``
     (k, 2) wrist sensors; ``deviation`` e (5.26); ``signal`` (e_SMA or q~^T q~); ``c`` (rad);
-    ``s`` (m); ``force_filtered`` (N).  ``method`` names the method.
+    ``s`` (m); ``force_filtered`` (N); ``storage`` the closed loop's storage function (the
+    PBC's H~_d, or V of the inverse-free law), J; ``gyro_power`` qdot^T tau_g (W) and
+    ``gyro_torque`` |tau_g| (N m) of the gyroscopic term; ``sigma`` the carried arc length
+    and ``curve_distance`` the tool point's distance to its arc point (m; inverse_free
+    only); ``dissipation`` the power taken out by the plant's friction and the
+    inverse-free law's injected damping (W).  ``method`` names
+    the method.
     """
 
     arrays: dict

@@ -18,6 +18,13 @@ Robot defaults (``ROBOTS``):
 * ``pera5``: alpha (5.44) = (11, 2, 6, 0.85, 0.85), beta, K_c, R_c of the experiments
   (5.46); viscous (10, 1, 1, 0.1, 0.1); canvas plane x = sqrt(0.28^2 - 0.14^2) + 0.2 =
   0.4425 m; the circle (5.40) of radius 0.14 m with the wrist keeping the marker normal.
+
+The ``inverse_free`` method (:mod:`armctl.drawing._inverse_free`) needs no joint reference:
+it starts at rest from the robot's ``ready`` pose (round numbers picked by hand, the tool
+point a few centimetres from the canvas plane; no inverse kinematics), is pulled onto the
+curve during the first lap, and uses the gains of ``inverse_free`` below (the ``drive``
+was set so that a lap takes about the thesis's 15 s against the plant's assumed viscous
+friction; ``docs/drawing.md`` gives the measured lap times).
 """
 
 import math
@@ -36,6 +43,8 @@ from ..references import (
     CanvasFrame,
     Circle,
     CircleReference,
+    ClosedCurveField,
+    SetPoint,
     ShapeFit,
     fit_shape,
     thesis_shape,
@@ -44,7 +53,8 @@ from ..robots import AbstractRobot, get_robot
 from ..sim import Plant
 from ._force import ForceControlParams
 from ._heuristics import THESIS_LIMITS, HeuristicParams
-from ._loop import DrawingSetup, method_code
+from ._inverse_free import InverseFreeParams
+from ._loop import INVERSE_FREE_METHODS, DrawingSetup, method_code
 from ._wrist import WristModel
 
 ROBOTS: dict[str, dict[str, Any]] = {
@@ -57,6 +67,20 @@ ROBOTS: dict[str, dict[str, Any]] = {
         "plane_x": math.sqrt(0.48**2 - 0.2**2),
         "wrist": "hand",
         "heuristic": "force",
+        "ready": [0.2, 0.0, 0.7],
+        "inverse_free": {
+            "stiffness": 1500.0,
+            "drive": 4.0,
+            "gyroscopic": 300.0,
+            "gyro_speed": 0.2,
+            "convergence": 5.0,
+            "normal_stiffness": 1500.0,
+            "max_force": 10.0,
+            "task_damping": 20.0,
+            "joint_damping": [0.05, 0.05, 0.05],
+            "orientation": 0.0,
+            "depth": 0.0,
+        },
     },
     "pera5": {
         "alpha": [11.0, 2.0, 6.0, 0.85, 0.85],
@@ -67,6 +91,20 @@ ROBOTS: dict[str, dict[str, Any]] = {
         "plane_x": math.sqrt(0.28**2 - 0.14**2) + 0.2,
         "wrist": "joints",
         "heuristic": "error",
+        "ready": [0.0, 0.0, 1.0, 0.5, 0.0],
+        "inverse_free": {
+            "stiffness": 1500.0,
+            "drive": 4.0,
+            "gyroscopic": 300.0,
+            "gyro_speed": 0.2,
+            "convergence": 5.0,
+            "normal_stiffness": 1500.0,
+            "max_force": 10.0,
+            "task_damping": 20.0,
+            "joint_damping": [0.05, 0.05, 0.05, 0.02, 0.02],
+            "orientation": 2.0,
+            "depth": 0.0,
+        },
     },
 }
 
@@ -108,8 +146,10 @@ def drawing_task(
 
     PERA-5's circle uses the thesis's joint-space circle (5.40) (``fit = "thesis"``, the
     default for it); any other PERA-5 shape is solved with the marker axis kept along the
-    canvas normal.  ``fit``: ``fourier`` or ``polynomial`` (Appendix F).  ``period``: the
-    time of one lap of a named shape, s.
+    canvas normal.  ``fit``: ``fourier`` or ``polynomial`` (Appendix F), or ``none``: no
+    inverse kinematics and no fit, the reference a set point at the robot's ``ready`` pose
+    (for the ``inverse_free`` method alone).  ``period``: the time of one lap of a named
+    shape, s.
     """
     if robot_name not in ROBOTS:
         raise unknown("drawing robot", robot_name, ROBOTS)
@@ -126,8 +166,11 @@ def drawing_task(
     else:
         name, obj = type(shape).__name__.lower(), shape
     axis = None if robot.n <= 3 else np.asarray(obj.canvas.normal)
-    if fit not in ("fourier", "polynomial", "thesis"):
-        raise InputError(f"fit must be 'fourier', 'polynomial' or 'thesis', not {fit!r}")
+    if fit not in ("fourier", "polynomial", "thesis", "none"):
+        raise InputError(f"fit must be 'fourier', 'polynomial', 'thesis' or 'none', not {fit!r}")
+    if fit == "none":
+        ref0 = SetPoint(q=ROBOTS[robot_name]["ready"])
+        return DrawingTask(robot_name, robot, obj, name, ref0, None, axis, {"fit": "none"})
     if (
         robot_name == "pera5"
         and name == "circle"
@@ -201,6 +244,7 @@ def build_setup(
     sensors: dict | None = None,
     heuristic: dict | None = None,
     force: dict | None = None,
+    inverse_free: dict | None = None,
     controller: dict | None = None,
     viscous=None,
     encoder_offset=None,
@@ -214,8 +258,10 @@ def build_setup(
 
     The dictionaries override fields of :class:`~armctl.contact.Canvas`,
     :class:`~armctl.contact.MarkerHolder`, :class:`~armctl.hardware.WristForceSensors`,
-    :class:`~armctl.drawing.HeuristicParams`, :class:`~armctl.drawing.ForceControlParams`
-    and the controller gains (``alpha``, ``beta``, ``Kc``, ``Rc``).
+    :class:`~armctl.drawing.HeuristicParams`, :class:`~armctl.drawing.ForceControlParams`,
+    the inverse-free law's gains (:data:`armctl.drawing.INVERSE_FREE_GAINS`) and the
+    controller gains (``alpha``, ``beta``, ``Kc``, ``Rc``).  A joint-reference method needs
+    a task with a fit (not ``fit = "none"``).
     """
     if not (isinstance(periods, int) and periods >= 2):
         raise InputError(f"periods must be an integer >= 2 (one lap to calibrate), got {periods!r}")
@@ -237,7 +283,27 @@ def build_setup(
     hp["limits"] = resolve_limits(hp["limits"], task)
     fp = {"start": float(cv["present_from"])}
     fp.update(force or {})
-    q0 = jnp.asarray(task.reference.position(0.0))
+    if task.fit is None and task.notes.get("fit") == "none" and method not in INVERSE_FREE_METHODS:
+        raise InputError(
+            f"the {method} method tracks a joint reference: it needs inverse kinematics and a "
+            "fit (fit 'none' serves the inverse_free method only)"
+        )
+    ip = dict(d["inverse_free"])
+    ip.update(inverse_free or {})
+    speed = ip.pop("speed", float(task.shape.length()) / T)  # one lap per period
+    curve = ClosedCurveField.from_shape(task.shape, speed=speed, convergence=ip.pop("convergence"))
+    if robot.n > 3 and "link" not in ip:  # the wrist centre carries the position task
+        qr = jnp.asarray(d["ready"], dtype=float)
+        wrist = robot.link_frames(qr)[3, :3, 3]
+        ip["link"] = 3
+        ip.setdefault("reach", float(jnp.linalg.norm(robot.tool_frame(qr)[:3, 3] - wrist)))
+    ifp = InverseFreeParams(field=curve, frame=task.shape.canvas, **ip)
+    if method in INVERSE_FREE_METHODS:
+        q0 = jnp.asarray(d["ready"], dtype=float)
+        qd0 = jnp.zeros(robot.n)
+    else:
+        q0 = jnp.asarray(task.reference.position(0.0))
+        qd0 = jnp.asarray(task.reference.sample(0.0).qd)
     return DrawingSetup(
         plant=plant,
         controller=ctrl,
@@ -250,6 +316,8 @@ def build_setup(
         method=method_code(method),
         heuristic=HeuristicParams(**hp),
         force=ForceControlParams(**fp),
+        inverse_free=ifp,
+        qd0=qd0,
         encoder_offset=None if encoder_offset is None else jnp.asarray(encoder_offset, dtype=float),
         duration=periods * T,
         rate=rate,

@@ -4,6 +4,8 @@ from .._precision import configure_jax as _configure_jax
 
 _configure_jax()  # float64 before any array of this package
 
+from ._curve_field import ClosedCurveField as ClosedCurveField
+from ._curve_field import CurvePoint as CurvePoint
 from ._fields import AbstractVelocityField as AbstractVelocityField
 from ._fields import AffineField as AffineField
 from ._fields import Circular as Circular
