@@ -14,7 +14,7 @@ from ._common import add_limit_argument
 
 SHAPES = ("circle", "lemniscate", "heart")
 ROBOTS = ("pera3", "pera5")
-METHOD_CHOICES = ("plain", "heuristic", "force", "all")
+METHOD_CHOICES = ("plain", "heuristic", "force", "inverse_free", "all")
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -33,7 +33,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
         "--method",
         default=None,
         metavar="METHOD",
-        help="plain (default), heuristic (000 5.25-5.32 / 5.48-5.50), force, or all",
+        help="plain (default), heuristic (000 5.25-5.32 / 5.48-5.50), force, inverse_free "
+        "(001's transpose-Jacobian and gyroscopic law, no IK), or all",
     )
     p.add_argument(
         "--canvas-offset",
@@ -47,7 +48,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
         "--scenario", metavar="NAME_OR_FILE", help="a drawing scenario (pera3-draw-circle, ...)"
     )
     p.add_argument(
-        "--fit", default=None, metavar="FIT", help="fourier (default), polynomial, thesis"
+        "--fit", default=None, metavar="FIT", help="fourier (default), polynomial, thesis, none"
     )
     p.add_argument(
         "--periods", type=int, default=None, help="laps: 1 to calibrate + the drawn ones (2)"
@@ -123,7 +124,7 @@ def _scenario(args: argparse.Namespace):
     fit = (
         None
         if args.fit is None
-        else _choice(args.fit, ("fourier", "polynomial", "thesis"), "fit", "fourier")
+        else _choice(args.fit, ("fourier", "polynomial", "thesis", "none"), "fit", "fourier")
     )
     periods = 2 if args.periods is None else args.periods
     if periods < 2:

@@ -31,6 +31,7 @@ from ._loop import run_drawing as run_drawing
 from ._metrics import chamfer as chamfer
 from ._metrics import coverage as coverage
 from ._metrics import drawing_metrics as drawing_metrics
+from ._metrics import time_to_draw as time_to_draw
 from ._render import drawing_figure as drawing_figure
 from ._render import grid_figure as grid_figure
 from ._render import signals_figure as signals_figure

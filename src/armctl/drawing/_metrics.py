@@ -49,6 +49,25 @@ def chamfer(curve: np.ndarray, ink: np.ndarray) -> tuple[float, float, float]:
     return 0.5 * (a + b), a, b
 
 
+def time_to_draw(
+    ink: Ink, curve: np.ndarray, t0: float, tol: float = LOOSE_TOL, share: float = 0.95
+) -> float:
+    """Seconds from ``t0`` (the canvas in place) until ink within ``tol`` of the shape covers
+    ``share`` of its points: each point of ``curve`` is drawn at the first inked sample
+    within ``tol``; NaN if the share is never reached."""
+    pts, t = ink.points, ink.t[ink.inked] if len(ink.t) else np.zeros(0)
+    if len(pts) == 0:
+        return float("nan")
+    first = np.full(len(curve), np.inf)
+    for i in range(0, len(curve), 256):
+        d = curve[i : i + 256, None, :] - pts[None, :, :]
+        near = np.sum(d * d, axis=-1) <= tol * tol
+        when = np.where(near, t[None, :], np.inf)
+        first[i : i + 256] = np.min(when, axis=1)
+    done = np.quantile(first, share)
+    return float(done - t0) if np.isfinite(done) else float("nan")
+
+
 def drawing_metrics(
     ink: Ink,
     curve: np.ndarray,

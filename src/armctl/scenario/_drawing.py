@@ -12,21 +12,33 @@ optional::
     [robot]      name = "pera3"                   # pera3 | pera5
     [shape]      type = "circle"                  # circle | lemniscate | heart | points | parametric
                  period = 15                      # + the type's keys (radius, center, ...)
-    [fit]        method = "fourier"               # fourier | polynomial | thesis (pera5 circle)
+    [fit]        method = "fourier"               # fourier | polynomial | thesis (pera5 circle) | none
     [canvas]     offset = 0.0                     # m; + stiffness, damping, friction, tilt, ...
     [marker]     extension = 0.004                # m; + stiffness, preload, travel, ink_threshold
     [sensors]    noise = 0                        # wrist force sensors: noise, bias, drift
     [controller] alpha = [11, 2, 6]               # gains override: alpha, beta, Kc, Rc
     [plant]      viscous = [10, 1, 1]             # N m s/rad
-    [drawing]    methods = ["plain", "heuristic", "force"]; periods = 2; offsets = [...]
+    [drawing]    methods = ["plain", "heuristic", "force", "inverse_free"]; periods = 2; offsets
     [heuristic]  limits = "thesis"                # thesis | calibrated | [4 numbers]; step, window
     [force]      target = 1.0                     # N; gain, max_rate, max_offset, filter_tau
+    [inverse_free] drive = 4.0                    # N; the inverse-free law's gains (below)
+
+``fit = "none"`` (the default when every method is ``inverse_free``) solves no inverse
+kinematics: the inverse-free method needs no joint reference.
     [simulation] rate = 200; substeps = 2; solver = "rk4"; seed = 0; force_noise = 0
 """
 
 from typing import Any
 
-from ..drawing import METHODS, THESIS_LIMITS, build_setup, default_canvas_frame, drawing_task
+from ..drawing import (
+    INVERSE_FREE_GAINS,
+    INVERSE_FREE_METHODS,
+    METHODS,
+    THESIS_LIMITS,
+    build_setup,
+    default_canvas_frame,
+    drawing_task,
+)
 from ..errors import ArmctlError, ScenarioError, did_you_mean
 from ..references import CanvasFrame, Circle, Heart, Lemniscate, ParametricShape, PolylineShape
 from ._schema import Key, Source, check_lengths, check_table, check_value
@@ -59,10 +71,15 @@ COMMON_SHAPE_KEYS = {
     "period": Key("number", default=15.0, positive=True, doc="time of one lap, s"),
 }
 
+#: The inverse-free gains that must be positive (the others may be 0: e.g. no gyroscopic term).
+_POSITIVE_GAINS = ("stiffness", "normal_stiffness", "max_force", "gyro_speed", "speed", "convergence")
+
 TABLES: dict[str, dict[str, Key]] = {
     "robot": {"name": Key("str", required=True, choices=("pera3", "pera5"))},
     "fit": {
-        "method": Key("str", choices=("fourier", "polynomial", "thesis"), doc="joint reference"),
+        "method": Key(
+            "str", choices=("fourier", "polynomial", "thesis", "none"), doc="joint reference"
+        ),
         "harmonics": Key("int", positive=True, doc="Fourier terms (default: the fewest for 10 um)"),
         "samples": Key("int", default=3001, positive=True, doc="IK samples over one period"),
     },
@@ -119,6 +136,16 @@ TABLES: dict[str, dict[str, Key]] = {
         "max_rate": Key("number", positive=True, doc="m/s"),
         "max_offset": Key("number", positive=True, doc="m"),
         "filter_tau": Key("number", doc="force filter time constant, s"),
+    },
+    "inverse_free": {
+        **{
+            k: Key("number", positive=k in _POSITIVE_GAINS, doc=doc)
+            for k, doc in INVERSE_FREE_GAINS.items()
+            if k != "joint_damping"
+        },
+        "joint_damping": Key(
+            "number_or_vector", per_joint=True, doc=INVERSE_FREE_GAINS["joint_damping"]
+        ),
     },
     "simulation": {
         "rate": Key("number", default=200.0, positive=True, doc="controller rate, Hz"),
@@ -207,7 +234,7 @@ def resolve_drawing(raw: dict, src: Source) -> dict[str, Any]:
     if ("heuristic", "limits") in held:
         out["heuristic"]["limits"] = _limits(held[("heuristic", "limits")], src)
     n = 3 if out["robot"]["name"] == "pera3" else 5
-    for section in ("controller", "plant"):
+    for section in ("controller", "plant", "inverse_free"):
         check_lengths(out[section], TABLES[section], n, out["robot"]["name"], (section,), src)
     for key, size in (("center", 2),):
         if key in out["shape"] and len(out["shape"][key]) != size:
@@ -276,9 +303,9 @@ def scenario_runs(scn):
         and d["shape"]["period"] == 15.0
         and not any(k in d["canvas"] for k in ("origin", "normal", "u_axis"))
     )
-    fit = d["fit"].get(
-        "method", "thesis" if robot == "pera5" and d["shape"]["type"] == "circle" else "fourier"
-    )
+    ik_free = all(m in INVERSE_FREE_METHODS for m in d["drawing"]["methods"])
+    default_fit = "thesis" if robot == "pera5" and d["shape"]["type"] == "circle" else "fourier"
+    fit = d["fit"].get("method", "none" if ik_free else default_fit)
     where = scn.path.name if scn.path else scn.name
     try:
         task = drawing_task(
@@ -311,6 +338,7 @@ def scenario_runs(scn):
                     },
                     heuristic=d["heuristic"],
                     force=d["force"],
+                    inverse_free=d["inverse_free"],
                     controller=d["controller"],
                     viscous=d["plant"].get("viscous"),
                     rate=sim["rate"],
@@ -326,7 +354,7 @@ def scenario_runs(scn):
 
 
 #: The methods ``armctl draw --method all`` compares.
-ALL_DRAWING_METHODS = ("plain", "heuristic", "force")
+ALL_DRAWING_METHODS = ("plain", "heuristic", "force", "inverse_free")
 
 
 def drawing_scenario_data(

@@ -30,8 +30,15 @@ def run_drawing_scenario(scn: Scenario, progress: Progress):
 
     where = scn.path.name if scn.path else scn.name
     d = scn.data
-    progress.say(f"{scn.name}: inverse kinematics and the joint reference fit")
-    task, runs = progress.stage("inverse kinematics and fit", lambda: scenario_runs(scn))
+    from ..drawing import INVERSE_FREE_METHODS
+
+    if all(m in INVERSE_FREE_METHODS for m in d["drawing"]["methods"]):
+        progress.say(f"{scn.name}: the shape's curve field (no inverse kinematics)")
+        stage = "curve field"
+    else:
+        progress.say(f"{scn.name}: inverse kinematics and the joint reference fit")
+        stage = "inverse kinematics and fit"
+    task, runs = progress.stage(stage, lambda: scenario_runs(scn))
     several = len({off for _, off, _ in runs}) > 1
     first = runs[0][2]
     progress.say(

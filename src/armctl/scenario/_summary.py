@@ -196,27 +196,31 @@ def experiment_summary(name: str, description: str, r: dict, setpoint: bool) -> 
 
 def drawing_summary(record: dict) -> str:
     """One line per drawing run, with unambiguous headers."""
-    head = (
-        f"{record['name']}: {record['robot']} draws the {record['shape']} "
-        f"({record['fit']} reference)"
+    ref = (
+        "no joint reference: no inverse kinematics"
+        if record["fit"] == "none"
+        else f"{record['fit']} reference"
     )
+    head = f"{record['name']}: {record['robot']} draws the {record['shape']} ({ref})"
     cols = (
         f"{'run':22s}{'drawn':>8s}{'in 1 cm':>9s}{'Chamfer':>10s}{'F mean':>9s}{'F std':>8s}"
-        f"{'F max':>8s}{'c max':>9s}{'s min..max':>16s}"
+        f"{'F max':>8s}{'c max':>9s}{'s min..max':>16s}{'draw':>8s}"
     )
     units = (
         f"{'':22s}{'[%]':>8s}{'[%]':>9s}{'[mm]':>10s}{'[N]':>9s}{'[N]':>8s}"
-        f"{'[N]':>8s}{'[rad]':>9s}{'[mm]':>16s}"
+        f"{'[N]':>8s}{'[rad]':>9s}{'[mm]':>16s}{'[s]':>8s}"
     )
     lines = [head, cols, units]
     for r in record["runs"]:
         ch = r["chamfer_m"]
         ch_txt = "-" if ch is None or not math.isfinite(ch) else f"{ch * 1e3:.2f}"
         lo, hi = r["offset_range_m"]
+        td = r.get("time_to_draw_s")
+        td_txt = "-" if td is None or not math.isfinite(td) else f"{td:.1f}"
         lines.append(
             f"{r['label']:22s}{100 * r['coverage']:8.1f}{100 * r['coverage_loose']:9.1f}"
             f"{ch_txt:>10s}{r['force_mean_n']:9.2f}{r['force_std_n']:8.2f}"
             f"{r['force_max_n']:8.1f}{r['compensation_max_rad']:9.3f}"
-            f"{f'{lo * 1e3:.2f}..{hi * 1e3:.2f}':>16s}"
+            f"{f'{lo * 1e3:.2f}..{hi * 1e3:.2f}':>16s}{td_txt:>8s}"
         )
     return "\n".join(lines)
