@@ -16,7 +16,7 @@ from ._heuristics import limits_at as limits_at
 from ._heuristics import sma_push as sma_push
 from ._heuristics import sma_value as sma_value
 from ._heuristics import update_compensation as update_compensation
-from ._inverse_free import GAIN_DOCS as INVERSE_FREE_GAINS
+from ._inverse_free import INVERSE_FREE_GAINS as INVERSE_FREE_GAINS
 from ._inverse_free import InverseFreeOutput as InverseFreeOutput
 from ._inverse_free import InverseFreeParams as InverseFreeParams
 from ._inverse_free import initial_arc as initial_arc

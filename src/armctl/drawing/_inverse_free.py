@@ -64,7 +64,7 @@ def _f(x):
 
 
 #: The gains a scenario's ``[inverse_free]`` table may set, with what they are.
-GAIN_DOCS = {
+INVERSE_FREE_GAINS = {
     "stiffness": "k_p, pull onto the curve, N/m",
     "drive": "f, force along the curve, N",
     "gyroscopic": "k_g of (3.13), N s^2/m^3",
@@ -82,7 +82,7 @@ GAIN_DOCS = {
 
 
 class InverseFreeParams(eqx.Module):
-    """The inverse-free law's gains (see :data:`GAIN_DOCS`) and its curve field."""
+    """The inverse-free law's gains (see :data:`INVERSE_FREE_GAINS`) and its curve field."""
 
     field: ClosedCurveField
     frame: CanvasFrame

@@ -64,7 +64,7 @@ def time_to_draw(
         near = np.sum(d * d, axis=-1) <= tol * tol
         when = np.where(near, t[None, :], np.inf)
         first[i : i + 256] = np.min(when, axis=1)
-    done = np.quantile(first, share)
+    done = np.sort(first)[min(len(first) - 1, int(np.ceil(share * len(first))) - 1)]
     return float(done - t0) if np.isfinite(done) else float("nan")
 
 

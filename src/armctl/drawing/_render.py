@@ -7,7 +7,12 @@ import numpy as np
 
 from ..contact import Ink
 
-_METHOD_COLOURS = {"plain": "tab:blue", "heuristic": "tab:red", "force": "tab:green"}
+_METHOD_COLOURS = {
+    "plain": "tab:blue",
+    "heuristic": "tab:red",
+    "force": "tab:green",
+    "inverse_free": "tab:purple",
+}
 
 
 def _figure(**kw):

@@ -72,7 +72,14 @@ COMMON_SHAPE_KEYS = {
 }
 
 #: The inverse-free gains that must be positive (the others may be 0: e.g. no gyroscopic term).
-_POSITIVE_GAINS = ("stiffness", "normal_stiffness", "max_force", "gyro_speed", "speed", "convergence")
+_POSITIVE_GAINS = (
+    "stiffness",
+    "normal_stiffness",
+    "max_force",
+    "gyro_speed",
+    "speed",
+    "convergence",
+)
 
 TABLES: dict[str, dict[str, Key]] = {
     "robot": {"name": Key("str", required=True, choices=("pera3", "pera5"))},
