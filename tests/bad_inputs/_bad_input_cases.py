@@ -863,7 +863,7 @@ MORE: tuple[Case, ...] = (
     cli("cli-draw-limits", "cli", "armctl draw heart --method heuristic --limits loose", "limits: 'loose' is not one of thesis, calibrated", "draw", "heart", "--method", "heuristic", "--limits", "loose", "-q"),
     cli("cli-draw-shape-and-scenario", "cli", "armctl draw heart --scenario nope.toml", "give a SHAPE or --scenario, not both", "draw", "heart", "--scenario", "nope.toml"),
     cli("cli-draw-fit-none-plain", "cli", "armctl draw heart --fit none", "the plain method tracks a joint reference", "draw", "heart", "--fit", "none", "-q"),
-    cli("cli-draw-inverse-free-gain", "cli", "armctl run pera3-draw-heart-inverse-free --set inverse_free.stifness=1", "unknown key 'stifness' (did you mean 'stiffness'?)", "run", "pera3-draw-heart-inverse-free", "--set", "inverse_free.stifness=1"),
+    cli("cli-draw-inverse-free-gain", "cli", "armctl run pera3-draw-heart --set inverse_free.stifness=1", "unknown key 'stifness' (did you mean 'stiffness'?)", "run", "pera3-draw-heart", "--set", "inverse_free.stifness=1"),
     Case("cli-run-batch-plain", "cli", "armctl run TINY --batch 0 (not a sweep)", "--batch applies to [sweep] scenarios", argv=run_file(TINY, "--batch", "0")),
     # -- --set overrides ----------------------------------------------------------------
     sets("set-index-zero", "overrides", "--set reference.phases.0.start=0", PHASED, "array positions count from 1", "reference.phases.0.start=0"),

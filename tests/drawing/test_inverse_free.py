@@ -13,7 +13,7 @@ import armctl.references._ik as ik_module
 from armctl.drawing import build_setup, drawing_task, run_batch
 from armctl.errors import ScenarioError
 from armctl.references import ClosedCurveField, Lemniscate
-from armctl.scenario import scenario_from_dict
+from armctl.scenario import load, scenario_from_dict
 from armctl.scenario._drawing import scenario_runs
 
 #: A lap of 2.5 s and 500 Hz sampling: 2500 samples a run, small steps for the energy checks.
@@ -103,6 +103,9 @@ def test_a_scenario_of_the_inverse_free_method_solves_no_ik(monkeypatch):
     task, setups = scenario_runs(scenario_from_dict(raw, name="if"))
     assert task.fit is None and len(setups) == 2
     assert setups[0][2].inverse_free.link == 3  # PERA-5: the wrist centre
+    # a shipped scenario (its [fit] says fourier) run with the inverse-free method alone
+    task, setups = scenario_runs(load("pera3-draw-heart", ['drawing.methods=["inverse_free"]']))
+    assert task.fit is None and [m for m, _, _ in setups] == ["inverse_free"] * 3
 
 
 @pytest.mark.parametrize(

@@ -36,6 +36,7 @@ def test_the_doc_block_is_rendered_from_the_measured_numbers():
 
 def test_the_claims_file_names_shipped_scenarios_and_recorded_metrics():
     from armctl._catalogue import scenario_names
+    from armctl.scenario import load_scenario
 
     gen = _generator()
     topic = tomllib.loads(CLAIMS.read_text())
@@ -47,7 +48,10 @@ def test_the_claims_file_names_shipped_scenarios_and_recorded_metrics():
     for c in topic["claim"]:
         assert c["scenario"] in topic["scenarios"]
         runs, index, key = c["metric"].split(".")
-        assert runs == "runs" and 0 <= int(index) < len(gen.OFFSETS)
+        d = load_scenario(c["scenario"]).data["drawing"]
+        methods, offsets = d["methods"], d["offsets"]
+        assert runs == "runs" and 0 <= int(index) < len(methods) * len(offsets)
+        assert methods[int(index) % len(methods)] == "inverse_free"  # the run it is about
         assert key in gen.KEEP
         assert c["check"]["op"] in ("approx", "<=", ">=", "<", ">", "argmax", "none")
         assert isinstance(c["thesis_value"], str) and isinstance(c["explanation"], str)

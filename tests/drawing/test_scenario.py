@@ -22,9 +22,9 @@ def test_shipped_drawing_scenarios_validate(name):
     assert d["simulation"]["rate"] == 200.0
 
 
-def test_a_shipped_scenario_builds_nine_runs():
+def test_a_shipped_scenario_builds_twelve_runs():
     task, runs = scenario_runs(load_drawing_scenario("pera3-draw-heart"))
-    assert task.shape_name == "heart" and len(runs) == 9
+    assert task.shape_name == "heart" and len(runs) == 12
     method, offset, setup = runs[0]
     assert (method, offset) == ("plain", -0.004)
     assert float(setup.canvas.friction) == 0.3 and float(setup.marker.travel) == 0.005

@@ -23,8 +23,8 @@ optional::
     [force]      target = 1.0                     # N; gain, max_rate, max_offset, filter_tau
     [inverse_free] drive = 4.0                    # N; the inverse-free law's gains (below)
 
-``fit = "none"`` (the default when every method is ``inverse_free``) solves no inverse
-kinematics: the inverse-free method needs no joint reference.
+``fit = "none"`` solves no inverse kinematics; it is what a scenario whose every method is
+``inverse_free`` uses, whatever its ``[fit]`` says (the method needs no joint reference).
     [simulation] rate = 200; substeps = 2; solver = "rk4"; seed = 0; force_noise = 0
 """
 
@@ -312,7 +312,8 @@ def scenario_runs(scn):
     )
     ik_free = all(m in INVERSE_FREE_METHODS for m in d["drawing"]["methods"])
     default_fit = "thesis" if robot == "pera5" and d["shape"]["type"] == "circle" else "fourier"
-    fit = d["fit"].get("method", "none" if ik_free else default_fit)
+    # no method needs a joint reference: no inverse kinematics, whatever [fit] says
+    fit = "none" if ik_free else d["fit"].get("method", default_fit)
     where = scn.path.name if scn.path else scn.name
     try:
         task = drawing_task(
