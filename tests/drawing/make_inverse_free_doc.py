@@ -1,6 +1,6 @@
 """Regenerate the inverse-free comparison in ``docs/drawing.md`` and its pictures.
 
-    .venv/bin/python tests/drawing/make_inverse_free_doc.py
+    .venv/bin/python tests/drawing/make_inverse_free_doc.py [--render]
 
 Runs the four shipped drawing scenarios (plain, heuristic, force and inverse_free at canvas
 offsets -4, 0, +4 mm; one compiled batch each), measures each
@@ -8,7 +8,8 @@ method's compute per control period inside a compiled loop over the run's own st
 writes every number to ``docs/img/drawing/inverse-free.json``, the pictures to
 ``docs/img/drawing/inverse-free-*.png``, and the block between the markers of
 ``docs/drawing.md`` rendered from the JSON alone (:func:`render`; a cheap test renders it
-again and compares).  About 10 minutes on a 2-core machine.
+again and compares).  About 5 minutes on a 2-core machine; ``--render`` only renders the
+block again from the JSON.
 """
 
 import json
@@ -64,6 +65,7 @@ KEEP = (
     "gyro_power_max_w",
     "gyro_torque_max_nm",
     "curve_distance_max_m",
+    "torque_peak_ratio_window_max",
 )
 
 
@@ -140,23 +142,41 @@ def measure() -> dict:
     return data
 
 
+#: How near a cusp (arc length, m) counts as "at the cusp".
+CUSP_ZONE = 0.03
+
+
 def cusp_deviation(plan, runs) -> dict:
-    """Where on the heart the inverse-free pen strays farthest from the curve: the arc
-    distance of its largest deviation (drawing window, canvas in place) from the nearest
-    cusp (the bottom tip at arc 0, the top dip at half the length)."""
+    """The inverse-free pen on the heart (drawing window, canvas in place) at and away from
+    its cusps (the bottom tip at arc 0, the top dip at half the length): where its largest
+    deviation from the curve and its largest normal force lie (arc to the nearest cusp),
+    and the normal force and the pen's speed within :data:`CUSP_ZONE` of a cusp and
+    elsewhere; the force method's largest normal force for comparison."""
     k = [i for i, (m, off, _) in enumerate(plan) if m == "inverse_free" and off == 0.0][0]
+    f = [i for i, (m, off, _) in enumerate(plan) if m == "force" and off == 0.0][0]
     run, setup = runs[k], plan[k][2]
     L = float(setup.inverse_free.field.length)
     m = run.t >= float(setup.canvas.present_from)
-    i = int(np.argmax(run.curve_distance[m]))
-    arc = float(np.mod(run.sigma[m][i], L))
-    to_cusp = min(arc, abs(arc - L / 2), L - arc)
-    away = np.abs(np.mod(run.sigma[m], L)[:, None] - np.array([0.0, L / 2, L])[None, :])
-    far = np.min(away, axis=1) > 0.05
+    arc = np.mod(run.sigma[m], L)
+    cusp = np.minimum.reduce([arc, np.abs(arc - L / 2), L - arc])
+    near = cusp < CUSP_ZONE
+    F, d = run.normal_force[m], run.curve_distance[m]
+    speed = np.linalg.norm(np.diff(run.tip[m], axis=0), axis=1) * setup.rate
+    i, j = int(np.argmax(d)), int(np.argmax(F))
+    touching = F > 0
+    mf = runs[f].t >= float(plan[f][2].canvas.present_from)
     return {
-        "max_m": float(run.curve_distance[m][i]),
-        "arc_to_cusp_m": to_cusp,
-        "max_away_m": float(np.max(run.curve_distance[m][far])),
+        "deviation_max_m": float(d[i]),
+        "deviation_arc_to_cusp_m": float(cusp[i]),
+        "force_max_n": float(F[j]),
+        "force_arc_to_cusp_m": float(cusp[j]),
+        "force_std_near_n": float(np.std(F[near & touching])),
+        "force_std_away_n": float(np.std(F[~near & touching])),
+        "force_max_away_n": float(np.max(F[~near])),
+        "speed_near_m_s": float(np.mean(speed[near[:-1]])),
+        "speed_away_m_s": float(np.mean(speed[~near[:-1]])),
+        "share_near": float(np.mean(near)),
+        "force_method_max_n": float(np.max(runs[f].normal_force[mf])),
     }
 
 
@@ -185,8 +205,8 @@ def render(data: dict) -> str:
         "Per run: **drawn** (share of the shape with ink within 3 mm) and **1 cm** (within 1 cm);",
         "**Chamfer** distance; the **normal force** mean ± std (max) over the contact samples;",
         "**draw**: seconds from the canvas's arrival until 95 % of the shape has ink within 1 cm",
-        "(– if never); **|u|/limit**: the peak torque over the run against the joint's limit (the",
-        "largest joint); **µs**: compute of the method's law per 200 Hz period on this machine",
+        "(– if never); **|u|/limit**: the peak torque against the joint's limit (the largest",
+        "joint) over the run, and over the drawing lap in brackets; **µs**: compute of the method's law per 200 Hz period on this machine",
         "(a compiled loop over the run's own states; the joint-reference methods include their",
         "reference, the force mode its normal displacement).",
         "",
@@ -202,7 +222,8 @@ def render(data: dict) -> str:
                 lines.append(
                     f"| {label} | {method} | {off * 1e3:+.0f} mm | {_pct(r['coverage'])} / "
                     f"{_pct(r['coverage_loose'])} | {_mm(r['chamfer_m'])} | {force} | "
-                    f"{_s(r['time_to_draw_s'])} | {r['torque_peak_ratio_max']:.2f} | "
+                    f"{_s(r['time_to_draw_s'])} | {r['torque_peak_ratio_max']:.2f} "
+                    f"({r['torque_peak_ratio_window_max']:.2f}) | "
                     f"{r['compute_us']:.0f} |"
                 )
     lines.append("")
@@ -237,15 +258,41 @@ def verdicts(data: dict) -> list[str]:
         + (f"is better at {', '.join(better)}; " if better else "")
         + ("is worse at " + "; ".join(worse) + "." if worse else "is nowhere worse in the table.")
     )
+    steadier = []
+    for label, shape in data["shapes"].items():
+        for off in OFFSETS:
+            key = f"{off * 1e3:+.0f}mm"
+            f, i = shape["runs"][f"force {key}"], shape["runs"][f"inverse_free {key}"]
+            if i["force_std_n"] > f["force_std_n"] + 0.05:
+                steadier.append(f"{label} at {off * 1e3:+.0f} mm ({i['force_std_n']:.2f} N "
+                                f"against {f['force_std_n']:.2f} N)")  # fmt: skip
+    if steadier:
+        out.append(
+            "* The normal force is less steady than force control's (std more than 0.05 N "
+            "larger) at " + "; ".join(steadier) + "."
+        )
     h = data.get("heart_cusps")
     if h:
+        zone = f"{CUSP_ZONE * 1e2:.0f} cm"
         out.append(
-            f"* On the heart (canvas in place) the pen strays at most {h['max_m'] * 1e3:.1f} mm "
-            f"from the curve, {h['arc_to_cusp_m'] * 1e3:.0f} mm of arc from a cusp; farther than "
-            f"5 cm from both cusps at most {h['max_away_m'] * 1e3:.1f} mm.  At a cusp the "
-            "tangent turns by nearly 180° within a few samples: the pull onto the curve and the "
-            "gyroscopic force act only on the error they see, while the joint-reference methods "
-            "know the turn in advance from the fitted reference."
+            "* **Where it loses: the heart's cusps.**  With the canvas in place the largest "
+            f"normal force, {h['force_max_n']:.1f} N (force control: "
+            f"{h['force_method_max_n']:.1f} N), comes {h['force_arc_to_cusp_m'] * 1e3:.0f} mm of "
+            f"arc from a cusp; within {zone} of arc of a cusp "
+            f"({100 * h['share_near']:.0f} % of the lap) the force's std is "
+            f"{h['force_std_near_n']:.2f} N, elsewhere {h['force_std_away_n']:.2f} N (max "
+            f"{h['force_max_away_n']:.1f} N).  The pen slows there to "
+            f"{h['speed_near_m_s']:.3f} m/s (elsewhere {h['speed_away_m_s']:.3f} m/s).  Why: "
+            "the law knows the curve only through its nearest point, so it meets the turn "
+            "only when the tangent flips, and then brakes and turns the pen with the pull "
+            "onto the curve and the drive; the joint-reference methods pass the cusp on a "
+            "reference fitted through it, with the turn's accelerations in their feed-forward.  "
+            "How that braking loads the marker (PERA-3 has no wrist: its marker is tilted to the "
+            "normal, so the canvas friction and the arm's in-plane forces have a component along "
+            "it) "
+            "is a reading of these numbers, not a separate experiment.  The path itself stays "
+            f"close: at most {h['deviation_max_m'] * 1e3:.1f} mm from the curve, "
+            f"{h['deviation_arc_to_cusp_m'] * 1e3:.0f} mm of arc from a cusp."
         )
     out.append(
         "* The lap time is not prescribed: the pen moves where the drive balances the damping "
@@ -279,8 +326,11 @@ def write_between_markers(doc: Path, text: str) -> None:
 
 def main() -> int:
     t0 = time.time()
-    data = measure()
-    DATA.write_text(json.dumps(data, indent=1, default=float) + "\n")
+    if "--render" in sys.argv:
+        data = json.loads(DATA.read_text())
+    else:
+        data = measure()
+        DATA.write_text(json.dumps(data, indent=1, default=float) + "\n")
     write_between_markers(DOC, render(data))
     print(f"wrote {DOC} (inverse-free block), {DATA} and pictures in {time.time() - t0:.0f} s")
     return 0

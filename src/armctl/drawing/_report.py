@@ -56,6 +56,9 @@ def evaluate(
             "torque_peak_nm": [float(x) for x in peak],
             "torque_peak_ratio": [float(x) for x in peak / limits],
             "torque_peak_ratio_max": float(np.max(peak / limits)),
+            "torque_peak_ratio_window_max": float(
+                np.max(np.max(np.abs(run.u[m]), axis=0) / limits) if m.any() else 0.0
+            ),
             "storage_rise_air_max_j": float(np.max(dV)),
             "storage_drop_air_j": float(run.storage[air][0] - run.storage[air][-1])
             if air.sum() > 1
