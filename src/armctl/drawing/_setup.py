@@ -233,6 +233,22 @@ def calibrate_limits(task: "DrawingTask", margin: float = 1.25, ratio: float = 0
     return (0.0, l1, 0.0, ratio * l1)
 
 
+def _inverse_free_params(task: DrawingTask, overrides: dict | None) -> InverseFreeParams:
+    """The robot's inverse-free gains with ``overrides``, and the shape's curve field."""
+    d = ROBOTS[task.robot_name]
+    robot = task.robot
+    ip = dict(d["inverse_free"])
+    ip.update(overrides or {})
+    speed = ip.pop("speed", float(task.shape.length()) / task.period)  # one lap per period
+    curve = ClosedCurveField.from_shape(task.shape, speed=speed, convergence=ip.pop("convergence"))
+    if robot.n > 3 and "link" not in ip:  # the wrist centre carries the position task
+        qr = jnp.asarray(d["ready"], dtype=float)
+        wrist = robot.link_frames(qr)[3, :3, 3]
+        ip["link"] = 3
+        ip.setdefault("reach", float(jnp.linalg.norm(robot.tool_frame(qr)[:3, 3] - wrist)))
+    return InverseFreeParams(field=curve, frame=task.shape.canvas, **ip)
+
+
 def build_setup(
     task: DrawingTask,
     method: str = "plain",
@@ -253,6 +269,7 @@ def build_setup(
     solver: str = "rk4",
     force_noise: float = 0.0,
     seed: int = 0,
+    with_inverse_free: bool | None = None,
 ) -> DrawingSetup:
     """A :class:`~armctl.drawing.DrawingSetup` for ``task`` with the robot's defaults.
 
@@ -261,7 +278,9 @@ def build_setup(
     :class:`~armctl.drawing.HeuristicParams`, :class:`~armctl.drawing.ForceControlParams`,
     the inverse-free law's gains (:data:`armctl.drawing.INVERSE_FREE_GAINS`) and the
     controller gains (``alpha``, ``beta``, ``Kc``, ``Rc``).  A joint-reference method needs
-    a task with a fit (not ``fit = "none"``).
+    a task with a fit (not ``fit = "none"``).  ``with_inverse_free`` (default: for the
+    ``inverse_free`` method only) includes the inverse-free law's settings, and so its law
+    in the compiled loop: set-ups run together in one batch must all have them or none.
     """
     if not (isinstance(periods, int) and periods >= 2):
         raise InputError(f"periods must be an integer >= 2 (one lap to calibrate), got {periods!r}")
@@ -288,16 +307,11 @@ def build_setup(
             f"the {method} method tracks a joint reference: it needs inverse kinematics and a "
             "fit (fit 'none' serves the inverse_free method only)"
         )
-    ip = dict(d["inverse_free"])
-    ip.update(inverse_free or {})
-    speed = ip.pop("speed", float(task.shape.length()) / T)  # one lap per period
-    curve = ClosedCurveField.from_shape(task.shape, speed=speed, convergence=ip.pop("convergence"))
-    if robot.n > 3 and "link" not in ip:  # the wrist centre carries the position task
-        qr = jnp.asarray(d["ready"], dtype=float)
-        wrist = robot.link_frames(qr)[3, :3, 3]
-        ip["link"] = 3
-        ip.setdefault("reach", float(jnp.linalg.norm(robot.tool_frame(qr)[:3, 3] - wrist)))
-    ifp = InverseFreeParams(field=curve, frame=task.shape.canvas, **ip)
+    if with_inverse_free is None:
+        with_inverse_free = method in INVERSE_FREE_METHODS
+    if method in INVERSE_FREE_METHODS and not with_inverse_free:
+        raise InputError(f"the {method} method needs its settings (with_inverse_free=True)")
+    ifp = _inverse_free_params(task, inverse_free) if with_inverse_free else None
     if method in INVERSE_FREE_METHODS:
         q0 = jnp.asarray(d["ready"], dtype=float)
         qd0 = jnp.zeros(robot.n)

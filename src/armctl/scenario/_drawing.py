@@ -354,6 +354,9 @@ def scenario_runs(scn):
                     solver=sim["solver"],
                     force_noise=sim["force_noise"],
                     seed=sim["seed"],
+                    with_inverse_free=any(
+                        m in INVERSE_FREE_METHODS for m in d["drawing"]["methods"]
+                    ),
                 )
             except ArmctlError as err:
                 raise ScenarioError(f"{where}: {err}") from None
