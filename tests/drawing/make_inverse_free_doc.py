@@ -24,6 +24,8 @@ import numpy as np
 import armctl  # noqa: F401  (float64)
 from armctl.control import PositionMeasurement
 from armctl.drawing import (
+    build_setup,
+    drawing_task,
     evaluate,
     grid_figure,
     inverse_free_law,
@@ -139,11 +141,44 @@ def measure() -> dict:
                     title=f"{label}: canvas offset (rows) x method (columns)")  # fmt: skip
         data["shapes"][label] = {"image": f"img/drawing/{slug}.png", "runs": table}
         print(f"{label}: {time.time() - t0:.0f} s", flush=True)
+    data["ablation"] = ablation()
     return data
 
 
 #: How near a cusp (arc length, m) counts as "at the cusp".
 CUSP_ZONE = 0.03
+
+
+#: The ablation: the gyroscopic gain k_g and the pull's stiffness k_p (N/m), canvas in place.
+ABLATION_KG = (0.0, 300.0, 3000.0)
+ABLATION_KP = (1500.0, 300.0)
+
+
+def ablation() -> dict:
+    """What the gyroscopic term adds: the inverse-free method on the PERA-3 shapes with k_g
+    in :data:`ABLATION_KG` for each pull stiffness in :data:`ABLATION_KP` (one batch a shape,
+    no inverse kinematics)."""
+    out: dict = {}
+    for shape in ("circle", "lemniscate", "heart"):
+        task = drawing_task("pera3", shape, fit="none")
+        gains = [(kp, kg) for kp in ABLATION_KP for kg in ABLATION_KG]
+        setups = [
+            build_setup(
+                task,
+                "inverse_free",
+                0.0,
+                substeps=2,
+                inverse_free={"stiffness": kp, "gyroscopic": kg},
+            )  # fmt: skip
+            for kp, kg in gains
+        ]
+        for (kp, kg), run in zip(gains, run_batch(setups)):
+            m = evaluate(run, task)
+            keys = ("coverage", "chamfer_m", "curve_distance_max_m", "force_std_n")
+            out[f"{shape} kp={kp:g} kg={kg:g}"] = {k: m[k] for k in keys} | {
+                "gyro_torque_max_nm": m["gyro_torque_max_nm"]
+            }
+    return out
 
 
 def cusp_deviation(plan, runs) -> dict:
@@ -230,7 +265,61 @@ def render(data: dict) -> str:
     for label, shape in data["shapes"].items():
         lines.append(f"![{label}]({shape['image']})")
     lines += ["", *verdicts(data), ""]
+    if "ablation" in data:
+        lines += ablation_lines(data["ablation"])
     return "\n".join(lines)
+
+
+def ablation_lines(ab: dict) -> list[str]:
+    lines = [
+        "**What the gyroscopic term adds** (PERA-3, canvas in place, one batch a shape): the",
+        "largest distance of the pen's point from its arc point over the drawing lap (mm), the",
+        "Chamfer distance (mm) and the largest gyroscopic torque |τ_g| (N m), for the gyroscopic",
+        "gain k_g and the pull's stiffness k_p.",
+        "",
+        "| shape | k_p [N/m] | " + " | ".join(f"k_g = {kg:g}" for kg in ABLATION_KG) + " |",
+        "|---|---|" + "---|" * len(ABLATION_KG),
+    ]
+    for shape in ("circle", "lemniscate", "heart"):
+        for kp in ABLATION_KP:
+            cells = []
+            for kg in ABLATION_KG:
+                r = ab[f"{shape} kp={kp:g} kg={kg:g}"]
+                cells.append(
+                    f"{r['curve_distance_max_m'] * 1e3:.2f} / {_mm(r['chamfer_m'])} / "
+                    f"{r['gyro_torque_max_nm']:.2f}"
+                )
+            lines.append(f"| {shape} | {kp:g} | " + " | ".join(cells) + " |")
+    shapes = ("circle", "lemniscate", "heart")
+    said = []
+    for kp in ABLATION_KP:
+        for kg in ABLATION_KG[1:]:
+            cut = max(
+                ab[f"{sh} kp={kp:g} kg=0"]["curve_distance_max_m"]
+                - ab[f"{sh} kp={kp:g} kg={kg:g}"]["curve_distance_max_m"]
+                for sh in shapes
+            )
+            said.append(f"k_p = {kp:g}, k_g = {kg:g}: {cut * 1e3:.2f} mm")
+    shipped = max(
+        ab[f"{sh} kp={ABLATION_KP[0]:g} kg=0"]["curve_distance_max_m"]
+        - ab[f"{sh} kp={ABLATION_KP[0]:g} kg={ABLATION_KG[1]:g}"]["curve_distance_max_m"]
+        for sh in shapes
+    )
+    reading = (
+        "the stiff pull onto the curve does the path following and the gyroscopic force, "
+        "quadratic in the pen's speed, stays small: it is 001's term, kept and checked "
+        "workless, not what makes these drawings."
+        if shipped < 1e-4
+        else "the gyroscopic term does part of the path following."
+    )
+    lines += [
+        "",
+        "The largest cut in the largest deviation that the gyroscopic term makes over k_g = 0, "
+        "over the three shapes: " + "; ".join(said) + ".  With the shipped gains (k_p = "
+        f"{ABLATION_KP[0]:g} N/m, k_g = {ABLATION_KG[1]:g}) " + reading,
+        "",
+    ]
+    return lines
 
 
 def verdicts(data: dict) -> list[str]:
