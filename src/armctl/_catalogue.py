@@ -57,7 +57,8 @@ def kind_label(raw: dict[str, Any]) -> str:
         return f"sweep of {len(sweep['values'])} ({kind})"
     if kind == "drawing":
         d = raw.get("drawing", {})
-        methods = d.get("methods", ["plain", "heuristic", "force"]) if isinstance(d, dict) else []
+        every = ["plain", "heuristic", "force", "inverse_free"]  # armctl.drawing.METHODS
+        methods = d.get("methods", every) if isinstance(d, dict) else []
         offsets = d.get("offsets", [0.0]) if isinstance(d, dict) else []
         k = (1 if isinstance(methods, str) else len(methods)) * max(len(offsets), 1)
         return f"drawing of {k} run{'s' if k != 1 else ''}"

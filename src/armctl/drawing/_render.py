@@ -101,7 +101,8 @@ def drawing_figure(
 
 def signals_figure(run, path: Path | None = None, title: str = ""):
     """Normal force, the heuristic's signal with its limits and c (Figure 5.26), the force
-    regulator's offset s, against time."""
+    regulator's offset s, against time; for the inverse-free method the storage function
+    and the set depth with the distance from the curve instead."""
     from ._heuristics import limits_at
 
     s = run.setup
@@ -112,6 +113,23 @@ def signals_figure(run, path: Path | None = None, title: str = ""):
     ax.plot(t, run.normal_force, lw=0.7, color="k")
     ax.set_ylabel("F_n (N)", fontsize=7)
     ax.axvline(float(s.canvas.present_from), color="0.7", lw=0.6, ls=":")
+    if run.method == "inverse_free":  # no heuristic: the passivity record and the arc
+        ax = axes[1]
+        ax.plot(t, run.storage, lw=0.7, color="tab:purple", label="storage V (J)")
+        ax.set_ylabel("V (J)", fontsize=7)
+        ax.legend(fontsize=6, loc="upper right")
+        ax = axes[2]
+        ax.plot(t, run.s * 100, lw=0.8, color="tab:green", label="set depth s (cm)")
+        ax.plot(t, run.curve_distance * 1e3, lw=0.6, color="k", label="off the curve (mm)")
+        ax.set_ylabel("s, distance", fontsize=7)
+        ax.set_xlabel("t (s)", fontsize=7)
+        ax.legend(fontsize=6, loc="upper left")
+        for a in axes:
+            a.tick_params(labelsize=6)
+            a.grid(alpha=0.3)
+        if title:
+            axes[0].set_title(title, fontsize=8)
+        return _done(fig, path)
     ax = axes[1]
     after = t >= float(s.heuristic.calibrate[1])
     ax.plot(t[after], run.signal[after], lw=0.7, color="tab:blue",
