@@ -57,3 +57,21 @@ def test_drawing_metrics_force_statistics():
     assert m["contact_fraction"] == pytest.approx(5 / 8)
     assert m["inked_fraction"] == pytest.approx(4 / 8)
     assert m["max_tracking_error_m"] == 0.0
+
+
+def test_time_to_draw_is_when_the_shape_is_covered():
+    """Ink laid along the circle at constant speed from t = 2 s to 12 s covers 95 % of it
+    (within 1 cm) about 0.95 of the way round; ink over half of it never does."""
+    from armctl.drawing import time_to_draw
+
+    curve = circle(2000)
+    n = 1000
+    t = np.linspace(2.0, 12.0, n)
+    ink = Ink(t=t, uv=circle(n), force=np.ones(n), inked=np.ones(n, dtype=bool))
+    # a point is drawn when ink within 1 cm arrives: 1 cm of arc (0.1 m radius) early, and
+    # the last 1 cm of the circle is drawn by the first ink
+    lead = 0.01 / (2 * math.pi * 0.1) * 10.0
+    assert time_to_draw(ink, curve, 2.0) == pytest.approx(0.95 * 10.0 - 2 * lead, abs=0.05)
+    half = Ink(t=t[: n // 2], uv=circle(n)[: n // 2], force=np.ones(n // 2),
+               inked=np.ones(n // 2, dtype=bool))  # fmt: skip
+    assert math.isnan(time_to_draw(half, curve, 2.0))
