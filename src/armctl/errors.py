@@ -104,3 +104,8 @@ class SafetyStop(ArmctlError, RuntimeError):
 
 class SweepIncomplete(ArmctlError, RuntimeError):
     """Some members of a sweep failed; the finished ones are on disk (``--resume``)."""
+
+
+class ClaimsError(ArmctlError, ValueError):
+    """A claims file or the figure map of the reproduction report (``armctl.report``) that
+    cannot be read: the message names the file and the key."""
