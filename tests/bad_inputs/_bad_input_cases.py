@@ -13,10 +13,12 @@ from pathlib import Path
 
 from armctl.errors import (
     ArmctlError,
+    ClaimsError,
     DescriptionError,
     GainError,
     InputError,
     ScenarioError,
+    UnknownNameError,
 )
 
 
@@ -208,6 +210,65 @@ def _simulate_nan_q0(tmp: Path) -> object:
 
 def _argv(*args: str) -> Callable[[Path], list[str]]:
     return lambda tmp: list(args)
+
+
+#: A valid claims file of the reproduction report (``armctl reproduce --claims DIR``).
+CLAIMS = """\
+title = "tiny"
+thesis = "000"
+scenarios = ["pera3-circle-sim"]
+
+[[claim]]
+id = "tiny-settle"
+where = "§5.2"
+statement = "Convergence is achieved well within one second"
+thesis_value = "well within 1 s"
+scenario = "pera3-circle-sim"
+metric = "settle_time"
+unit = "s"
+check = { op = "<", value = 1.0 }
+explanation = ""
+"""
+
+
+def _claims_folder(tmp: Path, text: str | bytes) -> Path:
+    (tmp / "claims").mkdir(exist_ok=True)
+    _write(tmp / "claims", text, "t.toml")
+    return tmp / "claims"
+
+
+def claims_case(id: str, tried: str, text: str | bytes, message: str) -> Case:
+    """``armctl reproduce --claims DIR`` with ``text`` as DIR's one topic file: refused as
+    the files are read, before anything runs."""
+
+    def argv(tmp: Path) -> list[str]:
+        folder = _claims_folder(tmp, text)
+        return ["reproduce", "--claims", str(folder), "--out", str(tmp / "o"), "-q"]
+
+    def library(tmp: Path) -> object:
+        from armctl.report import load_claims
+
+        return load_claims(_claims_folder(tmp, text))
+
+    return Case(id, "report", tried, message, argv=argv, library=library, exc=ClaimsError)
+
+
+def _reproduce_out_is_file(tmp: Path) -> list[str]:
+    (tmp / "afile").write_text("not a folder\n")
+    return ["reproduce", "--only", "pera3-circle-sim", "--out", str(tmp / "afile"), "-q"]
+
+
+def _reproduce_only(name: str) -> Callable[[Path], list[str]]:
+    return lambda tmp: ["reproduce", "--only", name, "--out", str(tmp / "o"), "-q"]
+
+
+def _reproduce_only_library(name: str) -> Callable[[Path], object]:
+    def call(tmp: Path) -> object:
+        from armctl.report import reproduce
+
+        return reproduce(tmp / "o", only=[name])
+
+    return call
 
 
 #: An experiment through the hardware loop on the PERA: joint PD to a set point.
@@ -1049,3 +1110,24 @@ MORE: tuple[Case, ...] = (
 )  # fmt: skip
 
 CASES = CASES + MORE
+
+REPORT: tuple[Case, ...] = (
+    Case("cli-reproduce-only-unknown", "report", "armctl reproduce --only pera3-circle-simm", "unknown scenario or topic for --only 'pera3-circle-simm' (did you mean 'pera3-circle-sim'?)", argv=_reproduce_only("pera3-circle-simm"), library=_reproduce_only_library("pera3-circle-simm"), exc=UnknownNameError),
+    Case("cli-reproduce-out-file", "report", "armctl reproduce --out FILE (an existing file)", "exists and is not a folder", argv=_reproduce_out_is_file),
+    cli("cli-reproduce-claims-missing", "report", "armctl reproduce --claims nowhere", "no claims folder there", "reproduce", "--claims", "/nonexistent/claims", "-q"),
+    claims_case("claims-toml-syntax", "a claims file with a TOML syntax error", CLAIMS + "title = \n", "t.toml: not valid TOML"),
+    claims_case("claims-not-utf8", "a claims file that is not UTF-8", b"title = \"\xff\"\n", "t.toml: not valid TOML"),
+    claims_case("claims-unknown-key", "metrc = ... in a [[claim]]", edit(CLAIMS, 'metric = "settle_time"', 'metrc = "settle_time"'), "t.toml: claim 'tiny-settle': unknown key 'metrc' (did you mean 'metric'?)"),
+    claims_case("claims-missing-metric", "a [[claim]] without metric", edit(CLAIMS, 'metric = "settle_time"\n', ""), "t.toml: claim 'tiny-settle': missing key 'metric'"),
+    claims_case("claims-unknown-op", "check = { op = \"about\" }", edit(CLAIMS, 'op = "<"', 'op = "about"'), "t.toml: claim 'tiny-settle'.check.op: unknown op 'about'"),
+    claims_case("claims-approx-no-tolerance", "op = \"approx\" without rtol or atol", edit(CLAIMS, 'op = "<"', 'op = "approx"'), "op 'approx' needs a positive 'rtol' or 'atol'"),
+    claims_case("claims-no-value", "op = \"<=\" without value", edit(CLAIMS, 'op = "<", value = 1.0', 'op = "<="'), "op '<=' needs a 'value' (the thesis's number)"),
+    claims_case("claims-value-string", "value = \"1 s\"", edit(CLAIMS, "value = 1.0", 'value = "1 s"'), "check.value: expected a finite number, got '1 s'"),
+    claims_case("claims-unknown-scenario", "scenarios = [\"pera3-circle-simm\"]", CLAIMS.replace("pera3-circle-sim", "pera3-circle-simm"), "t.toml: scenarios: unknown scenario 'pera3-circle-simm' (did you mean 'pera3-circle-sim'?)"),
+    claims_case("claims-scenario-not-in-topic", "a claim's scenario that its topic does not list", edit(CLAIMS, 'scenario = "pera3-circle-sim"', 'scenario = "pera3-circle-exp"'), "'pera3-circle-exp' is not in the topic's scenarios"),
+    claims_case("claims-thesis", "thesis = \"002\"", edit(CLAIMS, 'thesis = "000"', 'thesis = "002"'), "t.toml: thesis: expected \"000\" or \"001\""),
+    claims_case("claims-no-claim", "a topic file without [[claim]]", CLAIMS.split("[[claim]]")[0], "expected at least one [[claim]] table"),
+    claims_case("claims-figure-outside", "figures = [\"pera3-circle-sim/../x.png\"]", edit(CLAIMS, "[[claim]]", 'figures = ["pera3-circle-sim/../x.png"]\n\n[[claim]]'), "is not '<one of the topic's scenarios>/<file>'"),
+)  # fmt: skip
+
+CASES = CASES + REPORT

@@ -14,20 +14,20 @@ from urllib.parse import unquote, urlparse
 import pytest
 from _browser import browser, missing
 
-from armctl.cli.main import main
-from armctl.report import VERDICTS, Report, reproduce, verdict_id
+from _report_helpers import SCENARIO
 
-SCENARIO = "pera3-circle-sim"
+from armctl.cli.main import main
+from armctl.report import VERDICTS, Report, verdict_id
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory) -> Report:
+def report(circle_report) -> Report:
     why = missing()
     if why:
         if os.environ.get("ARMCTL_REQUIRE_BROWSER") == "1":
             pytest.fail(f"ARMCTL_REQUIRE_BROWSER=1 but {why}")
         pytest.skip(why)
-    return reproduce(tmp_path_factory.mktemp("report") / "r", only=[SCENARIO])
+    return circle_report
 
 
 def _load(driver, index: Path) -> None:

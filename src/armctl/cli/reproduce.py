@@ -22,6 +22,10 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--only", nargs="+", action="extend", metavar="NAME",
                    help="only these topics (claims file names) or scenarios; repeatable, "
                    "commas allowed")  # fmt: skip
+    p.add_argument("--claims", metavar="DIR",
+                   help="read the claims files of DIR instead of the shipped ones")  # fmt: skip
+    p.add_argument("--figures", metavar="FILE",
+                   help="read this figure map instead of the shipped one")  # fmt: skip
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages on stderr")
     p.set_defaults(func=cmd_reproduce)
 
@@ -34,7 +38,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     if args.only is not None:
         only = [n.strip() for item in args.only for n in item.split(",") if n.strip()]
     progress = TerminalProgress(args.quiet)
-    report = reproduce(args.out, quick=args.quick, only=only, progress=progress)
+    report = reproduce(args.out, quick=args.quick, only=only, progress=progress,
+                       claims=args.claims, figures=args.figures)  # fmt: skip
     print(report.summary())
     print(f"wrote {report.index}")
     progress.done()

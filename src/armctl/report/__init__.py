@@ -35,4 +35,5 @@ from ._reproduce import QUICK_SKIP_KINDS as QUICK_SKIP_KINDS
 from ._reproduce import reproduce as reproduce
 from ._reproduce import select as select
 from ._runs import RunRecord as RunRecord
+from ._runs import reusable as reusable
 from ._runs import run_key as run_key

@@ -237,9 +237,9 @@ def _claim(path: Path, t: Any, i: int, scenarios: tuple[str, ...]) -> Claim:
     where = f"claim[{i}]"
     if not isinstance(t, dict):
         raise _fail(path, where, f"expected a table, got {_kind(t)}")
-    _unknown(path, t, _CLAIM_KEYS, where)
     cid = _str(path, t, "id", where)
     where = f"claim '{cid}'"
+    _unknown(path, t, _CLAIM_KEYS, where)
     scenario = _str(path, t, "scenario", where)
     if scenario not in scenarios:
         raise _fail(path, f"{where}.scenario", f"'{scenario}' is not in the topic's scenarios"

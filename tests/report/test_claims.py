@@ -1,0 +1,197 @@
+"""The claims registry, the verdicts and the report's assembly, without running anything:
+run folders are made by hand with the current run key, so :func:`reproduce` reuses them."""
+
+import json
+import re
+
+import pytest
+
+from armctl.errors import ClaimsError, UnknownNameError
+from armctl.report import (
+    NOT_IN_ONLY,
+    NOT_IN_QUICK,
+    VERDICTS,
+    Check,
+    judge,
+    load_claims,
+    load_figures,
+    lookup,
+    read_topic,
+    render_topic,
+    reproduce,
+    reusable,
+    run_key,
+    select,
+    update_blocks,
+)
+
+TOPIC = """\
+title = "a made-up topic"
+thesis = "000"
+scenarios = ["pera3-circle-sim"]
+figures = ["pera3-circle-sim/positions.png"]
+
+[[claim]]
+id = "t-settle"
+where = "§5.2"
+statement = "Convergence is achieved well within one second"
+thesis_value = "well within 1 s"
+scenario = "pera3-circle-sim"
+metric = "settle_time"
+unit = "s"
+check = { op = "<", value = 1.0 }
+explanation = ""
+
+[[claim]]
+id = "t-q3"
+where = "§5.2"
+statement = "q3 overshoots by 0.1 rad"
+thesis_value = "0.1 rad"
+scenario = "pera3-circle-sim"
+metric = "overshoot.2"
+unit = "rad"
+check = { op = "approx", value = 0.1, rtol = 0.1 }
+explanation = "a known cause"
+
+[[claim]]
+id = "t-u"
+where = "§5.2"
+statement = "u peaks on joint 1"
+thesis_value = "q1"
+scenario = "pera3-circle-sim"
+metric = "max_abs_u"
+unit = "N m"
+check = { op = "argmax", value = 1 }
+explanation = ""
+
+[[claim]]
+id = "t-typo"
+where = "§5.2"
+statement = "a metric the record does not have"
+thesis_value = "1"
+scenario = "pera3-circle-sim"
+metric = "max_abs_uu.0"
+check = { op = "<", value = 1 }
+"""
+
+
+def test_the_shipped_claims_and_figure_map_load():
+    topics = load_claims()
+    assert len(topics) >= 8 and sum(len(t.claims) for t in topics) >= 70
+    assert {t.thesis for t in topics} == {"000", "001"}
+    load_figures()  # validated where it exists
+
+
+@pytest.mark.parametrize(
+    "check, x, holds",
+    [
+        (Check("approx", 0.012, rtol=0.1), 0.0131, True),
+        (Check("approx", 0.012, rtol=0.1), 0.0133, False),
+        (Check("approx", -20.02, atol=0.1), -19.97, True),
+        (Check("<", 1.0), 0.325, True),
+        (Check("<", 1.0), 1.0, False),
+        (Check(">=", 2.0), 2.0, True),
+        (Check("argmax", 2), [0.16, 0.02, 1.14], True),
+        (Check("argmax", 0), [0.16, 0.02, 1.14], False),
+        (Check("none"), 3.0, None),
+    ],
+)
+def test_checks(check, x, holds):
+    assert check.holds(x) is holds
+
+
+def test_a_check_on_the_wrong_type_is_a_type_error():
+    with pytest.raises(TypeError, match="needs a number"):
+        Check("<", 1.0).holds(None)
+    with pytest.raises(TypeError, match="list of numbers"):
+        Check("argmax", 0).holds(3.0)
+
+
+def test_lookup_walks_tables_and_lists_and_names_what_is_missing():
+    record = {"runs": [{"a": 1}, {"a": {"[1, T]": [4, 5]}}]}
+    assert lookup(record, "runs.1.a.[1, T].1") == 5
+    with pytest.raises(KeyError, match="no 'b' in runs.0"):
+        lookup(record, "runs.0.b")
+    with pytest.raises(KeyError, match="not an index of runs"):
+        lookup(record, "runs.7.a")
+
+
+def test_verdicts(tmp_path):
+    (tmp_path / "t.toml").write_text(TOPIC)
+    topic = read_topic(tmp_path / "t.toml")
+    record = {"status": "completed", "settle_time": 0.3, "overshoot": [None, None, 0.45],
+              "max_abs_u": [7.9, 0.6, 7.4]}  # fmt: skip
+    got = [judge(c, record).verdict for c in topic.claims]
+    assert got == ["agrees", "differs (known cause)", "differs (unexplained)", "error"]
+    assert judge(topic.claims[0], None, NOT_IN_QUICK).verdict == "not run"
+    diverged = judge(topic.claims[0], {"status": "diverged"})
+    assert diverged.verdict == "error" and "did not complete" in diverged.detail
+
+
+def test_the_ids_are_unique_across_files(tmp_path):
+    (tmp_path / "a.toml").write_text(TOPIC)
+    (tmp_path / "b.toml").write_text(TOPIC)
+    with pytest.raises(ClaimsError, match="b.toml: claim 't-settle': id used already in a.toml"):
+        load_claims(tmp_path)
+
+
+def test_only_selects_topics_and_scenarios_and_suggests_on_a_typo():
+    topics = load_claims()
+    kept, scenarios = select(topics, ["001-fig4.2-se2", "wam7-tj-pose"])
+    assert [t.name for t in kept] == ["001-fig4.2-se2", "001-wam-4.3-4.6"]
+    assert scenarios == {"planar3-se2-line", "wam7-tj-pose"}
+    with pytest.raises(UnknownNameError, match="did you mean '001-fig4.2-se2'"):
+        select(topics, ["001-fig4.2-se3"])
+
+
+def _fake_run(out, scenario: str, record: dict) -> None:
+    """A finished run of ``scenario`` as reproduce leaves it, with the current key."""
+    folder = out / "runs" / scenario
+    folder.mkdir(parents=True)
+    (folder / "metrics.json").write_text(json.dumps(record))
+    (folder / "reproduce.json").write_text(json.dumps({"key": run_key(scenario)}))
+
+
+def test_reproduce_reuses_a_finished_run_and_reports_a_bad_metric_path(tmp_path):
+    claims = tmp_path / "claims"
+    claims.mkdir()
+    (claims / "t.toml").write_text(TOPIC)
+    out = tmp_path / "r"
+    record = {"status": "completed", "settle_time": 0.3, "overshoot": [None, None, 0.45],
+              "max_abs_u": [7.9, 0.6, 7.4]}  # fmt: skip
+    _fake_run(out, "pera3-circle-sim", record)
+    report = reproduce(out, only=["pera3-circle-sim"], claims=claims)
+    assert [r.reused for r in report.runs] == [True]
+    assert report.counts["agrees"] == 1 and report.counts["error"] == 1
+    page = report.index.read_text()
+    assert "no &#x27;max_abs_uu&#x27; in the record" in page  # the error, in the page
+    assert not re.search(r"(src|href)=\"(https?:)?//", page)  # nothing off the machine
+    assert json.loads((out / "report.json").read_text())["counts"] == report.counts
+    # the same folder with another scenario content (a stale key) is run again, not read
+    (out / "runs" / "pera3-circle-sim" / "reproduce.json").write_text('{"key": "old"}')
+    assert reusable(out / "runs" / "pera3-circle-sim", "pera3-circle-sim") is None
+
+
+def test_quick_lists_the_experiments_as_not_run(tmp_path):
+    report = reproduce(tmp_path / "r", quick=True, only=["000-5.3.4-table5.1"])
+    assert report.runs == ()
+    assert report.not_run == {"pera3-circle-exp": NOT_IN_QUICK,
+                              "pera3-circle-exp-nonsat": NOT_IN_QUICK}  # fmt: skip
+    assert report.counts["not run"] == len(report.outcomes) == 24
+    assert "not run in --quick" in report.index.read_text()
+    _, scenarios = select(load_claims(), ["pera3-circle-exp"])
+    assert scenarios == {"pera3-circle-exp"} and NOT_IN_ONLY == "not in --only"
+    assert list(VERDICTS[:4]) == ["agrees", "differs (known cause)", "differs (unexplained)",
+                                  "not run"]  # fmt: skip
+
+
+def test_the_markdown_blocks_are_replaced_and_the_prose_kept(tmp_path):
+    (tmp_path / "t.toml").write_text(TOPIC)
+    topic = read_topic(tmp_path / "t.toml")
+    table = render_topic(topic, [judge(c, {"settle_time": 0.325}) for c in topic.claims])
+    text = "prose before\n<!-- claims:t -->\nold\n<!-- /claims -->\nprose after\n"
+    new = update_blocks(text, {"t": table})
+    assert new.startswith("prose before\n<!-- claims:t -->\n| where |")
+    assert new.endswith("<!-- /claims -->\nprose after\n")
+    assert "| 0.325 s (`pera3-circle-sim` `settle_time`) | agrees |" in new
+    assert update_blocks(text, {}) == text
