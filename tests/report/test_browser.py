@@ -13,7 +13,6 @@ from urllib.parse import unquote, urlparse
 
 import pytest
 from _browser import browser, missing
-
 from _report_helpers import SCENARIO
 
 from armctl.cli.main import main
