@@ -134,7 +134,35 @@ def test_the_reader_sees_the_imports():
     assert "armctl.robots" in packages["armctl.sim"]
     assert "armctl.sim" in packages["armctl.scenario"]
     assert "armctl.scenario" in packages["armctl.cli"]
+    assert "armctl.scenario" in packages["armctl.report"]
+    assert "armctl.report" in packages["armctl.cli"]
     assert len(MODULES) > 100
+
+
+#: The layers from the bottom up: a package may import those below it, never one above
+#: (top-level helper modules such as ``armctl.errors`` sit below all of them).
+LAYERS = (
+    ("armctl.robots",),
+    ("armctl.hamiltonian",),
+    ("armctl.control", "armctl.references"),
+    ("armctl.sim",),
+    ("armctl.hardware", "armctl.analysis", "armctl.plotting"),
+    ("armctl.scenario",),
+    ("armctl.report",),
+    ("armctl.cli",),
+)
+
+
+def test_no_package_imports_a_layer_above_it():
+    level = {p: i for i, layer in enumerate(LAYERS) for p in layer}
+    packages = _edges(_unit)
+    bad = [
+        f"{a} imports {b}"
+        for a, targets in packages.items()
+        for b in targets
+        if a in level and b in level and level[b] > level[a]
+    ]
+    assert bad == []
 
 
 def test_no_import_cycles_between_packages():

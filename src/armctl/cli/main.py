@@ -13,9 +13,8 @@ import sys
 from ..errors import ArmctlError
 
 #: The command modules, each with ``add_parsers(sub)``; none imports another.
-COMMANDS = (
-    "model", "run", "sweep", "compare", "linearize", "tune", "bench", "draw", "codegen", "reproduce",
-)  # fmt: skip
+COMMANDS = ("model", "run", "sweep", "compare", "linearize", "tune", "bench", "draw", "codegen",
+            "reproduce")  # fmt: skip
 
 
 class _Parser(argparse.ArgumentParser):

@@ -42,11 +42,11 @@ def select(
     topics: tuple[Topic, ...], only: Iterable[str] | None
 ) -> tuple[tuple[Topic, ...], set[str]]:
     """The topics ``only`` keeps and the scenarios to run (all of theirs when ``only`` is
-    ``None``); an unknown name is an error with a did-you-mean."""
+    ``None``; a name may be ``"a,b"``); an unknown name is an error with a did-you-mean."""
     every = {s for t in topics for s in t.scenarios}
     if only is None:
         return topics, every
-    names = list(only)
+    names = [n.strip() for item in only for n in item.split(",") if n.strip()]
     if not names:
         raise InputError("--only: name at least one scenario or topic")
     by_name = {t.name: t for t in topics}
