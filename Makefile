@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 DEVSTAMP := $(VENV)/.installed-dev
 
-.PHONY: demo test lint typecheck clean
+.PHONY: demo test lint typecheck clean reproduce
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -15,8 +15,14 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/pip install -q -e .
 	touch $@
 
+# The dev set-up also installs Debian's chromium and chromedriver when missing: the
+# reproduction report's page is tested in a real browser (tests/report/test_browser.py).
 $(DEVSTAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/pip install -q -e '.[dev]'
+	@command -v chromium >/dev/null || \
+	  ( if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi; \
+	    ($$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq chromium chromium-driver) \
+	    || echo "note: could not install chromium and chromium-driver (apt-get); the browser test will fail under make test" )
 	touch $@ $(STAMP)
 
 demo: $(STAMP)
@@ -27,7 +33,10 @@ test: $(DEVSTAMP)
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/ruff format --check src tests benchmarks examples
 	$(BIN)/mypy
-	$(BIN)/python -m pytest -n 2 --dist worksteal -q
+	ARMCTL_REQUIRE_BROWSER=1 $(BIN)/python -m pytest -n 2 --dist worksteal -q
+
+reproduce: $(STAMP)
+	$(BIN)/armctl reproduce --quick --out out/reproduce
 
 lint: $(DEVSTAMP)
 	$(BIN)/ruff check src tests benchmarks examples

@@ -48,8 +48,8 @@ def test_a_changed_number_is_caught():
     # not vacuous: the comparison sees a number off by more than its last digit
     block = BLOCKS["001-tableA.1-joint-gyro"]
     row = rows(block)[0]
-    number = row[3].split(" ", 1)[0]
-    changed = block.replace(f"| {number} ", f"| {float(number) + 0.01:.4g} ", 1)
+    number = row[3].split("°", 1)[0]
+    changed = block.replace(f"| {number}°", f"| {float(number) + 0.01:.4g}°", 1)
     assert changed != block and len(differences(block, changed)) == 1
     assert differences(block, block) == []
 

@@ -89,16 +89,18 @@ def counts(outcomes: "list[Outcome] | tuple[Outcome, ...]") -> dict[str, int]:
 
 
 def value_text(value: Any, unit: str = "") -> str:
-    """armctl's value as the report prints it: 4 significant digits, lists joined by
-    ``" / "``, the unit after."""
+    """armctl's value as the report prints it: 4 significant digits (whole numbers from
+    10 000 to 10 million: counts), lists joined by ``" / "``, the unit after."""
     if value is None:
         return "—"
     if isinstance(value, bool):
-        text = "yes" if value else "no"
-    elif isinstance(value, int | float):
-        text = f"{value:.4g}"
+        return "yes" if value else "no"
+    if isinstance(value, int | float):
+        text = f"{value:.0f}" if 1e4 <= abs(value) < 1e7 else f"{value:.4g}"
     elif isinstance(value, list):
         text = " / ".join(value_text(v) for v in value)
     else:
         text = str(value)
-    return f"{text} {unit}".strip() if unit and not isinstance(value, bool) else text
+    if not unit:
+        return text
+    return f"{text}{unit}" if unit == "°" else f"{text} {unit}"
