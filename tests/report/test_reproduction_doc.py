@@ -45,11 +45,11 @@ def test_the_circle_block_matches_a_fresh_run(circle_report):
 
 
 def test_a_changed_number_is_caught():
-    # not vacuous: the comparison sees a number off by more than its last digit
+    # not vacuous: the comparison sees a number off by more than its last digit (5 units)
     block = BLOCKS["001-tableA.1-joint-gyro"]
     row = rows(block)[0]
     number = row[3].split("°", 1)[0]
-    changed = block.replace(f"| {number}°", f"| {float(number) + 0.01:.4g}°", 1)
+    changed = block.replace(f"| {number}°", f"| {float(number) + 0.05:.4g}°", 1)
     assert changed != block and len(differences(block, changed)) == 1
     assert differences(block, block) == []
 
