@@ -66,8 +66,16 @@ def _summary(report: Report) -> str:
     not_run = "".join(
         f"<li><code>{_e(s)}</code>: {_e(why)}</li>" for s, why in sorted(report.not_run.items())
     )
+    lead = (
+        f"<p><strong>{len(report.outcomes)} claims</strong> of theses 000 and 001 in "
+        f"{len(report.topics)} topics: {c[AGREES]} agree, {c[KNOWN]} differ with a known cause, "
+        f"{c[UNEXPLAINED]} differ unexplained, {c[NOT_RUN]} not run; {c[SHOWN]} are shown "
+        f"without a check (the thesis states no number)"
+        + (f", {c[ERROR]} could not be judged" if c[ERROR] else "")
+        + ".</p>"
+    )
     return (
-        f'<table class="summary" id="summary"><tr><th>claims</th>{heads}</tr>'
+        lead + f'<table class="summary" id="summary"><tr><th>claims</th>{heads}</tr>'
         f'<tr><td class="n" id="count-all">{len(report.outcomes)}</td>{nums}</tr></table>'
         f'<p class="note">{len(report.runs)} scenarios run by this report ({made} run now, '
         f"{len(report.runs) - made} reused from finished runs of the same scenario and "
