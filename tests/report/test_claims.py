@@ -140,6 +140,7 @@ def test_only_selects_topics_and_scenarios_and_suggests_on_a_typo():
     kept, scenarios = select(topics, ["001-fig4.2-se2", "wam7-tj-pose"])
     assert [t.name for t in kept] == ["001-fig4.2-se2", "001-wam-4.3-4.6"]
     assert scenarios == {"planar3-se2-line", "wam7-tj-pose"}
+    assert select(topics, "wam7-tj-pose,planar3-se2-line")[1] == scenarios  # one string
     with pytest.raises(UnknownNameError, match="did you mean '001-fig4.2-se2'"):
         select(topics, ["001-fig4.2-se3"])
 

@@ -63,7 +63,7 @@ class Check:
         ``TypeError`` when ``x`` has the wrong type for the operator."""
         if self.op == "none":
             return None
-        v = float(self.value)  # type: ignore[arg-type]
+        v = float(self.value or 0.0)
         if self.op == "argmax":
             if not isinstance(x, list) or not x or any(_num(e) is None for e in x):
                 raise TypeError("argmax needs a list of numbers")
@@ -81,7 +81,7 @@ class Check:
         if self.op == "none":
             return "shown, not judged"
         if self.op == "argmax":
-            return f"largest at index {int(self.value)}"  # type: ignore[arg-type]
+            return f"largest at index {int(self.value or 0)}"
         if self.op == "approx":
             tol = []
             if self.rtol:

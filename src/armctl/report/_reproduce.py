@@ -12,6 +12,7 @@ topic's file name without ``.toml``) and the scenarios named (with the topics th
 them; a topic's other scenarios are then not run).
 """
 
+import tomllib
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -46,6 +47,8 @@ def select(
     every = {s for t in topics for s in t.scenarios}
     if only is None:
         return topics, every
+    if isinstance(only, str):  # one name (or "a,b"), not its letters
+        only = [only]
     names = [n.strip() for item in only for n in item.split(",") if n.strip()]
     if not names:
         raise InputError("--only: name at least one scenario or topic")
@@ -65,8 +68,6 @@ def select(
 
 
 def _skipped_in_quick(scenario: str) -> bool:
-    import tomllib
-
     raw = tomllib.loads((scenario_dir() / f"{scenario}.toml").read_text(encoding="utf-8"))
     return scenario in QUICK_SKIP or raw_kind(raw) in QUICK_SKIP_KINDS
 
