@@ -133,10 +133,24 @@ def topic_figures(report: Report, topic: Topic) -> list[tuple[str, str]]:
     return out
 
 
+def _runs(report: Report, topic: Topic) -> str:
+    """The topic's scenarios, each linked to its run's record where it ran."""
+    out = []
+    for s in topic.scenarios:
+        rec = report.run_of(s)
+        if rec is not None and (rec.folder / "metrics.json").is_file():
+            rel = (rec.folder / "metrics.json").relative_to(report.out).as_posix()
+            out.append(f'<a href="{_e(rel)}"><code>{_e(s)}</code></a>')
+        else:
+            out.append(f"<code>{_e(s)}</code> ({_e(report.not_run.get(s, 'no record'))})")
+    return ", ".join(out)
+
+
 def _topic(report: Report, topic: Topic) -> str:
     parts = [f'<h2 id="topic-{_e(topic.name)}">{_e(topic.title)}</h2>']
-    scns = ", ".join(f"<code>{_e(s)}</code>" for s in topic.scenarios)
-    parts.append(f'<p class="note">Thesis {_e(topic.thesis)}; scenarios {scns}.</p>')
+    parts.append(
+        f'<p class="note">Thesis {_e(topic.thesis)}; scenarios {_runs(report, topic)}.</p>'
+    )
     parts.append(_claims_table(report, topic))
     figs = topic_figures(report, topic)
     if topic.animation:
