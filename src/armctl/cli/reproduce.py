@@ -4,16 +4,9 @@ import argparse
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser(
-        "reproduce",
-        help="run the scenarios of the theses' claims and write one HTML reproduction report",
-        description=(
-            "Run every shipped scenario that the claims registry (armctl.report) names, "
-            "reusing finished runs of the same scenario and armctl source in DIR/runs/, judge "
-            "each thesis claim against the run's metrics.json and write DIR/index.html (self-"
-            "contained: no network) and DIR/report.json."
-        ),
-    )
+    p = sub.add_parser("reproduce", help="run the scenarios of the theses' claims, judge each "
+                       "claim on its run and write DIR/index.html (self-contained) and "
+                       "DIR/report.json; finished runs in DIR/runs/ are reused")  # fmt: skip
     p.add_argument("--out", metavar="DIR", default="out/reproduce", help="the report's folder")
     p.add_argument("--quick", action="store_true", help="leave out the long runs (experiments, "
                    "drawings, the 7-DoF WAM): their claims are listed as not run")  # fmt: skip
