@@ -2,11 +2,13 @@
 
 import argparse
 
+HELP = ("run the scenarios of the theses' claims, judge each claim on its run and write "
+        "DIR/index.html (self-contained) and DIR/report.json; finished runs in DIR/runs/ "
+        "are reused")  # fmt: skip
+
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("reproduce", help="run the scenarios of the theses' claims, judge each "
-                       "claim on its run and write DIR/index.html (self-contained) and "
-                       "DIR/report.json; finished runs in DIR/runs/ are reused")  # fmt: skip
+    p = sub.add_parser("reproduce", help=HELP, description=HELP[0].upper() + HELP[1:] + ".")
     p.add_argument("--out", metavar="DIR", default="out/reproduce", help="the report's folder")
     p.add_argument("--quick", action="store_true", help="leave out the long runs (experiments, "
                    "drawings, the 7-DoF WAM): their claims are listed as not run")  # fmt: skip
