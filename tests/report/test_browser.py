@@ -48,7 +48,8 @@ def test_the_page_loads_every_image_and_resolves_every_local_reference(report, t
         ids = set(driver.execute_script("return Array.from(document.querySelectorAll('[id]')).map(e => e.id)"))  # fmt: skip
         shot = tmp_path / "report.png"
         driver.save_screenshot(str(shot))
-    assert len(images) >= 3  # the topic's figures (and its animation where there is one)
+    assert len(images) >= 4  # the topic's three figures and its animation
+    assert any(src.endswith(f"/{SCENARIO}.gif") for src, _, _ in images)
     assert [src for src, done, width in images if not (done and width > 0)] == []
     assert shot.stat().st_size > 10_000
     for ref in refs:

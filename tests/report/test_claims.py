@@ -94,6 +94,8 @@ def test_the_shipped_claims_and_figure_map_load():
         (Check("argmax", 2), [0.16, 0.02, 1.14], True),
         (Check("argmax", 0), [0.16, 0.02, 1.14], False),
         (Check("none"), 3.0, None),
+        (Check(">=", 1), True, True),
+        (Check(">=", 1), False, False),
     ],
 )
 def test_checks(check, x, holds):

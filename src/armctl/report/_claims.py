@@ -51,7 +51,8 @@ _CHECK_KEYS = {"op", "value", "rtol", "atol"}
 class Check:
     """How armctl's number ``x`` is judged against the thesis's ``value``: ``approx``
     (``|x - value| <= atol + rtol |value|``), an inequality ``x op value``, ``argmax``
-    (``x`` is a list whose largest entry is at index ``value``) or ``none`` (not judged)."""
+    (``x`` is a list whose largest entry is at index ``value``) or ``none`` (not judged).
+    A record's ``true``/``false`` is 1/0 (``{ op = ">=", value = 1 }``: it holds)."""
 
     op: str
     value: float | None = None
@@ -69,7 +70,7 @@ class Check:
                 raise TypeError("argmax needs a list of numbers")
             nums = [float(e) for e in x]
             return nums.index(max(nums)) == int(v)
-        num = _num(x)
+        num = float(x) if isinstance(x, bool) else _num(x)  # a record's yes/no counts as 1/0
         if num is None:
             raise TypeError(f"{self.op} needs a number, the record holds {_kind(x)}")
         if self.op == "approx":

@@ -100,24 +100,34 @@ def reusable(folder: Path, scenario: str) -> dict[str, Any] | None:
     return record
 
 
-def can_animate() -> bool:
-    """Whether this armctl's results can write an animation (``Result.animate``)."""
-    from ..scenario import Result
+#: The report's animations: twice real time, 360 px a side (a 20 s run in 150 frames).
+ANIMATION = {"speed": 2.0, "fps": 15, "size": 360}
 
-    return callable(getattr(Result, "animate", None))
+
+def _animate(source: Any, gif: Path, scenario: str, progress: Progress) -> Path | None:
+    """The GIF of a result or a saved run's folder (:func:`armctl.scenario.animate`), or
+    ``None`` with a warning when the run has none (a sweep, a kind without a view)."""
+    from ..scenario import animate
+
+    try:
+        return progress.stage("animation", lambda: Path(animate(source, gif, **ANIMATION)))
+    except ArmctlError as err:
+        progress.say(f"warning: {scenario}: no animation ({err})")
+        return None
 
 
 def ensure_run(
     scenario: str, folder: Path, progress: Progress, animation: Path | None = None
 ) -> RunRecord:
-    """``scenario``'s run in ``folder``: reused when :func:`reusable` (and the animation
-    asked for exists), else run through :func:`armctl.run` and saved with its figures;
-    ``animation``: where to write the run's GIF (ignored unless :func:`can_animate`)."""
-    if not can_animate():
-        animation = None
+    """``scenario``'s run in ``folder``: reused when :func:`reusable`, else run through
+    :func:`armctl.run` and saved with its figures; ``animation``: where to write the
+    run's GIF (kept when a reused run has it already, else made from the run)."""
     record = reusable(folder, scenario)
-    if record is not None and (animation is None or animation.is_file()):
-        return RunRecord(scenario, folder, record, True, animation=animation)
+    if record is not None:
+        gif = animation
+        if animation is not None and not animation.is_file():
+            gif = _animate(folder, animation, scenario, progress)
+        return RunRecord(scenario, folder, record, True, animation=gif)
     from ..scenario import run
 
     try:
@@ -125,12 +135,7 @@ def ensure_run(
         progress.stage("figures", lambda: result.save(folder, data=False))
     except ArmctlError as err:
         return RunRecord(scenario, folder, None, False, error=str(err))
-    written = None
-    if animation is not None:
-        try:
-            written = progress.stage("animation", lambda: Path(result.animate(animation)))  # type: ignore[attr-defined]
-        except ArmctlError as err:
-            progress.say(f"warning: {scenario}: no animation ({err})")
+    gif = None if animation is None else _animate(result, animation, scenario, progress)
     if result.status == "completed":
         write_json(make_out(folder) / STAMP, {"scenario": scenario, "key": run_key(scenario)})
-    return RunRecord(scenario, folder, result.metrics, False, animation=written)
+    return RunRecord(scenario, folder, result.metrics, False, animation=gif)
