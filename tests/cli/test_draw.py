@@ -6,9 +6,7 @@ import json
 
 import pytest
 
-from armctl.cli.draw import parse_length
 from armctl.cli.main import main
-from armctl.errors import InputError
 
 
 def run_main(args):
@@ -121,12 +119,3 @@ def test_a_scenario_mistake_names_the_file_and_line(tmp_path):
     )
     code, _, err = run_main(["draw", "--scenario", str(bad), "-q"])
     assert_one_line_error(code, err, "s.toml:6", "unknown key 'radus'", "did you mean 'radius'")
-
-
-@pytest.mark.parametrize(
-    ("text", "metres"), [("3mm", 0.003), ("-0.4cm", -0.004), ("0.002", 0.002), ("1e-3 m", 0.001)]
-)
-def test_lengths(text, metres):
-    assert parse_length(text) == pytest.approx(metres)
-    with pytest.raises(InputError):
-        parse_length("mm")

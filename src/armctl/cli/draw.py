@@ -6,15 +6,8 @@
 """
 
 import argparse
-import math
-import re
 
-from ..errors import InputError, unknown
 from ._common import add_limit_argument
-
-SHAPES = ("circle", "lemniscate", "heart")
-ROBOTS = ("pera3", "pera5")
-METHOD_CHOICES = ("plain", "heuristic", "force", "inverse_free", "all")
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -64,85 +57,21 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_draw)
 
 
-_LENGTH = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(mm|cm|m)?\s*$")
-
-
-def parse_length(text: str, name: str = "--canvas-offset") -> float:
-    """``"-3mm"`` -> -0.003; ``"0.004"`` or ``"0.004m"`` -> 0.004 (metres)."""
-    m = _LENGTH.match(text)
-    if not m:
-        raise InputError(f"{name}: cannot read '{text}' as a length (e.g. 0.003, 3mm, -0.4cm)")
-    value = float(m.group(1)) * {"mm": 1e-3, "cm": 1e-2, "m": 1.0, None: 1.0}[m.group(2)]
-    if not math.isfinite(value):
-        raise InputError(f"{name}: '{text}' is not finite")
-    if abs(value) > 0.05:
-        raise InputError(
-            f"{name}: {value * 1e3:.4g} mm is not a misplacement of a few millimetres "
-            "(|DX| <= 50 mm; the marker's spring travels 5 mm)"
-        )
-    return value
-
-
-def _choice(value: str | None, choices, kind: str, default: str) -> str:
-    value = default if value is None else value
-    if value not in choices:
-        raise unknown(kind, value, choices)
-    return value
-
-
 def _scenario(args: argparse.Namespace):
     """The drawing scenario the command line describes."""
-    from ..scenario import ALL_DRAWING_METHODS as ALL_METHODS
-    from ..scenario import drawing_scenario_data, load, scenario_from_dict
+    from ..scenario import drawing_scenario
 
-    method = (
-        None
-        if args.method is None
-        else _choice(args.method, METHOD_CHOICES, "drawing method", "plain")
-    )
-    methods = list(ALL_METHODS) if method == "all" else None if method is None else [method]
-    offset = None if args.canvas_offset is None else parse_length(args.canvas_offset)
-    if args.scenario is not None:
-        if args.shape is not None:
-            raise InputError("give a SHAPE or --scenario, not both")
-        for flag in ("robot", "fit", "periods", "period", "limits"):
-            if getattr(args, flag) is not None:
-                raise InputError(f"--{flag} does not combine with --scenario (set it in the file)")
-        overrides = []
-        if methods is not None:
-            overrides.append("drawing.methods=[" + ", ".join(f'"{m}"' for m in methods) + "]")
-        if offset is not None:
-            overrides.append(f"drawing.offsets=[{offset!r}]")
-        scn = load(args.scenario, overrides)
-        if scn.kind != "drawing":
-            raise InputError(f"--scenario {args.scenario}: not a drawing scenario (no [shape])")
-        return scn
-    if args.shape is None:
-        raise InputError("give a SHAPE (circle, lemniscate, heart) or --scenario NAME_OR_FILE")
-    shape = _choice(args.shape, SHAPES, "shape", "circle")
-    robot = _choice(args.robot, ROBOTS, "robot", "pera3")
-    fit = (
-        None
-        if args.fit is None
-        else _choice(args.fit, ("fourier", "polynomial", "thesis", "none"), "fit", "fourier")
-    )
-    periods = 2 if args.periods is None else args.periods
-    if periods < 2:
-        raise InputError(f"--periods: at least 2 (the first lap calibrates), got {periods}")
-    period = 15.0 if args.period is None else float(args.period)
-    if not (math.isfinite(period) and 1.0 <= period <= 600.0):
-        raise InputError(f"--period: seconds per lap between 1 and 600, got {args.period}")
-    raw = drawing_scenario_data(
-        shape,
-        robot=robot,
-        methods=methods or ["plain"],
-        offset=0.0 if offset is None else offset,
-        fit=fit,
-        periods=periods,
-        period=period,
+    return drawing_scenario(
+        args.shape,
+        scenario=args.scenario,
+        robot=args.robot,
+        method=args.method,
+        offset=args.canvas_offset,
+        fit=args.fit,
+        periods=args.periods,
+        period=args.period,
         limits=args.limits,
     )
-    return scenario_from_dict(raw, name=f"draw-{robot}-{shape}")
 
 
 def cmd_draw(args: argparse.Namespace) -> int:

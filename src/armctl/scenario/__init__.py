@@ -91,6 +91,8 @@ from ._compare import Comparison as Comparison
 from ._compare import compare_experiments as compare_experiments
 from ._drawing import ALL_DRAWING_METHODS as ALL_DRAWING_METHODS
 from ._drawing import drawing_scenario_data as drawing_scenario_data
+from ._drawing_options import drawing_scenario as drawing_scenario
+from ._drawing_options import parse_length as parse_length
 from ._experiment import build_backend as build_backend
 from ._limits import LIMITS as LIMITS
 from ._limits import ResourceLimit as ResourceLimit
