@@ -1151,6 +1151,7 @@ REPORT: tuple[Case, ...] = (
     cli("cli-reproduce-claims-missing", "report", "armctl reproduce --claims nowhere", "no claims folder there", "reproduce", "--claims", "/nonexistent/claims", "-q"),
     claims_case("claims-toml-syntax", "a claims file with a TOML syntax error", CLAIMS + "title = \n", "t.toml: not valid TOML"),
     claims_case("claims-not-utf8", "a claims file that is not UTF-8", b"title = \"\xff\"\n", "t.toml: not valid TOML"),
+    claims_case("claims-animation-method-alone", "animation_method without an animation", edit(CLAIMS, 'scenarios = ["pera3-circle-sim"]\n', 'scenarios = ["pera3-circle-sim"]\nanimation_method = "force"\n'), "t.toml: animation_method: a method name, beside an animation"),
     claims_case("claims-unknown-key", "metrc = ... in a [[claim]]", edit(CLAIMS, 'metric = "settle_time"', 'metrc = "settle_time"'), "t.toml: claim 'tiny-settle': unknown key 'metrc' (did you mean 'metric'?)"),
     claims_case("claims-missing-metric", "a [[claim]] without metric", edit(CLAIMS, 'metric = "settle_time"\n', ""), "t.toml: claim 'tiny-settle': missing key 'metric'"),
     claims_case("claims-unknown-op", "check = { op = \"about\" }", edit(CLAIMS, 'op = "<"', 'op = "about"'), "t.toml: claim 'tiny-settle'.check.op: unknown op 'about'"),

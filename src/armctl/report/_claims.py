@@ -8,6 +8,7 @@ reads and holds one ``[[claim]]`` table per statement::
     scenarios = ["pera3-circle-sim"]
     figures = ["pera3-circle-sim/positions.png"]     # optional, run-relative
     animation = "pera3-circle-sim"                   # optional
+    animation_method = "inverse_free"                # optional: a drawing's run to animate
 
     [[claim]]
     id = "000-5.2-settle"
@@ -39,7 +40,7 @@ from ..errors import ClaimsError, did_you_mean
 #: The comparison operators of ``check.op``.
 OPS = ("approx", "<=", ">=", "<", ">", "argmax", "none")
 
-_TOPIC_KEYS = {"title", "thesis", "scenarios", "figures", "animation", "claim"}
+_TOPIC_KEYS = {"title", "thesis", "scenarios", "figures", "animation", "animation_method", "claim"}
 _CLAIM_KEYS = {
     "id", "where", "statement", "thesis_value", "scenario", "metric", "unit", "check",
     "explanation",
@@ -121,6 +122,8 @@ class Topic:
     animation: str | None
     claims: tuple[Claim, ...]
     path: Path
+    #: the drawing method whose run the animation shows (None: the drawing's first run)
+    animation_method: str | None = None
 
 
 def _num(x: Any) -> float | None:
@@ -226,12 +229,15 @@ def read_topic(path: str | Path) -> Topic:
     animation = raw.get("animation")
     if animation is not None and animation not in scenarios:
         raise _fail(path, "animation", f"'{animation}' is not one of the topic's scenarios")
+    method = raw.get("animation_method")
+    if method is not None and (animation is None or not isinstance(method, str)):
+        raise _fail(path, "animation_method", "a method name, beside an animation")
     tables = raw.get("claim")
     if not isinstance(tables, list) or not tables:
         raise _fail(path, "claim", "expected at least one [[claim]] table")
     claims = tuple(_claim(path, t, i, tuple(scenarios)) for i, t in enumerate(tables))
     return Topic(path.stem, title, thesis, tuple(scenarios), tuple(figures), animation,
-                 claims, path)  # fmt: skip
+                 claims, path, method)  # fmt: skip
 
 
 def _claim(path: Path, t: Any, i: int, scenarios: tuple[str, ...]) -> Claim:

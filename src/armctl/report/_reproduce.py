@@ -99,13 +99,13 @@ def reproduce(
     if quick:
         not_run.update({s: NOT_IN_QUICK for s in scenarios if _skipped_in_quick(s)})
     to_run = [s for s in scenarios if s not in not_run]
-    animated = {t.animation for t in topics if t.animation}
+    animated = {t.animation: t.animation_method for t in topics if t.animation}
     make_out(out)
     runs = []
     for i, name in enumerate(to_run, 1):
         prog.say(f"reproduce: {name} ({i} of {len(to_run)})")
         gif = out / f"{name}.gif" if name in animated else None
-        rec = ensure_run(name, out / "runs" / name, prog, animation=gif)
+        rec = ensure_run(name, out / "runs" / name, prog, animation=gif, method=animated.get(name))
         if rec.reused:
             prog.say(f"reproduce: {name}: reused the finished run in {rec.folder}")
         elif rec.error:

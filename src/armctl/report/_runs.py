@@ -104,29 +104,38 @@ def reusable(folder: Path, scenario: str) -> dict[str, Any] | None:
 ANIMATION = {"speed": 2.0, "fps": 15, "size": 360}
 
 
-def _animate(source: Any, gif: Path, scenario: str, progress: Progress) -> Path | None:
-    """The GIF of a result or a saved run's folder (:func:`armctl.scenario.animate`), or
-    ``None`` with a warning when the run has none (a sweep, a kind without a view)."""
+def _animate(
+    source: Any, gif: Path, scenario: str, progress: Progress, method: str | None = None
+) -> Path | None:
+    """The GIF of a result or a saved run's folder (:func:`armctl.scenario.animate`; a
+    drawing's run of ``method``), or ``None`` with a warning when the run has none (a sweep,
+    a kind without a view)."""
     from ..scenario import animate
 
+    knobs = dict(ANIMATION, method=method) if method is not None else ANIMATION
     try:
-        return progress.stage("animation", lambda: Path(animate(source, gif, **ANIMATION)))
+        return progress.stage("animation", lambda: Path(animate(source, gif, **knobs)))
     except ArmctlError as err:
         progress.say(f"warning: {scenario}: no animation ({err})")
         return None
 
 
 def ensure_run(
-    scenario: str, folder: Path, progress: Progress, animation: Path | None = None
+    scenario: str,
+    folder: Path,
+    progress: Progress,
+    animation: Path | None = None,
+    method: str | None = None,
 ) -> RunRecord:
     """``scenario``'s run in ``folder``: reused when :func:`reusable`, else run through
     :func:`armctl.run` and saved with its figures; ``animation``: where to write the
-    run's GIF (kept when a reused run has it already, else made from the run)."""
+    run's GIF (kept when a reused run has it already, else made from the run; of a drawing,
+    the run of ``method``)."""
     record = reusable(folder, scenario)
     if record is not None:
         gif = animation
         if animation is not None and not animation.is_file():
-            gif = _animate(folder, animation, scenario, progress)
+            gif = _animate(folder, animation, scenario, progress, method)
         return RunRecord(scenario, folder, record, True, animation=gif)
     from ..scenario import run
 
@@ -135,7 +144,7 @@ def ensure_run(
         progress.stage("figures", lambda: result.save(folder, data=False))
     except ArmctlError as err:
         return RunRecord(scenario, folder, None, False, error=str(err))
-    gif = None if animation is None else _animate(result, animation, scenario, progress)
+    gif = None if animation is None else _animate(result, animation, scenario, progress, method)
     if result.status == "completed":
         write_json(make_out(folder) / STAMP, {"scenario": scenario, "key": run_key(scenario)})
     return RunRecord(scenario, folder, result.metrics, False, animation=gif)
