@@ -19,9 +19,10 @@ $(STAMP): pyproject.toml | $(BIN)/python
 # reproduction report's page is tested in a real browser (tests/report/test_browser.py).
 $(DEVSTAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/pip install -q -e '.[dev]'
-	@command -v chromium >/dev/null || \
+	@(command -v chromium && command -v chromedriver) >/dev/null || \
 	  ( if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi; \
-	    ($$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq chromium chromium-driver) \
+	    ($$SUDO apt-get update -qq && \
+	     $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver) \
 	    || echo "note: could not install chromium and chromium-driver (apt-get); the browser test will fail under make test" )
 	touch $@ $(STAMP)
 
