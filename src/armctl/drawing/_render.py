@@ -72,12 +72,18 @@ def _stroke_indices(ink: Ink) -> list[np.ndarray]:
 
 
 def _caption(m: dict) -> str:
-    ch = m.get("chamfer_m", float("nan"))
-    ch_txt = "n/a" if not np.isfinite(ch) else f"{ch * 1e3:.1f} mm"
-    loose = m.get("coverage_loose", m["coverage"])
+    def num(key: str, scale: float, fmt: str, unit: str = "") -> str:
+        # a record read back from JSON holds NaN as None: both read "n/a"
+        x = m.get(key)
+        ok = x is not None and np.isfinite(x)
+        return f"{x * scale:{fmt}}{unit}" if ok else "n/a"
+
+    loose = "coverage_loose" if "coverage_loose" in m else "coverage"
     return (
-        f"drawn {100 * m['coverage']:.0f} % ({100 * loose:.0f} % in 1 cm), Chamfer {ch_txt}\n"
-        f"F {m['force_mean_n']:.2f} ± {m['force_std_n']:.2f} N (max {m['force_max_n']:.1f})"
+        f"drawn {num('coverage', 100, '.0f', ' %')} ({num(loose, 100, '.0f', ' %')} in 1 cm), "
+        f"Chamfer {num('chamfer_m', 1e3, '.1f', ' mm')}\n"
+        f"F {num('force_mean_n', 1, '.2f')} ± {num('force_std_n', 1, '.2f')} N "
+        f"(max {num('force_max_n', 1, '.1f')})"
     )
 
 
