@@ -38,6 +38,14 @@ def test_every_block_lists_its_topics_claims(name):
     assert [r[:3] for r in rows(BLOCKS[name])] == [r[:3] for r in rows(unjudged)], FIX
 
 
+@pytest.mark.parametrize("name", sorted(BLOCKS))
+def test_no_block_shows_a_metric_its_run_lacks(name):
+    # a claim whose metric path is not in its run's record renders as "error: ..."
+    # (a scenario that became a sweep keeps its numbers under runs.N)
+    errors = [r[:3] for r in rows(BLOCKS[name]) if r[-1].startswith("error")]
+    assert errors == [], FIX
+
+
 def test_the_circle_block_matches_a_fresh_run(circle_report):
     topic = TOPICS[TOPIC]
     fresh = render_topic(topic, circle_report.outcomes_of(topic))
