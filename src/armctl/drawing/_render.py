@@ -75,8 +75,9 @@ def _caption(m: dict) -> str:
     def num(key: str, scale: float, fmt: str, unit: str = "") -> str:
         # a record read back from JSON holds NaN as None: both read "n/a"
         x = m.get(key)
-        ok = x is not None and np.isfinite(x)
-        return f"{x * scale:{fmt}}{unit}" if ok else "n/a"
+        if x is None or not np.isfinite(x):
+            return "n/a"
+        return f"{x * scale:{fmt}}{unit}"
 
     loose = "coverage_loose" if "coverage_loose" in m else "coverage"
     return (
