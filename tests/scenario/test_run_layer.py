@@ -3,6 +3,11 @@
 Each shipped scenario runs shortened (a short duration; one method and offset for a
 drawing) and its summary must hold no NaN and the metrics its kind is judged by.  The
 library's record is the file the command line writes, for one scenario of each kind.
+
+By default the scenarios of :data:`SIBLINGS` are left to ``--long``: each has a sibling in
+the default run with the same robot, law and kind that differs only in numbers (a target,
+a start, the swept values), so the default run keeps one of each structure at a fraction
+of the cold-cache compile time.
 """
 
 import json
@@ -71,7 +76,27 @@ def _records(result: Result) -> list[dict]:
     return result.metrics.get("runs", [result.metrics])
 
 
-@pytest.mark.parametrize("name", scenario_names())
+#: Scenarios whose structure a sibling in the default run has: ``name: sibling``.
+SIBLINGS = {
+    "pera5-circle-sim": "pera5-thesis-circle-sim",  # the same run on the derived model
+    "wam7-gyro-axis": "wam7-gyro-pose",
+    "wam7-tj-axis": "wam7-tj-pose",
+    "planar3-tj-initials": "planar3-tj-vs-gyro-initials",  # and its own sweep test below
+    "planar3-gyro-initials": "planar3-tj-vs-gyro-initials",
+    "planar3-se2-tj-vs-gyro-x475": "planar3-se2-tj-vs-gyro",
+    "planar2-gyro-rho-sweep": "planar2-gyro-kg-sweep",
+    "pera3-draw-heart": "pera3-draw-circle",
+    "pera3-draw-lemniscate": "pera3-draw-circle",
+}
+
+
+def _every_scenario():
+    names = scenario_names()
+    assert all(s in names and SIBLINGS[s] in names for s in SIBLINGS)
+    return [pytest.param(n, marks=pytest.mark.long) if n in SIBLINGS else n for n in names]
+
+
+@pytest.mark.parametrize("name", _every_scenario())
 def test_every_shipped_scenario_summarises_itself(name):
     r = armctl.run(name, overrides=short(name))
     r.check()  # a run that diverged or stopped says so here, not as a plausible summary
