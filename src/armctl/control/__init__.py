@@ -5,6 +5,12 @@ from .._precision import configure_jax as _configure_jax
 
 _configure_jax()  # float64 before any array of this package
 
+from .._params import REQUIRED as REQUIRED
+from .._params import Param as Param
+from .._params import param as param
+from .._params import parameters as parameters
+from .._types import as_float as as_float
+from .._types import as_gain_matrix as as_gain_matrix
 from ._base import AbstractController as AbstractController
 from ._base import reset_times as reset_times
 from ._bounds import alpha_bound as alpha_bound

@@ -29,7 +29,9 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._params import param
 from .._repr import params_repr
+from .._types import as_float
 from ..errors import InputError
 from ..references import AbstractVelocityField
 from ..robots import AbstractRobot, coriolis_matrix, gravity_torque, tool_kinematics
@@ -184,11 +186,22 @@ class JointGyroscopicControl(AbstractController):
     """
 
     robot: AbstractRobot
-    qbar_dot: Float[Array, " n"] = eqx.field(converter=_vec)
-    kg: Float[Array, ""] = eqx.field(converter=_vec)
-    coriolis_compensation: bool = eqx.field(static=True, default=False)
+    qbar_dot: Float[Array, " n"] = param(
+        unit="rad/s", doc="desired joint velocity", converter=as_float
+    )
+    kg: Float[Array, ""] = param(
+        unit="N m s/rad^2",
+        positive=True,
+        search=(0.1, 100.0),
+        doc="gyroscopic gain k_g (001 eq A.1)",
+        converter=as_float,
+    )
+    coriolis_compensation: bool = param(
+        static=True, default=False, doc="add C(q, qd) qbar_dot (cancels the last term of A.2)"
+    )
     measurement: ClassVar = StateMeasurement
     law: ClassVar[str] = "joint-space gyroscopic control (001 eq A.1)"
+    report: ClassVar[str | None] = "direction"
 
     def __check_init__(self):
         if self.qbar_dot.shape != (self.robot.n,):

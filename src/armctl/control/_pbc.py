@@ -14,12 +14,14 @@ model (it may differ from the simulated plant):
 definite matrices, positive alpha and beta) with :class:`armctl.errors.GainError`.
 """
 
+from collections.abc import Mapping
 from typing import ClassVar
 
-import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._params import Param, param
+from .._types import as_float, as_gain_matrix
 from ..references import JointSample
 from ..robots import AbstractRobot, gravity_torque
 from ._base import AbstractController
@@ -28,13 +30,28 @@ from ._gains import check_positive, check_size, check_spd
 from ._measurement import PositionMeasurement, StateMeasurement
 
 
-def _mat(x) -> Array:
-    a = jnp.asarray(x, dtype=float)
-    return jnp.diag(a) if a.ndim == 1 else a
+def _spd(unit: str, doc: str, search: tuple[float, float] | None = None, **kw) -> Array:
+    """A symmetric positive definite gain matrix over the joints (a list: its diagonal)."""
+    return param(unit=unit, positive=True, search=search, doc=doc, converter=as_gain_matrix, **kw)
 
 
-def _vec(x) -> Array:
-    return jnp.asarray(x, dtype=float)
+#: K_c and R_c of Theorems 4.2 and 4.3 (the controller state's spring and damper).
+def _kc() -> Array:
+    return _spd(
+        "N m/rad",
+        "controller-state stiffness K_c = K_c^T > 0",
+        (1e-3, 1e2),
+        search_hardware=(1e-3, 1e3),
+    )
+
+
+def _rc() -> Array:
+    return _spd(
+        "rad/(N m s)",
+        "controller-state damping R_c = R_c^T > 0",
+        (1e-3, 2.0),
+        search_hardware=(1e-5, 2.0),
+    )
 
 
 def _model_terms(robot: AbstractRobot, q, ref: JointSample) -> Array:
@@ -51,8 +68,8 @@ class PDPBC(AbstractController):
     """PD passivity-based control, Theorem 4.1 (000 eq 4.14); needs velocities."""
 
     robot: AbstractRobot
-    Kp: Float[Array, "n n"] = eqx.field(converter=_mat)
-    Kd: Float[Array, "n n"] = eqx.field(converter=_mat)
+    Kp: Float[Array, "n n"] = _spd("N m/rad", "position gain K_p = K_p^T > 0", (1.0, 1e3))
+    Kd: Float[Array, "n n"] = _spd("N m s/rad", "velocity gain K_d = K_d^T > 0", (0.1, 1e2))
     measurement: ClassVar = StateMeasurement
     law: ClassVar[str] = "PD-PBC (Theorem 4.1)"
 
@@ -77,9 +94,11 @@ class PBC(AbstractController):
     """PBC without velocity measurements, Theorem 4.2 (000 eq 4.23, 4.24)."""
 
     robot: AbstractRobot
-    KI: Float[Array, "n n"] = eqx.field(converter=_mat)
-    Kc: Float[Array, "n n"] = eqx.field(converter=_mat)
-    Rc: Float[Array, "n n"] = eqx.field(converter=_mat)
+    KI: Float[Array, "n n"] = _spd(
+        "N m/rad", "proportional gain on z = q~ + x_c, K_I = K_I^T > 0", (1.0, 1e3)
+    )
+    Kc: Float[Array, "n n"] = _kc()
+    Rc: Float[Array, "n n"] = _rc()
     measurement: ClassVar = PositionMeasurement
     law: ClassVar[str] = "PBC without velocity measurements (Theorem 4.2)"
 
@@ -112,12 +131,45 @@ class SaturatedPBC(AbstractController):
     """Saturated PBC without velocity measurements, Theorem 4.3 (000 eq 4.32, 4.33, 4.42)."""
 
     robot: AbstractRobot
-    alpha: Float[Array, " n"] = eqx.field(converter=_vec)
-    beta: Float[Array, " n"] = eqx.field(converter=_vec)
-    Kc: Float[Array, "n n"] = eqx.field(converter=_mat)
-    Rc: Float[Array, "n n"] = eqx.field(converter=_mat)
+    alpha: Float[Array, " n"] = param(
+        unit="N m",
+        positive=True,
+        search=(0.05, 1.0),  # a fraction of the saturation bound (5.7)
+        doc="saturation levels alpha_i > 0 (000 eq 4.42)",
+        converter=as_float,
+    )
+    beta: Float[Array, " n"] = param(
+        unit="1/rad",
+        positive=True,
+        search=(1.0, 300.0),
+        search_hardware=(1.0, 1e3),
+        doc="saturation slopes beta_i > 0",
+        converter=as_float,
+    )
+    Kc: Float[Array, "n n"] = _kc()
+    Rc: Float[Array, "n n"] = _rc()
     measurement: ClassVar = PositionMeasurement
     law: ClassVar[str] = "saturated PBC without velocity measurements (Theorem 4.3)"
+    saturated_gain: ClassVar[str | None] = "alpha"
+    table_params: ClassVar[Mapping[str, Param]] = {
+        "elbow_yaw_compensation": Param(
+            "bool",
+            default=False,
+            doc="rotate the wrist terms by the elbow-yaw angle Y_E (000 eq 5.47, 5 DoF)",
+        ),
+    }
+
+    @classmethod
+    def from_table(cls, robot, table):
+        """The law; with ``elbow_yaw_compensation`` wrapped in the correction (5.47), whose
+        Y_E the loop reads from the arm at start-up."""
+        from ._experiment import ElbowYawCompensation
+
+        gains = {k: v for k, v in table.items() if k != "elbow_yaw_compensation"}
+        law = cls(robot=robot, **gains)
+        if table.get("elbow_yaw_compensation"):
+            return ElbowYawCompensation(inner=law, elbow_yaw=0.0)
+        return law
 
     def __check_init__(self):
         for name in ("alpha", "beta", "Kc", "Rc"):

@@ -2,10 +2,10 @@
 
 from typing import ClassVar
 
-import equinox as eqx
-import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._params import param
+from .._types import as_float
 from ..robots import AbstractRobot, gravity_torque
 from ._base import AbstractController
 from ._gains import check_size
@@ -33,9 +33,16 @@ class JointPD(AbstractController):
     """
 
     robot: AbstractRobot
-    Kp: Float[Array, " n"] = eqx.field(converter=lambda x: jnp.asarray(x, dtype=float))
-    Kd: Float[Array, " n"] = eqx.field(converter=lambda x: jnp.asarray(x, dtype=float))
-    gravity_compensation: bool = eqx.field(static=True, default=False)
+    # signs are free: the original PERA gains are positive, but a negative gain is a choice
+    Kp: Float[Array, " n"] = param(
+        unit="N m/rad", search=(0.1, 100.0), doc="position gain per joint", converter=as_float
+    )
+    Kd: Float[Array, " n"] = param(
+        unit="N m s/rad", search=(0.01, 10.0), doc="velocity gain per joint", converter=as_float
+    )
+    gravity_compensation: bool = param(
+        static=True, default=False, doc="add dV/dq(q) (the original PERA code has none)"
+    )
     measurement: ClassVar = StateMeasurement
     law: ClassVar[str] = "joint PD (original PERA controller, Table 3.8)"
 

@@ -40,6 +40,7 @@ With constant schedules the law is :class:`~armctl.control.SaturatedPBC` exactly
 (``tests/control/test_variable_gains.py``).
 """
 
+from collections.abc import Mapping
 from typing import ClassVar
 
 import equinox as eqx
@@ -48,6 +49,8 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
+from .._params import Param, param
+from .._types import as_float
 from ..errors import GainError
 from ..references import JointSample
 from ..robots import AbstractRobot, gravity_torque
@@ -55,7 +58,7 @@ from ._base import AbstractController
 from ._feedforward import gamma_inverse_dynamics
 from ._gains import _concrete, check_positive, check_size, check_spd
 from ._measurement import PositionMeasurement
-from ._pbc import SaturatedPBC, _kinetic_error, _mat, _model_terms, _vec
+from ._pbc import SaturatedPBC, _kc, _kinetic_error, _model_terms, _rc
 
 BETA_SHAPES = ("tanh", "gaussian")
 ALPHA_SCHEDULES = ("fixed", "authority")
@@ -115,19 +118,103 @@ class VariableGainPBC(AbstractController):
     """Saturated PBC (000 Theorem 4.3) with beta(z) and alpha(t) (000 section 6.2)."""
 
     robot: AbstractRobot
-    alpha: Float[Array, " n"] = eqx.field(converter=_vec)  # cap (and the fixed value)
-    beta: Float[Array, " n"] = eqx.field(converter=_vec)  # slope at z = 0
-    Kc: Float[Array, "n n"] = eqx.field(converter=_mat)
-    Rc: Float[Array, "n n"] = eqx.field(converter=_mat)
-    beta_min: Float[Array, " n"] = eqx.field(converter=_vec)  # slope for large |z|
-    error_scale: Float[Array, " n"] = eqx.field(converter=_vec)  # e_0, rad
-    torque_margin: Float[Array, " n"] = eqx.field(converter=_vec)  # N m
-    alpha_min: Float[Array, " n"] = eqx.field(converter=_vec)  # floor of alpha(t), N m
-    smoothing: Float[Array, ""] = eqx.field(converter=_vec)  # smooth-min width, N m
-    beta_shape: str = eqx.field(static=True, default="tanh")
-    alpha_schedule: str = eqx.field(static=True, default="fixed")
+    alpha: Float[Array, " n"] = param(
+        unit="N m",
+        positive=True,
+        doc="cap on alpha_i(t) (the constant alpha with alpha_schedule 'fixed')",
+        converter=as_float,
+    )
+    beta: Float[Array, " n"] = param(
+        unit="1/rad",
+        positive=True,
+        search=(1.0, 300.0),
+        doc="slope beta_i(0) of the saturation for small errors",
+        converter=as_float,
+    )
+    Kc: Float[Array, "n n"] = _kc()
+    Rc: Float[Array, "n n"] = _rc()
+    beta_min: Float[Array, " n"] = param(
+        unit="1/rad", positive=True, doc="slope for large errors, <= beta", converter=as_float
+    )
+    error_scale: Float[Array, " n"] = param(
+        unit="rad", positive=True, doc="error scale e_0 of beta(z)", converter=as_float
+    )
+    torque_margin: Float[Array, " n"] = param(
+        unit="N m", doc="torque kept for gravity off the reference", converter=as_float
+    )
+    alpha_min: Float[Array, " n"] = param(
+        unit="N m", positive=True, doc="floor of alpha(t)", converter=as_float
+    )
+    smoothing: Float[Array, ""] = param(
+        unit="N m", positive=True, doc="width of the smooth minimum", converter=as_float
+    )
+    beta_shape: str = param(
+        static=True, default="tanh", choices=BETA_SHAPES, doc="shape of beta(z)"
+    )
+    alpha_schedule: str = param(
+        static=True,
+        default="fixed",
+        choices=ALPHA_SCHEDULES,
+        doc="alpha(t) = smoothmin(alpha, tau_max - |dV/dq(q_d) + gamma| - torque_margin)",
+    )
     measurement: ClassVar = PositionMeasurement
     law: ClassVar[str] = "variable-gain saturated PBC (000 Theorem 4.3, section 6.2)"
+    #: keys whose defaults come from other keys, and that take one number for every joint
+    table_params: ClassVar[Mapping[str, Param]] = {
+        "beta_min": Param(
+            "vector",
+            dims="n",
+            unit="1/rad",
+            positive=True,
+            doc="slope for large errors, <= beta (default: beta, a constant beta)",
+        ),
+        "error_scale": Param(
+            "number_or_vector",
+            dims="n",
+            unit="rad",
+            positive=True,
+            default=0.1,
+            doc="error scale e_0 of beta(z)",
+        ),
+        "torque_margin": Param(
+            "number_or_vector",
+            dims="n",
+            unit="N m",
+            default=0.0,
+            doc="torque kept for gravity off the reference",
+        ),
+        "alpha_min": Param(
+            "number_or_vector",
+            dims="n",
+            unit="N m",
+            positive=True,
+            doc="floor of alpha(t) (default: alpha / 10)",
+        ),
+        "smoothing": Param(
+            "number",
+            dims="",
+            unit="N m",
+            positive=True,
+            default=0.05,
+            doc="width of the smooth minimum",
+        ),
+    }
+
+    @classmethod
+    def from_table(cls, robot, table):
+        """The law, ``beta_min`` defaulting to ``beta`` and ``alpha_min`` to ``alpha / 10``."""
+        n = robot.n
+
+        def per_joint(v):
+            return jnp.broadcast_to(as_float(v), (n,))
+
+        t = dict(table)
+        alpha = as_float(t["alpha"])
+        t["beta_min"] = as_float(t["beta"] if t.get("beta_min") is None else t["beta_min"])
+        t["alpha_min"] = alpha / 10 if t.get("alpha_min") is None else per_joint(t["alpha_min"])
+        for k in ("error_scale", "torque_margin"):
+            t[k] = per_joint(t[k])
+        return cls(robot=robot, **t)
 
     def __check_init__(self):
         n = self.robot.n

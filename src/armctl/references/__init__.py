@@ -4,6 +4,10 @@ from .._precision import configure_jax as _configure_jax
 
 _configure_jax()  # float64 before any array of this package
 
+from .._params import REQUIRED as REQUIRED
+from .._params import Param as Param
+from .._params import param as param
+from .._params import parameters as parameters
 from ._curve_field import ClosedCurveField as ClosedCurveField
 from ._curve_field import CurvePoint as CurvePoint
 from ._fields import AbstractVelocityField as AbstractVelocityField

@@ -8,13 +8,17 @@ hand-written derivative.
 
 import abc
 import math
+from collections.abc import Mapping
+from typing import Any, ClassVar, Self
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._params import REQUIRED, Param, param
 from .._repr import params_repr
+from .._types import as_float
 from ..errors import InputError
 
 
@@ -27,7 +31,25 @@ class JointSample(eqx.Module):
 
 
 class AbstractJointReference(eqx.Module):
-    """A desired joint trajectory t -> q_d(t)."""
+    """A desired joint trajectory t -> q_d(t).
+
+    Its parameters are its fields (:mod:`armctl._params`); ``table_params`` and
+    ``built_fields`` are as for :class:`armctl.control.AbstractController`.
+    """
+
+    table_params: ClassVar[Mapping[str, Param]] = {}
+    built_fields: ClassVar[tuple[str, ...]] = ()
+
+    @classmethod
+    def from_table(cls, robot: Any, table: Mapping[str, Any]) -> Self:
+        """The reference for ``robot`` from a checked scenario table."""
+        return cls(**table)
+
+    @property
+    def repeat_period(self) -> float | None:
+        """The time over which the reference repeats (s), or None.  The saturation bound
+        is evaluated over one period (else over the whole run)."""
+        return None
 
     def __repr__(self) -> str:
         """The class and its parameters, small arrays by value (:mod:`armctl._repr`)."""
@@ -56,7 +78,7 @@ class AbstractJointReference(eqx.Module):
 class SetPoint(AbstractJointReference):
     """Set-point regulation: a constant q_d (000 section 5.3.2)."""
 
-    q: Float[Array, " n"] = eqx.field(converter=lambda x: jnp.asarray(x, dtype=float))
+    q: Float[Array, " n"] = param(unit="rad", doc="constant q_d", converter=as_float)
 
     def position(self, t):
         return self.q + 0.0 * t
@@ -69,14 +91,26 @@ class Sinusoid(AbstractJointReference):
     ``omega = 0.31``: the elbow rises to 1.14 rad in 5 s without a large initial error.
     """
 
-    amplitude: Float[Array, " n"] = eqx.field(converter=lambda x: jnp.asarray(x, dtype=float))
-    omega: Float[Array, " n"] = eqx.field(converter=lambda x: jnp.asarray(x, dtype=float))
-    offset: Float[Array, " n"] = eqx.field(
-        default=0.0, converter=lambda x: jnp.asarray(x, dtype=float)
-    )
-    phase: Float[Array, " n"] = eqx.field(
-        default=0.0, converter=lambda x: jnp.asarray(x, dtype=float)
-    )
+    amplitude: Float[Array, " n"] = param(unit="rad", doc="amplitude", converter=as_float)
+    omega: Float[Array, " n"] = param(unit="rad/s", doc="angular frequency", converter=as_float)
+    offset: Float[Array, " n"] = param(unit="rad", doc="offset", converter=as_float, default=0.0)
+    phase: Float[Array, " n"] = param(unit="rad", doc="phase", converter=as_float, default=0.0)
+    table_params: ClassVar[Mapping[str, Param]] = {
+        # one number stands for every joint
+        "omega": Param(
+            "number_or_vector", dims="n", unit="rad/s", doc="angular frequency", default=REQUIRED
+        ),
+        "offset": Param("number_or_vector", dims="n", unit="rad", doc="offset", default=0.0),
+        "phase": Param("number_or_vector", dims="n", unit="rad", doc="phase", default=0.0),
+    }
+
+    @classmethod
+    def from_table(cls, robot, table):
+        n = robot.n
+        per_joint = {
+            k: jnp.broadcast_to(as_float(table[k]), (n,)) for k in ("omega", "offset", "phase")
+        }
+        return cls(amplitude=table["amplitude"], **per_joint)
 
     def position(self, t):
         return self.offset + self.amplitude * jnp.sin(self.omega * t + self.phase)
@@ -93,11 +127,27 @@ class CircleReference(AbstractJointReference):
     ``q_d5 = -a sin(w t)``.
     """
 
-    radius: float = 0.2
-    period: float = 15.0
-    length: float = 0.48
+    radius: float = param(default=0.2, unit="m", positive=True, doc="circle radius r")
+    period: float = param(default=15.0, unit="s", positive=True, doc="period T")
+    length: float = param(
+        default=0.48,
+        unit="m",
+        positive=True,
+        doc="lever arm L (0.48 PERA-3 (5.2), 0.28 PERA-5 (5.41))",
+    )
     n: int = eqx.field(static=True, default=3)
-    wrist: bool = eqx.field(static=True, default=False)
+    wrist: bool = param(
+        static=True, default=False, doc="wrist keeps the marker normal to the canvas (5.40)"
+    )
+    built_fields: ClassVar[tuple[str, ...]] = ("n",)
+
+    @classmethod
+    def from_table(cls, robot, table):
+        return cls(**table, n=robot.n)
+
+    @property
+    def repeat_period(self) -> float | None:
+        return self.period
 
     def __check_init__(self):
         if not (self.radius > 0 and self.period > 0 and self.length > 0):
