@@ -20,52 +20,13 @@ import armctl
 from armctl.cli.main import main
 from armctl.errors import ArmctlError, ScenarioError, UnknownNameError
 from armctl.scenario import VOLATILE_KEYS, Result, load_scenario, scenario_names
+from regression.metrics_baseline import differences
+from regression.metrics_baseline import short_overrides as short
 
-#: A shortened run of each kind: short enough to be cheap, long enough to have metrics.
-#: (RK4 instead of dopri8 compiles in a third of the time; the numbers are not the point
-#: here, the records and summaries are.)
-SHORT = {
-    # peaks on the saved grid: the dense grid's own program is checked once, below
-    "simulation": [
-        "simulation.duration=0.2",
-        'simulation.solver="rk4"',
-        "simulation.peak_refine=1",
-    ],
-    "sampled": ["simulation.duration=0.2"],
-    "experiment": ["simulation.duration=0.2"],
-    "drawing": [
-        "shape.period=2",
-        'fit.method="fourier"',
-        'drawing.methods=["force"]',
-        "drawing.offsets=[0.0]",
-        "fit.samples=401",
-    ],
-}
 #: The metrics each kind (or law) must report, by where they show in the summary.
 TASK_KEYS = ("max_path_deviation_m", "final_distance_m", "max_abs_work_check")
 JOINT_KEYS = ("max_abs_error", "settle_time", "lyapunov_nonincreasing")
 DRAWING_KEYS = ("coverage", "chamfer_m", "force_mean_n")
-
-
-#: Scenarios whose 5 ms steps are beyond rk4's stability (the k = 200 gyroscopic force of
-#: 001 Figure 4.2 diverges at 0.14 s): their shortened run keeps rk4 at 1 ms steps.
-STIFF = ("planar3-se2-line", "planar3-se2-tj-vs-gyro")
-
-
-def short(name: str) -> list[str]:
-    """The shortened run of ``name``: past the last phase start of a phased experiment."""
-    scn = load_scenario(name)
-    sets = SHORT[scn.kind] + (["simulation.dt=0.001"] if name in STIFF else [])
-    starts = [
-        p["start"]
-        for section in ("controller", "reference")
-        if scn.kind != "drawing" and scn.data[section].get("type") == "phased"
-        for p in scn.data[section]["phases"]
-    ]
-    if starts:
-        sets = [s for s in sets if not s.startswith("simulation.duration=")]
-        sets.append(f"simulation.duration={max(starts) + 0.2:g}")
-    return sets
 
 
 def _no_nan(text: str) -> bool:
@@ -100,6 +61,8 @@ def _every_scenario():
 def test_every_shipped_scenario_summarises_itself(name):
     r = armctl.run(name, overrides=short(name))
     r.check()  # a run that diverged or stopped says so here, not as a plausible summary
+    # the numbers are those of the baseline written before the last change of structure
+    assert not differences(name, "short", r), differences(name, "short", r)
     text = r.summary()
     assert text.startswith(name) and _no_nan(text), text
     scn = r.scenario

@@ -1,0 +1,144 @@
+"""Every shipped scenario's metrics against the baselines written before a change.
+
+``baselines/NAME.json`` holds, per scenario, the record of its shortened run (``short``: the
+run of the every-scenario test, checked in the default suite) and of the scenario as shipped
+(``full``: checked under ``--long``), written by ``make_metrics_baselines.py`` from the
+numerics they guard.  One rule decides a match:
+
+* an unchanged program gives the same doubles: every number matches exactly;
+* XLA compiles for the host's instruction set, and a machine with other vector or FMA
+  instructions rounds differently, so on a host whose instruction set differs from the one
+  recorded the numbers are compared to :data:`OTHER_HOST_RTOL` instead (the run's own
+  integration error is many orders larger);
+* where a change of algorithm is recorded in :data:`CHANGED` (an entry per scenario, with its
+  reason), that tolerance applies.
+
+Volatile keys (wall-clock times) and the scenario file's absolute path are left out.
+"""
+
+import json
+import math
+import platform
+from pathlib import Path
+
+from armctl.scenario import VOLATILE_KEYS, load_scenario
+
+#: A shortened run of each kind (as the every-scenario test runs them).
+SHORT = {
+    "simulation": [
+        "simulation.duration=0.2",
+        'simulation.solver="rk4"',
+        "simulation.peak_refine=1",
+    ],
+    "sampled": ["simulation.duration=0.2"],
+    "experiment": ["simulation.duration=0.2"],
+    "drawing": [
+        "shape.period=2",
+        'fit.method="fourier"',
+        'drawing.methods=["force"]',
+        "drawing.offsets=[0.0]",
+        "fit.samples=401",
+    ],
+}
+#: Scenarios whose 5 ms steps are beyond rk4's stability: their shortened run keeps 1 ms.
+STIFF = ("planar3-se2-line", "planar3-se2-tj-vs-gyro", "planar3-se2-tj-vs-gyro-x475")
+
+
+def short_overrides(name: str) -> list[str]:
+    """The shortened run of ``name``: past the last phase start of a phased experiment."""
+    scn = load_scenario(name)
+    sets = SHORT[scn.kind] + (["simulation.dt=0.001"] if name in STIFF else [])
+    starts = [
+        p["start"]
+        for section in ("controller", "reference")
+        if scn.kind != "drawing" and scn.data[section].get("type") == "phased"
+        for p in scn.data[section]["phases"]
+    ]
+    if starts:
+        sets = [s for s in sets if not s.startswith("simulation.duration=")]
+        sets.append(f"simulation.duration={max(starts) + 0.2:g}")
+    return sets
+
+
+#: Keys of a record that name the machine's paths, not the run.
+PATH_KEYS = ("scenario_file",)
+
+BASELINES = Path(__file__).resolve().parent / "baselines"
+
+#: Relative tolerance on a host whose instruction set differs from the baselines' host.
+OTHER_HOST_RTOL = 1e-12
+
+#: Scenarios whose program changed on purpose: ``name: (rtol, atol, reason)``.
+CHANGED: dict[str, tuple[float, float, str]] = {}
+
+
+def host() -> dict:
+    """The machine and the instruction-set features XLA's CPU code depends on."""
+    flags: list[str] = []
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("flags"):
+                have = set(line.split(":", 1)[1].split())
+                flags = sorted(f for f in have if f.startswith(("avx", "fma", "amx", "sse4")))
+                break
+    except OSError:
+        pass
+    return {"machine": platform.machine(), "isa": flags}
+
+
+def _strip(x):
+    if isinstance(x, dict):
+        return {
+            k: _strip(v) for k, v in x.items() if k not in VOLATILE_KEYS and k not in PATH_KEYS
+        }
+    if isinstance(x, list):
+        return [_strip(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def record_of(result) -> dict:
+    """The result's metrics without the volatile keys, as JSON types."""
+    return _strip(json.loads(json.dumps(result.metrics)))
+
+
+def baseline(name: str, which: str) -> dict:
+    """The stored record of ``name``'s ``short`` or ``full`` run, and its host."""
+    rec = json.loads((BASELINES / f"{name}.json").read_text())
+    return {"host": rec["host"], **rec[which]}
+
+
+def _differences(want, got, path, rtol, atol, out):
+    if isinstance(want, dict) and isinstance(got, dict):
+        for k in sorted(set(want) | set(got)):
+            if k not in want or k not in got:
+                out.append(f"{path}.{k}: {'missing' if k not in got else 'new'}")
+            else:
+                _differences(want[k], got[k], f"{path}.{k}", rtol, atol, out)
+    elif isinstance(want, list) and isinstance(got, list) and len(want) == len(got):
+        for i, (a, b) in enumerate(zip(want, got)):
+            _differences(a, b, f"{path}[{i}]", rtol, atol, out)
+    elif (
+        isinstance(want, float | int)
+        and isinstance(got, float | int)
+        and not isinstance(want, bool)
+        and not isinstance(got, bool)
+    ):
+        if want != got and not abs(want - got) <= atol + rtol * abs(want):
+            out.append(f"{path}: {want!r} -> {got!r}")
+    elif want != got:
+        out.append(f"{path}: {want!r} -> {got!r}")
+
+
+def differences(name: str, which: str, result) -> list[str]:
+    """Where ``result``'s record differs from the baseline, under the module's one rule."""
+    base = baseline(name, which)
+    rtol, atol = 0.0, 0.0
+    if name in CHANGED:
+        rtol, atol, _ = CHANGED[name]
+    elif base["host"] != host():
+        rtol = OTHER_HOST_RTOL
+    out: list[str] = []
+    _differences(base["metrics"], record_of(result), name, rtol, atol, out)
+    return out
