@@ -63,7 +63,7 @@ def test_pd_pbc_matches_the_hand_built_linear_system():
 
 def test_heavier_plant_is_not_an_equilibrium_of_the_reference():
     """Gravity compensated with a lighter model leaves a residual torque at q_d."""
-    from armctl.scenario._build import scale_mass
+    from armctl.scenario._run._build import scale_mass
 
     robot = get_robot("pera3-thesis")
     g = ad.TRIAL_GAINS

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import armctl  # noqa: F401
-import armctl.scenario._run_experiment as experiment
+import armctl.scenario._run._run_experiment as experiment
 from armctl.cli.main import main
 from armctl.errors import SimulationDiverged
 

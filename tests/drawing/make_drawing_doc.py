@@ -43,7 +43,7 @@ from armctl.references import (
 )
 from armctl.robots import get_robot
 from armctl.scenario import load_scenario as load_drawing_scenario
-from armctl.scenario._drawing import scenario_runs
+from armctl.scenario._spec._drawing import scenario_runs
 
 ROOT = Path(__file__).resolve().parents[2]
 IMG = ROOT / "docs" / "img" / "drawing"

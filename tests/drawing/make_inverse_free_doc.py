@@ -35,7 +35,7 @@ from armctl.drawing import (
 )
 from armctl.references import JointSample
 from armctl.scenario import load_scenario
-from armctl.scenario._drawing import scenario_runs
+from armctl.scenario._spec._drawing import scenario_runs
 from armctl.sim import control_step
 
 ROOT = Path(__file__).resolve().parents[2]

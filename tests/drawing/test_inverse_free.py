@@ -14,7 +14,7 @@ from armctl.drawing import build_setup, drawing_task, run_batch
 from armctl.errors import ScenarioError
 from armctl.references import ClosedCurveField, Lemniscate
 from armctl.scenario import load, scenario_from_dict
-from armctl.scenario._drawing import scenario_runs
+from armctl.scenario._spec._drawing import scenario_runs
 
 #: A lap of 2.5 s and 500 Hz sampling: 2500 samples a run, small steps for the energy checks.
 PERIOD, RATE = 2.5, 500.0

@@ -21,8 +21,8 @@ from armctl.errors import InputError
 from armctl.plotting import frame_times
 from armctl.plotting._figures import _ee_path
 from armctl.scenario import SimulationResult, SweepResult, animate, build, load_scenario
-from armctl.scenario._animate import trajectory_parts
-from armctl.scenario._drawing import build_shape
+from armctl.scenario._after._animate import trajectory_parts
+from armctl.scenario._spec._drawing import build_shape
 from armctl.sim import Trajectory
 
 

@@ -14,7 +14,7 @@ from armctl.control import (
 from armctl.errors import ScenarioError
 from armctl.references import AffineField, Circular, Rectilinear
 from armctl.scenario import CONTROLLERS, REFERENCES, build, load_scenario, scenario_names
-from armctl.scenario._task_space import controller_field, path_metrics
+from armctl.scenario._types._task_space import controller_field, path_metrics
 from armctl.sim import Trajectory
 
 GYRO_SCENARIOS = (

@@ -5,7 +5,7 @@ import pytest
 from armctl.cli._common import TerminalProgress
 from armctl.errors import SimulationDiverged
 from armctl.progress import Progress
-from armctl.scenario._members import MemberStore, run_members
+from armctl.scenario._run._members import MemberStore, run_members
 
 LABELS = ["a", "b", "c", "d"]
 SCENARIOS = [{"controller": {"k": i}} for i in range(4)]

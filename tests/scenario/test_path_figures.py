@@ -10,7 +10,7 @@ from matplotlib.quiver import Quiver
 
 from armctl.errors import ScenarioError
 from armctl.scenario import load_scenario
-from armctl.scenario._task_figures import comparison_figure, direction_figure, path_figure
+from armctl.scenario._types._task_figures import comparison_figure, direction_figure, path_figure
 
 
 def _path(start, target=(0.30, 0.30), k=60):

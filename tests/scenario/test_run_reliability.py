@@ -92,7 +92,7 @@ def test_an_experiment_cut_short_keeps_its_run_and_its_table_window(tmp_path, ca
 def test_an_experiment_interrupted_before_its_window_keeps_its_run(tmp_path, monkeypatch):
     """Ctrl-C before Table 5.1's window opens: the run so far is kept, the missing row says
     why instead of failing the whole record."""
-    import armctl.scenario._experiment as experiment
+    import armctl.scenario._run._experiment as experiment
 
     real = experiment.build_backend
 
@@ -224,7 +224,7 @@ def test_bench_refuses_an_empty_only(capsys):
 
 
 def test_a_full_disk_is_one_line_and_keeps_what_was_written(tmp_path, monkeypatch, capsys):
-    import armctl.scenario._result as result
+    import armctl.scenario._results._result as result
 
     def full(path, arrays):
         raise OSError(28, "No space left on device", str(path))

@@ -7,7 +7,7 @@ import pytest
 from armctl.cli.main import main
 from armctl.errors import ScenarioError
 from armctl.scenario import load_scenario
-from armctl.scenario._loader import read_toml, scenario_from_dict, scenario_path
+from armctl.scenario._spec._loader import read_toml, scenario_from_dict, scenario_path
 
 
 def test_sweep_members_carry_their_values():

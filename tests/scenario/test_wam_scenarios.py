@@ -18,7 +18,7 @@ from armctl.analysis import axis_tilt_deg, rotation_angle_deg
 from armctl.control import OrientationGyroscopic, Pose3D, PosePotential, TaskGyroscopic
 from armctl.errors import ArmctlError, GainError, ScenarioError
 from armctl.scenario import build, load_scenario, scenario_from_dict, scenario_names
-from armctl.scenario._task_space import path_metrics
+from armctl.scenario._types._task_space import path_metrics
 from armctl.sim import Trajectory
 from armctl.sim._simulate import SimConfig, _simulate_core
 

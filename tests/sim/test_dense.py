@@ -46,7 +46,7 @@ def test_a_held_step_repeats_its_start_across_a_jump():
 def test_figure_4_2_peak_torque_on_the_dense_grid_is_the_1_ms_runs():
     """001 Figure 4.2 (x1 = 0.475 reading): the 5 ms run's dense peak against a 1 ms run."""
     from armctl.scenario import load_scenario
-    from armctl.scenario._build import build
+    from armctl.scenario._run._build import build
     from armctl.sim import dense_trajectory, simulate
 
     s = build(load_scenario("planar3-se2-line", ["controller.target=[0.475,0.3,0]"]))

@@ -15,7 +15,7 @@ import pytest
 
 from armctl.cli.main import main
 from armctl.scenario import build, load_scenario
-from armctl.scenario._experiment import run_experiment
+from armctl.scenario._run._experiment import run_experiment
 from armctl.sim import stack
 from armctl.tuning._experiment import run_standin, standin_from_experiment, xc_euler_factor
 

@@ -15,7 +15,6 @@ from ._base import AbstractController as AbstractController
 from ._base import reset_times as reset_times
 from ._bounds import alpha_bound as alpha_bound
 from ._bounds import gravity_bound as gravity_bound
-from ._experiment import ElbowYawCompensation as ElbowYawCompensation
 from ._experiment import GravityCompensation as GravityCompensation
 from ._experiment import PhasedController as PhasedController
 from ._feedforward import canonical_momentum_error as canonical_momentum_error
@@ -52,6 +51,7 @@ from ._orientation import so3_potential as so3_potential
 from ._orientation import tilt_deg as tilt_deg
 from ._pbc import PBC as PBC
 from ._pbc import PDPBC as PDPBC
+from ._pbc import ElbowYawCompensation as ElbowYawCompensation
 from ._pbc import SaturatedPBC as SaturatedPBC
 from ._pd import TABLE_3_8 as TABLE_3_8
 from ._pd import JointPD as JointPD

@@ -17,11 +17,13 @@ definite matrices, positive alpha and beta) with :class:`armctl.errors.GainError
 from collections.abc import Mapping
 from typing import ClassVar
 
+import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .._params import Param, param
 from .._types import as_float, as_gain_matrix
+from ..errors import InputError
 from ..references import JointSample
 from ..robots import AbstractRobot, gravity_torque
 from ._base import AbstractController
@@ -163,8 +165,6 @@ class SaturatedPBC(AbstractController):
     def from_table(cls, robot, table):
         """The law; with ``elbow_yaw_compensation`` wrapped in the correction (5.47), whose
         Y_E the loop reads from the arm at start-up."""
-        from ._experiment import ElbowYawCompensation
-
         gains = {k: v for k, v in table.items() if k != "elbow_yaw_compensation"}
         law = cls(robot=robot, **gains)
         if table.get("elbow_yaw_compensation"):
@@ -205,3 +205,66 @@ class SaturatedPBC(AbstractController):
             + _kinetic_error(self.robot, q, p, reference)
             + 0.5 * x_c @ self.Kc @ x_c
         )
+
+
+def _rotate_pair(v: Float[Array, " n"], i: int, j: int, angle) -> Float[Array, " n"]:
+    """(5.47): ``(v_i, v_j) <- (v_i cos Y + v_j sin Y, -v_i sin Y + v_j cos Y)``."""
+    c, s = jnp.cos(angle), jnp.sin(angle)
+    vi, vj = v[i], v[j]
+    return v.at[i].set(vi * c + vj * s).at[j].set(-vi * s + vj * c)
+
+
+class ElbowYawCompensation(AbstractController):
+    """The saturated law with the elbow-yaw correction (5.47) of the 5-DoF experiment.
+
+    With ``Y`` the elbow-yaw angle (``elbow_yaw``, rad, not a joint of the model), the
+    wrist's desired positions q_d4, q_d5, its gravity terms dV/dq4, dV/dq5 and its
+    feed-forward gamma_4, gamma_5 are rotated by ``Y`` (``wrist`` = their indices);
+    the feedback ``-alpha tanh(beta z)`` uses the rotated q_d.  ``elbow_yaw = 0`` is
+    :class:`SaturatedPBC` exactly.  The thesis measured Y on the arm at every period; a
+    backend whose Y_E does not move (the simulated PERA holds it rigid) may pass it once
+    at start-up (:meth:`with_arm_reading`).
+    """
+
+    inner: SaturatedPBC
+    elbow_yaw: Float[Array, ""] = eqx.field(converter=as_float)
+    wrist: tuple[int, int] = eqx.field(static=True, default=(3, 4))
+
+    measurement: ClassVar = PositionMeasurement
+    law: ClassVar[str] = "saturated PBC (Theorem 4.3) with the elbow-yaw correction (5.47)"
+
+    def __check_init__(self):
+        if max(self.wrist) >= self.inner.robot.n:
+            raise InputError(
+                f"elbow-yaw correction (5.47): the model has {self.inner.robot.n} joints, "
+                f"no wrist joints {self.wrist[0] + 1} and {self.wrist[1] + 1}"
+            )
+
+    @property
+    def robot(self):
+        return self.inner.robot
+
+    @property
+    def alpha(self):
+        return self.inner.alpha
+
+    @property
+    def state_size(self) -> int:
+        return self.inner.state_size
+
+    def with_arm_reading(self, chain, q_arm) -> "ElbowYawCompensation":
+        """This law with ``elbow_yaw`` = the arm's measured Y_E (chain order ``q_arm``)."""
+        y = jnp.asarray(q_arm, dtype=float)[chain.joint_index("Y_E")]
+        return eqx.tree_at(lambda c: c.elbow_yaw, self, y)
+
+    def __call__(self, t, measurement, reference: JointSample, x_c):
+        i, j = self.wrist
+        y = self.elbow_yaw
+        q_d = _rotate_pair(reference.q, i, j, y)
+        model = gravity_torque(self.robot, measurement.q) + gamma_inverse_dynamics(
+            self.robot, reference
+        )
+        z = measurement.q - q_d + x_c
+        s = self.inner.saturation(z)
+        u = _rotate_pair(model, i, j, y) - s
+        return u, -self.inner.Rc @ (s + self.inner.Kc @ x_c)

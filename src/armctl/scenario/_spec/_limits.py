@@ -11,7 +11,7 @@ import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
-from ..errors import InputError
+from ...errors import InputError
 
 #: The default limits: integrator steps per run, saved samples per run, real-time loop
 #: periods, memory of a run's arrays (GiB), joints of a robot, members of one batch.

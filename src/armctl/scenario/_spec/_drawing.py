@@ -30,7 +30,7 @@ optional::
 
 from typing import Any
 
-from ..drawing import (
+from ...drawing import (
     INVERSE_FREE_GAINS,
     INVERSE_FREE_METHODS,
     METHODS,
@@ -39,9 +39,9 @@ from ..drawing import (
     default_canvas_frame,
     drawing_task,
 )
-from ..errors import ArmctlError, ScenarioError, did_you_mean
-from ..references import CanvasFrame, Circle, Heart, Lemniscate, ParametricShape, PolylineShape
-from ._schema import Key, Source, check_lengths, check_table, check_value
+from ...errors import ArmctlError, ScenarioError, did_you_mean
+from ...references import CanvasFrame, Circle, Heart, Lemniscate, ParametricShape, PolylineShape
+from .._schema import Key, Source, check_lengths, check_table, check_value
 
 SHAPE_KEYS: dict[str, dict[str, Key]] = {
     "circle": {

@@ -13,9 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from .._io import json_roundtrip, write_json, write_npz
-from ..errors import ArmctlError
-from ..progress import Countdown, seconds_text
+from ..._io import json_roundtrip, write_json, write_npz
+from ...errors import ArmctlError
+from ...progress import Countdown, seconds_text
 
 
 class MemberStore:

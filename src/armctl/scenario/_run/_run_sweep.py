@@ -11,10 +11,10 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ..cluster import LOCAL, ClusterError
-from ..progress import Progress
+from ...cluster import LOCAL, ClusterError
+from ...progress import Progress
+from .._spec._loader import Scenario
 from ._build import build
-from ._loader import Scenario
 from ._members import MemberStore, run_members
 from ._run_simulation import run_record, saturation_checks
 from ._sweep import (
@@ -32,7 +32,7 @@ from ._sweep import (
 def _keep_batches(err: ClusterError, scn: Scenario, out: Path | None) -> ClusterError:
     """After a cluster failure in a batched sweep: save the members of the batches that
     finished (``OUT/members``, as a member-by-member sweep does); the error to raise."""
-    from .._io import make_out
+    from ..._io import make_out
 
     store = MemberStore(out, resume=False)
     done = [p for part in err.done for p in part]
@@ -56,8 +56,8 @@ def run_sweep(
     batch: int | None = None,
 ):
     """Every member of a simulated ``[sweep]`` scenario; a :class:`~armctl.scenario.SweepResult`."""
-    from .. import __version__
-    from ._result import SweepResult
+    from ... import __version__
+    from .._results._result import SweepResult
 
     cluster = LOCAL if cluster is None else cluster
     setups = [build(m) for m in scn.members]

@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
-from ._schema import Source
+from ...errors import InputError
+from .._schema import Source
 
 #: points of a declared curve drawn as the desired path
 CURVE_POINTS = 400
@@ -32,7 +32,7 @@ METHOD_COLOURS = {"plain": "tab:blue", "heuristic": "tab:red", "force": "tab:gre
 def trajectory_parts(data: dict[str, Any], model, traj) -> dict[str, Any]:
     """The keywords of :func:`armctl.plotting.animate_arm` that a run's scenario table
     ``data`` declares: ``desired`` (or ``desired_q``), ``field``, ``target``."""
-    from ._task_space import controller_field
+    from .._types._task_space import controller_field
 
     c = data["controller"]
     ee = np.asarray(traj.ee)
@@ -57,7 +57,7 @@ def animate_trajectory(
 ) -> Path:
     """The animation of one closed-loop run ``traj`` of ``robot`` (its scenario table
     ``data``, its controller's model ``model``) written to ``path``."""
-    from ..plotting import animate_arm
+    from ...plotting import animate_arm
 
     if traj is None or len(traj) < 2:
         raise InputError(f"{title or 'the run'}: fewer than two samples, nothing to animate")
@@ -97,8 +97,8 @@ def animate_drawing_run(
     forces (N) at ``t``, the ink laid in the canvas plane ``frame`` (a
     :class:`~armctl.references.CanvasFrame`, 000 §5.3.5) where the force is above
     ``threshold`` N; the desired ``curve`` (m, 2; m); the board there from ``canvas_from`` s."""
-    from ..contact import Canvas, deposit
-    from ..plotting import animate_drawing
+    from ...contact import Canvas, deposit
+    from ...plotting import animate_drawing
 
     ink = deposit(Canvas(frame=frame), t, tip, normal_force, threshold)
     colour = METHOD_COLOURS.get(method, "k")
@@ -161,8 +161,8 @@ def animate_saved(
         raise InputError("--method and --offset choose a drawing's run; this run is not a drawing")
     robot, model = _robots(data, record, name)
     arrays = _read_npz(folder / "trajectory.npz")
-    from ..sim import TRAJECTORY_ARRAYS
-    from ._sweep import trajectory_from_arrays
+    from ...sim import TRAJECTORY_ARRAYS
+    from .._run._sweep import trajectory_from_arrays
 
     traj = trajectory_from_arrays({k: v for k, v in arrays.items() if k in TRAJECTORY_ARRAYS})
     experiment = data["simulation"]["mode"] == "experiment"
@@ -174,7 +174,7 @@ def animate_saved(
 
 def _robots(data: dict, record: dict, name: str):
     """The plant's and the model's robots of a saved scenario table (already resolved)."""
-    from ._loader import check_robot
+    from .._spec._loader import check_robot
 
     file = record.get("scenario_file")
     base = Path(file).parent if file else None
@@ -182,7 +182,7 @@ def _robots(data: dict, record: dict, name: str):
 
 
 def _saved_drawing(folder, record, data, name, path, method, offset_mm, knobs) -> Path:
-    from ._drawing import build_shape
+    from .._spec._drawing import build_shape
 
     runs = record.get("runs") or []
     i = pick_run(runs, method, offset_mm)

@@ -13,16 +13,16 @@ from typing import Any
 
 import numpy as np
 
-from ..progress import Progress
+from ...progress import Progress
+from .._spec._loader import Scenario
 from ._build import build
 from ._experiment import run_experiment
-from ._loader import Scenario
 from ._members import MemberStore, run_members
 
 
 def table_window(setup, duration: float) -> tuple[float, float]:
     """Table 5.1's window: from the last phase switch (x_c reset) to the end, s."""
-    from ..control import reset_times
+    from ...control import reset_times
 
     switches = reset_times(setup.controller, setup.reference)
     return (max(switches) if switches else 0.0), duration
@@ -31,7 +31,7 @@ def table_window(setup, duration: float) -> tuple[float, float]:
 def run_one(scn: Scenario, progress: Progress | None = None) -> dict[str, Any]:
     """Build and run one experiment scenario: its record, arrays, measured trajectory,
     :class:`~armctl.hardware.LoopResult` and actuation chain."""
-    from ..analysis import OSCILLATION_SETTLE, input_oscillation, summary, table_5_1
+    from ...analysis import OSCILLATION_SETTLE, input_oscillation, summary, table_5_1
 
     setup = build(scn)
     sim = scn.data["simulation"]
@@ -102,8 +102,8 @@ def run_experiment_scenario(
 ):
     """An experiment scenario (or a sweep of them); an
     :class:`~armctl.scenario.ExperimentResult` or a :class:`~armctl.scenario.SweepResult`."""
-    from .. import __version__
-    from ._result import ExperimentResult, SweepResult
+    from ... import __version__
+    from .._results._result import ExperimentResult, SweepResult
 
     d = scn.data
     members = list(zip(scn.labels, scn.members)) if scn.members else [("", scn)]
@@ -182,6 +182,6 @@ def run_experiment_scenario(
 
 def _traj_part(arrays: dict) -> dict:
     """The Trajectory arrays of an experiment member's saved arrays (without the loop's)."""
-    from ..sim import TRAJECTORY_ARRAYS
+    from ...sim import TRAJECTORY_ARRAYS
 
     return {k: v for k, v in arrays.items() if k in TRAJECTORY_ARRAYS}

@@ -11,10 +11,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .._io import make_out, write_json, write_text
-from ..errors import InputError
-from ..progress import as_progress
-from ._loader import load_scenario
+from ..._io import make_out, write_json, write_text
+from ...errors import InputError
+from ...progress import as_progress
+from .._spec._loader import load_scenario
 
 ROWS = (
     ("max_counts", "max input [counts]", "{:.0f}"),
@@ -83,8 +83,8 @@ def compare_experiments(
     allow_outside: bool = False,
 ) -> Comparison:
     """Run each experiment scenario through the hardware loop; their :class:`Comparison`."""
-    from ..analysis import THESIS_TABLE_5_1
-    from ._run_experiment import run_one
+    from ...analysis import THESIS_TABLE_5_1
+    from .._run._run_experiment import run_one
 
     prog = as_progress(progress)
     scns = [load_scenario(s, list(overrides), allow_outside=allow_outside) for s in scenarios]

@@ -52,12 +52,12 @@ def path_figure(model, tables, trajectories, labels=(), title: str = "", path=No
     ``tables``: one ``[controller]`` table per trajectory (or one for all).  A pose task
     (SE(2), 001 Figure 4.2) draws the tool's frame along each path.
     """
-    from ..plotting import plot_paths_over_field
+    from ...plotting import plot_paths_over_field
 
     tables = [tables] * len(trajectories) if isinstance(tables, dict) else list(tables)
     table = tables[0]
     if table["task"] == "position3d":
-        from ..plotting import pose_figure
+        from ...plotting import pose_figure
 
         orient = _orientation_target(table)
         return pose_figure(
@@ -110,7 +110,7 @@ def comparison_figure(model, groups, title: str = ""):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from ..plotting import fit_limits
+    from ...plotting import fit_limits
 
     fig = Figure(figsize=(5.2 * len(groups), 5.6), dpi=130, layout="constrained")
     FigureCanvasAgg(fig)
@@ -141,7 +141,7 @@ def direction_figure(table: Table, trajectories, labels=(), title: str = ""):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from ..analysis import direction_error_deg, oscillation_band_deg
+    from ...analysis import direction_error_deg, oscillation_band_deg
 
     n = len(trajectories)
     fig = Figure(figsize=(8.0, 1.2 + 1.5 * n), dpi=130, layout="constrained")

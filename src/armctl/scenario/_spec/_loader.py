@@ -14,14 +14,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .._catalogue import raw_kind, scenario_dir, scenario_names
-from .._safe_eval import shown, shown_value
-from ..errors import ArmctlError, ScenarioError, did_you_mean, unknown
-from ..robots import AbstractRobot, get_robot, load_robot_file
-from ..sim import SOLVERS
-from ._experiment import HARDWARE_KEYS
-from ._registry import CONTROLLERS, REFERENCES
-from ._schema import Key, Source, check_lengths, check_table, check_value, printable
+from ..._catalogue import raw_kind, scenario_dir, scenario_names
+from ..._safe_eval import shown, shown_value
+from ...errors import ArmctlError, ScenarioError, did_you_mean, unknown
+from ...robots import AbstractRobot, get_robot, load_robot_file
+from ...sim import SOLVERS
+from .._run._experiment import HARDWARE_KEYS
+from .._schema import Key, Source, check_lengths, check_table, check_value, printable
+from .._types._registry import CONTROLLERS, REFERENCES
 
 TOP_KEYS: dict[str, Key] = {
     "description": Key("str", required=True, doc="one line: what the scenario shows"),
@@ -351,7 +351,7 @@ def resolve(raw: dict[str, Any], src: Source) -> dict[str, Any]:
             "per sample)"
         )
     check_phase_starts(out, src)
-    from ..sim import ADAPTIVE
+    from ...sim import ADAPTIVE
 
     if sim["adaptive"] and sim["solver"] not in ADAPTIVE:
         raise ScenarioError(
@@ -431,7 +431,7 @@ def _load_robot(
             if not _is_file(p):
                 raise ScenarioError(f"{where}: no robot file '{shown(table['file'])}'")
             if p.suffix.lower() == ".urdf":
-                from ..robots import load_urdf
+                from ...robots import load_urdf
 
                 return load_urdf(
                     p,
@@ -454,8 +454,8 @@ def _mounted(robot: AbstractRobot, table: dict[str, Any], src: Source) -> Abstra
     """The robot with ``base_offset`` before its base and ``tool_offset`` after its tool."""
     import jax.numpy as jnp
 
-    from ..control import pose_matrix
-    from ..robots import ChainRobot, DHRobot
+    from ...control import pose_matrix
+    from ...robots import ChainRobot, DHRobot
 
     changes = {}
     for key in ("base_offset", "tool_offset"):

@@ -14,7 +14,7 @@ from typing import Any
 import jax.numpy as jnp
 from jaxtyping import Array
 
-from ..control import (
+from ...control import (
     PBC,
     PDPBC,
     AbstractController,
@@ -23,9 +23,9 @@ from ..control import (
     SaturatedPBC,
     VariableGainPBC,
 )
-from ..references import CircleReference, SetPoint
-from ..robots import AbstractRobot
-from ._schema import Key, Source
+from ...references import CircleReference, SetPoint
+from ...robots import AbstractRobot
+from .._schema import Key, Source
 
 Table = dict[str, Any]
 

@@ -10,10 +10,10 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import SimulationDiverged
-from ..progress import Progress
-from ._drawing import scenario_runs
-from ._loader import Scenario
+from ...errors import SimulationDiverged
+from ...progress import Progress
+from .._spec._drawing import scenario_runs
+from .._spec._loader import Scenario
 
 
 def run_label(method: str, offset: float, several_offsets: bool) -> str:
@@ -24,13 +24,13 @@ def run_label(method: str, offset: float, several_offsets: bool) -> str:
 def run_drawing_scenario(scn: Scenario, progress: Progress):
     """Run every method and offset of a drawing scenario; a
     :class:`~armctl.scenario.DrawingResult`."""
-    from .. import __version__
-    from ..drawing import evaluate, run_batch, run_drawing
-    from ._result import DrawingResult
+    from ... import __version__
+    from ...drawing import evaluate, run_batch, run_drawing
+    from .._results._result import DrawingResult
 
     where = scn.path.name if scn.path else scn.name
     d = scn.data
-    from ..drawing import INVERSE_FREE_METHODS
+    from ...drawing import INVERSE_FREE_METHODS
 
     if all(m in INVERSE_FREE_METHODS for m in d["drawing"]["methods"]):
         progress.say(f"{scn.name}: the shape's curve field (no inverse kinematics)")

@@ -5,11 +5,11 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import SimulationDiverged
-from ..progress import Progress
+from ...errors import SimulationDiverged
+from ...progress import Progress
+from .._spec._loader import Scenario
+from .._types._registry import CONTROLLERS
 from ._build import Setup, build, saturation_warnings
-from ._loader import Scenario
-from ._registry import CONTROLLERS
 
 
 def header(scn: Scenario, setup: Setup) -> str:
@@ -98,7 +98,7 @@ def dense_of(setup: Setup | None, trajectory):
         return None
     if int(sim.get("save_every", 1)) != 1:
         return None
-    from ..sim import dense_trajectory
+    from ...sim import dense_trajectory
 
     return dense_trajectory(
         setup.plant,
@@ -112,7 +112,7 @@ def dense_of(setup: Setup | None, trajectory):
 
 def peak_record(scn: Scenario, dense) -> dict[str, Any]:
     """The peak metrics of a run (torques, errors, path deviations) on its dense grid."""
-    from ..analysis import (
+    from ...analysis import (
         DEFAULT_WINDOWS,
         excursion,
         max_abs_error,
@@ -153,7 +153,7 @@ def run_record(
     :func:`armctl.sim.dense_trajectory` (``peak_step_s`` says its spacing; the saved grid's
     max |u| stays as ``max_abs_u_saved``); means and integrals stay on the saved grid.
     """
-    from ..analysis import summary
+    from ...analysis import summary
 
     d = scn.data
     record: dict[str, Any] = {"status": status, **summary(trajectory)}
@@ -195,9 +195,9 @@ def run_simulation(scn: Scenario, progress: Progress):
     A run that diverges keeps its finite part: the result's status is ``"diverged"`` and
     :meth:`~armctl.scenario.Result.check` raises :class:`~armctl.errors.SimulationDiverged`.
     """
-    from .. import __version__
-    from ..sim import simulate
-    from ._result import SimulationResult
+    from ... import __version__
+    from ...sim import simulate
+    from .._results._result import SimulationResult
 
     setup = build(scn)
     progress.say(header(scn, setup))

@@ -7,12 +7,12 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 
-from ..control import AbstractController
-from ..errors import GainError, InputError, ScenarioError
-from ..robots import AbstractRobot, ChainRobot, DHRobot, PrintedPera3, PrintedPera5
-from ..sim import Plant
-from ._loader import Scenario
-from ._registry import CONTROLLERS, REFERENCES, ControllerType, ReferenceType
+from ...control import AbstractController
+from ...errors import GainError, InputError, ScenarioError
+from ...robots import AbstractRobot, ChainRobot, DHRobot, PrintedPera3, PrintedPera5
+from ...sim import Plant
+from .._spec._loader import Scenario
+from .._types._registry import CONTROLLERS, REFERENCES, ControllerType, ReferenceType
 
 
 def scale_mass(robot: AbstractRobot, s: float) -> AbstractRobot:
@@ -89,7 +89,7 @@ def _check_reference_limits(where: str, robot: AbstractRobot, reference, t1: flo
 
 def _check_reach(where: str, robot: AbstractRobot, table: dict[str, Any]) -> None:
     """Refuse a task-space target out of the arm's reach (before anything is compiled)."""
-    from ..robots import require_reachable
+    from ...robots import require_reachable
 
     if table.get("type") != "transpose_jacobian" or not isinstance(robot, DHRobot | ChainRobot):
         return
@@ -199,7 +199,7 @@ def saturation_warnings(setup: Setup, samples: int = 301) -> list[str]:
         return []
     import warnings
 
-    from ..control import alpha_bound, warn_saturation
+    from ...control import alpha_bound, warn_saturation
 
     span = setup.period or setup.sim["t1"]
     t = jnp.linspace(0.0, span, samples)

@@ -21,10 +21,10 @@ The controller state x_c is reset at every phase start after the first
 
 from typing import Any
 
-from ..errors import InputError, ScenarioError
-from ..references import PhasedReference
+from ...errors import InputError, ScenarioError
+from ...references import PhasedReference
+from .._schema import Key, Source, check_lengths, check_table, check_value
 from ._registry import REFERENCES, ReferenceType, Table, register_reference
-from ._schema import Key, Source, check_lengths, check_table, check_value
 
 _START = Key("number", required=True, doc="time the phase becomes active, s (the first: 0)")
 

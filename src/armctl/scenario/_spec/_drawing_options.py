@@ -9,7 +9,7 @@ with its ``[drawing]`` methods and offsets replaced.
 import math
 import re
 
-from ..errors import InputError, unknown
+from ...errors import InputError, unknown
 from ._drawing import ALL_DRAWING_METHODS, drawing_scenario_data
 from ._loader import Scenario, load_scenario, scenario_from_dict
 

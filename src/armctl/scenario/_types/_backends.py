@@ -9,7 +9,7 @@ provider on first use.
 import importlib
 from collections.abc import Callable
 
-from ..errors import InputError
+from ...errors import InputError
 
 #: name -> ``make(scenario) -> period``, the ``period`` argument of ``run_loop``
 PERIOD_BACKENDS: dict[str, Callable] = {}

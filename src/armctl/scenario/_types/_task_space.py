@@ -52,7 +52,7 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis import (
+from ...analysis import (
     Circle,
     SampledCurve,
     Segment,
@@ -62,7 +62,7 @@ from ..analysis import (
     max_path_deviation,
     reach_time,
 )
-from ..control import (
+from ...control import (
     BODY_AXES,
     JointGyroscopicControl,
     LogCoshPotential,
@@ -74,7 +74,8 @@ from ..control import (
     TaskGyroscopic,
     TransposeJacobian,
 )
-from ..errors import InputError
+from ...errors import InputError
+from .._schema import Key
 from ._registry import (
     ControllerType,
     ReferenceType,
@@ -83,7 +84,6 @@ from ._registry import (
     register_controller,
     register_reference,
 )
-from ._schema import Key
 from ._task_figures import comparison_figure, direction_figure, path_figure
 from ._task_tables import (
     BAND_AFTER,
@@ -321,8 +321,8 @@ def pose_metrics(table: Table, traj) -> dict[str, Any]:
     convention), ``max_orientation_error_deg`` and ``final_orientation_error_deg`` (angle of
     Rbar^T R); for ``"axis"`` ``max_tilt_deg`` and ``final_tilt_deg`` of the body axis.
     """
-    from .. import analysis as ao
-    from ..analysis import rotation_angle_deg
+    from ... import analysis as ao
+    from ...analysis import rotation_angle_deg
 
     ee, R = np.asarray(traj.ee), np.asarray(traj.ee_rotation)
     target = np.asarray(table["target"], dtype=float)
@@ -349,7 +349,7 @@ def pose_metrics(table: Table, traj) -> dict[str, Any]:
 def direction_metrics(table: Table, traj, after: float = BAND_AFTER) -> dict[str, Any]:
     """``joint_gyroscopic`` runs: the band of theta = angle(qdot, qbar_dot) after ``after`` s
     (after half the run for a run no longer than ``after``: the band of its second half)."""
-    from ..analysis import direction_error_deg, oscillation_band_deg
+    from ...analysis import direction_error_deg, oscillation_band_deg
 
     T = float(np.asarray(traj.t)[-1])
     if T <= after:

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import SimulationDiverged
+from ...errors import SimulationDiverged
 
 #: the keyword arguments of ``simulate`` that ``simulate_batch`` takes too
 SIM_KEYS = ("t1", "dt", "mode", "rate", "substeps", "solver", "save_every")
@@ -27,7 +27,7 @@ def unship(payload: tuple):
     """The Trajectory back from :func:`ship`."""
     import jax.numpy as jnp
 
-    from ..sim import Trajectory
+    from ...sim import Trajectory
 
     arrays, robot, law, mode = payload
     return Trajectory(
@@ -39,7 +39,7 @@ def trajectory_from_arrays(arrays: dict):
     """A :class:`~armctl.sim.Trajectory` back from its saved arrays (``trajectory.npz``)."""
     import jax.numpy as jnp
 
-    from ..sim import Trajectory
+    from ...sim import Trajectory
 
     return Trajectory(**{k: jnp.asarray(v) for k, v in arrays.items()})
 
@@ -47,7 +47,7 @@ def trajectory_from_arrays(arrays: dict):
 def run_member(shared, member: tuple) -> dict:
     """One member of a member-by-member sweep: ``(plant, controller, reference, q0, qd0,
     sim)``.  A diverged run comes back as its message and partial run."""
-    from ..sim import simulate
+    from ...sim import simulate
 
     plant, controller, reference, q0, qd0, sim = member
     try:
@@ -71,7 +71,7 @@ def run_batch(shared: tuple, chunk: tuple) -> list[tuple]:
     (stacked controllers, q0 (B, n), qd0 (B, n), m)``; the first ``m`` members, shipped."""
     import jax
 
-    from ..sim import simulate_batch
+    from ...sim import simulate_batch
 
     plant, reference, kw = shared
     ctrls, q0, qd0, m = chunk
@@ -84,7 +84,7 @@ def batch_chunks(setups, size: int | None) -> list[tuple]:
     member so every chunk is the same compiled batch."""
     import jax.numpy as jnp
 
-    from ..sim import stack
+    from ...sim import stack
 
     n = len(setups)
     size = n if size is None else min(size, n)

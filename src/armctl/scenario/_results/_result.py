@@ -16,10 +16,10 @@ from typing import Any
 
 import numpy as np
 
-from .._io import json_roundtrip, make_out, write_json, write_npz
-from ..errors import InputError, SafetyStop, SimulationDiverged, SweepIncomplete
-from ._loader import Scenario
-from ._registry import CONTROLLERS
+from ..._io import json_roundtrip, make_out, write_json, write_npz
+from ...errors import InputError, SafetyStop, SimulationDiverged, SweepIncomplete
+from .._spec._loader import Scenario
+from .._types._registry import CONTROLLERS
 from ._summary import (
     drawing_summary,
     experiment_summary,
@@ -108,7 +108,7 @@ class SimulationResult(Result):
         return simulation_summary(scn.name, scn.description, self.metrics, scn.robot.n)
 
     def figures(self) -> dict[str, Any]:
-        from ..plotting import plot_arm, plot_inputs, plot_positions, run_figures
+        from ...plotting import plot_arm, plot_inputs, plot_positions, run_figures
 
         tr, scn = self.trajectory, self.scenario
         if tr is None or len(tr) < 2:
@@ -134,7 +134,7 @@ class SimulationResult(Result):
     ) -> Path:
         """The arm over time with its trail and desired path (and, planar, the field the
         law uses), written to ``path`` (see :meth:`Result.animate`)."""
-        from ._animate import animate_trajectory
+        from .._after._animate import animate_trajectory
 
         scn = self.scenario
         return animate_trajectory(scn.data, self.setup.plant.robot, scn.model, self.trajectory,
@@ -161,7 +161,7 @@ class ExperimentResult(Result):
         return experiment_summary(scn.name, scn.description, self.metrics, setpoint)
 
     def figures(self) -> dict[str, Any]:
-        from ..plotting import plot_counts, run_figures
+        from ...plotting import plot_counts, run_figures
 
         scn, res = self.scenario, self.loop
         if self.trajectory is None or len(self.trajectory) < 2:
@@ -180,7 +180,7 @@ class ExperimentResult(Result):
         self, path: str | Path, *, speed: float = 1.0, fps: int = 15, size: int = 480
     ) -> Path:
         """The measured arm over time (see :meth:`Result.animate`)."""
-        from ._animate import animate_trajectory
+        from .._after._animate import animate_trajectory
 
         scn = self.scenario
         return animate_trajectory(scn.data, scn.model, scn.model, self.trajectory, path,
@@ -272,7 +272,7 @@ class SweepResult(Result):
     ) -> Path:
         """Member ``member``'s run (an index into the sweep's members) animated as a single
         run is (see :meth:`Result.animate`); a sweep without a chosen member is refused."""
-        from ._animate import animate_trajectory
+        from .._after._animate import animate_trajectory
 
         scn = self.scenario
         n = len(scn.members)
@@ -289,7 +289,7 @@ class SweepResult(Result):
                                   speed=speed, fps=fps, size=size)  # fmt: skip
 
     def check(self) -> "SweepResult":
-        from ._members import outcome_line
+        from .._run._members import outcome_line
 
         if self.status == "completed":
             return self
@@ -335,7 +335,7 @@ class DrawingResult(Result):
         return drawing_summary(self.metrics)
 
     def figures(self) -> dict[str, Any]:
-        from ..drawing import drawing_window, grid_figure, run_ink, signals_figure
+        from ...drawing import drawing_window, grid_figure, run_ink, signals_figure
 
         task = self.task
         curve = np.asarray(task.shape.points(2000))
@@ -371,7 +371,7 @@ class DrawingResult(Result):
     ) -> Path:
         """One run's canvas, ink and pen over time (default: the first method and offset;
         ``offset`` in mm), written to ``path`` (see :meth:`Result.animate`)."""
-        from ._animate import animate_drawing_run, pick_run
+        from .._after._animate import animate_drawing_run, pick_run
 
         i = pick_run(self.metrics["runs"], method, offset)
         chosen, off, run = self.runs[i]

@@ -16,8 +16,8 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
-from ._result import DrawingResult, Result, SweepResult
+from ...errors import InputError
+from .._results._result import DrawingResult, Result, SweepResult
 
 
 def _drawing_overrides(method: str | None, offset_mm: float | None) -> list[str]:
@@ -52,11 +52,11 @@ def animate(
       a drawing scenario then runs only that one.  ``member``: a sweep's member (index;
       of a sweep scenario only that member runs).
     """
-    from ..plotting import check_animation
-    from ..progress import as_progress
+    from ...plotting import check_animation
+    from ...progress import as_progress
+    from .._run._run import load, run
+    from .._spec._loader import is_path
     from ._animate import animate_saved, read_saved
-    from ._loader import is_path
-    from ._run import load, run
 
     path = check_animation(path, speed, fps, size)
     knobs = {"speed": speed, "fps": fps, "size": size}

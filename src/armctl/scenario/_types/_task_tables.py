@@ -7,9 +7,9 @@ from typing import Any
 import jax.numpy as jnp
 import numpy as np
 
-from ..control import BODY_AXES, PlanarPose, PlanarPosition, Position3D, rpy_matrix
-from ..errors import GainError, InputError
-from ..references import circle_field, ellipse_field, rectilinear_field
+from ...control import BODY_AXES, PlanarPose, PlanarPosition, Position3D, rpy_matrix
+from ...errors import GainError, InputError
+from ...references import circle_field, ellipse_field, rectilinear_field
 from ._registry import Table, matrix
 
 TASKS = {"position": PlanarPosition, "position3d": Position3D, "pose": PlanarPose}

@@ -18,12 +18,12 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
-from .._io import check_creatable, check_out, results_lock
-from ..errors import InputError
-from ..progress import Progress, as_progress
-from ._limits import check_resources
-from ._loader import Scenario, load_scenario
-from ._result import Result
+from ..._io import check_creatable, check_out, results_lock
+from ...errors import InputError
+from ...progress import Progress, as_progress
+from .._results._result import Result
+from .._spec._limits import check_resources
+from .._spec._loader import Scenario, load_scenario
 
 #: What a results folder holds; a folder with any of these is not overwritten without force.
 RESULT_FILES = (
@@ -61,7 +61,7 @@ def _run_drawing(scn: Scenario, progress: Progress, **kw) -> Result:
 
 
 #: kind -> runner(scenario, progress, out=, resume=, cluster=, batch=) for a single run;
-#: simulated sweeps of any kind go through :func:`armctl.scenario._run_sweep.run_sweep`.
+#: simulated sweeps of any kind go through :func:`armctl.scenario._run._run_sweep.run_sweep`.
 RUNNERS: dict[str, Callable[..., Result]] = {
     "simulation": _run_simulation,
     "sampled": _run_simulation,
@@ -160,7 +160,7 @@ def run(
 
 def _dispatch(scn: Scenario, prog: Progress, out, resume: bool, cluster, batch) -> Result:
     if scn.members and scn.kind in ("simulation", "sampled"):
-        from ..cluster import Cluster
+        from ...cluster import Cluster
         from ._run_sweep import run_sweep
 
         if cluster is None or isinstance(cluster, str):

@@ -28,11 +28,12 @@ from typing import Any
 import jax
 import numpy as np
 
-from ..control import GravityCompensation, PhasedController
-from ..errors import InputError, ScenarioError
-from ..references import Sinusoid
-from ._phased import phases_nested
-from ._registry import (
+from ...control import GravityCompensation, PhasedController
+from ...errors import InputError, ScenarioError
+from ...references import Sinusoid
+from .._schema import Key
+from .._types._phased import phases_nested
+from .._types._registry import (
     CONTROLLERS,
     ControllerType,
     ReferenceType,
@@ -41,7 +42,6 @@ from ._registry import (
     register_reference,
     vector,
 )
-from ._schema import Key
 
 
 def _per_joint(v, n: int):
@@ -132,8 +132,8 @@ HARDWARE_KEYS: dict[str, Key] = {
 
 def build_backend(scn, setup) -> tuple[Any, Any]:
     """The simulated PERA and its safety layer for an experiment scenario."""
-    from ..hardware import SafetyLayer, SimulatedPeraBackend, joint_map, pera_chain
-    from ..sim import Plant
+    from ...hardware import SafetyLayer, SimulatedPeraBackend, joint_map, pera_chain
+    from ...sim import Plant
 
     d = scn.data
     hw, sim = d["hardware"], d["simulation"]
@@ -182,8 +182,8 @@ def run_experiment(scn, setup, on_time=None):
     """Run an experiment scenario through the real-time loop: ``(LoopResult, backend)``.
 
     ``on_time(t)``: the loop's progress in simulated seconds (:func:`armctl.hardware.run_loop`)."""
-    from ..hardware import run_loop
-    from ._backends import period_backend
+    from ...hardware import run_loop
+    from .._types._backends import period_backend
 
     backend, safety = build_backend(scn, setup)
     d = scn.data

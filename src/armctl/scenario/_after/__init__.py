@@ -1,0 +1,1 @@
+"""What follows a run: comparing experiments, animating a result or a saved folder."""

@@ -1,0 +1,1 @@
+"""What a run returns: results, their records, summaries and status."""

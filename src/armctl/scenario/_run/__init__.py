@@ -1,0 +1,1 @@
+"""Running a scenario: building its objects, the runners of each kind, sweeps and their members."""
