@@ -11,9 +11,14 @@ import armctl
 
 TUTORIAL = Path(__file__).resolve().parents[1] / "docs" / "tutorial.md"
 TEXT = TUTORIAL.read_text()
-#: ```toml blocks introduced by "... as `NAME`:" are files the tutorial saves
-FILES = dict(re.findall(r"as `([^`]+)`:\n\n```toml\n(.*?)```", TEXT, flags=re.S))
-PYTHON = re.findall(r"```python\n(.*?)```", TEXT, flags=re.S)
+#: ```toml and ```python blocks introduced by "... as `NAME`:" are files the tutorial saves
+FILES = dict(re.findall(r"as `([^`]+)`:\n\n```(?:toml|python)\n(.*?)```", TEXT, flags=re.S))
+#: the other ```python blocks run, in order
+PYTHON = [
+    block
+    for before, block in re.findall(r"(.{0,40})```python\n(.*?)```", TEXT, flags=re.S)
+    if not re.search(r"as `[^`]+`:\n\n$", before)
+]
 
 
 def _write_files(folder: Path) -> None:
@@ -22,7 +27,7 @@ def _write_files(folder: Path) -> None:
 
 
 def test_the_tutorial_has_its_parts():
-    assert set(FILES) == {"two-link.toml", "hold.toml"}
+    assert set(FILES) == {"two-link.toml", "hold.toml", "pd_gravity.py", "own-law.toml"}
     assert len(PYTHON) >= 5
     for block in PYTHON:
         compile(block, str(TUTORIAL), "exec")
@@ -68,3 +73,7 @@ def test_the_tutorial_python_blocks_run(tmp_path, monkeypatch):
     assert "nan" not in summary.lower()
     assert list(tmp_path.glob("se2-line-*.png"))
     np.testing.assert_allclose(namespace["final_q"], [0.5, -0.8], atol=2e-3)
+    # the law of one's own: its storage function is monitored and does not rise
+    own = namespace["own"]
+    assert own.metrics["law"].startswith("PD + gravity compensation")
+    assert own.metrics["lyapunov_nonincreasing"] is True

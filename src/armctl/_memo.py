@@ -59,10 +59,25 @@ def source_fingerprint() -> str:
     return _fingerprint
 
 
+def user_source(module: str) -> str | None:
+    """The digest of a user module's source that armctl's loader of user code put on it
+    (``__armctl_source__``: ``type = "my_laws.py:MyLaw"`` in a scenario), or None."""
+    import sys
+
+    found = sys.modules.get(module)
+    digest = getattr(found, "__armctl_source__", None) if found is not None else None
+    return digest if isinstance(digest, str) else None
+
+
 def _own(cls: type) -> bool:
-    """Whether the source fingerprint (or Python itself) fixes what ``cls`` computes."""
+    """Whether the source fingerprint (or Python itself) fixes what ``cls`` computes, or the
+    digest of the user file it comes from (folded into the key by :func:`_feed`)."""
     module = cls.__module__
-    return module in ("builtins", "armctl") or module.startswith("armctl.")
+    return (
+        module in ("builtins", "armctl")
+        or module.startswith("armctl.")
+        or user_source(module) is not None
+    )
 
 
 def _feed(h: "hashlib._Hash", x: Any, classes: list[type]) -> None:
@@ -82,7 +97,10 @@ def _feed(h: "hashlib._Hash", x: Any, classes: list[type]) -> None:
             classes.append(cls)
             # the tree structure names a class by its bare name only
             h.update(f"{cls.__module__}.{cls.__qualname__}".encode())
-            if not _own(cls):
+            source = user_source(cls.__module__)
+            if source is not None:
+                h.update(f"#{source}".encode())
+            elif not _own(cls):
                 h.update(f"@{id(cls)}".encode())
         stack.extend(node.children())
     h.update(str(treedef).encode())

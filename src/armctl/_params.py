@@ -29,7 +29,17 @@ from collections.abc import Mapping
 from typing import Any
 
 #: The kinds of parameter: what a scenario table's value may be.
-KINDS = ("number", "vector", "matrix", "number_or_vector", "bool", "int", "str", "free")
+KINDS = (
+    "number",
+    "vector",
+    "matrix",
+    "number_or_vector",
+    "bool",
+    "int",
+    "str",
+    "free",
+    "phases",  # an array of tables, each another type of the same section with a start time
+)
 
 #: The metadata key under which :func:`param` stores its :class:`Param`.
 METADATA_KEY = "armctl"
@@ -160,8 +170,8 @@ def _from_annotation(annotation: Any) -> tuple[str, str | None]:
         return "bool", None
     if annotation is int:
         return "int", None
-    if annotation is float:
-        return "number", ""
+    if annotation is float:  # a Python float, kept as one (not an array leaf)
+        return "number", None
     if annotation is str:
         return "str", None
     if typing.get_origin(annotation) is typing.Literal:

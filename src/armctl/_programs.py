@@ -12,8 +12,10 @@ by module and name), the dtype and shape of every array leaf, the armctl, JAX, j
 equinox, diffrax and NumPy versions, a fingerprint of armctl's source and the JAX backend.
 Gains, references and initial states are arrays: a new gain set or a sweep member of the
 same structure reuses one program.  Arguments that name a class or function from outside
-armctl and those libraries (a user's reference), or that cannot be pickled, are not kept on
-disk (the source fingerprint does not cover their code); they are traced as usual.
+armctl and those libraries, or that cannot be pickled, are not kept on disk (the source
+fingerprint does not cover their code); they are traced as usual.  The exception is a user's
+law or reference loaded from a scenario (``type = "my_laws.py:MyLaw"``): the digest of its
+file's content is part of the key.
 
 An entry that cannot be read or used (corrupt, written by another version under the same
 name, for other argument shapes) is traced again and rewritten;
@@ -34,7 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from ._io import atomic_write
-from ._memo import cache_folder, source_fingerprint
+from ._memo import cache_folder, source_fingerprint, user_source
 from .errors import ProgramCacheWarning
 
 #: The top-level modules whose classes and functions may appear in a kept program's
@@ -84,9 +86,13 @@ def program_digest(name: str, leaves: list[Any], treedef: Any, static: Any) -> s
         pickler.dump(static)
     except Exception:  # noqa: BLE001 -- any object pickle refuses: not kept on disk
         return None
-    if any(m.split(".")[0] not in KEYED_MODULES for m in pickler.modules):
+    users = sorted(m for m in pickler.modules if m.split(".")[0] not in KEYED_MODULES)
+    sources = [user_source(m) for m in users]
+    if any(s is None for s in sources):
         return None
     h = hashlib.sha256()
+    for module, source in zip(users, sources):  # a user's law: keyed by its file's content
+        h.update(f"{module}#{source}\0".encode())
     for part in (name, _versions(), str(treedef)):
         h.update(part.encode() + b"\0")
     h.update(buf.getvalue())

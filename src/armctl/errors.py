@@ -55,12 +55,29 @@ class ScenarioError(ArmctlError, ValueError):
     """A scenario file that cannot be run."""
 
 
-class SimulationDiverged(ArmctlError, RuntimeError):
-    """A run produced NaN/Inf or left the joint range; the partial result is kept."""
+class RunFailed(ArmctlError, RuntimeError):
+    """A run that did not complete.  ``result``: what it computed (an
+    :class:`armctl.scenario.Result`, with its status), attached by :func:`armctl.run`;
+    nothing computed is lost."""
 
-    def __init__(self, message: str, partial=None):
+    def __init__(self, message: str, *, result=None):
         super().__init__(message)
+        self.result = result
+
+
+class SimulationDiverged(RunFailed):
+    """A run produced NaN/Inf or left the joint range; the partial result is kept
+    (``partial``: the finite part of the trajectory)."""
+
+    def __init__(self, message: str, partial=None, *, result=None):
+        super().__init__(message, result=result)
         self.partial = partial
+
+
+class RunInterrupted(RunFailed):
+    """A run stopped by the user (Ctrl-C) before its end; what it finished is kept."""
+
+    exit_code = 130
 
 
 def one_line(text: str) -> str:
@@ -98,12 +115,13 @@ def unknown(kind: str, name: str, choices: Iterable[str]) -> UnknownNameError:
     )
 
 
-class SafetyStop(ArmctlError, RuntimeError):
+class SafetyStop(RunFailed):
     """The hardware loop's safety layer stopped a run (end stop, watchdog); results kept."""
 
 
-class SweepIncomplete(ArmctlError, RuntimeError):
-    """Some members of a sweep failed; the finished ones are on disk (``--resume``)."""
+class SweepIncomplete(RunFailed):
+    """Some members of a sweep failed or diverged; every finished one is kept (on disk with
+    ``out``; ``--resume``)."""
 
 
 class ClaimsError(ArmctlError, ValueError):

@@ -962,7 +962,7 @@ MORE: tuple[Case, ...] = (
     sets("set-unreadable", "overrides", "--set controller.Kp=[1,", TINY, "cannot read '[1,' as a TOML value", "controller.Kp=[1,"),
     sets("set-deep", "overrides", "--set initial.q=[[[...]]] (5000 deep)", TINY, "--set initial.q: the value is nested too deeply", "initial.q=" + "[" * 5000 + "]" * 5000),
     sets("set-escape", "overrides", "--set '\\x1b[31m.x=1'", TINY, "unknown section '\\x1b[31m'", "\x1b[31m.x=1"),
-    sets("set-cr-value", "overrides", "--set controller.type='a\\rb'", TINY, "'a\\rb' is not one of", 'controller.type="a\\rb"'),
+    sets("set-cr-value", "overrides", "--set controller.type='a\\rb'", TINY, "unknown controller type 'a\\rb'", 'controller.type="a\\rb"'),
     sets("set-wrong-type", "overrides", "--set simulation.substeps=1.5", TINY, "--set simulation.substeps: expected an integer", "simulation.substeps=1.5"),
     sets("set-table-to-value", "overrides", "--set controller=3", TINY, "--set controller: expected a table", "controller=3"),
     sets("set-phase-after-end", "overrides", "--set simulation.duration=0.05 (phase 2 at 0.1 s)", PHASED, "not before the end of the run ([simulation] duration = 0.05 s)", "simulation.duration=0.05"),
@@ -1061,7 +1061,7 @@ MORE: tuple[Case, ...] = (
     add("plant-viscous-table", "plant", "viscous = {a = 1}", TINY, "[plant]\nviscous = {a = 1}\n", "[plant] viscous: expected a number, got table"),
     # -- [controller] ------------------------------------------------------------------------
     scn("ctrl-type-missing", "gains", "[controller] without type", TINY, 'type = "joint_pd"\n', "", "missing required key 'type'"),
-    scn("ctrl-type-typo", "gains", 'type = "joint_dp"', TINY, 'type = "joint_pd"', 'type = "joint_dp"', "is not one of"),
+    scn("ctrl-type-typo", "gains", 'type = "joint_dp"', TINY, 'type = "joint_pd"', 'type = "joint_dp"', "unknown controller type 'joint_dp' (did you mean 'joint_pd'?)"),
     scn("ctrl-type-number", "gains", "type = 1", TINY, 'type = "joint_pd"', "type = 1", "expected a string"),
     scn("ctrl-kp-missing", "gains", "joint_pd without Kp", TINY, "Kp = [10, 10]\n", "", "missing required key 'Kp'"),
     scn("ctrl-kp-string", "gains", 'Kp = "10"', TINY, "Kp = [10, 10]", 'Kp = "10"', "Kp: expected a list of numbers, got string"),
@@ -1086,7 +1086,7 @@ MORE: tuple[Case, ...] = (
     scn("ref-phase-first-not-zero", "reference", "the first phase starts at 0.05 s", PHASED, "start = 0\n", "start = 0.05\n", "must begin at 0"),
     scn("ref-phase-decreasing", "reference", "phase starts 0, 0", PHASED, "start = 0.1", "start = 0", "must begin at 0 and increase"),
     scn("ref-phase-no-type", "reference", "a phase without type", PHASED, 'start = 0.1\ntype = "setpoint"\n', "start = 0.1\n", "missing required key 'type'"),
-    scn("ref-phase-phased", "reference", "a phase of type phased", PHASED, 'start = 0.1\ntype = "setpoint"', 'start = 0.1\ntype = "phased"', "is not one of"),
+    scn("ref-phase-phased", "reference", "a phase of type phased", PHASED, 'start = 0.1\ntype = "setpoint"', 'start = 0.1\ntype = "phased"', "a phase cannot be phased itself"),
     scn("ref-phase-start-nan", "reference", "start = nan", PHASED, "start = 0.1", "start = nan", "is not finite"),
     scn("ref-phase-q-length", "reference", "a phase with q of 3 numbers", PHASED, "q = [0, 0]", "q = [0, 0, 0]", "expected 2 numbers"),
     scn("ref-phase-local-time", "reference", 'local_time = "yes"', PHASED, 'type = "phased"', 'type = "phased"\nlocal_time = "yes"', "expected true or false"),
@@ -1166,3 +1166,77 @@ REPORT: tuple[Case, ...] = (
 )  # fmt: skip
 
 CASES = CASES + REPORT
+
+#: A law of one's own, in ``law.py`` beside the scenario (``USER``): joint PD on planar2.
+LAW = """\
+from typing import ClassVar
+
+from jaxtyping import Array, Float
+
+from armctl.control import AbstractController, StateMeasurement, param
+from armctl.robots import AbstractRobot
+
+
+class MyPD(AbstractController):
+    robot: AbstractRobot
+    Kp: Float[Array, " n"] = param(positive=True)
+    Kd: Float[Array, " n"]
+    measurement: ClassVar = StateMeasurement
+
+    def __call__(self, t, measurement, reference, state):
+        u = -self.Kp * (measurement.q - reference.q) - self.Kd * measurement.qd
+        return u, state
+"""
+
+USER = edit(TINY, 'type = "joint_pd"', 'type = "law.py:MyPD"')
+
+
+def user_case(id: str, tried: str, law: str, message: str, scenario: str = USER,
+              *extra: str, law_name: str = "law.py") -> Case:  # fmt: skip
+    """``armctl run`` of ``scenario`` with ``law`` written beside it as ``law_name``."""
+
+    def argv(tmp: Path) -> list[str]:
+        _write(tmp, law, law_name)
+        return run_file(scenario, *extra)(tmp)
+
+    def library(tmp: Path) -> object:
+        _write(tmp, law, law_name)
+        from armctl.scenario import build, load
+
+        return build(load(str(_write(tmp, scenario)), allow_code=not extra))
+
+    return Case(id, "your law", tried, message, argv=argv, library=library, exc=ScenarioError)
+
+
+def _law_outside(tmp: Path) -> list[str]:
+    (tmp / "elsewhere").mkdir(exist_ok=True)
+    _write(tmp / "elsewhere", LAW, "law.py")
+    (tmp / "here").mkdir(exist_ok=True)
+    text = edit(TINY, 'type = "joint_pd"', 'type = "../elsewhere/law.py:MyPD"')
+    return ["run", str(_write(tmp / "here", text)), "--out", str(tmp / "o"), "-q"]
+
+
+YOURS: tuple[Case, ...] = (
+    user_case("law-syntax-error", "a syntax error in the law's file", LAW + "def broken(:\n", "law.py:18: syntax error"),
+    user_case("law-import-error", "the law's file imports a module that is not there", "import nowhere_such_module\n" + LAW, "law.py:1: importing it raised ModuleNotFoundError"),
+    user_case("law-raises-at-import", "the law's file raises at import", LAW + "raise RuntimeError('no')\n", "law.py:18: importing it raised RuntimeError: no"),
+    user_case("law-class-missing", "type = \"law.py:MyDP\"", LAW, "has no class 'MyDP' (did you mean 'MyPD'?)", edit(USER, "law.py:MyPD", "law.py:MyDP")),
+    user_case("law-not-a-controller", "a class that is not a controller", LAW + "\nclass Other:\n    pass\n", "'Other' in", edit(USER, "law.py:MyPD", "law.py:Other")),
+    user_case("law-abstract", "a controller without __call__", LAW.replace("    def __call__", "    def call"), "does not define __call__"),
+    user_case("law-no-measurement", "a controller without its measurement", LAW.replace("    measurement: ClassVar = StateMeasurement\n", ""), "declares no 'measurement' class variable"),
+    user_case("law-file-missing", "type = \"nothere.py:MyPD\"", LAW, "no Python file 'nothere.py'", edit(USER, "law.py:MyPD", "nothere.py:MyPD")),
+    user_case("law-form", "type = \"law.py:\" (no class)", LAW, "must be 'file.py:Class' or 'package.module:Class'", edit(USER, "law.py:MyPD", "law.py:")),
+    user_case("law-param-misspelt", "Kdd = [1, 1] for the law's Kd", LAW, "unknown key 'Kdd' (did you mean 'Kd'?); allowed: Kd, Kp, type", edit(USER, "Kd = [1, 1]", "Kdd = [1, 1]")),
+    user_case("law-param-missing", "the law's Kd left out", LAW, "missing required key 'Kd'", edit(USER, "Kd = [1, 1]\n", "")),
+    user_case("law-param-length", "Kp = [10, 10, 10] on a 2-joint arm", LAW, "expected 2 numbers (one per joint", edit(USER, "Kp = [10, 10]", "Kp = [10, 10, 10]")),
+    user_case("law-param-nan", "Kp = [nan, 10]", LAW, "is not finite", edit(USER, "Kp = [10, 10]", "Kp = [nan, 10]")),
+    user_case("law-param-negative", "Kp = [-1, 10] where the law declares it positive", LAW, "must be positive", edit(USER, "Kp = [10, 10]", "Kp = [-1, 10]")),
+    user_case("law-output-shape", "a law that returns 3 torques on a 2-joint arm", LAW.replace("        return u, state", "        return jnp.append(u, 0.0), state").replace("from typing", "import jax.numpy as jnp\nfrom typing"), "returns a torque of shape (3,), not (2,)"),
+    user_case("law-nan-at-start", "a law whose torque at t = 0 is NaN", LAW.replace("        return u, state", "        return u * jnp.nan, state").replace("from typing", "import jax.numpy as jnp\nfrom typing"), "its torque at t = 0 is not finite (joints [1, 2])"),
+    user_case("law-raises-when-called", "a law that raises when called", LAW.replace("        return u, state", "        raise ValueError('bad law')"), "calling it at t = 0 raised ValueError: bad law"),
+    user_case("law-no-code", "--no-code with a law of one's own", LAW, "imports code, which --no-code (ARMCTL_NO_CODE=1) refuses", USER, "--no-code"),
+    Case("law-outside-folder", "your law", "a law's .py outside the scenario's folder", "is not under the scenario's folder", argv=_law_outside),
+    user_case("ref-class-not-reference", "[reference] type naming a controller class", LAW, "'MyPD' in", edit(USER, 'type = "setpoint"', 'type = "law.py:MyPD"')),
+)  # fmt: skip
+
+CASES = CASES + YOURS

@@ -10,7 +10,7 @@ import pytest
 
 from armctl.cli.main import main
 from armctl.robots import get_robot
-from armctl.scenario import scenario_path
+from armctl.scenario.parts import scenario_path
 
 BASE = scenario_path("pera3-circle-sim").read_text()
 

@@ -32,7 +32,8 @@ from armctl.hamiltonian import psi
 from armctl.references import CircleReference, SetPoint
 from armctl.robots import get_robot
 from armctl.robots._dynamics import gravity_torque
-from armctl.scenario import build, load_scenario, scenario_path
+from armctl.scenario import build, load_scenario
+from armctl.scenario.parts import scenario_path
 from armctl.sim import Plant
 
 #: |dH~/dt - (the derived expression)| relative to the size of its terms (quadrature of F).

@@ -5,9 +5,9 @@ import pytest
 from armctl.drawing import METHODS
 from armctl.errors import ScenarioError
 from armctl.scenario import load_scenario as load_drawing_scenario
-from armctl.scenario import read_toml, scenario_path
 from armctl.scenario import scenario_from_dict as drawing_scenario_from_dict
 from armctl.scenario._spec._drawing import scenario_runs
+from armctl.scenario.parts import read_toml, scenario_path
 
 SHIPPED = ("pera3-draw-circle", "pera3-draw-lemniscate", "pera3-draw-heart", "pera5-draw-circle")
 

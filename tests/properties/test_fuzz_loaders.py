@@ -32,7 +32,7 @@ from armctl._safe_eval import FUNCTIONS, compile_expression, number
 from armctl.errors import ArmctlError, InputError
 from armctl.robots import load_robot_file
 from armctl.scenario import CONTROLLERS, REFERENCES, SECTIONS, load_scenario, scenario_from_dict
-from armctl.scenario import scenario_path as _scenario_path
+from armctl.scenario.parts import scenario_path as _scenario_path
 
 SCALE = int(os.environ.get("ARMCTL_FUZZ_SCALE", "1"))
 RANDOM = os.environ.get("ARMCTL_FUZZ_RANDOM") == "1"
@@ -103,8 +103,9 @@ ROBOT_DIR = _scenario_path("planar2-joint-gyro").parents[1] / "robots" / "data"
 
 #: key names a mutation may insert: every section, key and type the schema knows
 KEY_NAMES = sorted(
-    {*SECTIONS, "description", "sweep", "set", "values", "labels", "type", "phases", "start"}
-    | {k for _, keys in SECTIONS.values() for k in keys}
+    {*SECTIONS["experiment"], "description", "sweep", "set", "values", "labels", "type"}
+    | {"phases", "start"}
+    | {k for sec in SECTIONS["experiment"].values() for k in (sec.keys or {})}
     | {k for entry in [*CONTROLLERS.values(), *REFERENCES.values()] for k in entry.keys}
 )
 TYPE_NAMES = sorted({*CONTROLLERS, *REFERENCES})
@@ -300,7 +301,7 @@ def mutated_texts(draw):
 
 
 OVERRIDE_KEYS = sorted(
-    {f"{s}.{k}" for s, (_, keys) in SECTIONS.items() for k in keys}
+    {f"{s}.{k}" for s, sec in SECTIONS["experiment"].items() for k in (sec.keys or {})}
     | {"controller.alpha", "controller.Kp", "reference.phases.2.start", "reference.radius"}
 )
 OVERRIDE_VALUES = [

@@ -21,7 +21,8 @@ import math
 import platform
 from pathlib import Path
 
-from armctl.scenario import VOLATILE_KEYS, load_scenario
+from armctl.scenario import load_scenario
+from armctl.scenario.parts import VOLATILE_KEYS
 
 #: A shortened run of each kind (as the every-scenario test runs them).
 SHORT = {

@@ -21,7 +21,7 @@ from armctl.errors import InputError
 from armctl.plotting import frame_times
 from armctl.plotting._figures import _ee_path
 from armctl.scenario import SimulationResult, SweepResult, animate, build, load_scenario
-from armctl.scenario._after._animate import trajectory_parts
+from armctl.scenario._results._animation import trajectory_parts
 from armctl.scenario._spec._drawing import build_shape
 from armctl.sim import Trajectory
 

@@ -11,10 +11,12 @@ from armctl.control import (
     QuadraticPotential,
     TransposeJacobian,
 )
+from armctl.control import task_field as controller_field
 from armctl.errors import ScenarioError
 from armctl.references import AffineField, Circular, Rectilinear
 from armctl.scenario import CONTROLLERS, REFERENCES, build, load_scenario, scenario_names
-from armctl.scenario._types._task_space import controller_field, path_metrics
+from armctl.scenario._types._task_space import path_metrics
+from armctl.scenario.parts import family_of
 from armctl.sim import Trajectory
 
 GYRO_SCENARIOS = (
@@ -144,7 +146,7 @@ GYRO = 'Cd = [0.7, 0.7, 0.7]\ngyro_gain = 100\nfield = "{}"'
     ],
 )
 def test_path_mistakes_are_one_clear_error(tmp_path, old, new, message):
-    from armctl.scenario import scenario_path
+    from armctl.scenario.parts import scenario_path
 
     text = scenario_path("planar3-tj-initials").read_text()
     assert old in text
@@ -184,10 +186,8 @@ def test_path_metrics_of_a_hand_made_run():
 
 def test_the_controller_type_reports_its_own_metrics():
     def report(scn, traj):
-        ctype = CONTROLLERS[scn.data["controller"]["type"]]
-        return (
-            None if ctype.report is None else ctype.report(scn.model, scn.data["controller"], traj)
-        )
+        family = family_of(scn.controller_type)
+        return None if family is None else family.report(scn.model, scn.data["controller"], traj)
 
     k = 40
     t = np.linspace(0, 30, k)

@@ -12,12 +12,10 @@ from armctl.scenario import (
     REFERENCES,
     build,
     load_scenario,
-    parse_override,
-    scale_mass,
     scenario_from_dict,
     scenario_names,
-    scenario_path,
 )
+from armctl.scenario.parts import parse_override, scale_mass, scenario_path
 
 BASE = scenario_path("pera3-circle-sim").read_text()
 SHIPPED = ("pera3-circle-sim", "pera3-circle-nonsat-sim", "pera3-circle-pdpbc-sim",
@@ -254,8 +252,9 @@ def test_docs_list_every_key():
     from armctl.scenario import SECTIONS
 
     doc = (Path(__file__).parents[2] / "docs" / "scenarios.md").read_text()
-    names = {f"`{k}`" for _, keys in SECTIONS.values() for k in keys}
-    names |= {f"`[{s}]`" for s in SECTIONS}
+    closed_loop = SECTIONS["experiment"]
+    names = {f"`{k}`" for sec in closed_loop.values() for k in (sec.keys or {})}
+    names |= {f"`[{s}]`" for s in closed_loop}
     for registry in (CONTROLLERS, REFERENCES):
         names |= {f"`{k}`" for k in registry} | {
             f"`{k}`" for e in registry.values() for k in e.keys

@@ -19,7 +19,8 @@ import pytest
 import armctl
 from armctl.cli.main import main
 from armctl.errors import ArmctlError, ScenarioError, UnknownNameError
-from armctl.scenario import VOLATILE_KEYS, Result, load_scenario, scenario_names
+from armctl.scenario import Result, load_scenario, scenario_names
+from armctl.scenario.parts import VOLATILE_KEYS
 from regression.metrics_baseline import differences
 from regression.metrics_baseline import short_overrides as short
 

@@ -11,8 +11,9 @@ import pytest
 import armctl
 from armctl._io import LOCK_NAME, results_lock
 from armctl.cli.main import main
-from armctl.errors import ArmctlError
-from armctl.scenario import LIMITS, ResourceLimit, check_resources, load_scenario
+from armctl.errors import ArmctlError, RunInterrupted
+from armctl.scenario import LIMITS, ResourceLimit, RunStatus, load_scenario
+from armctl.scenario.parts import check_resources
 
 
 def one_line_error(capsys, code, *needles):
@@ -110,7 +111,11 @@ def test_an_experiment_interrupted_before_its_window_keeps_its_run(tmp_path, mon
         return backend, safety
 
     monkeypatch.setattr(experiment, "build_backend", build_backend)
-    r = armctl.run("pera3-circle-exp", overrides=["simulation.duration=5.2"])
+    with pytest.raises(RunInterrupted) as info:  # by default the interruption is an error ...
+        armctl.run("pera3-circle-exp", overrides=["simulation.duration=5.2"])
+    assert info.value.result.metrics["interrupted"]  # ... that carries the run so far
+    r = armctl.run("pera3-circle-exp", overrides=["simulation.duration=5.2"], throw=False)
+    assert r.status is RunStatus.INTERRUPTED
     rec = r.metrics
     assert rec["interrupted"] and rec["status"].startswith("interrupted at t = 0.49")
     assert rec["table_5_1"] is None

@@ -6,8 +6,8 @@ import pytest
 
 from armctl.cli.main import main
 from armctl.errors import ScenarioError
-from armctl.scenario import load_scenario
-from armctl.scenario._spec._loader import read_toml, scenario_from_dict, scenario_path
+from armctl.scenario import load_scenario, scenario_from_dict
+from armctl.scenario.parts import read_toml, scenario_path
 
 
 def test_sweep_members_carry_their_values():

@@ -7,7 +7,8 @@ import pytest
 
 import armctl  # noqa: F401
 from armctl.errors import ScenarioError
-from armctl.scenario import load_scenario, scenario_from_dict, scenario_path
+from armctl.scenario import load_scenario, scenario_from_dict
+from armctl.scenario.parts import scenario_path
 
 TINY = """\
 description = "tiny"

@@ -125,7 +125,7 @@ BAD = [
     ({"target_rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}, "needs one of"),
     ({"target_rpy": None, "target_rotation": [[1, 0, 0], [0, 2, 0], [0, 0, 1]]}, "not a rotation"),
     ({"target_rpy": None, "target_rotation": [[1, 0, 0], [0, 1, 0]]}, "3x3"),
-    ({"target_rpy": [0, 0]}, "3 entries"),
+    ({"target_rpy": [0, 0]}, "expected 3 numbers, got 2"),
     ({"orientation": "axis", "target_rpy": None}, "needs 'target_axis'"),
     ({"orientation": "axis", "target_rpy": None, "target_axis": [0, 0, 0]}, "non-zero"),
     (
@@ -137,7 +137,7 @@ BAD = [
     ({"orientation": "none", "target_rpy": None, "orientation_gyro_gain": 5}, "needs orientation"),
     ({"orientation": "sideways"}, "'sideways' is not one of none, full, axis"),
     ({"body_axis": "w"}, "'w' is not one of x, y, z"),
-    ({"Ko": [1, 2]}, "'Ko' must have 3 entries"),
+    ({"Ko": [1, 2]}, "Ko: expected 3 numbers (the diagonal) or a 3x3 matrix, got 2"),
 ]
 
 

@@ -10,8 +10,7 @@ import pytest
 
 import armctl  # noqa: F401
 from armctl.errors import InputError
-from armctl.scenario import build
-from armctl.scenario._spec._loader import scenario_from_dict
+from armctl.scenario import build, scenario_from_dict
 from armctl.tuning.refine import refine, value_and_grad_fn
 from armctl.tuning.search import default_space, evaluate, problem_from_setup
 

@@ -6,7 +6,7 @@ import pytest
 
 import armctl  # noqa: F401
 from armctl.errors import InputError
-from armctl.scenario._spec._loader import scenario_from_dict
+from armctl.scenario import scenario_from_dict
 from armctl.tuning import report
 from armctl.tuning.search import (
     GAINS,

@@ -13,7 +13,7 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 
 from .._io import to_jsonable
-from ..errors import InputError, SafetyStop, SimulationDiverged
+from ..errors import InputError, RunInterrupted, SafetyStop, SimulationDiverged
 from ..progress import Progress, bar_text
 
 T = TypeVar("T")
@@ -101,15 +101,25 @@ def add_set_argument(p: argparse.ArgumentParser, what: str = "one scenario entry
         help=f"override {what}, the value as TOML (e.g. --set simulation.duration=5); repeatable",
     )
     p.add_argument("--allow-outside", action="store_true",
-                   help="let the scenario name files outside its own folder ([robot] file)")  # fmt: skip
+                   help="let the scenario name files outside its own folder ([robot] file, "
+                   "a law's .py)")  # fmt: skip
+    p.add_argument("--no-code", action="store_true",
+                   help="refuse a [controller] or [reference] type that imports Python code "
+                   "(for scenarios someone else wrote; also ARMCTL_NO_CODE=1)")  # fmt: skip
 
 
 def load_from_args(args: argparse.Namespace, name: str | None = None):
-    """The scenario a command names, with its ``--set`` overrides."""
+    """The scenario a command names, with its ``--set`` overrides; the user code it imports
+    is named on stderr."""
     from ..scenario import load
 
-    return load(args.scenario if name is None else name, args.overrides,
-                allow_outside=getattr(args, "allow_outside", False))  # fmt: skip
+    scn = load(args.scenario if name is None else name, args.overrides,
+               allow_outside=getattr(args, "allow_outside", False),
+               allow_code=False if getattr(args, "no_code", False) else None)  # fmt: skip
+    for origin in scn.code:
+        if not getattr(args, "quiet", False):
+            print(f"armctl: {scn.name} imports code from {origin}", file=sys.stderr)
+    return scn
 
 
 def add_limit_argument(p: argparse.ArgumentParser) -> None:
@@ -146,7 +156,8 @@ def run_and_report(args: argparse.Namespace, scn) -> int:
     from pathlib import Path
 
     from .._io import results_lock
-    from ..scenario import parse_limits, run
+    from ..scenario import run
+    from ..scenario.parts import parse_limits
 
     limits = parse_limits(args.limit)
     progress = TerminalProgress(args.quiet)
@@ -161,6 +172,7 @@ def run_and_report(args: argparse.Namespace, scn) -> int:
             batch=args.batch,
             force=args.force,
             limits=limits,
+            throw=False,  # the summary and the figures of a run that did not complete too
         )
         print(result.summary(), flush=True)  # the numbers first: the figures take longer
         written = ["metrics.json", result.data_file]
@@ -170,7 +182,7 @@ def run_and_report(args: argparse.Namespace, scn) -> int:
     progress.done()
     try:
         result.check()
-    except KeyboardInterrupt as err:
+    except RunInterrupted as err:
         print(f"armctl: interrupted: {err or 'the finished part is in ' + str(out)}",
               file=sys.stderr)  # fmt: skip
         return 130

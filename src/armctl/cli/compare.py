@@ -29,7 +29,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
     from .._catalogue import scenario_names
     from .._io import check_out
-    from ..scenario import COMPARE_FILES, compare_experiments
+    from ..scenario import compare_experiments
+    from ..scenario.parts import COMPARE_FILES
 
     stems = [Path(s).stem if s not in scenario_names() else s for s in args.scenarios]
     out = Path(args.out) if args.out else Path("out") / ("compare-" + "-vs-".join(stems))

@@ -83,11 +83,13 @@ def cmd_draw(args: argparse.Namespace) -> int:
     progress = TerminalProgress(args.quiet)
     out = Path(args.out) if args.out else Path("out") / scn.name
     from .._io import results_lock
-    from ..scenario import parse_limits, run
+    from ..scenario import run
+    from ..scenario.parts import parse_limits
 
     limits = parse_limits(args.limit)
     with results_lock(out):
-        result = run(scn, out=out, progress=progress, force=args.force, limits=limits)
+        result = run(scn, out=out, progress=progress, force=args.force, limits=limits,
+                     throw=False)  # fmt: skip
         print(result.summary(), flush=True)
         written = ["metrics.json", result.data_file]
         if not args.no_plots:

@@ -71,7 +71,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
 
     from .._io import check_out
     from ..cluster import Cluster
-    from ..scenario import parse_limits
+    from ..scenario.parts import parse_limits
     from ..tuning import TUNE_FILES, tune
 
     scn = load_from_args(args)

@@ -36,7 +36,7 @@ from ._runs import gains_of as gains_of
 def _register() -> None:
     """Offer the generated C by name: ``simulate(..., backend="c")`` and the real-time
     loop's ``[hardware] period = "c"``."""
-    from ..scenario import register_period_backend
+    from ..scenario.parts import register_period_backend
     from ..sim import register_backend
 
     register_backend("c", fixed_step_states)

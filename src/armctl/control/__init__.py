@@ -63,5 +63,7 @@ from ._potentials import PlanarPosition as PlanarPosition
 from ._potentials import Position3D as Position3D
 from ._potentials import QuadraticPotential as QuadraticPotential
 from ._potentials import SumPotential as SumPotential
+from ._task_table import task_field as task_field
+from ._task_table import task_orientation as task_orientation
 from ._transpose_jacobian import TransposeJacobian as TransposeJacobian
 from ._variable_gains import VariableGainPBC as VariableGainPBC

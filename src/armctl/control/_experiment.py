@@ -10,12 +10,14 @@
 All follow the calling convention of :mod:`armctl.control._base`.
 """
 
+from collections.abc import Mapping
 from typing import ClassVar
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 
+from .._params import REQUIRED, Param
 from ..errors import InputError
 from ..robots import AbstractRobot, gravity_torque
 from ._base import AbstractController
@@ -42,6 +44,19 @@ class PhasedController(AbstractController):
 
     controllers: tuple[AbstractController, ...]
     starts: tuple[float, ...] = eqx.field(static=True)
+    table_params: ClassVar[Mapping[str, Param]] = {
+        "phases": Param("phases", default=REQUIRED, doc="[[controller.phases]] tables"),
+    }
+    built_fields: ClassVar[tuple[str, ...]] = ("controllers", "starts")
+
+    @classmethod
+    def from_table(cls, robot, table):
+        """The phases' laws, each from its ``start`` on (``table["phases"]``: pairs of the
+        start time and the built law)."""
+        phases = table["phases"]
+        return cls(
+            controllers=tuple(c for _, c in phases), starts=tuple(float(s) for s, _ in phases)
+        )
 
     def __check_init__(self):
         if not self.controllers or len(self.controllers) != len(self.starts):
@@ -79,10 +94,7 @@ class PhasedController(AbstractController):
 
     def with_arm_reading(self, chain, q_arm) -> "PhasedController":
         """Each phase specialised on the start-up reading where it needs one (5.47)."""
-        laws = tuple(
-            c.with_arm_reading(chain, q_arm) if hasattr(c, "with_arm_reading") else c
-            for c in self.controllers
-        )
+        laws = tuple(c.with_arm_reading(chain, q_arm) for c in self.controllers)
         return PhasedController(controllers=laws, starts=self.starts)
 
     def _index(self, t):

@@ -14,19 +14,33 @@ The storage function (3.3)/(3.9) is ``V = 1/2 qdot^T M qdot + U(x(q))`` (gravity
 cancelled by N), non-increasing along the closed loop: ``Vdot = -qdot^T C_d qdot``.
 """
 
+from collections.abc import Mapping
 from typing import ClassVar
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jaxtyping import Array, Float
 
+from .._params import Param
+from .._types import as_gain_matrix
+from ..errors import InputError
 from ..robots import AbstractRobot, gravity_torque
 from ._base import AbstractController
 from ._gains import check_spd
 from ._gyroscopic import AbstractGyroscopicTerm, TaskGyroscopic
 from ._measurement import StateMeasurement
-from ._potentials import AbstractPotential, AbstractTaskMap, PlanarPosition
+from ._orientation import OrientationGyroscopic, Pose3D, PosePotential
+from ._potentials import (
+    AbstractPotential,
+    AbstractTaskMap,
+    LogCoshPotential,
+    PlanarPosition,
+    Position3D,
+    QuadraticPotential,
+)
+from ._task_table import TABLE_PARAMS, field_of, need, task_of, task_orientation
 
 
 def _damping(x, n: int) -> Array:
@@ -58,6 +72,65 @@ class TransposeJacobian(AbstractController):
     gravity_compensation: bool = eqx.field(static=True)
     measurement: ClassVar = StateMeasurement
     law: ClassVar[str] = "transpose-Jacobian control (001 eq 3.1)"
+    report: ClassVar[str | None] = "path"
+    # a table declares the task, the potential, the path and the orientation target
+    # (armctl.control._task_table), not the objects they make
+    table_params: ClassVar[Mapping[str, Param]] = TABLE_PARAMS
+    built_fields: ClassVar[tuple[str, ...]] = (
+        "potential",
+        "Cd",
+        "task",
+        "gyroscopic",
+        "gravity_compensation",
+    )
+
+    @classmethod
+    def from_table(cls, robot, table):
+        """The law a ``transpose_jacobian`` table declares (001 (3.1), (3.13), (4.5), (4.16)):
+        the potential on the target, the gyroscopic force along the field, the pose terms."""
+        c = table
+        orient = task_orientation(c)
+        task = task_of(c)
+        dim = task.dim
+        target = np.asarray(c["target"], dtype=float)
+        if target.shape != (dim,):
+            raise InputError(f"'target' must have {dim} entries for task '{c['task']}'")
+        Kp = as_gain_matrix(c["Kp"])
+        pot: AbstractPotential
+        if c["potential"] == "logcosh":
+            need(c, "lambda", why="potential 'logcosh'")
+            if Kp.ndim == 2 and not np.allclose(Kp, np.diag(np.diag(Kp))):
+                raise InputError("potential 'logcosh' takes a diagonal Kp (a list)")
+            pot = LogCoshPotential(target, np.diag(Kp), c["lambda"])
+        else:
+            pot = QuadraticPotential(target, Kp)
+        gyro: tuple = ()
+        if c["field"] != "none" and c["gyro_gain"] != 0.0:
+            field = field_of(robot, c, task, dim)
+            # a pose task shares no coordinates with the 3-D field: the term has its own map
+            gyro = (
+                TaskGyroscopic(robot, field, c["gyro_gain"], task=Position3D() if orient else None),
+            )
+        elif c["field"] == "none" and c["gyro_gain"] != 0.0:
+            raise InputError("'gyro_gain' needs a 'field' (line, circle or ellipse)")
+        if orient:
+            pot = PosePotential(pot, **orient)
+            task = Pose3D()
+            if c.get("orientation_gyro_gain", 0.0) != 0.0:
+                omega = {
+                    k: v
+                    for k, v in orient.items()
+                    if k in ("target_rotation", "target_axis", "axis")
+                }
+                gyro = (*gyro, OrientationGyroscopic(robot, c["orientation_gyro_gain"], **omega))
+        return cls(
+            robot,
+            pot,
+            as_gain_matrix(c["Cd"]),
+            task=task,
+            gyroscopic=gyro,
+            gravity_compensation=c["gravity_compensation"],
+        )
 
     def __init__(
         self,

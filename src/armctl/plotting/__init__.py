@@ -28,6 +28,7 @@ from ._figures import plot_arm as plot_arm
 from ._figures import plot_counts as plot_counts
 from ._figures import plot_errors as plot_errors
 from ._figures import plot_inputs as plot_inputs
+from ._figures import plot_overlay as plot_overlay
 from ._figures import plot_positions as plot_positions
 from ._figures import run_figures as run_figures
 from ._figures import save_figures as save_figures

@@ -312,3 +312,22 @@ def save_figures(figures: dict[str, Figure], folder: Path) -> list[Path]:
 def write_figures(traj: Trajectory, robot, folder: Path, title: str = "") -> list[Path]:
     """All figures of a run into ``folder``; their paths."""
     return save_figures(run_figures(traj, robot, title), folder)
+
+
+def plot_overlay(trajectories, labels, title: str):
+    """Joint positions of several runs in one figure (one panel per joint): a sweep's runs."""
+    n = int(np.asarray(trajectories[0].q).shape[-1])
+    fig = Figure(figsize=(7.5, 1.6 + 1.5 * n), dpi=130, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
+    for tr, lab in zip(trajectories, labels):
+        t, q = np.asarray(tr.t), np.asarray(tr.q)
+        for i, ax in enumerate(axes):
+            ax.plot(t, q[:, i], lw=1.1, label=lab if i == 0 else None)
+    for i, ax in enumerate(axes):
+        ax.set_ylabel(f"$q_{{{i + 1}}}$ [rad]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, ncols=min(len(labels), 3))
+    axes[0].set_title(f"{title}: joint positions of every run", fontsize=10)
+    axes[-1].set_xlabel("time [s]")
+    return fig

@@ -182,7 +182,21 @@ class PhasedReference(AbstractJointReference):
 
     phases: tuple[AbstractJointReference, ...]
     starts: tuple[float, ...] = eqx.field(static=True)
-    local_time: bool = eqx.field(static=True, default=False)
+    local_time: bool = param(static=True, default=False, doc="each phase sees t - start")
+    table_params: ClassVar[Mapping[str, Param]] = {
+        "phases": Param("phases", default=REQUIRED, doc="[[reference.phases]] tables"),
+    }
+    built_fields: ClassVar[tuple[str, ...]] = ("starts",)
+
+    @classmethod
+    def from_table(cls, robot, table):
+        """The phases' references (``table["phases"]``: pairs of start time and reference)."""
+        phases = table["phases"]
+        return cls(
+            phases=tuple(r for _, r in phases),
+            starts=tuple(float(s) for s, _ in phases),
+            local_time=table["local_time"],
+        )
 
     def __check_init__(self):
         if len(self.phases) != len(self.starts) or not self.phases:

@@ -140,11 +140,11 @@ def ensure_run(
     from ..scenario import run
 
     try:
-        result = run(scenario, out=folder, force=True, progress=progress)
+        result = run(scenario, out=folder, force=True, progress=progress, throw=False)
         progress.stage("figures", lambda: result.save(folder, data=False))
     except ArmctlError as err:
         return RunRecord(scenario, folder, None, False, error=str(err))
     gif = None if animation is None else _animate(result, animation, scenario, progress, method)
-    if result.status == "completed":
+    if result.status.ok:
         write_json(make_out(folder) / STAMP, {"scenario": scenario, "key": run_key(scenario)})
     return RunRecord(scenario, folder, result.metrics, False, animation=gif)

@@ -31,6 +31,7 @@ KINDS = (
     "matrix",  # a list (the diagonal) or a list of lists (the full matrix)
     "tables",  # an array of tables, checked by the owner of the key
     "numbers_by_name",  # a table of names to numbers ({ joint = 0.02 })
+    "any",  # any value, passed as written (checked by the key's owner)
 )
 
 
@@ -244,6 +245,8 @@ def check_value(key: Key, value: Any, where: str) -> Any:
             name: _number(v, f"{where}.{printable(str(name))}", key.positive)
             for name, v in value.items()
         }
+    if kind == "any":
+        return value
     if kind == "tables":
         if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
             raise ScenarioError(

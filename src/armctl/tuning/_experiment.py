@@ -102,7 +102,7 @@ def standin_from_experiment(scn, setup) -> StandIn:
     """The stand-in of an experiment scenario (same backend and safety layer settings)."""
     from ..control import reset_times
     from ..hardware import default_offset_band, startup_offset
-    from ..scenario import build_backend
+    from ..scenario.parts import build_backend
 
     check_standin(scn)
     sim = scn.data["simulation"]
@@ -445,7 +445,7 @@ def scaled_family(
     docs/hardware.md); the box's four corners first, then Sobol points.  Returns the plants
     and their (mass scale, viscous scale)."""
     from ..errors import InputError
-    from ..scenario import scale_mass
+    from ..scenario.parts import scale_mass
     from ..sim import Plant
     from ._metrics import sample_unit
 

@@ -163,7 +163,8 @@ def tune(
     finished candidates are kept.  See the module docstring for ``accept_worse``.
     """
     from ..cluster import LOCAL, ClusterError
-    from ..scenario import build, check_tuning_resources, load
+    from ..scenario import build, load
+    from ..scenario.parts import check_tuning_resources
     from . import report
     from ._experiment import scaled_family
     from .search import (
@@ -348,7 +349,8 @@ def _tuned_text(scn, overrides, winner, objective, budget, seed, refine) -> str:
     gains in [controller]; checked to load and build."""
     import tempfile
 
-    from ..scenario import apply_overrides, build, load_scenario, read_toml, scenario_path
+    from ..scenario import build, load_scenario
+    from ..scenario.parts import apply_overrides, read_toml, scenario_path
     from . import report
 
     if scn.path is not None:

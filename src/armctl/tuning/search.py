@@ -387,7 +387,7 @@ def plant_family(
     """The nominal plant and ``count - 1`` perturbed ones: mass scale in
     ``[1 - mass_range, 1 + mass_range]`` and viscous damping in ``[0, viscous_max]``
     (every joint the same, N m s/rad) drawn by Sobol, the box's two extreme corners first."""
-    from ..scenario import scale_mass
+    from ..scenario.parts import scale_mass
     from ..sim import Plant
 
     if count < 1:

@@ -16,96 +16,12 @@ resolved scenario (the robot, the controller's table), ``trajectory.npz`` or
 import copy
 import json
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from ...errors import InputError
+from .._results._animation import animate_drawing_run, animate_trajectory, pick_run
 from .._schema import Source
-
-#: points of a declared curve drawn as the desired path
-CURVE_POINTS = 400
-#: the ink's colour per drawing method, as in the still pictures of :mod:`armctl.drawing`
-METHOD_COLOURS = {"plain": "tab:blue", "heuristic": "tab:red", "force": "tab:green"}
-
-
-def trajectory_parts(data: dict[str, Any], model, traj) -> dict[str, Any]:
-    """The keywords of :func:`armctl.plotting.animate_arm` that a run's scenario table
-    ``data`` declares: ``desired`` (or ``desired_q``), ``field``, ``target``."""
-    from .._types._task_space import controller_field
-
-    c = data["controller"]
-    ee = np.asarray(traj.ee)
-    if c["type"] == "transpose_jacobian":
-        m = 3 if c["task"] == "position3d" else 2
-        target = np.asarray(c["target"], dtype=float)[:m]
-        field = controller_field(model, c)
-        if field is None:
-            desired = np.stack([ee[0, :m], target])
-        else:
-            desired = np.asarray(field.curve(CURVE_POINTS))[:, :m]
-        used = field if field is not None and float(c["gyro_gain"]) != 0.0 else None
-        return {"desired": desired, "field": used if m == 2 else None, "target": target}
-    q_ref = np.asarray(traj.q_ref)
-    if q_ref.size and np.all(np.isfinite(q_ref)):
-        return {"desired_q": q_ref}
-    return {}
-
-
-def animate_trajectory(
-    data: dict[str, Any], robot, model, traj, path, *, title: str = "", **knobs
-) -> Path:
-    """The animation of one closed-loop run ``traj`` of ``robot`` (its scenario table
-    ``data``, its controller's model ``model``) written to ``path``."""
-    from ...plotting import animate_arm
-
-    if traj is None or len(traj) < 2:
-        raise InputError(f"{title or 'the run'}: fewer than two samples, nothing to animate")
-    return animate_arm(
-        robot,
-        np.asarray(traj.t),
-        np.asarray(traj.q),
-        path,
-        ee=np.asarray(traj.ee),
-        title=title,
-        **trajectory_parts(data, model, traj),
-        **knobs,
-    )
-
-
-def pick_run(records: list[dict], method: str | None, offset_mm: float | None) -> int:
-    """The index of the drawing run with ``method`` and canvas offset ``offset_mm`` (mm;
-    either may be None: the first run's); one error naming the runs there are."""
-    for i, r in enumerate(records):
-        if method is not None and r["method"] != method:
-            continue
-        if offset_mm is not None and abs(r["canvas_offset_m"] * 1e3 - offset_mm) > 1e-6:
-            continue
-        return i
-    there = ", ".join(f"{r['method']} at {r['canvas_offset_m'] * 1e3:+g} mm" for r in records)
-    asked = " at ".join(
-        x for x in (method, None if offset_mm is None else f"{offset_mm:+g} mm") if x
-    )
-    raise InputError(f"no drawing run {asked}; the runs are: {there}")
-
-
-def animate_drawing_run(
-    t, tip, normal_force, frame, curve, path, *, threshold: float, canvas_from: float,
-    method: str, title: str = "", **knobs
-) -> Path:  # fmt: skip
-    """The animation of one drawing run: tip positions ``tip`` (k, 3, world, m) and normal
-    forces (N) at ``t``, the ink laid in the canvas plane ``frame`` (a
-    :class:`~armctl.references.CanvasFrame`, 000 §5.3.5) where the force is above
-    ``threshold`` N; the desired ``curve`` (m, 2; m); the board there from ``canvas_from`` s."""
-    from ...contact import Canvas, deposit
-    from ...plotting import animate_drawing
-
-    ink = deposit(Canvas(frame=frame), t, tip, normal_force, threshold)
-    colour = METHOD_COLOURS.get(method, "k")
-    return animate_drawing(
-        ink, curve, path, canvas_from=canvas_from, colour=colour, title=title, **knobs
-    )
-
 
 # ---------------------------------------------------------------- a saved results folder
 
@@ -148,6 +64,14 @@ def read_saved(folder: Path) -> tuple[dict, dict, str]:
     return record, data, name
 
 
+def saved_kind(record: dict, data: dict) -> str:
+    """The kind of a saved run: its record's, or (an older record) its table's."""
+    from ..._catalogue import raw_kind
+
+    kind = record.get("kind")
+    return kind if isinstance(kind, str) else raw_kind(data)
+
+
 def animate_saved(
     folder: Path, path, *, method: str | None = None, offset_mm: float | None = None, **knobs
 ) -> Path:
@@ -155,7 +79,7 @@ def animate_saved(
     folder ``members/NNN``) written to ``path``."""
     folder = Path(folder)
     record, data, name = read_saved(folder)
-    if "shape" in data:
+    if saved_kind(record, data) == "drawing":
         return _saved_drawing(folder, record, data, name, path, method, offset_mm, knobs)
     if method is not None or offset_mm is not None:
         raise InputError("--method and --offset choose a drawing's run; this run is not a drawing")
@@ -174,7 +98,7 @@ def animate_saved(
 
 def _robots(data: dict, record: dict, name: str):
     """The plant's and the model's robots of a saved scenario table (already resolved)."""
-    from .._spec._loader import check_robot
+    from .._spec import check_robot
 
     file = record.get("scenario_file")
     base = Path(file).parent if file else None

@@ -55,8 +55,8 @@ def animate(
     from ...plotting import check_animation
     from ...progress import as_progress
     from .._run._run import load, run
-    from .._spec._loader import is_path
-    from ._animate import animate_saved, read_saved
+    from .._spec import is_path
+    from ._animate import animate_saved, read_saved, saved_kind
 
     path = check_animation(path, speed, fps, size)
     knobs = {"speed": speed, "fps": fps, "size": size}
@@ -71,8 +71,8 @@ def animate(
             raise InputError(f"member: give the member's folder, {folder / 'members' / '000'}")
         if overrides:
             raise InputError("--set changes a scenario before it runs; a saved run is as it ran")
-        _, data, _ = read_saved(folder)  # a folder not one run's fails before the stage
-        _check_choice("shape" in data, False, method, offset, None)
+        record, data, _ = read_saved(folder)  # a folder not one run's fails before the stage
+        _check_choice(saved_kind(record, data) == "drawing", False, method, offset, None)
         return prog.stage(
             f"animating {folder}",
             lambda: animate_saved(folder, path, method=method, offset_mm=offset, **knobs),
@@ -91,7 +91,7 @@ def animate(
             if scn.path is None:
                 raise InputError("method/offset of a Scenario without a file: run it and animate the result")  # fmt: skip
             scn = load(scn.path, [*(overrides or ()), *_drawing_overrides(method, offset)])
-        result = run(scn, progress=prog)
+        result = run(scn, progress=prog, throw=False)  # a run that diverged animates too
     return prog.stage(
         f"animating {result.scenario.name}",
         lambda: _animate_result(result, path, knobs, method, offset, member),

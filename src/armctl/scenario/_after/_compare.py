@@ -14,7 +14,7 @@ from typing import Any
 from ..._io import make_out, write_json, write_text
 from ...errors import InputError
 from ...progress import as_progress
-from .._spec._loader import load_scenario
+from .._spec import load_scenario
 
 ROWS = (
     ("max_counts", "max input [counts]", "{:.0f}"),

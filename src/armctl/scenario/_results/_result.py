@@ -1,38 +1,45 @@
 """What :func:`armctl.run` returns: immutable results that print, plot and save themselves.
 
 Every result holds the scenario, its ``metrics`` (exactly the record ``metrics.json``
-holds: JSON types, NaN as ``None``) and the arrays of its data file.  Per kind it adds the
-trajectory (:class:`SimulationResult`, :class:`ExperimentResult`), the members
-(:class:`SweepResult`) or the drawing runs (:class:`DrawingResult`), and knows its
-summary (:meth:`Result.summary`), its figures (:meth:`Result.figures`, matplotlib
-``Figure`` objects by file name) and how to save itself (:meth:`Result.save`, atomic).
-A run that did not complete still returns its result (nothing computed is lost);
-:meth:`Result.check` raises the error that says why.
+holds: JSON types, NaN as ``None``; typed as :attr:`AbstractResult.record`) and the arrays of
+its data file.  :class:`AbstractResult` has four final kinds: :class:`SimulationResult`,
+:class:`ExperimentResult`, :class:`SweepResult` and :class:`DrawingResult`, each knowing its
+summary, its figures (matplotlib ``Figure`` objects by file name, drawn by
+:mod:`armctl.plotting`) and how to save itself (atomic).  A run that did not complete still
+returns its result (nothing computed is lost): its :attr:`~AbstractResult.status` says how it
+ended, and :meth:`~AbstractResult.check` raises the error that says why.
 """
 
+import abc
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, final
 
 import numpy as np
 
-from ..._io import json_roundtrip, make_out, write_json, write_npz
-from ...errors import InputError, SafetyStop, SimulationDiverged, SweepIncomplete
-from .._spec._loader import Scenario
-from .._types._registry import CONTROLLERS
+from ..._io import check_out, json_roundtrip, make_out, write_json, write_npz
+from ...errors import InputError, RunFailed, SafetyStop, SimulationDiverged
+from .._spec import Scenario
+from .._types import family_of
+from ._records import RECORDS, AbstractRecord
+from ._status import RunStatus
 from ._summary import (
     drawing_summary,
     experiment_summary,
     member_line,
+    outcome_line,
     simulation_summary,
 )
 
 #: Keys of a record that differ between two runs of the same scenario (wall-clock times).
 VOLATILE_KEYS = ("wall_time_s", "timing", "compute", "period")
 
+#: The files a results folder may hold that :meth:`AbstractResult.save` would replace.
+SAVED_FILES = ("metrics.json", "trajectory.npz", "drawing.npz")
 
-@dataclass(frozen=True)
-class Result:
+
+@dataclass(frozen=True, repr=False)
+class AbstractResult(abc.ABC):
     """The result of one scenario run (see the module docstring)."""
 
     scenario: Scenario
@@ -50,23 +57,39 @@ class Result:
         return self.scenario.kind
 
     @property
-    def status(self) -> str:
-        return str(self.metrics.get("status", "completed"))
+    def record(self) -> AbstractRecord:
+        """The record ``metrics.json`` holds, typed for this kind."""
+        return RECORDS[self.kind if not self.scenario.members else "sweep"](self.metrics)
+
+    @property
+    def status(self) -> RunStatus:
+        """How the run ended."""
+        return RunStatus.of(self.metrics.get("status"))
 
     @property
     def warnings(self) -> list[str]:
         return list(self.metrics.get("warnings", []))
 
+    @abc.abstractmethod
     def summary(self) -> str:
         """What the command line prints: the figures that matter for this kind."""
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def figures(self) -> dict[str, Any]:
         """The result's matplotlib figures, by the file name :meth:`save` gives them."""
-        return {}
 
-    def check(self) -> "Result":
-        """``self`` if the run completed; else raise the error that says why."""
+    @abc.abstractmethod
+    def error(self) -> RunFailed | None:
+        """The error that says why the run did not complete (its ``result`` is this
+        result), or None for a completed run."""
+
+    def check(self) -> "AbstractResult":
+        """``self`` if the run completed; else raise :meth:`error` (never a
+        ``KeyboardInterrupt``: an interrupted run raises
+        :class:`~armctl.errors.RunInterrupted`)."""
+        err = self.error()
+        if err is not None:
+            raise err
         return self
 
     def animate(
@@ -76,10 +99,21 @@ class Result:
         seconds per second, ``fps`` frames per second, ``size`` pixels a side; ``path``."""
         raise InputError(f"{self.scenario.name}: a {self.kind} result has no animation")
 
-    def save(self, out: str | Path, *, data: bool = True, figures: bool = True) -> list[str]:
+    def save(
+        self, out: str | Path, *, data: bool = True, figures: bool = True, force: bool = False
+    ) -> list[str]:
         """Write ``metrics.json``, the data file and (``figures``) the PNGs into ``out``
-        (created if needed; every file atomically); the names written."""
-        out = make_out(Path(out))
+        (created if needed; every file atomically); the names written.  A folder that holds
+        another run's results is refused unless ``force``."""
+        if not isinstance(out, str | Path):
+            raise InputError(f"save: expected a folder path, got {type(out).__name__}")
+        for flag, name in ((data, "data"), (figures, "figures"), (force, "force")):
+            if not isinstance(flag, bool):
+                raise InputError(f"save: {name} must be true or false, got {flag!r}")
+        out = Path(out)
+        if data:
+            _check_replaced(out, self.metrics, force)
+        out = make_out(out)
         written: list[str] = []
         if data:
             write_npz(out / self.data_file, self.arrays)
@@ -92,16 +126,42 @@ class Result:
         return written
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}({self.scenario.name!r}, kind={self.kind!r}, status={self.status!r})"
+        return (
+            f"{type(self).__name__}({self.scenario.name!r}, kind={self.kind!r}, "
+            f"status={self.status.value!r})"
+        )
 
 
+def _check_replaced(out: Path, metrics: dict[str, Any], force: bool) -> None:
+    """Saving over a folder that holds a record of another run needs ``force``; the same
+    run's record (a result saved again, or its figures added) may be replaced."""
+    import json
+
+    file = out / "metrics.json"
+    if force or not file.is_file():
+        return
+    try:
+        held = json.loads(file.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        held = None
+    if held == metrics:
+        return
+    check_out(out, SAVED_FILES, force)
+
+
+#: The deprecated name of :class:`AbstractResult`.
+Result = AbstractResult
+
+
+@final
 @dataclass(frozen=True, repr=False)
-class SimulationResult(Result):
+class SimulationResult(AbstractResult):
     """One simulated run (kinds ``simulation`` and ``sampled``)."""
 
     trajectory: Any = None
     setup: Any = None
-    error: str | None = None
+    #: why the run did not complete (the divergence's message), or None
+    reason: str | None = None
 
     def summary(self) -> str:
         scn = self.scenario
@@ -115,8 +175,8 @@ class SimulationResult(Result):
             return {}
         title = f"{scn.name}: {self.metrics['law']}"
         robot = self.setup.plant.robot
-        ctype = CONTROLLERS[scn.data["controller"]["type"]]
-        if self.setup.reference is not None or ctype.figure is None:
+        ctype = family_of(scn.controller_type)
+        if self.setup.reference is not None or ctype is None:
             return run_figures(tr, robot, title)
         name, fig = ctype.figure(scn.model, [scn.data["controller"]], [tr], ["end effector"], title)
         names = tuple(getattr(robot, "joint_names", ()) or ())
@@ -125,7 +185,7 @@ class SimulationResult(Result):
         out["inputs.png"] = plot_inputs(
             tr, torque_limits=robot.torque_limits, title=title, joint_names=names
         )
-        if ctype.report is not None and "theta_min_deg" not in self.metrics:
+        if ctype is not None and "theta_min_deg" not in self.metrics:
             out["arm3d.png"] = plot_arm(tr, robot, title=title)
         return out
 
@@ -134,21 +194,24 @@ class SimulationResult(Result):
     ) -> Path:
         """The arm over time with its trail and desired path (and, planar, the field the
         law uses), written to ``path`` (see :meth:`Result.animate`)."""
-        from .._after._animate import animate_trajectory
+        from ._animation import animate_trajectory
 
         scn = self.scenario
         return animate_trajectory(scn.data, self.setup.plant.robot, scn.model, self.trajectory,
                                   path, title=f"{scn.name}: {self.metrics['law']}",
                                   speed=speed, fps=fps, size=size)  # fmt: skip
 
-    def check(self) -> "SimulationResult":
-        if self.status == "diverged":
-            raise SimulationDiverged(f"{self.scenario.name}: {self.error}", partial=self.trajectory)
-        return self
+    def error(self) -> RunFailed | None:
+        if self.status is RunStatus.COMPLETED:
+            return None
+        return SimulationDiverged(
+            f"{self.scenario.name}: {self.reason}", partial=self.trajectory, result=self
+        )
 
 
+@final
 @dataclass(frozen=True, repr=False)
-class ExperimentResult(Result):
+class ExperimentResult(AbstractResult):
     """One experiment run through the real-time loop (kind ``experiment``)."""
 
     trajectory: Any = None
@@ -180,28 +243,33 @@ class ExperimentResult(Result):
         self, path: str | Path, *, speed: float = 1.0, fps: int = 15, size: int = 480
     ) -> Path:
         """The measured arm over time (see :meth:`Result.animate`)."""
-        from .._after._animate import animate_trajectory
+        from ._animation import animate_trajectory
 
         scn = self.scenario
         return animate_trajectory(scn.data, scn.model, scn.model, self.trajectory, path,
                                   title=f"{scn.name}: {self.metrics['law']}",
                                   speed=speed, fps=fps, size=size)  # fmt: skip
 
-    def check(self) -> "ExperimentResult":
+    def error(self) -> RunFailed | None:
+        from ...errors import RunInterrupted
+
         if self.metrics.get("interrupted"):
-            raise KeyboardInterrupt
+            return RunInterrupted(f"{self.scenario.name}: {self.metrics['status']}", result=self)
         if self.metrics.get("mode", "run") != "run":
             faults = "; ".join(
                 f"{f['kind']} at t = {f['t']:g} s"
                 for f in self.metrics.get("faults", [])
                 if f["kind"] != "saturation"
             )
-            raise SafetyStop(f"{self.scenario.name}: the safety layer stopped the run ({faults})")
-        return self
+            return SafetyStop(
+                f"{self.scenario.name}: the safety layer stopped the run ({faults})", result=self
+            )
+        return None
 
 
+@final
 @dataclass(frozen=True, repr=False)
-class SweepResult(Result):
+class SweepResult(AbstractResult):
     """A ``[sweep]`` scenario: one record per member in ``metrics["runs"]``."""
 
     trajectories: tuple = ()
@@ -226,16 +294,18 @@ class SweepResult(Result):
         return "\n".join(lines)
 
     def figures(self) -> dict[str, Any]:
+        from ...plotting import plot_overlay
+
         scn = self.scenario
         if not self.trajectories:
             return {}
         labels = [scn.labels[i] for i in self.done]
         if scn.kind == "experiment":
-            return {"positions.png": _overlay(self.trajectories, labels, scn.name)}
-        ctype = CONTROLLERS[scn.data["controller"]["type"]]
+            return {"positions.png": plot_overlay(self.trajectories, labels, scn.name)}
+        ctype = family_of(scn.controller_type)
         member = scn.members[0]
-        if ctype.figure is None:
-            return {"positions.png": _overlay(self.trajectories, labels, scn.name)}
+        if ctype is None:
+            return {"positions.png": plot_overlay(self.trajectories, labels, scn.name)}
         tables = [scn.members[i].data["controller"] for i in self.done]
         title = f"{scn.name}: {scn.description}"
         name, fig = ctype.figure(member.model, tables, list(self.trajectories), labels, title)
@@ -272,7 +342,7 @@ class SweepResult(Result):
     ) -> Path:
         """Member ``member``'s run (an index into the sweep's members) animated as a single
         run is (see :meth:`Result.animate`); a sweep without a chosen member is refused."""
-        from .._after._animate import animate_trajectory
+        from ._animation import animate_trajectory
 
         scn = self.scenario
         n = len(scn.members)
@@ -288,42 +358,21 @@ class SweepResult(Result):
         return animate_trajectory(one.data, robot, one.model, traj, path, title=one.name,
                                   speed=speed, fps=fps, size=size)  # fmt: skip
 
-    def check(self) -> "SweepResult":
-        from .._run._members import outcome_line
+    def error(self) -> RunFailed | None:
+        from ...errors import RunInterrupted, SweepIncomplete
 
-        if self.status == "completed":
-            return self
+        if self.status is RunStatus.COMPLETED:
+            return None
         out = self.out if self.out is not None else Path("(not saved)")
         line = outcome_line(self.scenario.name, len(self.scenario.members), self.outcome, out)
         if self.outcome.get("interrupted"):
-            raise KeyboardInterrupt(line)
-        raise SweepIncomplete(line)
+            return RunInterrupted(line, result=self)
+        return SweepIncomplete(line, result=self)
 
 
-def _overlay(trajectories, labels, title: str):
-    """Joint positions of several runs in one figure (one panel per joint)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    n = int(np.asarray(trajectories[0].q).shape[-1])
-    fig = Figure(figsize=(7.5, 1.6 + 1.5 * n), dpi=130, layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
-    for tr, lab in zip(trajectories, labels):
-        t, q = np.asarray(tr.t), np.asarray(tr.q)
-        for i, ax in enumerate(axes):
-            ax.plot(t, q[:, i], lw=1.1, label=lab if i == 0 else None)
-    for i, ax in enumerate(axes):
-        ax.set_ylabel(f"$q_{{{i + 1}}}$ [rad]")
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, ncols=min(len(labels), 3))
-    axes[0].set_title(f"{title}: joint positions of every run", fontsize=10)
-    axes[-1].set_xlabel("time [s]")
-    return fig
-
-
+@final
 @dataclass(frozen=True, repr=False)
-class DrawingResult(Result):
+class DrawingResult(AbstractResult):
     """A drawing scenario: one record per (canvas offset, method) in ``metrics["runs"]``."""
 
     task: Any = None
@@ -333,6 +382,11 @@ class DrawingResult(Result):
 
     def summary(self) -> str:
         return drawing_summary(self.metrics)
+
+    def error(self) -> RunFailed | None:
+        if self.status is RunStatus.COMPLETED:
+            return None
+        return RunFailed(f"{self.scenario.name}: {self.status.message}", result=self)
 
     def figures(self) -> dict[str, Any]:
         from ...drawing import drawing_window, grid_figure, run_ink, signals_figure
@@ -371,7 +425,7 @@ class DrawingResult(Result):
     ) -> Path:
         """One run's canvas, ink and pen over time (default: the first method and offset;
         ``offset`` in mm), written to ``path`` (see :meth:`Result.animate`)."""
-        from .._after._animate import animate_drawing_run, pick_run
+        from ._animation import animate_drawing_run, pick_run
 
         i = pick_run(self.metrics["runs"], method, offset)
         chosen, off, run = self.runs[i]

@@ -8,6 +8,7 @@ is said in words.
 """
 
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -239,3 +240,17 @@ def drawing_summary(record: dict) -> str:
             f"{f'{lo * 1e3:.2f}..{hi * 1e3:.2f}':>16s}{td_txt:>8s}"
         )
     return "\n".join(lines)
+
+
+def outcome_line(name: str, n: int, outcome: dict, out: Path) -> str:
+    """One line: what finished, what failed, what was lost, and how to resume."""
+    done = sum(1 for r in outcome["records"] if r.get("status") == "completed")
+    parts = [f"{name}: {done} of {n} runs finished"]
+    if outcome["failed"]:
+        parts.append("failed: " + ", ".join(outcome["failed"]))
+    if outcome["not_run"]:
+        parts.append("not run: " + ", ".join(outcome["not_run"]))
+    parts.append(f"results kept in {out}/members")
+    if outcome["not_run"] or outcome["failed"]:
+        parts.append("rerun with --resume to finish")
+    return "; ".join(parts)

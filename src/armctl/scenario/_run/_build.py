@@ -8,11 +8,11 @@ import jax.numpy as jnp
 import numpy as np
 
 from ...control import AbstractController
-from ...errors import GainError, InputError, ScenarioError
+from ...errors import ArmctlError, GainError, InputError, ScenarioError
 from ...robots import AbstractRobot, ChainRobot, DHRobot, PrintedPera3, PrintedPera5
 from ...sim import Plant
-from .._spec._loader import Scenario
-from .._types._registry import CONTROLLERS, REFERENCES, ControllerType, ReferenceType
+from .._spec import Scenario
+from .._types import TypeEntry
 
 
 def scale_mass(robot: AbstractRobot, s: float) -> AbstractRobot:
@@ -51,8 +51,8 @@ class Setup:
     q0: np.ndarray
     qd0: np.ndarray
     sim: dict[str, Any]
-    controller_type: ControllerType
-    reference_type: ReferenceType
+    controller_type: TypeEntry
+    reference_type: TypeEntry
     period: float | None = None
     #: points per step at which a continuous fixed-step run's peaks are read (1: saved grid)
     peak_refine: int = 1
@@ -135,6 +135,61 @@ def check_friction_stiffness(where: str, plant: Plant, q0, h: float, solver: str
         )
 
 
+def _period(rtype: TypeEntry, table: dict[str, Any], reference) -> float | None:
+    """The time over which the reference repeats (s), or None."""
+    if rtype.legacy is not None:
+        return rtype.legacy.period(table)
+    return None if reference is None else reference.repeat_period
+
+
+def _source_line(cls: type) -> str:
+    """``file.py:LINE`` of a class's ``__call__`` (or the class), for an error's head."""
+    import inspect
+
+    target = cls.__call__
+    try:
+        file = inspect.getsourcefile(target) or inspect.getsourcefile(cls)
+        line = inspect.getsourcelines(target)[1]
+    except (OSError, TypeError):
+        return cls.__name__
+    return f"{file}:{line}"
+
+
+def check_first_call(where: str, setup: Setup) -> None:
+    """A user's law, called once at t = 0 on the initial state, returns a torque of one value
+    per joint and a state derivative of its ``state_size``, all finite; else one error line
+    naming the law's file and line.  (The shipped laws are tested; this costs one call.)"""
+    c, plant = setup.controller, setup.plant
+    n = plant.n
+    head = f"{where}: [controller] {type(c).__name__} ({_source_line(type(c))})"
+    q0 = jnp.asarray(setup.q0, dtype=float)
+    p0 = plant.robot.mass_matrix(q0) @ jnp.asarray(setup.qd0, dtype=float)
+    try:
+        meas = plant.measure(c.measurement, q0, p0)
+        ref = None if setup.reference is None else setup.reference.sample(0.0)
+        u, x_c_dot = c(0.0, meas, ref, c.init())  # op by op: nothing is compiled
+    except ArmctlError:
+        raise
+    except Exception as err:  # the user's code failed: one line, not its traceback
+        raise ScenarioError(
+            f"{head}: calling it at t = 0 raised {type(err).__name__}: {err}"
+        ) from None
+    u, x_c_dot = np.asarray(u), np.asarray(x_c_dot)
+    if u.shape != (n,):
+        raise ScenarioError(f"{head}: returns a torque of shape {u.shape}, not ({n},)")
+    if x_c_dot.shape != (c.state_size,):
+        raise ScenarioError(
+            f"{head}: returns a state derivative of shape {x_c_dot.shape}, not "
+            f"({c.state_size},) (its state_size)"
+        )
+    if not np.all(np.isfinite(u)) or not np.all(np.isfinite(x_c_dot)):
+        bad = [int(i) + 1 for i in np.flatnonzero(~np.isfinite(u))]
+        raise ScenarioError(
+            f"{head}: its torque at t = 0 is not finite"
+            + (f" (joints {bad})" if bad else " (its state derivative)")
+        )
+
+
 def build(scn: Scenario) -> Setup:
     """Plant, controller and reference of a scenario.
 
@@ -142,16 +197,16 @@ def build(scn: Scenario) -> Setup:
     (its message prefixed with the scenario's name).
     """
     d = scn.data
-    ctype, rtype = CONTROLLERS[d["controller"]["type"]], REFERENCES[d["reference"]["type"]]
+    ctype, rtype = scn.controller_type, scn.reference_type
     where = scn.path.name if scn.path else scn.name
     try:
-        controller = ctype.build(scn.model, d["controller"])
+        controller = ctype.build(scn.model, d["controller"], scn.finder("controller"))
     except GainError as err:
         raise GainError(f"{where}: [controller] {err}") from None
     except InputError as err:
         raise ScenarioError(f"{where}: [controller] {err}") from None
     try:
-        reference = rtype.build(scn.robot.n, d["reference"])
+        reference = rtype.build(scn.robot, d["reference"], scn.finder("reference"))
     except InputError as err:
         raise ScenarioError(f"{where}: [reference] {err}") from None
     _check_reference_limits(where, scn.robot, reference, d["simulation"]["duration"])
@@ -174,7 +229,7 @@ def build(scn: Scenario) -> Setup:
         h = sim["dt"]
     if not (sim["mode"] == "continuous" and sim["adaptive"]):
         check_friction_stiffness(where, plant, d["initial"]["q"], h, sim["solver"])
-    return Setup(
+    setup = Setup(
         plant=plant,
         controller=controller,
         reference=reference,
@@ -183,9 +238,12 @@ def build(scn: Scenario) -> Setup:
         sim=simulation_kwargs(d["simulation"]),
         controller_type=ctype,
         reference_type=rtype,
-        period=rtype.period(d["reference"]),
+        period=_period(rtype, d["reference"], reference),
         peak_refine=int(d["simulation"].get("peak_refine", 1)),
     )
+    if ctype.origin != "armctl":
+        check_first_call(where, setup)
+    return setup
 
 
 def saturation_warnings(setup: Setup, samples: int = 301) -> list[str]:
@@ -195,7 +253,7 @@ def saturation_warnings(setup: Setup, samples: int = 301) -> list[str]:
     evaluated for the controller's model over one period of the reference (over
     the whole run for a reference without a period).  Empty for laws without alpha.
     """
-    if not setup.controller_type.saturated:
+    if setup.controller_type.saturated_gain is None:
         return []
     import warnings
 
@@ -203,9 +261,10 @@ def saturation_warnings(setup: Setup, samples: int = 301) -> list[str]:
 
     span = setup.period or setup.sim["t1"]
     t = jnp.linspace(0.0, span, samples)
-    controller: Any = setup.controller  # a saturated law: has .robot and .alpha
+    controller: Any = setup.controller  # a saturated law: has .robot and its bounded gain
+    gain = getattr(controller, setup.controller_type.saturated_gain)
     bound = jnp.asarray(alpha_bound(controller.robot, setup.reference, t)["alpha"])
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        warn_saturation(controller.law, controller.alpha, bound)
+        warn_saturation(controller.law, gain, bound)
     return [str(w.message) for w in caught]

@@ -18,9 +18,8 @@ encoders with a start-up offset, counts -> torques by the inverse chain)::
     realtime = false           # true: wall-clock 200 Hz, as on the arm
     period = "jax"             # or "c": the generated C period (armctl.codegen)
 
-This module also registers the experiment laws: ``gravity_compensation`` (5.10),
-``phased`` controllers (SPR initialisation then tracking, §5.3.2–5.3.4) and the
-``sinusoid`` reference (5.12).
+The experiment laws (``gravity_compensation`` (5.10), ``phased`` controllers, the
+``sinusoid`` reference (5.12)) are entries of the one registry (:mod:`.._types`).
 """
 
 from typing import Any
@@ -28,106 +27,7 @@ from typing import Any
 import jax
 import numpy as np
 
-from ...control import GravityCompensation, PhasedController
 from ...errors import InputError, ScenarioError
-from ...references import Sinusoid
-from .._schema import Key
-from .._types._phased import phases_nested
-from .._types._registry import (
-    CONTROLLERS,
-    ControllerType,
-    ReferenceType,
-    Table,
-    register_controller,
-    register_reference,
-    vector,
-)
-
-
-def _per_joint(v, n: int):
-    a = np.asarray(v, dtype=float)
-    return np.broadcast_to(a, (n,)).copy()
-
-
-def _sinusoid(n: int, r: Table) -> Sinusoid:
-    return Sinusoid(
-        amplitude=vector(r["amplitude"]),
-        omega=_per_joint(r["omega"], n),
-        offset=_per_joint(r["offset"], n),
-        phase=_per_joint(r["phase"], n),
-    )
-
-
-register_reference(
-    "sinusoid",
-    ReferenceType(
-        build=_sinusoid,
-        keys={
-            "amplitude": Key("vector", required=True, per_joint=True, doc="amplitude, rad"),
-            "omega": Key(
-                "number_or_vector", required=True, per_joint=True, doc="angular frequency, rad/s"
-            ),
-            "offset": Key("number_or_vector", default=0.0, per_joint=True, doc="offset, rad"),
-            "phase": Key("number_or_vector", default=0.0, per_joint=True, doc="phase, rad"),
-        },
-        doc="q_d = offset + amplitude sin(omega t + phase) (the SPR initialisation, 000 eq 5.12)",
-    ),
-)
-
-register_controller(
-    "gravity_compensation",
-    ControllerType(
-        build=lambda model, c: GravityCompensation(robot=model),
-        keys={},
-        doc="u = dV/dq(q): the arm should stay where it is put (000 eq 5.10)",
-    ),
-)
-
-
-def _phased_controller(model, c: Table) -> PhasedController:
-    laws = tuple(CONTROLLERS[p["type"]].build(model, p) for p in c["phases"])
-    try:
-        return PhasedController(
-            controllers=laws, starts=tuple(float(p["start"]) for p in c["phases"])
-        )
-    except InputError as err:
-        raise ScenarioError(f"[controller]: {err}") from None
-
-
-register_controller(
-    "phased",
-    ControllerType(
-        build=_phased_controller,
-        keys={"phases": Key("tables", required=True, doc="[[controller.phases]] tables")},
-        doc="one law per phase, x_c reset at each switch (000 sections 5.3.2-5.3.4)",
-        nested=phases_nested(CONTROLLERS),
-    ),
-)
-
-#: ``[hardware]``: the simulated arm and the safety layer of an experiment scenario.
-HARDWARE_KEYS: dict[str, Key] = {
-    "offset": Key(
-        "str",
-        default="random",
-        choices=("random", "none"),
-        doc="encoder start-up offset (000 section 3.7.2): drawn from 'seed', or none",
-    ),
-    "seed": Key("int", default=0, doc="random seed of the offset and the noise"),
-    "noise": Key("number", default=0.0, doc="encoder noise, counts (standard deviation)"),
-    "elbow_yaw": Key(
-        "number", default=0.0, doc="the simulated arm's rigid elbow-yaw angle Y_E, rad"
-    ),
-    "watchdog_misses": Key(
-        "int", default=5, positive=True, doc="misses in 20 periods that hold the arm"
-    ),
-    "realtime": Key("bool", default=False, doc="run in wall-clock time, as on the arm"),
-    "period": Key(
-        "str",
-        default="jax",
-        choices=("jax", "c"),
-        doc="the running period: the JAX function, or the generated C (armctl.codegen)",
-    ),
-}
 
 
 def build_backend(scn, setup) -> tuple[Any, Any]:

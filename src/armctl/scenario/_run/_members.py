@@ -125,17 +125,3 @@ def run_members(
         "not_run": not_run,
         "interrupted": interrupted,
     }
-
-
-def outcome_line(name: str, n: int, outcome: dict, out: Path) -> str:
-    """One line: what finished, what failed, what was lost, and how to resume."""
-    done = sum(1 for r in outcome["records"] if r.get("status") == "completed")
-    parts = [f"{name}: {done} of {n} runs finished"]
-    if outcome["failed"]:
-        parts.append("failed: " + ", ".join(outcome["failed"]))
-    if outcome["not_run"]:
-        parts.append("not run: " + ", ".join(outcome["not_run"]))
-    parts.append(f"results kept in {out}/members")
-    if outcome["not_run"] or outcome["failed"]:
-        parts.append("rerun with --resume to finish")
-    return "; ".join(parts)

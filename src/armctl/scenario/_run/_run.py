@@ -21,9 +21,9 @@ from typing import Any
 from ..._io import check_creatable, check_out, results_lock
 from ...errors import InputError
 from ...progress import Progress, as_progress
-from .._results._result import Result
+from .._results._result import AbstractResult
+from .._spec import Scenario, load_scenario
 from .._spec._limits import check_resources
-from .._spec._loader import Scenario, load_scenario
 
 #: What a results folder holds; a folder with any of these is not overwritten without force.
 RESULT_FILES = (
@@ -42,19 +42,19 @@ RESULT_FILES = (
 )
 
 
-def _run_simulation(scn: Scenario, progress: Progress, **kw) -> Result:
+def _run_simulation(scn: Scenario, progress: Progress, **kw) -> AbstractResult:
     from ._run_simulation import run_simulation
 
     return run_simulation(scn, progress)
 
 
-def _run_experiment(scn: Scenario, progress: Progress, **kw) -> Result:
+def _run_experiment(scn: Scenario, progress: Progress, **kw) -> AbstractResult:
     from ._run_experiment import run_experiment_scenario
 
     return run_experiment_scenario(scn, progress, out=kw["out"], resume=kw["resume"])
 
 
-def _run_drawing(scn: Scenario, progress: Progress, **kw) -> Result:
+def _run_drawing(scn: Scenario, progress: Progress, **kw) -> AbstractResult:
     from ._run_drawing import run_drawing_scenario
 
     return run_drawing_scenario(scn, progress)
@@ -62,7 +62,7 @@ def _run_drawing(scn: Scenario, progress: Progress, **kw) -> Result:
 
 #: kind -> runner(scenario, progress, out=, resume=, cluster=, batch=) for a single run;
 #: simulated sweeps of any kind go through :func:`armctl.scenario._run._run_sweep.run_sweep`.
-RUNNERS: dict[str, Callable[..., Result]] = {
+RUNNERS: dict[str, Callable[..., AbstractResult]] = {
     "simulation": _run_simulation,
     "sampled": _run_simulation,
     "experiment": _run_experiment,
@@ -87,25 +87,54 @@ def _check_options(scn: Scenario, cluster, batch, resume: bool) -> None:
         raise InputError(f"--resume applies to [sweep] scenarios; {name} is not a sweep")
 
 
+def _strings(overrides: Any) -> list[str]:
+    """``overrides`` as a list of ``section.key=value`` strings; a lone string, or anything
+    else that is not a list of strings, is refused (it would be read letter by letter)."""
+    if overrides is None:
+        return []
+    if isinstance(overrides, str | bytes) or not isinstance(overrides, Iterable):
+        raise InputError(
+            f"overrides: expected a list of 'section.key=value' strings, got "
+            f"{type(overrides).__name__} {str(overrides)[:60]!r}"
+        )
+    out = list(overrides)
+    bad = [o for o in out if not isinstance(o, str)]
+    if bad:
+        raise InputError(
+            f"overrides: expected 'section.key=value' strings, got {type(bad[0]).__name__}"
+        )
+    return out
+
+
 def load(
     scenario: "str | Path | Scenario",
     overrides: Iterable[str] | None = None,
     *,
     allow_outside: bool = False,
+    allow_code: bool | None = None,
 ) -> Scenario:
-    """A :class:`Scenario` from a shipped name, a path or a loaded scenario (with overrides;
-    ``allow_outside``: the file may name files outside its own folder)."""
+    """A :class:`Scenario` from a shipped name, a path or a loaded scenario, validated.
+
+    - ``overrides``: ``"section.key=value"`` strings, as ``armctl run --set``.
+    - ``allow_outside``: the file may name files outside its own folder (``[robot] file``,
+      a ``type``'s ``.py``).
+    - ``allow_code``: a ``type`` that names code (``"my_laws.py:MyLaw"``) imports it; False
+      refuses that (``--no-code``); None: refused where ``ARMCTL_NO_CODE=1``.
+    """
+    sets = _strings(overrides)
     if isinstance(scenario, Scenario):
-        if overrides:
+        if sets:
             if scenario.path is None:
                 raise InputError("overrides need a scenario file; change the Scenario's data")
-            return load_scenario(scenario.path, list(overrides), allow_outside=allow_outside)
+            return load_scenario(
+                scenario.path, sets, allow_outside=allow_outside, allow_code=allow_code
+            )
         return scenario
     if not isinstance(scenario, str | Path):
         raise InputError(
             f"run: expected a scenario name, a path or a Scenario, got {type(scenario).__name__}"
         )
-    return load_scenario(scenario, list(overrides or ()), allow_outside=allow_outside)
+    return load_scenario(scenario, sets, allow_outside=allow_outside, allow_code=allow_code)
 
 
 def run(
@@ -119,8 +148,11 @@ def run(
     batch: int | None = None,
     force: bool = False,
     limits: dict[str, float] | None = None,
-) -> Result:
-    """Run a scenario and return its :class:`~armctl.scenario.Result`.
+    allow_outside: bool = False,
+    allow_code: bool | None = None,
+    throw: bool = True,
+) -> AbstractResult:
+    """Run a scenario and return its :class:`~armctl.scenario.AbstractResult`.
 
     **Arguments:**
 
@@ -138,11 +170,17 @@ def run(
     - ``resume``: a sweep reuses the members an interrupted run finished in ``out``.
     - ``limits``: the resource limits (:data:`armctl.scenario.LIMITS`); a run estimated
       beyond one is refused before anything is compiled.
+    - ``allow_outside``, ``allow_code``: as for :func:`load`.
+    - ``throw``: a run that did not complete (diverged, stopped by the safety layer, a
+      sweep with a member lost or diverged, interrupted) raises its named error
+      (:class:`~armctl.errors.RunFailed`), with the result attached as ``err.result``, after
+      everything computed was returned to it and, with ``out``, written.  ``False``
+      returns that result; its ``status`` says how it ended.
 
-    A run that diverges or stops early returns its result too: :meth:`Result.check`
-    raises the error.  Invalid input raises an :class:`~armctl.errors.ArmctlError`.
+    Invalid input raises an :class:`~armctl.errors.ArmctlError` before anything runs.
     """
-    scn = load(scenario, overrides)
+    _check_arguments(out, batch, resume, force, throw)
+    scn = load(scenario, overrides, allow_outside=allow_outside, allow_code=allow_code)
     _check_options(scn, cluster, batch, resume)
     check_resources(scn, limits)
     prog = as_progress(progress)
@@ -151,14 +189,30 @@ def run(
         check_out(out_path, RESULT_FILES, force or (resume and bool(scn.members)))
         check_creatable(out_path)  # before the run: a folder that cannot be made fails now
     if out_path is None:
-        return _dispatch(scn, prog, None, resume, cluster, batch)
-    with results_lock(out_path):  # one run at a time writes into a folder
-        result = _dispatch(scn, prog, out_path, resume, cluster, batch)
-        prog.stage("writing the results", lambda: result.save(out_path, figures=False))
+        result = _dispatch(scn, prog, None, resume, cluster, batch)
+    else:
+        with results_lock(out_path):  # one run at a time writes into a folder
+            result = _dispatch(scn, prog, out_path, resume, cluster, batch)
+            prog.stage(
+                "writing the results", lambda: result.save(out_path, figures=False, force=True)
+            )
+    if throw:
+        result.check()
     return result
 
 
-def _dispatch(scn: Scenario, prog: Progress, out, resume: bool, cluster, batch) -> Result:
+def _check_arguments(out, batch, resume, force, throw) -> None:
+    """One clear error for a public argument of the wrong type."""
+    if out is not None and not isinstance(out, str | Path):
+        raise InputError(f"out: expected a folder path, got {type(out).__name__}")
+    if batch is not None and (isinstance(batch, bool) or not isinstance(batch, int)):
+        raise InputError(f"batch: expected a whole number of members, got {batch!r}")
+    for name, flag in (("resume", resume), ("force", force), ("throw", throw)):
+        if not isinstance(flag, bool):
+            raise InputError(f"{name}: expected true or false, got {flag!r}")
+
+
+def _dispatch(scn: Scenario, prog: Progress, out, resume: bool, cluster, batch) -> AbstractResult:
     if scn.members and scn.kind in ("simulation", "sampled"):
         from ...cluster import Cluster
         from ._run_sweep import run_sweep

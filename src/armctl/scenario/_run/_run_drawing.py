@@ -12,8 +12,8 @@ import numpy as np
 
 from ...errors import SimulationDiverged
 from ...progress import Progress
+from .._spec import Scenario
 from .._spec._drawing import scenario_runs
-from .._spec._loader import Scenario
 
 
 def run_label(method: str, offset: float, several_offsets: bool) -> str:

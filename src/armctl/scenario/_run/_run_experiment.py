@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ...progress import Progress
-from .._spec._loader import Scenario
+from .._spec import Scenario
 from ._build import build
 from ._experiment import run_experiment
 from ._members import MemberStore, run_members

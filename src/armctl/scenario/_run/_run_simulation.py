@@ -7,8 +7,8 @@ import numpy as np
 
 from ...errors import SimulationDiverged
 from ...progress import Progress
-from .._spec._loader import Scenario
-from .._types._registry import CONTROLLERS
+from .._spec import Scenario
+from .._types import family_of
 from ._build import Setup, build, saturation_warnings
 
 
@@ -24,7 +24,7 @@ def header(scn: Scenario, setup: Setup) -> str:
 
 def check_saturation(setup: Setup, progress: Progress) -> list[str]:
     """The saturation-bound warnings of a saturated law (000 eq 5.7), reported."""
-    if not setup.controller_type.saturated:
+    if setup.controller_type.saturated_gain is None:
         return []
     warns = progress.stage(
         "checking alpha against the saturation bound", lambda: saturation_warnings(setup)
@@ -36,7 +36,7 @@ def check_saturation(setup: Setup, progress: Progress) -> list[str]:
 
 def saturation_checks(labels: list[str], setups: list[Setup], progress: Progress) -> list[str]:
     """The saturation-bound warnings of a sweep's members (``[label] ...``), as one phase."""
-    if not any(s.controller_type.saturated for s in setups):
+    if not any(s.controller_type.saturated_gain is not None for s in setups):
         return []
 
     def work() -> list[str]:
@@ -135,9 +135,9 @@ def peak_record(scn: Scenario, dense) -> dict[str, Any]:
         "max_abs_u": max_abs_input(dense).tolist(),
         "max_abs_u_applied": max_abs_input(dense, applied=True).tolist(),
     }
-    report = CONTROLLERS[scn.data["controller"]["type"]].report
-    if report is not None:
-        fine = report(scn.model, scn.data["controller"], dense)
+    family = family_of(scn.controller_type)
+    if family is not None:
+        fine = family.report(scn.model, scn.data["controller"], dense)
         out.update({k: fine[k] for k in REPORT_PEAKS if k in fine})
     return out
 
@@ -146,7 +146,7 @@ def run_record(
     scn: Scenario, trajectory, status: str = "completed", setup: Setup | None = None
 ) -> dict[str, Any]:
     """The metrics of one simulated run: the joint-tracking summary, the law's own
-    metrics (its registry ``report``), and what the run was.
+    metrics (its law's ``report`` family), and what the run was.
 
     With the run's ``setup`` (a continuous fixed-step run), the peaks (max |u|, max |e|,
     overshoot, path deviation, orientation error, ...) are read on the dense grid of
@@ -157,9 +157,9 @@ def run_record(
 
     d = scn.data
     record: dict[str, Any] = {"status": status, **summary(trajectory)}
-    report = CONTROLLERS[d["controller"]["type"]].report
-    if report is not None:
-        record.update(report(scn.model, d["controller"], trajectory))
+    family = family_of(scn.controller_type)
+    if family is not None:
+        record.update(family.report(scn.model, d["controller"], trajectory))
     dense = dense_of(setup, trajectory) if status == "completed" else None
     step = np.diff(np.asarray(trajectory.t, dtype=float)[:2])
     if dense is not None:
@@ -244,5 +244,5 @@ def run_simulation(scn: Scenario, progress: Progress):
         arrays=traj.arrays(),
         trajectory=traj,
         setup=setup,
-        error=None if diverged is None else str(diverged),
+        reason=None if diverged is None else str(diverged),
     )

@@ -13,7 +13,7 @@ from typing import Any
 
 from ...cluster import LOCAL, ClusterError
 from ...progress import Progress
-from .._spec._loader import Scenario
+from .._spec import Scenario
 from ._build import build
 from ._members import MemberStore, run_members
 from ._run_simulation import run_record, saturation_checks

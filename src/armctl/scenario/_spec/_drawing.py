@@ -28,6 +28,8 @@ optional::
     [simulation] rate = 200; substeps = 2; solver = "rk4"; seed = 0; force_noise = 0
 """
 
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 from ...drawing import (
@@ -39,37 +41,99 @@ from ...drawing import (
     default_canvas_frame,
     drawing_task,
 )
-from ...errors import ArmctlError, ScenarioError, did_you_mean
+from ...errors import ArmctlError, ScenarioError
 from ...references import CanvasFrame, Circle, Heart, Lemniscate, ParametricShape, PolylineShape
-from .._schema import Key, Source, check_lengths, check_table, check_value
+from ...robots import get_robot
+from .._schema import Key, Source, check_lengths, check_value
 
-SHAPE_KEYS: dict[str, dict[str, Key]] = {
-    "circle": {
-        "radius": Key("number", positive=True, doc="radius r, m (default 0.2; pera5 0.14)"),
-        "center": Key("vector", doc="centre (u, v) on the canvas, m (default (0, -0.32))"),
-    },
-    "lemniscate": {
-        "half_width": Key("number", positive=True, doc="a_u of (5.19), m (default 0.16)"),
-        "half_height": Key("number", positive=True, doc="a_v of (5.19), m (default 0.2)"),
-        "center": Key("vector", doc="centre (u, v), m (default (0, -0.36))"),
-    },
-    "heart": {
-        "scale": Key("number", positive=True, doc="a of (5.22), m per unit (default 1/80)"),
-        "center": Key("vector", doc="(u0, v0), m (default (0, -0.4))"),
-        "shift": Key("number", doc="time shift t' = t - shift, s (default T/2, Appendix F)"),
-    },
-    "points": {
-        "points": Key("matrix", required=True, doc="closed polygon [[u, v], ...], m"),
-    },
-    "parametric": {
-        "u": Key("str", required=True, doc="u(t), m, a safe expression in t"),
-        "v": Key("str", required=True, doc="v(t), m, a safe expression in t"),
-    },
+
+@dataclass(frozen=True)
+class ShapeType:
+    """A ``[shape] type``: its keys besides ``type`` and ``period``, and
+    ``build(table, robot_name, canvas_frame)`` -> the shape."""
+
+    keys: dict[str, Key]
+    build: Callable[[dict[str, Any], str, CanvasFrame], Any]
+    doc: str = ""
+
+
+def _circle(s: dict, robot: str, frame: CanvasFrame):
+    radius = s.get("radius", 0.14 if robot == "pera5" else 0.2)  # (5.3); PERA-5 (5.40)
+    return Circle(
+        radius=radius,
+        period=s["period"],
+        center=tuple(s.get("center", (0.0, -0.32))),
+        canvas=frame,
+    )
+
+
+def _lemniscate(s: dict, robot: str, frame: CanvasFrame):
+    kw = {k: s[k] for k in ("half_width", "half_height") if k in s}
+    return Lemniscate(
+        period=s["period"], center=tuple(s.get("center", (0.0, -0.36))), canvas=frame, **kw
+    )
+
+
+def _heart(s: dict, robot: str, frame: CanvasFrame):
+    kw = {k: s[k] for k in ("scale", "shift") if k in s}
+    return Heart(period=s["period"], center=tuple(s.get("center", (0.0, -0.4))), canvas=frame, **kw)
+
+
+#: ``[shape] type`` -> its keys and builder.
+SHAPES: dict[str, ShapeType] = {
+    "circle": ShapeType(
+        keys={
+            "radius": Key("number", positive=True, doc="radius r, m (default 0.2; pera5 0.14)"),
+            "center": Key("vector", doc="centre (u, v) on the canvas, m (default (0, -0.32))"),
+        },
+        build=_circle,
+        doc="the circle of 000 (5.3)-(5.5)",
+    ),
+    "lemniscate": ShapeType(
+        keys={
+            "half_width": Key("number", positive=True, doc="a_u of (5.19), m (default 0.16)"),
+            "half_height": Key("number", positive=True, doc="a_v of (5.19), m (default 0.2)"),
+            "center": Key("vector", doc="centre (u, v), m (default (0, -0.36))"),
+        },
+        build=_lemniscate,
+        doc="the lemniscate of 000 (5.19)",
+    ),
+    "heart": ShapeType(
+        keys={
+            "scale": Key("number", positive=True, doc="a of (5.22), m per unit (default 1/80)"),
+            "center": Key("vector", doc="(u0, v0), m (default (0, -0.4))"),
+            "shift": Key("number", doc="time shift t' = t - shift, s (default T/2, Appendix F)"),
+        },
+        build=_heart,
+        doc="the heart of 000 (5.22)",
+    ),
+    "points": ShapeType(
+        keys={"points": Key("matrix", required=True, doc="closed polygon [[u, v], ...], m")},
+        build=lambda s, robot, frame: PolylineShape(s["points"], period=s["period"], canvas=frame),
+        doc="a closed polygon",
+    ),
+    "parametric": ShapeType(
+        keys={
+            "u": Key("str", required=True, doc="u(t), m, a safe expression in t"),
+            "v": Key("str", required=True, doc="v(t), m, a safe expression in t"),
+        },
+        build=lambda s, robot, frame: ParametricShape(
+            u_expr=s["u"], v_expr=s["v"], period=s["period"], canvas=frame
+        ),
+        doc="u(t), v(t) as safe expressions",
+    ),
 }
+#: The keys every shape has.
 COMMON_SHAPE_KEYS = {
-    "type": Key("str", required=True, choices=tuple(SHAPE_KEYS)),
+    "type": Key("str", required=True, choices=tuple(SHAPES)),
     "period": Key("number", default=15.0, positive=True, doc="time of one lap, s"),
 }
+
+
+def shape_keys(kind: str) -> dict[str, Key]:
+    """The keys of a ``[shape]`` of type ``kind`` (``type`` and ``period`` included)."""
+    return {**COMMON_SHAPE_KEYS, **SHAPES[kind].keys}
+
 
 #: The inverse-free gains that must be positive (the others may be 0: e.g. no gyroscopic term).
 _POSITIVE_GAINS = (
@@ -81,7 +145,8 @@ _POSITIVE_GAINS = (
     "convergence",
 )
 
-TABLES: dict[str, dict[str, Key]] = {
+#: The fixed tables of a drawing scenario (``[shape]`` is typed: :data:`SHAPES`).
+DRAWING_TABLES: dict[str, dict[str, Key]] = {
     "robot": {"name": Key("str", required=True, choices=("pera3", "pera5"))},
     "fit": {
         "method": Key(
@@ -125,17 +190,17 @@ TABLES: dict[str, dict[str, Key]] = {
         "viscous": Key("number_or_vector", per_joint=True, doc="viscous friction, N m s/rad")
     },
     "drawing": {
-        "methods": Key("str", doc="list of method names (checked on its own)"),
         "periods": Key(
             "int", default=2, positive=True, doc="laps: one to calibrate, the rest drawn"
         ),
         "offsets": Key("vector", doc="canvas offsets to compare, m (default [canvas.offset])"),
+        "methods": Key("any", doc="a method name or a list of them (default every method)"),
     },
     "heuristic": {
-        "limits": Key("str", doc="a name or 4 numbers (checked on its own)"),
         "step": Key("number", positive=True, doc="c change per sample, rad (0.002)"),
         "window": Key("int", positive=True, doc="moving-average samples M (200)"),
         "time_offset": Key("number", doc="added to t for the limits, s (5)"),
+        "limits": Key("any", doc="a name (thesis, calibrated, ...) or 4 numbers"),
     },
     "force": {
         "target": Key("number", positive=True, doc="axial marker force, N"),
@@ -164,9 +229,6 @@ TABLES: dict[str, dict[str, Key]] = {
         "force_noise": Key("number", default=0.0, doc="load-cell noise, N (std)"),
     },
 }
-REQUIRED = ("robot", "shape")
-#: The top-level names a drawing scenario may hold.
-DRAWING_SECTIONS = ("description", "shape", *TABLES)
 
 
 def _methods(value: Any, src: Source) -> list[str]:
@@ -194,58 +256,22 @@ def _limits(value: Any, src: Source) -> Any:
     return nums
 
 
-def resolve_drawing(raw: dict, src: Source) -> dict[str, Any]:
-    """The resolved tables of a drawing scenario given as a dict (as parsed from TOML)."""
-    allowed = list(DRAWING_SECTIONS)
-    for key in raw:
-        if key not in allowed:
-            what = "section" if isinstance(raw[key], dict) else "key"
-            raise ScenarioError(
-                f"{src.where((key,), table=isinstance(raw[key], dict))}: unknown {what} '{key}'"
-                f"{did_you_mean(key, allowed)}; allowed: {', '.join(allowed)}"
-            )
-    out: dict[str, Any] = check_table(
-        {"description": raw.get("description")} if "description" in raw else {},
-        {"description": Key("str", required=True)},
-        (),
-        src,
-    )
-    if "\n" in out["description"].strip():
-        raise ScenarioError(f"{src.where(('description',))}: must be one line")
-    for section in REQUIRED:
-        if section not in raw:
-            raise ScenarioError(f"{src.file}: missing required section [{section}]")
-    shape = raw["shape"]
-    if not isinstance(shape, dict):
-        check_table(shape, {}, ("shape",), src)
-    if "type" not in shape:
-        raise ScenarioError(
-            f"{src.where(('shape',), table=True)}: missing required key 'type' ({', '.join(SHAPE_KEYS)})"
-        )
-    kind = check_value(COMMON_SHAPE_KEYS["type"], shape["type"], src.where(("shape", "type")))
-    out["shape"] = check_table(shape, {**COMMON_SHAPE_KEYS, **SHAPE_KEYS[kind]}, ("shape",), src)
-    special = {("drawing", "methods"), ("heuristic", "limits")}
-    held: dict[tuple[str, str], Any] = {}
-    for section, keys in TABLES.items():
-        table = raw.get(section, {})
-        if isinstance(table, dict):
-            table = dict(table)
-            for sec, key in special:
-                if sec == section and key in table:
-                    held[(sec, key)] = table.pop(key)
-        out[section] = check_table(table, keys, (section,), src)
+def check_drawing(out: dict[str, Any], src: Source) -> None:
+    """What a drawing scenario's sections must hold together, after each is checked: the
+    methods, at least two laps, the heuristic's limits, per-joint lengths for the robot's
+    joints, and the sizes of points and vectors."""
     d = out["drawing"]
-    d["methods"] = _methods(held.get(("drawing", "methods"), list(METHODS)), src)
+    d["methods"] = _methods(d.get("methods", list(METHODS)), src)
     if d["periods"] < 2:
         raise ScenarioError(f"{src.where(('drawing', 'periods'))}: at least 2 (one lap calibrates)")
-    if ("heuristic", "limits") in held:
-        out["heuristic"]["limits"] = _limits(held[("heuristic", "limits")], src)
-    n = 3 if out["robot"]["name"] == "pera3" else 5
+    if "limits" in out["heuristic"]:
+        out["heuristic"]["limits"] = _limits(out["heuristic"]["limits"], src)
+    robot = out["robot"]["name"]
+    n = get_robot(robot).n
     for section in ("controller", "plant", "inverse_free"):
-        check_lengths(out[section], TABLES[section], n, out["robot"]["name"], (section,), src)
-    for key, size in (("center", 2),):
-        if key in out["shape"] and len(out["shape"][key]) != size:
-            raise ScenarioError(f"{src.where(('shape', key))}: expected {size} numbers (u, v)")
+        check_lengths(out[section], DRAWING_TABLES[section], n, robot, (section,), src)
+    if "center" in out["shape"] and len(out["shape"]["center"]) != 2:
+        raise ScenarioError(f"{src.where(('shape', 'center'))}: expected 2 numbers (u, v)")
     for key in ("origin", "normal", "u_axis"):
         if key in out["canvas"] and len(out["canvas"][key]) != 3:
             raise ScenarioError(f"{src.where(('canvas', key))}: expected 3 numbers (x, y, z)")
@@ -253,7 +279,7 @@ def resolve_drawing(raw: dict, src: Source) -> dict[str, Any]:
         raise ScenarioError(
             f"{src.where(('canvas', 'tilt'))}: expected 2 angles (about u, about v)"
         )
-    if kind == "points":
+    if out["shape"]["type"] == "points":
         pts = out["shape"]["points"]
         if not (
             isinstance(pts, list) and pts and all(isinstance(p, list) and len(p) == 2 for p in pts)
@@ -261,7 +287,6 @@ def resolve_drawing(raw: dict, src: Source) -> dict[str, Any]:
             raise ScenarioError(
                 f"{src.where(('shape', 'points'))}: expected a list of [u, v] pairs"
             )
-    return out
 
 
 def build_shape(data: dict, robot_name: str):
@@ -274,24 +299,8 @@ def build_shape(data: dict, robot_name: str):
             normal=cv.get("normal", (1.0, 0.0, 0.0)),
             u_axis=cv.get("u_axis"),
         )
-    kind, T = s["type"], s["period"]
     try:
-        if kind == "circle":
-            radius = s.get("radius", 0.14 if robot_name == "pera5" else 0.2)
-            return Circle(
-                radius=radius, period=T, center=tuple(s.get("center", (0.0, -0.32))), canvas=frame
-            )
-        if kind == "lemniscate":
-            kw = {k: s[k] for k in ("half_width", "half_height") if k in s}
-            return Lemniscate(
-                period=T, center=tuple(s.get("center", (0.0, -0.36))), canvas=frame, **kw
-            )
-        if kind == "heart":
-            kw = {k: s[k] for k in ("scale", "shift") if k in s}
-            return Heart(period=T, center=tuple(s.get("center", (0.0, -0.4))), canvas=frame, **kw)
-        if kind == "points":
-            return PolylineShape(s["points"], period=T, canvas=frame)
-        return ParametricShape(u_expr=s["u"], v_expr=s["v"], period=T, canvas=frame)
+        return SHAPES[s["type"]].build(s, robot_name, frame)
     except ArmctlError as err:
         raise ScenarioError(f"[shape] {err}") from None
 

@@ -11,7 +11,8 @@ import re
 
 from ...errors import InputError, unknown
 from ._drawing import ALL_DRAWING_METHODS, drawing_scenario_data
-from ._loader import Scenario, load_scenario, scenario_from_dict
+from ._load import load_scenario, scenario_from_dict
+from ._scenario import Scenario
 
 #: The thesis shapes ``armctl draw SHAPE`` knows, the robots it draws with, and its methods.
 SHAPES = ("circle", "lemniscate", "heart")

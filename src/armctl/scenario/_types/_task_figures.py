@@ -4,10 +4,16 @@ their law uses (001 Figures 3.2, 3.7-3.9, 4.2), the side-by-side comparison of t
 (Figure A.2).  Agg canvas, no pyplot.
 """
 
+from typing import Any
+
 import numpy as np
 
-from ._registry import Table
-from ._task_tables import BAND_AFTER, _orientation_target, controller_field
+from ...control import task_field, task_orientation
+
+Table = dict[str, Any]
+
+#: Appendix A: the direction-error band is read after this time (001 Table A.1), s.
+BAND_AFTER = 20.0
 
 
 def uses_field(table: Table) -> bool:
@@ -59,7 +65,7 @@ def path_figure(model, tables, trajectories, labels=(), title: str = "", path=No
     if table["task"] == "position3d":
         from ...plotting import pose_figure
 
-        orient = _orientation_target(table)
+        orient = task_orientation(table)
         return pose_figure(
             model,
             trajectories,
@@ -71,7 +77,7 @@ def path_figure(model, tables, trajectories, labels=(), title: str = "", path=No
             path=path,
             title=title,
         )
-    fields = [controller_field(model, t) if uses_field(t) else None for t in tables]
+    fields = [task_field(model, t) if uses_field(t) else None for t in tables]
     used = [t for t, f in zip(tables, fields) if f is not None]
     shared = all(_same_field(t, used[0]) for t in used[1:]) if used else True
     field = fields[[f is not None for f in fields].index(True)] if used and shared else None

@@ -1,8 +1,11 @@
 """Scenario types of thesis 001: transpose-Jacobian control, gyroscopic forces, no joint reference.
 
-Registers the controller types ``transpose_jacobian`` and ``joint_gyroscopic`` and the
-reference type ``none`` (task-space laws hold their own targets).  A path is declared
-in the ``[controller]`` table, without Python::
+The metric families of the task-space laws (:data:`FAMILIES`): what a run of a law whose
+``report`` class variable names one adds to its record, its figure and a sweep's comparison.
+The laws themselves are :class:`armctl.control.TransposeJacobian` and
+:class:`armctl.control.JointGyroscopicControl` (task-space laws take the reference
+``none``: they hold their own targets).  A path is declared in the ``[controller]`` table,
+without Python::
 
     [controller]
     type = "transpose_jacobian"
@@ -48,6 +51,8 @@ task-space numbers of a run (``max_path_deviation_m`` against the field's curve,
 ``max_orientation_error_deg``); ``_task_figures.path_figure`` the paths over the field.
 """
 
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -62,202 +67,13 @@ from ...analysis import (
     max_path_deviation,
     reach_time,
 )
-from ...control import (
-    BODY_AXES,
-    JointGyroscopicControl,
-    LogCoshPotential,
-    OrientationGyroscopic,
-    Pose3D,
-    PosePotential,
-    Position3D,
-    QuadraticPotential,
-    TaskGyroscopic,
-    TransposeJacobian,
-)
-from ...errors import InputError
-from .._schema import Key
-from ._registry import (
-    ControllerType,
-    ReferenceType,
-    Table,
-    matrix,
-    register_controller,
-    register_reference,
-)
-from ._task_figures import comparison_figure, direction_figure, path_figure
-from ._task_tables import (
-    BAND_AFTER,
-    FIELDS,
-    ORIENTATIONS,
-    TASKS,
-    _field,
-    _need,
-    _orientation_target,
-    _task,
-    controller_field,
-)
+from ...control import task_field, task_orientation
+from ._task_figures import BAND_AFTER, comparison_figure, direction_figure, path_figure
+
+Table = dict[str, Any]
 
 #: ``reach_time_s`` tolerance: the 2-DoF experiment's "within 1.5 cm" (001 section 3.3).
 REACH_TOL = 0.015
-
-
-def _build_tj(model, c: Table) -> TransposeJacobian:
-    orient = _orientation_target(c)
-    task = _task(c)
-    dim = task.dim
-    target = np.asarray(c["target"], dtype=float)
-    if target.shape != (dim,):
-        raise InputError(f"'target' must have {dim} entries for task '{c['task']}'")
-    Kp = matrix(c["Kp"])
-    if c["potential"] == "logcosh":
-        _need(c, "lambda", why="potential 'logcosh'")
-        if Kp.ndim == 2 and not np.allclose(Kp, np.diag(np.diag(Kp))):
-            raise InputError("potential 'logcosh' takes a diagonal Kp (a list)")
-        pot = LogCoshPotential(target, np.diag(Kp), c["lambda"])
-    else:
-        pot = QuadraticPotential(target, Kp)
-    gyro: tuple = ()
-    if c["field"] != "none" and c["gyro_gain"] != 0.0:
-        field = _field(model, c, task, dim)
-        # a pose task shares no coordinates with the 3-D field: the term has its own task map
-        gyro = (
-            TaskGyroscopic(model, field, c["gyro_gain"], task=Position3D() if orient else None),
-        )
-    elif c["field"] == "none" and c["gyro_gain"] != 0.0:
-        raise InputError("'gyro_gain' needs a 'field' (line, circle or ellipse)")
-    if orient:
-        pot = PosePotential(pot, **orient)
-        task = Pose3D()
-        if c.get("orientation_gyro_gain", 0.0) != 0.0:
-            omega = {
-                k: v for k, v in orient.items() if k in ("target_rotation", "target_axis", "axis")
-            }
-            gyro = (*gyro, OrientationGyroscopic(model, c["orientation_gyro_gain"], **omega))
-    return TransposeJacobian(
-        model,
-        pot,
-        matrix(c["Cd"]),
-        task=task,
-        gyroscopic=gyro,
-        gravity_compensation=c["gravity_compensation"],
-    )
-
-
-_TJ_KEYS = {
-    "task": Key(
-        "str",
-        default="position",
-        choices=tuple(TASKS),
-        doc="task coordinates: position (planar x, y), position3d, pose (x1, x2, theta; 001 4.3)",
-    ),
-    "potential": Key(
-        "str",
-        default="quadratic",
-        choices=("quadratic", "logcosh"),
-        doc="artificial potential: quadratic (001 eq 3.2) or logcosh (3.6)",
-    ),
-    "target": Key("vector", required=True, doc="task-space target xbar (m; rad for theta)"),
-    "Kp": Key("matrix", required=True, doc="task-space stiffness K_p (diagonal as a list)"),
-    "lambda": Key("number", positive=True, doc="log-cosh steepness lambda, 1/m (logcosh only)"),
-    "Cd": Key("matrix", required=True, per_joint=True, doc="joint damping C_d, N m s/rad"),
-    "gravity_compensation": Key("bool", default=True, doc="add N(q) (001 eq 3.1)"),
-    "gyro_gain": Key("number", default=0.0, doc="gyroscopic gain k_p^g of (3.13); 0: none"),
-    "field": Key("str", default="none", choices=FIELDS, doc="desired velocity field (path)"),
-    "start": Key("vector", doc="line field: start x(t0) in task coordinates"),
-    "start_q": Key("vector", per_joint=True, doc="line field: start x(start_q) (joints, rad)"),
-    "rho": Key("number", default=100.0, positive=True, doc="line field sharpness rho (3.14)"),
-    "centre": Key("vector", doc="circle/ellipse centre, m"),
-    "radius": Key("number", positive=True, doc="circle radius r, m (3.17)"),
-    "semi_axes": Key("vector", positive=True, doc="ellipse semi-axes (a, b), m"),
-    "angle": Key("number", default=0.0, doc="ellipse: angle of the a-axis, rad"),
-    "alpha": Key("number", default=100.0, doc="circle/ellipse attraction alpha (3.17)"),
-    "beta": Key("number", default=5.0, doc="circle/ellipse circulation beta, > 0 CCW (3.17)"),
-    "orientation": Key(
-        "str",
-        default="none",
-        choices=ORIENTATIONS,
-        doc="position3d: also the tool's orientation, full (001 eq 4.9) or one axis (4.23)",
-    ),
-    "target_rpy": Key("vector", doc="full: Rbar as roll, pitch, yaw, rad (Rz(y) Ry(p) Rx(r))"),
-    "target_rotation": Key("matrix", doc="full: Rbar as a 3x3 rotation matrix (list of rows)"),
-    "Ko": Key("matrix", doc="full: orientation stiffness K_o of (4.9), default [1, 1, 1]"),
-    "target_axis": Key("vector", doc="axis: abar, the world direction of the body axis"),
-    "body_axis": Key(
-        "str", default="z", choices=tuple(BODY_AXES), doc="axis: the tool axis, x n, y s, z a"
-    ),
-    "gamma": Key("number", positive=True, doc="axis: gamma of gamma/2 (1 - abar^T a) (4.23), 1"),
-    "orientation_gyro_gain": Key(
-        "number", default=0.0, doc="k_o^g of F_o = k w x (wbar x w) (4.14); 0: none"
-    ),
-}
-
-_JG_KEYS = {
-    "qbar_dot": Key("vector", required=True, per_joint=True, doc="desired joint velocity, rad/s"),
-    "kg": Key("number", required=True, positive=True, doc="gyroscopic gain k_g (001 eq A.1)"),
-    "coriolis_compensation": Key(
-        "bool", default=False, doc="add C(q, qd) qbar_dot (cancels the last term of A.2)"
-    ),
-}
-
-
-def _build_jg(model, c: Table) -> JointGyroscopicControl:
-    return JointGyroscopicControl(
-        model,
-        np.asarray(c["qbar_dot"], dtype=float),
-        c["kg"],
-        coriolis_compensation=c["coriolis_compensation"],
-    )
-
-
-def _register() -> None:
-    from ._registry import CONTROLLERS, REFERENCES
-
-    if "transpose_jacobian" not in CONTROLLERS:
-        register_controller(
-            "transpose_jacobian",
-            ControllerType(
-                build=_build_tj,
-                keys=_TJ_KEYS,
-                doc="transpose-Jacobian control (001 eq 3.1) + gyroscopic force (3.13)/(4.5)",
-                report=lambda model, table, traj: path_metrics(model, table, traj),
-                figure=lambda model, tables, trajs, labels, title: (
-                    "path.png",
-                    path_figure(model, tables, trajs, labels=labels, title=title),
-                ),
-                comparison=lambda model, groups, title: (
-                    "comparison.png",
-                    comparison_figure(model, groups, title),
-                ),
-            ),
-        )
-    if "joint_gyroscopic" not in CONTROLLERS:
-        register_controller(
-            "joint_gyroscopic",
-            ControllerType(
-                build=_build_jg,
-                keys=_JG_KEYS,
-                doc="joint-space gyroscopic control (001 eq A.1), needs velocities",
-                report=lambda model, table, traj: direction_metrics(table, traj),
-                figure=lambda model, tables, trajs, labels, title: (
-                    "direction.png",
-                    direction_figure(tables[0], trajs, labels, title),
-                ),
-            ),
-        )
-    if "none" not in REFERENCES:
-        register_reference(
-            "none",
-            ReferenceType(
-                build=lambda n, r: None,
-                keys={},
-                doc="no joint reference (task-space laws hold their own targets)",
-            ),
-        )
-
-
-_register()
-
-
 # ---------------------------------------------------------------- results of a run
 
 
@@ -290,7 +106,7 @@ def path_metrics(model, table: Table, traj, tol: float = REACH_TOL) -> dict[str,
     """
     target = np.asarray(table["target"], dtype=float)
     pos = target[:2] if table["task"] != "position3d" else target
-    field = controller_field(model, table)
+    field = task_field(model, table)
     path = _path_of(field, table, np.asarray(traj.ee)[0])
     out: dict[str, Any] = {
         "max_path_deviation_m": float(max_path_deviation(traj.ee, path)),
@@ -330,7 +146,7 @@ def pose_metrics(table: Table, traj) -> dict[str, Any]:
         "max_line_deviation_m": float(ao.max_line_deviation(ee, target)),
         "path_length_m": float(ao.path_length(ee)),
     }
-    orient = _orientation_target(table)
+    orient = task_orientation(table)
     if "target_rotation" in orient:
         Rbar, Ko = orient["target_rotation"], orient["Ko"]
         angle = np.asarray(rotation_angle_deg(R, Rbar))
@@ -363,3 +179,43 @@ def direction_metrics(table: Table, traj, after: float = BAND_AFTER) -> dict[str
         "theta_max_deg": float(hi),
         "max_abs_work_check": float(np.max(np.abs(w))) if w.size else 0.0,
     }
+
+
+@dataclass(frozen=True)
+class Family:
+    """What a law's ``report`` family adds to a run.
+
+    - ``report(model, table, trajectory) -> dict``: the metrics of a run that matter for the
+      law beyond joint tracking; they go into the run's record and its summary.
+    - ``figure(model, tables, trajectories, labels, title) -> (file name, Figure)``: the law's
+      own figure of one run or of a sweep's runs; ``tables``: each run's ``[controller]``.
+    - ``comparison(model, groups, title) -> (file name, Figure)``: a sweep with ``panels``,
+      one panel per group ``(panel title, tables, trajectories, labels)`` side by side.
+    """
+
+    report: Callable[..., dict[str, Any]]
+    figure: Callable[..., tuple[str, Any]]
+    comparison: Callable[..., tuple[str, Any]] | None = None
+
+
+#: The families a law's ``report`` class variable may name.
+FAMILIES: dict[str, Family] = {
+    "path": Family(
+        report=lambda model, table, traj: path_metrics(model, table, traj),
+        figure=lambda model, tables, trajs, labels, title: (
+            "path.png",
+            path_figure(model, tables, trajs, labels=labels, title=title),
+        ),
+        comparison=lambda model, groups, title: (
+            "comparison.png",
+            comparison_figure(model, groups, title),
+        ),
+    ),
+    "direction": Family(
+        report=lambda model, table, traj: direction_metrics(table, traj),
+        figure=lambda model, tables, trajs, labels, title: (
+            "direction.png",
+            direction_figure(tables[0], trajs, labels, title),
+        ),
+    ),
+}
