@@ -139,30 +139,78 @@ def test_the_reader_sees_the_imports():
     assert len(MODULES) > 100
 
 
-#: The layers from the bottom up: a package may import those below it, never one above
-#: (top-level helper modules such as ``armctl.errors`` sit below all of them).
+#: The layers from the bottom up: a package may import those below it (or beside it, where
+#: the graph has no cycle), never one above; top-level helper modules such as
+#: ``armctl.errors`` sit below all of them.  Every package of armctl is in one layer.
 LAYERS = (
     ("armctl.robots",),
     ("armctl.hamiltonian",),
-    ("armctl.control", "armctl.references"),
+    ("armctl.references",),
+    ("armctl.control", "armctl.contact"),
     ("armctl.sim",),
-    ("armctl.hardware", "armctl.analysis", "armctl.plotting"),
+    ("armctl.hardware", "armctl.analysis"),
+    ("armctl.drawing", "armctl.plotting"),
     ("armctl.scenario",),
-    ("armctl.report",),
+    ("armctl.codegen", "armctl.report", "armctl.tuning"),
+    ("armctl.bench", "armctl.studio"),
     ("armctl.cli",),
 )
 
+#: The floors of ``armctl.scenario``, from the bottom up: the key schema, the types a scenario
+#: names, the file, the results, running, what follows a run, and the public faces.
+SCENARIO_FLOORS = (
+    ("armctl.scenario._schema",),
+    ("armctl.scenario._types",),
+    ("armctl.scenario._spec",),
+    ("armctl.scenario._results",),
+    ("armctl.scenario._run",),
+    ("armctl.scenario._after",),
+    ("armctl.scenario", "armctl.scenario.parts"),
+)
 
-def test_no_package_imports_a_layer_above_it():
-    level = {p: i for i, layer in enumerate(LAYERS) for p in layer}
-    packages = _edges(_unit)
-    bad = [
+
+def _packages() -> set[str]:
+    return {m for m in MODULES if _is_package(m) and m.count(".") == 1}
+
+
+def _above(layers, level_of) -> list[str]:
+    level = {p: i for i, layer in enumerate(layers) for p in layer}
+    return [
         f"{a} imports {b}"
-        for a, targets in packages.items()
+        for a, targets in _edges(level_of).items()
         for b in targets
         if a in level and b in level and level[b] > level[a]
     ]
-    assert bad == []
+
+
+def test_every_package_has_a_layer():
+    assert _packages() <= {p for layer in LAYERS for p in layer}
+
+
+def test_no_package_imports_a_layer_above_it():
+    assert _above(LAYERS, _unit) == []
+
+
+def _floor(module: str) -> str:
+    """The floor of a module of ``armctl.scenario``: its private subpackage or module."""
+    parts = module.split(".")
+    if parts[:2] != ["armctl", "scenario"]:
+        return _unit(module)
+    return ".".join(parts[:3]) if len(parts) > 2 else module
+
+
+def test_the_scenario_floors_import_only_downwards():
+    floors = {f for layer in SCENARIO_FLOORS for f in layer}
+    inside = {_floor(m) for m in MODULES if m.startswith("armctl.scenario")}
+    assert inside <= floors, sorted(inside - floors)
+    assert _above(SCENARIO_FLOORS, _floor) == []
+    assert _cycles({a: b for a, b in _edges(_floor).items() if a in floors}) == []
+
+
+def test_a_layer_violation_is_caught():
+    # the rule above on a made-up graph: sim importing scenario
+    level = {p: i for i, layer in enumerate(LAYERS) for p in layer}
+    assert level["armctl.scenario"] > level["armctl.sim"]
 
 
 def test_no_import_cycles_between_packages():
@@ -233,3 +281,70 @@ def test_the_cli_is_thin_and_the_design_doc_says_how_thin():
     assert m is not None and int(m.group(1)) == lines, (
         f"docs/design.md says armctl.cli is {m and m.group(1)} lines; it is {lines}"
     )
+
+
+def _classes() -> dict[str, tuple[str, ast.ClassDef]]:
+    """Every class of armctl by name: (module, definition)."""
+    out = {}
+    for module, path in MODULES.items():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ClassDef):
+                out[node.name] = (module, node)
+    return out
+
+
+def _abstract(node: ast.ClassDef) -> bool:
+    """An interface: named Abstract*, or an ABC / Protocol / Enum / NamedTuple base."""
+    bases = {ast.unparse(b).split(".")[-1] for b in node.bases}
+    return node.name.startswith("Abstract") or bool(
+        bases & {"ABC", "Protocol", "Enum", "NamedTuple", "Exception", "Warning"}
+    )
+
+
+def test_no_concrete_class_is_subclassed():
+    """The equinox rule: a class is abstract (subclassed, never built) or final (built,
+    never subclassed).  Exceptions and warnings form their own hierarchy."""
+    classes = _classes()
+    bad = []
+    for name, (module, node) in classes.items():
+        for base in node.bases:
+            parent = ast.unparse(base).split(".")[-1].split("[")[0]
+            if parent not in classes:
+                continue
+            pmod, pnode = classes[parent]
+            if _abstract(pnode) or _is_error(parent, classes):
+                continue
+            bad.append(f"{module}.{name} subclasses {pmod}.{parent}")
+    assert bad == []
+
+
+def _is_error(name: str, classes, seen=()) -> bool:
+    """Whether a class of armctl derives from an exception or warning class."""
+    if name in seen or name not in classes:
+        return False
+    for base in classes[name][1].bases:
+        parent = ast.unparse(base).split(".")[-1]
+        if parent.endswith(("Error", "Exception", "Warning")) or _is_error(
+            parent, classes, (*seen, name)
+        ):
+            return True
+    return False
+
+
+#: The one place that imports code by a name given at run time: a scenario's user types.
+PLUGIN_LOADER = "armctl.scenario._types._plugins"
+
+
+def test_no_module_imports_another_by_a_string():
+    """Imports are statements the layering checks can read; only the plug-in loader imports a
+    user's code by name (``type = "my_laws.py:MyLaw"``)."""
+    bad = []
+    for module, path in MODULES.items():
+        if module == PLUGIN_LOADER:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Call):
+                name = ast.unparse(node.func).split(".")[-1]
+                if name in ("import_module", "__import__", "spec_from_file_location"):
+                    bad.append(f"{module}:{node.lineno} {ast.unparse(node.func)}")
+    assert bad == []

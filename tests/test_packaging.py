@@ -65,10 +65,25 @@ def test_every_entry_point_computes_in_float64(code, env):
     assert out == "float64 float64"
 
 
-def test_the_compilation_cache_follows_ARMCTL_CACHE_DIR(tmp_path):
-    code = "import armctl.robots, jax; print(jax.config.jax_compilation_cache_dir)"
+def test_the_compilation_cache_follows_ARMCTL_CACHE_DIR_once_configured(tmp_path):
+    code = (
+        "import armctl; armctl.configure(); import armctl.robots, jax; "
+        "print(jax.config.jax_compilation_cache_dir)"
+    )
     assert _python(code, ARMCTL_CACHE_DIR=str(tmp_path)) == str(tmp_path / "xla")
     assert _python(code, ARMCTL_CACHE_DIR="") == "None"
+    # configured after JAX was imported, too
+    late = "import jax, armctl.sim, armctl; armctl.configure(); print(jax.config.jax_compilation_cache_dir)"
+    assert _python(late, ARMCTL_CACHE_DIR=str(tmp_path)) == str(tmp_path / "xla")
+
+
+def test_importing_armctl_sets_no_global_state_but_float64(tmp_path):
+    code = (
+        "import os; before = dict(os.environ); import armctl, armctl.scenario, jax; "
+        "print(before == dict(os.environ), jax.config.jax_compilation_cache_dir, "
+        "jax.config.jax_enable_x64)"
+    )
+    assert _python(code, ARMCTL_CACHE_DIR=str(tmp_path)) == "True None True"
 
 
 def test_top_level_names():

@@ -1,15 +1,17 @@
 """armctl: model, simulate, tune and run energy-based controllers on robot manipulators.
 
-armctl computes in float64.  ``import armctl`` imports neither JAX nor matplotlib; it makes
-JAX start in 64-bit mode (``jax_enable_x64``) before any array is created, and every
-package that computes with JAX switches it on again if it was switched off
-(:mod:`armctl._precision`).  :func:`armctl.check_float64` refuses to run if something
-switched it off after that.  See ``docs/design.md``.
+armctl computes in float64.  ``import armctl`` imports neither JAX nor matplotlib and sets no
+global state but that: every armctl module that computes with JAX switches JAX to 64-bit mode
+(``jax_enable_x64``) before it creates an array (:mod:`armctl._precision`), and
+:func:`armctl.check_float64` refuses to run if something switched it off after that.
+:func:`armctl.configure` keeps XLA's compiled programs in armctl's cache folder (the command
+line does this).  See ``docs/design.md``.
 """
 
 import typing as _typing
 
 from ._precision import check_float64 as check_float64
+from ._precision import configure as configure
 from ._precision import prepare_jax as _prepare_jax
 from .errors import ArmctlError as ArmctlError
 
@@ -17,18 +19,19 @@ __version__ = "0.1.0"
 
 _prepare_jax()
 
-#: names of ``armctl`` that live in a subpackage, imported on first use: name -> module
-_LAZY = {"run": "armctl.scenario", "load": "armctl.scenario"}
+#: names of ``armctl`` that live in a subpackage, imported on first use (``import armctl``
+#: stays cheap: the command line's ``--help`` imports no JAX)
+_LAZY = ("run", "load")
 
 
 def __getattr__(name: str) -> _typing.Any:
     """``armctl.run``, ``armctl.load``: import their subpackage on first use."""
-    module = _LAZY.get(name)
-    if module is not None:
-        import importlib
+    if name in _LAZY:
+        from . import scenario
 
-        try:
-            return getattr(importlib.import_module(module), name)
-        except AttributeError:
-            pass
+        return getattr(scenario, name)
     raise AttributeError(f"module 'armctl' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_LAZY])

@@ -1,12 +1,14 @@
-"""Float64 policy: armctl never computes silently in float32.
+"""Float64 policy: armctl never computes silently in float32; and JAX's compilation cache.
 
-``import armctl`` imports no JAX.  It calls :func:`prepare_jax`, which makes JAX start in
-float64 (``jax_enable_x64``) whenever JAX is imported later (through ``JAX_ENABLE_X64``,
-which JAX reads when it is first imported), or switches it on at once if JAX is imported
-already.  Every armctl package that computes with JAX calls :func:`configure_jax` before it
-creates an array: float64 again if something switched it off, and armctl's persistent
-compilation cache.  :func:`check_float64` refuses to run if something switched float64 off
-after that.
+``import armctl`` imports no JAX and sets nothing but float64: if JAX is imported already it
+switches ``jax_enable_x64`` on at once (:func:`prepare_jax`); otherwise every armctl module
+that computes with JAX calls :func:`configure_jax` when it is imported, before it creates an
+array.  :func:`check_float64` refuses to run if something switched float64 off after that.
+Nothing is written to the environment.
+
+JAX's persistent compilation cache is a process-wide setting, so armctl leaves it alone
+unless asked: :func:`configure` (``armctl.configure()``) points it at armctl's cache folder;
+the ``armctl`` command calls it.
 """
 
 import os
@@ -17,6 +19,8 @@ import sys
 DEFAULT_CACHE_DIR = os.path.join(os.path.expanduser("~"), ".cache", "armctl", "xla")
 
 _configured = False
+#: the cache folder :func:`configure` asked for (None: not asked; "": no cache)
+_cache: str | None = None
 
 
 def cache_dir() -> str:
@@ -28,42 +32,54 @@ def cache_dir() -> str:
     return os.path.join(root, "xla") if root else ""
 
 
-def _settings() -> dict[str, object]:
-    """The JAX configuration armctl computes with: option name -> value."""
-    out: dict[str, object] = {"jax_enable_x64": True}
-    cache = cache_dir()
-    if cache:
-        out["jax_compilation_cache_dir"] = cache
-        out["jax_persistent_cache_min_compile_time_secs"] = 0.0
-        out["jax_persistent_cache_min_entry_size_bytes"] = 0
-    return out
+def _cache_settings(folder: str) -> dict[str, object]:
+    if not folder:
+        return {}
+    return {
+        "jax_compilation_cache_dir": folder,
+        "jax_persistent_cache_min_compile_time_secs": 0.0,
+        "jax_persistent_cache_min_entry_size_bytes": 0,
+    }
 
 
 def configure_jax() -> None:
-    """Switch JAX to float64 and to armctl's compilation cache (once per process; imports JAX).
-
-    Called at the top of every armctl package that creates JAX arrays."""
+    """Switch JAX to float64 (once per process; imports JAX), and to the compilation cache
+    where :func:`configure` asked for one.  Called by every armctl module that creates JAX
+    arrays, before it does."""
     global _configured
     if _configured:
         return
     import jax
 
-    for name, value in _settings().items():
+    jax.config.update("jax_enable_x64", True)
+    for name, value in _cache_settings(_cache or "").items():
         jax.config.update(name, value)
     _configured = True
 
 
-def prepare_jax() -> None:
-    """What ``import armctl`` does: make JAX start in float64, without importing JAX.
+def configure(*, cache_dir: str | None = None) -> None:
+    """Keep the programs XLA compiles in a folder, so that a later process skips compiling
+    them: ``cache_dir``, or (None) ``$ARMCTL_CACHE_DIR/xla`` (default ``~/.cache/armctl/xla``,
+    beside armctl's other caches); ``""`` keeps none.
 
-    JAX not imported yet: ``JAX_ENABLE_X64=1`` in the environment, which JAX reads when it
-    is imported (subprocesses inherit it and start in float64 too); the compilation cache is
-    set by :func:`configure_jax` when an armctl package that computes is imported.  JAX
-    imported already: :func:`configure_jax` now."""
+    JAX's compilation cache is one setting for the whole process, so armctl sets it only when
+    asked: the ``armctl`` command does; a program or notebook that wants it calls this once,
+    before its first run.  JAX is not imported here."""
+    global _cache
+    folder = globals()["cache_dir"]() if cache_dir is None else str(cache_dir)
+    _cache = folder
+    if "jax" in sys.modules:
+        import jax
+
+        for name, value in _cache_settings(folder).items():
+            jax.config.update(name, value)
+
+
+def prepare_jax() -> None:
+    """What ``import armctl`` does: if JAX is imported already, float64 now; otherwise
+    nothing (armctl's computing modules switch it on when they are imported)."""
     if "jax" in sys.modules:
         configure_jax()
-    else:
-        os.environ["JAX_ENABLE_X64"] = "1"
 
 
 def check_float64() -> None:

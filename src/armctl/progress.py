@@ -1,37 +1,49 @@
 """Progress reports of long library calls (:func:`armctl.run`, :func:`armctl.tuning.tune`).
 
-A library call reports through a :class:`Progress` object: a line before each phase that
-can take more than a moment (:meth:`Progress.say`), and the phases themselves run through
-:meth:`Progress.stage`, which times them.  The default, :class:`Progress` itself, is
-silent; the command line passes one that prints to stderr.  Any object with these two
-methods will do (a notebook widget, a logger).
+A library call reports through an :class:`AbstractProgress`: a line before each phase that
+can take more than a moment (:meth:`~AbstractProgress.say`), and the phases themselves run
+through :meth:`~AbstractProgress.stage`, which times them.  The default,
+:class:`SilentProgress`, prints nothing; :class:`CallbackProgress` hands each line to a
+function (a notebook widget, a logger); the command line passes one that prints to stderr.
 
 Work of a known size (a sweep's members, tuning's candidates) is counted with a
 :class:`Countdown`, which says how much is done and about how long the rest takes.
 """
 
+import abc
 import time
 from collections.abc import Callable
-from typing import TypeVar
+from typing import TypeVar, final
 
-__all__ = ["Countdown", "Progress", "as_progress", "bar_text", "seconds_text"]
+__all__ = [
+    "AbstractProgress",
+    "CallbackProgress",
+    "Countdown",
+    "Progress",
+    "SilentProgress",
+    "as_progress",
+    "bar_text",
+    "seconds_text",
+]
 
 T = TypeVar("T")
 
 
-class Progress:
-    """Silent progress: phases are timed (:attr:`phases`), nothing is printed."""
+class AbstractProgress(abc.ABC):
+    """How a long call reports: phases are timed (:attr:`phases`); :meth:`say` is the kind's."""
 
     def __init__(self) -> None:
         #: (phase, seconds) of every :meth:`stage` so far, in order
         self.phases: list[tuple[str, float]] = []
 
+    @abc.abstractmethod
     def say(self, text: str) -> None:
         """One line about what happens next (or a warning)."""
 
     def advance(self, done: float, total: float, unit: str = "s") -> None:
         """How far the running phase has come: ``done`` of ``total`` (e.g. simulated
-        seconds of an experiment through the hardware loop)."""
+        seconds of an experiment through the hardware loop); shown by progress that shows it."""
+        return None
 
     def stage(self, text: str, work: Callable[[], T]) -> T:
         """Run ``work()`` as the phase ``text``; its wall time goes to :attr:`phases`."""
@@ -40,6 +52,30 @@ class Progress:
             return work()
         finally:
             self.phases.append((text, time.perf_counter() - t0))
+
+
+#: The name of :class:`AbstractProgress` in type annotations.
+Progress = AbstractProgress
+
+
+@final
+class SilentProgress(AbstractProgress):
+    """Progress that prints nothing (the library's default): its phases are still timed."""
+
+    def say(self, text: str) -> None:
+        pass
+
+
+@final
+class CallbackProgress(AbstractProgress):
+    """Progress that hands each line to ``say(text)``."""
+
+    def __init__(self, say: Callable[[str], None]):
+        super().__init__()
+        self._say = say
+
+    def say(self, text: str) -> None:
+        self._say(text)
 
 
 def bar_text(done: float, total: float, unit: str = "s", width: int = 20) -> str:
@@ -108,18 +144,18 @@ class Countdown:
         return f"; about {seconds_text(left)} left"
 
 
-def as_progress(progress: "Progress | Callable[[str], None] | None") -> Progress:
-    """A :class:`Progress` from ``None`` (silent), a callable ``say(text)`` or a Progress."""
+def as_progress(progress: "AbstractProgress | Callable[[str], None] | None") -> AbstractProgress:
+    """A progress from ``None`` (silent), a callable ``say(text)`` or an
+    :class:`AbstractProgress`."""
     if progress is None:
-        return Progress()
-    if isinstance(progress, Progress) or (hasattr(progress, "say") and hasattr(progress, "stage")):
-        return progress  # type: ignore[return-value]
+        return SilentProgress()
+    if isinstance(progress, AbstractProgress):
+        return progress
     if callable(progress):
-        say = progress
+        return CallbackProgress(progress)
+    from .errors import InputError
 
-        class _Say(Progress):
-            def say(self, text: str) -> None:
-                say(text)
-
-        return _Say()
-    raise TypeError(f"progress: expected None, a callable or a Progress, got {progress!r}")
+    raise InputError(
+        f"progress: expected None, a function of one line of text, or an AbstractProgress, "
+        f"got {type(progress).__name__}"
+    )

@@ -4,7 +4,7 @@ import pytest
 
 from armctl.cli._common import TerminalProgress
 from armctl.errors import SimulationDiverged
-from armctl.progress import Progress
+from armctl.progress import SilentProgress
 from armctl.scenario._run._members import MemberStore, run_members
 
 LABELS = ["a", "b", "c", "d"]
@@ -77,7 +77,7 @@ def test_reused_members_are_counted_done_but_not_in_the_mean(tmp_path):
     assert [r.get("resumed", False) for r in out["records"]] == [True, True, False, False]
 
 
-@pytest.mark.parametrize("progress", [Progress(), TerminalProgress(quiet=True)])
+@pytest.mark.parametrize("progress", [SilentProgress(), TerminalProgress(quiet=True)])
 def test_a_silent_progress_prints_nothing(progress, capsys):
     clock = Clock()
     run = _runner(clock, [1.0] * 4, fail={2})

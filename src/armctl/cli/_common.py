@@ -10,11 +10,11 @@ import sys
 import threading
 import time
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any, TypeVar, final
 
 from .._io import to_jsonable
 from ..errors import InputError, RunInterrupted, SafetyStop, SimulationDiverged
-from ..progress import Progress, bar_text
+from ..progress import AbstractProgress, bar_text
 
 T = TypeVar("T")
 #: When the command started (this module is imported first): the wall time the user waits.
@@ -23,7 +23,8 @@ STARTED = time.perf_counter()
 TICK_S = 1.0
 
 
-class TerminalProgress(Progress):
+@final
+class TerminalProgress(AbstractProgress):
     """Stage messages on stderr (nothing with ``quiet``); on a terminal, elapsed seconds
     while a stage runs.  :meth:`total` is the wall time since the command started; the
     time until this object is made (imports, arguments) is the phase ``start-up``."""

@@ -12,9 +12,13 @@ import sys
 
 from ..errors import ArmctlError
 
-#: The command modules, each with ``add_parsers(sub)``; none imports another.
-COMMANDS = ("model", "run", "sweep", "compare", "linearize", "tune", "bench", "draw", "codegen",
-            "animate", "reproduce")  # fmt: skip
+
+def _command_modules() -> tuple:
+    """The command modules, each with ``add_parsers(sub)``; none imports another (and none
+    imports anything heavy at the top)."""
+    from . import animate, bench, codegen, compare, draw, linearize, model, reproduce, run, sweep, tune  # noqa: E501, I001  # fmt: skip
+
+    return (model, run, sweep, compare, linearize, tune, bench, draw, codegen, animate, reproduce)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -32,8 +36,6 @@ def _version() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    import importlib
-
     parser = _Parser(
         prog="armctl",
         description="Model, simulate, tune and run energy-based controllers on robot arms.",
@@ -41,8 +43,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"armctl {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for name in COMMANDS:
-        importlib.import_module(f"armctl.cli.{name}").add_parsers(sub)
+    for module in _command_modules():
+        module.add_parsers(sub)
     return parser
 
 
@@ -79,6 +81,9 @@ def _main(argv: list[str] | None) -> int:
 
     _common.STARTED = _common.time.perf_counter()  # the user's wait starts here
     os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "3")
+    from .. import configure
+
+    configure()  # keep XLA's compiled programs in armctl's cache
     if argv is None:  # the console script, not a call from Python (tests, notebooks)
         _cpu_devices()
     parser = build_parser()

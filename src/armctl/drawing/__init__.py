@@ -2,6 +2,10 @@
 the inverse-free method (001's gyroscopic path following), metrics and pictures (000
 sections 5.3.5-5.3.8).  See ``docs/drawing.md``."""
 
+from .._precision import configure_jax as _configure_jax
+
+_configure_jax()  # float64 before any array of this package
+
 from ._force import ForceControlParams as ForceControlParams
 from ._force import ForceState as ForceState
 from ._force import force_step as force_step

@@ -5,6 +5,10 @@ currents are commanded, encoder offsets, force-sensor calibration) and the torqu
 computed from it next to (3.14) and (5.39).
 """
 
+from .._precision import configure_jax as _configure_jax
+
+_configure_jax()  # float64 before any array of this package
+
 from . import checks as checks
 from ._actuation import GRIPPER_HOLD_COUNTS as GRIPPER_HOLD_COUNTS
 from ._actuation import JOINT_ALIASES as JOINT_ALIASES

@@ -6,6 +6,10 @@ origins and axes as written, revolute and prismatic joints); forward kinematics,
 Jacobians, M(q), V(q), N(q) and C(q, qd) follow by the recursive pass and autodiff.
 """
 
+from .._precision import configure_jax as _configure_jax
+
+_configure_jax()  # float64 before any array of this package
+
 from ._actuators import joint_friction as joint_friction
 from ._chain import ChainRobot as ChainRobot
 from ._convert import as_chain as as_chain

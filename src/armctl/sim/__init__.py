@@ -1,5 +1,9 @@
 """Closed-loop simulation: plants, solvers, ``simulate`` and its :class:`Trajectory`."""
 
+from .._precision import configure_jax as _configure_jax
+
+_configure_jax()  # float64 before any array of this package
+
 from ._batch import simulate_batch as simulate_batch
 from ._batch import stack as stack
 from ._dense import REFINE as REFINE

@@ -6,7 +6,7 @@ from typing import Any
 import numpy as np
 
 from ...errors import SimulationDiverged
-from ...progress import Progress
+from ...progress import Progress, SilentProgress
 from .._spec import Scenario
 from .._types import family_of
 from ._build import Setup, build, saturation_warnings
@@ -43,7 +43,7 @@ def saturation_checks(labels: list[str], setups: list[Setup], progress: Progress
         return [
             f"[{label}] {w}" if label else w
             for label, s in zip(labels, setups)
-            for w in check_saturation(s, Progress())
+            for w in check_saturation(s, SilentProgress())
         ]
 
     return progress.stage("checking alpha against the saturation bound", work)
