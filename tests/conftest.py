@@ -21,7 +21,10 @@ os.environ.setdefault("ARMCTL_PROGRAM_CACHE", "0")
 
 import pytest  # noqa: E402
 
-import armctl  # noqa: E402,F401  (enables jax_enable_x64)
+import armctl  # noqa: E402
+
+# the suite keeps XLA's compiled programs between its processes, as the command line does
+armctl.configure()
 
 
 def pytest_addoption(parser):
