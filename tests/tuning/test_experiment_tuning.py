@@ -1,6 +1,6 @@
 """Tuning an experiment scenario on the batched stand-in of its real-time loop.
 
-The stand-in (:mod:`armctl.tuning._experiment`) must be the loop: for gains (5.14) on
+The stand-in (:mod:`armctl.tuning._standin`) must be the loop: for gains (5.14) on
 ``pera3-circle-exp`` shortened to 1 s with the circle starting at 0.5 s (so the run crosses
 a phase switch and its x_c reset), it reproduces ``run_loop`` + ``SimulatedPeraBackend``
 period by period.  Then ``armctl tune`` on the same short scenario writes a tuned.toml that
@@ -17,7 +17,7 @@ from armctl.cli.main import main
 from armctl.scenario import build, load_scenario
 from armctl.scenario._experiment import run_experiment
 from armctl.sim import stack
-from armctl.tuning._experiment import run_standin, standin_from_experiment, xc_euler_factor
+from armctl.tuning._standin import run_standin, standin_from_experiment, xc_euler_factor
 
 #: 1 s, the circle from 0.5 s: 200 periods, one phase switch (x_c reset) at period 100.
 SHORT = ["simulation.duration=1.0", "reference.phases.2.start=0.5"]

@@ -12,8 +12,8 @@ import armctl  # noqa: F401
 from armctl.errors import InputError
 from armctl.scenario import build
 from armctl.scenario._loader import scenario_from_dict
-from armctl.tuning.refine import refine, value_and_grad_fn
-from armctl.tuning.search import default_space, evaluate, problem_from_setup
+from armctl.tuning._refine import refine, value_and_grad_fn
+from armctl.tuning._search import default_space, evaluate, problem_from_setup
 
 TINY = """\
 description = "planar2 saturated PBC tracking a sinusoid"

@@ -8,7 +8,7 @@ import armctl  # noqa: F401
 from armctl.errors import InputError
 from armctl.scenario._loader import scenario_from_dict
 from armctl.tuning import report
-from armctl.tuning.search import (
+from armctl.tuning._search import (
     GAINS,
     Evaluation,
     default_space,
@@ -134,7 +134,7 @@ def _quadratic(target_unit):
 def test_evolution_strategy_improves_on_its_sobol_start_within_budget():
     from types import SimpleNamespace
 
-    from armctl.tuning.search import search
+    from armctl.tuning._search import search
 
     space = default_space(np.array([10.0, 2.0, 5.0]))
     target = np.random.default_rng(1).uniform(0.2, 0.8, size=space.dim)
@@ -169,7 +169,7 @@ def test_written_alpha_never_rounds_above_the_bound():
 def test_hard_constraints_make_candidates_infeasible():
     from types import SimpleNamespace
 
-    from armctl.tuning.search import score
+    from armctl.tuning._search import score
 
     def g(alpha):
         return {"alpha": np.array(alpha), "beta": np.ones(2), "Kc": np.ones(2), "Rc": np.ones(2)}
@@ -200,7 +200,7 @@ def test_hard_constraints_make_candidates_infeasible():
 
 
 def test_feasibility_first_ranking():
-    from armctl.tuning.search import feasibility_first
+    from armctl.tuning._search import feasibility_first
 
     ev = Evaluation(
         cost=[np.inf, 4.0, np.inf, 1.0, np.inf],
@@ -228,7 +228,7 @@ def _timed(evaluator, clock, per_candidate, chunk=None):
 def test_search_says_the_candidates_evaluated_and_about_how_long_the_rest_takes():
     from types import SimpleNamespace
 
-    from armctl.tuning.search import search
+    from armctl.tuning._search import search
 
     space = default_space(np.array([10.0, 2.0, 5.0]))
     target = np.full(space.dim, 0.5)
@@ -256,7 +256,7 @@ def test_search_says_the_candidates_evaluated_and_about_how_long_the_rest_takes(
 def test_an_evaluator_that_does_not_report_its_chunks_is_counted_per_call():
     from types import SimpleNamespace
 
-    from armctl.tuning.search import search
+    from armctl.tuning._search import search
 
     space = default_space(np.array([10.0, 2.0, 5.0]))
     problem = SimpleNamespace(batch=16, space=space)
@@ -270,7 +270,7 @@ def test_an_evaluator_that_does_not_report_its_chunks_is_counted_per_call():
 def test_evaluate_reports_each_chunk_as_it_finishes(monkeypatch):
     from types import SimpleNamespace
 
-    import armctl.tuning.search as search_mod
+    import armctl.tuning._search as search_mod
 
     monkeypatch.setattr(search_mod, "chunk_metrics", lambda problem, chunk: {"m": [chunk[1]]})
     monkeypatch.setattr(search_mod, "_scored", lambda problem, gains, parts: parts)

@@ -47,7 +47,7 @@ class TuneResult:
         return str(self.record["status"])
 
     def figures(self) -> dict[str, Any]:
-        from . import report
+        from . import _report as report
 
         ev, base = self.evaluation, self.baseline
         if ev is None or not len(ev):
@@ -164,9 +164,9 @@ def tune(
     """
     from ..cluster import LOCAL, ClusterError
     from ..scenario import build, check_tuning_resources, load
-    from . import report
-    from ._experiment import scaled_family
-    from .search import (
+    from . import _report as report
+    from ._standin import scaled_family
+    from ._search import (
         check_tunable,
         default_space,
         evaluate,
@@ -198,7 +198,7 @@ def tune(
         lambda: problem_from_setup(setup, objective, window, max_error, batch, family, scn=scn),
     )
     if refine:
-        from .refine import check_refinable
+        from ._refine import check_refinable
 
         check_refinable(problem)
     space = default_space(problem.alpha_max, problem.ranges)
@@ -238,7 +238,7 @@ def tune(
     except ClusterError as err:
         raise _kept(err, out, finished, base_info) from None
     if refine and ev.best_index() is not None:
-        from .refine import refine as refine_steps
+        from ._refine import refine as refine_steps
 
         start = ev.gains[ev.best_index()]  # type: ignore[index]
         steps = prog.stage(
@@ -329,7 +329,7 @@ def _pair_runs(problem, setup, winner, baseline, batch: int):
     from ._metrics import controllers_for
 
     if problem.standin is not None:  # experiment: the measured runs, by the loop's stand-in
-        from ._experiment import standin_trajectories
+        from ._standin import standin_trajectories
 
         return tuple(standin_trajectories(problem, [winner, baseline]))
     keep = ("t1", "dt", "mode", "rate", "substeps", "solver", "save_every")
@@ -349,7 +349,7 @@ def _tuned_text(scn, overrides, winner, objective, budget, seed, refine) -> str:
     import tempfile
 
     from ..scenario import apply_overrides, build, load_scenario, read_toml, scenario_path
-    from . import report
+    from . import _report as report
 
     if scn.path is not None:
         raw, _ = read_toml(scenario_path(scn.path))
@@ -372,8 +372,8 @@ def _kept(err, out, finished: list, info: dict):
     """After a cluster failure: write the candidates finished before it (samples.npz,
     tuning.json with status 'incomplete') when ``out`` is given; the error to raise."""
     from ..cluster import ClusterError
-    from . import report
-    from .search import Evaluation, record_candidates
+    from . import _report as report
+    from ._search import Evaluation, record_candidates
 
     if not finished or out is None:
         return err

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .search import GAINS, Evaluation
+from ._search import GAINS, Evaluation
 
 
 def _toml_value(v: Any) -> str:

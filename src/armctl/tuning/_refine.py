@@ -33,7 +33,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import InputError
-from .search import GAINS, Problem, Space, score
+from ._search import GAINS, Problem, Space, score
 
 #: exponent of the L^p surrogate of the max tracking error
 SURROGATE_P = 16

@@ -169,7 +169,7 @@ def chunk_metrics(problem: Problem, chunk: tuple[list[dict[str, np.ndarray]], in
 
     padded, m = chunk
     if problem.standin is not None:  # an experiment scenario: the loop's batched stand-in
-        from ._experiment import chunk_metrics as loop_chunk
+        from ._standin import chunk_metrics as loop_chunk
 
         return loop_chunk(problem, chunk)
     keep = ("t1", "dt", "mode", "rate", "substeps", "solver", "save_every")
@@ -239,7 +239,7 @@ def score(problem, gains: list[dict[str, np.ndarray]], res: dict) -> dict:
         ok &= np.asarray(res["tracking"]) <= problem.max_error
     xc_max = getattr(problem, "xc_factor_max", None)  # duck-typed problems have none
     if xc_max is not None:
-        from ._experiment import xc_euler_factor
+        from ._standin import xc_euler_factor
 
         Ts = 1.0 / float(problem.sim["rate"])
         f = np.array([np.abs(xc_euler_factor(g, Ts)) for g in gains]).reshape(len(gains), -1)
@@ -443,7 +443,7 @@ def check_tunable(setup, objective: str, batch: int, scn=None) -> None:
     if setup.sim.get("mode") not in ("continuous", "sampled", "experiment"):
         raise ScenarioError(f"tune: mode '{setup.sim.get('mode')}' is not tunable")
     if setup.sim.get("mode") == "experiment" and scn is not None:
-        from ._experiment import check_standin
+        from ._standin import check_standin
 
         check_standin(scn)
     if setup.sim.get("adaptive"):
@@ -477,7 +477,7 @@ def problem_from_setup(
     bound = np.asarray(alpha_bound(ctrl.robot, setup.reference, t)["alpha"], dtype=float)
     extra: dict[str, Any] = {}
     if setup.sim.get("mode") == "experiment":
-        from ._experiment import backend_plant, standin_from_experiment
+        from ._standin import backend_plant, standin_from_experiment
 
         if scn is None:
             raise InputError("tune: an experiment scenario needs scn= (its [hardware] table)")
