@@ -98,6 +98,15 @@ def unknown(kind: str, name: str, choices: Iterable[str]) -> UnknownNameError:
     )
 
 
+class TuningFailed(ArmctlError, RuntimeError):
+    """A tuning run in which no candidate met the constraints, or whose winner's re-run
+    failed; what it computed is kept as ``partial`` (an :class:`armctl.tuning.TuneResult`)."""
+
+    def __init__(self, message: str, partial=None):
+        super().__init__(message)
+        self.partial = partial
+
+
 class SafetyStop(ArmctlError, RuntimeError):
     """The hardware loop's safety layer stopped a run (end stop, watchdog); results kept."""
 

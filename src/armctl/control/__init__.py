@@ -15,6 +15,7 @@ from ._base import AbstractController as AbstractController
 from ._base import reset_times as reset_times
 from ._bounds import alpha_bound as alpha_bound
 from ._bounds import gravity_bound as gravity_bound
+from ._bounds import saturation_bound as saturation_bound
 from ._experiment import ElbowYawCompensation as ElbowYawCompensation
 from ._experiment import GravityCompensation as GravityCompensation
 from ._experiment import PhasedController as PhasedController

@@ -162,3 +162,12 @@ def alpha_bound(
         robot.n,
     )
     return {"alpha": u_max - grav - gam, "gravity": grav, "gamma": gam}
+
+
+def saturation_bound(controller, reference, t: Float[Array, " k"]) -> np.ndarray | None:
+    """The bound (5.7) on the law's saturated gain (``type(controller).saturated_gain``) for
+    its internal model over the sample times ``t``, N m per joint; None for a law without one.
+    """
+    if type(controller).saturated_gain is None:
+        return None
+    return np.asarray(alpha_bound(controller.robot, reference, t)["alpha"], dtype=float)
