@@ -30,16 +30,16 @@ SHORT = [
 
 @pytest.fixture(scope="module")
 def nominal(tmp_path_factory):
-    """One tiny nominal tuning run, shared by the tests below (compiles once).  Five
-    candidates do not beat the scenario's gains (5.9): ``--accept-worse`` writes the best."""
+    """One tiny nominal tuning run, shared by the tests below (compiles once); with
+    ``--accept-worse`` it writes its best candidate whether or not it beats (5.9)."""
     out = tmp_path_factory.mktemp("tune") / "t"
     assert main(["tune", "pera3-circle-sim", *SHORT, "--accept-worse", "--out", str(out)]) == 0
     return out
 
 
 def test_a_winner_worse_than_the_baseline_is_not_written_as_tuned(nominal, tmp_path, capsys):
-    out = tmp_path / "worse"
-    assert main(["tune", "pera3-circle-sim", *SHORT, "--out", str(out)]) == 0
+    out = tmp_path / "worse"  # the global sample alone: five points far from (5.9)
+    assert main(["tune", "pera3-circle-sim", *SHORT, "--local", "0", "--out", str(out)]) == 0
     rec = json.loads((out / "tuning.json").read_text())
     assert rec["baseline"]["cost"] < rec["best"]["cost"]  # the case this test is about
     assert rec["status"] == "baseline_better" and rec["beats_baseline"] is False
@@ -59,7 +59,9 @@ def test_tune_writes_a_report_and_a_runnable_scenario(nominal, capsys):
     assert best["cost"] == pytest.approx(np.min(cost[np.isfinite(cost)]))
     assert best["cost"] == pytest.approx(best["tracking"])  # objective tracking
     # hard constraints: alpha within the bound, torque within the limits
-    bound = np.asarray(rec["alpha_bound"])
+    assert rec["law"] == "SaturatedPBC" and rec["saturated_gain"] == "alpha"
+    assert list(rec["search_space"]) == ["alpha", "beta", "Kc", "Rc"]
+    bound = np.asarray(rec["saturation_bound"])
     assert np.all(np.asarray(samples["alpha"]) <= bound * (1 + 1e-12))
     assert np.all(np.asarray(best["max_abs_u"]) <= np.asarray(rec["torque_limits"]))
     np.testing.assert_array_equal(rec["history_best_so_far"], np.minimum.accumulate(cost))
@@ -85,7 +87,11 @@ def test_tune_writes_a_report_and_a_runnable_scenario(nominal, capsys):
 @pytest.mark.parametrize(
     "argv, words",
     [
-        (["tune", "pera3-circle-pdpbc-sim", "--budget", "4"], "only the saturated PBC"),
+        (
+            ["tune", "pera3-circle-pdpbc-sim", "--budget", "4", "--range", "Kq=1:2"],
+            "PDPBC has no tunable parameter 'Kq'; choose from Kp, Kd",
+        ),
+        (["tune", "pera3-circle-sim", "--budget", "4", "--range", "alpha=0.5:2"], "fraction"),
         (["tune", "pera3-circle-sim", "--budget", "0"], "--budget"),
         (["tune", "pera3-circle-sim", "--budget", "4", "--objective", "speed"], "invalid choice"),
         (

@@ -10,6 +10,7 @@ loads and builds and is still an experiment scenario.
 import json
 import tomllib
 
+import equinox as eqx
 import numpy as np
 import pytest
 
@@ -17,7 +18,7 @@ from armctl.cli.main import main
 from armctl.scenario import build, load_scenario
 from armctl.scenario._experiment import run_experiment
 from armctl.sim import stack
-from armctl.tuning._standin import run_standin, standin_from_experiment, xc_euler_factor
+from armctl.tuning import run_standin, standin_from_experiment, state_step_radius
 
 #: 1 s, the circle from 0.5 s: 200 periods, one phase switch (x_c reset) at period 100.
 SHORT = ["simulation.duration=1.0", "reference.phases.2.start=0.5"]
@@ -45,7 +46,7 @@ def test_standin_reproduces_the_loop_across_a_phase_switch(short):
     np.testing.assert_array_equal(si.encoder_offset, backend.offset)  # same start-up draw
     assert np.flatnonzero(si.resets).tolist() == [100]
     c = setup.controller
-    other = type(c)(robot=c.robot, alpha=c.alpha * 0.5, beta=c.beta, Kc=c.Kc, Rc=c.Rc)
+    other = eqx.tree_at(lambda law: law.alpha, c, c.alpha * 0.5)
     out = run_standin(si, stack([c, other]))
     assert not out["fault"].any()
     # the measured arm angles are the same quantised readings, period by period
@@ -69,16 +70,16 @@ def test_tune_an_experiment_scenario_writes_a_runnable_scenario(short, tmp_path)
     assert main([*argv, "--no-plots", "-q", "--out", str(out)]) == 0
     rec = json.loads((out / "tuning.json").read_text())
     # alpha within the bound (5.7) and within (5.14)'s own alpha, both
-    bound = np.asarray(rec["alpha_bound"])
+    assert rec["saturated_gain"] == "alpha"
+    bound = np.asarray(rec["saturation_bound"])
     assert np.all(bound <= np.array([11.0, 2.0, 6.0]))
     assert np.all(np.asarray(rec["tuned_gains"]["alpha"]) <= bound)
     # (5.14) itself is infeasible here: alpha_2 = 2 above the bound, q3's x_c step -1.07
     assert rec["baseline"]["feasible"] is False
-    Ts = 1.0 / 200.0
-    base = {k: np.asarray(v) for k, v in rec["baseline"]["gains"].items()}
-    assert xc_euler_factor(base, Ts)[2] < -1.0
-    tuned = {k: np.asarray(v) for k, v in rec["tuned_gains"].items()}
-    assert np.all(np.abs(xc_euler_factor(tuned, Ts)) < 1.0)
+    si = standin_from_experiment(*short)
+    assert state_step_radius(si, stack([short[1].controller]))[0] > 1.0
+    tuned = build(load_scenario(str(out / "tuned.toml"))).controller
+    assert state_step_radius(si, stack([tuned]))[0] < 1.0
     text = (out / "tuned.toml").read_text()
     data = tomllib.loads(text)
     assert data["simulation"]["mode"] == "experiment"
@@ -104,6 +105,29 @@ def test_shipped_tuned_scenario_meets_the_constraints():
     bound = np.asarray(alpha_bound(c.robot, setup.reference, t)["alpha"])
     alpha = np.asarray(c.alpha)
     assert np.all(alpha <= bound) and np.all(alpha <= np.asarray(build(base).controller.alpha))
-    gains = {"alpha": alpha, "beta": c.beta, "Kc": np.diag(c.Kc), "Rc": np.diag(c.Rc)}
+    si = standin_from_experiment(scn, setup)
+    assert state_step_radius(si, stack([c]))[0] < 1.0
+
+
+#: The radius by autodiff of the law against the closed-form factor: the same arithmetic
+#: up to the order of a few products.
+RADIUS_RTOL = 1e-12
+
+
+def test_the_state_step_radius_is_the_saturated_pbc_factor(short):
+    """The loop's constraint, derived from any law's x_c_dot by autodiff, is for the
+    saturated PBC the per-joint factor 1 - T_s R_c,i (alpha_i beta_i + K_c,i) of
+    docs/hardware.md: (5.14) has -1.07 on q3, so radius 1.07."""
+    scn, setup = short
+    c = setup.controller
+    si = standin_from_experiment(scn, setup)
     Ts = 1.0 / scn.data["simulation"]["rate"]
-    assert np.all(np.abs(xc_euler_factor(gains, Ts)) < 1.0)
+    a, b = np.asarray(c.alpha), np.asarray(c.beta)
+    k, r = np.diag(np.asarray(c.Kc)), np.diag(np.asarray(c.Rc))
+    factor = 1.0 - Ts * r * (a * b + k)
+    half = eqx.tree_at(lambda law: law.Rc, c, c.Rc * 0.5)
+    radius = state_step_radius(si, stack([c, half]))
+    np.testing.assert_allclose(radius[0], np.max(np.abs(factor)), rtol=RADIUS_RTOL)
+    assert radius[0] == pytest.approx(1.07, abs=0.005)
+    factor_half = 1.0 - Ts * 0.5 * r * (a * b + k)
+    np.testing.assert_allclose(radius[1], np.max(np.abs(factor_half)), rtol=RADIUS_RTOL)

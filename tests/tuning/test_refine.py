@@ -4,16 +4,15 @@ improve a poor start, and what is not differentiable is refused in one line."""
 
 import tomllib
 
+import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
 import armctl  # noqa: F401
 from armctl.errors import InputError
-from armctl.scenario import build
 from armctl.scenario._loader import scenario_from_dict
-from armctl.tuning._refine import refine, value_and_grad_fn
-from armctl.tuning._search import default_space, evaluate, problem_from_setup
+from armctl.tuning import TuneOptions, evaluate, plan, refine, value_and_grad_fn
 
 TINY = """\
 description = "planar2 saturated PBC tracking a sinusoid"
@@ -43,10 +42,8 @@ FD_H = 1e-6
 def problem_space():
     """The tiny problem, its space and the compiled gradient (compiled on first call)."""
     scn = scenario_from_dict(tomllib.loads(TINY), name="tiny")
-    setup = build(scn)
-    problem = problem_from_setup(setup, "tracking", 0.2, 0.05, batch=1)
-    space = default_space(problem.alpha_max)
-    return problem, space, setup, value_and_grad_fn(problem, space)
+    problem = plan(scn, TuneOptions(budget=1, batch=1, window=0.2, refine=1)).problem
+    return problem, problem.space, value_and_grad_fn(problem)
 
 
 @pytest.mark.long  # one reverse-mode compile of the closed loop: about a minute here
@@ -54,7 +51,7 @@ def test_gradient_and_refinement(problem_space):
     """The reverse-mode gradient agrees with central differences of the same run; the
     refinement improves a poor start, each kept step is better than the last, and the
     batched search scores the refined best the same."""
-    problem, space, _, grad = problem_space
+    problem, space, grad = problem_space
     u = jnp.full(space.dim, 0.45)
     (v, _), g = grad(u)
     assert float(v) > 0
@@ -66,7 +63,7 @@ def test_gradient_and_refinement(problem_space):
     start = space.from_unit(np.full((1, space.dim), 0.45))[0]
     r0 = evaluate(problem, [start])
     assert bool(r0["feasible"][0])
-    ref = refine(problem, space, start, steps=6, grad=grad)
+    ref = refine(problem, start, steps=6, grad=grad)
     costs = [float(r["cost"][0]) for r in ref.results]
     kept = [c for c, a in zip(costs, ref.accepted) if a]
     assert kept, "no step was accepted"
@@ -78,7 +75,10 @@ def test_gradient_and_refinement(problem_space):
 
 
 def test_refuses_what_is_not_differentiable(problem_space):
-    problem, space, setup, _ = problem_space
-    over = problem_from_setup(setup, "overshoot", 0.2, 0.05, batch=4)
+    problem, space, _ = problem_space
+    over = eqx.tree_at(lambda p: p.scoring.objective, problem, "overshoot")
     with pytest.raises(InputError, match="not differentiable"):
-        refine(over, space, space.from_unit(np.full((1, space.dim), 0.5))[0], steps=1)
+        refine(over, space.from_unit(np.full((1, space.dim), 0.5))[0], steps=1)
+    scn = scenario_from_dict(tomllib.loads(TINY), name="tiny")
+    with pytest.raises(InputError, match="'overshoot' objective is not differentiable"):
+        plan(scn, TuneOptions(budget=1, objective="overshoot", refine=1))

@@ -1,4 +1,4 @@
-"""``armctl tune SCENARIO``: search the saturated PBC's gains by batched simulation."""
+"""``armctl tune SCENARIO``: search a law's declared gains by batched simulation."""
 
 import argparse
 
@@ -18,22 +18,31 @@ METHODS = ("sobol", "random", "es")
 def add_parsers(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "tune",
-        help="tune a saturated PBC's gains by batched simulation; write a report and a scenario",
+        help="tune a law's gains by batched simulation; write a report and a scenario",
         description=(
-            "Search alpha, beta, K_c, R_c of a saturated-PBC scenario (000 Theorem 4.3) "
-            "against a cost on simulated runs, with alpha within the saturation bound (5.7), "
-            "torque limits and positivity as hard constraints.  The scenario's own gains are "
-            "always evaluated beside the candidates.  Writes tuning.json, samples.npz, "
-            "history.png, tradeoff.png, winner.npz and tuned.toml to DIR (tuned.toml only when "
-            "the winner beats the scenario's gains, unless --accept-worse)."
+            "Search the gains the scenario's law declares (their ranges from the declaration, "
+            "or --range) against a cost on simulated runs, with torque limits, the saturation "
+            "bound (5.7) where the law has a saturated gain, and positivity as hard "
+            "constraints.  The scenario's own gains are always evaluated beside the "
+            "candidates, and the search looks around the best points known as well as "
+            "globally.  Writes tuning.json, samples.npz, history.png, tradeoff.png, winner.npz "
+            "and tuned.toml to DIR (tuned.toml only when the winner beats the scenario's "
+            "gains, unless --accept-worse)."
         ),
     )
     p.add_argument("scenario", metavar="NAME_OR_PATH", help="scenario name or .toml file")
     p.add_argument("--objective", choices=OBJECTIVES, default="tracking")
     p.add_argument("--budget", type=int, required=True, metavar="N", help="candidates to run")
     p.add_argument("--method", choices=METHODS, default="sobol",
-                   help="sobol (default), random, or es: Sobol for half the budget, then an "
-                   "elitist evolution strategy")  # fmt: skip
+                   help="sobol (default), random, or es: the global sample (Sobol or uniform), "
+                   "then around the best point (es: an elitist evolution strategy)")  # fmt: skip
+    p.add_argument("--local", type=float, default=0.5, metavar="F",
+                   help="share of the budget spent around the best points known (default 0.5)")  # fmt: skip
+    p.add_argument("--range", dest="ranges", action="append", default=[], metavar="NAME=LO:HI",
+                   help="search NAME in [LO, HI] (a fraction of the bound for a saturated "
+                   "gain); needed for a gain without a declared range; repeatable")  # fmt: skip
+    p.add_argument("--hold", action="append", default=[], metavar="NAME",
+                   help="keep NAME at the scenario's value; repeatable")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, metavar="S")
     p.add_argument("--batch", type=int, default=32, metavar="B", help="runs per vmapped batch")
     p.add_argument("--window", type=float, default=1.0, metavar="T0",
@@ -49,7 +58,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                    help="robust: scale the plant's viscous damping by 1 +- R instead of adding "
                    "--viscous-max (an experiment scenario's friction is an estimate)")  # fmt: skip
     p.add_argument("--refine", type=int, default=0, metavar="K",
-                   help="then K projected-gradient steps from the best candidate, by reverse-mode "
+                   help="then K projected-gradient steps from the best point known, by reverse-mode "
                    "autodiff through the simulator (tracking and energy objectives; not for "
                    "experiment scenarios)")  # fmt: skip
     p.add_argument("--accept-worse", action="store_true",
@@ -71,8 +80,9 @@ def cmd_tune(args: argparse.Namespace) -> int:
 
     from .._io import check_out
     from ..cluster import Cluster
+    from ..errors import TuningFailed
     from ..scenario import parse_limits
-    from ..tuning import TUNE_FILES, tune
+    from ..tuning import TUNE_FILES, parse_ranges, tune
 
     scn = load_from_args(args)
     out = Path(args.out) if args.out else Path("out") / f"tune-{scn.name}"
@@ -83,34 +93,41 @@ def cmd_tune(args: argparse.Namespace) -> int:
         batch=args.batch, window=args.window, max_error=args.max_error, robust=args.robust,
         mass_range=args.mass_range, viscous_max=args.viscous_max,
         viscous_scale=args.viscous_scale, refine=args.refine, accept_worse=args.accept_worse,
-        limits=parse_limits(args.limit),
+        limits=parse_limits(args.limit), local=args.local, ranges=parse_ranges(args.ranges),
+        hold=args.hold,
     )  # fmt: skip
     from .._io import results_lock
 
     with results_lock(out), Cluster(args.cluster) as cluster:
-        result = tune(scn, progress=progress, cluster=cluster, out=out, **options)
+        try:
+            result = tune(scn, progress=progress, cluster=cluster, out=out, **options)
+        except TuningFailed as err:  # nothing computed is lost
+            if err.partial is None:
+                raise
+            err.partial.save(out, figures=False)
+            raise TuningFailed(f"{err}; what was computed is in {out}/") from None
         written = progress.stage(
             "writing the results" + ("" if args.no_plots else " and figures"),
             lambda: result.save(out, figures=not args.no_plots),
         )
     rec = result.record
-    if result.status == "infeasible":
-        result.check()
     best = rec["best"]
-    print(f"{scn.name}: {args.objective} = {best['cost']:.5g} after {rec['evaluations']} "
-          f"candidates ({rec['feasible']} feasible) in {rec['wall_time_s']:.1f} s")  # fmt: skip
+    if best is not None:
+        print(f"{scn.name}: {args.objective} = {best['cost']:.5g} after {rec['evaluations']} "
+              f"candidates ({rec['feasible']} feasible) in {rec['wall_time_s']:.1f} s")  # fmt: skip
     base = rec["baseline"]
     if base is not None:
         cost = base["cost"]
         print(f"scenario's own gains: {args.objective} = "
               + ("inf (infeasible)" if cost is None else f"{cost:.5g}")
               + ("" if base["feasible"] else " (infeasible)"))  # fmt: skip
-    n = scn.robot.n
-    print(f"{'':10s}" + "".join(f"{f'q{i + 1}':>12s}" for i in range(n)))
-    for k in ("alpha", "beta", "Kc", "Rc"):
-        print(f"{k:10s}" + "".join(f"{x:>12.5g}" for x in np.asarray(rec["tuned_gains"][k])))
-    print(f"{'bound':10s}" + "".join(f"{x:>12.5g}" for x in np.asarray(rec["alpha_bound"]))
-          + "   (alpha bound, 5.7)")  # fmt: skip
+    rows = dict(rec.get("tuned_gains", {}))
+    if rec["saturation_bound"] is not None:
+        rows[f"bound ({rec['saturated_gain']}, 5.7)"] = rec["saturation_bound"]
+    width = max([10, *map(len, rows)])
+    print(" " * width + "".join(f"{f'q{i + 1}':>12s}" for i in range(scn.robot.n)))
+    for k, v in rows.items():
+        print(f"{k:{width}s}" + "".join(f"{x:>12.5g}" for x in np.atleast_1d(np.asarray(v))))
     if result.status == "baseline_better":
         what = (
             "tuned.toml written anyway (--accept-worse)"

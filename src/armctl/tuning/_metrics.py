@@ -1,19 +1,32 @@
 """Per-candidate metrics of batched runs, the worst case over a plant family, and the
-candidates' controllers: shared by the simulated search and the stand-in of the loop."""
+unit-cube samples: shared by the simulated search and the stand-in of the loop."""
 
 import warnings
-from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
 
+#: Per-candidate results, each an array with the candidates on its leading axis:
+#: ``tracking``, ``energy``, ``overshoot`` (k,), ``max_u`` (k, n), ``bad`` (k,) and, once
+#: scored, ``feasible`` and ``cost``.
+Metrics = dict[str, np.ndarray]
+METHODS = ("sobol", "random", "es")
 
-def run_metrics(traj, window: float, members: int) -> dict[str, np.ndarray]:
-    """Vectorised per-member metrics of a batched Trajectory (leading axis B)."""
-    t = np.asarray(traj.t, dtype=float)[0]
-    e = np.asarray(traj.q, dtype=float) - np.asarray(traj.q_ref, dtype=float)
-    u = np.asarray(traj.u, dtype=float)
+
+def run_metrics(t, q, q_ref, u, diverged_at, window: float, members: int) -> Metrics:
+    """Vectorised per-member metrics of batched runs (leading axis B): times ``t`` (k,),
+    angles ``q`` and their reference ``q_ref`` (B, k, n) rad, torques ``u`` (B, k, n) N m,
+    and when each diverged ``diverged_at`` (B,) s (NaN: it completed).  A diverged member's
+    non-finite samples give non-finite metrics, silently: a failed candidate is data."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        return _run_metrics(t, q, q_ref, u, diverged_at, window, members)
+
+
+def _run_metrics(t, q, q_ref, u, diverged_at, window: float, members: int) -> Metrics:
+    t = np.asarray(t, dtype=float)
+    e = np.asarray(q, dtype=float) - np.asarray(q_ref, dtype=float)
+    u = np.asarray(u, dtype=float)
     mask = t >= window - 1e-9
     if not mask.any():
         raise InputError(f"--window {window:g} s: after the end of the run ({t[-1]:g} s)")
@@ -35,27 +48,15 @@ def run_metrics(traj, window: float, members: int) -> dict[str, np.ndarray]:
         "energy": energy[:members],
         "overshoot": np.max(over, axis=-1)[:members],
         "max_u": np.max(np.abs(u), axis=1)[:members],
-        "diverged": np.isfinite(np.asarray(traj.diverged_at))[:members],
+        "diverged": np.isfinite(np.asarray(diverged_at, dtype=float))[:members],
     }
 
 
-def controllers_for(problem, gains: list[dict[str, np.ndarray]]):
-    from ..sim import stack
-
-    """The problem's controller with each gain set, stacked (leading axis: the gain sets)."""
-    c: Any = problem.controller
-    mods = [
-        type(c)(robot=c.robot, alpha=g["alpha"], beta=g["beta"], Kc=g["Kc"], Rc=g["Rc"])
-        for g in gains
-    ]
-    return stack(mods)
-
-
-def worst_case(runs: list[dict]) -> dict:
+def worst_case(runs: list[Metrics]) -> Metrics:
     """The worst case over a plant family of per-plant metrics (as :func:`run_metrics`
     gives them): a diverged member's tracking error counts as inf, every metric its
     largest value, ``bad`` where any plant diverged."""
-    worst: dict[str, np.ndarray] = {}
+    worst: Metrics = {}
     for r in runs:
         r = dict(r)
         r["tracking"] = np.where(r["diverged"], np.inf, r["tracking"])
@@ -82,3 +83,14 @@ def sample_unit(method: str, count: int, dim: int, seed: int) -> np.ndarray:
             warnings.simplefilter("ignore")
             return qmc.Sobol(d=dim, scramble=True, seed=seed).random(count)
     return np.random.default_rng(seed).uniform(size=(count, dim))
+
+
+def sample_normal(method: str, count: int, dim: int, seed: int) -> np.ndarray:
+    """``count`` standard normal points of R^dim: the inverse normal CDF of scrambled Sobol
+    points for ``sobol`` (quasi-random, as the method's global phase), pseudo-random else."""
+    if method == "sobol":
+        from scipy.stats import norm
+
+        u = sample_unit("sobol", count, dim, seed)
+        return norm.ppf(np.clip(u, 1e-12, 1 - 1e-12))
+    return np.random.default_rng(seed).standard_normal((count, dim))

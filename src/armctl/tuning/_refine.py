@@ -1,10 +1,11 @@
 """Gradient refinement of tuned gains through the simulator.
 
-After the batched search (:mod:`armctl.tuning.search`) has found a good candidate, the
-run is differentiable in the gains wherever the simulation is (a fixed-step integration of
-the smooth closed loop of 000 Theorem 4.3): ``jax.value_and_grad`` through the whole
-closed-loop run gives the gradient of a smooth surrogate of the objective with respect to
-the search coordinates (the unit cube of log10 gains, :class:`~armctl.tuning.search.Space`).
+After the batched search, the run is differentiable in the gains wherever the simulation
+is (a fixed-step integration of a smooth closed loop): ``jax.value_and_grad`` through the
+whole closed-loop run gives the gradient of a smooth surrogate of the objective with
+respect to the search coordinates (the unit cube of :class:`~armctl.tuning.Space`).
+:func:`armctl.tuning.tune` starts it from the best point known: the best candidate or the
+scenario's own gains, whichever is better.
 
 * ``tracking``: the surrogate is the L^p mean of ``|q - q_d|`` over the window (all samples
   and joints, ``p = 16``), a smooth stand-in for the max; the *true* max is what is scored.
@@ -14,11 +15,11 @@ the search coordinates (the unit cube of log10 gains, :class:`~armctl.tuning.sea
 The step is projected gradient descent in the unit cube with the gradient scaled to unit
 max-norm (the coordinate with the largest sensitivity moves by ``step``) and a trust
 region: a step that is infeasible or does not lower the true cost is undone and the step
-halved; an accepted one grows it by 1.2.  The cube's bounds keep the hard constraints that
-the search builds in (positivity, alpha within the saturation bound (5.7)); the others
-(torque limits, divergence, the tracking bound of ``energy``) are scored on every step as
-in the search (:func:`~armctl.tuning.search.score`).  So the refined best is never worse
-than the start.
+halved; an accepted one grows it by 1.2.  The cube's bounds keep the constraints that the
+search builds in (positivity of a log-scaled gain, the saturation bound (5.7)); every step
+is scored as the search scores it (:meth:`~armctl.tuning.AbstractProblem.score`: torque
+limits, divergence, the law's checks, the tracking bound of ``energy``).  So the refined
+best is never worse than the start.
 
 Not differentiable, hence refused: experiment scenarios (quantised encoders and counts
 rounded to integers make the measured run piecewise constant in the gains) and the
@@ -33,68 +34,46 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import InputError
-from ._search import GAINS, Problem, Space, score
+from ..sim import reference_sample, run_states
+from ._metrics import Metrics
+from ._problem import AbstractProblem, SimulationProblem
+from ._space import Gains
 
 #: exponent of the L^p surrogate of the max tracking error
 SURROGATE_P = 16
-#: first step, in unit-cube coordinates (a fraction of each log10 range)
+#: first step, in unit-cube coordinates (a fraction of each range)
 STEP0 = 0.05
 #: below this step (unit-cube coordinates) the refinement stops
 STEP_MIN = 1e-4
-REFINABLE = ("tracking", "energy")
 
 
 @dataclass
 class Refinement:
     """Every refinement step: the gains tried, the search's metrics for each and the
-    surrogate's value and gradient norm there."""
+    surrogate's value there, and whether the step was kept."""
 
-    gains: list[dict[str, np.ndarray]] = field(default_factory=list)
-    results: list[dict] = field(default_factory=list)
+    gains: list[Gains] = field(default_factory=list)
+    results: list[Metrics] = field(default_factory=list)
     surrogate: list[float] = field(default_factory=list)
     accepted: list[bool] = field(default_factory=list)
 
 
-def check_refinable(problem: Problem) -> None:
-    """One line for what cannot be refined by gradient (before any work)."""
-    if problem.standin is not None:
-        raise InputError(
-            "--refine: an experiment scenario's measured run is not differentiable in the "
-            "gains (quantised encoders, counts rounded to integers); tune it without --refine"
-        )
-    if problem.objective not in REFINABLE:
-        raise InputError(
-            f"--refine: the '{problem.objective}' objective is not differentiable; "
-            f"use one of {', '.join(REFINABLE)}"
-        )
-    if problem.sim.get("adaptive"):
-        raise InputError("--refine: adaptive steps are not differentiable here; use fixed steps")
+def check_refinable(problem: AbstractProblem) -> SimulationProblem:
+    """``problem``, where gradient refinement applies; else one line why not."""
+    return problem.refinable()
 
 
-def _gains_of_unit(space: Space, u):
-    """JAX version of :meth:`Space.from_unit` for one point."""
-    g = {}
-    for i, name in enumerate(GAINS):
-        x = u[i * space.n : (i + 1) * space.n]
-        lo, hi = jnp.asarray(space.lo[name]), jnp.asarray(space.hi[name])
-        g[name] = 10.0 ** (lo + x * (hi - lo))
-    return g
-
-
-def objective_fn(problem: Problem, space: Space) -> Callable:
+def objective_fn(problem: SimulationProblem) -> Callable:
     """``f(u) -> (surrogate, aux)`` of one candidate at unit-cube point ``u``: the worst
     surrogate over the plant family, and ``aux`` with the search's metrics (worst case)."""
-    from ..sim import SimConfig, reference_sample, run_states
-
-    keep = ("t1", "dt", "mode", "rate", "substeps", "solver", "save_every")
-    cfg = SimConfig(**{k: v for k, v in problem.sim.items() if k in keep})
-    c = problem.controller
+    cfg = problem.config
+    space, c = problem.space, problem.controller
     q0, qd0 = jnp.asarray(problem.q0), jnp.asarray(problem.qd0)
-    window, p = float(problem.window), SURROGATE_P
+    window, p = float(problem.scoring.window), SURROGATE_P
+    tracking = problem.scoring.objective == "tracking"
 
     def f(u):
-        g = _gains_of_unit(space, u)
-        ctrl = type(c)(robot=c.robot, **g)  # type: ignore[attr-defined]
+        ctrl = space.apply(c, space.gains_at(u, jnp))
         worst = None
         for plant in problem.plants:
             out = run_states(plant, ctrl, problem.reference, q0, qd0, ctrl.init(), cfg)
@@ -112,7 +91,7 @@ def objective_fn(problem: Problem, space: Space) -> Callable:
             lo, hi = plant.robot.joint_limits.T
             bad |= jnp.any((q < lo - 1.0) | (q > hi + 1.0))
             m = {
-                "surrogate": soft if problem.objective == "tracking" else energy,
+                "surrogate": soft if tracking else energy,
                 "tracking": e_max,
                 "energy": energy,
                 "max_u": jnp.max(jnp.abs(u_cmd), axis=0),
@@ -127,15 +106,14 @@ def objective_fn(problem: Problem, space: Space) -> Callable:
     return f
 
 
-def value_and_grad_fn(problem: Problem, space: Space) -> Callable:
+def value_and_grad_fn(problem: SimulationProblem) -> Callable:
     """The compiled ``u -> ((surrogate, aux), gradient)`` that :func:`refine` steps with."""
-    return jax.jit(jax.value_and_grad(objective_fn(problem, space), has_aux=True))
+    return jax.jit(jax.value_and_grad(objective_fn(problem), has_aux=True))
 
 
 def refine(
-    problem: Problem,
-    space: Space,
-    start: dict[str, np.ndarray],
+    problem: AbstractProblem,
+    start: Gains,
     steps: int,
     say: Callable[[str], None] | None = None,
     grad: Callable | None = None,
@@ -145,20 +123,21 @@ def refine(
     Every step is one differentiated run per plant of the family; the returned
     :class:`Refinement` lists each point tried (the start not included) with its scored
     metrics, whether it was accepted, and the surrogate there.  ``grad``: a function from
-    :func:`value_and_grad_fn` for this problem and space (compiled once, reused)."""
-    check_refinable(problem)
+    :func:`value_and_grad_fn` for this problem (compiled once, reused)."""
+    sim = check_refinable(problem)
     if steps < 0:
         raise InputError(f"--refine must be >= 0, got {steps}")
     say = say or (lambda s: None)
-    grad = grad or value_and_grad_fn(problem, space)
+    grad = grad or value_and_grad_fn(sim)
+    space = sim.space
 
     def run(u):
         (val, aux), g = grad(jnp.asarray(u))
         res = {k: np.asarray(v, dtype=float)[None] for k, v in aux.items() if k != "surrogate"}
         res["overshoot"] = np.array([np.nan])
         res["bad"] = np.asarray(aux["bad"])[None]
-        gains = [{k: np.asarray(v) for k, v in _gains_of_unit(space, jnp.asarray(u)).items()}]
-        res = score(problem, gains, res)
+        gains = [space.gains_at(np.asarray(u))]
+        res = sim.score(gains, res)
         ok = bool(res["feasible"][0]) and np.all(np.isfinite(np.asarray(g)))
         return float(val), np.asarray(g, dtype=float), res, gains[0], ok
 

@@ -2,12 +2,14 @@
 trade-off plots, and the winning gains as a ready scenario file."""
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ._search import GAINS, Evaluation
+from ._search import Evaluation
+from ._space import Gains
 
 
 def _toml_value(v: Any) -> str:
@@ -53,17 +55,26 @@ def to_toml(data: dict[str, Any], prefix: str = "") -> str:
     return out.strip("\n") + "\n"
 
 
-def tuned_scenario(raw: dict[str, Any], gains: dict[str, np.ndarray], note: str, base: Path | None):
+def _written(v: np.ndarray) -> float | list[float]:
+    a = np.asarray(v, dtype=float)
+    if a.ndim == 0:
+        return float(f"{float(a):.6g}")
+    return [float(f"{x:.6g}") for x in a]
+
+
+def tuned_scenario(raw: dict[str, Any], gains: Mapping[str, np.ndarray], note: str,
+                   base: Path | None) -> dict[str, Any]:  # fmt: skip
     """The scenario ``raw`` (as read, overrides applied) with the tuned gains in
-    [controller]; a robot file path is made absolute so the file runs from anywhere."""
+    [controller] (a matrix gain as its diagonal, the files' convention); a robot file path
+    is made absolute so the file runs from anywhere."""
     import copy
 
     d = copy.deepcopy(raw)
     d.pop("sweep", None)
     d["description"] = f"{d.get('description', '')} [tuned: {note}]".strip()
     ctrl = d.setdefault("controller", {})
-    for name in GAINS:
-        ctrl[name] = [float(f"{x:.6g}") for x in np.asarray(gains[name], dtype=float)]
+    for name, v in gains.items():
+        ctrl[name] = _written(v)
     rb = d.get("robot", {})
     if isinstance(rb, dict) and "file" in rb and base is not None:
         p = Path(rb["file"])
@@ -83,16 +94,24 @@ def _floor_significant(x: float, digits: int = 6) -> float:
     return float(f"{v - 10.0**e:.{digits}g}")
 
 
-def rounded_gains(gains: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The gains as written to the scenario file (6 significant digits; alpha rounded
-    down, so a candidate at the saturation bound stays within it)."""
-    out = {k: np.array([float(f"{x:.6g}") for x in np.asarray(v)]) for k, v in gains.items()}
-    out["alpha"] = np.array([_floor_significant(float(x)) for x in np.asarray(gains["alpha"])])
+def rounded_gains(
+    gains: Mapping[str, np.ndarray], caps: Mapping[str, np.ndarray] | None = None
+) -> Gains:
+    """The gains as written to the scenario file: 6 significant digits; a gain with a cap
+    (the saturated gain and its bound) is capped and rounded down, so a candidate at the
+    bound stays within it."""
+    caps = caps or {}
+    out = {k: np.asarray(_written(v), dtype=float) for k, v in gains.items()}
+    for k, cap in caps.items():
+        v = np.minimum(np.asarray(gains[k], dtype=float), np.asarray(cap, dtype=float))
+        out[k] = np.array([_floor_significant(float(x)) for x in v.reshape(-1)]).reshape(v.shape)
     return out
 
 
 def samples_arrays(ev: Evaluation) -> dict[str, np.ndarray]:
-    out = {name: np.array([g[name] for g in ev.gains]) for name in GAINS}
+    """Every candidate of ``ev`` as arrays (one row each) for ``samples.npz``."""
+    names = list(ev.gains[0]) if ev.gains else []
+    out = {name: np.array([g[name] for g in ev.gains]) for name in names}
     out.update(
         cost=np.asarray(ev.cost),
         tracking=np.asarray(ev.tracking),
@@ -104,6 +123,12 @@ def samples_arrays(ev: Evaluation) -> dict[str, np.ndarray]:
         best_so_far=ev.history(),
     )
     return out
+
+
+#: The candidates' dots (matplotlib's first colour at 40 % opacity) and the grid lines'
+#: colour (its default grey at 30 % on white).
+FADED = (0.122, 0.467, 0.706, 0.4)
+GRID = "0.9"
 
 
 def _figure(width: float, height: float):
@@ -130,7 +155,7 @@ def plot_history(ev: Evaluation, path: Path | None, objective: str, baseline: fl
     c = np.asarray(ev.cost, dtype=float)
     k = np.arange(1, c.size + 1)
     fin = np.isfinite(c)
-    ax.semilogy(k[fin], c[fin], ".", ms=3, alpha=0.4, label="candidate")
+    ax.semilogy(k[fin], c[fin], ".", ms=3, color=FADED, label="candidate")
     h = ev.history()
     ax.semilogy(k[np.isfinite(h)], h[np.isfinite(h)], "-", lw=1.5, label="best so far")
     if baseline is not None and math.isfinite(baseline):
@@ -138,11 +163,13 @@ def plot_history(ev: Evaluation, path: Path | None, objective: str, baseline: fl
     ax.set_xlabel("evaluation")
     ax.set_ylabel(objective)
     ax.legend()
-    ax.grid(True, which="both", alpha=0.3)
+    ax.grid(True, which="both", color=GRID)
     return _done(fig, path)
 
 
-def plot_tradeoff(ev: Evaluation, path: Path | None, best: int | None, baseline: dict | None):
+def plot_tradeoff(
+    ev: Evaluation, path: Path | None, best: int | None, baseline: Mapping[str, Any] | None
+):
     """Tracking error against control effort for every candidate (the Pareto picture)."""
     tr, en = np.asarray(ev.tracking), np.asarray(ev.energy)
     ok = np.asarray(ev.feasible)
@@ -175,5 +202,5 @@ def plot_tradeoff(ev: Evaluation, path: Path | None, best: int | None, baseline:
     ax.set_xlabel(r"$\int \sum u_i^2\, dt$  [N$^2$m$^2$s]")
     ax.set_ylabel("max |q - q_d| over the window [rad]")
     ax.legend(fontsize=8)
-    ax.grid(True, which="both", alpha=0.3)
+    ax.grid(True, which="both", color=GRID)
     return _done(fig, path)

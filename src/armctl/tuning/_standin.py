@@ -32,14 +32,17 @@ holds the arm; the stand-in only records the first faulted period and the candid
 infeasible).
 """
 
-from typing import Any
-
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..control import AbstractController
 from ..errors import ScenarioError
+from ..hardware import ActuationChain, RunningPeriod
+from ..references import AbstractJointReference
+from ..scenario import Scenario, Setup
+from ..sim import Plant
 
 
 class StandIn(eqx.Module):
@@ -48,13 +51,15 @@ class StandIn(eqx.Module):
     An ``equinox.Module``: its arrays are traced, its static fields hashed, so every stand-in
     of the same structure (same scenario layout, duration and batch size) shares one
     compiled run.  ``plant`` is the backend's plant (the nominal member of a family),
-    ``controller`` the scenario's law (its static fields and model).
+    ``period`` the loop's fused period as the safety layer builds it
+    (:meth:`armctl.hardware.SafetyLayer.running_period`) with the scenario's law in it; each
+    candidate's law takes that law's place.
     """
 
-    plant: Any
-    controller: Any
-    reference: Any
-    chain: Any
+    plant: Plant
+    period: RunningPeriod  # the loop's fused period, the scenario's law in it
+    reference: AbstractJointReference
+    chain: ActuationChain
     joint_offset: np.ndarray  # q_model = q_arm[index] + joint_offset
     q_arm0: np.ndarray  # rigid arm joints' angles (chain order)
     encoder_offset: np.ndarray  # the start-up offset, arm joints, rad
@@ -62,8 +67,6 @@ class StandIn(eqx.Module):
     inv_angle_map_T: np.ndarray
     resolution: np.ndarray
     limits: np.ndarray
-    Kp: np.ndarray
-    Kd: np.ndarray
     stops_lo: np.ndarray  # end stops minus the tolerance
     stops_hi: np.ndarray
     read_by: np.ndarray  # (motor, joint) bool
@@ -74,9 +77,6 @@ class StandIn(eqx.Module):
     q0: np.ndarray
     qd0: np.ndarray
     index: tuple[int, ...] = eqx.field(static=True)  # model joint i is arm joint index[i]
-    gripper: int | None = eqx.field(static=True)
-    gripper_motor: int | None = eqx.field(static=True)
-    gripper_counts: float = eqx.field(static=True)
     max_step: float = eqx.field(static=True)
     frozen_periods: int = eqx.field(static=True)
     Ts: float = eqx.field(static=True)
@@ -88,7 +88,7 @@ class StandIn(eqx.Module):
         return int(self.t.shape[0])
 
 
-def check_standin(scn) -> None:
+def check_standin(scn: Scenario) -> None:
     """Refuse, with one line, an experiment scenario the stand-in does not reproduce."""
     where = scn.path.name if scn.path else scn.name
     if scn.data["hardware"]["noise"]:
@@ -98,7 +98,7 @@ def check_standin(scn) -> None:
         )
 
 
-def standin_from_experiment(scn, setup) -> StandIn:
+def standin_from_experiment(scn: Scenario, setup: Setup) -> StandIn:
     """The stand-in of an experiment scenario (same backend and safety layer settings)."""
     from ..control import reset_times
     from ..hardware import default_offset_band, startup_offset
@@ -125,7 +125,7 @@ def standin_from_experiment(scn, setup) -> StandIn:
             resets[k] = True
     return StandIn(
         plant=backend.plant,
-        controller=setup.controller,
+        period=safety.running_period(setup.controller, setup.reference),
         reference=setup.reference,
         chain=backend.chain,
         index=tuple(int(i) for i in backend.jmap.index),
@@ -136,11 +136,6 @@ def standin_from_experiment(scn, setup) -> StandIn:
         inv_angle_map_T=np.linalg.inv(np.asarray(backend.chain.angle_map)).T,
         resolution=np.asarray(backend.encoders.resolution, dtype=float),
         limits=np.asarray(safety.limits, dtype=float),
-        Kp=np.asarray(safety.Kp, dtype=float),
-        Kd=np.asarray(safety.Kd, dtype=float),
-        gripper=safety.gripper,
-        gripper_motor=safety.gripper_motor,
-        gripper_counts=float(safety.gripper_counts),
         stops_lo=np.asarray(safety.stops[:, 0] - safety.tol, dtype=float),
         stops_hi=np.asarray(safety.stops[:, 1] + safety.tol, dtype=float),
         max_step=float(safety.max_step),
@@ -158,9 +153,9 @@ def standin_from_experiment(scn, setup) -> StandIn:
     )
 
 
-def _run_one(si: StandIn, controller, plant):
+def _run_one(si: StandIn, controller: AbstractController, plant: Plant):
     """One run of the loop as a scan; returns per-period histories (see :func:`run_standin`)."""
-    from ..hardware import PlantPeriod, RunningPeriod, checks
+    from ..hardware import PlantPeriod, checks
 
     idx = jnp.asarray(si.index)
     A_T = jnp.asarray(si.angle_map.T)
@@ -175,18 +170,7 @@ def _run_one(si: StandIn, controller, plant):
     nj = si.q_arm0.size
     n = len(si.index)
     Ts = np.float64(si.Ts)
-    period = RunningPeriod(  # as SafetyLayer.running_period builds it
-        controller=controller,
-        reference=si.reference,
-        chain=si.chain,
-        index=tuple(si.index),
-        offset=jnp.asarray(si.joint_offset, dtype=float),
-        Kp=jnp.asarray(si.Kp, dtype=float),
-        Kd=jnp.asarray(si.Kd, dtype=float),
-        gripper=si.gripper,
-        gripper_motor=si.gripper_motor,
-        gripper_counts=si.gripper_counts,
-    )
+    period = eqx.tree_at(lambda r: r.controller, si.period, controller)
     plant_period = PlantPeriod(  # as SimulatedPeraBackend.plant_period builds it
         plant=plant,
         chain=si.chain,
@@ -270,7 +254,7 @@ def _batched(si: StandIn, controllers, plant):
     return eqx.filter_vmap(lambda c: _run_one(si, c, plant))(controllers)
 
 
-def run_standin(si: StandIn, controllers, plant=None) -> dict[str, np.ndarray]:
+def run_standin(si: StandIn, controllers, plant: Plant | None = None) -> dict[str, np.ndarray]:
     """Run the stand-in for stacked ``controllers`` (leading axis B, :func:`armctl.sim.stack`)
     on ``plant`` (default the backend's).  Returns NumPy arrays with leading axis B:
     ``q`` (K, n) measured model angles, ``q_arm`` (K, arm joints) measured arm angles,
@@ -285,11 +269,9 @@ def run_standin(si: StandIn, controllers, plant=None) -> dict[str, np.ndarray]:
     return res
 
 
-def backend_plant(plant):
+def backend_plant(plant: Plant) -> Plant:
     """``plant`` as the simulated backend integrates it: no torque saturation in the plant
     (the boards saturate, in counts) and position sensors (``build_backend``)."""
-    from ..sim import Plant
-
     return Plant(
         robot=plant.robot,
         viscous=plant.viscous,
@@ -303,54 +285,6 @@ def backend_plant(plant):
 def reference_q(si: StandIn) -> np.ndarray:
     """q_d at the loop's times (K, n), as ``LoopResult.trajectory`` samples it."""
     return np.asarray(jax.vmap(lambda t: si.reference.sample(t).q)(jnp.asarray(si.t)))
-
-
-def xc_euler_factor(gains: dict, Ts: float) -> np.ndarray:
-    """The x_c Euler step's factor per joint, 1 - T_s R_c,i (alpha_i beta_i + K_c,i): the
-    sampled loop linearised at z = 0 (docs/hardware.md, "q3 cannot be stabilised by
-    damping"); outside (-1, 1) x_c flips sign every period until the tanh saturates."""
-    a, b = np.asarray(gains["alpha"], float), np.asarray(gains["beta"], float)
-    k, r = np.asarray(gains["Kc"], float), np.asarray(gains["Rc"], float)
-    return 1.0 - Ts * r * (a * b + k)
-
-
-def run_arrays_metrics(out: dict, q_ref: np.ndarray, window: float, members: int) -> dict:
-    """The search's metrics (as :func:`armctl.tuning.search.run_metrics`) of a stand-in run:
-    tracking of the *measured* angles over ``t >= window``, ``int sum u^2 dt``, overshoot,
-    max |u| (commanded), and ``diverged`` = a safety fault latched (or a non-finite run)."""
-    from types import SimpleNamespace
-
-    from ._metrics import run_metrics
-
-    t = np.asarray(out["t"], dtype=float)
-    B = out["q"].shape[0]
-    fault = np.asarray(out["fault"], dtype=bool)
-    first = np.where(fault.any(1), t[np.argmax(fault, axis=1)], np.nan)
-    traj = SimpleNamespace(
-        t=np.broadcast_to(t, (B, t.size)),
-        q=out["q"],
-        q_ref=np.broadcast_to(q_ref, out["q"].shape),
-        u=np.nan_to_num(out["u"], nan=np.inf),
-        diverged_at=first,
-    )
-    return run_metrics(traj, window, members)
-
-
-def chunk_metrics(problem, chunk) -> dict:
-    """One batch of an experiment scenario on the stand-in: as
-    :func:`armctl.tuning.search.chunk_metrics` (worst case over ``problem.plants``)."""
-    from ._metrics import controllers_for, worst_case
-
-    padded, m = chunk
-    si = problem.standin
-    ctrls = controllers_for(problem, padded)
-    q_ref = reference_q(si)
-    return worst_case(
-        [
-            run_arrays_metrics(run_standin(si, ctrls, plant), q_ref, problem.window, m)
-            for plant in problem.plants
-        ]
-    )
 
 
 def loop_result(si: StandIn, out: dict, i: int, law: str = ""):
@@ -377,98 +311,30 @@ def loop_result(si: StandIn, out: dict, i: int, law: str = ""):
     )
 
 
-def standin_trajectories(problem, gains: list[dict]) -> list:
-    """The measured-run :class:`~armctl.sim.Trajectory` of each gain set on the nominal
-    plant, by the stand-in (one padded batch: the search's compiled run)."""
-    from ._metrics import controllers_for
+@eqx.filter_jit
+def _step_radius(controllers, plant: Plant, reference, Ts):
+    from ..sim import closed_loop_control
 
-    si = problem.standin
-    B = max(problem.batch, len(gains))
-    padded = list(gains) + [gains[-1]] * (B - len(gains))
-    out = run_standin(si, controllers_for(problem, padded), problem.plants[0])
-    law = str(getattr(problem.controller, "law", ""))
-    return [
-        loop_result(si, out, i, law).trajectory(problem.controller.robot, si.reference, si.chain)
-        for i in range(len(gains))
-    ]
+    ref = reference.sample(0.0)
+    q = ref.q
+    p = plant.robot.mass_matrix(q) @ ref.qd
 
+    def one(c):
+        if c.state_size == 0:
+            return jnp.zeros(())
+        x0 = jnp.zeros(c.state_size)
+        J = jax.jacfwd(lambda x: closed_loop_control(plant, c, reference, 0.0, q, p, x)[1])(x0)
+        return jnp.max(jnp.abs(jnp.linalg.eigvals(jnp.eye(x0.size) + Ts * J)))
 
-def chatter(x: np.ndarray) -> np.ndarray:
-    """Period-to-period oscillation of a sampled signal (axis 0): the RMS of its second
-    difference over 4.  For x_k = A (-1)^k it is A; for a signal smooth on the scale of
-    the period it is about T_s^2 |x''| / 4, i.e. nearly zero."""
-    x = np.asarray(x, dtype=float)
-    if x.shape[0] < 3:
-        return np.full(x.shape[1:], np.nan)
-    d2 = x[2:] - 2 * x[1:-1] + x[:-2]
-    return np.sqrt(np.mean(d2**2, axis=0)) / 4
+    return eqx.filter_vmap(one)(controllers)
 
 
-def loop_metrics(result, robot, reference, chain, window=(6.0, 20.0)) -> dict:
-    """The hardware comparison's figures for a :class:`~armctl.hardware.LoopResult` (from
-    ``run_loop`` or :func:`loop_result`), on ``window[0] <= t <= window[1]``: per joint the
-    max and RMS tracking error of the measured angles, max |u| (commanded), the
-    chatter (:func:`chatter`) of u and of the joint's first motor's counts; per motor max
-    |counts|; the safety layer's final mode."""
-    from ..analysis import joint_motors
-    from ..hardware import joint_map
-
-    t = np.asarray(result.t, dtype=float)
-    eps = 1e-9 * max(1.0, float(t[-1]))
-    m = (t >= window[0] - eps) & (t <= window[1] + eps)
-    ref = np.asarray(jax.vmap(lambda s: reference.sample(s).q)(jnp.asarray(t[m])))
-    e = np.asarray(result.q, dtype=float)[m] - ref
-    u = np.asarray(result.u, dtype=float)[m]
-    counts = np.asarray(result.counts, dtype=float)[m]
-    jmap = joint_map(robot, chain)
-    first = [joint_motors(chain, j)[0] for j in jmap.names]
-    return {
-        "window": list(window),
-        "max_error": np.abs(e).max(axis=0).tolist(),
-        "rms_error": np.sqrt(np.mean(e**2, axis=0)).tolist(),
-        "max_abs_u": np.abs(u).max(axis=0).tolist(),
-        "chatter_u": chatter(u).tolist(),
-        "chatter_counts": chatter(counts[:, first]).tolist(),
-        "chatter_motors": [chain.motor_names[i] for i in first],
-        "max_abs_counts": np.abs(counts).max(axis=0).tolist(),
-        "motors": list(chain.motor_names),
-        "mode": result.mode,
-    }
-
-
-def scaled_family(
-    plant, count: int, mass_range: float, viscous_range: float, seed: int
-) -> tuple[list, list[tuple[float, float]]]:
-    """The nominal plant and ``count - 1`` perturbed ones with mass scale in
-    ``1 +- mass_range`` and the plant's own viscous damping *scaled* by ``1 +- viscous_range``
-    (``armctl tune --viscous-scale``: the damping of an experiment scenario is an estimate,
-    docs/hardware.md); the box's four corners first, then Sobol points.  Returns the plants
-    and their (mass scale, viscous scale)."""
-    from ..errors import InputError
-    from ..scenario import scale_mass
-    from ..sim import Plant
-    from ._metrics import sample_unit
-
-    if count < 1:
-        raise InputError(f"--robust must be at least 1, got {count}")
-    if not (0 <= mass_range < 1) or not (0 <= viscous_range < 1):
-        raise InputError("--mass-range and --viscous-scale must be in [0, 1)")
-    m, v = mass_range, viscous_range
-    pts = [(1.0, 1.0), (1 - m, 1 - v), (1 - m, 1 + v), (1 + m, 1 - v), (1 + m, 1 + v)]
-    if count > len(pts):
-        u = sample_unit("sobol", count - len(pts), 2, seed + 7)
-        pts += [(1 - m + 2 * m * a, 1 - v + 2 * v * b) for a, b in u]
-    n = plant.n
-    visc = np.broadcast_to(np.asarray(plant.viscous, dtype=float), (n,))
-    fam = [
-        Plant(
-            robot=plant.robot if s == 1.0 else scale_mass(plant.robot, float(s)),
-            viscous=jnp.asarray(visc * vs),
-            coulomb=jnp.broadcast_to(plant.coulomb, (n,)),
-            coulomb_velocity=plant.coulomb_velocity,
-            saturate=plant.saturate,
-            sensors=plant.sensors,
-        )
-        for s, vs in pts[:count]
-    ]
-    return fam, [(float(s), float(vs)) for s, vs in pts[:count]]
+def state_step_radius(si: StandIn, controllers) -> np.ndarray:
+    """The spectral radius of the loop's Euler step of the controller state,
+    ``x_c <- x_c + T_s x_c_dot``, linearised in x_c at the reference (q = q_d(0),
+    qd = qd_d(0), x_c = 0), for stacked ``controllers`` (leading axis B).  At 1 or more the
+    sampled x_c does not decay: it flips sign every period until a saturation stops it
+    (docs/hardware.md, "q3 cannot be stabilised by damping", gives the factor of the
+    saturated PBC per joint).  Zeros for a law without a state."""
+    out = _step_radius(controllers, si.plant, si.reference, jnp.asarray(si.Ts))
+    return np.asarray(out, dtype=float)

@@ -1,132 +1,176 @@
-"""``armctl.tuning.tune``: a scenario's saturated-PBC gains by batched simulation.
+"""``armctl.tuning.tune``: a scenario's declared gains, by batched simulation.
 
-The search (:mod:`armctl.tuning.search`) runs Sobol/random/ES candidates with alpha within
-the saturation bound (5.7), torque limits and positivity as hard constraints; the
-scenario's own gains (the *baseline*) are always evaluated and reported beside the winner.
+:func:`tune` runs five stages, each a function of its own:
+
+1. :func:`~armctl.tuning.plan`: the scenario loaded, built and checked; the search space
+   from the law's declaration; the problem.
+2. :func:`~armctl.tuning.search`: the scenario's own gains (the *baseline*), a global
+   sample, then a local one around the best points known.
+3. :func:`~armctl.tuning.refine` (``refine`` > 0): gradient steps from the best point known
+   (:func:`best_known`: the best candidate or the baseline, whichever is better).
+4. :func:`rerun`: the winner, as written, and the baseline on the nominal plant.
+5. :func:`write_back`: the report and the tuned scenario's text, as a :class:`TuneResult`.
+
 A winner that does not beat the baseline is said to be worse and is not written as the
-tuned scenario unless ``accept_worse``.  The result (:class:`TuneResult`) holds the report
-(``tuning.json``), every sample (``samples.npz``), the winner's run (``winner.npz``), the
-tuned scenario's text (``tuned.toml``) and the figures, and saves itself atomically.
+tuned scenario unless ``accept_worse``.  A candidate that fails is data; ``tune`` raises
+(:class:`~armctl.errors.TuningFailed`, what was computed attached) only when no point met
+the constraints or when the winner's re-run fails.
 """
 
 import math
 import time
-from dataclasses import dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .._io import make_out, write_json, write_npz, write_text
-from ..errors import InputError, ScenarioError
-from ..progress import as_progress
+from ..cluster import Cluster, ClusterError
+from ..errors import TuningFailed
+from ..progress import Progress, as_progress
+from ..sim import Trajectory
+from . import _report as report
+from ._metrics import Metrics
+from ._plan import Plan, TuneOptions, plan
+from ._refine import refine as refine_from
+from ._result import TuneResult, candidate, kept_after_cluster_failure
+from ._search import Evaluation, evaluate, search
+from ._space import Gains, Ranges
 
-#: What a tuning folder holds; an existing one is not overwritten without force.
-TUNE_FILES = ("tuning.json", "samples.npz", "tuned.toml", "winner.npz")
+
+def best_known(ev: Evaluation, baseline: Gains, base: Metrics | None) -> Gains | None:
+    """The best feasible point known: the best candidate of ``ev`` or the baseline (scored
+    ``base``), whichever costs less (the candidate on a tie); None if neither is feasible."""
+    known = []
+    best = ev.best_index()
+    if best is not None:
+        known.append((ev.cost[best], ev.gains[best]))
+    if base is not None and math.isfinite(float(base["cost"])):
+        known.append((float(base["cost"]), baseline))
+    return min(known, key=lambda k: k[0])[1] if known else None
+
+
+def refine_best(plan_: Plan, ev: Evaluation, base: Metrics | None, steps: int,
+                say: Callable[[str], None]) -> str | None:  # fmt: skip
+    """``steps`` gradient steps from :func:`best_known`, recorded in ``ev`` (phase
+    ``refine``); returns where they started (``"baseline"`` or ``"candidate"``), None when
+    no point is feasible."""
+    start = best_known(ev, plan_.baseline, base)
+    if start is None:
+        return None
+    steps_ = refine_from(plan_.problem, start, steps, say=say)
+    for gains, res in zip(steps_.gains, steps_.results):
+        ev.record([gains], res, "refine")
+    return "baseline" if start is plan_.baseline else "candidate"
 
 
 @dataclass(frozen=True)
-class TuneResult:
-    """A finished (or partly finished) tuning run.
+class Rerun:
+    """The winner as written to the file (``gains``) and the baseline, run again on the
+    nominal plant, with the records ``tuning.json`` keeps of them."""
 
-    ``record``: the report (``tuning.json``); ``status``: ``"tuned"`` (the winner beats the
-    scenario's gains), ``"baseline_better"`` (no candidate does; nothing written as tuned
-    unless ``accept_worse``), ``"infeasible"`` (no candidate met the constraints) or
-    ``"incomplete"`` (a cluster failed; what finished is kept).
-    """
-
+    gains: Gains
+    winner: Trajectory
+    baseline: Trajectory
     record: dict[str, Any]
-    samples: dict[str, np.ndarray] = field(repr=False)
-    winner_arrays: dict[str, np.ndarray] | None = field(default=None, repr=False)
-    tuned_toml: str | None = field(default=None, repr=False)
-    evaluation: Any = field(default=None, repr=False)
-    baseline: dict | None = field(default=None, repr=False)
 
-    @property
-    def status(self) -> str:
-        return str(self.record["status"])
 
-    def figures(self) -> dict[str, Any]:
-        from . import _report as report
+def rerun(plan_: Plan, gains: Gains) -> Rerun:
+    """The winner ``gains``, rounded as the file writes them (the saturated gain down, within
+    its bound), and the baseline, on the nominal plant; their summaries and the winner's
+    linearisation.  :class:`~armctl.errors.TuningFailed` when the winner's run diverges."""
+    from ..analysis import linearize, summary
 
-        ev, base = self.evaluation, self.baseline
-        if ev is None or not len(ev):
-            return {}
-        best = ev.best_index()
-        cost = None if base is None else base["cost"]
-        return {
-            "history.png": report.plot_history(ev, None, self.record["objective"], cost),
-            "tradeoff.png": report.plot_tradeoff(ev, None, best, base),
+    problem, setup = plan_.problem, plan_.setup
+    sat = problem.space.saturated
+    bound = problem.scoring.bound
+    caps = {sat.name: bound} if sat is not None and bound is not None else {}
+    winner = report.rounded_gains(gains, caps)
+    win, base = problem.trajectories([winner, plan_.baseline])
+    if np.isfinite(float(np.asarray(win.diverged_at))):
+        raise TuningFailed(
+            f"tune: the winner's re-run (gains as written) diverged at "
+            f"t = {float(np.asarray(win.diverged_at)):.4g} s"
+        )
+    ctrl = problem.space.apply(setup.controller, winner)
+    lin = linearize(setup.plant, ctrl, setup.reference, t=float(setup.sim["t1"]))
+    h = float(setup.sim.get("dt", 0.005))
+    record = {
+        "winner_run": summary(win),
+        "baseline_run": summary(base),
+        "winner_linearization": {
+            "t": lin.t,
+            "verdict": lin.verdict,
+            "max_real_part": lin.max_real,
+            "h_times_max_abs_eigenvalue": h * float(np.max(lin.frequency)),
+        },
+        "tuned_gains": winner,
+    }
+    return Rerun(winner, win, base, record)
+
+
+def write_back(plan_: Plan, ev: Evaluation, base: Metrics | None, again: Rerun | None,
+               *, wall: float = math.nan, refined_from: str | None = None) -> TuneResult:  # fmt: skip
+    """The report (``tuning.json``), the samples and, when the winner beats the baseline
+    (or ``accept_worse``), the tuned scenario's text; ``again``: the winner's re-run."""
+    from .. import __version__
+
+    problem, o = plan_.problem, plan_.options
+    best = ev.best_index()
+    sat = problem.space.saturated
+    base_rec = None
+    if base is not None:
+        base_rec = {
+            "gains": plan_.baseline,
+            **{k: base[k] for k in ("cost", "tracking", "energy", "overshoot", "feasible")},
+            "max_abs_u": base["max_u"],
         }
-
-    def save(self, out: str | Path, *, figures: bool = True) -> list[str]:
-        """The report, the samples, the winner's run, the tuned scenario and the figures."""
-        out = make_out(Path(out))
-        written = []
-        if len(self.samples.get("cost", [])):
-            write_npz(out / "samples.npz", self.samples)
-            written.append("samples.npz")
-        if self.winner_arrays is not None:
-            write_npz(out / "winner.npz", self.winner_arrays)
-            written.append("winner.npz")
-        if self.tuned_toml is not None:
-            write_text(out / "tuned.toml", self.tuned_toml)
-            written.append("tuned.toml")
-        write_json(out / "tuning.json", self.record)
-        written.insert(0, "tuning.json")
-        if figures:
-            for name, fig in self.figures().items():
-                fig.savefig(out / name, dpi=120)
-                written.append(name)
-        return written
-
-    def check(self) -> "TuneResult":
-        """``self``, unless no candidate met the constraints (a ScenarioError)."""
-        if self.status == "infeasible":
-            raise ScenarioError(
-                f"tune: none of the {self.record['evaluations']} candidates met the constraints"
-            )
-        return self
-
-
-def _gains_of(ctrl) -> dict[str, np.ndarray]:
-    return {
-        "alpha": np.asarray(ctrl.alpha, dtype=float),
-        "beta": np.asarray(ctrl.beta, dtype=float),
-        "Kc": np.diag(np.asarray(ctrl.Kc, dtype=float)),
-        "Rc": np.diag(np.asarray(ctrl.Rc, dtype=float)),
+    base_cost = math.inf if base is None else float(base["cost"])
+    order = [int(i) for i in np.argsort(np.asarray(ev.cost)) if math.isfinite(ev.cost[i])]
+    worse = best is None or ev.cost[best] >= base_cost
+    if best is None and not math.isfinite(base_cost):
+        status = "infeasible"
+    elif worse:
+        status = "baseline_better"
+    else:
+        status = "tuned"
+    record: dict[str, Any] = {
+        **plan_.settings(),
+        "status": status,
+        "window_start_s": o.window,
+        "max_error": o.max_error if o.objective != "tracking" else None,
+        "saturated_gain": None if sat is None else sat.name,
+        "saturation_bound": problem.scoring.bound,
+        "torque_limits": problem.scoring.torque_limits,
+        "search_space": problem.space.record(),
+        "plants": [
+            {"mass_scale": s, ("viscous_scale" if o.viscous_scale > 0 else "extra_viscous"): v}
+            for s, v in plan_.family
+        ],
+        "evaluations": len(ev),
+        "feasible": int(np.sum(ev.feasible)),
+        "wall_time_s": wall,
+        "refined_from": refined_from,
+        "baseline": base_rec,
+        "best": candidate(ev, best) if best is not None else None,
+        "top": [candidate(ev, i) for i in order[:5]],
+        "history_best_so_far": ev.history(),
+        "armctl_version": __version__,
     }
-
-
-def check_options(budget: int, batch: int, robust: int, refine: int, seed: int, **numbers) -> None:
-    """Refuse, in one line, tuning options that make no sense (before any work)."""
-    if budget < 1:
-        raise InputError(f"--budget must be at least 1, got {budget}")
-    if batch < 1:
-        raise InputError(f"--batch must be at least 1, got {batch}")
-    for name, v in numbers.items():
-        if not math.isfinite(v) or v < 0:
-            raise InputError(f"--{name.replace('_', '-')}: must be finite and >= 0, got {v}")
-    if robust < 0:
-        raise InputError(f"--robust must be >= 0, got {robust}")
-    if refine < 0:
-        raise InputError(f"--refine must be >= 0, got {refine}")
-    if seed < 0:
-        raise InputError(f"--seed must be >= 0, got {seed}")
-
-
-def _candidate(ev, i: int) -> dict[str, Any]:
-    return {
-        "gains": ev.gains[i],
-        "cost": ev.cost[i],
-        "tracking": ev.tracking[i],
-        "energy": ev.energy[i],
-        "overshoot": ev.overshoot[i],
-        "max_abs_u": ev.max_u[i],
-        "feasible": ev.feasible[i],
-        "phase": ev.phase[i],
-        "index": i,
-    }
+    if best is not None:
+        record["beats_baseline"] = not worse
+    if status == "baseline_better":
+        found = "no feasible candidate" if best is None else f"{o.objective} {ev.cost[best]:.5g}"
+        record["note"] = f"no candidate beats the scenario's own gains ({found} vs {base_cost:.5g})"
+    samples = report.samples_arrays(ev)
+    if again is None:
+        return TuneResult(record, samples, evaluation=ev, baseline=base)
+    record.update(again.record)
+    tuned = None
+    if not worse or o.accept_worse:
+        tuned = _tuned_text(plan_, again.gains)
+    return TuneResult(record, samples, again.winner.arrays(), tuned, evaluation=ev, baseline=base)
 
 
 def tune(
@@ -144,69 +188,44 @@ def tune(
     viscous_max: float = 0.5,
     viscous_scale: float = 0.0,
     refine: int = 0,
+    local: float = 0.5,
+    ranges: Ranges | None = None,
+    hold: Sequence[str] = (),
     overrides=None,
-    progress: Any = None,
-    cluster: Any = None,
+    progress: Progress | None = None,
+    cluster: Cluster | None = None,
     out: str | Path | None = None,
     accept_worse: bool = False,
     limits: dict[str, float] | None = None,
 ) -> TuneResult:
-    """Tune the saturated PBC's gains of ``scenario`` (a name, a path or a Scenario).
+    """Tune the declared gains of ``scenario``'s law (a name, a path or a Scenario).
 
     ``budget`` candidates in batches of ``batch``, by ``method`` (``sobol``, ``random``,
-    ``es``), scored by ``objective`` (``tracking``: max error on ``[window, T]`` rad;
-    ``energy``, ``overshoot`` with the error bound ``max_error``); ``robust`` > 1 scores
-    the worst of that many plants (mass ``1 +- mass_range``, extra viscous damping up to
-    ``viscous_max`` or the plant's own scaled by ``1 +- viscous_scale``); ``refine`` adds
-    gradient steps from the best candidate.  ``cluster``: an open
+    ``es``), ``local`` of them around the best points known, scored by ``objective``
+    (``tracking``: max error on ``[window, T]`` rad; ``energy``, ``overshoot`` with the
+    error bound ``max_error``); ``robust`` > 1 scores the worst of that many plants (mass
+    ``1 +- mass_range``, extra viscous damping up to ``viscous_max`` or the plant's own
+    scaled by ``1 +- viscous_scale``); ``refine`` adds gradient steps from the best point
+    known.  ``ranges`` (``{name: (lo, hi)}``) set or override search ranges, ``hold`` keeps
+    parameters at the scenario's values.  ``cluster``: an open
     :class:`armctl.cluster.Cluster` for the batches.  ``out``: where a cluster failure's
-    finished candidates are kept.  See the module docstring for ``accept_worse``.
+    finished candidates are kept.  See the module docstring for the rest.
     """
-    from ..cluster import LOCAL, ClusterError
-    from ..scenario import build, check_tuning_resources, load
-    from . import _report as report
-    from ._standin import scaled_family
-    from ._search import (
-        check_tunable,
-        default_space,
-        evaluate,
-        plant_family,
-        problem_from_setup,
-        record_candidates,
-        search,
-    )
-
-    check_options(budget, batch, robust, refine, seed, window=window, max_error=max_error,
-                  mass_range=mass_range, viscous_max=viscous_max, viscous_scale=viscous_scale)  # fmt: skip
+    options = TuneOptions(
+        budget=budget, objective=objective, method=method, seed=seed, batch=batch,
+        window=window, max_error=max_error, robust=robust, mass_range=mass_range,
+        viscous_max=viscous_max, viscous_scale=viscous_scale, refine=refine, local=local,
+        ranges=dict(ranges or {}), hold=tuple(hold), accept_worse=accept_worse,
+    )  # fmt: skip
     prog = as_progress(progress)
-    cluster = LOCAL if cluster is None else cluster
-    scn = load(scenario, overrides)
-    if scn.members:
-        raise ScenarioError(f"{scn.name}: a [sweep] scenario; tune one plain scenario")
-    if scn.kind == "drawing":
-        raise ScenarioError(f"{scn.name}: a drawing scenario; tune a closed-loop scenario")
-    check_tuning_resources(scn, budget, batch, max(robust, 1), limits)
-    setup = build(scn)
-    check_tunable(setup, objective, batch, scn)
-    family, family_desc = [setup.plant], [(1.0, 0.0)]
-    if robust > 1 and viscous_scale > 0:
-        family, family_desc = scaled_family(setup.plant, robust, mass_range, viscous_scale, seed)
-    elif robust > 1:
-        family, family_desc = plant_family(setup.plant, robust, mass_range, viscous_max, seed)
-    problem = prog.stage(
-        "alpha bound (5.7) on the controller's model",
-        lambda: problem_from_setup(setup, objective, window, max_error, batch, family, scn=scn),
-    )
-    if refine:
-        from ._refine import check_refinable
-
-        check_refinable(problem)
-    space = default_space(problem.alpha_max, problem.ranges)
-    baseline = _gains_of(setup.controller)
+    p = plan(scenario, options, overrides=overrides, limits=limits, progress=prog)
+    space, o = p.problem.space, p.options
+    bound = p.problem.scoring.bound
     prog.say(
-        f"{scn.name}: {method} search, {budget} candidates in batches of {batch}, objective "
-        f"{objective}, {len(family)} plant(s); alpha bound "
-        f"{np.round(problem.alpha_max, 4).tolist()}"
+        f"{p.scenario.name}: {space.law}, {o.method} search of {', '.join(space.names)} "
+        f"({space.dim} coordinates), {o.budget} candidates in batches of {o.batch}, objective "
+        f"{o.objective}, {len(p.problem.plants)} plant(s)"
+        + ("" if bound is None else f"; saturation bound {np.round(bound, 4).tolist()}")
     )
     finished: list = []  # (gains, result) of every evaluation, kept if the cluster fails
 
@@ -220,182 +239,59 @@ def tune(
         finished.append((gains, r))
         return r
 
-    base_info: dict[str, Any] = {
-        "scenario_name": scn.name,
-        "scenario_file": str(scn.path) if scn.path else None,
-        "objective": objective,
-        "method": method,
-        "budget": budget,
-        "seed": seed,
-        "refine_steps": refine,
-        "batch": batch,
-    }
     t0 = time.perf_counter()
     try:
-        ev, base = prog.stage(f"{method} search", lambda: search(
-            problem, space, budget, method=method, seed=seed, baseline=baseline, say=prog.say,
-            evaluator=evaluator))  # fmt: skip
+        ev, base = prog.stage(f"{o.method} search", lambda: search(
+            p.problem, o.budget, method=o.method, seed=o.seed, baseline=p.baseline,
+            local=o.local, say=prog.say, evaluator=evaluator))  # fmt: skip
     except ClusterError as err:
-        raise _kept(err, out, finished, base_info) from None
-    if refine and ev.best_index() is not None:
-        from ._refine import refine as refine_steps
-
-        start = ev.gains[ev.best_index()]  # type: ignore[index]
-        steps = prog.stage(
-            f"refining the best candidate ({refine} gradient steps)",
-            lambda: refine_steps(problem, space, start, refine, say=prog.say),
+        raise kept_after_cluster_failure(err, out, finished, p.settings()) from None
+    start = None
+    if o.refine:
+        start = prog.stage(
+            f"refining the best point known ({o.refine} gradient steps)",
+            lambda: refine_best(p, ev, base, o.refine, prog.say),
         )
-        for gains, res in zip(steps.gains, steps.results):
-            record_candidates(ev, [gains], res, "refine")
     wall = time.perf_counter() - t0
     best = ev.best_index()
-    base_rec = None
-    if base is not None:
-        base_rec = {
-            "gains": baseline,
-            **{k: base[k] for k in ("cost", "tracking", "energy", "overshoot", "feasible")},
-            "max_abs_u": base["max_u"],
-        }
-    order = [int(i) for i in np.argsort(np.asarray(ev.cost)) if math.isfinite(ev.cost[i])]
-    record: dict[str, Any] = {
-        **base_info,
-        "status": "infeasible" if best is None else "tuned",
-        "window_start_s": window,
-        "max_error": max_error if objective != "tracking" else None,
-        "alpha_bound": problem.alpha_max,
-        "torque_limits": problem.torque_limits,
-        "search_space_log10": {k: [space.lo[k], space.hi[k]] for k in space.lo},
-        "plants": [
-            {"mass_scale": s, ("viscous_scale" if viscous_scale > 0 else "extra_viscous"): v}
-            for s, v in family_desc
-        ],
-        "evaluations": len(ev),
-        "feasible": int(np.sum(ev.feasible)),
-        "wall_time_s": wall,
-        "baseline": base_rec,
-        "best": _candidate(ev, best) if best is not None else None,
-        "top": [_candidate(ev, i) for i in order[:5]],
-        "history_best_so_far": ev.history(),
-    }
-    from .. import __version__
-
-    record["armctl_version"] = __version__
-    samples = report.samples_arrays(ev)
     if best is None:
-        return TuneResult(record, samples, evaluation=ev, baseline=base)
-    base_cost = None if base_rec is None else float(base_rec["cost"])
-    worse = base_cost is not None and math.isfinite(base_cost) and ev.cost[best] >= base_cost
-    record["beats_baseline"] = not worse
-    if worse:
-        record["status"] = "baseline_better"
-        record["note"] = (
-            f"no candidate beats the scenario's own gains ({objective} {ev.cost[best]:.5g} vs "
-            f"{base_cost:.5g})"
-        )
-    winner = report.rounded_gains(ev.gains[best])
-    winner = report.rounded_gains(
-        {**winner, "alpha": np.minimum(winner["alpha"], problem.alpha_max)}
-    )
-    win_traj, base_traj = prog.stage(
-        "the winner and the scenario's gains on the nominal plant",
-        lambda: _pair_runs(problem, setup, winner, baseline, batch),
-    )
-    from ..analysis import linearize, summary
-
-    record["winner_run"] = summary(win_traj)
-    record["baseline_run"] = summary(base_traj)
-    win_ctrl = type(setup.controller)(robot=setup.controller.robot, **winner)  # type: ignore[attr-defined]
-    lin = linearize(setup.plant, win_ctrl, setup.reference, t=float(setup.sim["t1"]))
-    h = float(setup.sim.get("dt", 0.005))
-    record["winner_linearization"] = {
-        "t": lin.t,
-        "verdict": lin.verdict,
-        "max_real_part": lin.max_real,
-        "h_times_max_abs_eigenvalue": h * float(np.max(lin.frequency)),
-    }
-    record["tuned_gains"] = winner
-    tuned = None
-    if not worse or accept_worse:
-        tuned = _tuned_text(scn, overrides, winner, objective, budget, seed, refine)
-    return TuneResult(record, samples, win_traj.arrays(), tuned, evaluation=ev, baseline=base)
+        result = write_back(p, ev, base, None, wall=wall, refined_from=start)
+        if result.status == "infeasible":
+            raise TuningFailed(
+                f"tune: none of the {len(ev)} candidates nor the scenario's own gains met the "
+                "constraints",
+                partial=result,
+            )
+        return result
+    try:
+        again = prog.stage("the winner and the scenario's gains on the nominal plant",
+                           lambda: rerun(p, ev.gains[best]))  # fmt: skip
+    except TuningFailed as err:
+        partial = write_back(p, ev, base, None, wall=wall, refined_from=start)
+        raise TuningFailed(str(err), partial=partial) from None
+    return write_back(p, ev, base, again, wall=wall, refined_from=start)
 
 
-def _pair_runs(problem, setup, winner, baseline, batch: int):
-    """The winner (as written) and the scenario's gains on the nominal plant, one batch."""
-    import jax
-    import jax.numpy as jnp
-
-    from ..sim import simulate_batch
-    from ._metrics import controllers_for
-
-    if problem.standin is not None:  # experiment: the measured runs, by the loop's stand-in
-        from ._standin import standin_trajectories
-
-        return tuple(standin_trajectories(problem, [winner, baseline]))
-    keep = ("t1", "dt", "mode", "rate", "substeps", "solver", "save_every")
-    kw = {k: v for k, v in setup.sim.items() if k in keep}
-    pair = ([winner, baseline] + [winner] * max(0, batch - 2))[: max(2, batch)]
-    trajs = simulate_batch(setup.plant, controllers_for(problem, pair), setup.reference,
-                           jnp.asarray(setup.q0), jnp.asarray(setup.qd0), **kw)  # fmt: skip
-    return (
-        jax.tree_util.tree_map(lambda a: a[0], trajs),
-        jax.tree_util.tree_map(lambda a: a[1], trajs),
-    )
-
-
-def _tuned_text(scn, overrides, winner, objective, budget, seed, refine) -> str:
+def _tuned_text(plan_: Plan, winner: Gains) -> str:
     """The tuned scenario file: the scenario as read (overrides applied), the winner's
     gains in [controller]; checked to load and build."""
     import tempfile
 
     from ..scenario import apply_overrides, build, load_scenario, read_toml, scenario_path
-    from . import _report as report
 
+    scn, o = plan_.scenario, plan_.options
     if scn.path is not None:
         raw, _ = read_toml(scenario_path(scn.path))
-        raw, _ = apply_overrides(raw, list(overrides or ()))
+        raw, _ = apply_overrides(raw, list(plan_.overrides))
     else:  # a scenario built from a dict: its resolved table is a valid scenario file
         raw = scn.data
-    note = f"armctl tune --objective {objective} --budget {budget} --seed {seed}"
-    note += f" --refine {refine}" if refine else ""
+    note = f"armctl tune --objective {o.objective} --method {o.method} --budget {o.budget}"
+    note += f" --seed {o.seed}" + (f" --refine {o.refine}" if o.refine else "")
     tuned = report.tuned_scenario(raw, winner, note, scn.path.parent if scn.path else None)
     text = f"# Written by armctl tune ({scn.name}); see tuning.json beside this file.\n"
     text += report.to_toml(tuned)
     with tempfile.TemporaryDirectory() as tmp:  # the text is a valid, buildable scenario
-        p = Path(tmp) / "tuned.toml"
-        p.write_text(text, encoding="utf-8")
-        build(load_scenario(p, allow_outside=True))  # its robot file path is absolute
+        path = Path(tmp) / "tuned.toml"
+        path.write_text(text, encoding="utf-8")
+        build(load_scenario(path, allow_outside=True))  # its robot file path is absolute
     return text
-
-
-def _kept(err, out, finished: list, info: dict):
-    """After a cluster failure: write the candidates finished before it (samples.npz,
-    tuning.json with status 'incomplete') when ``out`` is given; the error to raise."""
-    from ..cluster import ClusterError
-    from . import _report as report
-    from ._search import Evaluation, record_candidates
-
-    if not finished or out is None:
-        return err
-    base = finished[0]
-    ev = Evaluation()
-    for gains, res in finished[1:]:
-        record_candidates(ev, gains, res, "finished")
-    best = ev.best_index()
-    result = TuneResult(
-        {
-            **info,
-            "status": "incomplete",
-            "error": str(err),
-            "evaluations": len(ev),
-            "baseline_cost": float(base[1]["cost"][0]),
-            "best": None if best is None else {"gains": ev.gains[best], "cost": ev.cost[best]},
-            "history_best_so_far": ev.history(),
-        },
-        report.samples_arrays(ev) if len(ev) else {},
-    )
-    result.save(out, figures=False)
-    return ClusterError(
-        f"{err}; the {len(ev)} candidates finished are kept in {out}/tuning.json"
-        + (" and samples.npz" if len(ev) else "")
-    )
