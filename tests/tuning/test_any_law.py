@@ -58,7 +58,9 @@ def test_a_pd_pbc_is_tuned_within_its_declared_ranges(tmp_path):
     assert samples["Kp"].shape == (8, 2) and samples["Kd"].shape == (8, 2)
     for name in ("Kp", "Kd"):
         lo, hi = np.asarray(space[name]["lo"]), np.asarray(space[name]["hi"])
-        assert np.all(samples[name] >= lo * (1 - 1e-12)) and np.all(samples[name] <= hi * (1 + 1e-12))
+        assert np.all(samples[name] >= lo * (1 - 1e-12)) and np.all(
+            samples[name] <= hi * (1 + 1e-12)
+        )
     # never worse than the scenario's own gains: a worse best is reported as such
     assert rec["best"]["cost"] < rec["baseline"]["cost"] or rec["status"] == "baseline_better"
     # the winner as a scenario file: the same law, its matrix gains written as diagonals
