@@ -67,16 +67,18 @@ class TuneOptions:
             )
         if self.method not in METHODS:
             raise InputError(f"--method: '{self.method}' is not one of {', '.join(METHODS)}")
-        for name in ("budget", "batch"):
-            if getattr(self, name) < 1:
-                raise InputError(f"--{name} must be at least 1, got {getattr(self, name)}")
-        for name in ("robust", "refine", "seed"):
-            if getattr(self, name) < 0:
-                raise InputError(f"--{name} must be >= 0, got {getattr(self, name)}")
-        for name in ("window", "max_error", "mass_range", "viscous_max", "viscous_scale"):
-            v = getattr(self, name)
+        for flag, count in (("budget", self.budget), ("batch", self.batch)):
+            if count < 1:
+                raise InputError(f"--{flag} must be at least 1, got {count}")
+        for flag, count in (("robust", self.robust), ("refine", self.refine), ("seed", self.seed)):
+            if count < 0:
+                raise InputError(f"--{flag} must be >= 0, got {count}")
+        numbers = {"window": self.window, "max-error": self.max_error,
+                   "mass-range": self.mass_range, "viscous-max": self.viscous_max,
+                   "viscous-scale": self.viscous_scale}  # fmt: skip
+        for flag, v in numbers.items():
             if not math.isfinite(v) or v < 0:
-                raise InputError(f"--{name.replace('_', '-')}: must be finite and >= 0, got {v}")
+                raise InputError(f"--{flag}: must be finite and >= 0, got {v}")
         if not 0.0 <= self.local <= 1.0:
             raise InputError(f"--local must be in [0, 1], got {self.local}")
 

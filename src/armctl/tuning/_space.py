@@ -22,6 +22,7 @@ its model stay as built.
 import dataclasses
 import math
 from collections.abc import Collection, Mapping, Sequence
+from types import ModuleType
 from typing import Any, Literal
 
 import equinox as eqx
@@ -56,7 +57,7 @@ class Axis:
     def size(self) -> int:
         return int(self.lo.size)
 
-    def values(self, x, xp: Any = np):
+    def values(self, x, xp: ModuleType = np):
         """The parameter's entries at unit coordinates ``x`` (..., size); ``xp``: the array
         module (``numpy``, or ``jax.numpy`` where it is differentiated)."""
         lo, hi = xp.asarray(self.lo), xp.asarray(self.hi)
@@ -104,7 +105,7 @@ class Space:
             yield a, slice(start, start + a.size)
             start += a.size
 
-    def gains_at(self, u, xp: Any = np) -> dict[str, Any]:
+    def gains_at(self, u, xp: ModuleType = np) -> dict[str, Any]:
         """The gains at one point ``u`` (dim,) of the cube, by ``xp`` (see :meth:`Axis.values`)."""
         out = {}
         for a, s in self._slices():
@@ -135,7 +136,7 @@ class Space:
         values = []
         for a in self.axes:
             v = jnp.asarray(gains[a.name], dtype=float)
-            values.append(jnp.diag(v) if a.shape == "matrix" else v.reshape(np.shape(v)))
+            values.append(jnp.diag(v) if a.shape == "matrix" else v)
         names = self.names
         return eqx.tree_at(lambda c: [getattr(c, k) for k in names], controller, values)
 
