@@ -64,6 +64,8 @@ class Param:
     - ``static``: a structural parameter (an equinox static field): changing it changes the
       compiled program.
     - ``doc``: one line.
+    - ``gain``: whether a tuner or a slider may change it; None: every numeric, non-static
+      parameter is a gain; False for a setting that is a number (a target, a path's geometry).
     """
 
     kind: str = "free"
@@ -76,6 +78,7 @@ class Param:
     default: Any = None
     static: bool = False
     doc: str = ""
+    gain: bool | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -96,8 +99,10 @@ class Param:
 
     @property
     def is_gain(self) -> bool:
-        """A numeric, non-structural parameter: an argument of the compiled program."""
-        return self.kind in ("number", "vector", "matrix", "number_or_vector") and not self.static
+        """A gain: a numeric, non-structural parameter (an argument of the compiled program)
+        that is not declared a setting (``gain=False``)."""
+        numeric = self.kind in ("number", "vector", "matrix", "number_or_vector")
+        return numeric and not self.static and self.gain is not False
 
     def shape(self, n: int) -> tuple[int, ...] | None:
         """The array shape for an ``n``-joint robot (None where a dimension is symbolic)."""

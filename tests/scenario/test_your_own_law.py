@@ -210,3 +210,19 @@ def test_a_users_law_is_kept_on_disk_by_the_content_of_its_file(tmp_path):
     (folder / "my_laws.py").write_text((folder / "my_laws.py").read_text() + "\n# changed\n")
     changed = type(build(load(folder / "slotine_li_circle.toml", SHORT)).controller)
     assert changed is not law and program_digest("run", [], None, changed) != key
+
+
+def test_armctl_tune_improves_a_users_law_on_its_own_scenario(tmp_path, capsys):
+    """The tuner reads the law's declared ranges; its result beats the scenario's own gains
+    (the scenario's gains are a candidate too, so it can never be worse)."""
+    folder = _folder(tmp_path)
+    out = tmp_path / "t"
+    sets = ["--set", "simulation.duration=1", "--set", 'simulation.solver="rk4"']
+    code = main(["tune", str(folder / "slotine_li_circle.toml"), "--budget", "16", "--refine",
+                 "2", "--window", "0.5", "--out", str(out), "-q", *sets])  # fmt: skip
+    assert code == 0, capsys.readouterr().err
+    rec = json.loads((out / "tuning.json").read_text())
+    assert set(rec["search_space"]) == {"K", "Lambda"}  # the law's declared gains
+    assert rec["beats_baseline"] and rec["best"]["cost"] < rec["baseline"]["cost"]
+    tuned = load(out / "tuned.toml", allow_outside=True)  # it names the law's file
+    assert tuned.controller_type.cls is type(build(tuned).controller)

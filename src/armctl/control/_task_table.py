@@ -124,6 +124,11 @@ def task_field(model, c: Table):
     return field_of(model, c, task, task.dim)
 
 
+def _setting(*args, **kwargs) -> Param:
+    """A number of the table that is not a gain: the target, the path's geometry."""
+    return Param(*args, gain=False, **kwargs)
+
+
 #: The keys of a ``transpose_jacobian`` table (001 sections 3.1-3.3, 4.1-4.5).
 TABLE_PARAMS: dict[str, Param] = {
     "task": Param(
@@ -138,7 +143,7 @@ TABLE_PARAMS: dict[str, Param] = {
         choices=("quadratic", "logcosh"),
         doc="artificial potential: quadratic (001 eq 3.2) or logcosh (3.6)",
     ),
-    "target": Param(
+    "target": _setting(
         "vector", dims="m", default=REQUIRED, doc="task-space target xbar (m; rad for theta)"
     ),
     "Kp": Param(
@@ -164,31 +169,31 @@ TABLE_PARAMS: dict[str, Param] = {
         "number", default=0.0, search=(0.0, 500.0), doc="gyroscopic gain k_p^g of (3.13); 0: none"
     ),
     "field": Param("str", default="none", choices=FIELDS, doc="desired velocity field (path)"),
-    "start": Param("vector", dims="m", doc="line field: start x(t0) in task coordinates"),
-    "start_q": Param("vector", dims="n", doc="line field: start x(start_q) (joints, rad)"),
-    "rho": Param("number", default=100.0, positive=True, doc="line field sharpness rho (3.14)"),
-    "centre": Param("vector", dims="m", doc="circle/ellipse centre, m"),
-    "radius": Param("number", positive=True, doc="circle radius r, m (3.17)"),
-    "semi_axes": Param("vector", dims="m", positive=True, doc="ellipse semi-axes (a, b), m"),
-    "angle": Param("number", default=0.0, doc="ellipse: angle of the a-axis, rad"),
-    "alpha": Param("number", default=100.0, doc="circle/ellipse attraction alpha (3.17)"),
-    "beta": Param("number", default=5.0, doc="circle/ellipse circulation beta, > 0 CCW (3.17)"),
+    "start": _setting("vector", dims="m", doc="line field: start x(t0) in task coordinates"),
+    "start_q": _setting("vector", dims="n", doc="line field: start x(start_q) (joints, rad)"),
+    "rho": _setting("number", default=100.0, positive=True, doc="line field sharpness rho (3.14)"),
+    "centre": _setting("vector", dims="m", doc="circle/ellipse centre, m"),
+    "radius": _setting("number", positive=True, doc="circle radius r, m (3.17)"),
+    "semi_axes": _setting("vector", dims="m", positive=True, doc="ellipse semi-axes (a, b), m"),
+    "angle": _setting("number", default=0.0, doc="ellipse: angle of the a-axis, rad"),
+    "alpha": _setting("number", default=100.0, doc="circle/ellipse attraction alpha (3.17)"),
+    "beta": _setting("number", default=5.0, doc="circle/ellipse circulation beta, > 0 CCW (3.17)"),
     "orientation": Param(
         "str",
         default="none",
         choices=ORIENTATIONS,
         doc="position3d: also the tool's orientation, full (001 eq 4.9) or one axis (4.23)",
     ),
-    "target_rpy": Param(
+    "target_rpy": _setting(
         "vector", dims="3", doc="full: Rbar as roll, pitch, yaw, rad (Rz(y) Ry(p) Rx(r))"
     ),
-    "target_rotation": Param(
+    "target_rotation": _setting(
         "matrix", dims="3 3", doc="full: Rbar as a 3x3 rotation matrix (list of rows)"
     ),
     "Ko": Param(
         "matrix", dims="3 3", doc="full: orientation stiffness K_o of (4.9), default [1, 1, 1]"
     ),
-    "target_axis": Param(
+    "target_axis": _setting(
         "vector", dims="3", doc="axis: abar, the world direction of the body axis"
     ),
     "body_axis": Param(

@@ -17,6 +17,7 @@ from ._spec import drawing_scenario_data as drawing_scenario_data
 from ._spec import parse_limits as parse_limits
 from ._spec import parse_override as parse_override
 from ._spec import read_toml as read_toml
+from ._spec import relocate_files as relocate_files
 from ._spec import scenario_path as scenario_path
 from ._types import family_of as family_of
 from ._types import lookup as lookup

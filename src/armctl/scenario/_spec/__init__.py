@@ -22,6 +22,7 @@ from ._overrides import parse_override as parse_override
 from ._read import is_path as is_path
 from ._read import read_toml as read_toml
 from ._read import scenario_path as scenario_path
+from ._relocate import relocate_files as relocate_files
 from ._robot_table import check_robot as check_robot
 from ._scenario import KINDS as KINDS
 from ._scenario import Scenario as Scenario
