@@ -76,8 +76,6 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 def cmd_tune(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    import numpy as np
-
     from .._io import check_out
     from ..cluster import Cluster
     from ..errors import TuningFailed
@@ -111,23 +109,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
             lambda: result.save(out, figures=not args.no_plots),
         )
     rec = result.record
-    best = rec["best"]
-    if best is not None:
-        print(f"{scn.name}: {args.objective} = {best['cost']:.5g} after {rec['evaluations']} "
-              f"candidates ({rec['feasible']} feasible) in {rec['wall_time_s']:.1f} s")  # fmt: skip
-    base = rec["baseline"]
-    if base is not None:
-        cost = base["cost"]
-        print(f"scenario's own gains: {args.objective} = "
-              + ("inf (infeasible)" if cost is None else f"{cost:.5g}")
-              + ("" if base["feasible"] else " (infeasible)"))  # fmt: skip
-    rows = dict(rec.get("tuned_gains", {}))
-    if rec["saturation_bound"] is not None:
-        rows[f"bound ({rec['saturated_gain']}, 5.7)"] = rec["saturation_bound"]
-    width = max([10, *map(len, rows)])
-    print(" " * width + "".join(f"{f'q{i + 1}':>12s}" for i in range(scn.robot.n)))
-    for k, v in rows.items():
-        print(f"{k:{width}s}" + "".join(f"{x:>12.5g}" for x in np.atleast_1d(np.asarray(v))))
+    print(result.summary())
     if result.status == "baseline_better":
         what = (
             "tuned.toml written anyway (--accept-worse)"

@@ -42,6 +42,34 @@ class TuneResult:
     def status(self) -> str:
         return str(self.record["status"])
 
+    def summary(self) -> str:
+        """What ``armctl tune`` prints: the winner's cost, the scenario's own, and the tuned
+        gains per joint (with the saturation bound where the law has one)."""
+        rec = self.record
+        objective, lines = rec["objective"], []
+        best, base = rec["best"], rec["baseline"]
+        if best is not None:
+            lines.append(
+                f"{rec['scenario_name']}: {objective} = {best['cost']:.5g} after "
+                f"{rec['evaluations']} candidates ({rec['feasible']} feasible) in "
+                f"{rec['wall_time_s']:.1f} s"
+            )
+        if base is not None:
+            cost = "inf (infeasible)" if base["cost"] is None else f"{base['cost']:.5g}"
+            infeasible = "" if base["feasible"] else " (infeasible)"
+            lines.append(f"scenario's own gains: {objective} = {cost}{infeasible}")
+        rows = dict(rec.get("tuned_gains", {}))
+        if rec["saturation_bound"] is not None:
+            rows[f"bound ({rec['saturated_gain']}, 5.7)"] = rec["saturation_bound"]
+        if rows:
+            n = max(np.atleast_1d(np.asarray(v)).size for v in rows.values())
+            width = max([10, *map(len, rows)])
+            lines.append(" " * width + "".join(f"{f'q{i + 1}':>12s}" for i in range(n)))
+            for k, v in rows.items():
+                values = np.atleast_1d(np.asarray(v, dtype=float))
+                lines.append(f"{k:{width}s}" + "".join(f"{x:>12.5g}" for x in values))
+        return "\n".join(lines)
+
     def figures(self) -> dict[str, Any]:
         ev, base = self.evaluation, self.baseline
         if ev is None or not len(ev):
