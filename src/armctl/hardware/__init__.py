@@ -10,9 +10,7 @@ from .._precision import configure_jax as _configure_jax
 _configure_jax()  # float64 before any array of this package
 
 from . import checks as checks
-from ._actuation import GRIPPER_HOLD_COUNTS as GRIPPER_HOLD_COUNTS
 from ._actuation import JOINT_ALIASES as JOINT_ALIASES
-from ._actuation import TABLE_3_5_KD as TABLE_3_5_KD
 from ._actuation import AbstractAmplifier as AbstractAmplifier
 from ._actuation import ActuationChain as ActuationChain
 from ._actuation import Drive as Drive
@@ -21,7 +19,6 @@ from ._actuation import Motor as Motor
 from ._actuation import QuadraticAmplifier as QuadraticAmplifier
 from ._actuation import current_from_torque as current_from_torque
 from ._actuation import effective_kd as effective_kd
-from ._actuation import pera_chain as pera_chain
 from ._backend_sim import SimulatedPeraBackend as SimulatedPeraBackend
 from ._interface import TABLE_3_1_DEG as TABLE_3_1_DEG
 from ._interface import AbstractBackend as AbstractBackend
@@ -32,6 +29,9 @@ from ._interface import end_stops as end_stops
 from ._interface import joint_map as joint_map
 from ._loop import LoopResult as LoopResult
 from ._loop import run_loop as run_loop
+from ._pera_chain import GRIPPER_HOLD_COUNTS as GRIPPER_HOLD_COUNTS
+from ._pera_chain import TABLE_3_5_KD as TABLE_3_5_KD
+from ._pera_chain import pera_chain as pera_chain
 from ._period import PlantPeriod as PlantPeriod
 from ._period import RunningPeriod as RunningPeriod
 from ._safety import Fault as Fault

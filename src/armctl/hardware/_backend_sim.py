@@ -22,8 +22,9 @@ import numpy as np
 
 from ..errors import InputError
 from ..sim import Plant, get_solver
-from ._actuation import ActuationChain, pera_chain
+from ._actuation import ActuationChain
 from ._interface import AbstractBackend, JointMap, Reading, end_stops, joint_map
+from ._pera_chain import pera_chain
 from ._period import PlantPeriod
 from ._sensors import Encoders, default_offset_band, pera_encoders, startup_offset
 from .checks import encoder_counts

@@ -61,8 +61,9 @@ from ..control import TABLE_3_8
 from ..errors import SafetyStop
 from ..robots import gravity_torque
 from . import checks
-from ._actuation import GRIPPER_HOLD_COUNTS, ActuationChain
+from ._actuation import ActuationChain
 from ._interface import JointMap, Reading, end_stops, fast_jit
+from ._pera_chain import GRIPPER_HOLD_COUNTS
 from ._period import RunningPeriod
 
 #: The command that replaces a non-finite count, counts: no current beyond the dead band.

@@ -37,7 +37,8 @@ import numpy as np
 from jaxtyping import Array, Float, PRNGKeyArray
 
 from ..errors import DescriptionError, InputError
-from ._actuation import ActuationChain, pera_chain
+from ._actuation import ActuationChain
+from ._pera_chain import pera_chain
 
 __all__ = [
     "Encoders",
