@@ -11,7 +11,7 @@ from _codegen_helpers import RUN_RTOL, rel_err
 
 from armctl import codegen
 from armctl.hardware import SafetyLayer
-from armctl.scenario._run._experiment import run_experiment
+from armctl.scenario._run._hardware import run_experiment
 
 
 def test_loop_on_compiled_period(compiled, monkeypatch):

@@ -93,7 +93,7 @@ def test_an_experiment_cut_short_keeps_its_run_and_its_table_window(tmp_path, ca
 def test_an_experiment_interrupted_before_its_window_keeps_its_run(tmp_path, monkeypatch):
     """Ctrl-C before Table 5.1's window opens: the run so far is kept, the missing row says
     why instead of failing the whole record."""
-    import armctl.scenario._run._experiment as experiment
+    import armctl.scenario._run._hardware as experiment
 
     real = experiment.build_backend
 

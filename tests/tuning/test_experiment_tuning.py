@@ -16,7 +16,7 @@ import pytest
 
 from armctl.cli.main import main
 from armctl.scenario import build, load_scenario
-from armctl.scenario._run._experiment import run_experiment
+from armctl.scenario._run._hardware import run_experiment
 from armctl.sim import stack
 from armctl.tuning import run_standin, standin_from_experiment, state_step_radius
 

@@ -16,8 +16,6 @@ from ._base import reset_times as reset_times
 from ._bounds import alpha_bound as alpha_bound
 from ._bounds import gravity_bound as gravity_bound
 from ._bounds import saturation_bound as saturation_bound
-from ._experiment import GravityCompensation as GravityCompensation
-from ._experiment import PhasedController as PhasedController
 from ._feedforward import canonical_momentum_error as canonical_momentum_error
 from ._feedforward import desired_canonical_momentum as desired_canonical_momentum
 from ._feedforward import desired_input as desired_input
@@ -25,6 +23,7 @@ from ._feedforward import gamma as gamma
 from ._feedforward import gamma_bound as gamma_bound
 from ._feedforward import gamma_inverse_dynamics as gamma_inverse_dynamics
 from ._gains import warn_saturation as warn_saturation
+from ._gravity import GravityCompensation as GravityCompensation
 from ._gyroscopic import AbstractGyroscopicTerm as AbstractGyroscopicTerm
 from ._gyroscopic import JointGyroscopic as JointGyroscopic
 from ._gyroscopic import JointGyroscopicControl as JointGyroscopicControl
@@ -56,6 +55,7 @@ from ._pbc import ElbowYawCompensation as ElbowYawCompensation
 from ._pbc import SaturatedPBC as SaturatedPBC
 from ._pd import TABLE_3_8 as TABLE_3_8
 from ._pd import JointPD as JointPD
+from ._phased import PhasedController as PhasedController
 from ._potentials import AbstractPotential as AbstractPotential
 from ._potentials import AbstractTaskMap as AbstractTaskMap
 from ._potentials import LogCoshPotential as LogCoshPotential

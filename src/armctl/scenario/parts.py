@@ -7,7 +7,7 @@ from .._catalogue import raw_kind as raw_kind
 from ._after._compare import COMPARE_FILES as COMPARE_FILES
 from ._results._result import VOLATILE_KEYS as VOLATILE_KEYS
 from ._run._build import scale_mass as scale_mass
-from ._run._experiment import build_backend as build_backend
+from ._run._hardware import build_backend as build_backend
 from ._run._run import RESULT_FILES as RESULT_FILES
 from ._run._run import RUNNERS as RUNNERS
 from ._spec import apply_overrides as apply_overrides

@@ -16,7 +16,7 @@ import numpy as np
 from ...progress import Progress
 from .._spec import Scenario
 from ._build import build
-from ._experiment import run_experiment
+from ._hardware import run_experiment
 from ._members import MemberStore, run_members
 
 

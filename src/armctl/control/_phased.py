@@ -1,6 +1,5 @@
-"""The laws of the PERA experiments (000 section 5.3) that are not a theorem of their own.
+"""One law per phase of a run: :class:`PhasedController`.
 
-* :class:`GravityCompensation`: (5.10) ``u = dV/dq(q)``, the first experiment (§5.3.1).
 * :class:`PhasedController`: one law per phase of the run (§5.3.2 and §5.3.4: the saturated
   law for set-point initialisation until t = 5 s, then the tracking law), ``x_c`` reset at
   every switch (``reset_times``).
@@ -19,20 +18,7 @@ import jax.numpy as jnp
 
 from .._params import REQUIRED, Param
 from ..errors import InputError
-from ..robots import AbstractRobot, gravity_torque
 from ._base import AbstractController
-from ._measurement import PositionMeasurement
-
-
-class GravityCompensation(AbstractController):
-    """(5.10): ``u = dV/dq(q)`` at the measured q; the arm should stay where it is put."""
-
-    robot: AbstractRobot
-    measurement: ClassVar = PositionMeasurement
-    law: ClassVar[str] = "gravity compensation (5.10)"
-
-    def __call__(self, t, measurement, reference, x_c):
-        return gravity_torque(self.robot, measurement.q), x_c
 
 
 class PhasedController(AbstractController):
