@@ -9,6 +9,7 @@ import json
 import math
 import os
 import tempfile
+import threading
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import IO, Any
@@ -123,7 +124,10 @@ def make_out(out: Path) -> Path:
 
 #: The lock file a run keeps in its results folder while it writes there.
 LOCK_NAME = ".armctl.lock"
-_HELD: dict[str, int] = {}  # lock path -> depth, for this process
+#: lock path -> (the thread that holds it, its depth), for this process; a second thread is
+#: refused as a second process is (the lock file names only the process)
+_HELD: dict[str, tuple[int, int]] = {}
+_HELD_GUARD = threading.Lock()
 
 
 def _alive(pid: int) -> bool:
@@ -136,24 +140,15 @@ def _alive(pid: int) -> bool:
     return True
 
 
-@contextlib.contextmanager
-def results_lock(out: Path) -> Iterator[None]:
-    """Hold ``out`` for this process while a run writes there: a second run into the same
-    folder is refused with one line.  The lock is released on every way out of the block;
-    a lock left by a process that no longer exists (killed) is detected and taken over.
-    Nested use within one process is allowed; a folder the block created and left empty
-    (the run was refused) is removed again."""
-    created = not Path(out).exists()
-    out = make_out(Path(out))
-    lock = out / LOCK_NAME
-    key = str(lock.resolve())
-    if key in _HELD:
-        _HELD[key] += 1
-        try:
-            yield
-        finally:
-            _HELD[key] -= 1
-        return
+def _busy(out: Path, who: str) -> InputError:
+    return InputError(
+        f"--out {out}: another armctl run ({who}) is writing there; "
+        "wait for it or choose another folder"
+    )
+
+
+def _take(out: Path, lock: Path) -> None:
+    """Create the lock file for this process, or raise :func:`_busy`."""
     for _ in range(2):
         try:
             fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
@@ -163,25 +158,46 @@ def results_lock(out: Path) -> Iterator[None]:
             except (OSError, ValueError, IndexError):
                 pid = -1
             if pid > 0 and pid != os.getpid() and _alive(pid):
-                raise InputError(
-                    f"--out {out}: another armctl run (process {pid}) is writing there; "
-                    "wait for it or choose another folder"
-                ) from None
+                raise _busy(out, f"process {pid}") from None
             with contextlib.suppress(FileNotFoundError):  # stale: its process is gone
                 lock.unlink()
             continue
         with os.fdopen(fd, "w") as f:
             f.write(f"{os.getpid()}\n")
-        break
-    else:  # pragma: no cover - a race lost twice
-        raise InputError(f"--out {out}: cannot take the folder's lock {lock}")
-    _HELD[key] = 1
+        return
+    raise InputError(f"--out {out}: cannot take the folder's lock {lock}")  # a race lost twice
+
+
+@contextlib.contextmanager
+def results_lock(out: Path) -> Iterator[None]:
+    """Hold ``out`` for this thread while a run writes there: a second run into the same
+    folder (another process, or another thread of this one) is refused with one line.  The
+    lock is released on every way out of the block; a lock left by a process that no longer
+    exists (killed) is detected and taken over.  Nested use within one thread is allowed;
+    a folder the block created and left empty (the run was refused) is removed again."""
+    created = not Path(out).exists()
+    out = make_out(Path(out))
+    lock = out / LOCK_NAME
+    key = str(lock.resolve())
+    me = threading.get_ident()
+    with _HELD_GUARD:
+        holder = _HELD.get(key)
+        if holder is not None and holder[0] != me:
+            raise _busy(out, f"thread {holder[0]} of this process")
+        if holder is None:
+            _take(out, lock)
+        _HELD[key] = (me, 1 if holder is None else holder[1] + 1)
     try:
         yield
     finally:
-        del _HELD[key]
-        with contextlib.suppress(FileNotFoundError):
-            lock.unlink()
-        if created:
+        with _HELD_GUARD:
+            depth = _HELD[key][1] - 1
+            if depth:
+                _HELD[key] = (me, depth)
+            else:
+                del _HELD[key]
+                with contextlib.suppress(FileNotFoundError):
+                    lock.unlink()
+        if created and not depth:
             with contextlib.suppress(OSError):  # only if empty
                 out.rmdir()

@@ -254,3 +254,62 @@ def test_an_unknown_robot_file_key_lists_the_allowed_keys(tmp_path, capsys):
     one_line_error(
         capsys, main(["model", str(p), "--q", "0"]), "unknown key 'bogus'", "allowed:", "mass"
     )
+
+
+def test_two_threads_into_one_folder_one_is_refused_and_nothing_mixes(tmp_path):
+    """Threads of one process share its process id: the second is refused as a second
+    process is (no KeyError when the first lets go; the lock goes with the first)."""
+    import threading
+
+    import armctl
+
+    out = tmp_path / "one"
+    held, release, seen = threading.Event(), threading.Event(), {}
+
+    def holder():
+        with results_lock(out):
+            held.set()
+            release.wait(30)
+
+    t = threading.Thread(target=holder)
+    t.start()
+    try:
+        assert held.wait(30)
+
+        def second():
+            try:
+                armctl.run("pera3-circle-sim", out=out)
+            except Exception as err:  # noqa: BLE001 - the kind is checked below
+                seen["err"] = err
+
+        other = threading.Thread(target=second)
+        other.start()
+        other.join(60)
+        err = seen["err"]
+        assert type(err).__name__ == "InputError" and "another armctl run (thread" in str(err)
+        assert sorted(p.name for p in out.iterdir()) == [LOCK_NAME]
+    finally:
+        release.set()
+        t.join()
+    assert not out.exists()  # the holder made the folder and left it empty
+
+
+def test_result_save_refuses_another_runs_folder_without_force(tmp_path):
+    import numpy as np
+
+    from armctl.errors import InputError
+    from armctl.scenario import Result, load
+
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "metrics.json").write_text('{"status": "completed"}\n')
+    r = Result(scenario=load("planar2-joint-gyro"), metrics={"status": "completed"},
+               arrays={"t": np.zeros(2)})  # fmt: skip
+    with pytest.raises(InputError, match="already holds another run's results"):
+        r.save(other)
+    assert (other / "metrics.json").read_text() == '{"status": "completed"}\n'
+    assert r.save(other, force=True) == ["metrics.json", "trajectory.npz"]
+    mine = tmp_path / "mine"
+    r.save(mine)
+    assert r.save(mine, data=False) == []  # its own folder: saved again without force
+    assert not (mine / LOCK_NAME).exists()

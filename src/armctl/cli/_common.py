@@ -106,16 +106,17 @@ def add_set_argument(p: argparse.ArgumentParser, what: str = "one scenario entry
 
 def load_from_args(args: argparse.Namespace, name: str | None = None):
     """The scenario a command names, with its ``--set`` overrides."""
-    from ..scenario import load
+    from ..scenario import load, parse_limits
 
+    limits = parse_limits(getattr(args, "limit", None) or [])
     return load(args.scenario if name is None else name, args.overrides,
-                allow_outside=getattr(args, "allow_outside", False))  # fmt: skip
+                allow_outside=getattr(args, "allow_outside", False), limits=limits)  # fmt: skip
 
 
 def add_limit_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument("--limit", action="append", default=[], metavar="KEY=VALUE",
                    help="raise a resource limit: steps, samples, periods, memory_gib, joints, "
-                   "batch, budget (e.g. --limit memory_gib=16); repeatable")  # fmt: skip
+                   "batch, budget, members (e.g. --limit memory_gib=16); repeatable")  # fmt: skip
 
 
 def add_cluster_argument(p: argparse.ArgumentParser, what: str) -> None:

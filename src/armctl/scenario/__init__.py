@@ -96,6 +96,7 @@ from ._drawing_options import parse_length as parse_length
 from ._experiment import build_backend as build_backend
 from ._limits import LIMITS as LIMITS
 from ._limits import ResourceLimit as ResourceLimit
+from ._limits import check_limits as check_limits
 from ._limits import check_resources as check_resources
 from ._limits import check_tuning_resources as check_tuning_resources
 from ._limits import parse_limits as parse_limits

@@ -14,7 +14,8 @@ from typing import Any
 from ..errors import InputError
 
 #: The default limits: integrator steps per run, saved samples per run, real-time loop
-#: periods, memory of a run's arrays (GiB), joints of a robot, members of one batch.
+#: periods, memory of a run's arrays (GiB), joints of a robot, members of one batch, the
+#: tuner's candidates, a sweep's members (counted before any member is built).
 LIMITS: dict[str, float] = {
     "steps": 5e7,
     "samples": 2e7,
@@ -23,6 +24,7 @@ LIMITS: dict[str, float] = {
     "joints": 64,
     "batch": 4096,
     "budget": 1e6,
+    "members": 1e4,
 }
 #: Bytes per float, and the factor for the intermediates of a compiled run.
 _FLOAT = 8
@@ -31,6 +33,40 @@ _WORKSPACE = 3.0
 
 class ResourceLimit(InputError):
     """A run whose estimated cost is beyond a limit (see :data:`LIMITS`)."""
+
+
+def check_limits(limits: Any, fn: str = "run") -> dict[str, float]:
+    """The limits a library call gives (``limits={"steps": 1e9}``: any of the keys of
+    :data:`LIMITS`, each a positive finite number) over the defaults; None: the defaults."""
+    from .._safe_eval import shown_value
+    from ..errors import did_you_mean
+
+    if limits is None:
+        return dict(LIMITS)
+    if not isinstance(limits, Mapping):
+        raise InputError(
+            f"{fn}: limits must be a dict of {', '.join(LIMITS)} to numbers, got "
+            f"{type(limits).__name__}"
+        )
+    out = dict(LIMITS)
+    for key, value in limits.items():
+        if key not in LIMITS:
+            hint = did_you_mean(key, LIMITS) if isinstance(key, str) else ""
+            raise InputError(
+                f"{fn}: limits: unknown key {shown_value(key)}{hint}; allowed: {', '.join(LIMITS)}"
+            )
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise InputError(f"{fn}: limits['{key}'] must be a number, got {shown_value(value)}")
+        if not (math.isfinite(value) and value > 0):
+            raise InputError(f"{fn}: limits['{key}'] must be a positive finite number, got {value}")
+        out[key] = float(value)
+    return out
+
+
+def check_members(count: int, where: str, limits: Mapping[str, float] | None = None) -> None:
+    """Refuse a sweep of more members than the ``members`` limit, before any is built."""
+    _check(where, f"[sweep] of {count} values", float(count), "members",
+           LIMITS if limits is None else limits)  # fmt: skip
 
 
 def parse_limits(texts: Iterable[str]) -> dict[str, float]:

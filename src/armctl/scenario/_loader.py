@@ -479,17 +479,32 @@ def _mounted(robot: AbstractRobot, table: dict[str, Any], src: Source) -> Abstra
     return robot.replace(**{k: jnp.asarray(v) for k, v in changes.items()})
 
 
-def check_robot(data: dict[str, Any], base: Path | None, src: Source, allow_outside: bool = False):
+def json_key(table: dict[str, Any]) -> str:
+    """A table as one string that is equal for equal tables (a cache key)."""
+    import json
+
+    return json.dumps(table, sort_keys=True, default=repr)
+
+
+def check_robot(data: dict[str, Any], base: Path | None, src: Source, allow_outside: bool = False,
+                robots: dict[str, Any] | None = None):  # fmt: skip
     """The plant and model robots; per-joint lengths checked; per-joint defaults filled.
 
     ``[robot] file`` must lie under ``base`` (the scenario's folder; the current folder for
-    a scenario without a file) unless ``allow_outside``.
+    a scenario without a file) unless ``allow_outside``.  ``robots``: the robots already
+    built for earlier ``[robot]`` tables (a sweep's members build each distinct one once).
     """
     rt = data["robot"]
-    robot = _load_robot(rt, "file" if "file" in rt else "name", base, src, allow_outside)
-    model = _load_robot(rt, "model", base, src) if "model" in rt else robot
-    robot = _mounted(robot, rt, src)
-    model = _mounted(model, rt, src) if "model" in rt else robot
+    key = json_key(rt)
+    if robots is not None and key in robots:
+        robot, model = robots[key]
+    else:
+        robot = _load_robot(rt, "file" if "file" in rt else "name", base, src, allow_outside)
+        model = _load_robot(rt, "model", base, src) if "model" in rt else robot
+        robot = _mounted(robot, rt, src)
+        model = _mounted(model, rt, src) if "model" in rt else robot
+        if robots is not None:
+            robots[key] = (robot, model)
     n = robot.n
     if model.n != n:
         raise ScenarioError(
@@ -607,13 +622,18 @@ def scenario_from_dict(
     overrides: Iterable[str] = (),
     *,
     allow_outside: bool = False,
+    limits: Mapping[str, float] | None = None,
 ) -> Scenario:
     """Validate a scenario given as a dict (as parsed from TOML).
 
     A ``[sweep]`` table makes it a family of runs: each value of ``values`` is set at
-    ``set`` (``"section.key"``) and validated as its own scenario (``members``).
+    ``set`` (``"section.key"``) and validated as its own scenario (``members``); a sweep of
+    more values than the ``members`` limit (:data:`~armctl.scenario.LIMITS`, or
+    ``limits``) is refused before any member is made, and each distinct robot is built once.
     ``allow_outside``: ``[robot] file`` may name a file outside the scenario's folder.
     """
+    from ._limits import check_members
+
     where = str(path) if path else name
     if not isinstance(raw, dict):
         raise ScenarioError(f"{where}: expected a table of sections, got {type(raw).__name__}")
@@ -630,16 +650,18 @@ def scenario_from_dict(
     if sweep is None:
         return Scenario(name=name, path=path, data=resolved, robot=robot, model=model, kind=kind)
     keys, values, labels, panels = _sweep(sweep, src)
+    check_members(len(values), src.where(("sweep",), table=True), limits)
     members = []
     import copy
 
+    robots: dict[str, Any] = {json_key(resolved["robot"]): (robot, model)}
     for value, label in zip(values, labels):
         one = copy.deepcopy(data)
         for (section, key), v in zip(keys, value):
             one.setdefault(section, {})[key] = v
         try:
             r = resolve(one, src)
-            rb, md = check_robot(r, path.parent if path else None, src, allow_outside)
+            rb, md = check_robot(r, path.parent if path else None, src, allow_outside, robots)
         except ScenarioError as err:
             raise ScenarioError(f"[sweep] member '{label}': {err}") from None
         members.append(
@@ -678,7 +700,11 @@ def _drawing_scenario(data: dict[str, Any], name: str, path: Path | None, src: S
 
 
 def load_scenario(
-    name_or_path: str | Path, overrides: Iterable[str] = (), *, allow_outside: bool = False
+    name_or_path: str | Path,
+    overrides: Iterable[str] = (),
+    *,
+    allow_outside: bool = False,
+    limits: Mapping[str, float] | None = None,
 ) -> Scenario:
     """A shipped scenario by name, or a scenario file, validated (with ``--set`` overrides).
 
@@ -688,6 +714,5 @@ def load_scenario(
     """
     path = scenario_path(name_or_path)
     raw, text = read_toml(path)
-    return scenario_from_dict(
-        raw, name=path.stem, path=path, text=text, overrides=overrides, allow_outside=allow_outside
-    )
+    return scenario_from_dict(raw, name=path.stem, path=path, text=text, overrides=overrides,
+                              allow_outside=allow_outside, limits=limits)  # fmt: skip

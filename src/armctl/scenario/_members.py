@@ -46,7 +46,9 @@ class MemberStore:
         if not isinstance(record, dict):
             return None
         same = record.get("member_scenario") == json_roundtrip(scenario)
-        return (record, arrays) if same and record.get("status") == "completed" else None
+        # a diverged member is kept as it is: running it again diverges again
+        kept = record.get("status") in ("completed", "diverged")
+        return (record, arrays) if same and kept else None
 
     def save(self, i: int, record: dict, arrays: dict, scenario: dict) -> None:
         if self.root is None:  # a run without a results folder keeps its members in memory
@@ -72,13 +74,15 @@ def run_members(
     times the members left; a reused member counts as done but not in the mean).
 
     Returns ``records`` (one per member that has one: finished, resumed or failed),
-    ``arrays`` per finished member, ``failed`` (label -> message), ``not_run`` (labels)
-    and ``interrupted``.  A failing member (any :class:`ArmctlError`, e.g. a diverging run)
+    ``arrays`` per finished member, ``failed`` (label -> message), ``stopped`` (label ->
+    why: a member that ran but did not complete, diverged or stopped by the safety layer;
+    its record says so), ``not_run`` (labels) and ``interrupted``.  A failing member (any :class:`ArmctlError`, e.g. a diverging run)
     is recorded and the sweep goes on; Ctrl-C stops it after saving what finished.
     """
     records: list[dict] = []
     arrays: dict[int, dict] = {}
     failed: dict[str, str] = {}
+    stopped: dict[str, str] = {}
     interrupted = False
     not_run: list[str] = []
     count = Countdown(len(labels), clock)
@@ -93,6 +97,8 @@ def run_members(
             say(f"{which}: finished earlier, reused (--resume){count.left_text()}")
             rec, arr = saved
             rec = {k: v for k, v in rec.items() if k != "member_scenario"}
+            if rec.get("status") != "completed":
+                stopped[label] = str(rec.get("error") or rec.get("status"))
             records.append({**rec, "resumed": True})
             arrays[i] = arr
             continue
@@ -117,25 +123,36 @@ def run_members(
         records.append(rec)
         arrays[i] = arr
         secs = count.add()
-        say(f"{which} finished in {seconds_text(secs)}{count.left_text()}")
+        status = str(rec.get("status", "completed"))
+        if status != "completed":
+            stopped[label] = str(rec.get("error") or status)
+            status = status.split(" (")[0]  # "stopped by the safety layer (hold)"
+        else:
+            status = "finished"
+        say(f"{which} {status} in {seconds_text(secs)}{count.left_text()}")
     return {
         "records": records,
         "arrays": arrays,
         "failed": failed,
+        "stopped": stopped,
         "not_run": not_run,
         "interrupted": interrupted,
     }
 
 
 def outcome_line(name: str, n: int, outcome: dict, out: Path) -> str:
-    """One line: what finished, what failed, what was lost, and how to resume."""
+    """One line: what finished, what diverged or failed, what was lost, how to resume."""
     done = sum(1 for r in outcome["records"] if r.get("status") == "completed")
     parts = [f"{name}: {done} of {n} runs finished"]
+    for label, why in outcome.get("stopped", {}).items():
+        parts.append(f"[{label}] {why}")
     if outcome["failed"]:
         parts.append("failed: " + ", ".join(outcome["failed"]))
     if outcome["not_run"]:
         parts.append("not run: " + ", ".join(outcome["not_run"]))
-    parts.append(f"results kept in {out}/members")
+    parts.append(
+        f"results kept in {out}" if outcome.get("batched") else f"results kept in {out}/members"
+    )
     if outcome["not_run"] or outcome["failed"]:
         parts.append("rerun with --resume to finish")
     return "; ".join(parts)

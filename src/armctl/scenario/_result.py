@@ -27,6 +27,8 @@ from ._summary import (
     simulation_summary,
 )
 
+#: The files that make a folder another run's results (:meth:`Result.save` keeps off them).
+RUN_FILES = ("metrics.json", "trajectory.npz", "drawing.npz")
 #: Keys of a record that differ between two runs of the same scenario (wall-clock times).
 VOLATILE_KEYS = ("wall_time_s", "timing", "compute", "period")
 
@@ -38,6 +40,8 @@ class Result:
     scenario: Scenario
     metrics: dict[str, Any]
     arrays: dict[str, np.ndarray] = field(repr=False)
+    #: the folders this result has written into (:meth:`save` goes on writing there)
+    _folders: set[str] = field(default_factory=set, init=False, repr=False, compare=False)
 
     #: the data file :meth:`save` writes beside ``metrics.json``
     data_file = "trajectory.npz"
@@ -76,19 +80,41 @@ class Result:
         seconds per second, ``fps`` frames per second, ``size`` pixels a side; ``path``."""
         raise InputError(f"{self.scenario.name}: a {self.kind} result has no animation")
 
-    def save(self, out: str | Path, *, data: bool = True, figures: bool = True) -> list[str]:
+    def save(
+        self, out: str | Path, *, data: bool = True, figures: bool = True, force: bool = False
+    ) -> list[str]:
         """Write ``metrics.json``, the data file and (``figures``) the PNGs into ``out``
-        (created if needed; every file atomically); the names written."""
-        out = make_out(Path(out))
+        (created if needed; every file atomically, under the folder's results lock); the
+        names written.  A folder that holds another run's results is refused unless
+        ``force``; the folder this result ran into or was saved into before is its own."""
+        from .._arguments import bool_arg, path_arg
+        from .._io import existing_results, results_lock
+
+        fn = "Result.save"
+        path = path_arg(fn, "out", out)
+        assert path is not None
+        for name, flag in (("data", data), ("figures", figures), ("force", force)):
+            bool_arg(fn, name, flag)
+        key = str(path.resolve())
+        if not force and key not in self._folders:
+            held = existing_results(path, RUN_FILES)
+            if held:
+                raise InputError(
+                    f"Result.save: {path} already holds another run's results "
+                    f"({', '.join(held)}); pass force=True to overwrite them"
+                )
         written: list[str] = []
-        if data:
-            write_npz(out / self.data_file, self.arrays)
-            write_json(out / "metrics.json", self.metrics)
-            written += ["metrics.json", self.data_file]
-        if figures:
-            for name, fig in self.figures().items():
-                fig.savefig(out / name)
-                written.append(name)
+        with results_lock(path):
+            folder = make_out(path)
+            self._folders.add(key)
+            if data:
+                write_npz(folder / self.data_file, self.arrays)
+                write_json(folder / "metrics.json", self.metrics)
+                written += ["metrics.json", self.data_file]
+            if figures:
+                for name, fig in self.figures().items():
+                    fig.savefig(folder / name)
+                    written.append(name)
         return written
 
     def __repr__(self) -> str:

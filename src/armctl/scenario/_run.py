@@ -18,10 +18,11 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
+from .._arguments import bool_arg, int_arg, overrides_arg, path_arg
 from .._io import check_creatable, check_out, results_lock
 from ..errors import InputError
 from ..progress import Progress, as_progress
-from ._limits import check_resources
+from ._limits import check_limits, check_resources
 from ._loader import Scenario, load_scenario
 from ._result import Result
 
@@ -92,20 +93,26 @@ def load(
     overrides: Iterable[str] | None = None,
     *,
     allow_outside: bool = False,
+    limits: dict[str, float] | None = None,
 ) -> Scenario:
     """A :class:`Scenario` from a shipped name, a path or a loaded scenario (with overrides;
-    ``allow_outside``: the file may name files outside its own folder)."""
+    ``allow_outside``: the file may name files outside its own folder; ``limits``: as for
+    :func:`run`, of which the loader checks ``members``)."""
+    fn = "load"
+    overrides = overrides_arg(fn, overrides)
+    bool_arg(fn, "allow_outside", allow_outside)
+    lim = check_limits(limits, fn)
     if isinstance(scenario, Scenario):
         if overrides:
             if scenario.path is None:
                 raise InputError("overrides need a scenario file; change the Scenario's data")
-            return load_scenario(scenario.path, list(overrides), allow_outside=allow_outside)
+            return load_scenario(scenario.path, overrides, allow_outside=allow_outside,
+                                 limits=lim)  # fmt: skip
         return scenario
-    if not isinstance(scenario, str | Path):
-        raise InputError(
-            f"run: expected a scenario name, a path or a Scenario, got {type(scenario).__name__}"
-        )
-    return load_scenario(scenario, list(overrides or ()), allow_outside=allow_outside)
+    if not isinstance(scenario, str | Path) or isinstance(scenario, str) and not scenario:
+        got = "an empty name" if scenario == "" else type(scenario).__name__
+        raise InputError(f"run: expected a scenario name, a path or a Scenario, got {got}")
+    return load_scenario(scenario, overrides, allow_outside=allow_outside, limits=lim)
 
 
 def run(
@@ -142,11 +149,17 @@ def run(
     A run that diverges or stops early returns its result too: :meth:`Result.check`
     raises the error.  Invalid input raises an :class:`~armctl.errors.ArmctlError`.
     """
-    scn = load(scenario, overrides)
+    fn = "run"
+    out_path = path_arg(fn, "out", out, optional=True)
+    for name, flag in (("resume", resume), ("force", force)):
+        bool_arg(fn, name, flag)
+    int_arg(fn, "batch", batch, minimum=1, optional=True)
+    _check_cluster(cluster)
+    lim = check_limits(limits, fn)
+    prog = _progress(progress)
+    scn = load(scenario, overrides_arg(fn, overrides), limits=lim)
     _check_options(scn, cluster, batch, resume)
-    check_resources(scn, limits)
-    prog = as_progress(progress)
-    out_path = None if out is None else Path(out)
+    check_resources(scn, lim)
     if out_path is not None:
         check_out(out_path, RESULT_FILES, force or (resume and bool(scn.members)))
         check_creatable(out_path)  # before the run: a folder that cannot be made fails now
@@ -154,8 +167,31 @@ def run(
         return _dispatch(scn, prog, None, resume, cluster, batch)
     with results_lock(out_path):  # one run at a time writes into a folder
         result = _dispatch(scn, prog, out_path, resume, cluster, batch)
-        prog.stage("writing the results", lambda: result.save(out_path, figures=False))
+        # the folder was checked above (force, resume): this run's own results may go there
+        prog.stage("writing the results", lambda: result.save(out_path, figures=False, force=True))
     return result
+
+
+def _check_cluster(cluster: Any) -> None:
+    if cluster is None or isinstance(cluster, str):
+        return
+    from ..cluster import Cluster
+
+    if not isinstance(cluster, Cluster):
+        raise InputError(
+            "run: cluster must be an address ('local', 'ray://HOST:PORT') or an open "
+            f"armctl.cluster.Cluster, got {type(cluster).__name__}"
+        )
+
+
+def _progress(progress: Any) -> Progress:
+    try:
+        return as_progress(progress)
+    except TypeError:
+        raise InputError(
+            "run: progress must be None, a callable say(text) or an armctl.progress.Progress, "
+            f"got {type(progress).__name__}"
+        ) from None
 
 
 def _dispatch(scn: Scenario, prog: Progress, out, resume: bool, cluster, batch) -> Result:

@@ -153,7 +153,7 @@ def run_experiment_scenario(
         f"{len(members)} runs one by one",
         lambda: run_members(labels, [m.data for _, m in members], one, store, progress.say),
     )
-    complete = not (outcome["failed"] or outcome["not_run"])
+    complete = not (outcome["failed"] or outcome["not_run"] or outcome["stopped"])
     record = {
         **base,
         "status": "completed" if complete else "incomplete",

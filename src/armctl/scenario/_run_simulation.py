@@ -176,6 +176,41 @@ def run_record(
     return record
 
 
+#: the keys of a diverged sweep member's record that keep their values (all others: None)
+DIVERGED_KEEP = ("label", "status", "error", "diverged_at", "samples_kept")
+
+
+def _void(x):
+    """``x`` with every number and flag replaced by None (lists and dicts kept)."""
+    if isinstance(x, dict):
+        return {k: _void(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_void(v) for v in x]
+    return None
+
+
+def diverged_message(t: float, kept: int, margin: float = 1.0) -> str:
+    """The line of :class:`~armctl.errors.SimulationDiverged`, as :func:`armctl.sim.simulate`
+    words it."""
+    kept_text = (
+        "1 sample up to then is kept" if kept == 1 else f"{kept} samples up to then are kept"
+    )
+    return (
+        f"the run diverged at t = {t:.4g} s (NaN/Inf or a joint more than {margin} rad beyond "
+        f"its limits); {kept_text}"
+    )
+
+
+def diverged_record(scn: Scenario, partial, diverged_at: float, message: str) -> dict[str, Any]:
+    """The record of a sweep member that diverged: ``status: "diverged"``, when and why,
+    and every metric None: the finite part's numbers are not the run's, and a member that
+    diverged must not rank among the others (its arrays, the finite part, are kept)."""
+    record = _void(run_record(scn, partial, "diverged"))
+    record.update(status="diverged", error=message, diverged_at=float(diverged_at),
+                  samples_kept=len(partial))  # fmt: skip
+    return record
+
+
 def torque_warnings(scn: Scenario, setup: Setup, record: dict[str, Any]) -> list[str]:
     """A warning when the commanded torque exceeds the limits of an unsaturated plant."""
     limits = np.asarray(setup.plant.robot.torque_limits, dtype=float)

@@ -11,12 +11,15 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..cluster import LOCAL, ClusterError
+from ..errors import SimulationDiverged
 from ..progress import Progress
 from ._build import build
 from ._loader import Scenario
 from ._members import MemberStore, run_members
-from ._run_simulation import run_record, saturation_checks
+from ._run_simulation import diverged_message, diverged_record, run_record, saturation_checks
 from ._sweep import (
     batch_chunks,
     batch_shared,
@@ -81,12 +84,20 @@ def run_sweep(
         except ClusterError as err:
             raise _keep_batches(err, scn, out) from None
         trajs = [unship(p) for part in parts for p in part]
-        runs = [
-            {"label": lab, **run_record(member, tr, setup=setup)}
-            for lab, member, tr, setup in zip(scn.labels, scn.members, trajs, setups)
-        ]
+        runs, stopped = [], {}
+        for i, (lab, member, setup) in enumerate(zip(scn.labels, scn.members, setups)):
+            at = float(np.asarray(trajs[i].diverged_at))
+            if np.isnan(at):
+                runs.append({"label": lab, **run_record(member, trajs[i], setup=setup)})
+                continue
+            # as a single run: the finite part is kept, the member's status says diverged
+            kept = max(int(np.searchsorted(np.asarray(trajs[i].t), at)), 1)
+            trajs[i] = trajs[i].slice(kept)
+            stopped[lab] = diverged_message(at, kept)
+            runs.append({"label": lab, **diverged_record(member, trajs[i], at, stopped[lab])})
         member_arrays = {i: tr.arrays() for i, tr in enumerate(trajs)}
-        outcome = {"failed": {}, "not_run": [], "interrupted": False}
+        outcome = {"failed": {}, "not_run": [], "interrupted": False, "stopped": stopped}
+        outcome.update(records=runs, batched=True)
         batched = True
     else:
         store = MemberStore(out, resume)
@@ -95,7 +106,14 @@ def run_sweep(
         pending = dict(zip(todo, cluster.submit(run_member, [work[i] for i in todo])))
 
         def one(i: int):
-            tr = member_result(pending[i].result())
+            try:
+                tr = member_result(pending[i].result())
+            except SimulationDiverged as err:
+                if err.partial is None:
+                    raise
+                at = float(np.asarray(err.partial.diverged_at))
+                rec = diverged_record(scn.members[i], err.partial, at, str(err))
+                return rec, err.partial.arrays()
             return run_record(scn.members[i], tr, setup=setups[i]), tr.arrays()
 
         data = [m.data for m in scn.members]
@@ -106,7 +124,7 @@ def run_sweep(
         runs, member_arrays = outcome["records"], outcome["arrays"]
         trajs = [trajectory_from_arrays(member_arrays[i]) for i in sorted(member_arrays)]
         batched = False
-    complete = not (outcome["failed"] or outcome["not_run"])
+    complete = not (outcome["failed"] or outcome["not_run"] or outcome["stopped"])
     record = {
         "scenario_name": scn.name,
         "scenario_file": str(scn.path) if scn.path else None,

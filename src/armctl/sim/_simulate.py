@@ -488,7 +488,7 @@ def simulate(
         raise SimulationDiverged(
             f"the run diverged at t = {float(out['t'][bad]):.4g} s "
             f"(NaN/Inf or a joint more than {divergence_margin} rad beyond its limits); "
-            f"{bad} samples up to then are kept",
+            + ("1 sample up to then is kept" if bad <= 1 else f"{bad} samples up to then are kept"),
             partial=partial,
         )
     return traj

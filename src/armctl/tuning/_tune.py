@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from .._arguments import bool_arg, choice_arg, int_arg, number_arg, overrides_arg, path_arg
 from .._io import make_out, write_json, write_npz, write_text
 from ..errors import InputError, ScenarioError
 from ..progress import as_progress
@@ -98,6 +99,33 @@ def _gains_of(ctrl) -> dict[str, np.ndarray]:
     }
 
 
+def _check_types(*, numbers: dict[str, Any], progress: Any, cluster: Any, out: Any,
+                 accept_worse: Any, objective: Any, method: Any, **counts: Any) -> None:  # fmt: skip
+    """Every argument of :func:`tune` of the type it takes, or one InputError line."""
+    from ..cluster import Cluster
+    from ..progress import Progress
+    from .search import METHODS, OBJECTIVES
+
+    fn = "tune"
+    for name, value in counts.items():
+        int_arg(fn, name, value)
+    for name, value in numbers.items():
+        number_arg(fn, name, value)
+    choice_arg(fn, "objective", objective, OBJECTIVES)
+    choice_arg(fn, "method", method, METHODS)
+    path_arg(fn, "out", out, optional=True)
+    bool_arg(fn, "accept_worse", accept_worse)
+    if not (progress is None or callable(progress) or isinstance(progress, Progress)):
+        raise InputError(
+            f"{fn}: progress must be None, a callable say(text) or an armctl.progress.Progress, "
+            f"got {type(progress).__name__}"
+        )
+    if cluster is not None and not isinstance(cluster, Cluster):
+        raise InputError(
+            f"{fn}: cluster must be an open armctl.cluster.Cluster, got {type(cluster).__name__}"
+        )
+
+
 def check_options(budget: int, batch: int, robust: int, refine: int, seed: int, **numbers) -> None:
     """Refuse, in one line, tuning options that make no sense (before any work)."""
     if budget < 1:
@@ -163,7 +191,7 @@ def tune(
     finished candidates are kept.  See the module docstring for ``accept_worse``.
     """
     from ..cluster import LOCAL, ClusterError
-    from ..scenario import build, check_tuning_resources, load
+    from ..scenario import build, check_limits, check_tuning_resources, load
     from . import report
     from ._experiment import scaled_family
     from .search import (
@@ -176,16 +204,21 @@ def tune(
         search,
     )
 
-    check_options(budget, batch, robust, refine, seed, window=window, max_error=max_error,
-                  mass_range=mass_range, viscous_max=viscous_max, viscous_scale=viscous_scale)  # fmt: skip
+    numbers = dict(window=window, max_error=max_error, mass_range=mass_range,
+                   viscous_max=viscous_max, viscous_scale=viscous_scale)  # fmt: skip
+    _check_types(budget=budget, batch=batch, robust=robust, refine=refine, seed=seed,
+                 objective=objective, method=method, numbers=numbers, progress=progress,
+                 cluster=cluster, out=out, accept_worse=accept_worse)  # fmt: skip
+    check_options(budget, batch, robust, refine, seed, **numbers)
     prog = as_progress(progress)
     cluster = LOCAL if cluster is None else cluster
-    scn = load(scenario, overrides)
+    lim = check_limits(limits, "tune")
+    scn = load(scenario, overrides_arg("tune", overrides), limits=lim)
     if scn.members:
         raise ScenarioError(f"{scn.name}: a [sweep] scenario; tune one plain scenario")
     if scn.kind == "drawing":
         raise ScenarioError(f"{scn.name}: a drawing scenario; tune a closed-loop scenario")
-    check_tuning_resources(scn, budget, batch, max(robust, 1), limits)
+    check_tuning_resources(scn, budget, batch, max(robust, 1), lim)
     setup = build(scn)
     check_tunable(setup, objective, batch, scn)
     family, family_desc = [setup.plant], [(1.0, 0.0)]
