@@ -35,7 +35,8 @@ class Counter:
 
 
 def _entries(folder):
-    return sorted(p for p in folder.rglob("*") if p.is_file())
+    """The entries (not their checksums, :mod:`armctl._integrity`)."""
+    return sorted(p for p in folder.rglob("*") if p.is_file() and p.suffix != ".sha256")
 
 
 ROBOT = get_robot("pera3")

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import armctl
+from armctl._integrity import sidecar
 from armctl._programs import KEYED_MODULES, SUFFIX, compiled, program_digest
 from armctl.control import SaturatedPBC
 from armctl.errors import ProgramCacheWarning
@@ -89,8 +90,11 @@ def test_the_key_changes_with_the_armctl_version_and_the_source(cache, monkeypat
 @pytest.mark.parametrize(
     ("damage", "reason"),
     [
-        (lambda p: p.write_bytes(b"\x00garbage" * 10), "does not parse"),
-        (lambda p: p.write_bytes(p.read_bytes()[: len(p.read_bytes()) // 2]), "does not parse"),
+        (lambda p: p.write_bytes(b"\x00garbage" * 10), "does not match its checksum"),
+        (
+            lambda p: p.write_bytes(p.read_bytes()[: len(p.read_bytes()) // 2]),
+            "does not match its checksum",
+        ),  # fmt: skip
         (None, "was written for other arguments"),
     ],
 )
@@ -101,7 +105,8 @@ def test_an_entry_that_cannot_be_used_is_traced_again_and_said_once(cache, damag
     if damage is None:  # another program under this entry's name (another version wrote it)
         compiled(_f, "t.g")(Gain(jnp.asarray(2.0), 2), jnp.ones(7))
         (other,) = [p for p in _entries(cache) if p != path]
-        path.write_bytes(other.read_bytes())
+        path.write_bytes(other.read_bytes())  # with its checksum: whole, yet not this program
+        sidecar(path).write_bytes(sidecar(other).read_bytes())
     else:
         damage(path)
     call = compiled(_f, "t.f")

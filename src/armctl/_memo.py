@@ -11,9 +11,11 @@ On disk an entry is one JSON file, ``$ARMCTL_CACHE_DIR/<kind>/<digest>.json`` (d
 ``ARMCTL_CACHE_DIR=""`` keeps nothing on disk), written atomically.  Only arguments built
 from armctl's own classes and the built-in containers go to disk: the source fingerprint
 covers their code, not that of a class defined elsewhere (a user's reference), whose values
-stay in this process's memory.  An entry that cannot be read, does not parse or has the
-wrong shape is computed again and rewritten, never an error; a cache folder that cannot be
-written is skipped.
+stay in this process's memory.  Each entry has a checksum beside it (:mod:`armctl._integrity`):
+an entry without it or that does not match it (an edited number, a file cut short), or
+that cannot be read, does not parse or has the wrong shape, is computed again and
+rewritten, never an error, and a :class:`~armctl.errors.CacheWarning` says so once; a
+cache folder that cannot be written is skipped.
 """
 
 import hashlib
@@ -25,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from ._integrity import seal, verify, warn_once
 from ._io import atomic_write
 
 #: digest -> (the classes the key names, the value).  Holding the classes keeps them alive,
@@ -115,22 +118,37 @@ def digest(kind: str, *parts: Any) -> tuple[str, tuple[type, ...]] | None:
 
 
 def _read(path: Path, size: int) -> np.ndarray | None:
-    """The array of one entry, or None if it is missing, unreadable or malformed."""
+    """The array of one entry, or None if it is missing, damaged, unreadable or malformed
+    (a warning, once, for an entry that is there but cannot be used)."""
     try:
-        value = np.asarray(json.loads(path.read_text(encoding="utf-8"))["value"], dtype=float)
-    except (OSError, ValueError, KeyError, TypeError, IndexError, UnicodeDecodeError):
+        blob = path.read_bytes()
+    except FileNotFoundError:
+        return None
+    except OSError as err:
+        warn_once("value", path, f"cannot be read ({err.strerror or err})", "computed again")
+        return None
+    damaged = verify(path, blob)
+    if damaged is not None:
+        warn_once("value", path, damaged, "computed again")
+        return None
+    try:
+        value = np.asarray(json.loads(blob.decode("utf-8"))["value"], dtype=float)
+    except (ValueError, KeyError, TypeError, IndexError, UnicodeDecodeError):
+        warn_once("value", path, "does not parse", "computed again")
         return None
     if value.shape != (size,) or not np.all(np.isfinite(value)):
+        warn_once("value", path, "has the wrong shape", "computed again")
         return None
     return value
 
 
 def _write(path: Path, value: np.ndarray) -> None:
     """Store one entry (floats written exactly, by repr); an unwritable folder is skipped."""
-    text = json.dumps({"value": [float(x) for x in value]})
+    blob = json.dumps({"value": [float(x) for x in value]}).encode()
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        atomic_write(path, lambda f: f.write(text.encode()))
+        atomic_write(path, lambda f: f.write(blob))
+        seal(path, blob)
     except OSError:
         pass
 

@@ -15,8 +15,10 @@ same structure reuses one program.  Arguments that name a class or function from
 armctl and those libraries (a user's reference), or that cannot be pickled, are not kept on
 disk (the source fingerprint does not cover their code); they are traced as usual.
 
-An entry that cannot be read or used (corrupt, written by another version under the same
-name, for other argument shapes) is traced again and rewritten;
+Each entry has a checksum beside it (:mod:`armctl._integrity`, written after the entry and
+checked before it is read): an entry without it or that does not match it (cut short,
+edited, bit rot), or one that cannot be read or used (corrupt, written by another version
+under the same name, for other argument shapes) is traced again and rewritten;
 :class:`~armctl.errors.ProgramCacheWarning`
 says so once per entry.  A function whose program cannot be exported (a host callback) is
 traced as usual.  ``ARMCTL_CACHE_DIR=""`` keeps nothing on disk; ``ARMCTL_PROGRAM_CACHE=0``
@@ -33,6 +35,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from ._integrity import seal, verify
 from ._io import atomic_write
 from ._memo import cache_folder, source_fingerprint
 from .errors import ProgramCacheWarning
@@ -122,6 +125,9 @@ def _load(path: Path, leaves: list[Any]):
         return None
     except OSError as err:
         return f"cannot be read ({err.strerror or err})"
+    damaged = verify(path, blob)
+    if damaged is not None:
+        return damaged
     try:
         exp = jax.export.deserialize(bytearray(blob))
     except Exception:  # noqa: BLE001 -- a corrupt flatbuffer raises anything
@@ -190,6 +196,7 @@ def compiled(fn: Callable, name: str | None = None) -> Callable:
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             atomic_write(path, lambda f: f.write(bytes(blob)))
+            seal(path, bytes(blob))  # after the entry: a crash between the two rebuilds it
         except OSError:  # an unwritable cache folder: kept in memory only
             pass
         programs[digest] = jax.jit(exp.call)

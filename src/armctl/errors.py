@@ -31,7 +31,12 @@ class DescriptionWarning(UserWarning):
     """Robot data that is accepted but unusual (e.g. published inertias no rigid body has)."""
 
 
-class ProgramCacheWarning(UserWarning):
+class CacheWarning(UserWarning):
+    """An artefact armctl keeps on disk (a traced program, a bound, a compiled library)
+    failed its check (missing or wrong checksum, unreadable) and was rebuilt."""
+
+
+class ProgramCacheWarning(CacheWarning):
     """A program kept on disk (``$ARMCTL_CACHE_DIR/programs``) could not be used and was
     traced again."""
 
