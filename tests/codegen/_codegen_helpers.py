@@ -1,5 +1,9 @@
 """Named tolerances and the error measure of the generated-C tests."""
 
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 
 #: generated C against the JAX function at one state: max |c - j| <= EQUAL_RTOL max |j|
@@ -18,3 +22,26 @@ def rel_err(c, j) -> float:
     scale = float(np.max(np.abs(j)))
     diff = float(np.max(np.abs(c - j)))
     return diff / scale if scale > 0 else diff
+
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "realtime_c"
+
+
+def make_example(out, *targets, **vars):
+    """``make`` in ``examples/realtime_c`` with ``OUT=out`` and this Python."""
+    args = ["make", "-C", str(EXAMPLE), f"OUT={out}", f"PYTHON={sys.executable}"]
+    args += [f"{k}={v}" for k, v in vars.items()] + list(targets)
+    return subprocess.run(args, capture_output=True, text=True, timeout=300)
+
+
+def sanitizer_works(tmp_path) -> bool:
+    """Whether ``cc -fsanitize=address,undefined`` builds a program that runs."""
+    src = tmp_path / "probe.c"
+    src.write_text("int main(void) { return 0; }\n")
+    res = subprocess.run(
+        ["cc", "-fsanitize=address,undefined", str(src), "-o", str(tmp_path / "probe")],
+        capture_output=True,
+    )
+    if res.returncode != 0:
+        return False
+    return subprocess.run([str(tmp_path / "probe")], capture_output=True).returncode == 0

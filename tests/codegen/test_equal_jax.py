@@ -113,7 +113,7 @@ def _period_simulation(lib, setup, s, Ts):
 
 def _period_experiment(lib, scn, setup, rng, K):
     """Experiment period: against SafetyLayer.compile_running's own call, saturation included."""
-    from armctl.hardware import SafetyLayer, joint_map, pera_chain
+    from armctl.hardware import SafetyLayer, end_stops, joint_map, pera_chain
 
     chain = pera_chain()
     jmap = joint_map(scn.model, chain)
@@ -123,7 +123,9 @@ def _period_experiment(lib, scn, setup, rng, K):
     if hasattr(ctrl, "with_arm_reading"):  # fixes the elbow-yaw angle: the gains' default
         ctrl = ctrl.with_arm_reading(chain, np.zeros(len(chain.joints)))
     run = safety.compile_running(ctrl, setup.reference)
-    stops = np.radians([[-80, 80]] * len(chain.joints))
+    # readings inside the end stops (Table 3.1; +-80 deg where a joint has none): the C
+    # period refuses others, as the safety layer's end-stop check does
+    stops = np.clip(end_stops(chain), -np.radians(80), np.radians(80))
     Ts = 1.0 / rate
     worst = 0.0
     for _ in range(K):

@@ -2,30 +2,10 @@
 the generated plant for a few seconds, and runs clean under ASan + UBSan."""
 
 import subprocess
-import sys
-from pathlib import Path
 
 import pytest
-
-EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "realtime_c"
-
-
-def _make(tmp_path, *targets, **vars):
-    args = ["make", "-C", str(EXAMPLE), f"OUT={tmp_path}", f"PYTHON={sys.executable}"]
-    args += [f"{k}={v}" for k, v in vars.items()] + list(targets)
-    return subprocess.run(args, capture_output=True, text=True, timeout=300)
-
-
-def _sanitizer_works(tmp_path) -> bool:
-    src = tmp_path / "probe.c"
-    src.write_text("int main(void) { return 0; }\n")
-    res = subprocess.run(
-        ["cc", "-fsanitize=address,undefined", str(src), "-o", str(tmp_path / "probe")],
-        capture_output=True,
-    )
-    if res.returncode != 0:
-        return False
-    return subprocess.run([str(tmp_path / "probe")], capture_output=True).returncode == 0
+from _codegen_helpers import make_example as _make
+from _codegen_helpers import sanitizer_works as _sanitizer_works
 
 
 def _stats(out: str) -> dict[str, str]:
@@ -33,15 +13,8 @@ def _stats(out: str) -> dict[str, str]:
 
 
 @pytest.fixture(scope="module")
-def built(tmp_path_factory, needs_cc):
-    import shutil
-
-    if shutil.which("make") is None:
-        pytest.skip("no make on this machine")
-    out = tmp_path_factory.mktemp("realtime_c")
-    res = _make(out, "all")
-    assert res.returncode == 0, res.stderr
-    return out
+def built(realtime_example):
+    return realtime_example
 
 
 def test_example_runs_at_1khz(built):
@@ -62,3 +35,16 @@ def test_example_sanitizers_clean(built, tmp_path):
     assert "ERROR: AddressSanitizer" not in res.stderr
     assert "runtime error" not in res.stderr
     assert "periods 1000 at 1000 Hz" in res.stdout
+
+
+def test_example_holds_the_arm_after_a_refused_period(built):
+    """A NaN reading in period 500: the period refuses it, the loop latches the hold law
+    (CTL(hold)) for the remaining periods, the arm stays put and finite, and the example
+    exits 1."""
+    res = subprocess.run([str(built / "realtime"), "2", "1000", "500"], capture_output=True,
+                         text=True)  # fmt: skip
+    assert res.returncode == 1, res.stdout + res.stderr
+    assert "period 500: status 1: holding the arm" in res.stderr
+    stats = _stats(res.stdout)
+    assert "refused periods 1, held periods 1500" in stats["saturated"]
+    assert stats["final"].split()[-2] != "nan"

@@ -19,13 +19,21 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("scenario", metavar="NAME_OR_PATH", help="scenario name or .toml file")
     p.add_argument("--out", required=True, metavar="DIR", help="folder for PREFIX.c, PREFIX.h")
     p.add_argument("--prefix", metavar="NAME", help="C name prefix (default armctl_<scenario>)")
+    p.add_argument("--member", type=int, metavar="I",
+                   help="a sweep: the member whose gains the code holds (0, 1, ...)")  # fmt: skip
     add_set_argument(p)
     p.set_defaults(func=cmd_codegen)
 
 
 def cmd_codegen(args: argparse.Namespace) -> int:
-    from ..codegen import generate
+    from ..codegen import generate, refuse_diverging
 
-    gen = generate(load_from_args(args), args.out, prefix=args.prefix)
+    scn = load_from_args(args)
+    refuse_diverging(scn, prefix=args.prefix, member=args.member)
+    gen = generate(scn, args.out, prefix=args.prefix, member=args.member)
+    if args.member is not None:
+        print(f"the gains of member {args.member} ({scn.labels[args.member]}) of the sweep")
+    elif scn.members:
+        print("one code for every member of the sweep (they differ only in [initial])")
     print(f"wrote {gen.c}\nwrote {gen.h}")
     return 0

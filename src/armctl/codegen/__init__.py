@@ -11,9 +11,12 @@ from Python.  See ``docs/design.md`` ("Generated C") and ``examples/realtime_c/`
 """
 
 from . import _rules as _rules  # installs the primitive rules of the emitter
+from ._checks import refuse_diverging as refuse_diverging
 from ._compile import CFLAGS as CFLAGS
+from ._compile import STATUS as STATUS
 from ._compile import Compiled as Compiled
 from ._compile import CompileError as CompileError
+from ._compile import StatusError as StatusError
 from ._compile import build_shared as build_shared
 from ._compile import cache_dir as cache_dir
 from ._compile import compiler as compiler

@@ -4,9 +4,15 @@ The shared library goes into the cache, ``~/.cache/armctl/codegen/<prefix>-<hash
 (``$ARMCTL_CACHE_DIR/codegen`` when that is set; ``ARMCTL_CACHE_DIR=""`` compiles into a
 temporary directory instead), keyed by the hash of the generated source, so a second
 :func:`load` of the same scenario reuses it.  ``CC`` names the compiler (default ``cc``).
+
+The library has a checksum beside it (:mod:`armctl._integrity`), written after the library
+and checked before it is loaded: a library cut short, emptied or edited is never loaded
+(a truncated one would kill the process with SIGBUS); it is compiled again, and a
+:class:`~armctl.errors.CacheWarning` says so once.
 """
 
 import ctypes
+import functools
 import hashlib
 import os
 import shutil
@@ -16,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .._integrity import discard, seal, verify, warn_once
+from .._io import atomic_write
 from ..errors import ArmctlError
 from ._generate import Generated, generate
 
@@ -56,6 +64,32 @@ def build_shared(gen: Generated, out: Path, flags=CFLAGS) -> Path:
 
 _D = ctypes.POINTER(ctypes.c_double)
 
+#: The status codes of the generated entry points (the header's ARMCTL_*), by value.
+STATUS = {
+    0: "ARMCTL_OK",
+    1: "ARMCTL_NONFINITE_INPUT",
+    2: "ARMCTL_NONFINITE_OUTPUT",
+    3: "ARMCTL_BAD_PERIOD",
+    4: "ARMCTL_BAD_COUNT",
+    5: "ARMCTL_OUT_OF_RANGE",
+    6: "ARMCTL_BAD_GAIN",
+    7: "ARMCTL_ENCODER_JUMP",
+}
+
+
+class StatusError(ArmctlError):
+    """A generated entry point refused its inputs or its result (``status``: the code)."""
+
+    def __init__(self, name: str, status: int):
+        super().__init__(f"codegen: {name} returned {STATUS.get(status, status)} ({status})")
+        self.status = status
+
+
+def checked(name: str, status: int) -> None:
+    """Raise :class:`StatusError` unless ``status`` is ARMCTL_OK."""
+    if status != 0:
+        raise StatusError(name, int(status))
+
 
 def _ptr(a: np.ndarray | None):
     return None if a is None else a.ctypes.data_as(_D)
@@ -77,18 +111,19 @@ class Compiled:
     def __init__(self, gen: Generated, library: Path):
         self.gen, self.path = gen, library
         self.lib = ctypes.CDLL(str(library))
-        P, d, L = gen.prefix, ctypes.c_double, ctypes.c_long
+        P, d, L, i = gen.prefix, ctypes.c_double, ctypes.c_long, ctypes.c_int
         sig = {
-            "reference": (None, [d, _D, _D, _D]),
-            "law": (None, [d] + [_D] * 9),
-            "period": (ctypes.c_int, [d, d] + [_D] * 11 + [ctypes.POINTER(ctypes.c_ulong)]),
-            "plant_input": (None, [_D, _D]),
-            "plant_rhs": (None, [_D] * 5),
-            "plant_velocity": (None, [_D] * 3),
-            "plant_momentum": (None, [_D] * 3),
-            "plant_step": (None, [d, L, _D, _D, _D]),
-            "simulate_sampled": (ctypes.c_int, [d, L, L] + [_D] * 8),
-            "simulate_continuous": (ctypes.c_int, [d, L] + [_D] * 8),
+            "reference": (i, [d, _D, _D, _D]),
+            "law": (i, [d] + [_D] * 9),
+            "period": (i, [d, d] + [_D] * 11 + [ctypes.POINTER(ctypes.c_ulong)]),
+            "hold": (i, [d, _D, _D, _D, _D]),
+            "plant_input": (i, [_D, _D]),
+            "plant_rhs": (i, [_D] * 5),
+            "plant_velocity": (i, [_D] * 3),
+            "plant_momentum": (i, [_D] * 3),
+            "plant_step": (i, [d, L, _D, _D, _D]),
+            "simulate_sampled": (i, [d, L, L] + [_D] * 8),
+            "simulate_continuous": (i, [d, L] + [_D] * 8),
         }
         self.fn = {}
         for k, (res, args) in sig.items():
@@ -103,14 +138,15 @@ class Compiled:
     def reference(self, t: float):
         n = self.gen.n
         out = [np.zeros(n) for _ in range(3)]
-        self.fn["reference"](float(t), *map(_ptr, out))
+        checked("reference", self.fn["reference"](float(t), *map(_ptr, out)))
         return tuple(out)
 
     def law(self, t, q, qd, q_d, qd_d, qdd_d, x_c, gains=None):
         n, m = self.gen.n, self.gen.m
         u, xd = np.zeros(n), np.zeros(max(m, 1))
         ins = [_vec(a, n, "q") for a in (q, qd, q_d, qd_d, qdd_d)] + [_vec(x_c, m, "x_c")]
-        self.fn["law"](float(t), *map(_ptr, ins), _ptr(self._gains(gains)), _ptr(u), _ptr(xd))
+        st = self.fn["law"](float(t), *map(_ptr, ins), _ptr(self._gains(gains)), _ptr(u), _ptr(xd))
+        checked("law", st)
         return u, xd[:m]
 
     def period(self, t, Ts, q, q_prev, q_hold, q_d, qd_d, qdd_d, x_c, gains=None):
@@ -132,22 +168,39 @@ class Compiled:
         )
         return int(st), u, x[:m], c, int(mask.value)
 
+    def hold(self, Ts, q, q_prev, q_hold):
+        """The hold command (see the header) for measured angles ``q`` (NQ)."""
+        nq = self.gen.n_q
+        ins = [_vec(a, nq, "q") for a in (q, q_prev, q_hold)]
+        cmd = np.zeros(self.gen.n_cmd)
+        checked("hold", self.fn["hold"](float(Ts), *map(_ptr, ins), _ptr(cmd)))
+        return cmd
+
     def plant_input(self, cmd):
         u = np.zeros(self.gen.n)
-        self.fn["plant_input"](_ptr(_vec(cmd, self.gen.n_cmd, "cmd")), _ptr(u))
+        checked(
+            "plant_input", self.fn["plant_input"](_ptr(_vec(cmd, self.gen.n_cmd, "cmd")), _ptr(u))
+        )
         return u
 
     def plant_rhs(self, q, p, u):
         n = self.gen.n
         qd, pdot = np.zeros(n), np.zeros(n)
         ins = [_vec(a, n, "q") for a in (q, p, u)]
-        self.fn["plant_rhs"](*map(_ptr, ins), _ptr(qd), _ptr(pdot))
+        checked("plant_rhs", self.fn["plant_rhs"](*map(_ptr, ins), _ptr(qd), _ptr(pdot)))
         return qd, pdot
+
+    def plant_velocity(self, q, p):
+        qd = np.zeros(self.gen.n)
+        ins = [_vec(a, self.gen.n, "q") for a in (q, p)]
+        checked("plant_velocity", self.fn["plant_velocity"](*map(_ptr, ins), _ptr(qd)))
+        return qd
 
     def plant_step(self, h, steps, u, q, p):
         n = self.gen.n
         q1, p1 = _vec(q, n, "q").copy(), _vec(p, n, "p").copy()
-        self.fn["plant_step"](float(h), int(steps), _ptr(_vec(u, n, "u")), _ptr(q1), _ptr(p1))
+        st = self.fn["plant_step"](float(h), int(steps), _ptr(_vec(u, n, "u")), _ptr(q1), _ptr(p1))
+        checked("plant_step", st)
         return q1, p1
 
     def _run(self, name, head, rows, q0, qd0, x_c0, gains):
@@ -166,8 +219,7 @@ class Compiled:
             _ptr(out["x_c"]),
             _ptr(out["u"]),
         )
-        if st != 0:
-            raise ArmctlError(f"codegen: the C run became non-finite (status {st})")
+        checked(name, st)
         out["x_c"] = out["x_c"][:, :m]
         return out
 
@@ -183,26 +235,70 @@ class Compiled:
         )
 
 
-def load(source, *, prefix: str | None = None) -> Compiled:
+def load(source, *, prefix: str | None = None, member: int | None = None) -> Compiled:
     """Generate, compile (into the cache) and load a scenario's C code.
 
-    ``source`` as for :func:`generate`.  Raises :class:`CompileError` without a compiler.
+    ``source``, ``prefix`` and ``member`` as for :func:`generate`.  Raises
+    :class:`CompileError` without a compiler.
     """
     if compiler() is None:
         raise CompileError("codegen: no C compiler found (set CC or install cc)")
     tmp = Path(tempfile.mkdtemp(prefix="armctl-gen-"))
-    gen = generate(source, tmp, prefix=prefix)
-    digest = hashlib.sha256(gen.c.read_bytes() + gen.h.read_bytes()).hexdigest()[:16]
-    where = cache_dir() / f"{gen.prefix}-{digest}"
-    lib = where / f"{gen.prefix}.so"
-    if not lib.exists():
-        where.mkdir(parents=True, exist_ok=True)
-        for f in (gen.c, gen.h):
-            shutil.copy(f, where / f.name)
-        staged = Generated(**{**gen.__dict__, "c": where / gen.c.name, "h": where / gen.h.name})
-        part = where / f".{gen.prefix}.{os.getpid()}.so"
+    gen = generate(source, tmp, prefix=prefix, member=member)
+    sources = {f.name: f.read_bytes() for f in (gen.c, gen.h)}
+    lib = _library_path(gen, sources)
+    where = lib.parent
+    staged = _staged(gen, where)
+    try:
+        _refresh(where, sources)
+        damaged = verify(lib) if lib.exists() else None
+        if damaged is not None:
+            warn_once("compiled library", lib, damaged, "compiled again")
+            discard(lib)
+        for _ in range(2):
+            if not lib.exists():
+                _build_into(lib, staged)
+            try:
+                return Compiled(staged, lib)
+            except OSError as err:  # checked, yet not loadable (another system's library)
+                warn_once("compiled library", lib, f"cannot be loaded ({err})", "compiled again")
+                discard(lib)
+        raise CompileError(f"codegen: the compiled library {lib} cannot be loaded")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _library_path(gen: Generated, sources: dict[str, bytes]) -> Path:
+    """Where the library of these sources is kept: ``<cache>/<prefix>-<hash>/<prefix>.so``."""
+    digest = hashlib.sha256(b"".join(sources.values())).hexdigest()[:16]
+    return cache_dir() / f"{gen.prefix}-{digest}" / f"{gen.prefix}.so"
+
+
+def _staged(gen: Generated, where: Path) -> Generated:
+    """``gen`` with its sources in the cache folder ``where``."""
+    return Generated(**{**gen.__dict__, "c": where / gen.c.name, "h": where / gen.h.name})
+
+
+def _put(data: bytes, f) -> None:
+    f.write(data)
+
+
+def _refresh(where: Path, sources: dict[str, bytes]) -> None:
+    """The generated sources in the cache folder, rewritten where they differ (damaged)."""
+    where.mkdir(parents=True, exist_ok=True)
+    for name, data in sources.items():
+        target = where / name
+        if not target.is_file() or target.read_bytes() != data:
+            atomic_write(target, functools.partial(_put, data))
+
+
+def _build_into(lib: Path, staged: Generated) -> None:
+    """Compile the staged sources into ``lib`` (atomically), then write its checksum."""
+    part = lib.with_name(f".{staged.prefix}.{os.getpid()}.so")
+    try:
         build_shared(staged, part)
         os.replace(part, lib)
-    gen = Generated(**{**gen.__dict__, "c": where / gen.c.name, "h": where / gen.h.name})
-    shutil.rmtree(tmp, ignore_errors=True)
-    return Compiled(gen, lib)
+    finally:
+        if part.exists():
+            part.unlink()
+    seal(lib)

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ._checks import ANGLE_MARGIN, NO_LIMIT_RANGE, joint_ranges, measured_ranges, positive_indices
 from ._emit import literal
 from ._function import Arg, c_function
 from ._model import Functions, Gain, Hardware
@@ -33,6 +34,9 @@ class Generated:
     resets: tuple[float, ...]
     sim: dict[str, Any]
     statements: int
+    #: the scenario's start (rad, rad/s): where :func:`~armctl.codegen._checks.first_step` runs
+    q0: np.ndarray | None = None
+    qd0: np.ndarray | None = None
 
     @property
     def n_gains(self) -> int:
@@ -47,18 +51,44 @@ def _hardware(model, rate: float) -> Hardware:
     return Hardware(chain=chain, jmap=jmap, safety=SafetyLayer(chain, jmap, rate=rate))
 
 
-def _resolve(source) -> tuple[str, str, Any, Any]:
-    """(name, description, setup, controller model) of a scenario name/path, Scenario or Setup."""
+def _resolve(source, member: int | None = None) -> tuple[str, str, Any, Any]:
+    """(name, description, setup, controller model) of a scenario name/path, Scenario or
+    Setup; of a sweep, its member ``member`` (a sweep without one is refused)."""
     from ..scenario import Scenario, Setup, build, load_scenario
 
     if isinstance(source, (str, Path)):
         source = load_scenario(str(source))
+    if isinstance(source, Scenario) and source.members and member is None:
+        if same_code(source):  # a sweep of start states: one code for every member
+            return source.name, source.description, build(source), source.model
+    if isinstance(source, Scenario) and source.members:
+        n = len(source.members)
+        if member is None:
+            raise InputError(
+                f"codegen: {source.name} is a sweep of {n} runs, each with its own gains: "
+                f"choose one with --member 0..{n - 1} (member=...)"
+            )
+        if isinstance(member, bool) or not isinstance(member, int) or not 0 <= member < n:
+            raise InputError(f"codegen: member must be one of 0..{n - 1}, got {member!r}")
+        one = source.members[member]
+        what = f"{source.description} (member {member}: {source.labels[member]})"
+        return one.name, what, build(one), one.model
+    if member is not None:
+        raise InputError("codegen: member chooses a sweep's run; this scenario is not a sweep")
     if isinstance(source, Scenario):
         return source.name, source.description, build(source), source.model
     if isinstance(source, Setup):
         model = getattr(source.controller, "robot", source.plant.robot)
         return "setup", "", source, model
     raise InputError(f"codegen: expected a scenario or a Setup, got {type(source).__name__}")
+
+
+def same_code(scn) -> bool:
+    """Whether a sweep's members differ only in their start (``[initial]``), which is no
+    part of the generated code: then the code of the sweep is that of every member."""
+    keys = scn.data["sweep"]["set"]
+    keys = keys if isinstance(keys, list) else [keys]
+    return all(k.split(".")[0] == "initial" for k in keys)
 
 
 def prefix_of(name: str) -> str:
@@ -71,12 +101,14 @@ def _array(values) -> str:
     return ", ".join(vals) if vals else "0.0"
 
 
-def generate(source, out_dir, *, prefix: str | None = None) -> Generated:
+def generate(source, out_dir, *, prefix: str | None = None, member: int | None = None) -> Generated:
     """Write ``<prefix>.c`` and ``<prefix>.h`` for a scenario into ``out_dir``.
 
     **Arguments:** ``source``: a scenario name or file, a loaded
     :class:`~armctl.scenario.Scenario` or a built :class:`~armctl.scenario.Setup`;
-    ``prefix``: the C name prefix (default ``armctl_`` + the scenario's name).
+    ``prefix``: the C name prefix (default ``armctl_`` + the scenario's name);
+    ``member``: of a ``[sweep]`` scenario, the member whose gains the code holds (a sweep
+    without one is refused, its members' gains differ, unless it sweeps only ``[initial]``).
 
     An experiment scenario (``mode = "experiment"``) gets the PERA's actuation chain: the
     period's command is board counts, with the safety layer's hold law and gripper; any
@@ -88,7 +120,7 @@ def generate(source, out_dir, *, prefix: str | None = None) -> Generated:
     """
     import armctl
 
-    name, description, setup, model = _resolve(source)
+    name, description, setup, model = _resolve(source, member)
     P = prefix or prefix_of(name)
     if not re.fullmatch(r"[A-Za-z_][0-9A-Za-z_]*", P):
         raise InputError(f"codegen: prefix '{P}' is not a C identifier")
@@ -105,8 +137,8 @@ def generate(source, out_dir, *, prefix: str | None = None) -> Generated:
     ref = [Arg("q_d", (n,)), Arg("qd_d", (n,)), Arg("qdd_d", (n,))]
     x_c, gains = Arg("x_c", (m,)), Arg("gains", (ng,))
     specs = [
-        (f"{P}_reference", F.reference_fn, [t], ref, False),
-        (f"{P}_law", F.law, [t, q, qd, *ref, x_c, gains], [u, Arg("x_c_dot", (m,))], False),
+        (f"{P}_reference_raw", F.reference_fn, [t], ref, True),
+        (f"{P}_law_raw", F.law, [t, q, qd, *ref, x_c, gains], [u, Arg("x_c_dot", (m,))], True),
         (
             f"{P}_period_raw",
             F.period,
@@ -114,10 +146,17 @@ def generate(source, out_dir, *, prefix: str | None = None) -> Generated:
             [u, Arg("x_c_next", (m,)), Arg("cmd", (ncmd,))],
             True,
         ),
-        (f"{P}_plant_input", F.plant_input, [Arg("cmd", (ncmd,))], [u], False),
-        (f"{P}_plant_rhs", F.plant_rhs, [q, p, u], [qd, Arg("pdot", (n,))], False),
-        (f"{P}_plant_velocity", F.plant_velocity, [q, p], [qd], False),
-        (f"{P}_plant_momentum", F.plant_momentum, [q, qd], [p], False),
+        (
+            f"{P}_hold_raw",
+            F.hold,
+            [Ts, Arg("q", (nq,)), Arg("q_prev", (nq,)), Arg("q_hold", (nq,))],
+            [Arg("cmd", (ncmd,))],
+            True,
+        ),
+        (f"{P}_plant_input_raw", F.plant_input, [Arg("cmd", (ncmd,))], [u], True),
+        (f"{P}_plant_rhs_raw", F.plant_rhs, [q, p, u], [qd, Arg("pdot", (n,))], True),
+        (f"{P}_plant_velocity_raw", F.plant_velocity, [q, p], [qd], True),
+        (f"{P}_plant_momentum_raw", F.plant_momentum, [q, qd], [p], True),
         (
             f"{P}_closed_loop",
             F.closed_loop,
@@ -139,6 +178,10 @@ def generate(source, out_dir, *, prefix: str | None = None) -> Generated:
         bodies.append(src)
         count += k
     U = P.upper()
+    positive, positive_names = positive_indices(setup.controller, F.gains)
+    q_lower, q_upper = joint_ranges(model.joint_limits)
+    plant_lower, plant_upper = joint_ranges(setup.plant.robot.joint_limits)
+    measured_lower, measured_upper, max_speed = measured_ranges(hw, model.joint_limits)
     gain_doc = "\n".join(
         f" *   {g.name}: offset {g.offset}, shape {g.shape or '()'}" for g in F.gains
     )
@@ -170,6 +213,18 @@ def generate(source, out_dir, *, prefix: str | None = None) -> Generated:
         rate=literal(float(sim.get("rate", 200.0))),
         substeps=int(sim.get("substeps", 4)),
         duration=literal(float(sim["t1"])),
+        angle_margin=literal(ANGLE_MARGIN),
+        no_limit_range=literal(NO_LIMIT_RANGE),
+        n_positive=len(positive),
+        positive_index=", ".join(str(i) for i in positive) or "0",
+        positive_names=", ".join(positive_names) or "none",
+        q_lower=_array(q_lower),
+        q_upper=_array(q_upper),
+        plant_q_lower=_array(plant_lower),
+        plant_q_upper=_array(plant_upper),
+        measured_lower=_array(measured_lower),
+        measured_upper=_array(measured_upper),
+        max_speed=literal(max_speed),
     )
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -192,4 +247,6 @@ def generate(source, out_dir, *, prefix: str | None = None) -> Generated:
         resets=F.resets,
         sim=sim,
         statements=count,
+        q0=np.asarray(setup.q0, dtype=float),
+        qd0=np.asarray(setup.qd0, dtype=float),
     )

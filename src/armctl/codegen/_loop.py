@@ -58,8 +58,8 @@ class CompiledPeriod:
         x_in = np.ascontiguousarray(x_c, dtype=float)
         if x_in.size == 0:
             x_in = np.zeros(1)
-        self._sample(float(t), *self._ref_p)
-        status = self._period(
+        status = self._sample(float(t), *self._ref_p)
+        status = status or self._period(
             float(t),
             self.Ts,
             q_arm.ctypes.data_as(_D),
@@ -73,7 +73,7 @@ class CompiledPeriod:
         )
         s.q_prev = q_arm
         m = self.m
-        if status != 0:  # nothing written: the caller latches "controller_nan"
+        if status != 0:  # any refusal, nothing written: the caller latches "controller_nan"
             return np.full_like(self.u, np.nan), np.full(m, np.nan), None
         self._log_saturation(t, int(self.mask.value))
         return self.u.copy(), self.x[:m].copy(), self.cmd.copy()

@@ -16,6 +16,11 @@ Functions (inputs -> outputs; shapes with ``n`` model joints, ``m`` controller s
   command -- board counts by the actuation chain, with the hold law (Table 3.8) on the
   arm's other joints towards ``q_hold`` and the gripper command (4.43), for a PERA
   experiment (exactly the safety layer's running period); the torque ``u`` otherwise;
+* ``hold(Ts, q, q_prev, q_hold) -> cmd``: the command that holds the arm after a refused
+  period -- for a PERA experiment the safety layer's hold law (Table 3.8 PD of every arm
+  joint towards ``q_hold``, velocity by backward difference, plus the model's gravity
+  torque on the controlled joints; the gripper command (4.43)), else the model's gravity
+  torque at ``q``;
 * ``plant_input(cmd) -> u``: the model-joint torque a command gives the plant;
 * ``plant_rhs(q, p, u) -> (qd, pdot)``, ``plant_velocity``, ``plant_momentum``;
 * ``closed_loop(t, q, p, x_c, gains) -> (qd, pdot, x_c_dot, u)`` and
@@ -108,7 +113,7 @@ class Functions:
     """The JAX functions of one generated file (see the module docstring)."""
 
     def __init__(self, plant, controller, reference, hardware: Hardware | None, model):
-        self.plant, self.reference, self.hardware = plant, reference, hardware
+        self.plant, self.reference, self.hardware, self.model = plant, reference, hardware, model
         self.gains, self.gains_default, self.rebuild = split_gains(controller)
         self.controller = controller
         self.n = plant.n
@@ -153,6 +158,22 @@ class Functions:
         out = period(t, q, q_prev, x_c, q_hold, Ts)
         n, m = self.n, self.m
         return out[:n], out[n : n + m], out[n + m :]
+
+    def hold(self, Ts, q, q_prev, q_hold):
+        from ..robots import gravity_torque
+
+        if self.hardware is None:
+            return (gravity_torque(self.model, q),)
+        s, jm = self.hardware.safety, self.hardware.jmap
+        ix = jnp.asarray(jm.index)
+        tau = -jnp.asarray(s.Kp) * (q - q_hold) - jnp.asarray(s.Kd) * (q - q_prev) / Ts
+        tau = tau.at[ix].set(tau[ix] + gravity_torque(self.model, q[ix] + jnp.asarray(jm.offset)))
+        if s.gripper is not None:
+            tau = tau.at[s.gripper].set(0.0)
+        counts = self.hardware.chain.counts(tau, saturate=False)
+        if s.gripper_motor is not None:
+            counts = counts.at[s.gripper_motor].set(s.gripper_counts)
+        return (counts,)
 
     def plant_input(self, cmd):
         if self.hardware is None:

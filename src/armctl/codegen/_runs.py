@@ -8,14 +8,10 @@ controller's gains are the C function's argument, so a gain sweep over one struc
 compiles once per distinct source (the defaults are part of the source).
 """
 
-import ctypes
-
 import numpy as np
 
 from ..errors import InputError
 from ._compile import Compiled, load
-
-_D = ctypes.POINTER(ctypes.c_double)
 
 
 def _setup(plant, controller, reference, q0, qd0, sim):
@@ -123,11 +119,7 @@ def fixed_step_states(
         K = int(round(t1 * rate))
         out = lib.simulate_sampled(rate, substeps, K, q0, qd0, x_c0, gains)
         t = np.arange(K + 1) / rate
-    velocity = lib.fn["plant_velocity"]
-    qd = np.zeros_like(out["q"])
-    for k in range(qd.shape[0]):
-        qk, pk, vk = out["q"][k], out["p"][k], qd[k]
-        velocity(qk.ctypes.data_as(_D), pk.ctypes.data_as(_D), vk.ctypes.data_as(_D))
+    qd = np.stack([lib.plant_velocity(qk, pk) for qk, pk in zip(out["q"], out["p"])])
     u = out["u"]
     if plant.saturate:
         lim = np.asarray(plant.robot.torque_limits, dtype=float)

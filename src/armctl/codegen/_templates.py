@@ -45,9 +45,36 @@ extern "C" {
 #define ${U}_DURATION $duration   /* its duration, s */
 
 #ifndef ARMCTL_OK
-#define ARMCTL_OK 0                /* the period ran; outputs written */
-#define ARMCTL_NONFINITE_INPUT 1   /* an input was NaN/Inf; outputs untouched: hold the arm */
-#define ARMCTL_NONFINITE_OUTPUT 2  /* the law gave NaN/Inf; outputs untouched: hold the arm */
+/* The status every entry point returns.  On any status but ARMCTL_OK the outputs are
+ * untouched (a run's rows up to the failure are written): hold the arm.  Checked, in
+ * this order, before anything is computed:
+ *   ARMCTL_NONFINITE_INPUT  an input (time, period, angle, velocity, momentum, torque,
+ *                           command, reference sample, x_c, gain) is NaN or infinite;
+ *   ARMCTL_BAD_PERIOD       a period Ts, a step dt or h, or 1/rate outside (0, 1] s;
+ *   ARMCTL_BAD_COUNT        a count of periods, steps or substeps below 1 (or LONG_MAX);
+ *   ARMCTL_OUT_OF_RANGE     an angle (q, q_prev, q_hold, q0) outside its joint's limits
+ *                           widened by ARMCTL_ANGLE_MARGIN (+-ARMCTL_NO_LIMIT_RANGE where
+ *                           the arm declares none); for a PERA experiment, a measured
+ *                           angle beyond its end stop by more than the safety layer's
+ *                           tolerance (the safety layer's end-stop check); a run whose
+ *                           joint leaves that range (it diverged, as simulate says);
+ *   ARMCTL_BAD_GAIN         a gain declared positive (listed below) is not: a vector
+ *                           entry <= 0, or a diagonal entry <= 0 of a matrix declared
+ *                           positive definite;
+ *   ARMCTL_ENCODER_JUMP     PERA experiment: a joint moved more than its largest speed
+ *                           times Ts since q_prev (the safety layer's encoder-jump check);
+ * and after computing:
+ *   ARMCTL_NONFINITE_OUTPUT the result (torque, x_c, command, state) is NaN or infinite. */
+#define ARMCTL_OK 0
+#define ARMCTL_NONFINITE_INPUT 1
+#define ARMCTL_NONFINITE_OUTPUT 2
+#define ARMCTL_BAD_PERIOD 3
+#define ARMCTL_BAD_COUNT 4
+#define ARMCTL_OUT_OF_RANGE 5
+#define ARMCTL_BAD_GAIN 6
+#define ARMCTL_ENCODER_JUMP 7
+#define ARMCTL_ANGLE_MARGIN $angle_margin     /* rad (m for a prismatic joint) */
+#define ARMCTL_NO_LIMIT_RANGE $no_limit_range /* rad (m) */
 #endif
 
 /* The gains: gains[offset .. offset + size), row-major.
@@ -56,10 +83,22 @@ $gain_macros
 /* The scenario's gains, in that layout. */
 extern const double ${P}_gains_default[${U}_NGAINS + 1];
 
+/* Gains declared positive (ARMCTL_BAD_GAIN): $positive_names.
+ * ${P}_positive_index[k] are the indices into gains that must be > 0. */
+#define ${U}_NPOSITIVE $n_positive
+extern const int ${P}_positive_index[${U}_NPOSITIVE + 1];
+
 /* Where the model's joints sit among the NQ measured joints:
  * q_model[i] = q[${P}_joint_index[i]] + ${P}_joint_offset[i] (rad). */
 extern const int ${P}_joint_index[${U}_N];
 extern const double ${P}_joint_offset[${U}_N];
+
+/* The accepted angles (ARMCTL_OUT_OF_RANGE): model joints (law, plant, runs) and
+ * measured joints (period), limits widened as above. */
+extern const double ${P}_q_lower[${U}_N], ${P}_q_upper[${U}_N];
+extern const double ${P}_plant_q_lower[${U}_N], ${P}_plant_q_upper[${U}_N];
+extern const double ${P}_measured_lower[${U}_NQ], ${P}_measured_upper[${U}_NQ];
+#define ${U}_MAX_SPEED $max_speed  /* rad/s, the encoder-jump check (0: none) */
 
 /* The phase switches (s): the caller resets x_c to 0 in the period that starts there. */
 extern const double ${P}_resets[${U}_NRESETS + 1];
@@ -68,12 +107,14 @@ extern const double ${P}_resets[${U}_NRESETS + 1];
 extern const double ${P}_cmd_limits[${U}_NCMD];
 
 /* Reference sample at time t (s): q_d[N] rad, qd_d[N] rad/s, qdd_d[N] rad/s^2
- * (zeros for a task-space law, which holds its own targets). */
-void ${P}_reference(double t, double *q_d, double *qd_d, double *qdd_d);
+ * (zeros for a task-space law, which holds its own targets).
+ * Checks: t finite; the sample finite. */
+int ${P}_reference(double t, double *q_d, double *qd_d, double *qdd_d);
 
 /* The control law: u[N] (N m) and x_c_dot[M] from time t, q[N], qd[N] (read only if
- * ${U}_NEEDS_VELOCITY), the reference sample, x_c[M] and gains[NGAINS]. */
-void ${P}_law(double t, const double *q, const double *qd, const double *q_d,
+ * ${U}_NEEDS_VELOCITY), the reference sample, x_c[M] and gains[NGAINS].
+ * Checks: inputs finite; q in ${P}_q_lower/upper; positive gains; outputs finite. */
+int ${P}_law(double t, const double *q, const double *qd, const double *q_d,
     const double *qd_d, const double *qdd_d, const double *x_c, const double *gains,
     double *u, double *x_c_dot);
 
@@ -85,36 +126,58 @@ void ${P}_law(double t, const double *q, const double *qd, const double *q_d,
  *        x_c[M], gains[NGAINS];
  *   out: u[N] the law's torque (N m), x_c_next[M] = x_c + Ts x_c_dot, cmd[NCMD] the
  *        command clipped to ${P}_cmd_limits, *saturated bit i set where cmd[i] was clipped.
- * Returns ARMCTL_OK, or ARMCTL_NONFINITE_INPUT / ARMCTL_NONFINITE_OUTPUT with the
- * outputs untouched (nothing non-finite is ever written: switch to a hold law). */
+ * Checks: inputs finite; Ts in (0, 1]; q, q_prev (and q_hold) in
+ * ${P}_measured_lower/upper; positive gains; |q - q_prev| <= ${U}_MAX_SPEED Ts (when
+ * that is not 0); outputs finite.  On any status but ARMCTL_OK nothing is written:
+ * switch to a hold law. */
 int ${P}_period(double t, double Ts, const double *q, const double *q_prev,
     const double *q_hold, const double *q_d, const double *qd_d, const double *qdd_d,
     const double *x_c, const double *gains, double *u, double *x_c_next, double *cmd,
     unsigned long *saturated);
 
-/* The torque u[N] (N m) on the model's joints that command cmd[NCMD] gives. */
-void ${P}_plant_input(const double *cmd, double *u);
+/* The command that holds the arm, for the periods after any status but ARMCTL_OK
+ * (latch it: a person looks at the arm before the law runs again).  For a PERA
+ * experiment the safety layer's hold law: the PD of Table 3.8 on every measured joint
+ * towards q_hold[NQ] (velocity (q - q_prev)/Ts), plus the model's gravity torque on the
+ * controlled joints, the gripper's constant command, in counts clipped to
+ * ${P}_cmd_limits; otherwise the model's gravity torque at q, clipped.  The angles are
+ * clipped into ${P}_measured_lower/upper first (a reading beyond them is held at the
+ * nearest accepted angle, as the safety layer's safe stop does).
+ * Checks: Ts in (0, 1]; inputs finite; the command finite.  On any status but ARMCTL_OK
+ * write zero commands (no current). */
+int ${P}_hold(double Ts, const double *q, const double *q_prev, const double *q_hold,
+    double *cmd);
 
-/* The plant (model, friction): qd[N] = M(q)^-1 p, pdot[N] = -dH/dq - friction + u. */
-void ${P}_plant_rhs(const double *q, const double *p, const double *u, double *qd, double *pdot);
-void ${P}_plant_velocity(const double *q, const double *p, double *qd);
-void ${P}_plant_momentum(const double *q, const double *qd, double *p);
+/* The torque u[N] (N m) on the model's joints that command cmd[NCMD] gives.
+ * Checks: cmd finite; u finite. */
+int ${P}_plant_input(const double *cmd, double *u);
 
-/* steps classical RK4 steps of size h (s) with u[N] held: (q[N], p[N]) updated in place. */
-void ${P}_plant_step(double h, long steps, const double *u, double *q, double *p);
+/* The plant (model, friction): qd[N] = M(q)^-1 p, pdot[N] = -dH/dq - friction + u.
+ * Checks (all three): inputs finite; q in ${P}_plant_q_lower/upper; outputs finite. */
+int ${P}_plant_rhs(const double *q, const double *p, const double *u, double *qd, double *pdot);
+int ${P}_plant_velocity(const double *q, const double *p, double *qd);
+int ${P}_plant_momentum(const double *q, const double *qd, double *p);
+
+/* steps classical RK4 steps of size h (s) with u[N] held: (q[N], p[N]) updated in place.
+ * Checks: h in (0, 1]; steps >= 1; inputs finite; q in range before and after; the
+ * state finite after (else q, p are left as they were). */
+int ${P}_plant_step(double h, long steps, const double *u, double *q, double *p);
 
 /* Sampled-data run (simulate(..., mode="sampled", solver="rk4")): `periods` periods of
  * 1/rate s, the law at each period's start on the true state, u held over `substeps` RK4
  * steps, x_c advanced by forward Euler and reset to 0 at the phase switches.  Outputs,
  * (periods + 1) rows each, any may be NULL: q_out, p_out, u_out [.][N], x_c_out [.][M].
- * Returns ARMCTL_OK, or ARMCTL_NONFINITE_OUTPUT if the state became non-finite. */
+ * Checks: 1/rate in (0, 1]; substeps, periods >= 1; q0, qd0, x_c0, gains finite; q0 in
+ * range; positive gains.  Returns ARMCTL_NONFINITE_OUTPUT if the state became non-finite,
+ * ARMCTL_OUT_OF_RANGE if a joint left its range (rows up to then written). */
 int ${P}_simulate_sampled(double rate, long substeps, long periods, const double *q0,
     const double *qd0, const double *x_c0, const double *gains, double *q_out,
     double *p_out, double *x_c_out, double *u_out);
 
 /* Continuous run with fixed RK4 steps dt (simulate(..., solver="rk4", dt=dt)): the law at
  * every stage, x_c integrated with (q, p) and reset to 0 at the phase switches; `steps`
- * steps, outputs as for ${P}_simulate_sampled with (steps + 1) rows. */
+ * steps, outputs as for ${P}_simulate_sampled with (steps + 1) rows.
+ * Checks: dt in (0, 1]; steps >= 1; as ${P}_simulate_sampled otherwise. */
 int ${P}_simulate_continuous(double dt, long steps, const double *q0, const double *qd0,
     const double *x_c0, const double *gains, double *q_out, double *p_out,
     double *x_c_out, double *u_out);
@@ -128,6 +191,7 @@ int ${P}_simulate_continuous(double dt, long steps, const double *q0, const doub
 
 SOURCE_HEAD = string.Template(
     r"""/* ${P}.c -- generated by armctl $version from $source.  Do not edit.  See ${P}.h. */
+#include <limits.h>
 #include <math.h>
 #include <string.h>
 #include "${P}.h"
@@ -145,6 +209,13 @@ const double ${P}_cmd_limits[${U}_NCMD] = {$cmd_limits};
 const int ${P}_joint_index[${U}_N] = {$joint_index};
 const double ${P}_joint_offset[${U}_N] = {$joint_offset};
 const double ${P}_resets[${U}_NRESETS + 1] = {$resets};
+const int ${P}_positive_index[${U}_NPOSITIVE + 1] = {$positive_index};
+const double ${P}_q_lower[${U}_N] = {$q_lower};
+const double ${P}_q_upper[${U}_N] = {$q_upper};
+const double ${P}_plant_q_lower[${U}_N] = {$plant_q_lower};
+const double ${P}_plant_q_upper[${U}_N] = {$plant_q_upper};
+const double ${P}_measured_lower[${U}_NQ] = {$measured_lower};
+const double ${P}_measured_upper[${U}_NQ] = {$measured_upper};
 
 """
 )
@@ -166,6 +237,74 @@ static int ${P}_finite(const double *x, long n)
     return 1;
 }
 
+/* every x[i] in [lo[i], hi[i]] (x finite: checked before) */
+static int ${P}_within(const double *x, const double *lo, const double *hi, int n)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (!(x[i] >= lo[i] && x[i] <= hi[i]))
+            return 0;
+    return 1;
+}
+
+static int ${P}_gains_ok(const double *gains)
+{
+    int i;
+    for (i = 0; i < ${U}_NPOSITIVE; i++)
+        if (!(gains[${P}_positive_index[i]] > 0.0))
+            return 0;
+    return 1;
+}
+
+/* a period, step or 1/rate in (0, 1] s */
+static int ${P}_step_ok(double h)
+{
+    return isfinite(h) && h > 0.0 && h <= 1.0;
+}
+
+static int ${P}_count_ok(long k)
+{
+    return k >= 1 && k < LONG_MAX;
+}
+
+int ${P}_reference(double t, double *q_d, double *qd_d, double *qdd_d)
+{
+    double a[${U}_N], b[${U}_N], c[${U}_N];
+    if (!isfinite(t))
+        return ARMCTL_NONFINITE_INPUT;
+    ${P}_reference_raw(t, a, b, c);
+    if (!(${P}_finite(a, ${U}_N) && ${P}_finite(b, ${U}_N) && ${P}_finite(c, ${U}_N)))
+        return ARMCTL_NONFINITE_OUTPUT;
+    memcpy(q_d, a, sizeof a);
+    memcpy(qd_d, b, sizeof b);
+    memcpy(qdd_d, c, sizeof c);
+    return ARMCTL_OK;
+}
+
+int ${P}_law(double t, const double *q, const double *qd, const double *q_d,
+    const double *qd_d, const double *qdd_d, const double *x_c, const double *gains,
+    double *u, double *x_c_dot)
+{
+    double u_[${U}_N], x_[${U}_M + 1];
+    if (!(isfinite(t) && ${P}_finite(q, ${U}_N)
+          && (!${U}_NEEDS_VELOCITY || ${P}_finite(qd, ${U}_N))
+          && ${P}_finite(q_d, ${U}_N) && ${P}_finite(qd_d, ${U}_N)
+          && ${P}_finite(qdd_d, ${U}_N) && ${P}_finite(x_c, ${U}_M)
+          && ${P}_finite(gains, ${U}_NGAINS)))
+        return ARMCTL_NONFINITE_INPUT;
+    if (!${P}_within(q, ${P}_q_lower, ${P}_q_upper, ${U}_N))
+        return ARMCTL_OUT_OF_RANGE;
+    if (!${P}_gains_ok(gains))
+        return ARMCTL_BAD_GAIN;
+    ${P}_law_raw(t, q, qd, q_d, qd_d, qdd_d, x_c, gains, u_, x_);
+    if (!(${P}_finite(u_, ${U}_N) && ${P}_finite(x_, ${U}_M)))
+        return ARMCTL_NONFINITE_OUTPUT;
+    memcpy(u, u_, sizeof u_);
+    if (${U}_M > 0)
+        memcpy(x_c_dot, x_, ${U}_M * sizeof(double));
+    return ARMCTL_OK;
+}
+
 int ${P}_period(double t, double Ts, const double *q, const double *q_prev,
     const double *q_hold, const double *q_d, const double *qd_d, const double *qdd_d,
     const double *x_c, const double *gains, double *u, double *x_c_next, double *cmd,
@@ -181,6 +320,19 @@ int ${P}_period(double t, double Ts, const double *q, const double *q_prev,
           && ${P}_finite(qdd_d, ${U}_N) && ${P}_finite(x_c, ${U}_M)
           && ${P}_finite(gains, ${U}_NGAINS)))
         return ARMCTL_NONFINITE_INPUT;
+    if (!${P}_step_ok(Ts))
+        return ARMCTL_BAD_PERIOD;
+    if (!(${P}_within(q, ${P}_measured_lower, ${P}_measured_upper, ${U}_NQ)
+          && ${P}_within(q_prev, ${P}_measured_lower, ${P}_measured_upper, ${U}_NQ)
+          && (${U}_NQ == ${U}_N
+              || ${P}_within(q_hold, ${P}_measured_lower, ${P}_measured_upper, ${U}_NQ))))
+        return ARMCTL_OUT_OF_RANGE;
+    if (!${P}_gains_ok(gains))
+        return ARMCTL_BAD_GAIN;
+    if (${U}_MAX_SPEED > 0.0)
+        for (i = 0; i < ${U}_NQ; i++)
+            if (fabs(q[i] - q_prev[i]) > ${U}_MAX_SPEED * Ts)
+                return ARMCTL_ENCODER_JUMP;
     ${P}_period_raw(t, Ts, q, q_prev, q_hold, q_d, qd_d, qdd_d, x_c, gains, u_, x_, c_);
     if (!(${P}_finite(u_, ${U}_N) && ${P}_finite(x_, ${U}_M) && ${P}_finite(c_, ${U}_NCMD)))
         return ARMCTL_NONFINITE_OUTPUT;
@@ -200,29 +352,121 @@ int ${P}_period(double t, double Ts, const double *q, const double *q_prev,
     return ARMCTL_OK;
 }
 
-void ${P}_plant_step(double h, long steps, const double *u, double *q, double *p)
+int ${P}_hold(double Ts, const double *q, const double *q_prev, const double *q_hold,
+    double *cmd)
+{
+    double a[${U}_NQ], b[${U}_NQ], h[${U}_NQ], c_[${U}_NCMD];
+    int i;
+    if (!(isfinite(Ts) && ${P}_finite(q, ${U}_NQ) && ${P}_finite(q_prev, ${U}_NQ)
+          && ${P}_finite(q_hold, ${U}_NQ)))
+        return ARMCTL_NONFINITE_INPUT;
+    if (!${P}_step_ok(Ts))
+        return ARMCTL_BAD_PERIOD;
+    for (i = 0; i < ${U}_NQ; i++) {
+        const double lo = ${P}_measured_lower[i], hi = ${P}_measured_upper[i];
+        a[i] = q[i] < lo ? lo : q[i] > hi ? hi : q[i];
+        b[i] = q_prev[i] < lo ? lo : q_prev[i] > hi ? hi : q_prev[i];
+        h[i] = q_hold[i] < lo ? lo : q_hold[i] > hi ? hi : q_hold[i];
+    }
+    ${P}_hold_raw(Ts, a, b, h, c_);
+    if (!${P}_finite(c_, ${U}_NCMD))
+        return ARMCTL_NONFINITE_OUTPUT;
+    for (i = 0; i < ${U}_NCMD; i++) {
+        const double lim = ${P}_cmd_limits[i];
+        if (fabs(c_[i]) > lim)
+            c_[i] = c_[i] > 0.0 ? lim : -lim;
+    }
+    memcpy(cmd, c_, sizeof c_);
+    return ARMCTL_OK;
+}
+
+int ${P}_plant_input(const double *cmd, double *u)
+{
+    double u_[${U}_N];
+    if (!${P}_finite(cmd, ${U}_NCMD))
+        return ARMCTL_NONFINITE_INPUT;
+    ${P}_plant_input_raw(cmd, u_);
+    if (!${P}_finite(u_, ${U}_N))
+        return ARMCTL_NONFINITE_OUTPUT;
+    memcpy(u, u_, sizeof u_);
+    return ARMCTL_OK;
+}
+
+/* the checks of a plant function's state: finite, q in the plant's range */
+static int ${P}_plant_state(const double *q, const double *x)
+{
+    if (!(${P}_finite(q, ${U}_N) && ${P}_finite(x, ${U}_N)))
+        return ARMCTL_NONFINITE_INPUT;
+    if (!${P}_within(q, ${P}_plant_q_lower, ${P}_plant_q_upper, ${U}_N))
+        return ARMCTL_OUT_OF_RANGE;
+    return ARMCTL_OK;
+}
+
+int ${P}_plant_rhs(const double *q, const double *p, const double *u, double *qd, double *pdot)
+{
+    double a[${U}_N], b[${U}_N];
+    int st = ${P}_plant_state(q, p);
+    if (st == ARMCTL_OK && !${P}_finite(u, ${U}_N))
+        st = ARMCTL_NONFINITE_INPUT;
+    if (st != ARMCTL_OK)
+        return st;
+    ${P}_plant_rhs_raw(q, p, u, a, b);
+    if (!(${P}_finite(a, ${U}_N) && ${P}_finite(b, ${U}_N)))
+        return ARMCTL_NONFINITE_OUTPUT;
+    memcpy(qd, a, sizeof a);
+    memcpy(pdot, b, sizeof b);
+    return ARMCTL_OK;
+}
+
+int ${P}_plant_velocity(const double *q, const double *p, double *qd)
+{
+    double a[${U}_N];
+    int st = ${P}_plant_state(q, p);
+    if (st != ARMCTL_OK)
+        return st;
+    ${P}_plant_velocity_raw(q, p, a);
+    if (!${P}_finite(a, ${U}_N))
+        return ARMCTL_NONFINITE_OUTPUT;
+    memcpy(qd, a, sizeof a);
+    return ARMCTL_OK;
+}
+
+int ${P}_plant_momentum(const double *q, const double *qd, double *p)
+{
+    double a[${U}_N];
+    int st = ${P}_plant_state(q, qd);
+    if (st != ARMCTL_OK)
+        return st;
+    ${P}_plant_momentum_raw(q, qd, a);
+    if (!${P}_finite(a, ${U}_N))
+        return ARMCTL_NONFINITE_OUTPUT;
+    memcpy(p, a, sizeof a);
+    return ARMCTL_OK;
+}
+
+static void ${P}_plant_step_raw(double h, long steps, const double *u, double *q, double *p)
 {
     double k1q[${U}_N], k1p[${U}_N], k2q[${U}_N], k2p[${U}_N], k3q[${U}_N], k3p[${U}_N];
     double k4q[${U}_N], k4p[${U}_N], yq[${U}_N], yp[${U}_N];
     long s;
     int i;
     for (s = 0; s < steps; s++) {
-        ${P}_plant_rhs(q, p, u, k1q, k1p);
+        ${P}_plant_rhs_raw(q, p, u, k1q, k1p);
         for (i = 0; i < ${U}_N; i++) {
             k1q[i] *= h; k1p[i] *= h;
             yq[i] = q[i] + 0.5 * k1q[i]; yp[i] = p[i] + 0.5 * k1p[i];
         }
-        ${P}_plant_rhs(yq, yp, u, k2q, k2p);
+        ${P}_plant_rhs_raw(yq, yp, u, k2q, k2p);
         for (i = 0; i < ${U}_N; i++) {
             k2q[i] *= h; k2p[i] *= h;
             yq[i] = q[i] + 0.5 * k2q[i]; yp[i] = p[i] + 0.5 * k2p[i];
         }
-        ${P}_plant_rhs(yq, yp, u, k3q, k3p);
+        ${P}_plant_rhs_raw(yq, yp, u, k3q, k3p);
         for (i = 0; i < ${U}_N; i++) {
             k3q[i] *= h; k3p[i] *= h;
             yq[i] = q[i] + k3q[i]; yp[i] = p[i] + k3p[i];
         }
-        ${P}_plant_rhs(yq, yp, u, k4q, k4p);
+        ${P}_plant_rhs_raw(yq, yp, u, k4q, k4p);
         for (i = 0; i < ${U}_N; i++) {
             k4q[i] *= h; k4p[i] *= h;
             q[i] = q[i] + ARMCTL_RK4_B1 * k1q[i] + ARMCTL_RK4_B2 * k2q[i] + ARMCTL_RK4_B2 * k3q[i] + ARMCTL_RK4_B1 * k4q[i];
@@ -231,10 +475,48 @@ void ${P}_plant_step(double h, long steps, const double *u, double *q, double *p
     }
 }
 
+int ${P}_plant_step(double h, long steps, const double *u, double *q, double *p)
+{
+    double q1[${U}_N], p1[${U}_N];
+    int st = ${P}_plant_state(q, p);
+    if (st == ARMCTL_OK && !(isfinite(h) && ${P}_finite(u, ${U}_N)))
+        st = ARMCTL_NONFINITE_INPUT;
+    if (st == ARMCTL_OK && !${P}_step_ok(h))
+        st = ARMCTL_BAD_PERIOD;
+    if (st == ARMCTL_OK && !${P}_count_ok(steps))
+        st = ARMCTL_BAD_COUNT;
+    if (st != ARMCTL_OK)
+        return st;
+    memcpy(q1, q, sizeof q1);
+    memcpy(p1, p, sizeof p1);
+    ${P}_plant_step_raw(h, steps, u, q1, p1);
+    if (!(${P}_finite(q1, ${U}_N) && ${P}_finite(p1, ${U}_N)))
+        return ARMCTL_NONFINITE_OUTPUT;
+    if (!${P}_within(q1, ${P}_plant_q_lower, ${P}_plant_q_upper, ${U}_N))
+        return ARMCTL_OUT_OF_RANGE;
+    memcpy(q, q1, sizeof q1);
+    memcpy(p, p1, sizeof p1);
+    return ARMCTL_OK;
+}
+
 static void ${P}_save(double *out, long row, const double *x, int n)
 {
     if (out && n > 0)
         memcpy(out + row * n, x, (size_t)n * sizeof(double));
+}
+
+/* the checks shared by the two runs: a start in range, finite inputs, positive gains */
+static int ${P}_run_inputs(const double *q0, const double *qd0, const double *x_c0,
+    const double *gains)
+{
+    if (!(${P}_finite(q0, ${U}_N) && ${P}_finite(qd0, ${U}_N) && ${P}_finite(x_c0, ${U}_M)
+          && ${P}_finite(gains, ${U}_NGAINS)))
+        return ARMCTL_NONFINITE_INPUT;
+    if (!${P}_within(q0, ${P}_plant_q_lower, ${P}_plant_q_upper, ${U}_N))
+        return ARMCTL_OUT_OF_RANGE;
+    if (!${P}_gains_ok(gains))
+        return ARMCTL_BAD_GAIN;
+    return ARMCTL_OK;
 }
 
 int ${P}_simulate_sampled(double rate, long substeps, long periods, const double *q0,
@@ -242,13 +524,23 @@ int ${P}_simulate_sampled(double rate, long substeps, long periods, const double
     double *p_out, double *x_c_out, double *u_out)
 {
     double q[${U}_N], p[${U}_N], x[${U}_M + 1], xd[${U}_M + 1], u[${U}_N];
-    const double Ts = 1.0 / rate;
+    double Ts;
     long k;
     int i, r;
+    if (!isfinite(rate))
+        return ARMCTL_NONFINITE_INPUT;
+    Ts = rate > 0.0 ? 1.0 / rate : -1.0;
+    if (!(${P}_step_ok(Ts) && ${P}_step_ok(Ts / (double)(substeps > 0 ? substeps : 1))))
+        return ARMCTL_BAD_PERIOD;
+    if (!(${P}_count_ok(substeps) && ${P}_count_ok(periods)))
+        return ARMCTL_BAD_COUNT;
+    i = ${P}_run_inputs(q0, qd0, x_c0, gains);
+    if (i != ARMCTL_OK)
+        return i;
     memcpy(q, q0, sizeof q);
     for (i = 0; i < ${U}_M; i++)
         x[i] = x_c0[i];
-    ${P}_plant_momentum(q, qd0, p);
+    ${P}_plant_momentum_raw(q, qd0, p);
     for (k = 0; k <= periods; k++) {
         const double t = (double)k * Ts;
         for (r = 0; r < ${U}_NRESETS; r++)
@@ -256,13 +548,18 @@ int ${P}_simulate_sampled(double rate, long substeps, long periods, const double
                 for (i = 0; i < ${U}_M; i++)
                     x[i] = 0.0;
         ${P}_sampled_control(t, q, p, x, gains, u, xd);
-        if (!(${P}_finite(q, ${U}_N) && ${P}_finite(p, ${U}_N) && ${P}_finite(u, ${U}_N)))
+        if (!(${P}_finite(q, ${U}_N) && ${P}_finite(p, ${U}_N) && ${P}_finite(u, ${U}_N)
+              && ${P}_finite(x, ${U}_M)))
             return ARMCTL_NONFINITE_OUTPUT;
+        if (!${P}_within(q, ${P}_plant_q_lower, ${P}_plant_q_upper, ${U}_N))
+            return ARMCTL_OUT_OF_RANGE;
         ${P}_save(q_out, k, q, ${U}_N);
         ${P}_save(p_out, k, p, ${U}_N);
         ${P}_save(x_c_out, k, x, ${U}_M);
         ${P}_save(u_out, k, u, ${U}_N);
-        ${P}_plant_step(Ts / (double)substeps, substeps, u, q, p);
+        if (k == periods)
+            break;
+        ${P}_plant_step_raw(Ts / (double)substeps, substeps, u, q, p);
         for (i = 0; i < ${U}_M; i++)
             x[i] = x[i] + Ts * xd[i];
     }
@@ -284,8 +581,17 @@ int ${P}_simulate_continuous(double dt, long steps, const double *q0, const doub
     double seg_start = 0.0;
     long k, seg_k = 0;
     int i, r;
+    if (!isfinite(dt))
+        return ARMCTL_NONFINITE_INPUT;
+    if (!${P}_step_ok(dt))
+        return ARMCTL_BAD_PERIOD;
+    if (!${P}_count_ok(steps))
+        return ARMCTL_BAD_COUNT;
+    i = ${P}_run_inputs(q0, qd0, x_c0, gains);
+    if (i != ARMCTL_OK)
+        return i;
     memcpy(y, q0, ${U}_N * sizeof(double));
-    ${P}_plant_momentum(q0, qd0, y + ${U}_N);
+    ${P}_plant_momentum_raw(q0, qd0, y + ${U}_N);
     for (i = 0; i < ${U}_M; i++)
         y[2 * ${U}_N + i] = x_c0[i];
     for (k = 0; k <= steps; k++) {
@@ -301,6 +607,8 @@ int ${P}_simulate_continuous(double dt, long steps, const double *q0, const doub
         ${P}_cl_rhs(t, y, gains, k1, u);
         if (!(${P}_finite(y, NY) && ${P}_finite(u, ${U}_N)))
             return ARMCTL_NONFINITE_OUTPUT;
+        if (!${P}_within(y, ${P}_plant_q_lower, ${P}_plant_q_upper, ${U}_N))
+            return ARMCTL_OUT_OF_RANGE;
         ${P}_save(q_out, k, y, ${U}_N);
         ${P}_save(p_out, k, y + ${U}_N, ${U}_N);
         ${P}_save(x_c_out, k, y + 2 * ${U}_N, ${U}_M);
