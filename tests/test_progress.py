@@ -79,3 +79,38 @@ def test_on_a_terminal_the_ticker_shows_the_bar_and_plain_stderr_never_does(monk
         text = stream.getvalue()
         assert ("[#####...............] 5.0 of 20 s" in text) is shown, text
         assert ("\r" in text) is shown
+
+
+def test_a_long_fixed_step_run_reports_the_time_it_reached_with_the_same_numbers(monkeypatch):
+    """A run of at least PROGRESS_STEPS steps reports its progress from inside the compiled
+    loop (the terminal's bar; a 2-million-step run no longer sits silent); the numbers are
+    those of the run without reports.  The threshold is lowered to keep the run short."""
+    import jax.numpy as jnp
+    import numpy as np
+
+    import armctl.sim._simulate as sim_mod
+    from armctl.control import JointPD
+    from armctl.references import SetPoint
+    from armctl.robots import get_robot
+    from armctl.sim import Plant, simulate
+
+    robot = get_robot("planar2")
+    law = JointPD(robot, Kp=[10.0, 10.0], Kd=[1.0, 1.0])
+    ref = SetPoint(jnp.asarray([0.5, 0.5]))
+    kw = dict(t1=0.2, dt=0.01, solver="rk4")
+    plain = simulate(Plant(robot), law, ref, jnp.zeros(2), **kw)
+    monkeypatch.setattr(sim_mod, "PROGRESS_STEPS", 10)
+    seen: list[float] = []
+    reported = simulate(Plant(robot), law, ref, jnp.zeros(2), progress=seen.append, **kw)
+    assert len(seen) == 20 and sorted(seen) == pytest.approx(np.arange(1, 21) * 0.01)
+    for key in ("q", "p", "u"):
+        assert np.array_equal(np.asarray(getattr(plain, key)), np.asarray(getattr(reported, key)))
+
+
+def test_the_stage_of_a_long_run_says_its_size():
+    from armctl.scenario._run_simulation import _size
+
+    assert _size({"t1": 20.0, "dt": 1e-5, "solver": "rk4"}) == (
+        " (2,000,000 rk4 steps; the time reached shows on a terminal)"
+    )
+    assert _size({"t1": 20.0, "dt": 0.005, "solver": "rk4"}) == ""

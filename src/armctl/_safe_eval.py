@@ -71,6 +71,11 @@ def shown_value(value: Any) -> str:
         return f"a {type(value).__name__} holding an integer too large to print"
 
 
+def counted(n: int, noun: str) -> str:
+    """``"1 number"``, ``"3 numbers"``: a count with its noun in the right number."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
 def shown(text: str) -> str:
     """``text`` for an error message: at most :data:`SHOWN` characters, control chars escaped."""
     cut = text if len(text) <= SHOWN else text[: SHOWN - 3] + "..."
@@ -204,5 +209,5 @@ def numbers(value: Any, where: str, length: int | None = None) -> list[float]:
     if not isinstance(value, list | tuple):
         raise InputError(f"{where}: expected a list of numbers, got {shown_value(value)}")
     if length is not None and len(value) != length:
-        raise InputError(f"{where}: expected {length} numbers, got {len(value)}")
+        raise InputError(f"{where}: expected {counted(length, 'number')}, got {len(value)}")
     return [number(v, f"{where}[{i}]") for i, v in enumerate(value)]

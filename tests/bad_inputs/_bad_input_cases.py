@@ -18,8 +18,10 @@ from armctl.errors import (
     GainError,
     InputError,
     ScenarioError,
+    SweepIncomplete,
     UnknownNameError,
 )
+from armctl.scenario import ResourceLimit
 
 
 @dataclass(frozen=True)
@@ -1166,3 +1168,214 @@ REPORT: tuple[Case, ...] = (
 )  # fmt: skip
 
 CASES = CASES + REPORT
+
+# -- sweeps, library arguments, generated C, arms from the wild ------------------------------
+
+#: A two-member sweep whose second member's gains make the run NaN at t = 0.01 s (run member
+#: by member: their start velocities differ, the cheapest compilation of the kinds of sweep;
+#: tests/properties/test_sweep_divergence.py covers every kind).
+DIVERGING_SWEEP = edit(TINY, 'solver = "rk4"', 'solver = "rk4"\npeak_refine = 1').replace(
+    "duration = 0.2", "duration = 0.05"
+) + (
+    '[sweep]\nset = ["controller.Kp", "initial.qd"]\nvalues = [[[10, 10], [0, 0]], '
+    '[[1e7, 1e7], [0, 0.001]]]\nlabels = ["Kp=10", "Kp=1e7"]\n'
+)
+
+#: A one-joint arm (a pendulum) and a scenario on it.
+PENDULUM = """\
+name = "pendulum"
+[[joint]]
+dh = [0, 0, 0, 0]
+mass = 1.0
+com = [0.3, 0, 0]
+inertia = [0.001, 0.001, 0.001, 0, 0, 0]
+"""
+ONE_JOINT = """\
+description = "a pendulum"
+[robot]
+file = "r.toml"
+[controller]
+type = "joint_pd"
+Kp = [10, 10]
+Kd = [1]
+[reference]
+type = "setpoint"
+q = [0.5]
+[simulation]
+duration = 0.2
+"""
+
+#: A vertical slide, then a revolute joint, as DH rows (modified convention).
+SLIDE = """\
+name = "slide"
+[[joint]]
+type = "prismatic"
+dh = [0, 0, 0, 0]
+limits = [0, 1]
+mass = 2.0
+com = [0, 0, -0.1]
+inertia = [0.01, 0.01, 0.01, 0, 0, 0]
+[[joint]]
+dh = [0, 0.3, 0, 0]
+mass = 0.5
+com = [0.1, 0, 0]
+inertia = [0.01, 0.01, 0.01, 0, 0, 0]
+"""
+
+
+def _urdf(links: str, joints: str, name: str = "arm") -> str:
+    return f'<?xml version="1.0"?>\n<robot name="{name}">\n<link name="base"/>\n{links}\n{joints}\n</robot>\n'
+
+
+def _inertial(link: str, xyz: str = "0.2 0 0", mass: str = "1", i: str = "0.01") -> str:
+    return (f'<link name="{link}"><inertial><origin xyz="{xyz}"/><mass value="{mass}"/>'
+            f'<inertia ixx="{i}" ixy="0" ixz="0" iyy="{i}" iyz="0" izz="{i}"/></inertial></link>')  # fmt: skip
+
+
+def _revolute(name: str, parent: str, child: str, extra: str = "") -> str:
+    return (f'<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+            f'<origin xyz="0.5 0 0"/><axis xyz="0 0 1"/>'
+            f'<limit lower="-3" upper="3" effort="10" velocity="2"/>{extra}</joint>')  # fmt: skip
+
+
+TWO_LINKS = _inertial("a") + _inertial("b")
+TWO_JOINTS = _revolute("j1", "base", "a") + _revolute("j2", "a", "b")
+#: the same arm with two gripper fingers on b, each mimicking the other (or itself)
+MIMIC_LOOP = _urdf(TWO_LINKS + _inertial("f1", i="0.001") + _inertial("f2", i="0.001"),
+                   TWO_JOINTS + _revolute("g1", "b", "f1", '<mimic joint="g2"/>')
+                   + _revolute("g2", "b", "f2", '<mimic joint="g1"/>'))  # fmt: skip
+MIMIC_SELF = _urdf(TWO_LINKS + _inertial("f1", i="0.001"),
+                   TWO_JOINTS + _revolute("g1", "b", "f1", '<mimic joint="g1"/>'))  # fmt: skip
+#: links without <inertial>: the file gives kinematics only
+KINEMATICS_ONLY = _urdf('<link name="a"/><link name="b"/>', TWO_JOINTS)
+#: a centre of mass 198 km from its joint (a published model's mm read as m, times 1000)
+COM_FAR = _urdf(_inertial("a") + _inertial("b", xyz="198000 0 0"), TWO_JOINTS)
+#: an inertia of 1e11 kg m^2 on one link: M(q) ill-conditioned
+ILL = _urdf(_inertial("a") + _inertial("b", i="1e11"), TWO_JOINTS)
+
+
+def _model_urdf(text: str, *extra: str) -> Callable[[Path], list[str]]:
+    def argv(tmp: Path) -> list[str]:
+        _write(tmp, text, "r.urdf")
+        return ["model", str(tmp / "r.urdf"), "--q", "0,0", *extra]
+
+    return argv
+
+
+def _urdf_library(text: str, **options) -> Callable[[Path], object]:
+    def call(tmp: Path) -> object:
+        from armctl.robots import load_urdf
+
+        return load_urdf(_write(tmp, text, "r.urdf"), **options)
+
+    return call
+
+
+def urdf_case(id: str, tried: str, text: str, message: str, *extra: str, **options) -> Case:
+    return Case(id, "robot", tried, message, argv=_model_urdf(text, *extra),
+                library=_urdf_library(text, **options), exc=DescriptionError)  # fmt: skip
+
+
+def _one_joint(tmp: Path) -> list[str]:
+    _write(tmp, PENDULUM, "r.toml")
+    return ["run", str(_write(tmp, ONE_JOINT)), "--out", str(tmp / "o"), "-q"]
+
+
+def _one_joint_library(tmp: Path) -> object:
+    from armctl.scenario import load_scenario
+
+    _one_joint(tmp)
+    return load_scenario(str(tmp / "s.toml"))
+
+
+def _diverging_sweep_library(tmp: Path) -> object:
+    import armctl
+
+    return armctl.run(str(_write(tmp, DIVERGING_SWEEP))).check()
+
+
+def _run_with(**kw) -> Callable[[Path], object]:
+    def call(tmp: Path) -> object:
+        import armctl
+
+        return armctl.run(str(_write(tmp, TINY)), **kw)
+
+    return call
+
+
+def _save_into_other(tmp: Path) -> object:
+    import numpy as np
+
+    from armctl.scenario import Result, load_scenario
+
+    (tmp / "other").mkdir()
+    (tmp / "other" / "metrics.json").write_text('{"status": "completed"}\n')
+    r = Result(scenario=load_scenario(str(_write(tmp, TINY))), metrics={"status": "completed"},
+               arrays={"t": np.zeros(2)})  # fmt: skip
+    return r.save(tmp / "other")
+
+
+def _tune_with(**kw) -> Callable[[Path], object]:
+    def call(tmp: Path) -> object:
+        from armctl.tuning import tune
+
+        return tune("pera3-circle-sim", **kw)
+
+    return call
+
+
+def _codegen_library(name: str, **kw) -> Callable[[Path], object]:
+    def call(tmp: Path) -> object:
+        from armctl.codegen import generate
+
+        return generate(name, tmp / "c", **kw)
+
+    return call
+
+
+def _many_members(n: int) -> str:
+    return (
+        TINY
+        + '[sweep]\nset = "controller.Kd"\nvalues = ['
+        + ", ".join(f"[{1 + i % 7}, 1]" for i in range(n))
+        + "]\n"
+    )
+
+
+ROUND3: tuple[Case, ...] = (
+    # a sweep never hides a member that diverged
+    Case("sweep-member-diverges", "sweeps", "a sweep whose member Kp = [1e7, 1e7] is NaN at t = 0.01 s", "[Kp=1e7] the run diverged at t = 0.01 s", argv=run_file(DIVERGING_SWEEP, "--no-plots"), library=_diverging_sweep_library, exc=SweepIncomplete),
+    # the sweep's size, before its members are built
+    scenario("sweep-members-beyond-limit", "sweeps", "a [sweep] of 20,000 values (the limit is 10,000)", _many_members(20_000), "[sweep] of 20000 values gives 2e+04 members, beyond the limit of 1e+04", exc=ResourceLimit),
+    Case("sweep-members-limit-lowered", "sweeps", "a [sweep] of 3 values with --limit members=2", "[sweep] of 3 values gives 3 members, beyond the limit of 2 (raise it with --limit members=...)", argv=run_file(_many_members(3), "--limit", "members=2")),
+    # the public arguments of the library
+    Case("lib-run-overrides-string", "library", 'armctl.run(..., overrides="simulation.duration=0.1")', "run: overrides must be a list of 'section.key=value' strings, got one string", library=_run_with(overrides="simulation.duration=0.1"), exc=InputError),
+    Case("lib-run-out-number", "library", "armctl.run(..., out=5)", "run: out must be a folder path (a str or pathlib.Path), got int 5", library=_run_with(out=5), exc=InputError),
+    Case("lib-run-batch-string", "library", 'armctl.run(..., batch="2")', "run: batch must be a whole number, got str '2'", library=_run_with(batch="2"), exc=InputError),
+    Case("lib-run-limits-partial", "library", 'armctl.run(..., limits={"samples": 1}) (a partial dict)', "gives 20 samples, beyond the limit of 1", library=_run_with(limits={"samples": 1}), exc=ResourceLimit),
+    Case("lib-run-limits-unknown", "library", 'armctl.run(..., limits={"step": 1e9})', "run: limits: unknown key 'step' (did you mean 'steps'?)", library=_run_with(limits={"step": 1e9}), exc=InputError),
+    Case("lib-run-limits-nan", "library", 'armctl.run(..., limits={"steps": nan})', "run: limits['steps'] must be a positive finite number, got nan", library=_run_with(limits={"steps": float("nan")}), exc=InputError),
+    Case("lib-save-other-run", "library", "Result.save(folder) into another run's results", "already holds another run's results (metrics.json); pass force=True to overwrite them", library=_save_into_other, exc=InputError),
+    Case("lib-tune-budget-string", "library", 'armctl.tuning.tune(..., budget="4")', "tune: budget must be a whole number, got str '4'", library=_tune_with(budget="4"), exc=InputError),
+    # generated C: no silent choice
+    Case("codegen-sweep-no-member", "codegen", "armctl codegen planar2-joint-gyro (a sweep of gains)", "is a sweep of 5 runs, each with its own gains: choose one with --member 0..4", argv=lambda tmp: ["codegen", "planar2-joint-gyro", "--out", str(tmp / "c")], library=_codegen_library("planar2-joint-gyro"), exc=InputError),
+    Case("codegen-member-out-of-range", "codegen", "armctl codegen planar2-joint-gyro --member 7", "codegen: member must be one of 0..4, got 7", argv=lambda tmp: ["codegen", "planar2-joint-gyro", "--out", str(tmp / "c"), "--member", "7"], library=_codegen_library("planar2-joint-gyro", member=7), exc=InputError),
+    Case("codegen-member-not-sweep", "codegen", "armctl codegen pera3-circle-sim --member 0", "member chooses a sweep's run; this scenario is not a sweep", argv=lambda tmp: ["codegen", "pera3-circle-sim", "--out", str(tmp / "c"), "--member", "0"], library=_codegen_library("pera3-circle-sim", member=0), exc=InputError),
+    Case("codegen-gain-1e308", "codegen", "armctl codegen with joint PD Kp = [1e308, 10] (the simulation diverges)", "the scenario's run diverges in its first step (dt = 0.01 s: ARMCTL_NONFINITE_OUTPUT), as the simulation refuses it", argv=lambda tmp: ["codegen", str(_write(tmp, edit(TINY, "Kp = [10, 10]", "Kp = [1e308, 10]"))), "--out", str(tmp / "c")]),
+    # arms from the wild
+    Case("scn-one-joint-grammar", "scenario", "Kp = [10, 10] on a 1-joint arm", "expected 1 number (one per joint of the 1-joint robot 'pendulum'), got 2", argv=_one_joint, library=_one_joint_library, exc=ScenarioError),
+    urdf_case("urdf-mimic-cycle", "two off-chain joints that mimic each other (tip b)", MIMIC_LOOP, "mimics itself through a cycle of <mimic> (g1 -> g2 -> g1)", "--tip", "b", tip="b"),
+    urdf_case("urdf-mimic-self", "an off-chain joint that mimics itself (tip b)", MIMIC_SELF, "joint 'g1' mimics itself through a cycle of <mimic> (g1 -> g1)", "--tip", "b", tip="b"),
+    urdf_case("urdf-kinematics-only", "a URDF whose links have no <inertial>", KINEMATICS_ONLY, "joint 1 ('j1') moves no mass or inertia; the bodies it moves without mass or inertia: a, b (a file with kinematics only?); for its kinematics only, load it with check=False (armctl model ... --kinematics)"),
+    urdf_case("urdf-com-far", "a centre of mass at x = 198 km", COM_FAR, "body 2 ('b'): its centre of mass is 1.98e+05 m from its frame"),
+    urdf_case("urdf-ill-conditioned", "an inertia of 1e11 kg m^2 on one link", ILL, "is ill-conditioned: eigenvalues"),
+    robot_case("robot-com-far", "com = [198000, 0, 0] (km given as m)", edit(R, "com = [0.1, 0, 0]", "com = [198000, 0, 0]"), "body 1 ('q1'): its centre of mass is 1.98e+05 m from its frame"),
+    robot_case("robot-row-type", 'type = "helical"', edit(R, "mass = 1.0", 'mass = 1.0\ntype = "helical"'), "joint 1: type must be 'revolute' or 'prismatic', not 'helical'"),
+    robot_case("robot-prismatic-no-limits", 'type = "prismatic" without limits', edit(R, "mass = 1.0", 'mass = 1.0\ntype = "prismatic"'), "joint 1: a prismatic joint needs limits = [lo, hi] in m"),
+    Case("cli-model-prismatic-beyond", "cli", "armctl model slide.toml --q 5,0 (a slide of 0..1 m)", "--q: joint 1 at 5 m is outside its limits [0, 1] m", argv=lambda tmp: ["model", str(_write(tmp, SLIDE, "r.toml")), "--q", "5,0"]),
+    cli("cli-model-tip-not-urdf", "cli", "armctl model planar2 --q 0,0 --tip b", "--tip and --locked choose a URDF file's chain", "model", "planar2", "--q", "0,0", "--tip", "b"),
+    Case("cli-model-locked-syntax", "cli", "armctl model arm.urdf --locked g1", "--locked 'g1': expected JOINT=VALUE", argv=_model_urdf(_urdf(TWO_LINKS, TWO_JOINTS), "--locked", "g1")),
+    Case("cli-model-tip-unknown", "cli", "armctl model arm.urdf --tip c", "tip link 'c' is not a link of the file", argv=_model_urdf(_urdf(TWO_LINKS, TWO_JOINTS), "--tip", "c")),
+)  # fmt: skip
+
+CASES = CASES + ROUND3

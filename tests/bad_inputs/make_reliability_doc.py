@@ -94,6 +94,60 @@ SECTIONS = (
         ("tests/cli/test_nothing_lost.py", "tests/cli/test_run.py"),
     ),
     (
+        "Sweeps that diverge",
+        "A sweep never hides a member that diverged: on every path (one vmapped batch, "
+        "`--batch 1`, member by member, on a cluster: the same units of work) the member's "
+        'record says `status: "diverged"`, when and why, and every other number or flag of '
+        "it is null, so no ranking of the members can pick it; the sweep's status is "
+        "`incomplete`, `Result.check()` raises `SweepIncomplete` and the command exits 2 with "
+        "one line naming the member.  The property test drives the integrator by a stand-in "
+        "(each member's fate in its gains: NaN, infinite, or beyond the limits from any "
+        "sample); the catalogue case `sweep-member-diverges` is the same on the real one.",
+        ("tests/properties/test_sweep_divergence.py",),
+    ),
+    (
+        "Kept artefacts",
+        "Every artefact armctl keeps on disk (traced programs, bound values, compiled C "
+        "libraries) has a SHA-256 checksum beside it (`X.sha256`), written after the artefact "
+        "and checked before it is used; one that is missing, cut short, emptied or changed "
+        "(same size) is rebuilt, and a `CacheWarning` says so once.  The threat is "
+        "corruption: a full disk, a killed process, a copy that stopped, bit rot, an "
+        "accidental edit (a truncated library loaded as it is killed the process with "
+        "SIGBUS; a kept program with one constant changed gave other numbers without a word).  "
+        "A local attacker who can rewrite both an artefact and its checksum is out of scope: "
+        "the checksum is no signature, and the cache folder is as trusted as armctl's own "
+        "source.  JAX's compilation cache (`$ARMCTL_CACHE_DIR/xla`) stays JAX's: armctl does "
+        "not check it, and survives its corruption (JAX compiles again).",
+        ("tests/test_integrity.py",),
+    ),
+    (
+        "Generated C entry points",
+        "Every entry point of a generated controller checks its inputs and returns a status "
+        "code that its header lists (non-finite values; a period, step or 1/rate outside "
+        "(0, 1] s; counts below 1; angles beyond the joint limits plus 1 rad, or +-100 rad "
+        "where the arm declares none; gains declared positive; for a PERA experiment the "
+        "safety layer's end-stop and encoder-jump checks); on any status but `ARMCTL_OK` "
+        "nothing is written and `examples/realtime_c` latches the hold law.  The fuzz target "
+        "(`fuzz_entry_points.c`, a seeded xorshift generator, ASan + UBSan) calls each with "
+        "random finite and non-finite inputs: no OK status with a non-finite or out-of-range "
+        "output, no refused call that writes; 300,000 rounds per target with `--long`.",
+        ("tests/codegen/test_entry_point_checks.py", "tests/codegen/test_fuzz_entry_points.py"),
+    ),
+    (
+        "Public arguments",
+        "Every argument of `armctl.run`, `armctl.load`, `Result.save` and "
+        "`armctl.tuning.tune` of the wrong type or value is one `InputError` line before "
+        "anything runs (a string `overrides` is not read character by character; a partial "
+        "`limits` dict keeps the other defaults).",
+        ("tests/scenario/test_public_arguments.py",),
+    ),
+    (
+        "Arms from the wild",
+        "Prismatic DH rows, one meaning of a gear ratio's sign in both loaders, the choices "
+        "a loader makes said aloud, and the kinematics-only way from `armctl model`.",
+        ("tests/robots/test_arms_from_the_wild.py",),
+    ),
+    (
         "Invariants",
         "Property tests (hypothesis, derandomized) on random robots and states, and the "
         "identities on every built-in robot.",
@@ -186,12 +240,21 @@ def resource_limits() -> tuple[str, ...]:
         f"| a robot's joints | {LIMITS['joints']:g} (`joints`) | {est} |",
         f"| `armctl tune --batch`, `--budget` | {LIMITS['batch']:g}, {LIMITS['budget']:.3g} "
         f"(`batch`, `budget`) | {est} |",
+        f"| a `[sweep]`'s values | {LIMITS['members']:.3g} (`members`) | counted before any "
+        "member is made (each distinct robot is then built once); one ResourceLimit line; "
+        "`--limit members=...` raises it |",
+        "| a long run | progress | a fixed-step run of at least 100,000 steps reports the time "
+        "it reached from inside its compiled loop (a terminal shows it); the stage line says "
+        "its steps |",
         "| a non-finite `duration`, `dt` or `rate` | refused | one ResourceLimit line |",
         "| a URDF's joint cycle, an undeclared or missing link | refused while the tree is "
         "read | one DescriptionError line (nothing loops) |",
         "| a results folder another run writes into | its lock (`.armctl.lock`, the writer's "
-        "process id) | one InputError line; a lock whose process is gone (killed) is taken "
-        "over; every way out of a run releases it |",
+        "process id; another thread of the same process is refused too) | one InputError "
+        "line; a lock whose process is gone (killed) is taken over; every way out of a run "
+        "releases it |",
+        "| a folder holding another run's results | `Result.save(folder)` | one InputError "
+        "line unless `force=True` (the folder the result ran or was saved into is its own) |",
         "",
     )
 

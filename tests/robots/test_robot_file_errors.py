@@ -18,9 +18,9 @@ CHAIN = "".join(
 )
 
 URDF_CASES = {
-    "non-numeric lower": (('lower="-2"', 'lower="low"'), "expected 1 numbers"),
-    "non-numeric effort": (('effort="40"', 'effort="forty"'), "expected 1 numbers"),
-    "non-numeric ixx": (('ixx="0.004"', 'ixx="x"'), "expected 1 numbers"),
+    "non-numeric lower": (('lower="-2"', 'lower="low"'), "expected 1 number,"),
+    "non-numeric effort": (('effort="40"', 'effort="forty"'), "expected 1 number,"),
+    "non-numeric ixx": (('ixx="0.004"', 'ixx="x"'), "expected 1 number,"),
     "NaN mass": (('<mass value="1.5"/>', '<mass value="nan"/>'), "must be finite"),
     "NaN origin": (('<origin xyz="0.4 0 0"/>', '<origin xyz="0.4 NaN 0"/>'), "must be finite"),
     "NaN axis": (('<axis xyz="0 0 1"/>', '<axis xyz="nan 0 1"/>'), "must be finite"),

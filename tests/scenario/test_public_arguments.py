@@ -29,7 +29,7 @@ RUN_BAD = [
     ("batch", "2", "batch must be a whole number"),
     ("batch", 2.0, "batch must be a whole number"),
     ("batch", True, "batch must be a whole number"),
-    ("batch", 0, "batch must be at least 1"),
+    ("batch", 0, "--batch applies to [sweep] scenarios"),
     ("force", 1, "force must be True or False"),
     ("limits", [1], "limits must be a dict"),
     ("limits", {"stepz": 1}, "unknown key 'stepz' (did you mean 'steps'?)"),

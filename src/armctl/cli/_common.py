@@ -186,14 +186,16 @@ def parse_vector(text: str, name: str, length: int | None = None):
     """``"0.1,0.2,pi/4"`` -> array; one clear error for a bad entry or length."""
     import numpy as np
 
-    from .._safe_eval import number, shown
+    from .._safe_eval import counted, number, shown
 
     parts = [s for s in text.replace(" ", "").split(",")]
     if any(not s for s in parts):
         raise InputError(f"--{name}: empty entry in '{shown(text)}'")
     values = [number(s, f"--{name} entry '{shown(s)}'") for s in parts]
     if length is not None and len(values) != length:
-        raise InputError(f"--{name}: expected {length} values (one per joint), got {len(values)}")
+        raise InputError(
+            f"--{name}: expected {counted(length, 'value')} (one per joint), got {len(values)}"
+        )
     return np.array(values, dtype=float)
 
 

@@ -10,11 +10,48 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("robots", help="list the built-in robots")
     p.set_defaults(func=cmd_robots)
     p = sub.add_parser("model", help="print a robot's model quantities at a configuration")
-    p.add_argument("robot", help="built-in robot name or a robot .toml file")
-    p.add_argument("--q", required=True, help="joint positions, comma-separated (rad)")
+    p.add_argument("robot", help="built-in robot name, or a robot .toml or .urdf file")
+    p.add_argument("--q", required=True, help="joint positions, comma-separated (rad; m prismatic)")
     p.add_argument("--qdot", help="joint velocities, comma-separated (rad/s); default 0")
+    p.add_argument("--tip", metavar="LINK", help="a URDF file: the link the chain ends at")
+    p.add_argument("--locked", action="append", default=[], metavar="JOINT=VALUE",
+                   help="a URDF file: hold a joint at VALUE (rad or m); repeatable")  # fmt: skip
+    p.add_argument("--kinematics", action="store_true",
+                   help="forward kinematics only (a file without inertial data): the "
+                   "dynamics checks and quantities are skipped")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_model)
+
+
+def _locked(texts: list[str]) -> dict[str, float]:
+    from .._safe_eval import number, shown
+
+    out = {}
+    for text in texts:
+        name, sep, value = text.partition("=")
+        if not sep or not name.strip():
+            raise InputError(f"--locked '{shown(text)}': expected JOINT=VALUE")
+        out[name.strip()] = number(value.strip(), f"--locked {shown(name.strip())}")
+    return out
+
+
+def _robot(args: argparse.Namespace):
+    """The robot the command names, with --tip, --locked and --kinematics."""
+    from ..robots import get_robot, load_robot_file, load_urdf
+
+    urdf = args.robot.lower().endswith(".urdf")
+    if (args.tip is not None or args.locked) and not urdf:
+        raise InputError("--tip and --locked choose a URDF file's chain (a .urdf robot)")
+    if urdf:
+        from pathlib import Path
+
+        if not Path(args.robot).is_file():
+            return get_robot(args.robot)  # the one-line "no robot file" error
+        return load_urdf(args.robot, tip=args.tip, locked=_locked(args.locked),
+                         check=not args.kinematics)  # fmt: skip
+    if args.kinematics and args.robot.lower().endswith(".toml"):
+        return load_robot_file(args.robot, check=False)
+    return get_robot(args.robot)
 
 
 def cmd_robots(args: argparse.Namespace) -> int:
@@ -30,19 +67,25 @@ def cmd_model(args: argparse.Namespace) -> int:
     import numpy as np
 
     from ..hamiltonian import model_quantities
-    from ..robots import get_robot
+    from ..robots import end_effector_position, end_effector_rotation, jacobian
 
-    robot = get_robot(args.robot)
+    robot = _robot(args)
     q = parse_vector(args.q, "q", robot.n)
     lo, hi = np.asarray(robot.joint_limits, dtype=float).T
     outside = np.flatnonzero((q < lo) | (q > hi))
     if outside.size:
         i = int(outside[0])
+        unit = "m" if robot.prismatic[i] else "rad"
         raise InputError(
-            f"--q: joint {i + 1} at {q[i]:.6g} is outside its limits [{lo[i]:.6g}, {hi[i]:.6g}]"
+            f"--q: joint {i + 1} at {q[i]:.6g} {unit} is outside its limits "
+            f"[{lo[i]:.6g}, {hi[i]:.6g}] {unit}"
         )
     qd = parse_vector(args.qdot, "qdot", robot.n) if args.qdot else np.zeros(robot.n)
-    out = model_quantities(robot, q, qd)
+    if args.kinematics:
+        out = {"ee_position": end_effector_position(robot, q),
+               "ee_rotation": end_effector_rotation(robot, q), "jacobian": jacobian(robot, q)}  # fmt: skip
+    else:
+        out = model_quantities(robot, q, qd)
     if args.json:
         print(dumps({"robot": robot.name, "q": q, "qdot": qd, **out}))
     else:

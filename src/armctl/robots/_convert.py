@@ -37,8 +37,12 @@ def _field(robot, key: str, default: float) -> np.ndarray:
     return np.full(robot.n, default) if value is None else np.asarray(value, dtype=float)
 
 
-def chain_from_dh(robot: DHRobot) -> ChainRobot:
-    """The :class:`ChainRobot` with the kinematics and dynamics of a DH robot (see module)."""
+def chain_from_dh(robot: DHRobot, joint_types: tuple[str, ...] | None = None) -> ChainRobot:
+    """The :class:`ChainRobot` with the kinematics and dynamics of a DH robot (see module).
+
+    ``joint_types``: per row ``"revolute"`` (default) or ``"prismatic"``: a prismatic row's
+    q slides along the same z the revolute row turns about (modified: ``Tz(d + q)``,
+    ``theta = theta_offset``; standard: ``Tz(q) D_i``), so its origin is the same."""
     dh = np.asarray(robot.dh, dtype=float)
     n = robot.n
     com = np.asarray(robot.com, dtype=float)
@@ -56,7 +60,7 @@ def chain_from_dh(robot: DHRobot) -> ChainRobot:
         tool = D[-1] @ tool
     return ChainRobot(
         name=robot.name,
-        joint_types=("revolute",) * n,
+        joint_types=tuple(joint_types) if joint_types is not None else ("revolute",) * n,
         origin=jnp.asarray(np.array(origins)),
         axis=jnp.asarray(np.tile([0.0, 0.0, 1.0], (n, 1))),
         tool=jnp.asarray(tool),

@@ -31,7 +31,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._safe_eval import number, numbers
+from .._safe_eval import number, numbers, shown_value
 from ..errors import DescriptionError, DescriptionWarning, InputError, did_you_mean, one_line_errors
 from ._kinematics import dh_transform
 from ._robot import INERTIA_MODELS, DHRobot
@@ -147,9 +147,17 @@ def cuboid_inertia(mass: float, size: list[float]) -> np.ndarray:
     return mass / 12.0 * np.diag([y * y + z * z, x * x + z * z, x * x + y * y])
 
 
+#: the joint types of a [[joint]] row
+ROW_TYPES = ("revolute", "prismatic")
+
+
 @one_line_errors
-def robot_from_dict(data: dict, source: str = "<dict>") -> DHRobot:
-    """Build and validate a :class:`DHRobot` from a parsed description (errors on one line)."""
+def robot_from_dict(data: dict, source: str = "<dict>", *, check: bool = True):
+    """Build and validate a robot from a parsed description (errors on one line): a
+    :class:`DHRobot`, or, when a row is ``type = "prismatic"``, the :class:`ChainRobot`
+    of the same rows (:func:`~armctl.robots._convert.chain_from_dh`, the joint sliding along
+    the row's z).  ``check=False`` skips the dynamics checks (M(q) positive definite, the
+    centres of mass near the arm): a description for kinematics only."""
     if not isinstance(data, dict):
         raise DescriptionError(f"{source}: a robot description must be a table")
     _check_keys(data, TOP_KEYS, source)
@@ -179,7 +187,7 @@ def robot_from_dict(data: dict, source: str = "<dict>") -> DHRobot:
     try:
         gravity = numbers(data.get("gravity", [0.0, 0.0, -9.81]), f"{where}: gravity", 3)
         dh, mass, com, inertia, cuboid, limits, tlim, names = [], [], [], [], [], [], [], []
-        actuators = []
+        actuators, types = [], []
         for i, joint in enumerate(joints):
             jw = f"{where}: joint {i + 1}"
             if not isinstance(joint, dict):
@@ -189,6 +197,13 @@ def robot_from_dict(data: dict, source: str = "<dict>") -> DHRobot:
                 if key not in joint:
                     raise DescriptionError(f"{jw}: missing required key '{key}'")
             names.append(str(joint.get("name", f"q{i + 1}")))
+            kind = joint.get("type", "revolute")
+            if kind not in ROW_TYPES:
+                raise DescriptionError(
+                    f"{jw}: type must be 'revolute' or 'prismatic', not {shown_value(kind)}"
+                    f"{did_you_mean(str(kind), ROW_TYPES)}"
+                )
+            types.append(kind)
             dh.append(numbers(joint["dh"], f"{jw}: dh (alpha, a, d, theta_offset)", 4))
             m = number(joint["mass"], f"{jw}: mass")
             if m < 0:
@@ -207,6 +222,8 @@ def robot_from_dict(data: dict, source: str = "<dict>") -> DHRobot:
             inertia.append(I)
             if "limits" in joint and "limits_deg" in joint:
                 raise DescriptionError(f"{jw}: give 'limits' or 'limits_deg', not both")
+            if kind == "prismatic" and "limits" not in joint:
+                raise DescriptionError(f"{jw}: a prismatic joint needs limits = [lo, hi] in m")
             if "limits_deg" in joint:
                 lo, hi = (
                     math.radians(v) for v in numbers(joint["limits_deg"], f"{jw}: limits_deg", 2)
@@ -269,7 +286,12 @@ def robot_from_dict(data: dict, source: str = "<dict>") -> DHRobot:
         summary=str(data.get("summary", "")),
         **_actuator_fields(actuators),
     )
-    check_mass_matrix(robot)
+    if "prismatic" in types:
+        from ._convert import chain_from_dh
+
+        robot = chain_from_dh(robot, joint_types=tuple(types))
+    if check:
+        check_mass_matrix(robot)
     return robot
 
 
@@ -289,29 +311,113 @@ def _actuator_fields(actuators: list) -> dict:
 
 
 @eqx.filter_jit
-def _batched_mass_matrix(robot: DHRobot, qs):
+def _batched_mass_matrix(robot, qs):
     return jax.vmap(robot.mass_matrix)(qs)
 
 
-def check_mass_matrix(robot: DHRobot, samples: int = 8) -> None:
-    """Refuse a description whose M(q) is not positive definite inside its joint limits."""
+#: A centre of mass farther from its body's frame than this many times the arm's length (at
+#: least 1 m) is refused: a unit error (mm or km read as m), not a body.
+COM_REACH_FACTOR = 10.0
+#: M(q) whose largest eigenvalue is beyond this many times its smallest is ill-conditioned.
+CONDITION_LIMIT = 1e12
+
+
+def _body_names(robot) -> tuple[str, ...]:
+    names = getattr(robot, "link_names", ()) or getattr(robot, "joint_names", ())
+    return tuple(names) if len(names) == robot.n else tuple(f"body {i + 1}" for i in range(robot.n))
+
+
+def arm_length(robot) -> float:
+    """The length of the arm at q = 0: its frames' origins joined base to tool, m."""
+    q = jnp.zeros(robot.n)
+    points = np.asarray(robot.link_frames(q))[:, :3, 3]
+    points = np.vstack(
+        [np.asarray(robot.base)[:3, 3], points, np.asarray(robot.tool_frame(q))[:3, 3]]
+    )
+    return float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+
+
+def check_com(robot) -> None:
+    """Refuse a centre of mass absurdly far from its body's frame (:data:`COM_REACH_FACTOR`
+    times the arm's length): it passes every other check, yet no arm has it."""
+    length = max(1.0, arm_length(robot))
+    names = _body_names(robot)
+    for i, c in enumerate(np.asarray(robot.com, dtype=float)):
+        d = float(np.linalg.norm(c))
+        if d > COM_REACH_FACTOR * length:
+            raise DescriptionError(
+                f"robot '{robot.name}': body {i + 1} ('{names[i]}'): its centre of mass is "
+                f"{d:.4g} m from its frame, {d / length:.3g} times the arm's length "
+                f"({length:.3g} m): a unit error (mm or km given as m)?"
+            )
+
+
+def _masked(robot, keep):
+    """``robot`` with the mass and inertia of the bodies not in ``keep`` set to zero."""
+    k = jnp.asarray(keep, dtype=float)
+    out = eqx.tree_at(lambda r: r.mass, robot, robot.mass * k)
+    return eqx.tree_at(lambda r: r.inertia, out, robot.inertia * k[:, None, None])
+
+
+def _largest_body(robot, q, w) -> int:
+    """The body whose mass and inertia give most of ``w^T M(q) w``."""
+    n = robot.n
+    base = float(w @ np.asarray(_masked(robot, np.zeros(n)).mass_matrix(q)) @ w)
+    parts = [float(w @ np.asarray(_masked(robot, np.eye(n)[b]).mass_matrix(q)) @ w) - base
+             for b in range(n)]  # fmt: skip
+    return int(np.argmax(parts))
+
+
+def _refuse_mass_matrix(robot, q, M) -> None:
+    """The one line that says why M(q) is not usable: what is wrong and where."""
+    where = f"robot '{robot.name}': inertia matrix M(q) at q = {np.round(q, 3).tolist()}"
+    kinematics = "for its kinematics only, load it with check=False (armctl model ... --kinematics)"
+    if not np.all(np.isfinite(M)):
+        raise DescriptionError(f"{where} is not finite; {kinematics}")
+    eig, vec = np.linalg.eigh(M)
+    names = _body_names(robot)
+    joints = getattr(robot, "joint_names", ()) or tuple(f"q{i + 1}" for i in range(robot.n))
+    if eig[-1] > 1e6 and eig[-1] > CONDITION_LIMIT * max(eig[0], 0.0):
+        b = _largest_body(robot, jnp.asarray(q), vec[:, -1])
+        c = float(np.linalg.norm(np.asarray(robot.com)[b]))
+        raise DescriptionError(
+            f"{where} is ill-conditioned: eigenvalues {eig[0]:.3g} .. {eig[-1]:.3g} "
+            f"(condition {eig[-1] / max(eig[0], 1e-300):.3g}); the largest comes from body "
+            f"{b + 1} ('{names[b]}': mass {float(np.asarray(robot.mass)[b]):.4g} kg, centre of "
+            f"mass {c:.4g} m from its frame): check its units"
+        )
+    j = int(np.argmax(np.abs(vec[:, 0])))
+    moved = [names[b] for b in range(j, robot.n)
+             if float(np.asarray(robot.mass)[b]) == 0.0
+             and not np.any(np.asarray(robot.inertia)[b])]  # fmt: skip
+    bare = f"; the bodies it moves without mass or inertia: {', '.join(moved)}" if moved else ""
+    raise DescriptionError(
+        f"{where} is not positive definite (smallest eigenvalue {eig[0]:.3g}): joint {j + 1} "
+        f"('{joints[j]}') moves no mass or inertia{bare} (a file with kinematics only?); "
+        f"{kinematics}"
+    )
+
+
+def check_mass_matrix(robot, samples: int = 8) -> None:
+    """Refuse a description whose M(q) is not positive definite inside its joint limits,
+    or whose centre of mass is absurdly far from its body (:func:`check_com`); the line
+    names the body or joint and the kinematics-only way (``check=False``)."""
+    check_com(robot)
     rng = np.random.default_rng(0)
     lo, hi = np.asarray(robot.joint_limits).T
     lo, hi = np.maximum(lo, -math.pi), np.minimum(hi, math.pi)
     qs = np.stack([0.5 * (lo + hi)] + [rng.uniform(lo, hi) for _ in range(samples)])
     Ms = np.asarray(_batched_mass_matrix(robot, jnp.asarray(qs)))
     for q, M in zip(qs, Ms):
+        if not np.all(np.isfinite(M)):
+            _refuse_mass_matrix(robot, q, M)
         eig = np.linalg.eigvalsh(M)
-        if not np.all(np.isfinite(M)) or eig[0] <= 1e-12 * max(1.0, eig[-1]):
-            raise DescriptionError(
-                f"robot '{robot.name}': inertia matrix M(q) is not positive definite at "
-                f"q = {np.round(q, 3).tolist()} (smallest eigenvalue {eig[0]:.3g}); "
-                "a joint moves no mass or inertia"
-            )
+        if eig[0] <= 1e-12 * max(1.0, eig[-1]):
+            _refuse_mass_matrix(robot, q, M)
 
 
-def load_robot_file(path: str | Path) -> DHRobot:
-    """Read a robot description TOML file."""
+def load_robot_file(path: str | Path, *, check: bool = True):
+    """Read a robot description TOML file (``check``: as for :func:`robot_from_dict`)."""
     path = Path(path)
     try:
         raw = path.read_bytes()
@@ -329,4 +435,4 @@ def load_robot_file(path: str | Path) -> DHRobot:
         raise DescriptionError(f"{path}: TOML syntax error: {err}") from None
     except RecursionError:
         raise DescriptionError(f"{path}: TOML nested too deeply") from None
-    return robot_from_dict(data, str(path))
+    return robot_from_dict(data, str(path), check=check)

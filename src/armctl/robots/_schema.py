@@ -48,8 +48,20 @@ TOP = (
 
 JOINT = (
     Key("name", "text", '"q<i>"', "the joint's name"),
+    Key(
+        "type",
+        "text",
+        '"revolute"',
+        '"revolute" (q turns about the row\'s z: theta = q + theta_offset) or "prismatic" (q '
+        "slides along it: d + q, m; its limits in m, velocity_limit in m/s, torque_limit in N)",
+    ),
     Key("dh", "[rad, m, m, rad]", "", "(alpha, a, d, theta_offset) in the file's convention"),
-    Key("limits", "[rad, rad]", "[-pi, pi]", "lower and upper joint position"),
+    Key(
+        "limits",
+        "[rad, rad]",
+        "[-pi, pi]",
+        "lower and upper joint position (m, prismatic: required)",
+    ),
     Key("limits_deg", "[deg, deg]", "none", "the same in degrees (instead of `limits`)"),
     Key("torque_limit", "N m", "inf", "symmetric actuator torque limit at the joint"),
     Key("velocity_limit", "rad/s", "inf", "joint speed limit"),
@@ -89,7 +101,8 @@ URDF = (
         "<limit lower upper>",
         "rad or m",
         "unbounded",
-        "joint range; lower = upper = 0 (what exporters write for none) means unbounded",
+        "joint range; lower = upper = 0 (what exporters write for none) means unbounded; a "
+        "revolute or prismatic joint without <limit> is unbounded, with a warning",
     ),
     Key("<limit effort>", "N m or N", "inf", "torque (force) limit; 0 means none"),
     Key("<limit velocity>", "rad/s or m/s", "inf", "speed limit; 0 means none"),
@@ -99,7 +112,8 @@ URDF = (
         "<actuator gear_ratio rotor_inertia>",
         "1, kg m^2",
         "1, 0",
-        "armctl's extension (a child of <joint>, ignored by other readers): armature J_m G^2",
+        "armctl's extension (a child of <joint>, ignored by other readers): armature J_m G^2 "
+        "(the sign of G is ignored, as in a robot TOML file)",
     ),
     Key("<mimic joint>", "", "none", "refused on the chain (no joint constraints); off it, locked"),
     Key(
@@ -118,11 +132,23 @@ URDF = (
 )
 
 IMPORT_OPTIONS = (
-    Key("tip", "link name", "the one leaf", "the end effector; the chain is root to tip"),
+    Key(
+        "tip",
+        "link name",
+        "the one end",
+        "the end effector; the chain is root to tip (without it: the end every moving joint "
+        "reaches, said in a warning where the tree has others)",
+    ),
     Key("locked", "{joint: rad or m}", "{} (0)", "joints held fixed; every joint off the chain is"),
     Key("gravity", "m/s^2", "[0, 0, -9.81]", "not part of URDF"),
     Key(
         "representation", "text", '"chain"', '"chain" (as written) or "dh" (rebuilt as standard DH)'
+    ),
+    Key(
+        "check",
+        "true/false",
+        "true",
+        "false: no dynamics checks (a file with kinematics only; armctl model --kinematics)",
     ),
 )
 

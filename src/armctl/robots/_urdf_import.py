@@ -20,12 +20,13 @@
 """
 
 import math
+import warnings
 from pathlib import Path
 
 import jax.numpy as jnp
 import numpy as np
 
-from ..errors import DescriptionError
+from ..errors import DescriptionError, DescriptionWarning
 from ._chain import ChainRobot, axis_rotation
 from ._urdf_tree import Inertial, Joint, Tree, homog, parse_tree
 
@@ -67,18 +68,30 @@ def _default_tip(tree: Tree, locked: dict[str, float], source: str) -> str:
 
 
 def _locked_position(tree: Tree, j: Joint, locked: dict[str, float], chain: set[str], source):
-    if j.name in locked:
-        return float(locked[j.name])
-    if j.mimic is None:
-        return 0.0
-    target, multiplier, offset = j.mimic
-    if target in chain:
-        raise DescriptionError(
-            f"{source}: joint '{j.name}' mimics chain joint '{target}' (a coupled joint); armctl "
-            "has no joint constraints: lock it or remove its <mimic>"
-        )
-    q_target = _locked_position(tree, tree.joints[target], locked, chain, source)
-    return multiplier * q_target + offset
+    """The position of a locked joint: ``locked[name]``, else 0, a mimic joint following
+    the joints it mimics (walked without recursion; a cycle of mimics is refused)."""
+    steps: list[tuple[float, float]] = []  # (multiplier, offset) from j down the mimics
+    seen = [j.name]
+    while j.name not in locked and j.mimic is not None:
+        target, multiplier, offset = j.mimic
+        if target in chain:
+            raise DescriptionError(
+                f"{source}: joint '{j.name}' mimics chain joint '{target}' (a coupled joint); "
+                "armctl has no joint constraints: lock it or remove its <mimic>"
+            )
+        if target in seen:
+            loop = " -> ".join([*seen[seen.index(target) :], target])
+            raise DescriptionError(
+                f"{source}: joint '{seen[0]}' mimics itself through a cycle of <mimic> ({loop}); "
+                "give one of them a position with locked = {...} or remove a <mimic>"
+            )
+        steps.append((multiplier, offset))
+        seen.append(target)
+        j = tree.joints[target]
+    q = float(locked[j.name]) if j.name in locked else 0.0
+    for multiplier, offset in reversed(steps):
+        q = multiplier * q + offset
+    return q
 
 
 def _motion(j: Joint, q: float) -> np.ndarray:
@@ -110,8 +123,28 @@ def chain_from_tree(
             raise DescriptionError(f"{source}: locked joint '{key}' is not a joint of the file")
         if not math.isfinite(float(value)):
             raise DescriptionError(f"{source}: locked joint '{key}' position must be finite")
+        lo, hi = tree.joints[key].limits
+        if tree.joints[key].kind != "fixed" and not lo <= float(value) <= hi:
+            unit = "m" if tree.joints[key].kind == "prismatic" else "rad"
+            warnings.warn(
+                f"{source}: locked joint '{key}' at {float(value):g} {unit} is outside its limits "
+                f"[{lo:g}, {hi:g}] {unit}: the arm is built with it there",
+                DescriptionWarning,
+                stacklevel=3,
+            )
     if tip is None:
         tip = _default_tip(tree, locked, source)
+        ends = sorted(set(_leaves(tree)) - {tip})
+        if ends:  # the tree has other ends: a choice was made, say which
+            on = [j.name for j in _path(tree, tip) if j.kind != "fixed" and j.name not in locked]
+            more = ", ..." if len(ends) > 6 else ""
+            warnings.warn(
+                f"{source}: no tip given: the chain ends at link '{tip}', its {len(on)} moving "
+                f"joints {on[0]} .. {on[-1]} (the only end that every moving joint reaches; "
+                f"other ends: {', '.join(ends[:6])}{more}); choose another with tip = ...",
+                DescriptionWarning,
+                stacklevel=3,
+            )
     if tip not in tree.links:
         raise DescriptionError(f"{source}: tip link '{tip}' is not a link of the file")
     chain = [j for j in _path(tree, tip) if j.kind != "fixed" and j.name not in locked]

@@ -13,7 +13,9 @@ are unbounded; ``effort``/``velocity`` of 0 or missing: no limit), ``<dynamics d
 friction>`` (viscous N m s/rad and Coulomb N m friction), ``<mimic joint multiplier offset>``,
 and armctl's extension ``<actuator gear_ratio="G" rotor_inertia="J_m"/>`` (a child of
 ``<joint>``, ignored by other URDF readers) whose reflected inertia ``J_m G^2`` is the joint's
-armature.
+armature (the sign of G, the motor's sense of turning, is ignored, as in a robot TOML file).
+A revolute or prismatic joint without ``<limit>`` (which urdfdom refuses) is read as unbounded,
+with a :class:`~armctl.errors.DescriptionWarning`.
 
 Per link, ``<collision>`` elements with a ``<box size>``, ``<cylinder radius length>`` or
 ``<sphere radius>`` geometry are kept (for figures; sizes must be finite and non-negative);
@@ -21,12 +23,14 @@ Per link, ``<collision>`` elements with a ``<box size>``, ``<cylinder radius len
 """
 
 import math
+import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import DescriptionError
+from .._safe_eval import counted
+from ..errors import DescriptionError, DescriptionWarning
 from ._shapes import CollisionShape, as_tuples
 
 AXIS_TOLERANCE = 1e-3  # | |axis| - 1 | up to which an axis is normalised (CAD rounding)
@@ -70,9 +74,11 @@ def numbers(
     try:
         values = [float(v) for v in text.split()]
     except ValueError:
-        raise DescriptionError(f"{where}: expected {count} numbers, got '{text[:40]}'") from None
+        raise DescriptionError(
+            f"{where}: expected {counted(count, 'number')}, got '{text[:40]}'"
+        ) from None
     if len(values) != count:
-        raise DescriptionError(f"{where}: expected {count} numbers, got '{text[:40]}'")
+        raise DescriptionError(f"{where}: expected {counted(count, 'number')}, got '{text[:40]}'")
     if not all(math.isfinite(v) for v in values):
         raise DescriptionError(f"{where}: numbers must be finite, got '{text[:40]}'")
     if any(abs(v) > bound for v in values):
@@ -246,6 +252,13 @@ def _joint(el: ET.Element, source: str, links: dict) -> Joint:
             raise DescriptionError(f"{where}: {end} link '{link}' is not declared")
         ends[end] = link
     lim = el.find("limit")
+    if lim is None and kind in ("revolute", "prismatic"):
+        warnings.warn(
+            f"{where}: a {kind} joint without <limit> (urdfdom refuses it): taken as unbounded, "
+            "with no effort or velocity limit",
+            DescriptionWarning,
+            stacklevel=4,
+        )
     lo = _number(lim, "lower", f"{where}: limit", 0.0)
     hi = _number(lim, "upper", f"{where}: limit", 0.0)
     if kind == "continuous" or (kind == "revolute" and lo == hi == 0.0):
@@ -267,7 +280,7 @@ def _joint(el: ET.Element, source: str, links: dict) -> Joint:
         "rotor_inertia": _number(act, "rotor_inertia", f"{where}: actuator", 0.0),
     }
     for key, value in values.items():
-        if value < 0:
+        if value < 0 and key != "gear_ratio":  # a gear ratio's sign is ignored (J_m G^2)
             raise DescriptionError(f"{where}: {key} must be non-negative, got {value}")
     armature = values["rotor_inertia"] * values["gear_ratio"] * values["gear_ratio"]
     if not math.isfinite(armature):

@@ -81,9 +81,10 @@ def _check_reference_limits(where: str, robot: AbstractRobot, reference, t1: flo
     bad = (q < lo - 1e-9) | (q > hi + 1e-9)
     if bad.any():
         k, j = (int(x) for x in np.argwhere(bad)[0])
+        unit = "m" if robot.prismatic[j] else "rad"
         raise ScenarioError(
-            f"{where}: [reference] joint {j + 1} reaches {q[k, j]:.4g} rad at t = {t[k]:.3g} s, "
-            f"outside its limits [{lo[j]:.4g}, {hi[j]:.4g}] rad"
+            f"{where}: [reference] joint {j + 1} reaches {q[k, j]:.4g} {unit} at t = "
+            f"{t[k]:.3g} s, outside its limits [{lo[j]:.4g}, {hi[j]:.4g}] {unit}"
         )
 
 

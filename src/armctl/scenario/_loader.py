@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from .._catalogue import raw_kind, scenario_dir, scenario_names
-from .._safe_eval import shown, shown_value
+from .._safe_eval import counted, shown, shown_value
 from ..errors import ArmctlError, ScenarioError, did_you_mean, unknown
 from ..robots import AbstractRobot, get_robot, load_robot_file
 from ..sim import SOLVERS
@@ -464,7 +464,7 @@ def _mounted(robot: AbstractRobot, table: dict[str, Any], src: Source) -> Abstra
         v, where = table[key], src.where(("robot", key))
         if len(v) not in (3, 6):
             raise ScenarioError(
-                f"{where}: expected [x, y, z] or [x, y, z, roll, pitch, yaw], got {len(v)} numbers"
+                f"{where}: expected [x, y, z] or [x, y, z, roll, pitch, yaw], got {counted(len(v), 'number')}"
             )
         if not isinstance(robot, DHRobot | ChainRobot):
             raise ScenarioError(

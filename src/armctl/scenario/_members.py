@@ -140,7 +140,7 @@ def run_members(
     }
 
 
-def outcome_line(name: str, n: int, outcome: dict, out: Path) -> str:
+def outcome_line(name: str, n: int, outcome: dict, out: Path | None) -> str:
     """One line: what finished, what diverged or failed, what was lost, how to resume."""
     done = sum(1 for r in outcome["records"] if r.get("status") == "completed")
     parts = [f"{name}: {done} of {n} runs finished"]

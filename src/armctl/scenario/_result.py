@@ -131,7 +131,8 @@ class SimulationResult(Result):
 
     def summary(self) -> str:
         scn = self.scenario
-        return simulation_summary(scn.name, scn.description, self.metrics, scn.robot.n)
+        return simulation_summary(scn.name, scn.description, self.metrics, scn.robot.n,
+                                  tuple(scn.robot.prismatic))  # fmt: skip
 
     def figures(self) -> dict[str, Any]:
         from ..plotting import plot_arm, plot_inputs, plot_positions, run_figures
@@ -319,8 +320,7 @@ class SweepResult(Result):
 
         if self.status == "completed":
             return self
-        out = self.out if self.out is not None else Path("(not saved)")
-        line = outcome_line(self.scenario.name, len(self.scenario.members), self.outcome, out)
+        line = outcome_line(self.scenario.name, len(self.scenario.members), self.outcome, self.out)
         if self.outcome.get("interrupted"):
             raise KeyboardInterrupt(line)
         raise SweepIncomplete(line)

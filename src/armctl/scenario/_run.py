@@ -153,7 +153,7 @@ def run(
     out_path = path_arg(fn, "out", out, optional=True)
     for name, flag in (("resume", resume), ("force", force)):
         bool_arg(fn, name, flag)
-    int_arg(fn, "batch", batch, minimum=1, optional=True)
+    int_arg(fn, "batch", batch, optional=True)  # at least 1: checked with the scenario
     _check_cluster(cluster)
     lim = check_limits(limits, fn)
     prog = _progress(progress)

@@ -196,8 +196,8 @@ def diverged_message(t: float, kept: int, margin: float = 1.0) -> str:
         "1 sample up to then is kept" if kept == 1 else f"{kept} samples up to then are kept"
     )
     return (
-        f"the run diverged at t = {t:.4g} s (NaN/Inf or a joint more than {margin} rad beyond "
-        f"its limits); {kept_text}"
+        f"the run diverged at t = {t:.4g} s (NaN/Inf or a joint more than {margin} rad, or m, "
+        f"beyond its limits); {kept_text}"
     )
 
 
@@ -224,6 +224,20 @@ def torque_warnings(scn: Scenario, setup: Setup, record: dict[str, Any]) -> list
     ]
 
 
+def _size(sim: dict[str, Any]) -> str:
+    """`` (2,000,000 rk4 steps; progress on a terminal)`` for a long run, else ``""``."""
+    from ..sim import PROGRESS_STEPS
+
+    if sim.get("mode", "continuous") == "continuous":
+        steps = sim["t1"] / sim["dt"]
+    else:
+        steps = sim["t1"] * sim["rate"] * sim["substeps"]
+    if steps < PROGRESS_STEPS:
+        return ""
+    more = "" if sim.get("adaptive") else "; the time reached shows on a terminal"
+    return f" ({steps:,.0f} {sim['solver']} steps{more})"
+
+
 def run_simulation(scn: Scenario, progress: Progress):
     """Build and simulate one scenario; a :class:`~armctl.scenario.SimulationResult`.
 
@@ -239,14 +253,15 @@ def run_simulation(scn: Scenario, progress: Progress):
     warns = check_saturation(setup, progress)
     diverged: SimulationDiverged | None = None
 
+    total = float(setup.sim["t1"])
+
     def work():
-        return simulate(
-            setup.plant, setup.controller, setup.reference, setup.q0, setup.qd0, **setup.sim
-        )
+        return simulate(setup.plant, setup.controller, setup.reference, setup.q0, setup.qd0,
+                        progress=lambda t: progress.advance(t, total, "s"), **setup.sim)  # fmt: skip
 
     t0 = time.perf_counter()
     try:
-        traj = progress.stage("compiling and running", work)
+        traj = progress.stage(f"compiling and running{_size(setup.sim)}", work)
         wall = time.perf_counter() - t0
     except SimulationDiverged as err:
         if err.partial is None:

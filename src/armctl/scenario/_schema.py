@@ -17,7 +17,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from .._safe_eval import number, shown_value
+from .._safe_eval import counted, number, shown_value
 from ..errors import InputError, ScenarioError, did_you_mean
 
 #: The kinds of value a key may hold.
@@ -305,4 +305,6 @@ def check_lengths(
                 raise ScenarioError(f"{where}: expected a {n}x{n} matrix ({joints}), got {shape}")
             continue
         if len(value) != n:
-            raise ScenarioError(f"{where}: expected {n} numbers ({joints}), got {len(value)}")
+            raise ScenarioError(
+                f"{where}: expected {counted(n, 'number')} ({joints}), got {len(value)}"
+            )

@@ -21,9 +21,16 @@ def fmt(x: Any, missing: str = "n/a") -> str:
     return missing if not math.isfinite(x) else f"{x:.4g}"
 
 
-def joint_table(m: dict, n: int, label: str = "") -> str:
-    """The joint-tracking metrics of :func:`armctl.analysis.summary` as a text table."""
-    head = f"{'':24s}" + "".join(f"{f'q{i + 1}':>11s}" for i in range(n))
+def joint_table(m: dict, n: int, label: str = "", prismatic: tuple[bool, ...] = ()) -> str:
+    """The joint-tracking metrics of :func:`armctl.analysis.summary` as a text table
+    (``prismatic``: per joint, whether it slides: its rows are in m and N, not rad, N m)."""
+    slides = [i for i, p in enumerate(prismatic) if p]
+    if slides:  # units per column, said once below the table
+        names = [f"q{i + 1} [{'m' if i in slides else 'rad'}]" for i in range(n)]
+        pos, force, impulse = "[*]", "[*]", "[*] s"
+    else:
+        names, pos, force, impulse = [f"q{i + 1}" for i in range(n)], "[rad]", "[N m]", "[N m s]"
+    head = f"{'':24s}" + "".join(f"{name:>11s}" for name in names)
     rows = [label, head] if label else [head]
 
     def row(name: str, values, missing: str = "-") -> None:
@@ -33,22 +40,27 @@ def joint_table(m: dict, n: int, label: str = "") -> str:
         rows.append(f"{name:24s}" + "".join(f"{fmt(v, missing):>11s}" for v in vals))
 
     for w, v in m["max_abs_error"].items():
-        row(f"max |e| {w} [rad]", v)
+        row(f"max |e| {w} {pos}", v)
     for w, v in m["mean_abs_error"].items():
-        row(f"mean |e| {w} [rad]", v)
-    row("overshoot [rad]", m["overshoot"])
+        row(f"mean |e| {w} {pos}", v)
+    row(f"overshoot {pos}", m["overshoot"])
     row("overshoot at [s]", m.get("overshoot_time", ()))
-    row("excursion [rad]", m.get("excursion", ()))
+    row(f"excursion {pos}", m.get("excursion", ()))
     row("excursion at [s]", m.get("excursion_time", ()))
-    row("max |u| [N m]", m["max_abs_u"])
-    row("int |u| dt [N m s]", m["integral_abs_u"])
+    row(f"max |u| {force}", m["max_abs_u"])
+    row(f"int |u| dt {impulse}", m["integral_abs_u"])
+    if slides:
+        joints = ", ".join(f"q{i + 1}" for i in slides)
+        rows.append(f"[*] m and N for the prismatic {joints}; rad and N m for the others")
     st = m["settle_time"]
     settle = (
         "not settled by the end of the run"
         if st is None or not math.isfinite(st)
         else f"{st:.4g} s"
     )
-    rows.append(f"settle time (|e| <= {m['settle_band']:g} rad): {settle}")
+    unit = "rad, m for the prismatic" if slides else "rad"
+    band = f"{m['settle_band']:g} {unit}"
+    rows.append(f"settle time (|e| <= {band}): {settle}")
     v0, vT = m["lyapunov_initial"], m["lyapunov_final"]
     if v0 is None or not math.isfinite(float(v0)):
         rows.append("Lyapunov function: none (the law has no storage function)")
@@ -111,13 +123,14 @@ def is_task_record(m: dict) -> bool:
     )
 
 
-def simulation_summary(name: str, description: str, m: dict, n: int) -> str:
-    """The summary of one simulated run."""
+def simulation_summary(name: str, description: str, m: dict, n: int,
+                       prismatic: tuple[bool, ...] = ()) -> str:  # fmt: skip
+    """The summary of one simulated run (``prismatic``: as for :func:`joint_table`)."""
     head = f"{name}: {description}"
     if is_task_record(m):
         lines = [head, *task_lines(m)]
     else:
-        lines = [joint_table(m, n, head)]
+        lines = [joint_table(m, n, head, prismatic)]
     if m.get("status") not in (None, "completed"):
         lines.append(f"status: {m['status']}")
     return "\n".join(lines)

@@ -15,7 +15,9 @@ per model structure and cached across calls.  Phase switches of the reference
 (``reference.reset_times``) reset x_c to 0 (000 section 5.3.2).
 """
 
+import dataclasses
 import functools
+from collections.abc import Callable
 from typing import Any, Literal
 
 import diffrax
@@ -52,6 +54,9 @@ class SimConfig(eqx.Module):
     save_every: int = 1
     divergence_margin: float = 1.0
     max_steps: int = 1_000_000
+    #: > 0: a fixed-step run reports the time it reached every this many saved samples
+    #: (periods, sampled) to the progress sink of :func:`simulate` (0: no reports)
+    report_every: int = 0
 
     def __check_init__(self):
         if not self.t1 > 0:
@@ -191,9 +196,10 @@ def _run_continuous(plant, controller, reference, y0, cfg: SimConfig, unrolled: 
                     "steps; choose dt (and save_every) that divide every phase"
                 )
             if tableau is None or not unrolled:
-                y_end, ys = fixed_step_scan(
-                    term, solver, a, cfg.dt, nsteps, y, save_every=cfg.save_every
-                )
+                report = _report if cfg.report_every else None
+                y_end, ys = fixed_step_scan(term, solver, a, cfg.dt, nsteps, y,
+                                            save_every=cfg.save_every, report=report,
+                                            report_every=cfg.report_every)  # fmt: skip
                 aux = None
             else:
                 y_end, ys, aux = unrolled_step_scan_aux(
@@ -268,6 +274,9 @@ def _run_sampled(plant, controller, reference, y0, cfg: SimConfig, unrolled: boo
 
             (q1, p1), _, qds = unrolled_step_scan_aux(f, solver, t, h, cfg.substeps, (q, p))
             qd = qds[0]
+        if cfg.report_every:
+            jax.lax.cond(k % cfg.report_every == 0, lambda x: jax.debug.callback(_report, x),
+                         lambda x: None, t + Ts)  # fmt: skip
         return (q1, p1, x_c1), (q, p, x_c, u, qd)
 
     ks = jnp.arange(K + 1, dtype=float)
@@ -275,6 +284,34 @@ def _run_sampled(plant, controller, reference, y0, cfg: SimConfig, unrolled: boo
     t = ks * Ts
     sl = slice(None, None, cfg.save_every)
     return t[sl], q[sl], p[sl], x[sl], u[sl], qd[sl]
+
+
+#: Runs of at least this many integrator steps report their progress (fixed steps only).
+PROGRESS_STEPS = 100_000
+#: How many reports such a run makes.
+PROGRESS_REPORTS = 200
+#: The progress sink of the run in progress: ``sink(t)`` with the time reached, s (the
+#: callbacks arrive on XLA's own thread, so the sink is the process's, not a thread's)
+_SINK: list = [None]
+
+
+def _report(t) -> None:
+    sink = _SINK[0]
+    if sink is not None:
+        sink(float(t))
+
+
+def _report_every(cfg: "SimConfig") -> int:
+    """Saved samples (or periods) between two progress reports of a long fixed-step run."""
+    if cfg.adaptive:
+        return 0
+    if cfg.mode == "continuous":
+        steps, units = cfg.t1 / cfg.dt, cfg.t1 / (cfg.dt * cfg.save_every)
+    else:
+        steps, units = cfg.t1 * cfg.rate * cfg.substeps, cfg.t1 * cfg.rate
+    if steps < PROGRESS_STEPS:
+        return 0
+    return max(1, int(units // PROGRESS_REPORTS))
 
 
 def _fill_u_qd(plant, controller, reference, t, q, p, x, u, qd):
@@ -409,6 +446,7 @@ def simulate(
     divergence_margin: float = 1.0,
     check_divergence: bool = True,
     backend: str = "jax",
+    progress: Callable[[float], None] | None = None,
 ) -> Trajectory:
     """Run ``controller`` on ``plant`` tracking ``reference`` from (q0, qd0) for t1 seconds.
 
@@ -428,6 +466,9 @@ def simulate(
       carrying the finite part of the run as ``err.partial``.
     - ``backend``: ``"jax"``, or ``"c"`` for a fixed-step RK4 run in generated C
       (:mod:`armctl.codegen`; equal to the JAX run to round-off).
+    - ``progress``: ``progress(t)`` is called with the simulated time reached (s) about
+      :data:`PROGRESS_REPORTS` times during a fixed-step run of at least
+      :data:`PROGRESS_STEPS` steps (the numbers are those of a run without it).
 
     **Returns:** a :class:`Trajectory`.
     """
@@ -460,8 +501,14 @@ def simulate(
         save_every=int(save_every),
         divergence_margin=float(divergence_margin),
     )
+    if progress is not None and backend == "jax" and _report_every(cfg):
+        cfg = dataclasses.replace(cfg, report_every=_report_every(cfg))
     if backend == "jax":
-        out = _states_jit(plant, controller, reference, q0, qd0, x_c0, cfg)
+        _SINK[0] = progress if cfg.report_every else None
+        try:
+            out = _states_jit(plant, controller, reference, q0, qd0, x_c0, cfg)
+        finally:
+            _SINK[0] = None
     else:
         if adaptive:
             raise InputError(f"simulate: backend '{backend}' runs fixed steps only")
@@ -487,7 +534,7 @@ def simulate(
         partial = traj.slice(max(bad, 1))
         raise SimulationDiverged(
             f"the run diverged at t = {float(out['t'][bad]):.4g} s "
-            f"(NaN/Inf or a joint more than {divergence_margin} rad beyond its limits); "
+            f"(NaN/Inf or a joint more than {divergence_margin} rad, or m, beyond its limits); "
             + ("1 sample up to then is kept" if bad <= 1 else f"{bad} samples up to then are kept"),
             partial=partial,
         )

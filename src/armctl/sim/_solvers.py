@@ -58,13 +58,16 @@ def get_solver(name: str) -> diffrax.AbstractSolver:
 
 
 def fixed_step_scan(
-    term, solver, t0: float, dt: float, nsteps: int, y0, args=None, save_every: int = 1
-):
+    term, solver, t0: float, dt: float, nsteps: int, y0, args=None, save_every: int = 1,
+    report=None, report_every: int = 0,
+):  # fmt: skip
     """Integrate ``nsteps`` fixed steps with a diffrax solver's own ``step``, in one ``lax.scan``.
 
     For fixed steps this avoids ``diffeqsolve``'s adaptive while-loop, checkpointing
     and dense-output machinery: one step is traced once and XLA fuses it.  Returns the
     states after every ``save_every``-th step (shape (nsteps // save_every, ...)).
+    ``report(t)``, when given, is called on the host with the time reached every
+    ``report_every`` saved blocks (progress of a long run; the numbers are unchanged).
     """
     state = solver.init(term, t0, t0 + dt, y0, args)
 
@@ -77,6 +80,10 @@ def fixed_step_scan(
     def block(carry, j):
         ks = j * save_every + jnp.arange(save_every, dtype=float)
         carry, _ = jax.lax.scan(one, carry, ks)
+        if report is not None and report_every > 0:
+            t_done = t0 + (j + 1.0) * save_every * dt
+            jax.lax.cond(j % report_every == 0, lambda x: jax.debug.callback(report, x),
+                         lambda x: None, t_done)  # fmt: skip
         return carry, carry[0]
 
     nblocks = nsteps // save_every
