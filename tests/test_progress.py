@@ -108,7 +108,7 @@ def test_a_long_fixed_step_run_reports_the_time_it_reached_with_the_same_numbers
 
 
 def test_the_stage_of_a_long_run_says_its_size():
-    from armctl.scenario._run_simulation import _size
+    from armctl.scenario._run._run_simulation import _size
 
     assert _size({"t1": 20.0, "dt": 1e-5, "solver": "rk4"}) == (
         " (2,000,000 rk4 steps; the time reached shows on a terminal)"

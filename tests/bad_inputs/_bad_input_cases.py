@@ -1373,7 +1373,7 @@ ROUND3: tuple[Case, ...] = (
     robot_case("robot-row-type", 'type = "helical"', edit(R, "mass = 1.0", 'mass = 1.0\ntype = "helical"'), "joint 1: type must be 'revolute' or 'prismatic', not 'helical'"),
     robot_case("robot-prismatic-no-limits", 'type = "prismatic" without limits', edit(R, "mass = 1.0", 'mass = 1.0\ntype = "prismatic"'), "joint 1: a prismatic joint needs limits = [lo, hi] in m"),
     Case("cli-model-prismatic-beyond", "cli", "armctl model slide.toml --q 5,0 (a slide of 0..1 m)", "--q: joint 1 at 5 m is outside its limits [0, 1] m", argv=lambda tmp: ["model", str(_write(tmp, SLIDE, "r.toml")), "--q", "5,0"]),
-    cli("cli-model-tip-not-urdf", "cli", "armctl model planar2 --q 0,0 --tip b", "--tip and --locked choose a URDF file's chain", "model", "planar2", "--q", "0,0", "--tip", "b"),
+    cli("cli-model-tip-not-urdf", "cli", "armctl model planar2 --q 0,0 --tip b", "tip and locked choose a URDF file's chain; 'planar2' is no .urdf file", "model", "planar2", "--q", "0,0", "--tip", "b"),
     Case("cli-model-locked-syntax", "cli", "armctl model arm.urdf --locked g1", "--locked 'g1': expected JOINT=VALUE", argv=_model_urdf(_urdf(TWO_LINKS, TWO_JOINTS), "--locked", "g1")),
     Case("cli-model-tip-unknown", "cli", "armctl model arm.urdf --tip c", "tip link 'c' is not a link of the file", argv=_model_urdf(_urdf(TWO_LINKS, TWO_JOINTS), "--tip", "c")),
 )  # fmt: skip

@@ -30,7 +30,7 @@ from hypothesis import strategies as st
 import armctl.sim._batch as batch_mod
 import armctl.sim._simulate as sim_mod
 from armctl.cli.main import main
-from armctl.scenario._run_simulation import DIVERGED_KEEP
+from armctl.scenario._run._run_simulation import DIVERGED_KEEP
 
 SCALE = int(os.environ.get("ARMCTL_FUZZ_SCALE", "1"))
 #: each member's fate: None (completes) or (how, the first bad sample)

@@ -96,7 +96,7 @@ def test_a_prismatic_dh_row_is_a_slide_along_its_z(convention):
 
 
 def test_the_prismatic_joints_errors_are_in_metres(capsys):
-    from armctl.scenario._summary import joint_table
+    from armctl.scenario._results._summary import joint_table
 
     m = {"max_abs_error": {"[0, T]": [0.1, 0.2]}, "mean_abs_error": {"[0, T]": [0.1, 0.1]},
          "overshoot": [0, 0], "max_abs_u": [1, 2], "integral_abs_u": [1, 1],

@@ -35,25 +35,6 @@ def _locked(texts: list[str]) -> dict[str, float]:
     return out
 
 
-def _robot(args: argparse.Namespace):
-    """The robot the command names, with --tip, --locked and --kinematics."""
-    from ..robots import get_robot, load_robot_file, load_urdf
-
-    urdf = args.robot.lower().endswith(".urdf")
-    if (args.tip is not None or args.locked) and not urdf:
-        raise InputError("--tip and --locked choose a URDF file's chain (a .urdf robot)")
-    if urdf:
-        from pathlib import Path
-
-        if not Path(args.robot).is_file():
-            return get_robot(args.robot)  # the one-line "no robot file" error
-        return load_urdf(args.robot, tip=args.tip, locked=_locked(args.locked),
-                         check=not args.kinematics)  # fmt: skip
-    if args.kinematics and args.robot.lower().endswith(".toml"):
-        return load_robot_file(args.robot, check=False)
-    return get_robot(args.robot)
-
-
 def cmd_robots(args: argparse.Namespace) -> int:
     from ..robots import get_robot, robot_names
 
@@ -67,9 +48,10 @@ def cmd_model(args: argparse.Namespace) -> int:
     import numpy as np
 
     from ..hamiltonian import model_quantities
-    from ..robots import end_effector_position, end_effector_rotation, jacobian
+    from ..robots import end_effector_position, end_effector_rotation, get_robot, jacobian
 
-    robot = _robot(args)
+    robot = get_robot(args.robot, tip=args.tip, locked=_locked(args.locked),
+                      check=not args.kinematics)  # fmt: skip
     q = parse_vector(args.q, "q", robot.n)
     lo, hi = np.asarray(robot.joint_limits, dtype=float).T
     outside = np.flatnonzero((q < lo) | (q > hi))

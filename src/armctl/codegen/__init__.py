@@ -11,7 +11,6 @@ from Python.  See ``docs/design.md`` ("Generated C") and ``examples/realtime_c/`
 """
 
 from . import _rules as _rules  # installs the primitive rules of the emitter
-from ._checks import refuse_diverging as refuse_diverging
 from ._compile import CFLAGS as CFLAGS
 from ._compile import STATUS as STATUS
 from ._compile import Compiled as Compiled
@@ -34,6 +33,7 @@ from ._runs import compile_run as compile_run
 from ._runs import fixed_step_batch as fixed_step_batch
 from ._runs import fixed_step_states as fixed_step_states
 from ._runs import gains_of as gains_of
+from ._runs import refuse_diverging as refuse_diverging
 
 
 def _register() -> None:

@@ -24,24 +24,16 @@ ANGLE_MARGIN = 1.0
 #: The range of a joint whose limits the arm does not declare (infinite), rad or m.
 NO_LIMIT_RANGE = 100.0
 
-#: The gains each controller class declares positive (vectors) or positive definite
-#: (matrices): the conditions its own checks put on them.
-_POSITIVE: dict[str, tuple[str, ...]] = {
-    "PBC": ("KI", "Kc", "Rc"),
-    "PDPBC": ("Kp", "Kd"),
-    "SaturatedPBC": ("alpha", "beta", "Kc", "Rc"),
-    "VariableGainPBC": ("alpha", "beta", "Kc", "Rc", "beta_min", "error_scale", "alpha_min",
-                        "smoothing"),
-    "TransposeJacobian": ("Cd",),
-    "QuadraticPotential": ("Kp",),
-    "LogCoshPotential": ("k", "lam"),
-}  # fmt: skip
-
 
 def declared_positive(cls: type) -> set[str]:
-    """The fields of a controller (or potential) class that its declaration says are
-    positive (joint PD's gains may have either sign)."""
-    return set(_POSITIVE.get(cls.__name__, ()))
+    """The fields of a controller (or a part of one) that its declaration says are positive
+    (:func:`armctl.control.parameters`; joint PD's gains may have either sign)."""
+    from ..control import parameters
+
+    try:
+        return {name for name, p in parameters(cls).items() if p.positive}
+    except (TypeError, ValueError):  # not a declared class (a container, a plain object)
+        return set()
 
 
 def _owner(root: Any, path: tuple) -> Any:
@@ -110,50 +102,3 @@ def measured_ranges(hardware, model_limits) -> tuple[np.ndarray, np.ndarray, flo
     lo = np.where(np.isfinite(stops[:, 0]), stops[:, 0] - safety.tol, -NO_LIMIT_RANGE)
     hi = np.where(np.isfinite(stops[:, 1]), stops[:, 1] + safety.tol, NO_LIMIT_RANGE)
     return lo, hi, float(safety.max_step / safety.Ts)
-
-
-def first_step(lib) -> int:
-    """The status of the first step of the generated file's own run (its scenario's
-    ``[simulation]``: one continuous RK4 step of ``dt``, or one period of ``substeps``
-    steps) from its start with its own gains: not ARMCTL_OK (0) where the simulation of
-    the scenario diverges at once (gains of 1e308, a step far beyond the law's stability)."""
-    import numpy as np
-
-    from ._compile import StatusError
-
-    gen = lib.gen
-    sim, n, m = gen.sim, gen.n, gen.m
-    q0 = np.zeros(n) if gen.q0 is None else gen.q0
-    qd0 = np.zeros(n) if gen.qd0 is None else gen.qd0
-    try:
-        if sim.get("mode", "continuous") == "continuous":
-            lib.simulate_continuous(float(sim.get("dt", 0.005)), 1, q0, qd0, np.zeros(m))
-        else:
-            rate, substeps = float(sim.get("rate", 200.0)), int(sim.get("substeps", 4))
-            lib.simulate_sampled(rate, substeps, 1, q0, qd0, np.zeros(m))
-    except StatusError as err:
-        return err.status
-    return 0
-
-
-def refuse_diverging(source, *, prefix: str | None = None, member: int | None = None) -> None:
-    """Refuse, in one line, a scenario whose own run diverges in its first step (what
-    ``armctl run`` refuses as diverged: gains of 1e308, a step far beyond the law's
-    stability); checked in the compiled code itself (:func:`first_step`).  Without a C
-    compiler nothing is checked."""
-    from ..errors import InputError
-    from ._compile import STATUS, compiler, load
-
-    if compiler() is None:
-        return
-    lib = load(source, prefix=prefix, member=member)
-    status = first_step(lib)
-    if status:
-        mode = lib.gen.sim.get("mode", "continuous")
-        step = (f"dt = {lib.gen.sim.get('dt', 0.005):g} s" if mode == "continuous"
-                else f"one period at {lib.gen.sim.get('rate', 200.0):g} Hz")  # fmt: skip
-        raise InputError(
-            f"codegen: {lib.gen.prefix}: the scenario's run diverges in its first step "
-            f"({step}: {STATUS.get(status, status)}), as the simulation refuses it: its "
-            "gains are beyond what the step can integrate; check them"
-        )

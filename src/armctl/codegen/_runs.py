@@ -6,12 +6,14 @@ at every saved sample), for the fixed-step RK4 modes: ``continuous`` (the law at
 stage) and ``sampled`` (zero-order hold, ``substeps`` plant steps per period).  The
 controller's gains are the C function's argument, so a gain sweep over one structure
 compiles once per distinct source (the defaults are part of the source).
+:func:`refuse_diverging` runs a scenario's first step in its compiled code (``armctl
+codegen`` refuses a scenario that the simulation would refuse as diverged).
 """
 
 import numpy as np
 
 from ..errors import InputError
-from ._compile import Compiled, load
+from ._compile import STATUS, Compiled, StatusError, compiler, load
 
 
 def _setup(plant, controller, reference, q0, qd0, sim):
@@ -130,3 +132,45 @@ def fixed_step_states(
     res = dict(t=t, q=out["q"], qd=qd, p=out["p"], u=u, u_applied=u_applied, x_c=out["x_c"])
     res["power"] = np.sum(qd * u_applied, axis=-1)
     return {k: v[every] for k, v in res.items()}
+
+
+def first_step(lib) -> int:
+    """The status of the first step of the generated file's own run (its scenario's
+    ``[simulation]``: one continuous RK4 step of ``dt``, or one period of ``substeps``
+    steps) from its start with its own gains: not ARMCTL_OK (0) where the simulation of
+    the scenario diverges at once (gains of 1e308, a step far beyond the law's stability)."""
+
+    gen = lib.gen
+    sim, n, m = gen.sim, gen.n, gen.m
+    q0 = np.zeros(n) if gen.q0 is None else gen.q0
+    qd0 = np.zeros(n) if gen.qd0 is None else gen.qd0
+    try:
+        if sim.get("mode", "continuous") == "continuous":
+            lib.simulate_continuous(float(sim.get("dt", 0.005)), 1, q0, qd0, np.zeros(m))
+        else:
+            rate, substeps = float(sim.get("rate", 200.0)), int(sim.get("substeps", 4))
+            lib.simulate_sampled(rate, substeps, 1, q0, qd0, np.zeros(m))
+    except StatusError as err:
+        return err.status
+    return 0
+
+
+def refuse_diverging(source, *, prefix: str | None = None, member: int | None = None) -> None:
+    """Refuse, in one line, a scenario whose own run diverges in its first step (what
+    ``armctl run`` refuses as diverged: gains of 1e308, a step far beyond the law's
+    stability); checked in the compiled code itself (:func:`first_step`).  Without a C
+    compiler nothing is checked."""
+
+    if compiler() is None:
+        return
+    lib = load(source, prefix=prefix, member=member)
+    status = first_step(lib)
+    if status:
+        mode = lib.gen.sim.get("mode", "continuous")
+        step = (f"dt = {lib.gen.sim.get('dt', 0.005):g} s" if mode == "continuous"
+                else f"one period at {lib.gen.sim.get('rate', 200.0):g} Hz")  # fmt: skip
+        raise InputError(
+            f"codegen: {lib.gen.prefix}: the scenario's run diverges in its first step "
+            f"({step}: {STATUS.get(status, status)}), as the simulation refuses it: its "
+            "gains are beyond what the step can integrate; check them"
+        )

@@ -14,12 +14,16 @@ model (it may differ from the simulated plant):
 definite matrices, positive alpha and beta) with :class:`armctl.errors.GainError`.
 """
 
+from collections.abc import Mapping
 from typing import ClassVar
 
 import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._params import Param, param
+from .._types import as_float, as_gain_matrix
+from ..errors import InputError
 from ..references import JointSample
 from ..robots import AbstractRobot, gravity_torque
 from ._base import AbstractController
@@ -28,13 +32,28 @@ from ._gains import check_positive, check_size, check_spd
 from ._measurement import PositionMeasurement, StateMeasurement
 
 
-def _mat(x) -> Array:
-    a = jnp.asarray(x, dtype=float)
-    return jnp.diag(a) if a.ndim == 1 else a
+def _spd(unit: str, doc: str, search: tuple[float, float] | None = None, **kw) -> Array:
+    """A symmetric positive definite gain matrix over the joints (a list: its diagonal)."""
+    return param(unit=unit, positive=True, search=search, doc=doc, converter=as_gain_matrix, **kw)
 
 
-def _vec(x) -> Array:
-    return jnp.asarray(x, dtype=float)
+#: K_c and R_c of Theorems 4.2 and 4.3 (the controller state's spring and damper).
+def _kc() -> Array:
+    return _spd(
+        "N m/rad",
+        "controller-state stiffness K_c = K_c^T > 0",
+        (1e-3, 1e2),
+        search_hardware=(1e-3, 1e3),
+    )
+
+
+def _rc() -> Array:
+    return _spd(
+        "rad/(N m s)",
+        "controller-state damping R_c = R_c^T > 0",
+        (1e-3, 2.0),
+        search_hardware=(1e-5, 2.0),
+    )
 
 
 def _model_terms(robot: AbstractRobot, q, ref: JointSample) -> Array:
@@ -51,8 +70,8 @@ class PDPBC(AbstractController):
     """PD passivity-based control, Theorem 4.1 (000 eq 4.14); needs velocities."""
 
     robot: AbstractRobot
-    Kp: Float[Array, "n n"] = eqx.field(converter=_mat)
-    Kd: Float[Array, "n n"] = eqx.field(converter=_mat)
+    Kp: Float[Array, "n n"] = _spd("N m/rad", "position gain K_p = K_p^T > 0", (1.0, 1e3))
+    Kd: Float[Array, "n n"] = _spd("N m s/rad", "velocity gain K_d = K_d^T > 0", (0.1, 1e2))
     measurement: ClassVar = StateMeasurement
     law: ClassVar[str] = "PD-PBC (Theorem 4.1)"
 
@@ -77,9 +96,11 @@ class PBC(AbstractController):
     """PBC without velocity measurements, Theorem 4.2 (000 eq 4.23, 4.24)."""
 
     robot: AbstractRobot
-    KI: Float[Array, "n n"] = eqx.field(converter=_mat)
-    Kc: Float[Array, "n n"] = eqx.field(converter=_mat)
-    Rc: Float[Array, "n n"] = eqx.field(converter=_mat)
+    KI: Float[Array, "n n"] = _spd(
+        "N m/rad", "proportional gain on z = q~ + x_c, K_I = K_I^T > 0", (1.0, 1e3)
+    )
+    Kc: Float[Array, "n n"] = _kc()
+    Rc: Float[Array, "n n"] = _rc()
     measurement: ClassVar = PositionMeasurement
     law: ClassVar[str] = "PBC without velocity measurements (Theorem 4.2)"
 
@@ -112,12 +133,43 @@ class SaturatedPBC(AbstractController):
     """Saturated PBC without velocity measurements, Theorem 4.3 (000 eq 4.32, 4.33, 4.42)."""
 
     robot: AbstractRobot
-    alpha: Float[Array, " n"] = eqx.field(converter=_vec)
-    beta: Float[Array, " n"] = eqx.field(converter=_vec)
-    Kc: Float[Array, "n n"] = eqx.field(converter=_mat)
-    Rc: Float[Array, "n n"] = eqx.field(converter=_mat)
+    alpha: Float[Array, " n"] = param(
+        unit="N m",
+        positive=True,
+        search=(0.05, 1.0),  # a fraction of the saturation bound (5.7)
+        doc="saturation levels alpha_i > 0 (000 eq 4.42)",
+        converter=as_float,
+    )
+    beta: Float[Array, " n"] = param(
+        unit="1/rad",
+        positive=True,
+        search=(1.0, 300.0),
+        search_hardware=(1.0, 1e3),
+        doc="saturation slopes beta_i > 0",
+        converter=as_float,
+    )
+    Kc: Float[Array, "n n"] = _kc()
+    Rc: Float[Array, "n n"] = _rc()
     measurement: ClassVar = PositionMeasurement
     law: ClassVar[str] = "saturated PBC without velocity measurements (Theorem 4.3)"
+    saturated_gain: ClassVar[str | None] = "alpha"
+    table_params: ClassVar[Mapping[str, Param]] = {
+        "elbow_yaw_compensation": Param(
+            "bool",
+            default=False,
+            doc="rotate the wrist terms by the elbow-yaw angle Y_E (000 eq 5.47, 5 DoF)",
+        ),
+    }
+
+    @classmethod
+    def from_table(cls, robot, table):
+        """The law; with ``elbow_yaw_compensation`` wrapped in the correction (5.47), whose
+        Y_E the loop reads from the arm at start-up."""
+        gains = {k: v for k, v in table.items() if k != "elbow_yaw_compensation"}
+        law = cls(robot=robot, **gains)
+        if table.get("elbow_yaw_compensation"):
+            return ElbowYawCompensation(inner=law, elbow_yaw=0.0)
+        return law
 
     def __check_init__(self):
         for name in ("alpha", "beta", "Kc", "Rc"):
@@ -153,3 +205,66 @@ class SaturatedPBC(AbstractController):
             + _kinetic_error(self.robot, q, p, reference)
             + 0.5 * x_c @ self.Kc @ x_c
         )
+
+
+def _rotate_pair(v: Float[Array, " n"], i: int, j: int, angle) -> Float[Array, " n"]:
+    """(5.47): ``(v_i, v_j) <- (v_i cos Y + v_j sin Y, -v_i sin Y + v_j cos Y)``."""
+    c, s = jnp.cos(angle), jnp.sin(angle)
+    vi, vj = v[i], v[j]
+    return v.at[i].set(vi * c + vj * s).at[j].set(-vi * s + vj * c)
+
+
+class ElbowYawCompensation(AbstractController):
+    """The saturated law with the elbow-yaw correction (5.47) of the 5-DoF experiment.
+
+    With ``Y`` the elbow-yaw angle (``elbow_yaw``, rad, not a joint of the model), the
+    wrist's desired positions q_d4, q_d5, its gravity terms dV/dq4, dV/dq5 and its
+    feed-forward gamma_4, gamma_5 are rotated by ``Y`` (``wrist`` = their indices);
+    the feedback ``-alpha tanh(beta z)`` uses the rotated q_d.  ``elbow_yaw = 0`` is
+    :class:`SaturatedPBC` exactly.  The thesis measured Y on the arm at every period; a
+    backend whose Y_E does not move (the simulated PERA holds it rigid) may pass it once
+    at start-up (:meth:`with_arm_reading`).
+    """
+
+    inner: SaturatedPBC
+    elbow_yaw: Float[Array, ""] = eqx.field(converter=as_float)
+    wrist: tuple[int, int] = eqx.field(static=True, default=(3, 4))
+
+    measurement: ClassVar = PositionMeasurement
+    law: ClassVar[str] = "saturated PBC (Theorem 4.3) with the elbow-yaw correction (5.47)"
+
+    def __check_init__(self):
+        if max(self.wrist) >= self.inner.robot.n:
+            raise InputError(
+                f"elbow-yaw correction (5.47): the model has {self.inner.robot.n} joints, "
+                f"no wrist joints {self.wrist[0] + 1} and {self.wrist[1] + 1}"
+            )
+
+    @property
+    def robot(self):
+        return self.inner.robot
+
+    @property
+    def alpha(self):
+        return self.inner.alpha
+
+    @property
+    def state_size(self) -> int:
+        return self.inner.state_size
+
+    def with_arm_reading(self, chain, q_arm) -> "ElbowYawCompensation":
+        """This law with ``elbow_yaw`` = the arm's measured Y_E (chain order ``q_arm``)."""
+        y = jnp.asarray(q_arm, dtype=float)[chain.joint_index("Y_E")]
+        return eqx.tree_at(lambda c: c.elbow_yaw, self, y)
+
+    def __call__(self, t, measurement, reference: JointSample, x_c):
+        i, j = self.wrist
+        y = self.elbow_yaw
+        q_d = _rotate_pair(reference.q, i, j, y)
+        model = gravity_torque(self.robot, measurement.q) + gamma_inverse_dynamics(
+            self.robot, reference
+        )
+        z = measurement.q - q_d + x_c
+        s = self.inner.saturation(z)
+        u = _rotate_pair(model, i, j, y) - s
+        return u, -self.inner.Rc @ (s + self.inner.Kc @ x_c)
