@@ -53,3 +53,32 @@ def test_sweep_runs_batched_and_writes_one_record_per_run(tmp_path, capsys):
         for key in ("max_path_deviation_m", "final_distance_m", "reach_time_s", "max_abs_torque"):
             assert key in r
     assert (out / "path.png").exists()
+
+
+def test_a_sweep_builds_each_distinct_robot_once(tmp_path, monkeypatch):
+    """A sweep's members are validated in cheap steps: the robot of a file is read and
+    checked once for all members that share its table (the 100,000-member sweep rebuilt it
+    per member, minutes without a word), once more per distinct table."""
+    import armctl.scenario._spec._loader as loader
+
+    (tmp_path / "r.toml").write_text(
+        'name = "tiny"\n[[joint]]\ndh = [0, 0, 0, 0]\nmass = 1.0\ncom = [0.1, 0, 0]\n'
+        "inertia = [0.01, 0.01, 0.01, 0, 0, 0]\n[[joint]]\ndh = [0, 0.3, 0, 0]\nmass = 0.5\n"
+        "com = [0.1, 0, 0]\ninertia = [0.01, 0.01, 0.01, 0, 0, 0]\n"
+    )
+    real, calls = loader.load_robot_file, []
+    monkeypatch.setattr(loader, "load_robot_file", lambda p: calls.append(p) or real(p))
+    raw = {
+        "description": "d",
+        "robot": {"file": "r.toml"},
+        "controller": {"type": "joint_pd", "Kp": [1, 1], "Kd": [1, 1]},
+        "reference": {"type": "setpoint", "q": [0.1, 0.1]},
+        "simulation": {"duration": 0.1},
+        "sweep": {"set": "controller.Kp", "values": [[k, k] for k in range(1, 41)]},
+    }
+    scn = scenario_from_dict(raw, name="s", path=tmp_path / "s.toml")
+    assert len(scn.members) == 40 and len(calls) == 1
+    raw["sweep"] = {"set": "robot.mass_scale", "values": [1.0, 1.0, 2.0]}
+    calls.clear()
+    scenario_from_dict(raw, name="s", path=tmp_path / "s.toml")
+    assert len(calls) == 2  # the base's table (1.0, the default) and 2.0
