@@ -76,8 +76,9 @@ def run_members(
     Returns ``records`` (one per member that has one: finished, resumed or failed),
     ``arrays`` per finished member, ``failed`` (label -> message), ``stopped`` (label ->
     why: a member that ran but did not complete, diverged or stopped by the safety layer;
-    its record says so), ``not_run`` (labels) and ``interrupted``.  A failing member (any :class:`ArmctlError`, e.g. a diverging run)
-    is recorded and the sweep goes on; Ctrl-C stops it after saving what finished.
+    its record says so), ``not_run`` (labels) and ``interrupted``.  A failing member (any
+    other :class:`ArmctlError`) is recorded and the sweep goes on; Ctrl-C stops it after
+    saving what finished.
     """
     records: list[dict] = []
     arrays: dict[int, dict] = {}
@@ -150,9 +151,10 @@ def outcome_line(name: str, n: int, outcome: dict, out: Path | None) -> str:
         parts.append("failed: " + ", ".join(outcome["failed"]))
     if outcome["not_run"]:
         parts.append("not run: " + ", ".join(outcome["not_run"]))
-    parts.append(
-        f"results kept in {out}" if outcome.get("batched") else f"results kept in {out}/members"
-    )
+    if out is None:
+        parts.append("nothing saved (no results folder)")
+    else:
+        parts.append(f"results kept in {out}" + ("" if outcome.get("batched") else "/members"))
     if outcome["not_run"] or outcome["failed"]:
         parts.append("rerun with --resume to finish")
     return "; ".join(parts)
