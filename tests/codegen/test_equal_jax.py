@@ -13,6 +13,7 @@ import pytest
 from _codegen_helpers import EQUAL_RTOL, STATES, rel_err
 
 from armctl.codegen._model import measurement
+from armctl.control import AbstractController
 from armctl.references import JointSample
 
 #: generation, gcc and XLA take 15-40 s for each of the larger models on 2 cores
@@ -59,7 +60,9 @@ def _states(setup, gen, rng, K=STATES):
 def test_law_reference_plant(compiled, name):
     lib, scn, setup = compiled(name)
     ctrl, ref, plant, gen = setup.controller, setup.reference, setup.plant, lib.gen
-    if hasattr(ctrl, "with_arm_reading"):  # the run's start-up elbow-yaw reading is a gain
+    # the run's start-up elbow-yaw reading is a gain (every law has with_arm_reading; those
+    # that read nothing return themselves)
+    if type(ctrl).with_arm_reading is not AbstractController.with_arm_reading:
         assert gen.n_gains == lib.gains_default.size
     s = _states(setup, gen, np.random.default_rng(0))
 
