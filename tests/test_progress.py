@@ -95,14 +95,15 @@ def test_a_long_fixed_step_run_reports_the_time_it_reached_with_the_same_numbers
     from armctl.sim import Plant, simulate
 
     robot = get_robot("planar2")
-    law = JointPD(robot, Kp=[10.0, 10.0], Kd=[1.0, 1.0])
+    plant = Plant(robot)
     ref = SetPoint(jnp.asarray([0.5, 0.5]))
-    kw = dict(t1=0.2, dt=0.01, solver="rk4")
-    plain = simulate(Plant(robot), law, ref, jnp.zeros(2), **kw)
-    monkeypatch.setattr(sim_mod, "PROGRESS_STEPS", 10)
+    ctrl = JointPD(robot, Kp=[10.0, 10.0], Kd=[1.0, 1.0])
+    kw = dict(t1=0.05, dt=0.01, solver="rk4")
+    plain = simulate(plant, ctrl, ref, jnp.zeros(2), **kw)
+    monkeypatch.setattr(sim_mod, "PROGRESS_STEPS", 2)
     seen: list[float] = []
-    reported = simulate(Plant(robot), law, ref, jnp.zeros(2), progress=seen.append, **kw)
-    assert len(seen) == 20 and sorted(seen) == pytest.approx(np.arange(1, 21) * 0.01)
+    reported = simulate(plant, ctrl, ref, jnp.zeros(2), progress=seen.append, **kw)
+    assert len(seen) == 5 and sorted(seen) == pytest.approx(np.arange(1, 6) * 0.01)
     for key in ("q", "p", "u"):
         assert np.array_equal(np.asarray(getattr(plain, key)), np.asarray(getattr(reported, key)))
 

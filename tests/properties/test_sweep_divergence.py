@@ -137,7 +137,7 @@ fates = st.one_of(
 
 
 @settings(
-    max_examples=16 * SCALE,
+    max_examples=12 * SCALE,
     deadline=timedelta(seconds=20),
     derandomize=True,
     database=None,

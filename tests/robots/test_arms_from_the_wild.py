@@ -186,10 +186,11 @@ def test_a_locked_position_outside_its_limits_is_said():
 def test_armctl_model_takes_a_tip_a_lock_and_kinematics_only(tmp_path, capsys):
     path = tmp_path / "arm.urdf"
     path.write_text(_arm(*FINGER))
-    assert main(["model", str(path), "--q", "0.1,0.2", "--tip", "b", "--json",
+    assert main(["model", str(path), "--q", "0.1,0.2", "--tip", "b", "--kinematics", "--json",
                  "--locked", "finger_joint=0.02"]) == 0  # fmt: skip
     out = json.loads(capsys.readouterr().out)
-    assert len(out["q"]) == 2 and np.asarray(out["M"]).shape == (2, 2)
+    assert set(out) == {"robot", "q", "qdot", "ee_position", "ee_rotation", "jacobian"}
+    assert np.asarray(out["jacobian"]).shape == (6, 2)  # the chain ends at b: two joints
     bare = tmp_path / "bare.urdf"  # links without <inertial>: kinematics only
     bare.write_text(_arm().replace('<inertial><origin xyz="0.2 0 0"/><mass value="1"/><inertia '
                                    'ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>'
@@ -198,5 +199,4 @@ def test_armctl_model_takes_a_tip_a_lock_and_kinematics_only(tmp_path, capsys):
     assert "--kinematics" in capsys.readouterr().err
     assert main(["model", str(bare), "--q", "0,0", "--kinematics", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert set(out) == {"robot", "q", "qdot", "ee_position", "ee_rotation", "jacobian"}
     np.testing.assert_allclose(out["ee_position"], [0.5, 0.0, 0.0], atol=1e-15)
