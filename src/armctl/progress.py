@@ -144,9 +144,11 @@ class Countdown:
         return f"; about {seconds_text(left)} left"
 
 
-def as_progress(progress: "AbstractProgress | Callable[[str], None] | None") -> AbstractProgress:
+def as_progress(
+    progress: "AbstractProgress | Callable[[str], None] | None", fn: str = "progress"
+) -> AbstractProgress:
     """A progress from ``None`` (silent), a callable ``say(text)`` or an
-    :class:`AbstractProgress`."""
+    :class:`AbstractProgress`; anything else is one error line naming the function ``fn``."""
     if progress is None:
         return SilentProgress()
     if isinstance(progress, AbstractProgress):
@@ -156,6 +158,6 @@ def as_progress(progress: "AbstractProgress | Callable[[str], None] | None") -> 
     from .errors import InputError
 
     raise InputError(
-        f"progress: expected None, a function of one line of text, or an AbstractProgress, "
-        f"got {type(progress).__name__}"
+        f"{fn}: progress must be None, a callable say(text) or an "
+        f"armctl.progress.AbstractProgress, got {type(progress).__name__}"
     )

@@ -13,6 +13,7 @@ import pytest
 from _codegen_helpers import EQUAL_RTOL, STATES, rel_err
 
 from armctl.codegen._model import measurement
+from armctl.control import AbstractController
 from armctl.references import JointSample
 
 #: generation, gcc and XLA take 15-40 s for each of the larger models on 2 cores
@@ -59,7 +60,9 @@ def _states(setup, gen, rng, K=STATES):
 def test_law_reference_plant(compiled, name):
     lib, scn, setup = compiled(name)
     ctrl, ref, plant, gen = setup.controller, setup.reference, setup.plant, lib.gen
-    if hasattr(ctrl, "with_arm_reading"):  # the run's start-up elbow-yaw reading is a gain
+    # the run's start-up elbow-yaw reading is a gain (every law has with_arm_reading; those
+    # that read nothing return themselves)
+    if type(ctrl).with_arm_reading is not AbstractController.with_arm_reading:
         assert gen.n_gains == lib.gains_default.size
     s = _states(setup, gen, np.random.default_rng(0))
 
@@ -113,7 +116,7 @@ def _period_simulation(lib, setup, s, Ts):
 
 def _period_experiment(lib, scn, setup, rng, K):
     """Experiment period: against SafetyLayer.compile_running's own call, saturation included."""
-    from armctl.hardware import SafetyLayer, joint_map, pera_chain
+    from armctl.hardware import SafetyLayer, end_stops, joint_map, pera_chain
 
     chain = pera_chain()
     jmap = joint_map(scn.model, chain)
@@ -123,7 +126,9 @@ def _period_experiment(lib, scn, setup, rng, K):
     if hasattr(ctrl, "with_arm_reading"):  # fixes the elbow-yaw angle: the gains' default
         ctrl = ctrl.with_arm_reading(chain, np.zeros(len(chain.joints)))
     run = safety.compile_running(ctrl, setup.reference)
-    stops = np.radians([[-80, 80]] * len(chain.joints))
+    # readings inside the end stops (Table 3.1; +-80 deg where a joint has none): the C
+    # period refuses others, as the safety layer's end-stop check does
+    stops = np.clip(end_stops(chain), -np.radians(80), np.radians(80))
     Ts = 1.0 / rate
     worst = 0.0
     for _ in range(K):

@@ -113,10 +113,12 @@ def load_from_args(args: argparse.Namespace, name: str | None = None):
     """The scenario a command names, with its ``--set`` overrides; the user code it imports
     is named on stderr."""
     from ..scenario import load
+    from ..scenario.parts import parse_limits
 
     scn = load(args.scenario if name is None else name, args.overrides,
                allow_outside=getattr(args, "allow_outside", False),
-               allow_code=False if getattr(args, "no_code", False) else None)  # fmt: skip
+               allow_code=False if getattr(args, "no_code", False) else None,
+               limits=parse_limits(getattr(args, "limit", None) or []))  # fmt: skip
     for origin in scn.code:
         if not getattr(args, "quiet", False):
             print(f"armctl: {scn.name} imports code from {origin}", file=sys.stderr)
@@ -126,7 +128,7 @@ def load_from_args(args: argparse.Namespace, name: str | None = None):
 def add_limit_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument("--limit", action="append", default=[], metavar="KEY=VALUE",
                    help="raise a resource limit: steps, samples, periods, memory_gib, joints, "
-                   "batch, budget (e.g. --limit memory_gib=16); repeatable")  # fmt: skip
+                   "batch, budget, members (e.g. --limit memory_gib=16); repeatable")  # fmt: skip
 
 
 def add_cluster_argument(p: argparse.ArgumentParser, what: str) -> None:
@@ -198,14 +200,16 @@ def parse_vector(text: str, name: str, length: int | None = None):
     """``"0.1,0.2,pi/4"`` -> array; one clear error for a bad entry or length."""
     import numpy as np
 
-    from .._safe_eval import number, shown
+    from .._safe_eval import counted, number, shown
 
     parts = [s for s in text.replace(" ", "").split(",")]
     if any(not s for s in parts):
         raise InputError(f"--{name}: empty entry in '{shown(text)}'")
     values = [number(s, f"--{name} entry '{shown(s)}'") for s in parts]
     if length is not None and len(values) != length:
-        raise InputError(f"--{name}: expected {length} values (one per joint), got {len(values)}")
+        raise InputError(
+            f"--{name}: expected {counted(length, 'value')} (one per joint), got {len(values)}"
+        )
     return np.array(values, dtype=float)
 
 

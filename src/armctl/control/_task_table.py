@@ -124,9 +124,9 @@ def task_field(model, c: Table):
     return field_of(model, c, task, task.dim)
 
 
-def _setting(*args, **kwargs) -> Param:
+def _setting(kind: str, **kwargs: Any) -> Param:
     """A number of the table that is not a gain: the target, the path's geometry."""
-    return Param(*args, gain=False, **kwargs)
+    return Param(kind, gain=False, **kwargs)
 
 
 #: The keys of a ``transpose_jacobian`` table (001 sections 3.1-3.3, 4.1-4.5).

@@ -19,6 +19,7 @@ from ._spec import parse_override as parse_override
 from ._spec import read_toml as read_toml
 from ._spec import relocate_files as relocate_files
 from ._spec import scenario_path as scenario_path
+from ._spec._limits import check_limits as check_limits
 from ._types import family_of as family_of
 from ._types import lookup as lookup
 from ._types._backends import register_period_backend as register_period_backend

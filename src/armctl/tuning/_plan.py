@@ -19,6 +19,7 @@ from typing import Any
 import jax.numpy as jnp
 import numpy as np
 
+from .._arguments import bool_arg, choice_arg, int_arg, number_arg
 from ..control import AbstractController, saturation_bound
 from ..errors import InputError, ScenarioError
 from ..progress import Progress, as_progress
@@ -61,6 +62,14 @@ class TuneOptions:
     accept_worse: bool = False
 
     def __post_init__(self) -> None:
+        fn = "tune"  # each a value of its type first (a wrong type is one line, not a TypeError)
+        for name in ("budget", "seed", "batch", "robust", "refine"):
+            int_arg(fn, name, getattr(self, name))
+        for name in ("window", "max_error", "mass_range", "viscous_max", "viscous_scale", "local"):
+            number_arg(fn, name, getattr(self, name))
+        choice_arg(fn, "objective", self.objective, OBJECTIVES)
+        choice_arg(fn, "method", self.method, METHODS)
+        bool_arg(fn, "accept_worse", self.accept_worse)
         if self.objective not in OBJECTIVES:
             raise InputError(
                 f"--objective: '{self.objective}' is not one of {', '.join(OBJECTIVES)}"
@@ -186,11 +195,12 @@ def plan(
     """Load and build ``scenario`` (a name, a path or a Scenario, with ``overrides``),
     refuse what cannot be tuned and make its problem (see the module text)."""
     from ..scenario import build, load
-    from ..scenario.parts import check_tuning_resources
+    from ..scenario.parts import check_limits, check_tuning_resources
 
     prog = as_progress(progress)
     o = options
-    scn = load(scenario, overrides)
+    limits = check_limits(limits, "tune")
+    scn = load(scenario, overrides, limits=limits)
     if scn.members:
         raise ScenarioError(f"{scn.name}: a [sweep] scenario; tune one plain scenario")
     if scn.kind == "drawing":

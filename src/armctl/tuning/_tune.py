@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..cluster import Cluster, ClusterError
-from ..errors import TuningFailed
+from ..errors import InputError, TuningFailed
 from ..progress import Progress, as_progress
 from ..sim import Trajectory
 from . import _report as report
@@ -173,6 +173,32 @@ def write_back(plan_: Plan, ev: Evaluation, base: Metrics | None, again: Rerun |
     return TuneResult(record, samples, again.winner.arrays(), tuned, evaluation=ev, baseline=base)
 
 
+def _ranges_arg(ranges: Any) -> dict:
+    """``ranges`` of :func:`tune`: a dict of parameter names to ``(lo, hi)``, or None."""
+    from collections.abc import Mapping
+
+    if ranges is None:
+        return {}
+    if not isinstance(ranges, Mapping):
+        raise InputError(
+            f"tune: ranges must be a dict of NAME -> (lo, hi), got {type(ranges).__name__}"
+        )
+    for name, r in ranges.items():
+        ok = isinstance(r, tuple | list) and len(r) == 2
+        if not ok or not all(isinstance(x, int | float) and not isinstance(x, bool) for x in r):
+            raise InputError(f"tune: ranges[{name!r}] must be (lo, hi), two numbers, got {r!r}")
+    return dict(ranges)
+
+
+def _hold_arg(hold: Any) -> tuple[str, ...]:
+    """``hold`` of :func:`tune`: parameter names (a list, not one string)."""
+    if isinstance(hold, str) or not isinstance(hold, list | tuple):
+        raise InputError(f"tune: hold must be a list of parameter names, got {hold!r}")
+    if not all(isinstance(h, str) for h in hold):
+        raise InputError(f"tune: hold must be a list of parameter names, got {hold!r}")
+    return tuple(hold)
+
+
 def tune(
     scenario,
     *,
@@ -211,13 +237,22 @@ def tune(
     :class:`armctl.cluster.Cluster` for the batches.  ``out``: where a cluster failure's
     finished candidates are kept.  See the module docstring for the rest.
     """
+    from .._arguments import overrides_arg, path_arg
+
+    path_arg("tune", "out", out, optional=True)
+    overrides = overrides_arg("tune", overrides)
+    ranges, hold = _ranges_arg(ranges), _hold_arg(hold)
     options = TuneOptions(
         budget=budget, objective=objective, method=method, seed=seed, batch=batch,
         window=window, max_error=max_error, robust=robust, mass_range=mass_range,
         viscous_max=viscous_max, viscous_scale=viscous_scale, refine=refine, local=local,
-        ranges=dict(ranges or {}), hold=tuple(hold), accept_worse=accept_worse,
+        ranges=ranges, hold=hold, accept_worse=accept_worse,
     )  # fmt: skip
-    prog = as_progress(progress)
+    if cluster is not None and not isinstance(cluster, Cluster):
+        raise InputError(
+            f"tune: cluster must be an open armctl.cluster.Cluster, got {type(cluster).__name__}"
+        )
+    prog = as_progress(progress, "tune")
     p = plan(scenario, options, overrides=overrides, limits=limits, progress=prog)
     space, o = p.problem.space, p.options
     bound = p.problem.scoring.bound

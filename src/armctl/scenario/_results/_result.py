@@ -17,7 +17,7 @@ from typing import Any, final
 
 import numpy as np
 
-from ..._io import check_out, json_roundtrip, make_out, write_json, write_npz
+from ..._io import json_roundtrip, make_out, write_json, write_npz
 from ...errors import InputError, RunFailed, SafetyStop, SimulationDiverged
 from .._spec import Scenario
 from .._types import family_of
@@ -31,11 +31,10 @@ from ._summary import (
     simulation_summary,
 )
 
+#: The files that make a folder another run's results (:meth:`Result.save` keeps off them).
+RUN_FILES = ("metrics.json", "trajectory.npz", "drawing.npz")
 #: Keys of a record that differ between two runs of the same scenario (wall-clock times).
 VOLATILE_KEYS = ("wall_time_s", "timing", "compute", "period")
-
-#: The files a results folder may hold that :meth:`AbstractResult.save` would replace.
-SAVED_FILES = ("metrics.json", "trajectory.npz", "drawing.npz")
 
 
 @dataclass(frozen=True, repr=False)
@@ -45,6 +44,8 @@ class AbstractResult(abc.ABC):
     scenario: Scenario
     metrics: dict[str, Any]
     arrays: dict[str, np.ndarray] = field(repr=False)
+    #: the folders this result has written into (:meth:`save` goes on writing there)
+    _folders: set[str] = field(default_factory=set, init=False, repr=False, compare=False)
 
     #: the data file :meth:`save` writes beside ``metrics.json``
     data_file = "trajectory.npz"
@@ -103,26 +104,37 @@ class AbstractResult(abc.ABC):
         self, out: str | Path, *, data: bool = True, figures: bool = True, force: bool = False
     ) -> list[str]:
         """Write ``metrics.json``, the data file and (``figures``) the PNGs into ``out``
-        (created if needed; every file atomically); the names written.  A folder that holds
-        another run's results is refused unless ``force``."""
-        if not isinstance(out, str | Path):
-            raise InputError(f"save: expected a folder path, got {type(out).__name__}")
-        for flag, name in ((data, "data"), (figures, "figures"), (force, "force")):
-            if not isinstance(flag, bool):
-                raise InputError(f"save: {name} must be true or false, got {flag!r}")
-        out = Path(out)
-        if data:
-            _check_replaced(out, self.metrics, force)
-        out = make_out(out)
+        (created if needed; every file atomically, under the folder's results lock); the
+        names written.  A folder that holds another run's results is refused unless
+        ``force``; the folder this result ran into or was saved into before is its own."""
+        from ..._arguments import bool_arg, path_arg
+        from ..._io import existing_results, results_lock
+
+        fn = "Result.save"
+        path = path_arg(fn, "out", out)
+        assert path is not None
+        for name, flag in (("data", data), ("figures", figures), ("force", force)):
+            bool_arg(fn, name, flag)
+        key = str(path.resolve())
+        if not force and key not in self._folders:
+            held = existing_results(path, RUN_FILES)
+            if held:
+                raise InputError(
+                    f"Result.save: {path} already holds another run's results "
+                    f"({', '.join(held)}); pass force=True to overwrite them"
+                )
         written: list[str] = []
-        if data:
-            write_npz(out / self.data_file, self.arrays)
-            write_json(out / "metrics.json", self.metrics)
-            written += ["metrics.json", self.data_file]
-        if figures:
-            for name, fig in self.figures().items():
-                fig.savefig(out / name)
-                written.append(name)
+        with results_lock(path):
+            folder = make_out(path)
+            self._folders.add(key)
+            if data:
+                write_npz(folder / self.data_file, self.arrays)
+                write_json(folder / "metrics.json", self.metrics)
+                written += ["metrics.json", self.data_file]
+            if figures:
+                for name, fig in self.figures().items():
+                    fig.savefig(folder / name)
+                    written.append(name)
         return written
 
     def __repr__(self) -> str:
@@ -130,23 +142,6 @@ class AbstractResult(abc.ABC):
             f"{type(self).__name__}({self.scenario.name!r}, kind={self.kind!r}, "
             f"status={self.status.value!r})"
         )
-
-
-def _check_replaced(out: Path, metrics: dict[str, Any], force: bool) -> None:
-    """Saving over a folder that holds a record of another run needs ``force``; the same
-    run's record (a result saved again, or its figures added) may be replaced."""
-    import json
-
-    file = out / "metrics.json"
-    if force or not file.is_file():
-        return
-    try:
-        held = json.loads(file.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        held = None
-    if held == metrics:
-        return
-    check_out(out, SAVED_FILES, force)
 
 
 #: The deprecated name of :class:`AbstractResult`.
@@ -165,7 +160,8 @@ class SimulationResult(AbstractResult):
 
     def summary(self) -> str:
         scn = self.scenario
-        return simulation_summary(scn.name, scn.description, self.metrics, scn.robot.n)
+        return simulation_summary(scn.name, scn.description, self.metrics, scn.robot.n,
+                                  tuple(scn.robot.prismatic))  # fmt: skip
 
     def figures(self) -> dict[str, Any]:
         from ...plotting import plot_arm, plot_inputs, plot_positions, run_figures
@@ -363,8 +359,7 @@ class SweepResult(AbstractResult):
 
         if self.status is RunStatus.COMPLETED:
             return None
-        out = self.out if self.out is not None else Path("(not saved)")
-        line = outcome_line(self.scenario.name, len(self.scenario.members), self.outcome, out)
+        line = outcome_line(self.scenario.name, len(self.scenario.members), self.outcome, self.out)
         if self.outcome.get("interrupted"):
             return RunInterrupted(line, result=self)
         return SweepIncomplete(line, result=self)

@@ -18,12 +18,13 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
+from ..._arguments import bool_arg, int_arg, overrides_arg, path_arg
 from ..._io import check_creatable, check_out, results_lock
 from ...errors import InputError
 from ...progress import Progress, as_progress
 from .._results._result import AbstractResult
 from .._spec import Scenario, load_scenario
-from .._spec._limits import check_resources
+from .._spec._limits import check_limits, check_resources
 
 #: What a results folder holds; a folder with any of these is not overwritten without force.
 RESULT_FILES = (
@@ -87,31 +88,13 @@ def _check_options(scn: Scenario, cluster, batch, resume: bool) -> None:
         raise InputError(f"--resume applies to [sweep] scenarios; {name} is not a sweep")
 
 
-def _strings(overrides: Any) -> list[str]:
-    """``overrides`` as a list of ``section.key=value`` strings; a lone string, or anything
-    else that is not a list of strings, is refused (it would be read letter by letter)."""
-    if overrides is None:
-        return []
-    if isinstance(overrides, str | bytes) or not isinstance(overrides, Iterable):
-        raise InputError(
-            f"overrides: expected a list of 'section.key=value' strings, got "
-            f"{type(overrides).__name__} {str(overrides)[:60]!r}"
-        )
-    out = list(overrides)
-    bad = [o for o in out if not isinstance(o, str)]
-    if bad:
-        raise InputError(
-            f"overrides: expected 'section.key=value' strings, got {type(bad[0]).__name__}"
-        )
-    return out
-
-
 def load(
     scenario: "str | Path | Scenario",
     overrides: Iterable[str] | None = None,
     *,
     allow_outside: bool = False,
     allow_code: bool | None = None,
+    limits: dict[str, float] | None = None,
 ) -> Scenario:
     """A :class:`Scenario` from a shipped name, a path or a loaded scenario, validated.
 
@@ -120,21 +103,26 @@ def load(
       a ``type``'s ``.py``).
     - ``allow_code``: a ``type`` that names code (``"my_laws.py:MyLaw"``) imports it; False
       refuses that (``--no-code``); None: refused where ``ARMCTL_NO_CODE=1``.
+    - ``limits``: as for :func:`run`, of which the loader checks ``members``.
     """
-    sets = _strings(overrides)
+    fn = "load"
+    sets = overrides_arg(fn, overrides)
+    bool_arg(fn, "allow_outside", allow_outside)
+    if allow_code is not None:
+        bool_arg(fn, "allow_code", allow_code)
+    lim = check_limits(limits, fn)
     if isinstance(scenario, Scenario):
         if sets:
             if scenario.path is None:
                 raise InputError("overrides need a scenario file; change the Scenario's data")
-            return load_scenario(
-                scenario.path, sets, allow_outside=allow_outside, allow_code=allow_code
-            )
+            return load_scenario(scenario.path, sets, allow_outside=allow_outside,
+                                 allow_code=allow_code, limits=lim)  # fmt: skip
         return scenario
-    if not isinstance(scenario, str | Path):
-        raise InputError(
-            f"run: expected a scenario name, a path or a Scenario, got {type(scenario).__name__}"
-        )
-    return load_scenario(scenario, sets, allow_outside=allow_outside, allow_code=allow_code)
+    if not isinstance(scenario, str | Path) or isinstance(scenario, str) and not scenario:
+        got = "an empty name" if scenario == "" else type(scenario).__name__
+        raise InputError(f"run: expected a scenario name, a path or a Scenario, got {got}")
+    return load_scenario(scenario, sets, allow_outside=allow_outside, allow_code=allow_code,
+                         limits=lim)  # fmt: skip
 
 
 def run(
@@ -179,12 +167,18 @@ def run(
 
     Invalid input raises an :class:`~armctl.errors.ArmctlError` before anything runs.
     """
-    _check_arguments(out, batch, resume, force, throw)
-    scn = load(scenario, overrides, allow_outside=allow_outside, allow_code=allow_code)
+    fn = "run"
+    out_path = path_arg(fn, "out", out, optional=True)
+    for name, flag in (("resume", resume), ("force", force), ("throw", throw)):
+        bool_arg(fn, name, flag)
+    int_arg(fn, "batch", batch, optional=True)  # at least 1: checked with the scenario
+    _check_cluster(cluster)
+    lim = check_limits(limits, fn)
+    prog = as_progress(progress, fn)
+    scn = load(scenario, overrides_arg(fn, overrides), allow_outside=allow_outside,
+               allow_code=allow_code, limits=lim)  # fmt: skip
     _check_options(scn, cluster, batch, resume)
-    check_resources(scn, limits)
-    prog = as_progress(progress)
-    out_path = None if out is None else Path(out)
+    check_resources(scn, lim)
     if out_path is not None:
         check_out(out_path, RESULT_FILES, force or (resume and bool(scn.members)))
         check_creatable(out_path)  # before the run: a folder that cannot be made fails now
@@ -193,6 +187,7 @@ def run(
     else:
         with results_lock(out_path):  # one run at a time writes into a folder
             result = _dispatch(scn, prog, out_path, resume, cluster, batch)
+            # the folder was checked above (force, resume): this run's own results go there
             prog.stage(
                 "writing the results", lambda: result.save(out_path, figures=False, force=True)
             )
@@ -201,15 +196,16 @@ def run(
     return result
 
 
-def _check_arguments(out, batch, resume, force, throw) -> None:
-    """One clear error for a public argument of the wrong type."""
-    if out is not None and not isinstance(out, str | Path):
-        raise InputError(f"out: expected a folder path, got {type(out).__name__}")
-    if batch is not None and (isinstance(batch, bool) or not isinstance(batch, int)):
-        raise InputError(f"batch: expected a whole number of members, got {batch!r}")
-    for name, flag in (("resume", resume), ("force", force), ("throw", throw)):
-        if not isinstance(flag, bool):
-            raise InputError(f"{name}: expected true or false, got {flag!r}")
+def _check_cluster(cluster: Any) -> None:
+    if cluster is None or isinstance(cluster, str):
+        return
+    from ...cluster import Cluster
+
+    if not isinstance(cluster, Cluster):
+        raise InputError(
+            "run: cluster must be an address ('local', 'ray://HOST:PORT') or an open "
+            f"armctl.cluster.Cluster, got {type(cluster).__name__}"
+        )
 
 
 def _dispatch(scn: Scenario, prog: Progress, out, resume: bool, cluster, batch) -> AbstractResult:

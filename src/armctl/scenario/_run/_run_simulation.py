@@ -176,6 +176,41 @@ def run_record(
     return record
 
 
+#: the keys of a diverged sweep member's record that keep their values (all others: None)
+DIVERGED_KEEP = ("label", "status", "error", "diverged_at", "samples_kept")
+
+
+def _void(x):
+    """``x`` with every number and flag replaced by None (lists and dicts kept)."""
+    if isinstance(x, dict):
+        return {k: _void(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_void(v) for v in x]
+    return None
+
+
+def diverged_message(t: float, kept: int, margin: float = 1.0) -> str:
+    """The line of :class:`~armctl.errors.SimulationDiverged`, as :func:`armctl.sim.simulate`
+    words it."""
+    kept_text = (
+        "1 sample up to then is kept" if kept == 1 else f"{kept} samples up to then are kept"
+    )
+    return (
+        f"the run diverged at t = {t:.4g} s (NaN/Inf or a joint more than {margin} rad, or m, "
+        f"beyond its limits); {kept_text}"
+    )
+
+
+def diverged_record(scn: Scenario, partial, diverged_at: float, message: str) -> dict[str, Any]:
+    """The record of a sweep member that diverged: ``status: "diverged"``, when and why,
+    and every metric None: the finite part's numbers are not the run's, and a member that
+    diverged must not rank among the others (its arrays, the finite part, are kept)."""
+    record = _void(run_record(scn, partial, "diverged"))
+    record.update(status="diverged", error=message, diverged_at=float(diverged_at),
+                  samples_kept=len(partial))  # fmt: skip
+    return record
+
+
 def torque_warnings(scn: Scenario, setup: Setup, record: dict[str, Any]) -> list[str]:
     """A warning when the commanded torque exceeds the limits of an unsaturated plant."""
     limits = np.asarray(setup.plant.robot.torque_limits, dtype=float)
@@ -187,6 +222,20 @@ def torque_warnings(scn: Scenario, setup: Setup, record: dict[str, Any]) -> list
         f"the commanded torque exceeds the torque limits ({joints} N m); "
         "the plant applies it in full ([plant] saturate = false)"
     ]
+
+
+def _size(sim: dict[str, Any]) -> str:
+    """`` (2,000,000 rk4 steps; progress on a terminal)`` for a long run, else ``""``."""
+    from ...sim import PROGRESS_STEPS
+
+    if sim.get("mode", "continuous") == "continuous":
+        steps = sim["t1"] / sim["dt"]
+    else:
+        steps = sim["t1"] * sim["rate"] * sim["substeps"]
+    if steps < PROGRESS_STEPS:
+        return ""
+    more = "" if sim.get("adaptive") else "; the time reached shows on a terminal"
+    return f" ({steps:,.0f} {sim['solver']} steps{more})"
 
 
 def run_simulation(scn: Scenario, progress: Progress):
@@ -204,14 +253,15 @@ def run_simulation(scn: Scenario, progress: Progress):
     warns = check_saturation(setup, progress)
     diverged: SimulationDiverged | None = None
 
+    total = float(setup.sim["t1"])
+
     def work():
-        return simulate(
-            setup.plant, setup.controller, setup.reference, setup.q0, setup.qd0, **setup.sim
-        )
+        return simulate(setup.plant, setup.controller, setup.reference, setup.q0, setup.qd0,
+                        progress=lambda t: progress.advance(t, total, "s"), **setup.sim)  # fmt: skip
 
     t0 = time.perf_counter()
     try:
-        traj = progress.stage("compiling and running", work)
+        traj = progress.stage(f"compiling and running{_size(setup.sim)}", work)
         wall = time.perf_counter() - t0
     except SimulationDiverged as err:
         if err.partial is None:

@@ -9,7 +9,7 @@ Nothing is simulated or compiled here.
 """
 
 import copy
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +19,7 @@ from .._schema import Key, Source, check_table, check_value, printable
 from .._types import CodePolicy, TypeEntry, code_allowed, lookup
 from ._drawing import check_drawing, shape_keys
 from ._keys import SECTIONS, SIMULATION_KEYS, TOP_KEYS
+from ._limits import check_members
 from ._overrides import apply_overrides
 from ._read import read_toml, scenario_path
 from ._robot_table import RobotCache, check_robot
@@ -201,11 +202,14 @@ def scenario_from_dict(
     *,
     allow_outside: bool = False,
     allow_code: bool | None = None,
+    limits: Mapping[str, float] | None = None,
 ) -> Scenario:
     """Validate a scenario given as a dict (as parsed from TOML).
 
     A ``[sweep]`` table makes it a family of runs: each value of ``values`` is set at
-    ``set`` (``"section.key"``) and validated as its own scenario (``members``).
+    ``set`` (``"section.key"``) and validated as its own scenario (``members``); a sweep of
+    more values than the ``members`` limit (:data:`~armctl.scenario.LIMITS`, or ``limits``)
+    is refused before any member is made, and each distinct robot is built once.
     ``allow_outside``: ``[robot] file`` and a ``type``'s ``.py`` file may lie outside the
     scenario's folder.  ``allow_code``: False refuses a ``type`` that imports code (None:
     refused where ``ARMCTL_NO_CODE=1``).
@@ -249,6 +253,7 @@ def scenario_from_dict(
             code=types.code,
         )
     keys, values, labels, panels = sweep_spec(sweep, src)
+    check_members(len(values), src.where(("sweep",), table=True), limits)
     members = []
     for value, label in zip(values, labels):
         member = copy.deepcopy(data)
@@ -296,6 +301,7 @@ def load_scenario(
     *,
     allow_outside: bool = False,
     allow_code: bool | None = None,
+    limits: Mapping[str, float] | None = None,
 ) -> Scenario:
     """A shipped scenario by name, or a scenario file, validated (with ``--set`` overrides).
 
@@ -315,4 +321,5 @@ def load_scenario(
         overrides=overrides,
         allow_outside=allow_outside,
         allow_code=allow_code,
+        limits=limits,
     )

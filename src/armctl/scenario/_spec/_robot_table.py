@@ -6,7 +6,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from ..._safe_eval import shown
+from ..._safe_eval import counted, shown
 from ...errors import ArmctlError, ScenarioError
 from ...robots import AbstractRobot, get_robot, load_robot_file
 from .._schema import Source, check_lengths
@@ -92,7 +92,8 @@ def _mounted(robot: AbstractRobot, table: dict[str, Any], src: Source) -> Abstra
         v, where = table[key], src.where(("robot", key))
         if len(v) not in (3, 6):
             raise ScenarioError(
-                f"{where}: expected [x, y, z] or [x, y, z, roll, pitch, yaw], got {len(v)} numbers"
+                f"{where}: expected [x, y, z] or [x, y, z, roll, pitch, yaw], got "
+                f"{counted(len(v), 'number')}"
             )
         if not isinstance(robot, DHRobot | ChainRobot):
             raise ScenarioError(
