@@ -114,7 +114,7 @@ def test_a_damaged_compiled_library_is_compiled_again_never_loaded(tmp_path, mon
     damaged copy, with the library's checksum, where another prefix's library is kept,
     before anything loads it (a library this process has loaded stays mapped)."""
     from armctl import codegen
-    from armctl.codegen import _compile
+    from armctl.cgen import _compile
     from armctl.scenario import scenario_from_dict
 
     if codegen.compiler() is None:

@@ -149,7 +149,7 @@ LAYERS = (
     ("armctl.control", "armctl.contact"),
     ("armctl.sim",),
     ("armctl.hardware", "armctl.analysis"),
-    ("armctl.drawing", "armctl.plotting"),
+    ("armctl.drawing", "armctl.plotting", "armctl.cgen"),
     ("armctl.scenario",),
     ("armctl.codegen", "armctl.report", "armctl.tuning"),
     ("armctl.bench", "armctl.studio"),

@@ -6,9 +6,8 @@ import time
 
 import pytest
 
-from armctl.cli import _common
-from armctl.cli._common import TerminalProgress
-from armctl.progress import Countdown, bar_text, seconds_text
+import armctl.progress as progress_module
+from armctl.progress import Countdown, TerminalProgress, bar_text, seconds_text
 
 
 @pytest.mark.parametrize(
@@ -65,7 +64,7 @@ class _Terminal(io.StringIO):
 
 
 def test_on_a_terminal_the_ticker_shows_the_bar_and_plain_stderr_never_does(monkeypatch):
-    monkeypatch.setattr(_common, "TICK_S", 0.01)
+    monkeypatch.setattr(progress_module, "TICK_S", 0.01)
     for stream, shown in ((_Terminal(), True), (io.StringIO(), False)):
         monkeypatch.setattr(sys, "stderr", stream)
         progress = TerminalProgress()

@@ -19,7 +19,9 @@ PACKAGES = (
     "armctl",
     "armctl.analysis",
     "armctl.bench",
+    "armctl.cgen",
     "armctl.cluster",
+    "armctl.codegen",
     "armctl.contact",
     "armctl.control",
     "armctl.drawing",
@@ -29,8 +31,10 @@ PACKAGES = (
     "armctl.plotting",
     "armctl.progress",
     "armctl.references",
+    "armctl.report",
     "armctl.robots",
     "armctl.scenario",
+    "armctl.scenario.parts",
     "armctl.sim",
     "armctl.tuning",
 )
@@ -67,3 +71,13 @@ def test_the_public_api_matches_its_snapshot():
 def test_the_snapshot_is_not_empty(name):
     saved = json.loads(SNAPSHOT.read_text(encoding="utf-8"))
     assert len(saved[name]) > 10 and "run" in saved["armctl.scenario"]
+
+
+def test_the_library_entry_points_are_listed_and_their_subpackage_loads_on_use():
+    """``armctl.run`` and ``armctl.load`` are in ``dir(armctl)`` (so the snapshot, a
+    notebook's completion and ``help`` see them) though ``import armctl`` imports neither
+    JAX nor the scenario layer."""
+    import armctl
+
+    assert {"run", "load", "configure"} <= set(dir(armctl))
+    assert armctl.run is importlib.import_module("armctl.scenario").run

@@ -11,6 +11,8 @@ Work of a known size (a sweep's members, tuning's candidates) is counted with a
 """
 
 import abc
+import sys
+import threading
 import time
 from collections.abc import Callable
 from typing import TypeVar, final
@@ -21,6 +23,7 @@ __all__ = [
     "Countdown",
     "Progress",
     "SilentProgress",
+    "TerminalProgress",
     "as_progress",
     "bar_text",
     "seconds_text",
@@ -76,6 +79,81 @@ class CallbackProgress(AbstractProgress):
 
     def say(self, text: str) -> None:
         self._say(text)
+
+
+#: How often the terminal's ticker redraws its line (elapsed seconds, and a bar), s.
+TICK_S = 1.0
+
+
+@final
+class TerminalProgress(AbstractProgress):
+    """Stage messages on stderr (nothing with ``quiet``); on a terminal, elapsed seconds
+    while a stage runs.  :meth:`total` is the wall time since ``started`` (a
+    :func:`time.perf_counter` reading; default now); the time until this object is made
+    (imports, arguments) is the phase ``start-up``."""
+
+    def __init__(self, quiet: bool = False, started: float | None = None):
+        super().__init__()
+        started = time.perf_counter() if started is None else started
+        self.quiet = quiet
+        self.tty = sys.stderr.isatty()
+        self.t0 = started
+        self.phases.append(("start-up", time.perf_counter() - started))
+        self._lock = threading.Lock()
+        self._ticked = False  # the ticker's "  12 s" is on the current line
+        self._advanced: tuple[float, float, str] | None = None  # the running phase's bar
+
+    def say(self, text: str) -> None:
+        if not self.quiet or text.startswith("warning:"):  # warnings print under -q too
+            with self._lock:
+                head = "\r" if self._ticked else ""  # over the ticker, which is shorter
+                self._ticked = False
+                print(f"{head}armctl: {text}", file=sys.stderr, flush=True)
+
+    def stage(self, text: str, work: Callable[[], T]) -> T:
+        self.say(f"{text} ...")
+        stop = threading.Event()
+        t0 = time.perf_counter()
+
+        self._advanced = None
+
+        def tick():
+            while not stop.wait(TICK_S):
+                with self._lock:
+                    line = f"\r  {time.perf_counter() - t0:5.0f} s"
+                    if self._advanced is not None:
+                        line += "  " + bar_text(*self._advanced)
+                    print(line, end="", file=sys.stderr, flush=True)
+                    self._ticked = True
+
+        ticker = threading.Thread(target=tick, daemon=True)
+        if self.tty and not self.quiet:
+            ticker.start()
+        try:
+            return super().stage(text, work)
+        finally:
+            stop.set()
+            if ticker.is_alive():
+                ticker.join()
+                if self._ticked:
+                    print("\r", end="", file=sys.stderr)
+
+    def advance(self, done: float, total: float, unit: str = "s") -> None:
+        """Shown by the ticker, on a terminal only."""
+        self._advanced = (done, total, unit)
+
+    def total(self) -> float:
+        return time.perf_counter() - self.t0
+
+    def done(self) -> None:
+        """The last line: the wall time the user waited, split into the timed phases (and
+        ``other``: the time outside them); phases under 0.05 s are left out."""
+        total = self.total()
+        parts = [f"{name} {secs:.1f} s" for name, secs in self.phases if secs >= 0.05]
+        other = total - sum(secs for _, secs in self.phases)
+        if other >= 0.05:
+            parts.append(f"other {other:.1f} s")
+        self.say(f"done in {total:.1f} s" + (f" ({', '.join(parts)})" if parts else ""))
 
 
 def bar_text(done: float, total: float, unit: str = "s", width: int = 20) -> str:

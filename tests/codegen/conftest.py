@@ -32,7 +32,7 @@ _LOADED: dict = {}
 @pytest.fixture(scope="session")
 def compiled(needs_cc):
     """``compiled(name)``: (Compiled, Scenario, Setup) of a shipped scenario, built once."""
-    from armctl.codegen._generate import same_code
+    from armctl.codegen import same_code
     from armctl.scenario import build, load_scenario
 
     def get(name: str):

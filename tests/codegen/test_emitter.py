@@ -10,8 +10,8 @@ import pytest
 from _codegen_helpers import EQUAL_RTOL, rel_err
 
 from armctl import codegen
+from armctl.cgen._templates import SOURCE_HEAD
 from armctl.codegen import Arg, CodegenError, c_function
-from armctl.codegen._templates import SOURCE_HEAD
 from armctl.errors import InputError
 
 _D = ctypes.POINTER(ctypes.c_double)
@@ -122,13 +122,6 @@ def test_runtime_while_is_refused():
 def test_generate_refuses_bad_prefix(tmp_path):
     with pytest.raises(InputError, match="not a C identifier"):
         codegen.generate("pera3-gravity-comp", tmp_path, prefix="9bad-name")
-
-
-def test_module_command_reports_user_errors(tmp_path, capsys):
-    from armctl.codegen.__main__ import main
-
-    assert main(["pera3-gravity-comp", "--out", str(tmp_path), "--prefix", "1x"]) == 2
-    assert "not a C identifier" in capsys.readouterr().err
 
 
 def test_cache_dir_follows_armctl_cache_dir(tmp_path, monkeypatch):

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from _codegen_helpers import EQUAL_RTOL, STATES, rel_err
 
-from armctl.codegen._model import measurement
+from armctl.cgen._model import measurement
 from armctl.control import AbstractController
 from armctl.references import JointSample
 

@@ -1,5 +1,5 @@
-"""The generated C reached by name: ``simulate(..., backend="c")``, the real-time loop's
-``[hardware] period = "c"`` and ``armctl codegen``."""
+"""The generated C as an object and by the scenario's name for it: ``simulate(...,
+backend=C_BACKEND)``, the real-time loop's ``[hardware] period = "c"`` and ``armctl codegen``."""
 
 import json
 
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from armctl.cli.main import main
-from armctl.codegen import compiler
+from armctl.codegen import C_BACKEND, compiler
 from armctl.errors import InputError
 from armctl.scenario import build, load_scenario
 from armctl.sim import simulate
@@ -23,11 +23,14 @@ def test_simulate_with_the_c_backend_equals_jax():
         load_scenario("pera3-circle-sim", ["simulation.duration=1", 'simulation.solver="rk4"'])
     )
     a = simulate(s.plant, s.controller, s.reference, s.q0, s.qd0, **s.sim)
-    b = simulate(s.plant, s.controller, s.reference, s.q0, s.qd0, **s.sim, backend="c")
+    b = simulate(s.plant, s.controller, s.reference, s.q0, s.qd0, **s.sim, backend=C_BACKEND)
     assert np.max(np.abs(np.asarray(a.q) - np.asarray(b.q))) < RUN_ATOL
     assert np.max(np.abs(np.asarray(a.u) - np.asarray(b.u))) < RUN_ATOL * 1e3  # N m
-    with pytest.raises(InputError, match="no backend 'fortran'"):
+    with pytest.raises(InputError, match="backend must be 'jax' or an armctl.sim.AbstractBackend"):
         simulate(s.plant, s.controller, s.reference, s.q0, s.qd0, **s.sim, backend="fortran")
+    # a backend is an object, not a name looked up at run time
+    with pytest.raises(InputError, match="pass backend=armctl.codegen.C_BACKEND"):
+        simulate(s.plant, s.controller, s.reference, s.q0, s.qd0, **s.sim, backend="c")
 
 
 def test_the_loop_on_the_c_period_equals_the_jax_period(tmp_path):

@@ -2,9 +2,8 @@
 
 import pytest
 
-from armctl.cli._common import TerminalProgress
 from armctl.errors import SimulationDiverged
-from armctl.progress import SilentProgress
+from armctl.progress import SilentProgress, TerminalProgress
 from armctl.scenario._run._members import MemberStore, run_members
 
 LABELS = ["a", "b", "c", "d"]

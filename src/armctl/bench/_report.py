@@ -1,6 +1,5 @@
 """Loading the suite, the machine record, the run as a whole and its text table."""
 
-import importlib
 import os
 import platform
 import time
@@ -32,7 +31,9 @@ def find_suite() -> ModuleType:
 
     Imported on first use: it imports no peer (SciPy, MuJoCo, roboticstoolbox-python,
     Pinocchio) until a workload prepares it."""
-    return importlib.import_module("armctl.bench.workloads.suite")
+    from .workloads import suite
+
+    return suite
 
 
 def _version(dist: str) -> str | None:

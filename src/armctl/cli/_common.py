@@ -7,89 +7,20 @@ module and the command modules' ``add_parsers``.
 import argparse
 import json
 import sys
-import threading
 import time
-from collections.abc import Callable
-from typing import Any, TypeVar, final
+from typing import Any
 
 from .._io import to_jsonable
 from ..errors import InputError, RunInterrupted, SafetyStop, SimulationDiverged
-from ..progress import AbstractProgress, bar_text
+from ..progress import TerminalProgress
 
-T = TypeVar("T")
 #: When the command started (this module is imported first): the wall time the user waits.
 STARTED = time.perf_counter()
-#: How often the terminal's ticker redraws its line (elapsed seconds, and a bar), s.
-TICK_S = 1.0
 
 
-@final
-class TerminalProgress(AbstractProgress):
-    """Stage messages on stderr (nothing with ``quiet``); on a terminal, elapsed seconds
-    while a stage runs.  :meth:`total` is the wall time since the command started; the
-    time until this object is made (imports, arguments) is the phase ``start-up``."""
-
-    def __init__(self, quiet: bool = False):
-        super().__init__()
-        self.quiet = quiet
-        self.tty = sys.stderr.isatty()
-        self.t0 = STARTED
-        self.phases.append(("start-up", time.perf_counter() - STARTED))
-        self._lock = threading.Lock()
-        self._ticked = False  # the ticker's "  12 s" is on the current line
-        self._advanced: tuple[float, float, str] | None = None  # the running phase's bar
-
-    def say(self, text: str) -> None:
-        if not self.quiet or text.startswith("warning:"):  # warnings print under -q too
-            with self._lock:
-                head = "\r" if self._ticked else ""  # over the ticker, which is shorter
-                self._ticked = False
-                print(f"{head}armctl: {text}", file=sys.stderr, flush=True)
-
-    def stage(self, text: str, work: Callable[[], T]) -> T:
-        self.say(f"{text} ...")
-        stop = threading.Event()
-        t0 = time.perf_counter()
-
-        self._advanced = None
-
-        def tick():
-            while not stop.wait(TICK_S):
-                with self._lock:
-                    line = f"\r  {time.perf_counter() - t0:5.0f} s"
-                    if self._advanced is not None:
-                        line += "  " + bar_text(*self._advanced)
-                    print(line, end="", file=sys.stderr, flush=True)
-                    self._ticked = True
-
-        ticker = threading.Thread(target=tick, daemon=True)
-        if self.tty and not self.quiet:
-            ticker.start()
-        try:
-            return super().stage(text, work)
-        finally:
-            stop.set()
-            if ticker.is_alive():
-                ticker.join()
-                if self._ticked:
-                    print("\r", end="", file=sys.stderr)
-
-    def advance(self, done: float, total: float, unit: str = "s") -> None:
-        """Shown by the ticker, on a terminal only."""
-        self._advanced = (done, total, unit)
-
-    def total(self) -> float:
-        return time.perf_counter() - self.t0
-
-    def done(self) -> None:
-        """The last line: the wall time the user waited, split into the timed phases (and
-        ``other``: the time outside them); phases under 0.05 s are left out."""
-        total = self.total()
-        parts = [f"{name} {secs:.1f} s" for name, secs in self.phases if secs >= 0.05]
-        other = total - sum(secs for _, secs in self.phases)
-        if other >= 0.05:
-            parts.append(f"other {other:.1f} s")
-        self.say(f"done in {total:.1f} s" + (f" ({', '.join(parts)})" if parts else ""))
+def terminal_progress(quiet: bool = False) -> TerminalProgress:
+    """The command's progress on stderr, timed from when the command started."""
+    return TerminalProgress(quiet, started=STARTED)
 
 
 def add_set_argument(p: argparse.ArgumentParser, what: str = "one scenario entry") -> None:
@@ -163,7 +94,7 @@ def run_and_report(args: argparse.Namespace, scn) -> int:
     from ..scenario.parts import parse_limits
 
     limits = parse_limits(args.limit)
-    progress = TerminalProgress(args.quiet)
+    progress = terminal_progress(args.quiet)
     out = Path(args.out) if args.out else Path("out") / scn.name
     with results_lock(out):  # held until the figures are written too
         result = run(

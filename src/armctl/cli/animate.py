@@ -2,7 +2,7 @@
 
 import argparse
 
-from ._common import TerminalProgress
+from ._common import terminal_progress
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -28,7 +28,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
 
     from ..scenario import animate
 
-    progress = TerminalProgress(args.quiet)
+    progress = terminal_progress(args.quiet)
     path = animate(args.source, args.out, speed=args.speed, fps=args.fps, size=args.size,
                    method=args.method, offset=args.offset, member=args.member,
                    overrides=args.overrides, progress=progress)  # fmt: skip

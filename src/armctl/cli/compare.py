@@ -2,7 +2,7 @@
 
 import argparse
 
-from ._common import TerminalProgress, add_set_argument
+from ._common import add_set_argument, terminal_progress
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -35,7 +35,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     stems = [Path(s).stem if s not in scenario_names() else s for s in args.scenarios]
     out = Path(args.out) if args.out else Path("out") / ("compare-" + "-vs-".join(stems))
     check_out(out, COMPARE_FILES[:1], args.force)
-    progress = TerminalProgress(args.quiet)
+    progress = terminal_progress(args.quiet)
     comparison = compare_experiments(
         args.scenarios, args.overrides, progress, allow_outside=args.allow_outside
     )

@@ -77,10 +77,10 @@ def _scenario(args: argparse.Namespace):
 def cmd_draw(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from ._common import TerminalProgress
+    from ._common import terminal_progress
 
     scn = _scenario(args)
-    progress = TerminalProgress(args.quiet)
+    progress = terminal_progress(args.quiet)
     out = Path(args.out) if args.out else Path("out") / scn.name
     from .._io import results_lock
     from ..scenario import run

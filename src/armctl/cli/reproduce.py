@@ -22,9 +22,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from ..report import reproduce
-    from ._common import TerminalProgress
+    from ._common import terminal_progress
 
-    progress = TerminalProgress(args.quiet)
+    progress = terminal_progress(args.quiet)
     report = reproduce(args.out, quick=args.quick, only=args.only, progress=progress,
                        claims=args.claims, figures=args.figures)  # fmt: skip
     print(f"{report.summary()}\nwrote {report.index}")

@@ -3,11 +3,11 @@
 import argparse
 
 from ._common import (
-    TerminalProgress,
     add_cluster_argument,
     add_limit_argument,
     add_set_argument,
     load_from_args,
+    terminal_progress,
 )
 
 #: what ``--objective`` and ``--method`` accept (checked again by the library)
@@ -85,7 +85,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
     scn = load_from_args(args)
     out = Path(args.out) if args.out else Path("out") / f"tune-{scn.name}"
     check_out(out, TUNE_FILES, args.force)
-    progress = TerminalProgress(args.quiet)
+    progress = terminal_progress(args.quiet)
     options = dict(
         budget=args.budget, objective=args.objective, method=args.method, seed=args.seed,
         batch=args.batch, window=args.window, max_error=args.max_error, robust=args.robust,

@@ -64,6 +64,12 @@ class AbstractController(eqx.Module):
         return cls(robot=robot, **table)  # type: ignore[call-arg]
 
     @property
+    def internal_model(self) -> Any:
+        """The law's internal model robot (its ``robot`` field, by the convention of every
+        law), or None for a law without one."""
+        return vars(self).get("robot")
+
+    @property
     def reset_times(self) -> tuple[float, ...]:
         """Times at which the law's own phases switch and x_c is reset (s)."""
         return ()

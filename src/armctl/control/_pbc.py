@@ -245,6 +245,10 @@ class ElbowYawCompensation(AbstractController):
         return self.inner.robot
 
     @property
+    def internal_model(self):
+        return self.inner.robot
+
+    @property
     def alpha(self):
         return self.inner.alpha
 

@@ -68,7 +68,11 @@ class PhasedController(AbstractController):
 
     @property
     def robot(self):
-        return self.controllers[-1].robot  # type: ignore[attr-defined]
+        return self.controllers[-1].internal_model
+
+    @property
+    def internal_model(self):
+        return self.controllers[-1].internal_model
 
     @property
     def state_size(self) -> int:

@@ -22,4 +22,3 @@ from ._spec import scenario_path as scenario_path
 from ._spec._limits import check_limits as check_limits
 from ._types import family_of as family_of
 from ._types import lookup as lookup
-from ._types._backends import register_period_backend as register_period_backend

@@ -15,6 +15,7 @@ per model structure and cached across calls.  Phase switches of the reference
 (``reference.reset_times``) reset x_c to 0 (000 section 5.3.2).
 """
 
+import abc
 import dataclasses
 import functools
 from collections.abc import Callable
@@ -376,29 +377,29 @@ def _derived(plant, controller, reference, t, q, qd, p, x):
 
 _states_jit = compiled(run_states)
 
-#: name -> ``states(plant, controller, reference, q0, qd0, *, t1, dt, mode, rate, substeps,
-#: solver, save_every, x_c0)``: another implementation of :func:`run_states` (fixed steps),
-#: registered by the package that provides it when imported (:func:`register_backend`)
-BACKENDS: dict[str, Any] = {}
-#: the module that registers each backend name
-BACKEND_PROVIDERS = {"c": "armctl.codegen"}
+
+class AbstractBackend(abc.ABC):
+    """Another implementation of a fixed-step run's states (the generated C:
+    :data:`armctl.codegen.C_BACKEND`), passed to :func:`simulate` as ``backend=``."""
+
+    @abc.abstractmethod
+    def states(self, plant, controller, reference, q0, qd0, *, t1: float, dt: float,
+               mode: str, rate: float, substeps: int, solver: str, save_every: int,
+               x_c0) -> dict[str, Any]:  # fmt: skip
+        """What :func:`run_states` computes: t, q, qd, p, u, u_applied, x_c, power."""
 
 
-def register_backend(name: str, states) -> None:
-    """Offer ``simulate(..., backend=name)``: ``states`` computes a fixed-step run's states."""
-    BACKENDS[name] = states
-
-
-def _backend(name: str):
-    import importlib
-
-    if name not in BACKENDS and name in BACKEND_PROVIDERS:
-        importlib.import_module(BACKEND_PROVIDERS[name])
-    if name not in BACKENDS:
+def _backend(backend: Any) -> AbstractBackend:
+    if isinstance(backend, AbstractBackend):
+        return backend
+    if backend == "c":
         raise InputError(
-            f"simulate: no backend '{name}' (choose from jax, {', '.join(BACKENDS) or 'c'})"
+            "simulate: a backend is an object: pass backend=armctl.codegen.C_BACKEND for the "
+            "generated C"
         )
-    return BACKENDS[name]
+    raise InputError(
+        f"simulate: backend must be 'jax' or an armctl.sim.AbstractBackend, got {backend!r}"
+    )
 
 
 _derived_jit = compiled(_derived)
@@ -445,7 +446,7 @@ def simulate(
     x_c0=None,
     divergence_margin: float = 1.0,
     check_divergence: bool = True,
-    backend: str = "jax",
+    backend: "str | AbstractBackend" = "jax",
     progress: Callable[[float], None] | None = None,
 ) -> Trajectory:
     """Run ``controller`` on ``plant`` tracking ``reference`` from (q0, qd0) for t1 seconds.
@@ -464,8 +465,9 @@ def simulate(
     - ``divergence_margin``: a run whose joints leave the limits by more than this
       (rad), or that produces NaN/Inf, raises :class:`~armctl.errors.SimulationDiverged`
       carrying the finite part of the run as ``err.partial``.
-    - ``backend``: ``"jax"``, or ``"c"`` for a fixed-step RK4 run in generated C
-      (:mod:`armctl.codegen`; equal to the JAX run to round-off).
+    - ``backend``: ``"jax"``, or an :class:`AbstractBackend` such as
+      :data:`armctl.codegen.C_BACKEND` for a fixed-step RK4 run in generated C (equal to the
+      JAX run to round-off).
     - ``progress``: ``progress(t)`` is called with the simulated time reached (s) about
       :data:`PROGRESS_REPORTS` times during a fixed-step run of at least
       :data:`PROGRESS_STEPS` steps (the numbers are those of a run without it).
@@ -512,7 +514,7 @@ def simulate(
     else:
         if adaptive:
             raise InputError(f"simulate: backend '{backend}' runs fixed steps only")
-        out = _backend(backend)(
+        out = _backend(backend).states(
             plant, controller, reference, q0, qd0, t1=cfg.t1, dt=cfg.dt, mode=mode,
             rate=cfg.rate, substeps=cfg.substeps, solver=solver, save_every=cfg.save_every,
             x_c0=x_c0,

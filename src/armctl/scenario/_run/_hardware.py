@@ -78,17 +78,31 @@ def build_backend(scn, setup) -> tuple[Any, Any]:
     return backend, safety
 
 
+def running_period(scn, setup, name: str):
+    """The real-time loop's running period ``[hardware] period`` names: None for the JAX
+    function (the loop's own), or the generated C of the scenario's loop (:mod:`armctl.cgen`,
+    compiled once per structure into the cache)."""
+    if name == "jax":
+        return None
+    from ... import cgen
+
+    loop = cgen.ClosedLoop(
+        setup.plant, setup.controller, setup.reference, dict(setup.sim), model=scn.model,
+        q0=setup.q0, qd0=setup.qd0, name=scn.name, description=scn.description,
+    )  # fmt: skip
+    return cgen.compiled_running(cgen.load(loop))
+
+
 def run_experiment(scn, setup, on_time=None):
     """Run an experiment scenario through the real-time loop: ``(LoopResult, backend)``.
 
     ``on_time(t)``: the loop's progress in simulated seconds (:func:`armctl.hardware.run_loop`)."""
     from ...hardware import run_loop
-    from .._types._backends import period_backend
 
     backend, safety = build_backend(scn, setup)
     d = scn.data
     hw = d["hardware"]
-    period = None if hw["period"] == "jax" else period_backend(hw["period"])(scn)
+    period = running_period(scn, setup, hw["period"])
     res = run_loop(
         backend,
         setup.controller,

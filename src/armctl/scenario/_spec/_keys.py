@@ -103,7 +103,7 @@ HARDWARE_KEYS: dict[str, Key] = {
         "str",
         default="jax",
         choices=("jax", "c"),
-        doc="the running period: the JAX function, or the generated C (armctl.codegen)",
+        doc="the running period: the JAX function, or the generated C (armctl.cgen)",
     ),
 }
 

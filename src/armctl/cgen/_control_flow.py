@@ -19,7 +19,7 @@ def _cond(body: Body, eqn, ins):
         return emit_jaxpr(body, jx, consts, ops)
     results = []
     for br in branches:
-        sub = Body(body.counter)
+        sub = body.nested()
         jx, consts = _closed(br)
         results.append((sub, emit_jaxpr(sub, jx, consts, ops)))
     outs: list[np.ndarray] = []

@@ -21,7 +21,6 @@ from ._emit import (
     ctype_of,
     emit_jaxpr,
     is_const,
-    set_rules,
 )
 from ._movement import _move
 
@@ -357,7 +356,19 @@ def apply(body: Body, eqn, ins) -> list:
     moved = _move(eqn, ins)
     if moved is not None:
         return moved
-    raise CodegenError(f"codegen: the primitive '{name}' is not supported by the C emitter")
+    where = _source_line(eqn)
+    raise CodegenError(
+        f"codegen: the primitive '{name}' is not supported by the C emitter"
+        + (f" (at {where})" if where else "")
+    )
 
 
-set_rules(apply)
+def _source_line(eqn) -> str | None:
+    """``file.py:LINE`` of the user's code that made ``eqn``, where JAX records it."""
+    try:  # jax keeps the Python frames of each traced operation; a private but stable helper
+        from jax._src import source_info_util
+
+        frame = source_info_util.user_frame(eqn.source_info.traceback)
+    except Exception:  # noqa: BLE001 -- no source information is no error
+        return None
+    return None if frame is None else f"{frame.file_name}:{frame.start_line}"

@@ -235,16 +235,16 @@ class Compiled:
         )
 
 
-def load(source, *, prefix: str | None = None, member: int | None = None) -> Compiled:
-    """Generate, compile (into the cache) and load a scenario's C code.
+def load(source, *, prefix: str | None = None) -> Compiled:
+    """Generate, compile (into the cache) and load a closed loop's C code.
 
-    ``source``, ``prefix`` and ``member`` as for :func:`generate`.  Raises
-    :class:`CompileError` without a compiler.
+    ``source`` (a :class:`~armctl.cgen.ClosedLoop`) and ``prefix`` as for :func:`generate`.
+    Raises :class:`CompileError` without a compiler.
     """
     if compiler() is None:
         raise CompileError("codegen: no C compiler found (set CC or install cc)")
     tmp = Path(tempfile.mkdtemp(prefix="armctl-gen-"))
-    gen = generate(source, tmp, prefix=prefix, member=member)
+    gen = generate(source, tmp, prefix=prefix)
     sources = {f.name: f.read_bytes() for f in (gen.c, gen.h)}
     lib = _library_path(gen, sources)
     where = lib.parent

@@ -1,4 +1,4 @@
-"""``generate``: a scenario (or its built objects) as one C99 ``.c`` and one ``.h``."""
+"""``generate``: a closed loop (its plant, law and reference) as one C99 ``.c`` and one ``.h``."""
 
 import dataclasses
 import re
@@ -51,44 +51,35 @@ def _hardware(model, rate: float) -> Hardware:
     return Hardware(chain=chain, jmap=jmap, safety=SafetyLayer(chain, jmap, rate=rate))
 
 
-def _resolve(source, member: int | None = None) -> tuple[str, str, Any, Any]:
-    """(name, description, setup, controller model) of a scenario name/path, Scenario or
-    Setup; of a sweep, its member ``member`` (a sweep without one is refused)."""
-    from ..scenario import Scenario, Setup, build, load_scenario
+@dataclasses.dataclass(frozen=True)
+class ClosedLoop:
+    """The closed loop that :func:`generate` writes as C: the simulated ``plant``, the
+    ``controller`` and its internal ``model``, the ``reference``, the start (``q0``, ``qd0``:
+    where the code's first-step check runs) and ``sim`` (``simulate``'s keyword arguments:
+    ``mode``, ``dt``, ``rate``, ``substeps``, ...; ``mode = "experiment"`` gives the PERA's
+    actuation chain).  ``name`` makes the C prefix, ``description`` the header's first line."""
 
-    if isinstance(source, (str, Path)):
-        source = load_scenario(str(source))
-    if isinstance(source, Scenario) and source.members and member is None:
-        if same_code(source):  # a sweep of start states: one code for every member
-            return source.name, source.description, build(source), source.model
-    if isinstance(source, Scenario) and source.members:
-        n = len(source.members)
-        if member is None:
-            raise InputError(
-                f"codegen: {source.name} is a sweep of {n} runs, each with its own gains: "
-                f"choose one with --member 0..{n - 1} (member=...)"
-            )
-        if isinstance(member, bool) or not isinstance(member, int) or not 0 <= member < n:
-            raise InputError(f"codegen: member must be one of 0..{n - 1}, got {member!r}")
-        one = source.members[member]
-        what = f"{source.description} (member {member}: {source.labels[member]})"
-        return one.name, what, build(one), one.model
-    if member is not None:
-        raise InputError("codegen: member chooses a sweep's run; this scenario is not a sweep")
-    if isinstance(source, Scenario):
-        return source.name, source.description, build(source), source.model
-    if isinstance(source, Setup):
-        model = getattr(source.controller, "robot", source.plant.robot)
-        return "setup", "", source, model
-    raise InputError(f"codegen: expected a scenario or a Setup, got {type(source).__name__}")
+    plant: Any
+    controller: Any
+    reference: Any
+    sim: dict[str, Any]
+    model: Any = None
+    q0: Any = None
+    qd0: Any = None
+    name: str = "setup"
+    description: str = ""
 
 
-def same_code(scn) -> bool:
-    """Whether a sweep's members differ only in their start (``[initial]``), which is no
-    part of the generated code: then the code of the sweep is that of every member."""
-    keys = scn.data["sweep"]["set"]
-    keys = keys if isinstance(keys, list) else [keys]
-    return all(k.split(".")[0] == "initial" for k in keys)
+def _parts(source) -> tuple[str, str, Any, Any]:
+    """(name, description, the loop, the controller's model) of a :class:`ClosedLoop`."""
+    if not isinstance(source, ClosedLoop):
+        raise InputError(
+            f"codegen: expected a closed loop (armctl.cgen.ClosedLoop), got {type(source).__name__}"
+        )
+    model = source.model
+    if model is None:
+        model = source.controller.internal_model or source.plant.robot
+    return source.name, source.description, source, model
 
 
 def prefix_of(name: str) -> str:
@@ -101,14 +92,11 @@ def _array(values) -> str:
     return ", ".join(vals) if vals else "0.0"
 
 
-def generate(source, out_dir, *, prefix: str | None = None, member: int | None = None) -> Generated:
-    """Write ``<prefix>.c`` and ``<prefix>.h`` for a scenario into ``out_dir``.
+def generate(source: ClosedLoop, out_dir, *, prefix: str | None = None) -> Generated:
+    """Write ``<prefix>.c`` and ``<prefix>.h`` for a closed loop into ``out_dir``.
 
-    **Arguments:** ``source``: a scenario name or file, a loaded
-    :class:`~armctl.scenario.Scenario` or a built :class:`~armctl.scenario.Setup`;
-    ``prefix``: the C name prefix (default ``armctl_`` + the scenario's name);
-    ``member``: of a ``[sweep]`` scenario, the member whose gains the code holds (a sweep
-    without one is refused, its members' gains differ, unless it sweeps only ``[initial]``).
+    **Arguments:** ``source``: the :class:`ClosedLoop` (:func:`armctl.codegen.generate`
+    takes a scenario); ``prefix``: the C name prefix (default ``armctl_`` + its name).
 
     An experiment scenario (``mode = "experiment"``) gets the PERA's actuation chain: the
     period's command is board counts, with the safety layer's hold law and gripper; any
@@ -120,7 +108,7 @@ def generate(source, out_dir, *, prefix: str | None = None, member: int | None =
     """
     import armctl
 
-    name, description, setup, model = _resolve(source, member)
+    name, description, setup, model = _parts(source)
     P = prefix or prefix_of(name)
     if not re.fullmatch(r"[A-Za-z_][0-9A-Za-z_]*", P):
         raise InputError(f"codegen: prefix '{P}' is not a C identifier")
@@ -247,6 +235,6 @@ def generate(source, out_dir, *, prefix: str | None = None, member: int | None =
         resets=F.resets,
         sim=sim,
         statements=count,
-        q0=np.asarray(setup.q0, dtype=float),
-        qd0=np.asarray(setup.qd0, dtype=float),
+        q0=np.zeros(n) if setup.q0 is None else np.asarray(setup.q0, dtype=float),
+        qd0=np.zeros(n) if setup.qd0 is None else np.asarray(setup.qd0, dtype=float),
     )

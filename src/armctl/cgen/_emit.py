@@ -80,11 +80,18 @@ def atom_text(a) -> str:
 
 
 class Body:
-    """Statements of one C block, with fresh names from a shared counter."""
+    """Statements of one C block, with fresh names from a shared counter, and the rule table
+    (``apply(body, eqn, ins) -> output atoms``) that translates its primitives (a nested
+    block, such as a branch of a ``cond``, shares both)."""
 
-    def __init__(self, counter: list[int]):
+    def __init__(self, counter: list[int], rules):
         self.counter = counter
+        self.rules = rules
         self.stmts: list = []
+
+    def nested(self) -> "Body":
+        """A block inside this one: the same names' counter and rules."""
+        return Body(self.counter, self.rules)
 
     def fresh(self) -> str:
         self.counter[0] += 1
@@ -170,25 +177,12 @@ def _free(stmts: list, live: set[str]) -> set[str]:
     return live
 
 
-#: The rule table, ``apply(body, eqn, ins) -> output atoms`` (set by :mod:`._rules` when the
-#: package is imported: the rules call :func:`emit_jaxpr` for nested jaxprs, so this module
-#: does not import them).
-_RULES: list = []
-
-
-def set_rules(apply) -> None:
-    """Install the primitive rules :func:`emit_jaxpr` applies."""
-    _RULES[:] = [apply]
-
-
 def emit_jaxpr(body: Body, jaxpr, consts, args) -> list[np.ndarray]:
     """Atoms of ``jaxpr``'s outputs, its statements appended to ``body``.
 
     ``consts``: concrete values of the constvars; ``args``: atom arrays of the invars.
     """
-    if not _RULES:  # pragma: no cover - the package's __init__ installs them
-        raise CodegenError("codegen: the primitive rules are not installed")
-    apply = _RULES[0]
+    apply = body.rules
     env: dict = {}
 
     def read(v):

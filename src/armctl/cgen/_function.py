@@ -14,6 +14,7 @@ import jax
 import numpy as np
 
 from ._emit import Body, _free, atom_text, emit_jaxpr, render
+from ._rules import apply
 
 
 @dataclasses.dataclass(frozen=True)
@@ -55,7 +56,7 @@ def c_function(
             f"codegen: {name} returns shapes {[o.shape for o in flat_out]}, "
             f"declared {[a.shape for a in outputs]}"
         )
-    body = Body([0])
+    body = Body([0], apply)
     args = []
     for a in inputs:
         if not a.shape:

@@ -14,12 +14,11 @@ import numpy as np
 
 from ..errors import InputError
 from ._compile import STATUS, Compiled, StatusError, compiler, load
+from ._generate import ClosedLoop
 
 
-def _setup(plant, controller, reference, q0, qd0, sim):
-    from ..scenario import Setup
-
-    return Setup(plant, controller, reference, q0, qd0, sim, None, None)  # type: ignore[arg-type]
+def _setup(plant, controller, reference, q0, qd0, sim) -> ClosedLoop:
+    return ClosedLoop(plant, controller, reference, sim, q0=q0, qd0=qd0)
 
 
 def gains_of(controller) -> np.ndarray:
@@ -155,7 +154,7 @@ def first_step(lib) -> int:
     return 0
 
 
-def refuse_diverging(source, *, prefix: str | None = None, member: int | None = None) -> None:
+def refuse_diverging(source: ClosedLoop, *, prefix: str | None = None) -> None:
     """Refuse, in one line, a scenario whose own run diverges in its first step (what
     ``armctl run`` refuses as diverged: gains of 1e308, a step far beyond the law's
     stability); checked in the compiled code itself (:func:`first_step`).  Without a C
@@ -163,7 +162,7 @@ def refuse_diverging(source, *, prefix: str | None = None, member: int | None = 
 
     if compiler() is None:
         return
-    lib = load(source, prefix=prefix, member=member)
+    lib = load(source, prefix=prefix)
     status = first_step(lib)
     if status:
         mode = lib.gen.sim.get("mode", "continuous")
