@@ -29,7 +29,7 @@ from collections.abc import Mapping
 from typing import Any
 
 #: The kinds of parameter: what a scenario table's value may be.
-KINDS = (
+PARAM_KINDS = (
     "number",
     "vector",
     "matrix",
@@ -49,7 +49,7 @@ METADATA_KEY = "armctl"
 class Param:
     """One declared parameter.
 
-    - ``kind``: one of :data:`KINDS` (from the annotation where a field has one).
+    - ``kind``: one of :data:`PARAM_KINDS` (from the annotation where a field has one).
     - ``dims``: the jaxtyping dimension names (``""``, ``"n"``, ``"n n"``, ``"3"``, ...) of an
       array parameter; ``"n"`` is the number of joints.  ``None`` for non-arrays.
     - ``unit``: its unit (``"N m/rad"``); ``""`` for a pure number or where none applies.
@@ -81,8 +81,10 @@ class Param:
     gain: bool | None = None
 
     def __post_init__(self) -> None:
-        if self.kind not in KINDS:
-            raise ValueError(f"unknown parameter kind '{self.kind}' (one of {', '.join(KINDS)})")
+        if self.kind not in PARAM_KINDS:
+            raise ValueError(
+                f"unknown parameter kind '{self.kind}' (one of {', '.join(PARAM_KINDS)})"
+            )
         if self.search is not None and not (
             len(self.search) == 2 and float(self.search[0]) < float(self.search[1])
         ):

@@ -48,25 +48,9 @@ def psi(robot: AbstractRobot, q: Float[Array, " n"]) -> Float[Array, "n n"]:
     return _linalg.cholesky(_linalg.inv_spd(robot.mass_matrix(q)))
 
 
-def psi_inverse(robot: AbstractRobot, q: Float[Array, " n"]) -> Float[Array, "n n"]:
-    """Psi^-1(q) = L^T where ``M = L L^T`` ... computed as the inverse of :func:`psi`."""
-    P = psi(robot, q)
-    return _linalg.solve_lower(P, jnp.eye(P.shape[0]))
-
-
 def canonical_momentum(robot: AbstractRobot, q, p) -> Float[Array, " n"]:
     """P = Psi^T(q) p (section 2.3.2)."""
     return psi(robot, q).T @ p
-
-
-def canonical_momentum_from_velocity(robot: AbstractRobot, q, qd) -> Float[Array, " n"]:
-    """P = Psi^-1(q) qd, the same P as :func:`canonical_momentum` of p = M qd."""
-    return _linalg.solve_lower(psi(robot, q), qd)
-
-
-def momentum_from_canonical(robot: AbstractRobot, q, P) -> Float[Array, " n"]:
-    """p = Psi^-T(q) P."""
-    return _linalg.solve_upper(psi(robot, q).T, P)
 
 
 def lie_brackets(robot: AbstractRobot, q: Float[Array, " n"]) -> Float[Array, "n n n"]:
@@ -81,11 +65,6 @@ def lie_brackets(robot: AbstractRobot, q: Float[Array, " n"]) -> Float[Array, "n
 def gyroscopic_matrix(robot: AbstractRobot, q, p) -> Float[Array, "n n"]:
     """J(q, p) with ``J_ij = -p^T [Psi_i, Psi_j]`` (2.23); skew-symmetric."""
     return -jnp.einsum("a,aij->ij", p, lie_brackets(robot, q))
-
-
-def passive_output(robot: AbstractRobot, q, p) -> Float[Array, " n"]:
-    """y = G^T dH/dp = qd (2.15) with G = I."""
-    return velocity(robot, q, p)
 
 
 def canonical_dynamics(

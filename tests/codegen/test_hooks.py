@@ -26,7 +26,9 @@ def test_simulate_with_the_c_backend_equals_jax():
     b = simulate(s.plant, s.controller, s.reference, s.q0, s.qd0, **s.sim, backend=C_BACKEND)
     assert np.max(np.abs(np.asarray(a.q) - np.asarray(b.q))) < RUN_ATOL
     assert np.max(np.abs(np.asarray(a.u) - np.asarray(b.u))) < RUN_ATOL * 1e3  # N m
-    with pytest.raises(InputError, match="backend must be 'jax' or an armctl.sim.AbstractBackend"):
+    with pytest.raises(
+        InputError, match="backend must be 'jax' or an armctl.sim.AbstractRunBackend"
+    ):
         simulate(s.plant, s.controller, s.reference, s.q0, s.qd0, **s.sim, backend="fortran")
     # a backend is an object, not a name looked up at run time
     with pytest.raises(InputError, match="pass backend=armctl.codegen.C_BACKEND"):

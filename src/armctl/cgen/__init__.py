@@ -30,9 +30,9 @@ from ._generate import ClosedLoop as ClosedLoop
 from ._generate import Generated as Generated
 from ._generate import generate as generate
 from ._generate import prefix_of as prefix_of
-from ._loop import CompiledPeriod as CompiledPeriod
-from ._loop import compiled_running as compiled_running
 from ._model import Gain as Gain
+from ._running_period import CompiledPeriod as CompiledPeriod
+from ._running_period import compiled_running as compiled_running
 from ._runs import compile_run as compile_run
 from ._runs import fixed_step_batch as fixed_step_batch
 from ._runs import fixed_step_states as fixed_step_states

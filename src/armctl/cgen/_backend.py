@@ -2,12 +2,12 @@
 
 from typing import Any, final
 
-from ..sim import AbstractBackend
+from ..sim import AbstractRunBackend
 from ._runs import fixed_step_states
 
 
 @final
-class CBackend(AbstractBackend):
+class CBackend(AbstractRunBackend):
     """A fixed-step RK4 run computed by the generated C of its closed loop (compiled once per
     structure and kept in the cache); the states equal the JAX run's to round-off."""
 

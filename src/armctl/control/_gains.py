@@ -16,18 +16,6 @@ def _concrete(x) -> np.ndarray | None:
     return np.asarray(x)
 
 
-def as_matrix(x, n: int | None = None) -> np.ndarray:
-    """A scalar, vector (diagonal) or matrix gain as an (n, n) matrix."""
-    a = np.asarray(x, dtype=float)
-    if a.ndim == 0:
-        if n is None:
-            raise GainError("a scalar gain needs the number of joints")
-        return a * np.eye(n)
-    if a.ndim == 1:
-        return np.diag(a)
-    return a
-
-
 def check_spd(name: str, law: str, K: Float[Array, "n n"]) -> None:
     """Symmetric positive definite, or :class:`GainError` naming the condition."""
     a = _concrete(K)

@@ -120,15 +120,6 @@ def angular_jacobian(robot: AbstractRobot, q: Float[Array, " n"]) -> Float[Array
     return tool_kinematics(robot, jnp.asarray(q, dtype=float))[2][3:]
 
 
-def _angular_jacobian_autodiff(robot: AbstractRobot, q: Float[Array, " n"]) -> Float[Array, "3 n"]:
-    """:func:`angular_jacobian` by forward-mode autodiff of R(q) (the definition)."""
-    q = jnp.asarray(q, dtype=float)
-    R = tool_rotation(robot, q)
-    dR = jax.jacfwd(lambda q_: tool_rotation(robot, q_))(q)  # (3, 3, n)
-    W = jnp.einsum("ikj,lk->ilj", dR, R)  # dR_j R^T, skew
-    return jnp.stack([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]]) * 0.5
-
-
 def angular_velocity(robot: AbstractRobot, q, qd) -> Float[Array, "3"]:
     """omega = J_o(q) qdot, from ``Rdot R^T`` (one Jacobian-vector product)."""
     q, qd = jnp.asarray(q, dtype=float), jnp.asarray(qd, dtype=float)

@@ -27,13 +27,13 @@ from ._interface import Reading as Reading
 from ._interface import SensorDropout as SensorDropout
 from ._interface import end_stops as end_stops
 from ._interface import joint_map as joint_map
-from ._loop import LoopResult as LoopResult
-from ._loop import run_loop as run_loop
 from ._pera_chain import GRIPPER_HOLD_COUNTS as GRIPPER_HOLD_COUNTS
 from ._pera_chain import TABLE_3_5_KD as TABLE_3_5_KD
 from ._pera_chain import pera_chain as pera_chain
 from ._period import PlantPeriod as PlantPeriod
 from ._period import RunningPeriod as RunningPeriod
+from ._run_loop import LoopResult as LoopResult
+from ._run_loop import run_loop as run_loop
 from ._safety import Fault as Fault
 from ._safety import SafetyLayer as SafetyLayer
 from ._sensors import DEFAULT_OFFSET_BAND_DEG as DEFAULT_OFFSET_BAND_DEG

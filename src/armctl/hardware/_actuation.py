@@ -498,20 +498,6 @@ class ActuationChain(eqx.Module):
         T = self.motor_torque(tau)
         return jnp.all((T >= T_lo) & (T <= T_hi), axis=-1)
 
-    def with_negative(self, negative: Negative) -> "ActuationChain":
-        """The same chain with every quadratic amplifier switched to ``negative``."""
-
-        def swap(m: Motor) -> Motor:
-            amp = m.amplifier
-            if isinstance(amp, QuadraticAmplifier):
-                amp = QuadraticAmplifier(amp.a2, amp.a1, amp.a0, amp.limit, negative=negative)
-            return eqx.tree_at(lambda x: x.amplifier, m, amp)
-
-        drives = tuple(
-            Drive(d.name, d.kind, d.joints, tuple(swap(m) for m in d.motors)) for d in self.drives
-        )
-        return ActuationChain(drives)
-
 
 def effective_kd(chain: ActuationChain, joint: str, motor: str) -> float:
     """The ``k_d`` of (3.10) implied by the drive mixing: ``1 / A[motor, joint]``.

@@ -82,10 +82,6 @@ def _suffix(x):
     return jnp.stack(out[::-1], axis=-1)
 
 
-def _stack3(v):
-    return jnp.stack(v, axis=-1)
-
-
 class _Chain:
     """One forward-kinematics pass of a DH robot, as per-joint component arrays.
 

@@ -21,7 +21,7 @@ from .._safe_eval import counted, number, shown_value
 from ..errors import InputError, ScenarioError, did_you_mean
 
 #: The kinds of value a key may hold.
-KINDS = (
+KEY_KINDS = (
     "str",  # a string (optionally one of ``choices``)
     "bool",  # true / false
     "int",  # an integer
@@ -39,7 +39,7 @@ KINDS = (
 class Key:
     """One key of a scenario table.
 
-    - ``kind``: one of :data:`KINDS`.
+    - ``kind``: one of :data:`KEY_KINDS`.
     - ``required``: the key must be given (``default`` is then unused).
     - ``default``: the value when the key is absent (``None``: no value, or a
       per-joint default filled in by the builder, documented in ``doc``).
@@ -58,7 +58,7 @@ class Key:
     doc: str = ""
 
     def __post_init__(self):
-        if self.kind not in KINDS:
+        if self.kind not in KEY_KINDS:
             raise ValueError(f"unknown key kind '{self.kind}'")
 
 

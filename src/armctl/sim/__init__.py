@@ -13,7 +13,7 @@ from ._sampled import control_step as control_step
 from ._sampled import hold_step as hold_step
 from ._sampled import plant_dynamics as plant_dynamics
 from ._simulate import PROGRESS_STEPS as PROGRESS_STEPS
-from ._simulate import AbstractBackend as AbstractBackend
+from ._simulate import AbstractRunBackend as AbstractRunBackend
 from ._simulate import SimConfig as SimConfig
 from ._simulate import closed_loop_control as closed_loop_control
 from ._simulate import reference_sample as reference_sample

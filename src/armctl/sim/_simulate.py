@@ -378,7 +378,7 @@ def _derived(plant, controller, reference, t, q, qd, p, x):
 _states_jit = compiled(run_states)
 
 
-class AbstractBackend(abc.ABC):
+class AbstractRunBackend(abc.ABC):
     """Another implementation of a fixed-step run's states (the generated C:
     :data:`armctl.codegen.C_BACKEND`), passed to :func:`simulate` as ``backend=``."""
 
@@ -389,8 +389,8 @@ class AbstractBackend(abc.ABC):
         """What :func:`run_states` computes: t, q, qd, p, u, u_applied, x_c, power."""
 
 
-def _backend(backend: Any) -> AbstractBackend:
-    if isinstance(backend, AbstractBackend):
+def _backend(backend: Any) -> AbstractRunBackend:
+    if isinstance(backend, AbstractRunBackend):
         return backend
     if backend == "c":
         raise InputError(
@@ -398,7 +398,7 @@ def _backend(backend: Any) -> AbstractBackend:
             "generated C"
         )
     raise InputError(
-        f"simulate: backend must be 'jax' or an armctl.sim.AbstractBackend, got {backend!r}"
+        f"simulate: backend must be 'jax' or an armctl.sim.AbstractRunBackend, got {backend!r}"
     )
 
 
@@ -446,7 +446,7 @@ def simulate(
     x_c0=None,
     divergence_margin: float = 1.0,
     check_divergence: bool = True,
-    backend: "str | AbstractBackend" = "jax",
+    backend: "str | AbstractRunBackend" = "jax",
     progress: Callable[[float], None] | None = None,
 ) -> Trajectory:
     """Run ``controller`` on ``plant`` tracking ``reference`` from (q0, qd0) for t1 seconds.
@@ -465,7 +465,7 @@ def simulate(
     - ``divergence_margin``: a run whose joints leave the limits by more than this
       (rad), or that produces NaN/Inf, raises :class:`~armctl.errors.SimulationDiverged`
       carrying the finite part of the run as ``err.partial``.
-    - ``backend``: ``"jax"``, or an :class:`AbstractBackend` such as
+    - ``backend``: ``"jax"``, or an :class:`AbstractRunBackend` such as
       :data:`armctl.codegen.C_BACKEND` for a fixed-step RK4 run in generated C (equal to the
       JAX run to round-off).
     - ``progress``: ``progress(t)`` is called with the simulated time reached (s) about
