@@ -89,6 +89,13 @@ def test_gravity_bound_reaches_the_brute_force_maximum(name, no_cache):
     assert np.all(alone < brute * (1 - SHORT_WITHOUT_ASCENT)), (alone, brute)
 
 
+def _entries(folder):
+    """The kept values of a cache folder (each has a checksum file beside it)."""
+    from armctl._integrity import SUFFIX
+
+    return [p for p in folder.iterdir() if not p.name.endswith(SUFFIX)]
+
+
 def test_gravity_bound_from_the_cache_equals_the_computed_one(tmp_path, monkeypatch):
     robot = get_robot("pera3")
     monkeypatch.setenv("ARMCTL_CACHE_DIR", "")
@@ -97,10 +104,10 @@ def test_gravity_bound_from_the_cache_equals_the_computed_one(tmp_path, monkeypa
     monkeypatch.setenv("ARMCTL_CACHE_DIR", str(tmp_path))
     _memo.clear_memory()
     assert gravity_bound(robot, samples=SAMPLES).tobytes() == computed.tobytes()  # written
-    (entry,) = (tmp_path / "gravity_bound").iterdir()
+    (entry,) = _entries(tmp_path / "gravity_bound")  # beside it, its checksum
     _memo.clear_memory()
     assert gravity_bound(robot, samples=SAMPLES).tobytes() == computed.tobytes()  # read
     other_seed = gravity_bound(robot, samples=SAMPLES, seed=1)
-    assert len(list((tmp_path / "gravity_bound").iterdir())) == 2
+    assert len(_entries(tmp_path / "gravity_bound")) == 2
     np.testing.assert_allclose(other_seed, computed, rtol=1e-9)
     _memo.clear_memory()

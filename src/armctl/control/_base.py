@@ -65,9 +65,12 @@ class AbstractController(eqx.Module):
 
     @property
     def internal_model(self) -> Any:
-        """The law's internal model robot (its ``robot`` field, by the convention of every
-        law), or None for a law without one."""
-        return vars(self).get("robot")
+        """The law's internal model robot (its ``robot`` field or property, by the convention
+        of every law), or None for a law without one."""
+        try:
+            return self.robot  # type: ignore[attr-defined]
+        except AttributeError:
+            return None
 
     @property
     def reset_times(self) -> tuple[float, ...]:

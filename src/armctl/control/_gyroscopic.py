@@ -165,12 +165,12 @@ class WithGyroscopic(AbstractController):
     @property
     def work_terms(self):
         """``(t, q, qd, ref, x_c) -> [tau_g, ...]``, or None when there is no term at all."""
-        if not self.terms and getattr(self.base, "work_terms", None) is None:
+        if not self.terms and self.base.work_terms is None:
             return None
         return self._work_terms
 
     def _work_terms(self, t, q, qd, reference, state) -> list[Float[Array, " n"]]:
-        own = getattr(self.base, "work_terms", None)
+        own = self.base.work_terms
         base_terms = list(own(t, q, qd, reference, state)) if own is not None else []
         return base_terms + [term.torque(t, q, qd) for term in self.terms]
 

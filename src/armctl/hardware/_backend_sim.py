@@ -99,6 +99,10 @@ class SimulatedPeraBackend(AbstractBackend):
     def simulated(self) -> bool:
         return True
 
+    @property
+    def hold_rate(self) -> float | None:
+        return self.rate
+
     def plant_period(self, plant: Plant | None = None) -> PlantPeriod:
         """One zero-order-hold period of this backend's plant (or of ``plant``)."""
         return PlantPeriod(

@@ -81,6 +81,12 @@ class AbstractBackend(abc.ABC):
         """Whether time is simulated (then the loop may run faster than real time)."""
         return False
 
+    @property
+    def hold_rate(self) -> float | None:
+        """The rate the backend holds each command for (Hz): the loop must run at it; None
+        for an arm that holds a command until the next (a real arm's boards)."""
+        return None
+
     @abc.abstractmethod
     def start(self) -> Reading:
         """Power up; return the first reading."""

@@ -115,7 +115,7 @@ class LoopResult:
             power=jnp.full(k, jnp.nan),
             work_checks=jnp.zeros((k, 0)),
             diverged_at=jnp.asarray(jnp.nan),
-            robot=getattr(robot, "name", ""),
+            robot=robot.name,
             law=str(self.law),
             mode="experiment",
         )
@@ -182,12 +182,12 @@ def run_loop(
         raise InputError(
             "loop: a real arm runs in real time only (realtime=False is for simulation)"
         )
-    backend_rate = getattr(backend, "rate", rate)
+    backend_rate = rate if backend.hold_rate is None else backend.hold_rate
     if backend_rate != rate:
         raise InputError(
             f"loop: the backend holds commands at {backend_rate} Hz, the loop runs at {rate} Hz"
         )
-    robot = getattr(controller, "robot", None) if robot is None else robot
+    robot = controller.internal_model if robot is None else robot
     if robot is None:
         raise InputError("loop: pass robot= (the model whose joints the controller drives)")
     jmap = joint_map(robot, backend.chain)
@@ -221,8 +221,8 @@ def run_loop(
         ) from None
     try:
         reading = safety.check_start(reading)  # period 0 and the hold target: checked first
-        if hasattr(controller, "with_arm_reading"):  # a law that reads non-model joints (5.47)
-            controller = controller.with_arm_reading(backend.chain, reading.q)
+        # a law that reads non-model joints (5.47) specialises itself; others return self
+        controller = controller.with_arm_reading(backend.chain, reading.q)
         safety.start(reading)
         make = SafetyLayer.compile_running if compile_period is None else compile_period
         run_period = make(safety, controller, reference)
@@ -310,6 +310,6 @@ def run_loop(
         mode=safety.mode,
         rate=float(rate),
         realtime=bool(realtime),
-        law=str(getattr(controller, "law", "")),
+        law=str(controller.law),
         interrupted=interrupted,
     )

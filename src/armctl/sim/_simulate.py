@@ -357,7 +357,7 @@ def _derived(plant, controller, reference, t, q, qd, p, x):
         ref = reference_sample(reference, t)
         nan = jnp.full_like(q, jnp.nan)
         qr, qdr, qddr = (ref.q, ref.qd, ref.qdd) if ref is not None else (nan, nan, nan)
-        checks = getattr(controller, "work_terms", None)
+        checks = controller.work_terms
         terms = list(checks(t, q, qd, ref, x)) if checks is not None else []
         work = jnp.stack([qd @ tau for tau in terms]) if terms else jnp.zeros((0,))
         return dict(
