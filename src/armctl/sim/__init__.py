@@ -4,9 +4,16 @@ from ._batch import simulate_batch as simulate_batch
 from ._batch import stack as stack
 from ._dense import REFINE as REFINE
 from ._dense import dense_trajectory as dense_trajectory
+from ._energy import ROLES as ENERGY_ROLES
+from ._energy import EnergyBalance as EnergyBalance
+from ._energy import EnergyRecord as EnergyRecord
+from ._energy import energy_record as energy_record
+from ._energy import held_work as held_work
+from ._energy import workless_bound as workless_bound
 from ._plant import Plant as Plant
 from ._sampled import control_step as control_step
 from ._sampled import hold_step as hold_step
+from ._sampled import hold_step_work as hold_step_work
 from ._sampled import plant_dynamics as plant_dynamics
 from ._simulate import SimConfig as SimConfig
 from ._simulate import closed_loop_control as closed_loop_control

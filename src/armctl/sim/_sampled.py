@@ -17,6 +17,7 @@ the real-time loop used for tuning.
 from collections.abc import Callable
 
 import diffrax
+import jax
 import jax.numpy as jnp
 
 from ._solvers import fixed_step_scan, get_solver
@@ -38,6 +39,26 @@ def hold_step(
         term, get_solver(solver), t, Ts / substeps, substeps, (q, p), args=u
     )
     return q1, p1
+
+
+def hold_step_work(
+    dynamics: Callable, solver: str, t, Ts, substeps: int, q, p, u
+) -> tuple[jnp.ndarray, jnp.ndarray, jnp.ndarray]:
+    """:func:`hold_step` that also integrates powers over the hold: ``dynamics(t, q, p, u)
+    -> (qd, pdot, power)`` with ``power`` (m,) in W; returns ``(q1, p1, w)``, ``w`` (m,) the
+    work of each power over the period, J, from the same solver stages as (q, p) (the
+    plant's friction and the canvas's work for :func:`armctl.sim.energy_record`)."""
+
+    def rhs(t_, y, u_):
+        qd, pdot, power = dynamics(t_, y[0], y[1], u_)
+        return qd, pdot, power
+
+    w0 = jnp.zeros(jax.eval_shape(lambda: dynamics(t, q, p, u)[2]).shape)
+    term = diffrax.ODETerm(rhs)
+    (q1, p1, w), _ = fixed_step_scan(
+        term, get_solver(solver), t, Ts / substeps, substeps, (q, p, w0), args=u
+    )
+    return q1, p1, w
 
 
 def plant_dynamics(plant) -> Callable:
