@@ -21,8 +21,13 @@ each sample k, t = k T_s:
 4. u is held (zero-order hold) while the plant, with the contact torque
    ``J^T F`` added at every solver stage (:func:`armctl.contact.contact_dynamics`), is
    integrated over the period with ``substeps`` fixed steps of ``solver``
-   (:func:`armctl.sim.hold_step`, as the sampled mode of ``simulate``);
-5. the controller state advances by forward Euler, x_c + T_s x_c_dot.
+   (:func:`armctl.sim.hold_step_work`, as the sampled mode of ``simulate``), together
+   with the work of the plant's friction and of the canvas over the hold;
+5. the controller state advances by forward Euler, x_c + T_s x_c_dot;
+6. the energy record's samples: the arm's energy H(q, p), the held work
+   ``tau_j . (q_k+1 - q_k)`` of each torque term (:data:`LOOP_TERMS`), the gyroscopic
+   term's hold bound (:func:`armctl.sim.workless_bound`) and the change of the storage
+   that the set depth's regulator makes (:func:`armctl.drawing.energy_of`).
 
 Everything that selects a method or places the canvas is an array, so all methods and
 canvas offsets for one robot and reference share one compilation.
@@ -36,21 +41,43 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
-from ..contact import Canvas, MarkerHolder, contact_dynamics, tool_contact
+from .. import hamiltonian as ph
+from ..contact import Canvas, MarkerHolder, contact_torque, tool_contact
 from ..control import AbstractController, PositionMeasurement, StateMeasurement
 from ..errors import InputError, SimulationDiverged
 from ..hardware import WristForceSensors
 from ..references import AbstractJointReference, JointSample
-from ..sim import Plant, control_step, get_solver, hold_step
+from ..sim import Plant, control_step, get_solver, hold_step_work
 from ._force import ForceControlParams, ForceState, force_step, normal_displacement
 from ._heuristics import HeuristicParams, HeuristicState, heuristic_step
-from ._inverse_free import InverseFreeParams, initial_arc, inverse_free_law
+from ._inverse_free import (
+    POINT_TERMS,
+    TERM_ROLES,
+    TERMS,
+    InverseFreeParams,
+    initial_state,
+    inverse_free_law,
+    normal_potential,
+)
 from ._wrist import WristModel
 
 #: The drawing methods, in the order of their integer code.
 METHODS: tuple[str, ...] = ("plain", "heuristic", "force", "inverse_free")
 #: The methods that need no joint reference (no inverse kinematics).
 INVERSE_FREE_METHODS: tuple[str, ...] = ("inverse_free",)
+#: The terms whose work over each hold a drawing run records (``term_work``): the
+#: inverse-free law's torques (:data:`armctl.drawing.TERMS`) and its passive form's
+#: virtual point (:data:`armctl.drawing.POINT_TERMS`), the joint-reference methods'
+#: controller as one term, and what the actuators' saturation takes off the command.
+LOOP_TERMS: tuple[str, ...] = (*TERMS, *POINT_TERMS, "reference_law", "saturation")
+#: Each recorded term's role in the storage balance (:data:`armctl.sim.ENERGY_ROLES`).
+LOOP_ROLES: dict[str, str] = {
+    **TERM_ROLES,
+    "point_potential": "conservative",
+    "point_damping": "damping",
+    "reference_law": "supply",
+    "saturation": "supply",
+}
 
 
 def method_code(name: str) -> int:
@@ -151,7 +178,10 @@ def _run_scan(setup: DrawingSetup):
     key = jax.random.PRNGKey(setup.seed)
 
     def dynamics(t, q, p, u):  # the plant with the canvas's contact torque J^T F
-        return contact_dynamics(plant, canvas, marker, q, p, u, t)
+        qd, pdot = plant.dynamics(q, p, u)
+        tau_c = contact_torque(robot, q, tool_contact(canvas, marker, robot, q, qd, t))
+        # and the powers whose work over the hold the energy record keeps (W)
+        return qd, pdot + tau_c, jnp.stack([qd @ plant.friction(qd), qd @ tau_c])
 
     def hand_velocity(q, qd):
         return jax.jvp(lambda q_: setup.wrist.hand_com_world(robot.tool_frame(q_)), (q,), (qd,))[1]
@@ -163,7 +193,7 @@ def _run_scan(setup: DrawingSetup):
     x0 = ctrl.init()
     ifp = setup.inverse_free
     is_if = setup.method == 3
-    sigma0 = jnp.zeros(()) if ifp is None else initial_arc(ifp, robot, q0 + offset)
+    state0 = jnp.zeros(1) if ifp is None else initial_state(ifp, robot, q0 + offset)
     carry0 = (
         q0,
         p0,
@@ -172,11 +202,16 @@ def _run_scan(setup: DrawingSetup):
         ForceState.zeros(),
         hand_velocity(q0, qd0),
         jnp.zeros(n),
-        sigma0,
+        state0,
+        jnp.zeros(()) if ifp is None else jnp.asarray(ifp.depth, dtype=float),
+        jnp.zeros(n),
+        jnp.zeros(()),
     )
+    m = len(LOOP_TERMS)
+    n_if = len(TERMS)
 
     def step(carry, k):
-        q, p, xc, hs, fs, vh_prev, u_prev, sigma = carry
+        q, p, xc, hs, fs, vh_prev, u_prev, state, w_set_prev, dq_prev, ds_prev = carry
         t = k * Ts
         qd = plant.velocity(q, p)
         T = robot.tool_frame(q)
@@ -214,17 +249,39 @@ def _run_scan(setup: DrawingSetup):
         u, xc1 = control_step(ctrl, t, meas, ref_cmd, xc, Ts)
         storage = ctrl.lyapunov(q, p, ref_cmd, xc)
         tau_g = jnp.zeros(n)
-        sigma1, distance, injected = sigma, jnp.zeros(()), jnp.zeros(())
+        state1, sigma, distance, injected = state, state[0], jnp.zeros(()), jnp.zeros(())
+        terms = jnp.zeros((m, n)).at[m - 2].set(u)
+        w_set, supply = w_set_prev, jnp.zeros(())
+        slope, ds = jnp.zeros(()), jnp.zeros(())
         if ifp is not None:  # the inverse-free law: encoder angles, joint velocities, no q_d
-            o = inverse_free_law(ifp, robot, q_meas, qd, sigma, ifp.depth + s, marker.axis)
+            w_set = ifp.depth + s
+            o = inverse_free_law(ifp, robot, q_meas, qd, state, w_set, marker.axis, Ts)
             u = jnp.where(is_if, o.u, u)
             xc1 = jnp.where(is_if, xc, xc1)
             storage = jnp.where(is_if, o.storage, storage)
             tau_g = jnp.where(is_if, o.tau_g, tau_g)
-            sigma1 = jnp.where(is_if, o.sigma, sigma)
+            state1 = jnp.where(is_if, o.state, state)
+            sigma = jnp.where(is_if, o.sigma, sigma)
             distance = jnp.where(is_if, o.distance, distance)
             injected = jnp.where(is_if, o.damping_power, injected)
-        q1, p1 = hold_step(dynamics, setup.solver, t, Ts, setup.substeps, q, p, u)
+            terms = jnp.where(is_if, terms.at[:n_if].set(o.terms).at[m - 2].set(0.0), terms)
+            slope = jnp.where(is_if, o.point_slope, 0.0)
+            ds = jnp.where(is_if, o.point_step, 0.0)
+            # the storage's change from moving the set depth at this sample (no torque)
+            moved = normal_potential(ifp, o.depth, w_set) - normal_potential(
+                ifp, o.depth, w_set_prev
+            )
+            supply = jnp.where(is_if & (k > 0), moved, 0.0)
+        u_applied = plant.applied_torque(u)
+        terms = terms.at[m - 1].set(u_applied - u)
+        q1, p1, w = hold_step_work(dynamics, setup.solver, t, Ts, setup.substeps, q, p, u)
+        dq = q1 - q
+        # the work of the virtual point's potential and damper along the curve (they cancel)
+        point = jnp.stack([-slope * ds, slope * ds])
+        point_end = jnp.stack([-slope * ds_prev, jnp.zeros(())])
+        term_work = (terms @ dq).at[n_if : n_if + 2].set(point)
+        # each term at this sample over the previous hold: the hold's other end
+        term_work_end = (terms @ dq_prev).at[n_if : n_if + 2].set(point_end)
         out = dict(
             q=q,
             qd=qd,
@@ -247,11 +304,19 @@ def _run_scan(setup: DrawingSetup):
             storage=storage,
             gyro_power=qd @ tau_g,
             gyro_torque=jnp.linalg.norm(tau_g),
-            sigma=sigma1,
+            sigma=sigma,
+            point_sigma=state[-1],
             curve_distance=distance,
             dissipation=qd @ plant.friction(qd) + injected,
+            energy=ph.hamiltonian(robot, q, p),
+            term_work=term_work,
+            term_work_end=term_work_end,
+            friction_work=w[0],
+            contact_work=w[1],
+            workless_bound=jnp.linalg.norm(tau_g) * jnp.linalg.norm(dq - Ts * qd),
+            storage_supply=supply,
         )
-        carry1 = (q1, p1, xc1, hs1, fs1, vh, plant.applied_torque(u), sigma1)
+        carry1 = (q1, p1, xc1, hs1, fs1, vh, u_applied, state1, w_set, dq, ds)
         return carry1, out
 
     ks = jnp.arange(K, dtype=float)

@@ -5,6 +5,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..contact import Ink, deposit
+from ._energy import energy_of
 from ._loop import DrawingRun
 from ._metrics import COVERAGE_TOL, LOOSE_TOL, drawing_metrics, time_to_draw
 from ._setup import DrawingTask
@@ -28,7 +29,9 @@ def evaluate(
     the heuristic's and the force regulator's extremes, the time to draw the shape
     (:func:`armctl.drawing.time_to_draw`), the peak torques against the robot's limits, and
     the passivity records: the largest rise of the storage function over one sample before
-    the canvas arrives (J), and the largest |qdot^T tau_g| of the gyroscopic term (W)."""
+    the canvas arrives (J), the largest |qdot^T tau_g| of the gyroscopic term at a sample
+    (W), and ``energy``, the run's energy record per phase
+    (:func:`armctl.drawing.energy_of`, :meth:`armctl.sim.EnergyRecord.record`)."""
     t0, t1 = drawing_window(run)
     ink = run_ink(run).window(t0, t1)
     curve = np.asarray(task.shape.points(n_curve))
@@ -66,6 +69,7 @@ def evaluate(
             "gyro_power_max_w": float(np.max(np.abs(run.gyro_power))),
             "gyro_torque_max_nm": float(np.max(run.gyro_torque)),
             "curve_distance_max_m": float(np.max(run.curve_distance[m])) if m.any() else 0.0,
+            "energy": energy_of(run).record(),
         }
     )
     return out

@@ -43,7 +43,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
-from jaxtyping import Array, Float
+from jaxtyping import Array, Float, Int
 
 from ..errors import InputError
 from ._fields import AbstractVelocityField, _concrete_positive, _vec
@@ -65,7 +65,10 @@ class ClosedCurveField(AbstractVelocityField):
     **Fields:** ``points`` (N, 2) the polygon in order of travel, m (the closing segment
     from the last point to the first is implied); ``speed`` m/s; ``convergence`` 1/s;
     ``window``, ``behind``: the samples searched ahead of and behind the carried arc point
-    (see the module docstring).  Build one from a shape with :meth:`from_shape`.
+    (see the module docstring); ``corners`` the arc lengths (m, first lap, ascending) of
+    the vertices where the polygon turns by more than ``corner_angle`` degrees (the
+    heart's cusps; :meth:`corners_around`).  Build one from a shape with
+    :meth:`from_shape`.
     """
 
     points: Float[Array, "N 2"]
@@ -74,9 +77,19 @@ class ClosedCurveField(AbstractVelocityField):
     speed: Float[Array, ""] = eqx.field(converter=_vec)
     convergence: Float[Array, ""] = eqx.field(converter=_vec)
     window: int = eqx.field(static=True)
+    corners: Float[Array, " c"]
+    corner_index: Int[Array, " c"]
     behind: int = eqx.field(static=True)
 
-    def __init__(self, points, speed=0.1, convergence=5.0, window: int | None = None, behind=2):
+    def __init__(
+        self,
+        points,
+        speed=0.1,
+        convergence=5.0,
+        window: int | None = None,
+        behind=2,
+        corner_angle: float = 5.0,
+    ):
         pts = np.asarray(points, dtype=float)
         if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 4 or not np.all(np.isfinite(pts)):
             raise InputError("closed-curve field: points must be at least 4 finite (u, v) pairs")
@@ -98,6 +111,11 @@ class ClosedCurveField(AbstractVelocityField):
         self.convergence = _vec(convergence)
         self.window = window
         self.behind = int(behind)
+        t = np.roll(pts, -1, axis=0) - pts
+        t /= np.linalg.norm(t, axis=1)[:, None]
+        turn = np.degrees(np.arccos(np.clip(np.sum(np.roll(t, 1, axis=0) * t, axis=1), -1, 1)))
+        self.corners = jnp.asarray(np.asarray(self.cumulative)[turn > corner_angle])
+        self.corner_index = jnp.asarray(np.flatnonzero(turn > corner_angle))
 
     def __check_init__(self):
         _concrete_positive("speed", self.speed)
@@ -157,6 +175,45 @@ class ClosedCurveField(AbstractVelocityField):
         k0 = self._index(jnp.asarray(sigma, dtype=float))
         k = k0 + jnp.arange(-self.behind, self.window + 1)
         return self._segments(k, jnp.asarray(x, dtype=float))
+
+    def at(self, sigma) -> CurvePoint:
+        """The point of the polygon at unwrapped arc length ``sigma`` (m), with the unit
+        tangent of its segment (``distance`` 0)."""
+        sigma = jnp.asarray(sigma, dtype=float)
+        k = self._index(sigma)
+        n = self.points.shape[0]
+        i = jnp.mod(k, n)
+        a, b = self.points[i], self.points[jnp.mod(i + 1, n)]
+        seg = jnp.linalg.norm(b - a)
+        lam = (sigma - jnp.floor(sigma / self.total) * self.total - self.cumulative[i]) / seg
+        return CurvePoint(sigma=sigma, point=a + lam * (b - a), tangent=(b - a) / seg,
+                          distance=jnp.zeros(()))  # fmt: skip
+
+    def corners_around(self, sigma):
+        """``(before, i_before, after, i_after)``: the unwrapped arc lengths (m) of the last
+        corner at or before ``sigma`` and of the first one after it, and their vertex
+        indices (-inf and +inf, index 0, for a curve without corners)."""
+        sigma = jnp.asarray(sigma, dtype=float)
+        zero = jnp.zeros((), dtype=int)
+        if self.corners.shape[0] == 0:
+            return jnp.asarray(-jnp.inf), zero, jnp.asarray(jnp.inf), zero
+        laps = jnp.floor(sigma / self.total)
+        rest = sigma - laps * self.total
+        c = self.corners
+        n = c.shape[0]
+        i = jnp.searchsorted(c, rest, side="right")  # corners c[:i] are at or before rest
+        ib, ia = jnp.maximum(i - 1, 0), jnp.minimum(i, n - 1)
+        before = jnp.where(i > 0, c[ib], c[n - 1] - self.total)
+        after = jnp.where(i < n, c[ia], c[0] + self.total)
+        vb = self.corner_index[jnp.where(i > 0, ib, n - 1)]
+        va = self.corner_index[jnp.where(i < n, ia, 0)]
+        return laps * self.total + before, vb, laps * self.total + after, va
+
+    def segment_tangent(self, i) -> Float[Array, "2"]:
+        """The unit tangent of segment ``i`` (from vertex i to vertex i + 1, mod N)."""
+        n = self.points.shape[0]
+        d = self.points[jnp.mod(i + 1, n)] - self.points[jnp.mod(i, n)]
+        return d / jnp.linalg.norm(d)
 
     def velocity(self, x: Float[Array, "2"], nearest: CurvePoint) -> Float[Array, "2"]:
         """vbar at x for the tracked nearest point (m/s)."""

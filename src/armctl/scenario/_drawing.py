@@ -31,6 +31,7 @@ optional::
 from typing import Any
 
 from ..drawing import (
+    FORMS,
     INVERSE_FREE_GAINS,
     INVERSE_FREE_METHODS,
     METHODS,
@@ -79,6 +80,7 @@ _POSITIVE_GAINS = (
     "gyro_speed",
     "speed",
     "convergence",
+    "point_damping",
 )
 
 TABLES: dict[str, dict[str, Key]] = {
@@ -153,6 +155,7 @@ TABLES: dict[str, dict[str, Key]] = {
         "joint_damping": Key(
             "number_or_vector", per_joint=True, doc=INVERSE_FREE_GAINS["joint_damping"]
         ),
+        "form": Key("str", choices=FORMS, doc="tangent (not passive off the curve) | passive"),
     },
     "simulation": {
         "rate": Key("number", default=200.0, positive=True, doc="controller rate, Hz"),
