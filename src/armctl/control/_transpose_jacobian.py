@@ -114,6 +114,22 @@ class TransposeJacobian(AbstractController):
         M = self.robot.mass_matrix(q)
         return 0.5 * p @ jnp.linalg.solve(M, p) + self.task_potential(q)
 
+    def energy_terms(self, t, q, qd, reference, state) -> dict[str, tuple[str, Array]]:
+        """The torque's terms with their roles in the storage balance
+        (:func:`armctl.sim.energy_record`): ``gravity`` N(q) (compensation), ``potential``
+        -grad_q U (conservative: V counts U), ``damping`` -C_d qdot and each gyroscopic
+        term ``gyroscopic_i``; they sum to the law's torque."""
+        x, J = self.task.value_and_jacobian(self.robot, q)
+        out = {
+            "potential": ("conservative", -J.T @ self.potential.gradient(x)),
+            "damping": ("damping", -self.Cd @ qd),
+        }
+        if self.gravity_compensation:
+            out["gravity"] = ("compensation", gravity_torque(self.robot, q))
+        for i, tau in enumerate(self._gyroscopic_torques(t, q, qd, x, J)):
+            out[f"gyroscopic_{i}"] = ("gyroscopic", tau)
+        return out
+
     @property
     def work_terms(self):
         """``(t, q, qd, ref, x_c) -> [tau_g, ...]``, or None without gyroscopic terms."""

@@ -4,7 +4,7 @@ from ._batch import simulate_batch as simulate_batch
 from ._batch import stack as stack
 from ._dense import REFINE as REFINE
 from ._dense import dense_trajectory as dense_trajectory
-from ._energy import ROLES as ENERGY_ROLES
+from ._energy import ENERGY_ROLES as ENERGY_ROLES
 from ._energy import EnergyBalance as EnergyBalance
 from ._energy import EnergyRecord as EnergyRecord
 from ._energy import energy_record as energy_record
@@ -15,6 +15,7 @@ from ._sampled import control_step as control_step
 from ._sampled import hold_step as hold_step
 from ._sampled import hold_step_work as hold_step_work
 from ._sampled import plant_dynamics as plant_dynamics
+from ._sampled_energy import sampled_energy as sampled_energy
 from ._simulate import SimConfig as SimConfig
 from ._simulate import closed_loop_control as closed_loop_control
 from ._simulate import reference_sample as reference_sample

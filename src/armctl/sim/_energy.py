@@ -64,7 +64,7 @@ from typing import Any
 import numpy as np
 
 #: The roles a torque term may have in the storage balance (module docstring).
-ROLES = ("damping", "conservative", "compensation", "gyroscopic", "supply")
+ENERGY_ROLES = ("damping", "conservative", "compensation", "gyroscopic", "supply")
 
 
 @dataclass(frozen=True)
@@ -127,7 +127,7 @@ class EnergyBalance:
 @dataclass(frozen=True)
 class EnergyRecord:
     """A run's energy balance, over the whole run (``run``) and per phase, and each torque
-    term's role (:data:`ROLES`)."""
+    term's role (:data:`ENERGY_ROLES`)."""
 
     run: EnergyBalance
     phases: tuple[EnergyBalance, ...]
@@ -217,7 +217,7 @@ def energy_record(
 
     - ``energy``: H at each sample, J; ``storage``: V at each sample (J) or None;
     - ``work``: (K, m) held work of each term per hold (:func:`held_work`), J, in the order
-      of ``roles`` (name -> role, :data:`ROLES`);
+      of ``roles`` (name -> role, :data:`ENERGY_ROLES`);
     - ``work_end``: (K + 1, m), row k + 1 the work ``tau_j,k+1 . Delta q_k`` of each term
       at the end of hold k (row 0 unused), for ``hold_error`` (default: the held work, no
       estimate);
@@ -235,8 +235,8 @@ def energy_record(
         raise ValueError("energy_record: a run of one sample has no hold")
     names = list(roles)
     for n, r in roles.items():
-        if r not in ROLES:
-            raise ValueError(f"energy_record: term '{n}' has no role '{r}' (roles: {ROLES})")
+        if r not in ENERGY_ROLES:
+            raise ValueError(f"energy_record: term '{n}' has no role '{r}' (roles: {ENERGY_ROLES})")
     gyro = [n for n in names if roles[n] == "gyroscopic"]
 
     def per_hold(a, cols: int | None) -> np.ndarray:
@@ -247,15 +247,19 @@ def energy_record(
     if work_a.shape != (K, len(names)):
         raise ValueError(f"energy_record: work has shape {work_a.shape}, not {(K, len(names))}")
     supply = dict(supply or {})
-    sup = np.stack([per_hold(v, None) for v in supply.values()], axis=1) if supply else np.zeros(
-        (K, 0)
+    sup = (
+        np.stack([per_hold(v, None) for v in supply.values()], axis=1)
+        if supply
+        else np.zeros((K, 0))
     )
     if work_end is None:
         end = np.vstack([np.zeros((1, len(names))), work_a])
     else:
         end = np.asarray(work_end, dtype=float)[: K + 1]
     if end.shape != (K + 1, len(names)):
-        raise ValueError(f"energy_record: work_end has shape {end.shape}, not {(K + 1, len(names))}")
+        raise ValueError(
+            f"energy_record: work_end has shape {end.shape}, not {(K + 1, len(names))}"
+        )
     args = dict(
         t=t,
         work_end=end,
