@@ -26,6 +26,9 @@ from ..errors import InputError
 
 #: Table 5.1's window, s: one circle after the 5 s initialisation.
 TABLE_5_1_WINDOW = (5.0, 20.0)
+#: The transient after the window opens that :func:`table_5_1`'s ``after_transient``
+#: maxima leave out, s: ten 200 Hz periods after the x_c reset and the phase switch.
+TRANSIENT = 0.05
 
 
 def joint_motors(chain, joint: str) -> tuple[int, ...]:
@@ -48,7 +51,11 @@ def table_5_1(result, robot, reference, chain, window=TABLE_5_1_WINDOW) -> dict[
     ``robot``: the controller's model (which arm joints are q_1..q_n); ``reference``: the
     joint reference the run tracked.  Returns per-joint lists keyed ``max_counts``,
     ``energy``, ``energy_joint`` (both motors), ``max_error``, ``mean_error``, plus
-    ``window`` and ``samples``.
+    ``window`` and ``samples``; ``max_counts_time_s`` and ``max_error_time_s``, when each
+    maximum is reached; ``after_transient``: the maxima over the window without its first
+    :data:`TRANSIENT` s (``window``, ``max_counts``, ``max_error``); and
+    ``gravity_hold_max_counts``: the largest counts the model's gravity compensation alone
+    needs over the window, at the measured angles (the level that holds the arm up).
     """
     from ..hardware import joint_map
 
@@ -83,11 +90,35 @@ def table_5_1(result, robot, reference, chain, window=TABLE_5_1_WINDOW) -> dict[
         "max_error": err.max(axis=0).tolist(),
         "mean_error": err.mean(axis=0).tolist(),
     }
+    late = m & (t > start + TRANSIENT + eps)
+    q_meas = np.asarray(result.q, dtype=float)
+    from ..robots import gravity_torque
+
+    def hold(q):  # the counts of the model's gravity torque alone, on every motor
+        return chain.counts(chain.embed(gravity_torque(robot, q), jmap.names), saturate=False)
+
+    g = np.abs(np.asarray(jax.vmap(hold)(jnp.asarray(q_meas[m]))))
+    tm = t[m]
+    ref_late = jax.vmap(reference.sample)(jnp.asarray(t[late]))
+    late_err = np.abs(q_meas[late] - np.asarray(ref_late.q))
+    out["max_error_time_s"] = [float(tm[i]) for i in np.argmax(err, axis=0)]
+    out["max_counts_time_s"] = []
+    out["gravity_hold_max_counts"] = []
+    out["after_transient"] = {
+        "window": [start + TRANSIENT, stop],
+        "max_counts": [],
+        "max_error": late_err.max(axis=0).tolist() if late.any() else [],
+    }
     for name in jmap.names:
-        idx = joint_motors(chain, name)
+        idx = list(joint_motors(chain, name))
         out["motors"].append([chain.motor_names[i] for i in idx])
-        out["max_counts"].append(float(np.abs(counts[m][:, idx]).max()))
-        e = motor_energy[list(idx)]
+        c = np.abs(counts[m][:, idx]).max(axis=1)
+        out["max_counts"].append(float(c.max()))
+        out["max_counts_time_s"].append(float(tm[int(np.argmax(c))]))
+        out["gravity_hold_max_counts"].append(float(g[:, idx].max()))
+        if late.any():
+            out["after_transient"]["max_counts"].append(float(np.abs(counts[late][:, idx]).max()))
+        e = motor_energy[idx]
         out["energy"].append(float(e.mean()))
         out["energy_joint"].append(float(e.sum()))
     return out

@@ -60,6 +60,8 @@ REPORT_PEAKS = (
     "max_tilt_deg",
     "theta_min_deg",
     "theta_max_deg",
+    "max_path_deviation_of_radius",
+    "torque_peak_time_s",
 )
 
 

@@ -286,7 +286,11 @@ def path_metrics(model, table: Table, traj, tol: float = REACH_TOL) -> dict[str,
     straight line between the start and the target; ``path``: which one; ``final_distance_m``,
     ``reach_time_s`` (settling within ``tol``), ``max_abs_torque`` (N m), and for the
     pose task ``max_orientation_error_deg``.  ``max_abs_work_check`` is
-    ``max |qdot^T tau_g|`` over the run (W).
+    ``max |qdot^T tau_g|`` over the run (W).  ``start_torque_nm`` is the potential's
+    torque at the start, ``-grad_q U(x(q0))`` (``J(q0)^T K (xbar - x0)`` for the quadratic
+    potential), from the model, per joint, with ``start_torque_max_nm`` its largest
+    magnitude, and ``torque_peak_time_s`` when |u| is largest (saved grid); for a circle
+    ``max_path_deviation_of_radius`` is the deviation as a share of the radius.
     """
     target = np.asarray(table["target"], dtype=float)
     pos = target[:2] if table["task"] != "position3d" else target
@@ -308,15 +312,22 @@ def path_metrics(model, table: Table, traj, tol: float = REACH_TOL) -> dict[str,
         out.update(pose_metrics(table, traj))
     w = np.asarray(traj.work_checks)
     out["max_abs_work_check"] = float(np.max(np.abs(w))) if w.size else 0.0
+    start = np.asarray(_build_tj(model, table).potential_torque(np.asarray(traj.q)[0]))
+    out["start_torque_nm"] = start.tolist()
+    out["start_torque_max_nm"] = float(np.max(np.abs(start)))
+    u = np.max(np.abs(np.asarray(traj.u)), axis=1)
+    out["torque_peak_time_s"] = float(np.asarray(traj.t)[int(np.argmax(u))])
+    if table["field"] == "circle":
+        out["max_path_deviation_of_radius"] = out["max_path_deviation_m"] / float(table["radius"])
     return out
 
 
 def pose_metrics(table: Table, traj) -> dict[str, Any]:
     """3-D metrics of a ``position3d`` run (001 §4.3-4.5).
 
-    ``max_line_deviation_m`` from the straight segment x(t0) -> target and ``path_length_m``
-    (Figure 4.5's 2.63 cm over 96.7 cm); for ``orientation = "full"``
-    ``max_orientation_potential`` (U_o of (4.9) with the scenario's K_o: the thesis's "maximum
+    ``max_line_deviation_m`` from the straight segment x(t0) -> target, ``path_length_m``
+    (Figure 4.5's 2.63 cm over 96.7 cm) and ``segment_length_m``, that segment's length;
+    for ``orientation = "full"`` ``max_orientation_potential`` (U_o of (4.9) with the scenario's K_o: the thesis's "maximum
     orientation APE"), ``rpy_at_max_potential_deg`` (roll-pitch-yaw of Rbar^T R there, URDF
     convention), ``max_orientation_error_deg`` and ``final_orientation_error_deg`` (angle of
     Rbar^T R); for ``"axis"`` ``max_tilt_deg`` and ``final_tilt_deg`` of the body axis.
@@ -329,6 +340,7 @@ def pose_metrics(table: Table, traj) -> dict[str, Any]:
     out: dict[str, Any] = {
         "max_line_deviation_m": float(ao.max_line_deviation(ee, target)),
         "path_length_m": float(ao.path_length(ee)),
+        "segment_length_m": float(np.linalg.norm(target[:3] - ee[0])),
     }
     orient = _orientation_target(table)
     if "target_rotation" in orient:
