@@ -1156,6 +1156,8 @@ REPORT: tuple[Case, ...] = (
     claims_case("claims-missing-metric", "a [[claim]] without metric", edit(CLAIMS, 'metric = "settle_time"\n', ""), "t.toml: claim 'tiny-settle': missing key 'metric'"),
     claims_case("claims-unknown-op", "check = { op = \"about\" }", edit(CLAIMS, 'op = "<"', 'op = "about"'), "t.toml: claim 'tiny-settle'.check.op: unknown op 'about'"),
     claims_case("claims-approx-no-tolerance", "op = \"approx\" without rtol or atol", edit(CLAIMS, 'op = "<"', 'op = "approx"'), "op 'approx' needs a positive 'rtol' or 'atol'"),
+    claims_case("claims-approx-no-source", "op = \"approx\" with a tolerance but no source for it", edit(CLAIMS, 'op = "<"', 'op = "approx", rtol = 0.1'), "op 'approx' needs where its band comes from"),
+    claims_case("claims-cause-no-check", "a [claim.cause] without the computation that backs it", CLAIMS + '\n[claim.cause]\ntext = "a reason"\n', "a cause needs at least one [[...cause.check]]"),
     claims_case("claims-no-value", "op = \"<=\" without value", edit(CLAIMS, 'op = "<", value = 1.0', 'op = "<="'), "op '<=' needs a 'value' (the thesis's number)"),
     claims_case("claims-value-string", "value = \"1 s\"", edit(CLAIMS, "value = 1.0", 'value = "1 s"'), "check.value: expected a finite number, got '1 s'"),
     claims_case("claims-unknown-scenario", "scenarios = [\"pera3-circle-simm\"]", CLAIMS.replace("pera3-circle-sim", "pera3-circle-simm"), "t.toml: scenarios: unknown scenario 'pera3-circle-simm' (did you mean 'pera3-circle-sim'?)"),

@@ -47,12 +47,12 @@ def test_the_claims_file_names_shipped_scenarios_and_recorded_metrics():
     assert len(ids) == len(set(ids))
     for c in topic["claim"]:
         assert c["scenario"] in topic["scenarios"]
-        runs, index, key = c["metric"].split(".")
+        runs, index, key = c["metric"].split(".", 2)
         d = load_scenario(c["scenario"]).data["drawing"]
         methods, offsets = d["methods"], d["offsets"]
         assert runs == "runs" and 0 <= int(index) < len(methods) * len(offsets)
         assert methods[int(index) % len(methods)] == "inverse_free"  # the run it is about
-        assert key in gen.KEEP
+        assert key in gen.KEEP or key.split(".")[0] == "energy"  # the run's energy record
         assert c["check"]["op"] in ("approx", "<=", ">=", "<", ">", "argmax", "none")
         assert isinstance(c["thesis_value"], str) and isinstance(c["explanation"], str)
 

@@ -12,6 +12,7 @@ from armctl.report import (
     NOT_IN_QUICK,
     VERDICTS,
     Check,
+    SourceRecorder,
     judge,
     load_claims,
     load_figures,
@@ -50,8 +51,8 @@ thesis_value = "0.1 rad"
 scenario = "pera3-circle-sim"
 metric = "overshoot.2"
 unit = "rad"
-check = { op = "approx", value = 0.1, rtol = 0.1 }
-explanation = "a known cause"
+check = { op = "approx", value = 0.1, rtol = 0.1, model = "a named difference" }
+explanation = "a suspected cause, no computation"
 
 [[claim]]
 id = "t-u"
@@ -77,7 +78,10 @@ check = { op = "<", value = 1 }
 
 def test_the_shipped_claims_and_figure_map_load():
     topics = load_claims()
-    assert len(topics) >= 8 and sum(len(t.claims) for t in topics) >= 70
+    assert len(topics) >= 8 and sum(len(t.claims) for t in topics) >= 100
+    for t in topics:  # every approx band says where it comes from
+        for c in t.claims:
+            assert c.check.op != "approx" or c.check.kind in ("digits", "reading", "model", "band")
     assert {t.thesis for t in topics} == {"000", "001"}
     load_figures()  # validated where it exists
 
@@ -85,9 +89,13 @@ def test_the_shipped_claims_and_figure_map_load():
 @pytest.mark.parametrize(
     "check, x, holds",
     [
-        (Check("approx", 0.012, rtol=0.1), 0.0131, True),
-        (Check("approx", 0.012, rtol=0.1), 0.0133, False),
-        (Check("approx", -20.02, atol=0.1), -19.97, True),
+        (Check("approx", 0.012, rtol=0.1, model="m"), 0.0131, True),
+        (Check("approx", 0.012, rtol=0.1, model="m"), 0.0133, False),
+        (Check("approx", -20.02, atol=0.1, model="m"), -19.97, True),
+        (Check("approx", 0.012, digits=2), 0.01249, True),  # "1.2 cm": +- 0.5 mm
+        (Check("approx", 0.012, digits=2), 0.01251, False),
+        (Check("approx", 2128.0, digits=4), 2128.4, True),
+        (Check("approx", 2128.0, digits=4), 2128.6, False),
         (Check("<", 1.0), 0.325, True),
         (Check("<", 1.0), 1.0, False),
         (Check(">=", 2.0), 2.0, True),
@@ -124,7 +132,9 @@ def test_verdicts(tmp_path):
     record = {"status": "completed", "settle_time": 0.3, "overshoot": [None, None, 0.45],
               "max_abs_u": [7.9, 0.6, 7.4]}  # fmt: skip
     got = [judge(c, record).verdict for c in topic.claims]
-    assert got == ["agrees", "differs (known cause)", "differs (unexplained)", "error"]
+    # prose without a computation is not a known cause
+    assert got == ["agrees", "differs (unexplained)", "differs (unexplained)", "error"]
+    assert "not checked by a computation" in judge(topic.claims[1], record).why()
     assert judge(topic.claims[0], None, NOT_IN_QUICK).verdict == "not run"
     diverged = judge(topic.claims[0], {"status": "diverged"})
     assert diverged.verdict == "error" and "did not complete" in diverged.detail
@@ -141,8 +151,12 @@ def test_only_selects_topics_and_scenarios_and_suggests_on_a_typo():
     topics = load_claims()
     kept, scenarios = select(topics, ["001-fig4.2-se2", "wam7-tj-pose"])
     assert [t.name for t in kept] == ["001-fig4.2-se2", "001-wam-4.3-4.6"]
-    assert scenarios == {"planar3-se2-line", "wam7-tj-pose"}
-    assert select(topics, "wam7-tj-pose,planar3-se2-line")[1] == scenarios  # one string
+    # a topic's scenarios include those its causes' computations read
+    assert scenarios == {"planar3-se2-line", "planar3-se2-tj-vs-gyro-x475", "wam7-tj-pose"}
+    assert select(topics, "wam7-tj-pose,planar3-se2-line")[1] == {
+        "planar3-se2-line",
+        "wam7-tj-pose",
+    }  # one string
     with pytest.raises(UnknownNameError, match="did you mean '001-fig4.2-se2'"):
         select(topics, ["001-fig4.2-se3"])
 
@@ -152,7 +166,10 @@ def _fake_run(out, scenario: str, record: dict) -> None:
     folder = out / "runs" / scenario
     folder.mkdir(parents=True)
     (folder / "metrics.json").write_text(json.dumps(record))
-    (folder / "reproduce.json").write_text(json.dumps({"key": run_key(scenario)}))
+    with SourceRecorder() as rec:
+        pass
+    stamp = {"key": run_key(scenario), "sources": rec.sources}
+    (folder / "reproduce.json").write_text(json.dumps(stamp))
 
 
 def test_reproduce_reuses_a_finished_run_and_reports_a_bad_metric_path(tmp_path):
@@ -180,11 +197,12 @@ def test_quick_lists_the_experiments_as_not_run(tmp_path):
     assert report.runs == ()
     assert report.not_run == {"pera3-circle-exp": NOT_IN_QUICK,
                               "pera3-circle-exp-nonsat": NOT_IN_QUICK}  # fmt: skip
-    assert report.counts["not run"] == len(report.outcomes) == 24
+    assert report.counts["not run"] == len(report.outcomes) == 30
     assert "not run in --quick" in report.index.read_text()
     _, scenarios = select(load_claims(), ["pera3-circle-exp"])
     assert scenarios == {"pera3-circle-exp"} and NOT_IN_ONLY == "not in --only"
-    assert list(VERDICTS[:4]) == ["agrees", "differs (known cause)", "differs (unexplained)",
+    assert list(VERDICTS[:6]) == ["agrees to the printed digits", "agrees within a modelling band",
+                                  "agrees", "differs (known cause)", "differs (unexplained)",
                                   "not run"]  # fmt: skip
 
 

@@ -7,7 +7,6 @@ The default tests load and build the scenario and check that every claim of
 the claims' verdicts are a ``long`` test (``pytest --long``).
 """
 
-import math
 import tomllib
 from importlib import resources
 
@@ -17,6 +16,7 @@ import pytest
 
 import armctl
 from armctl.analysis import summary
+from armctl.report import claims_dir, judge, read_topic
 from armctl.robots import PrintedPera5, get_robot
 from armctl.scenario import build, load_scenario, scenario_names
 from armctl.sim import Trajectory
@@ -33,6 +33,8 @@ CLAIM_KEYS = {
     "check",
     "explanation",
 }
+#: the keys a claim may add: the computation that backs its cause
+OPTIONAL_KEYS = {"cause"}
 OPS = {"approx", "<=", ">=", "<", ">", "argmax", "none"}
 
 
@@ -49,23 +51,10 @@ def metric(record: dict, path: str):
     return value
 
 
-def verdict(claim: dict, record: dict) -> str:
-    """The report's verdict: agrees / differs (known cause) / differs (unexplained) / shown."""
-    got, check = metric(record, claim["metric"]), claim["check"]
-    op = check["op"]
-    if op == "none":
-        return "shown"
-    if op == "argmax":
-        ok = int(np.nanargmax(np.asarray(got, dtype=float))) == check["value"]
-    elif op == "approx":
-        ok = math.isclose(
-            got, check["value"], rel_tol=check.get("rtol", 0), abs_tol=check.get("atol", 0)
-        )
-    else:
-        ok = {"<=": got <= check["value"], ">=": got >= check["value"], "<": got < check["value"], ">": got > check["value"]}[op]  # fmt: skip
-    if ok:
-        return "agrees"
-    return "differs (known cause)" if claim["explanation"] else "differs (unexplained)"
+def verdicts(records: dict[str, dict]) -> dict[str, str]:
+    """The report's verdict of each claim of the topic on the records by scenario."""
+    topic = read_topic(claims_dir() / CLAIMS)
+    return {c.id: judge(c, records[c.scenario], records=records).verdict for c in topic.claims}
 
 
 def test_scenario_is_the_derived_run_on_the_printed_model():
@@ -95,7 +84,7 @@ def test_claims_file_is_well_formed():
     ids = [k["id"] for k in c["claim"]]
     assert len(ids) == len(set(ids))
     for k in c["claim"]:
-        assert set(k) == CLAIM_KEYS, k["id"]
+        assert CLAIM_KEYS <= set(k) <= CLAIM_KEYS | OPTIONAL_KEYS, k["id"]
         assert k["scenario"] in c["scenarios"] and k["check"]["op"] in OPS, k["id"]
     assert all(f.split("/")[0] in c["scenarios"] for f in c["figures"])
 
@@ -125,11 +114,8 @@ def test_every_claimed_metric_is_in_the_run_record():
         value = metric(record, k["metric"])  # a missing key or index raises
         if k["check"]["op"] != "none":
             assert np.all(np.isfinite(np.asarray(value, dtype=float))), k["id"]
-            assert verdict(k, record) in (
-                "agrees",
-                "differs (unexplained)",
-                "differs (known cause)",
-            )
+    got = verdicts({n: record for n in claims()["scenarios"]})
+    assert "error" not in got.values() and "not run" not in got.values(), got
     assert len(record["excursion"]) == len(record["overshoot_time"]) == 5
 
 
@@ -140,9 +126,9 @@ TOL_PIN = 2e-3
 @pytest.mark.long
 def test_section_5_3_8_on_both_models():
     records = {n: armctl.run(n).metrics for n in claims()["scenarios"]}
-    got = {k["id"]: verdict(k, records[k["scenario"]]) for k in claims()["claim"]}
+    got = verdicts(records)
     contrast = "000-5.3.8-derived-q3-overshoot-largest"
-    assert got.pop(contrast) == "differs (known cause)"
+    assert got.pop(contrast) == "differs (known cause)"  # backed by the printed model's run
     assert set(got.values()) <= {"agrees", "shown"}, got
     thesis, derived = records["pera5-thesis-circle-sim"], records["pera5-circle-sim"]
     # the printed model: settles at 0.855 s; q3 strays furthest, 0.279 rad at 0.155 s

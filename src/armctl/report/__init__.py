@@ -8,6 +8,8 @@ here computes: the numbers are the runs' records, the thesis numbers are the fil
 """
 
 from ._claims import OPS as OPS
+from ._claims import Cause as Cause
+from ._claims import CauseCheck as CauseCheck
 from ._claims import Check as Check
 from ._claims import Claim as Claim
 from ._claims import Topic as Topic
@@ -19,7 +21,9 @@ from ._figures import load_figures as load_figures
 from ._html import render_html as render_html
 from ._html import verdict_id as verdict_id
 from ._html import write_html as write_html
+from ._judge import AGREEING as AGREEING
 from ._judge import VERDICTS as VERDICTS
+from ._judge import CauseOutcome as CauseOutcome
 from ._judge import Outcome as Outcome
 from ._judge import judge as judge
 from ._judge import lookup as lookup
@@ -35,5 +39,6 @@ from ._reproduce import QUICK_SKIP_KINDS as QUICK_SKIP_KINDS
 from ._reproduce import reproduce as reproduce
 from ._reproduce import select as select
 from ._runs import RunRecord as RunRecord
+from ._runs import SourceRecorder as SourceRecorder
 from ._runs import reusable as reusable
 from ._runs import run_key as run_key

@@ -22,9 +22,29 @@ reads and holds one ``[[claim]]`` table per statement::
     explanation = ""
 
 ``check.value`` is the thesis's printed number, never an armctl result: armctl's number is
-read from the run's record when the report is made (:mod:`armctl.report._judge`).  Every
-file is validated as it is read; a mistake is one :class:`~armctl.errors.ClaimsError` that
-names the file and the key.
+read from the run's record when the report is made (:mod:`armctl.report._judge`).
+
+**Where a band comes from.**  An ``approx`` check says why its band is what it is, with
+exactly one of:
+
+* ``digits = D``: the thesis prints D significant digits; the band is half a unit in the
+  last of them (``value = 0.012, digits = 2`` for "1.2 cm": +- 0.0005 m);
+* ``reading = "..."`` with ``atol``: the number is read off a plot, with the reading
+  error stated;
+* ``model = "..."`` with ``rtol`` or ``atol``: a named modelling difference between the
+  thesis's set-up and armctl's, of the size the band states;
+* ``band = "dotted.path"`` with ``model = "..."``: the band's size is a number the run
+  computes (read from the same record: e.g. what a sampled-data hold can do).
+
+**Causes.**  A claim that differs has a known cause only when a computation the report
+runs backs it: a ``[claim.cause]`` table with ``text`` and one or more
+``[[claim.cause.check]]`` tables (``metric``, ``check`` as above, optional ``scenario`` of
+the topic, default the claim's, and ``shows``: what the number is), each judged on its
+run's record.  ``explanation`` is prose beside the verdict; without a cause a claim that
+differs is ``differs (unexplained)``, whatever the prose says.
+
+Every file is validated as it is read; a mistake is one
+:class:`~armctl.errors.ClaimsError` that names the file and the key.
 """
 
 import math
@@ -43,9 +63,18 @@ OPS = ("approx", "<=", ">=", "<", ">", "argmax", "none")
 _TOPIC_KEYS = {"title", "thesis", "scenarios", "figures", "animation", "animation_method", "claim"}
 _CLAIM_KEYS = {
     "id", "where", "statement", "thesis_value", "scenario", "metric", "unit", "check",
-    "explanation",
+    "explanation", "cause",
 }  # fmt: skip
-_CHECK_KEYS = {"op", "value", "rtol", "atol"}
+_CHECK_KEYS = {"op", "value", "rtol", "atol", "digits", "reading", "model", "band"}
+_CAUSE_KEYS = {"text", "check"}
+_CAUSE_CHECK_KEYS = {"scenario", "metric", "check", "shows"}
+
+
+def digits_tolerance(value: float, digits: int) -> float:
+    """Half a unit in the last of ``digits`` significant digits of ``value``."""
+    if value == 0:
+        return 0.0
+    return 0.5 * 10.0 ** (math.floor(math.log10(abs(value))) - digits + 1)
 
 
 @dataclass(frozen=True)
@@ -53,16 +82,46 @@ class Check:
     """How armctl's number ``x`` is judged against the thesis's ``value``: ``approx``
     (``|x - value| <= atol + rtol |value|``), an inequality ``x op value``, ``argmax``
     (``x`` is a list whose largest entry is at index ``value``) or ``none`` (not judged).
-    A record's ``true``/``false`` is 1/0 (``{ op = ">=", value = 1 }``: it holds)."""
+    A record's ``true``/``false`` is 1/0 (``{ op = ">=", value = 1 }``: it holds).
+
+    An ``approx`` band comes from the printed ``digits``, a plot ``reading`` error, a
+    named modelling difference (``model``), or a ``band`` the run computes (the dotted
+    path of a number in the same record, the band's atol); see the module docstring."""
 
     op: str
     value: float | None = None
     rtol: float = 0.0
     atol: float = 0.0
+    digits: int | None = None
+    reading: str = ""
+    model: str = ""
+    band: str = ""
 
-    def holds(self, x: Any) -> bool | None:
-        """Whether the check holds for ``x``; ``None`` for ``op = "none"``.  Raises
-        ``TypeError`` when ``x`` has the wrong type for the operator."""
+    @property
+    def kind(self) -> str:
+        """Where the band comes from: ``digits``, ``reading``, ``model``, ``band`` (or ``""``
+        for a check that is not ``approx``)."""
+        if self.op != "approx":
+            return ""
+        if self.digits is not None:
+            return "digits"
+        if self.band:
+            return "band"
+        return "reading" if self.reading else "model"
+
+    def tolerance(self, band: float | None = None) -> float:
+        """The band's half-width (the record's ``band`` value for a computed band)."""
+        v = float(self.value or 0.0)
+        if self.digits is not None:
+            return digits_tolerance(v, self.digits)
+        if self.band:
+            return abs(float(band or 0.0))
+        return self.atol + self.rtol * abs(v)
+
+    def holds(self, x: Any, band: float | None = None) -> bool | None:
+        """Whether the check holds for ``x`` (``band``: the computed band's value);
+        ``None`` for ``op = "none"``.  Raises ``TypeError`` when ``x`` has the wrong type
+        for the operator."""
         if self.op == "none":
             return None
         v = float(self.value or 0.0)
@@ -75,23 +134,61 @@ class Check:
         if num is None:
             raise TypeError(f"{self.op} needs a number, the record holds {_kind(x)}")
         if self.op == "approx":
-            return abs(num - v) <= self.atol + self.rtol * abs(v)
+            return abs(num - v) <= self.tolerance(band) * (1 + 1e-12)
         return {"<=": num <= v, ">=": num >= v, "<": num < v, ">": num > v}[self.op]
 
-    def text(self) -> str:
-        """The check as a reader sees it: ``"≈ 0.012 (±10 %)"``, ``"< 1"``, ``"argmax = 2"``."""
+    def band_text(self, band: float | None = None) -> str:
+        """The band as a reader sees it: ``"± 0.0005 (the printed digits)"``, ``"± 10 %"``,
+        ``"± 3.1e-4 (computed by the run)"``."""
+        if self.digits is not None:
+            return f"± {self.tolerance():.3g} (the printed digits)"
+        if self.band:
+            shown = "?" if band is None else f"{abs(band):.3g}"
+            return f"± {shown} (computed by the run)"
+        tol = []
+        if self.rtol:
+            tol.append(f"{self.rtol * 100:g} %")
+        if self.atol:
+            tol.append(f"{self.atol:g}")
+        return f"± {' + '.join(tol) or '0'}"
+
+    def share(self) -> str:
+        """A modelling band's size as a share of the thesis's number: ``"10 %"``."""
+        v = abs(float(self.value or 0.0))
+        if self.rtol and not self.atol:
+            return f"{self.rtol * 100:g} %"
+        if v:
+            return f"{(self.atol + self.rtol * v) / v * 100:.2g} %"
+        return f"± {self.atol:g}"
+
+    def text(self, band: float | None = None) -> str:
+        """The check as a reader sees it: ``"≈ 0.012 (± 10 %)"``, ``"< 1"``, ``"argmax = 2"``."""
         if self.op == "none":
             return "shown, not judged"
         if self.op == "argmax":
             return f"largest at index {int(self.value or 0)}"
         if self.op == "approx":
-            tol = []
-            if self.rtol:
-                tol.append(f"{self.rtol * 100:g} %")
-            if self.atol:
-                tol.append(f"{self.atol:g}")
-            return f"≈ {self.value:g} (± {' + '.join(tol) or '0'})"
+            return f"≈ {self.value:g} ({self.band_text(band)})"
         return f"{self.op} {self.value:g}"
+
+
+@dataclass(frozen=True)
+class CauseCheck:
+    """One computation that backs a cause: the number at ``metric`` in ``scenario``'s
+    record, judged by ``check``; ``shows`` says what it is."""
+
+    scenario: str
+    metric: str
+    check: Check
+    shows: str
+
+
+@dataclass(frozen=True)
+class Cause:
+    """Why a claim differs (``text``), and the computations that back it."""
+
+    text: str
+    checks: tuple[CauseCheck, ...]
 
 
 @dataclass(frozen=True)
@@ -108,6 +205,7 @@ class Claim:
     check: Check
     explanation: str
     topic: str
+    cause: Cause | None = None
 
 
 @dataclass(frozen=True)
@@ -185,13 +283,76 @@ def _check(path: Path, raw: Any, where: str) -> Check:
     atol = _number(path, raw, "atol", where) or 0.0
     if op != "none" and value is None:
         raise _fail(path, where, f"op '{op}' needs a 'value' (the thesis's number)")
-    if op == "approx" and rtol <= 0 and atol <= 0:
-        raise _fail(path, where, "op 'approx' needs a positive 'rtol' or 'atol'")
     if rtol < 0 or atol < 0:
         raise _fail(path, where, "'rtol' and 'atol' must not be negative")
     if op == "argmax" and (value is None or value != int(value) or value < 0):
         raise _fail(path, f"{where}.value", "op 'argmax' needs a list index (0, 1, ...)")
-    return Check(op, value, rtol, atol)
+    digits = raw.get("digits")
+    if digits is not None and (
+        isinstance(digits, bool) or not isinstance(digits, int) or digits < 1
+    ):
+        raise _fail(
+            path, f"{where}.digits", f"expected a count of digits (1, 2, ...), got {digits!r}"
+        )
+    if op == "approx" and digits is None and "band" not in raw and rtol <= 0 and atol <= 0:
+        raise _fail(path, where, "op 'approx' needs a positive 'rtol' or 'atol' (or 'digits', "
+                    "or a computed 'band')")  # fmt: skip
+    reading = _str(path, raw, "reading", where, required=False)
+    model = _str(path, raw, "model", where, required=False)
+    band = _str(path, raw, "band", where, required=False)
+    if band and any(not part for part in band.split(".")):
+        raise _fail(path, f"{where}.band", f"'{band}' is not a dotted path")
+    if op == "approx":
+        kinds = [k for k, v in (("digits", digits is not None), ("reading", reading),
+                                ("band", band)) if v]  # fmt: skip
+        if len(kinds) > 1:
+            raise _fail(path, where, f"one source of the band, not {' and '.join(kinds)}")
+        if not kinds and not model:
+            raise _fail(path, where, "op 'approx' needs where its band comes from: 'digits' "
+                        "(the printed digits), 'reading' (a plot's reading error), 'model' "
+                        "(a named modelling difference) or 'band' (computed by the run)")  # fmt: skip
+        if band and not model:
+            raise _fail(path, where, "a computed 'band' needs 'model': the difference it measures")
+        if digits is not None and (rtol or atol or (value or 0.0) == 0.0):
+            raise _fail(
+                path, where, "'digits' is the whole band (no rtol or atol), of a non-zero value"
+            )
+    elif digits is not None or reading or band:
+        raise _fail(path, where, f"'digits', 'reading' and 'band' are for op 'approx', not '{op}'")
+    return Check(op, value, rtol, atol, digits, reading, model, band)
+
+
+def _cause(path: Path, raw: Any, where: str, scenario: str, scenarios: tuple[str, ...]) -> Cause:
+    if not isinstance(raw, dict):
+        raise _fail(
+            path, where, f"expected a table {{ text = ..., check = [...] }}, got {_kind(raw)}"
+        )
+    _unknown(path, raw, _CAUSE_KEYS, where)
+    text = _str(path, raw, "text", where)
+    checks = raw.get("check")
+    if not isinstance(checks, list) or not checks:
+        raise _fail(path, where, "a cause needs at least one [[...cause.check]]: the "
+                    "computation that backs it")  # fmt: skip
+    out = []
+    for i, c in enumerate(checks):
+        w = f"{where}.check[{i}]"
+        if not isinstance(c, dict):
+            raise _fail(path, w, f"expected a table, got {_kind(c)}")
+        _unknown(path, c, _CAUSE_CHECK_KEYS, w)
+        scn = _str(path, c, "scenario", w, required=False) or scenario
+        if scn not in scenarios:
+            raise _fail(path, f"{w}.scenario", f"'{scn}' is not in the topic's scenarios"
+                        f"{did_you_mean(scn, scenarios)}")  # fmt: skip
+        metric = _str(path, c, "metric", w)
+        if not metric or any(not part for part in metric.split(".")):
+            raise _fail(path, f"{w}.metric", f"'{metric}' is not a dotted path")
+        if "check" not in c:
+            raise _fail(path, w, "missing key 'check'")
+        check = _check(path, c["check"], f"{w}.check")
+        if check.op == "none":
+            raise _fail(path, f"{w}.check", "a cause's check must judge (not op 'none')")
+        out.append(CauseCheck(scn, metric, check, _str(path, c, "shows", w)))
+    return Cause(text, tuple(out))
 
 
 def read_topic(path: str | Path) -> Topic:
@@ -256,6 +417,8 @@ def _claim(path: Path, t: Any, i: int, scenarios: tuple[str, ...]) -> Claim:
         raise _fail(path, f"{where}.metric", f"'{metric}' is not a dotted path")
     if "check" not in t:
         raise _fail(path, where, "missing key 'check'")
+    cause = None if "cause" not in t else _cause(path, t["cause"], f"{where}.cause", scenario,
+                                                  scenarios)  # fmt: skip
     return Claim(
         id=cid,
         where=_str(path, t, "where", where),
@@ -267,6 +430,7 @@ def _claim(path: Path, t: Any, i: int, scenarios: tuple[str, ...]) -> Claim:
         check=_check(path, t["check"], f"{where}.check"),
         explanation=_str(path, t, "explanation", where, required=False),
         topic=path.stem,
+        cause=cause,
     )
 
 

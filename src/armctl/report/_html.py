@@ -16,7 +16,18 @@ from .. import __version__
 from .._io import write_text
 from ._claims import Topic
 from ._figures import FigureEntry
-from ._judge import AGREES, ERROR, KNOWN, NOT_RUN, SHOWN, UNEXPLAINED, VERDICTS, value_text
+from ._judge import (
+    AGREES,
+    AGREES_DIGITS,
+    AGREES_MODEL,
+    ERROR,
+    KNOWN,
+    NOT_RUN,
+    SHOWN,
+    UNEXPLAINED,
+    VERDICTS,
+    value_text,
+)
 from ._report import Report
 
 _STYLE = """
@@ -40,6 +51,8 @@ figcaption { font-size: 0.85em; color: #444; }
 """
 
 _CLASS = {
+    AGREES_DIGITS: "agrees",
+    AGREES_MODEL: "agrees",
     AGREES: "agrees",
     KNOWN: "known",
     UNEXPLAINED: "unexplained",
@@ -68,9 +81,11 @@ def _summary(report: Report) -> str:
     )
     lead = (
         f"<p><strong>{len(report.outcomes)} claims</strong> of theses 000 and 001 in "
-        f"{len(report.topics)} topics: {c[AGREES]} agree, {c[KNOWN]} differ with a known cause, "
-        f"{c[UNEXPLAINED]} differ unexplained, {c[NOT_RUN]} not run; {c[SHOWN]} are shown "
-        f"without a check (the thesis states no number)"
+        f"{len(report.topics)} topics: {c[AGREES_DIGITS]} agree to the printed digits, "
+        f"{c[AGREES_MODEL]} within a modelling band, {c[AGREES]} hold as stated; "
+        f"{c[KNOWN]} differ with a cause a computation backs, {c[UNEXPLAINED]} differ "
+        f"unexplained (no computation backs a cause), {c[NOT_RUN]} not run; {c[SHOWN]} are "
+        f"shown without a check (the thesis states no number)"
         + (f", {c[ERROR]} could not be judged" if c[ERROR] else "")
         + ".</p>"
     )
@@ -88,7 +103,7 @@ def _claims_table(report: Report, topic: Topic) -> str:
     rows = []
     for o in report.outcomes_of(topic):
         c = o.claim
-        why = c.explanation if o.verdict == KNOWN else o.detail
+        why = o.why()
         verdict = f'<span class="v {_CLASS[o.verdict]}">{_e(o.verdict)}</span>'
         if why:
             verdict += f'<br><span class="note">{_e(why)}</span>'
@@ -97,7 +112,7 @@ def _claims_table(report: Report, topic: Topic) -> str:
             f"<td>{_e(c.thesis_value or '(qualitative)')}</td>"
             f"<td>{_e(value_text(o.value, c.unit))}<br><span class='note'><code>"
             f"{_e(c.scenario)}</code> <code>{_e(c.metric)}</code></span></td>"
-            f"<td>{_e(c.check.text())}</td><td>{verdict}</td></tr>"
+            f"<td>{_e(c.check.text(o.band))}</td><td>{verdict}</td></tr>"
         )
     head = (
         "<tr><th>where</th><th>the thesis says</th><th>thesis</th><th>armctl (this run)</th>"
@@ -180,7 +195,10 @@ def render_html(report: Report) -> str:
         f'<p class="note">armctl {_e(__version__)}. Every armctl number below is read from '
         "the <code>metrics.json</code> record of a run made (or reused) by this report; each "
         "thesis number is the one the thesis prints.  A claim <em>agrees</em> when its check "
-        "holds; otherwise it <em>differs</em>, with the known cause where there is one.</p>"
+        "holds: to the thesis's printed digits, or within a modelling band whose source "
+        "and size the verdict names; otherwise it <em>differs</em>, with a known cause "
+        "only where a computation this report runs backs it (its numbers are shown), "
+        "else <em>unexplained</em>.</p>"
         f"{_summary(report)}<h2>Topics</h2><ul>{toc}</ul>\n{body}\n</body></html>\n"
     )
 

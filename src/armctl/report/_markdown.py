@@ -9,7 +9,7 @@ around them as it is.
 import re
 
 from ._claims import Topic
-from ._judge import KNOWN, Outcome, value_text
+from ._judge import Outcome, value_text
 
 #: A generated block: its topic and its text.
 BLOCK = re.compile(r"<!-- claims:([\w.\-]+) -->\n(.*?)<!-- /claims -->", re.S)
@@ -28,7 +28,7 @@ def render_topic(topic: Topic, outcomes: "tuple[Outcome, ...] | list[Outcome]") 
     for c in topic.claims:
         o = by_id[c.id]
         verdict = o.verdict
-        why = c.explanation if o.verdict == KNOWN else o.detail
+        why = o.why()
         if why:
             verdict += f": {why}"
         armctl = f"{value_text(o.value, c.unit)} (`{c.scenario}` `{c.metric}`)"

@@ -43,7 +43,7 @@ class Report:
         """One line per verdict with claims, then the runs made and reused."""
         c = self.counts
         lines = [f"{len(self.outcomes)} claims in {len(self.topics)} topics:"]
-        lines += [f"  {c[v]:4d} {v}" for v in VERDICTS if c[v] or v in VERDICTS[:4]]
+        lines += [f"  {c[v]:4d} {v}" for v in VERDICTS if c[v] or v in VERDICTS[:6]]
         made = sum(not r.reused for r in self.runs)
         lines.append(
             f"{len(self.runs)} scenarios: {made} run, {len(self.runs) - made} reused, "
@@ -66,7 +66,18 @@ class Report:
                     "thesis_value": o.claim.thesis_value,
                     "value": o.value,
                     "verdict": o.verdict,
-                    "detail": o.detail,
+                    "detail": o.why(),
+                    "band": o.band,
+                    "cause": [
+                        {
+                            "scenario": c.check.scenario,
+                            "metric": c.check.metric,
+                            "shows": c.check.shows,
+                            "value": c.value,
+                            "holds": c.holds,
+                        }
+                        for c in o.causes
+                    ],  # fmt: skip
                 }
                 for o in self.outcomes
             ],

@@ -112,6 +112,7 @@ def reproduce(
             prog.say(f"warning: {name}: {rec.error}")
         runs.append(rec)
     by_name = {r.scenario: r for r in runs}
+    records = {r.scenario: r.metrics for r in runs if r.metrics is not None}
     outcomes = []
     for topic in topics:
         for claim in topic.claims:
@@ -121,7 +122,7 @@ def reproduce(
             elif rec.metrics is None:
                 outcomes.append(judge(claim, {"status": f"failed: {rec.error}"}))
             else:
-                outcomes.append(judge(claim, rec.metrics))
+                outcomes.append(judge(claim, rec.metrics, records=records))
     report = Report(out, topics, tuple(outcomes), tuple(runs), not_run, figure_map, quick)
     write_json(out / "report.json", report.record())
     prog.stage("writing the report", lambda: write_html(report))
