@@ -16,17 +16,22 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                    help="only these topics (claims file names) or scenarios")  # fmt: skip
     p.add_argument("--claims", metavar="DIR", help="the claims files of DIR, not the shipped")
     p.add_argument("--figures", metavar="FILE", help="this figure map, not the shipped one")
+    p.add_argument("--jobs", type=int, metavar="N", help="run the scenarios in N processes "
+                   "(default: the CPUs available, at most 4; 1: one after another)")  # fmt: skip
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages on stderr")
     p.set_defaults(func=cmd_reproduce)
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
+    from ..errors import InputError
     from ..report import reproduce
     from ._common import TerminalProgress
 
     progress = TerminalProgress(args.quiet)
+    if args.jobs is not None and args.jobs < 1:
+        raise InputError(f"--jobs: at least 1 process, got {args.jobs}")
     report = reproduce(args.out, quick=args.quick, only=args.only, progress=progress,
-                       claims=args.claims, figures=args.figures)  # fmt: skip
+                       claims=args.claims, figures=args.figures, jobs=args.jobs)  # fmt: skip
     print(f"{report.summary()}\nwrote {report.index}")
     progress.done()
     return 0

@@ -1,8 +1,9 @@
 """``reproduce``: every claim of the registry judged on a fresh (or reused) run.
 
 ``reproduce(out)`` reads the claims (:func:`load_claims`) and the figure map, runs every
-scenario they name into ``out/runs/<scenario>/`` (reusing a finished run of the same
-scenario content, :mod:`armctl.report._runs`), judges each claim on its run's record and
+scenario they name into ``out/runs/<scenario>/`` (reusing a finished run whose scenario and
+sources are unchanged, :mod:`armctl.report._runs`; the others side by side in worker
+processes, :mod:`armctl.report._parallel`), judges each claim on its run's record and
 writes ``out/index.html`` (one self-contained page) and ``out/report.json``.
 
 ``quick=True`` leaves out what takes minutes on two cores -- the kinds ``experiment``
@@ -25,8 +26,9 @@ from ._claims import Topic, load_claims
 from ._figures import load_figures
 from ._html import write_html
 from ._judge import judge
+from ._parallel import default_jobs, run_scenarios
 from ._report import Report
-from ._runs import ensure_run
+from ._runs import RunRecord, ensure_run, reusable
 
 #: Scenarios ``--quick`` does not run besides the experiment and drawing kinds: the 7-DoF
 #: WAM runs (rk4 at 0.5-1 ms over 10 s, about a minute each on two cores).
@@ -80,13 +82,16 @@ def reproduce(
     progress: Any = None,
     claims: str | Path | None = None,
     figures: str | Path | None = None,
+    jobs: int | None = None,
 ) -> Report:
     """Run the scenarios of the claims, judge every claim, write ``out/index.html``.
 
     **Arguments:** ``out``: the report's folder (created; runs go to ``out/runs/``);
     ``quick``: leave out the long runs (module docstring); ``only``: topic or scenario
     names; ``progress``: as for :func:`armctl.run` (lines on stderr from the command
-    line); ``claims``, ``figures``: another claims folder or figure map (tests).
+    line); ``claims``, ``figures``: another claims folder or figure map (tests); ``jobs``:
+    the processes the runs go to (default: the CPUs this process may use, at most 4; 1:
+    this process, one after another; :mod:`armctl.report._parallel`).
     """
     out = Path(out)
     check_creatable(out)
@@ -101,14 +106,22 @@ def reproduce(
     to_run = [s for s in scenarios if s not in not_run]
     animated = {t.animation: t.animation_method for t in topics if t.animation}
     make_out(out)
-    runs = []
-    for i, name in enumerate(to_run, 1):
-        prog.say(f"reproduce: {name} ({i} of {len(to_run)})")
+    done: dict[str, RunRecord] = {}
+    fresh = []
+    for name in to_run:
         gif = out / f"{name}.gif" if name in animated else None
-        rec = ensure_run(name, out / "runs" / name, prog, animation=gif, method=animated.get(name))
-        if rec.reused:
-            prog.say(f"reproduce: {name}: reused the finished run in {rec.folder}")
-        elif rec.error:
+        folder = out / "runs" / name
+        if reusable(folder, name) is not None:
+            done[name] = ensure_run(name, folder, prog, animation=gif, method=animated.get(name))
+            prog.say(f"reproduce: {name}: reused the finished run in {folder}")
+        else:
+            fresh.append((name, folder, gif, animated.get(name)))
+    echo = progress is not None and not getattr(progress, "quiet", False)
+    done.update(run_scenarios(fresh, default_jobs() if jobs is None else jobs, prog, echo))
+    runs = []
+    for name in to_run:
+        rec = done[name]
+        if rec.error:
             prog.say(f"warning: {name}: {rec.error}")
         runs.append(rec)
     by_name = {r.scenario: r for r in runs}
