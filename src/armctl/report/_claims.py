@@ -162,13 +162,13 @@ class Check:
         return f"± {self.atol:g}"
 
     def text(self, band: float | None = None) -> str:
-        """The check as a reader sees it: ``"≈ 0.012 (± 10 %)"``, ``"< 1"``, ``"argmax = 2"``."""
+        """The check as a reader sees it: ``"≈ 0.012 ± 10 %"``, ``"< 1"``, ``"argmax = 2"``."""
         if self.op == "none":
             return "shown, not judged"
         if self.op == "argmax":
             return f"largest at index {int(self.value or 0)}"
         if self.op == "approx":
-            return f"≈ {self.value:g} ({self.band_text(band)})"
+            return f"≈ {self.value:g} {self.band_text(band)}"
         return f"{self.op} {self.value:g}"
 
 

@@ -83,8 +83,7 @@ class Outcome:
 
 def _cause_text(o: CauseOutcome, unit: str) -> str:
     ok = "holds" if o.holds else ("not read: " + o.detail if o.holds is None else "fails")
-    value = value_text(o.value)
-    return f"{o.check.shows} = {value} ({o.check.check.text(o.band)}, {ok})"
+    return f"{o.check.shows}: {value_text(o.value)}, {o.check.check.text(o.band)}: {ok}"
 
 
 def lookup(record: Any, path: str) -> Any:
