@@ -1,7 +1,9 @@
 """The inverse-free drawing method (001's transpose-Jacobian law with the gyroscopic force
 (3.13) on 000's drawing task): the gyroscopic term does no work, the storage function does
 not rise without contact, the marker force stays in its band on a flat canvas, and nothing
-on the run path solves inverse kinematics.  One compiled batch of two runs at 500 Hz."""
+on the run path solves inverse kinematics.  One compiled batch of two runs at 500 Hz of the
+default (tangent) form, and one short lap in the air of the passive form, whose energy
+balance closes.  Under ``--long``: the full lemniscate and heart at 200 Hz and 1 kHz."""
 
 import jax.numpy as jnp
 import numpy as np
@@ -10,7 +12,7 @@ import pytest
 import armctl.drawing._setup as setup_mod
 import armctl.references._fit as fit_module
 import armctl.references._ik as ik_module
-from armctl.drawing import build_setup, drawing_task, run_batch
+from armctl.drawing import build_setup, drawing_task, energy_of, run_batch, run_drawing
 from armctl.errors import ScenarioError
 from armctl.references import ClosedCurveField, Lemniscate
 from armctl.scenario import load, scenario_from_dict
@@ -49,6 +51,38 @@ def runs():
         flat = build_setup(task, "inverse_free", 0.004, **common)
         a, f = run_batch([air, flat])
     return task, a, f
+
+
+@pytest.fixture(scope="module")
+def passive_air():
+    task = drawing_task("pera3", "circle", fit="none", period=PERIOD)
+    setup = build_setup(
+        task,
+        "inverse_free",
+        canvas={"present_from": 1e3, "arrival": 0.0},
+        force={"start": 1e3},
+        rate=RATE,
+        substeps=1,
+        inverse_free={**GAINS, "form": "passive"},
+    )
+    return run_drawing(setup)
+
+
+def test_the_passive_forms_energy_balance_closes_in_the_air(passive_air):
+    """The passive form's storage falls by what the damping and friction took out: its
+    balance closes to 1e-3 J over the free-air laps (approach from the ready pose included),
+    within what the sampled-data hold explains."""
+    run = passive_air
+    assert np.all(run.normal_force == 0.0)
+    air = energy_of(run).phase("air")
+    assert air.storage_change < -1.0  # the drive's potential falls as the pen goes round (J)
+    assert abs(air.residual) <= 1e-8  # the arm's own balance: every joule accounted for
+    assert abs(air.storage_residual) <= 1e-3
+    assert abs(air.storage_residual) <= air.hold_band
+    assert run.sigma[-1] - run.sigma[0] > 1.0  # round the curve, more than once (m)
+    # its virtual point's damper takes energy out, never puts it in
+    point = energy_of(run).run.work
+    assert point["point_damping"] < 0 and point["point_potential"] == -point["point_damping"]
 
 
 def test_the_gyroscopic_term_does_no_work(runs):
@@ -147,3 +181,34 @@ def test_the_arc_point_stays_on_its_branch_through_the_crossing():
     p = field.track(jnp.asarray(centre), sigma)
     assert float(p.sigma) == pytest.approx(float(field.cumulative[i_cross]), abs=2e-3)
     assert float(np.dot(np.asarray(p.tangent), before)) > 0.9  # the same direction
+
+
+def _full_lap(shape: str, rate: float, form: str):
+    scn = load(f"pera3-draw-{shape}", ['drawing.methods=["inverse_free"]', "drawing.offsets=[0.0]",
+                                       f"simulation.rate={rate:g}", f'inverse_free.form="{form}"'])  # fmt: skip
+    _, setups = scenario_runs(scn)
+    return run_drawing(setups[0][2])
+
+
+@pytest.mark.long
+@pytest.mark.parametrize("shape", ["lemniscate", "heart"])
+@pytest.mark.parametrize("rate", [200.0, 1000.0])
+def test_the_passive_form_closes_its_balance_on_the_full_drawing(shape, rate):
+    """The shipped lemniscate and heart, drawn by the passive form at 200 Hz and 1 kHz: the
+    storage balance of the air lap and of the drawing lap closes to what the sampled-data
+    hold explains (its second-order share and the held gyroscopic work, to within 5 % of the
+    hold's band and 0.1 mJ), it shrinks with the period, and the lemniscate's air lap closes
+    to 1e-3 J at 1 kHz; the tangent form's air lap on the lemniscate does not close (its
+    drive in the corners' fans)."""
+    rec = energy_of(_full_lap(shape, rate, "passive"))
+    for name in ("air", "drawing"):
+        p = rec.phase(name)
+        assert abs(p.residual) <= 1e-5, (name, p.residual)
+        explained = p.hold_error + p.work["gyroscopic"]
+        assert abs(p.storage_residual - explained) <= 0.05 * p.hold_band + 1e-4, (name, p)
+    assert abs(rec.run.work["gyroscopic"]) <= rec.run.workless_bound["gyroscopic"]
+    if rate == 1000.0 and shape == "lemniscate":
+        assert abs(rec.phase("air").storage_residual) <= 1e-3
+    if shape == "lemniscate" and rate == 200.0:
+        tangent = energy_of(_full_lap(shape, rate, "tangent")).phase("air")
+        assert tangent.storage_residual > 100 * tangent.hold_band

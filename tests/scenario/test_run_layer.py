@@ -87,6 +87,9 @@ SIBLINGS = {
     "planar2-gyro-rho-sweep": "planar2-gyro-kg-sweep",
     "pera3-draw-heart": "pera3-draw-circle",
     "pera3-draw-lemniscate": "pera3-draw-circle",
+    "pera3-draw-lemniscate-passive": "pera3-draw-circle",  # its short run is the force method's
+    "planar3-gyro-circle-kg300": "planar3-gyro-circle",
+    "planar3-se2-gyro-x475-k12": "planar3-se2-tj-vs-gyro",
 }
 
 

@@ -35,11 +35,14 @@ the work of its damper is then -(b / T_s) (s_k+1 - s_k)^2 <= 0 exactly.
 **Corners.**  Where the polygon turns sharply (the heart's cusps: the curve's tangent
 reverses there) dPhi/ds jumps, and a step across the jump would use the slope of one side
 for the whole step (at the cusp the error is tens of millijoules).  So a step that would
-cross a corner (:attr:`~armctl.references.ClosedCurveField.corners`) ends on it, and from
-a corner the point moves on the side whose slope descends (forward if dPhi/ds < 0 on the
-next segment, back if dPhi/ds > 0 on the previous one) or stays, where neither does (a
-minimum of Phi along the curve: the pen has not come round yet).  Every step then lies on
-one smooth piece of Phi, and the damper's work, (dPhi/ds) step, stays <= 0.
+cross a corner (:attr:`~armctl.references.ClosedCurveField.corners`) ends on it, and the
+point waits there until the pen has come round to within :data:`CORNER_RELEASE` of it (at
+a cusp the curve's return branch runs right past the pen, and a point let go early would
+leap up it and the pen cut the tip); then it moves on the side whose slope descends
+(forward if dPhi/ds < 0 on the next segment, back if dPhi/ds > 0 on the previous one), or
+stays, where neither does.  Every step then lies on one smooth piece of Phi, the damper's
+work, (dPhi/ds) step, stays <= 0, and a point that waits does no work at all: the rule
+keeps the loop passive.
 """
 
 import jax.numpy as jnp
@@ -52,6 +55,10 @@ def _log_cosh(z):
     """ln cosh z without overflow."""
     z = jnp.abs(z)
     return z + jnp.log1p(jnp.exp(-2.0 * z)) - jnp.log(2.0)
+
+
+#: A point on a corner moves on once the pen is this close to the corner, m.
+CORNER_RELEASE = 3e-4
 
 
 def _spring(d, max_force, stiffness):
@@ -107,6 +114,8 @@ def point_update(
     right = -g * (e @ field.segment_tangent(v)) - drive
     left = -g * (e @ field.segment_tangent(v - 1)) - drive
     corner_slope = jnp.where(right < 0, right, jnp.where(left > 0, left, 0.0))
+    # it waits on the corner until the pen has come round to it
+    corner_slope = jnp.where(e @ e <= CORNER_RELEASE**2, corner_slope, 0.0)
     slope = jnp.where(at_corner, corner_slope, slope)
     step = -period / damping * slope
     # a step ends on the next corner ahead, or on the last one behind
