@@ -26,6 +26,7 @@ from armctl.control import PositionMeasurement
 from armctl.drawing import (
     build_setup,
     drawing_task,
+    energy_of,
     evaluate,
     grid_figure,
     inverse_free_law,
@@ -142,7 +143,59 @@ def measure() -> dict:
         data["shapes"][label] = {"image": f"img/drawing/{slug}.png", "runs": table}
         print(f"{label}: {time.time() - t0:.0f} s", flush=True)
     data["ablation"] = ablation()
+    data["forms"] = forms()
     return data
+
+
+#: The two forms of the inverse-free law compared: each shape at these rates (Hz), canvas in
+#: place.
+FORM_RATES = {
+    "circle (PERA-3)": (200.0,),
+    "lemniscate (PERA-3)": (200.0, 1000.0),
+    "heart (PERA-3)": (200.0, 1000.0),
+    "circle (PERA-5)": (200.0,),
+}
+FORMS = ("tangent", "passive")
+
+
+def forms() -> dict:
+    """Both forms of the inverse-free law on each shipped shape (canvas in place, the
+    scenario's gains): the drawing's metrics and the energy balance of the air lap and of
+    the drawing lap, at the rates of :data:`FORM_RATES`."""
+    out: dict = {}
+    for label, name in SHAPES.items():
+        for rate in FORM_RATES[label]:
+            offsets = OFFSETS if rate == 200.0 else (0.0,)
+            for form in FORMS:
+                sets = ['drawing.methods=["inverse_free"]', f"drawing.offsets={list(offsets)}",
+                        f"simulation.rate={rate:g}", f'inverse_free.form="{form}"']  # fmt: skip
+                task, plan = scenario_runs(load_scenario(name, sets))
+                for (_, off, _), run in zip(plan, run_batch([p[2] for p in plan])):
+                    out[f"{label} {rate:g} Hz {off * 1e3:+.0f}mm {form}"] = _form_entry(run, task)
+                print(f"{label} {rate:g} Hz {form}", flush=True)
+    return out
+
+
+def _form_entry(run, task) -> dict:
+    """One run's drawing metrics and the energy balance of its two laps."""
+    m = evaluate(run, task)
+    rec = energy_of(run)
+    keep = ("coverage", "chamfer_m", "force_mean_n", "force_std_n", "force_max_n",
+            "time_to_draw_s")  # fmt: skip
+    entry = {k: m[k] for k in keep}
+    for phase in ("air", "drawing"):
+        b = rec.phase(phase)
+        entry[phase] = {
+            "storage_change_j": b.storage_change,
+            "dissipated_j": b.dissipation
+            - sum(w for n, w in b.work.items() if rec.roles[n] == "damping"),
+            "storage_residual_j": b.storage_residual,
+            "hold_error_j": b.hold_error,
+            "hold_band_j": b.hold_band,
+        }
+    entry["gyro_work_j"] = rec.run.work["gyroscopic"]
+    entry["gyro_bound_j"] = rec.run.workless_bound["gyroscopic"]
+    return entry
 
 
 #: How near a cusp (arc length, m) counts as "at the cusp".
@@ -267,7 +320,89 @@ def render(data: dict) -> str:
     lines += ["", *verdicts(data), ""]
     if "ablation" in data:
         lines += ablation_lines(data["ablation"])
+    if "forms" in data:
+        lines += forms_lines(data["forms"])
     return "\n".join(lines)
+
+
+def forms_lines(fm: dict) -> list[str]:
+    """The table of the two forms (:func:`forms`) and what it says."""
+    lines = [
+        "### The two forms of the inverse-free law (measured)",
+        "",
+        "Each shipped shape drawn by the inverse-free method alone, canvas in place, with the",
+        "default **tangent** form (not passive away from the curve) and the **passive** form",
+        "(a virtual point on the curve with its own storage and damper).  The drawing: the",
+        "drawn share (3 mm), the Chamfer distance, the normal force and the time to draw.  The",
+        "energy record of each lap (the first, in the air, before the canvas arrives; the",
+        "second, on the canvas): **ΔV**, the storage function's change; **out**, what the",
+        "injected damping and the plant's friction took out; **residual**, ΔV + out minus the",
+        "canvas's work and the set depth's moves (0 for a passive law in continuous time);",
+        "**hold**, the sampled-data hold's second-order share of the residual (from the",
+        "torques at both ends of each hold).  All in J.",
+        "",
+        "| shape | rate | canvas | form | drawn [%] | Chamfer [mm] | force [N] | draw [s] "
+        "| air: ΔV / out / residual (hold) | drawing: ΔV / out / residual (hold) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+
+    def lap(b):
+        return (f"{b['storage_change_j']:.3f} / {b['dissipated_j']:.3f} / "
+                f"{b['storage_residual_j']:.2e} ({b['hold_error_j']:.2e})")  # fmt: skip
+
+    for key, r in fm.items():
+        label, rest = key.split(" (")
+        robot, rate, _, off, form = rest.replace(")", "").split(" ")
+        force = f"{r['force_mean_n']:.2f} ± {r['force_std_n']:.2f} ({r['force_max_n']:.1f})"
+        lines.append(
+            f"| {label} ({robot}) | {rate} Hz | {off.replace('mm', ' mm')} | {form} | {_pct(r['coverage'])} | "
+            f"{_mm(r['chamfer_m'])} | {force} | {_s(r['time_to_draw_s'])} | {lap(r['air'])} | "
+            f"{lap(r['drawing'])} |"
+        )
+    worst_t = max(abs(r["air"]["storage_residual_j"]) for k, r in fm.items() if "tangent" in k)
+    passive = {k: r for k, r in fm.items() if "passive" in k}
+    worst_p = max(abs(r["air"]["storage_residual_j"]) for r in passive.values())
+    unexplained = max(
+        abs(r[ph]["storage_residual_j"] - r[ph]["hold_error_j"])
+        for r in passive.values()
+        for ph in ("air", "drawing")
+    )
+    khz = max(abs(r["air"]["storage_residual_j"]) for k, r in passive.items() if "1000 Hz" in k)
+    gyro = max(abs(r["gyro_work_j"]) / r["gyro_bound_j"] for r in fm.values())
+    pairs = [(k, r, fm[k.replace("passive", "tangent")]) for k, r in passive.items()]
+    better = [k.replace(" passive", "") for k, p, t in pairs
+              if _finite(p["chamfer_m"]) < _finite(t["chamfer_m"]) - 2e-5]  # fmt: skip
+    worse = [k.replace(" passive", "") for k, p, t in pairs
+             if _finite(p["chamfer_m"]) > _finite(t["chamfer_m"]) + 2e-5]  # fmt: skip
+    slower = [k.replace(" passive", "") for k, p, t in pairs
+              if _finite(p["time_to_draw_s"]) > _finite(t["time_to_draw_s"]) + 0.5]  # fmt: skip
+    harder = [f"{k.replace(' passive', '')} ({p['force_max_n']:.1f} N against "
+              f"{t['force_max_n']:.1f} N)" for k, p, t in pairs
+              if p["force_max_n"] > t["force_max_n"] + 0.5]  # fmt: skip
+    lines += [
+        "",
+        "**What the numbers say.**",
+        "",
+        f"* The tangent form's air-lap residual reaches {worst_t:.3f} J: energy its drive puts "
+        "in where the pen lies outside a corner of the sampled curve (σ stands still there, "
+        "so V does not count the drive's work), or takes out where the nearest point jumps "
+        "ahead (the heart's cusps).  The passive form's stays within "
+        f"{worst_p:.1e} J on the air lap, and everywhere all but {unexplained:.1e} J of it is "
+        f"the hold's second-order share; at 1 kHz it is {khz:.1e} J.  The held gyroscopic "
+        f"term's work is at most {100 * gyro:.0f} % of what the hold allows (`workless_bound`).",
+        "* The passive form's Chamfer distance is smaller (by more than 0.02 mm) at "
+        + (", ".join(better) if better else "no run")
+        + ("; larger at " + ", ".join(worse) if worse else "; nowhere larger")
+        + ".  It draws more slowly (by more than 0.5 s) at "
+        + (", ".join(slower) if slower else "no run")
+        + " (its point's damper takes a share of the drive), and its largest normal force is "
+        "higher (by more than 0.5 N) at "
+        + ("; ".join(harder) if harder else "no run")
+        + ".  So both forms are kept, the passive one named so; the shipped drawings and the "
+        "comparison above use the tangent form.",
+        "",
+    ]
+    return lines
 
 
 def ablation_lines(ab: dict) -> list[str]:
@@ -392,14 +527,16 @@ def verdicts(data: dict) -> list[str]:
         f"never rises from one 200 Hz sample to the next (largest change {rise:.1e} J)"
         if rise <= 0
         else f"rises by at most {rise:.1e} J in one 200 Hz sample (the sampled-data hold, "
-        "and the fans outside the polygon's corners where the drive is not exactly the "
-        "gradient of the arc potential)"
+        "and the fans outside the polygon's corners, where the tangent form's drive does "
+        "work that V does not count: the form is not passive there, see below)"
     )
     out.append(
-        f"* Passivity records of the inverse-free runs: the gyroscopic power |q̇ᵀτ_g| is at most "
-        f"{max(powers):.1e} W (rounding; 001 (3.11)); over the first lap, in the air, the "
-        f"storage function {change}.  `tests/drawing/test_inverse_free.py` checks both at "
-        "500 Hz, with the energy balance against the damping and friction."
+        f"* Passivity records of the inverse-free runs (the tangent form): the gyroscopic "
+        f"power q̇ᵀτ_g at a sample is at most {max(powers):.1e} W (rounding; 001 (3.11)); the "
+        "work its held torque does is in every run's energy record (`energy`, "
+        "`docs/scenarios.md`); over the first lap, in the air, the storage function "
+        f"{change}.  `tests/drawing/test_inverse_free.py` checks the passive form's energy "
+        "balance at 500 Hz, and both forms' under `--long`."
     )
     return out
 

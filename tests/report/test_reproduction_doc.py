@@ -6,6 +6,9 @@ shared cheap report); under ``--long`` every block matches a fresh run of every 
 Regenerate with ``python tests/report/make_reproduction_doc.py``.
 """
 
+import importlib.util
+from pathlib import Path
+
 import pytest
 from _report_helpers import DOC, TOPIC, differences, rows
 
@@ -72,3 +75,26 @@ def test_every_block_matches_fresh_runs(tmp_path):
             if diff:
                 bad[t.name] = diff
     assert bad == {}, FIX
+
+
+def _generator():
+    path = Path(__file__).with_name("make_reproduction_doc.py")
+    spec = importlib.util.spec_from_file_location("make_reproduction_doc", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_counts_are_the_blocks_verdicts():
+    # the counts block says how many claims of the page's blocks have each verdict
+    from armctl.report import VERDICTS
+
+    text = DOC.read_text(encoding="utf-8")
+    found = dict.fromkeys(VERDICTS, 0)
+    for block in BLOCKS.values():
+        for row in rows(block):
+            verdict = next(v for v in sorted(VERDICTS, key=len, reverse=True)
+                           if row[-1].startswith(v))  # fmt: skip
+            found[verdict] += 1
+    table = _generator().counts_table(found)
+    assert _generator().COUNTS.search(text).group(2) == table, FIX
