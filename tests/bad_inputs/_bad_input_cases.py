@@ -1149,6 +1149,7 @@ REPORT: tuple[Case, ...] = (
     Case("cli-reproduce-only-unknown", "report", "armctl reproduce --only pera3-circle-simm", "unknown scenario or topic for --only 'pera3-circle-simm' (did you mean 'pera3-circle-sim'?)", argv=_reproduce_only("pera3-circle-simm"), library=_reproduce_only_library("pera3-circle-simm"), exc=UnknownNameError),
     Case("cli-reproduce-out-file", "report", "armctl reproduce --out FILE (an existing file)", "exists and is not a folder", argv=_reproduce_out_is_file),
     cli("cli-reproduce-claims-missing", "report", "armctl reproduce --claims nowhere", "no claims folder there", "reproduce", "--claims", "/nonexistent/claims", "-q"),
+    cli("cli-reproduce-jobs-zero", "report", "armctl reproduce --jobs 0", "--jobs: at least 1 process, got 0", "reproduce", "--jobs", "0", "-q"),
     claims_case("claims-toml-syntax", "a claims file with a TOML syntax error", CLAIMS + "title = \n", "t.toml: not valid TOML"),
     claims_case("claims-not-utf8", "a claims file that is not UTF-8", b"title = \"\xff\"\n", "t.toml: not valid TOML"),
     claims_case("claims-animation-method-alone", "animation_method without an animation", edit(CLAIMS, 'scenarios = ["pera3-circle-sim"]\n', 'scenarios = ["pera3-circle-sim"]\nanimation_method = "force"\n'), "t.toml: animation_method: a method name, beside an animation"),

@@ -216,3 +216,34 @@ def test_the_markdown_blocks_are_replaced_and_the_prose_kept(tmp_path):
     assert new.endswith("<!-- /claims -->\nprose after\n")
     assert "| 0.325 s (`pera3-circle-sim` `settle_time`) | agrees |" in new
     assert update_blocks(text, {}) == text
+
+
+def test_a_run_is_reused_until_a_source_it_recorded_changes(tmp_path):
+    import hashlib
+    from pathlib import Path
+
+    import armctl
+
+    data = Path(armctl.__file__).parent / "robots" / "data" / "puma560.toml"
+    with SourceRecorder() as rec:
+        data.read_text()  # a data file the run opens is recorded (the audit hook)
+    assert "armctl/robots/data/puma560.toml" in rec.sources
+    assert "armctl/report/_claims.py" not in rec.sources and "armctl/_io.py" in rec.sources
+    assert not any(k.startswith(("armctl/report/", "armctl/cli/")) for k in rec.sources)
+    out = tmp_path / "r"
+    _fake_run(out, "pera3-circle-sim", {"status": "completed", "settle_time": 0.3})
+    folder = out / "runs" / "pera3-circle-sim"
+    assert reusable(folder, "pera3-circle-sim") is not None
+    # a user's file among the sources: reused while its bytes are the recorded ones
+    user = tmp_path / "user_law.py"
+    user.write_text("K = 1\n")
+    stamp = json.loads((folder / "reproduce.json").read_text())
+    stamp["sources"][str(user)] = hashlib.sha256(b"K = 1\n").hexdigest()
+    (folder / "reproduce.json").write_text(json.dumps(stamp))
+    assert reusable(folder, "pera3-circle-sim") is not None
+    user.write_text("K = 2\n")
+    assert reusable(folder, "pera3-circle-sim") is None
+    # a stamp without recorded sources (an older report's) is not trusted
+    del stamp["sources"]
+    (folder / "reproduce.json").write_text(json.dumps(stamp))
+    assert reusable(folder, "pera3-circle-sim") is None

@@ -2,6 +2,8 @@
 the inverse-free method (001's gyroscopic path following), metrics and pictures (000
 sections 5.3.5-5.3.8).  See ``docs/drawing.md``."""
 
+from ._energy import drawing_phases as drawing_phases
+from ._energy import energy_of as energy_of
 from ._force import ForceControlParams as ForceControlParams
 from ._force import ForceState as ForceState
 from ._force import force_step as force_step
@@ -16,8 +18,6 @@ from ._heuristics import limits_at as limits_at
 from ._heuristics import sma_push as sma_push
 from ._heuristics import sma_value as sma_value
 from ._heuristics import update_compensation as update_compensation
-from ._energy import drawing_phases as drawing_phases
-from ._energy import energy_of as energy_of
 from ._inverse_free import FORMS as FORMS
 from ._inverse_free import INVERSE_FREE_GAINS as INVERSE_FREE_GAINS
 from ._inverse_free import POINT_TERMS as POINT_TERMS
@@ -27,8 +27,8 @@ from ._inverse_free import InverseFreeOutput as InverseFreeOutput
 from ._inverse_free import InverseFreeParams as InverseFreeParams
 from ._inverse_free import initial_arc as initial_arc
 from ._inverse_free import initial_state as initial_state
-from ._inverse_free import normal_potential as normal_potential
 from ._inverse_free import inverse_free_law as inverse_free_law
+from ._inverse_free import normal_potential as normal_potential
 from ._loop import INVERSE_FREE_METHODS as INVERSE_FREE_METHODS
 from ._loop import LOOP_ROLES as LOOP_ROLES
 from ._loop import LOOP_TERMS as LOOP_TERMS

@@ -168,7 +168,9 @@ class InverseFreeParams(eqx.Module):
             if not isinstance(v, jax.core.Tracer) and bool(jnp.any(v < 0)):
                 raise InputError(f"inverse_free: '{name}' must be non-negative")
         if self.form not in FORMS:
-            raise InputError(f"inverse_free: form must be one of {', '.join(FORMS)}, not {self.form!r}")
+            raise InputError(
+                f"inverse_free: form must be one of {', '.join(FORMS)}, not {self.form!r}"
+            )
 
     @property
     def state_size(self) -> int:

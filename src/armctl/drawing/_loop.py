@@ -340,9 +340,15 @@ class DrawingRun:
     PBC's H~_d, or V of the inverse-free law), J; ``gyro_power`` qdot^T tau_g (W) and
     ``gyro_torque`` |tau_g| (N m) of the gyroscopic term; ``sigma`` the carried arc length
     and ``curve_distance`` the tool point's distance to its arc point (m; inverse_free
-    only); ``dissipation`` the power taken out by the plant's friction and the
-    inverse-free law's injected damping (W).  ``method`` names
-    the method.
+    only); ``point_sigma`` the passive form's virtual point's arc length (m);
+    ``dissipation`` the power taken out by the plant's friction and the inverse-free law's
+    injected damping at the sample (W).  The energy record's samples (J, per hold from
+    sample k to k + 1; :func:`armctl.drawing.energy_of`): ``energy`` the arm's H(q, p) at
+    the sample, ``term_work`` (k, m) each term's held work (:data:`LOOP_TERMS`),
+    ``term_work_end`` (k, m) each term at sample k over the hold before it,
+    ``friction_work`` and ``contact_work`` integrated over the hold, ``workless_bound``
+    the gyroscopic term's hold bound, ``storage_supply`` the storage's change from moving
+    the set depth at the sample.  ``method`` names the method.
     """
 
     arrays: dict

@@ -32,8 +32,10 @@ point is the vertex itself; there sigma does not change as the pen moves, so a d
 derived from sigma alone would leave the pen resting in the fan (at the heart's bottom
 tip it does).  The tangent returned at a vertex is the next segment's, which sends the pen
 on; the price is that inside such a fan the tangent is not the gradient of sigma, so a
-potential of sigma is no longer exact there (a few millijoules at the heart's cusps; the
-drawing documentation gives the measured numbers).
+drive along it is not the gradient of a potential of sigma there: it does work such a
+potential does not count (the inverse-free law's tangent form is not passive away from the
+curve for this reason; its passive form moves a point along the polygon with
+:meth:`ClosedCurveField.at` instead, and stops it on the sharp corners, ``corners``).
 
 The stateless ``field(x)`` (the :class:`AbstractVelocityField` interface, for plots) uses
 the global nearest point.
