@@ -134,7 +134,7 @@ def test_verdicts(tmp_path):
     got = [judge(c, record).verdict for c in topic.claims]
     # prose without a computation is not a known cause
     assert got == ["agrees", "differs (unexplained)", "differs (unexplained)", "error"]
-    assert "not checked by a computation" in judge(topic.claims[1], record).why()
+    assert "no computation backs a cause" in judge(topic.claims[1], record).why()
     assert judge(topic.claims[0], None, NOT_IN_QUICK).verdict == "not run"
     diverged = judge(topic.claims[0], {"status": "diverged"})
     assert diverged.verdict == "error" and "did not complete" in diverged.detail

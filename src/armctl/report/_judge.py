@@ -74,7 +74,7 @@ class Outcome:
                 shown = "; ".join(_cause_text(o, c.unit) for o in failed)
                 parts.append(f"the cause given is not backed ({shown}): {c.cause.text}")
             elif c.explanation:
-                parts.append(f"not checked by a computation: {c.explanation}")
+                parts.append(f"open, no computation backs a cause: {c.explanation}")
             return " ".join(parts)
         if self.verdict in AGREEING and c.explanation:
             return c.explanation

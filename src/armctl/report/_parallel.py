@@ -63,7 +63,8 @@ class _Echo(Progress):
         self.name = name
 
     def say(self, text: str) -> None:
-        print(f"armctl: {self.name}: {text}", file=sys.stderr, flush=True)
+        named = text if text.startswith(f"{self.name}:") else f"{self.name}: {text}"
+        print(f"armctl: {named}", file=sys.stderr, flush=True)
 
 
 def _run_one(task: tuple) -> RunRecord:

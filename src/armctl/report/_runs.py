@@ -8,8 +8,8 @@ versions of the numeric libraries and the bytes of every file the scenario names
 a robot file) and ``sources``, the files the run used, each with its SHA-256, recorded
 while it ran (:class:`SourceRecorder`): armctl's modules imported by then (from
 ``sys.modules``; the report and the command line, which cannot change a run's numbers,
-left out), armctl's data files opened (robot and scenario files: an audit hook on
-``open``), and any user code imported from outside the Python installation.  The sets are the
+left out) and armctl's data files opened (robot and scenario files: an audit hook on
+``open``); a user's files enter the key itself, as the scenario names them.  The sets are the
 process's so far, so a module a run reuses from an earlier run's import (or a robot file
 read once and cached) is still in them.  A folder whose stamp has the current key, whose
 sources all hash as recorded and whose record says ``completed`` is read, not run again:
@@ -19,7 +19,6 @@ an edit to a module the run did not import leaves it reused.
 import hashlib
 import json
 import sys
-import sysconfig
 from dataclasses import dataclass
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -41,12 +40,6 @@ _LIBS = ("jax", "jaxlib", "numpy", "diffrax", "equinox", "scipy")
 
 #: armctl's package folder: its files are named relative to it (``armctl/sim/_plant.py``).
 _ROOT = Path(__file__).resolve().parents[1]
-#: Where the Python installation keeps its own and the libraries' files (not user code).
-_INSTALLED = tuple(
-    Path(p).resolve()
-    for p in {sysconfig.get_paths()[k] for k in ("stdlib", "platstdlib", "purelib", "platlib")}
-    | {sys.prefix, sys.base_prefix, sys.exec_prefix}
-)
 #: The data files opened since the audit hook was installed (this process), resolved.
 _OPENED: set[Path] = set()
 _HOOKED = False
@@ -64,10 +57,6 @@ def _hook() -> None:
     if not _HOOKED:
         sys.addaudithook(_audit)
         _HOOKED = True
-
-
-def _installed(path: Path) -> bool:
-    return any(path.is_relative_to(p) for p in _INSTALLED) and not path.is_relative_to(_ROOT)
 
 
 def _name(path: Path) -> str | None:
@@ -116,9 +105,9 @@ class SourceRecorder:
         files: set[Path] = set()
         for module in list(sys.modules.values()):
             f = getattr(module, "__file__", None)
-            if f:
+            if f and getattr(module, "__name__", "").startswith("armctl"):
                 p = Path(f).resolve()
-                if p.suffix == ".py" and not _installed(p):
+                if p.suffix == ".py" and p.is_relative_to(_ROOT):
                     files.add(p)
         for p in list(_OPENED):
             try:
