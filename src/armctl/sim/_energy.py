@@ -12,7 +12,7 @@ and the arm's energy H = 1/2 qdot^T M qdot + U_gravity(q) obeys, over any run of
 with D = int qdot^T f(qdot) dt >= 0 the plant's friction and W_ext = int qdot^T tau_ext dt
 the work of external torques (the canvas), both integrated over each hold with the plant's
 own solver stages (:func:`armctl.sim.hold_step_work`).  ``residual`` is what this identity
-leaves over (the integration error: 1e-9 J and less).
+leaves over: the integration error, which a few RK4 steps per hold keep to micro-joules.
 
 A law with a storage function V (a closed loop's energy, 001 (3.3)) is passive when V
 falls by at least what its damping takes out.  Each term has a *role*:
