@@ -11,7 +11,9 @@ numerics they guard.  One rule decides a match:
   recorded the numbers are compared to :data:`OTHER_HOST_RTOL` instead (the run's own
   integration error is many orders larger);
 * where a change of algorithm is recorded in :data:`CHANGED` (an entry per scenario, with its
-  reason), that tolerance applies.
+  reason), that tolerance applies;
+* a metric added since the baselines were written is named in :data:`ADDED`; every key the
+  baseline holds must still be there and match.
 
 Volatile keys (wall-clock times) and the scenario file's absolute path are left out.
 """
@@ -72,6 +74,22 @@ OTHER_HOST_RTOL = 1e-12
 #: Scenarios whose program changed on purpose: ``name: (rtol, atol, reason)``.
 CHANGED: dict[str, tuple[float, float, str]] = {}
 
+#: Metrics added since the baselines were written: ``key: what it is``.  A record may hold
+#: these beyond its baseline (every key the baseline holds must still match); any other
+#: key the baseline lacks is a difference.
+ADDED: dict[str, str] = {
+    "energy": "the energy record: a drawing run's, and the flows of a law without storage",
+    "start_torque_nm": "the potential's torque at t = 0 from the model (Figure 4.2's cause)",
+    "start_torque_max_nm": "its largest magnitude",
+    "torque_peak_time_s": "when |u| is largest (Figure 4.2's cause)",
+    "max_path_deviation_of_radius": "a circle's deviation as a share of its radius (Fig 3.9)",
+    "segment_length_m": "the start-target segment's length (the WAM's pose runs)",
+    "after_transient": "Table 5.1's maxima after the x_c reset's transient",
+    "gravity_hold_max_counts": "the gravity-hold level of Table 5.1's max{u}",
+    "max_counts_time_s": "when Table 5.1's max{u} falls",
+    "max_error_time_s": "when Table 5.1's max error falls",
+}
+
 
 def host() -> dict:
     """The machine and the instruction-set features XLA's CPU code depends on."""
@@ -111,6 +129,8 @@ def baseline(name: str, which: str) -> dict:
 def _differences(want, got, path, rtol, atol, out):
     if isinstance(want, dict) and isinstance(got, dict):
         for k in sorted(set(want) | set(got)):
+            if k not in want and k in ADDED:
+                continue
             if k not in want or k not in got:
                 out.append(f"{path}.{k}: {'missing' if k not in got else 'new'}")
             else:
