@@ -348,3 +348,71 @@ def test_no_module_imports_another_by_a_string():
                 if name in ("import_module", "__import__", "spec_from_file_location"):
                     bad.append(f"{module}:{node.lineno} {ast.unparse(node.func)}")
     assert bad == []
+
+
+def _declared_names() -> set[str]:
+    """The attributes the interfaces declare: robots, laws, references, backends, progress
+    and errors (abstract classes, with their defaults)."""
+    from armctl.control import AbstractController
+    from armctl.errors import ArmctlError
+    from armctl.hardware import AbstractBackend
+    from armctl.progress import AbstractProgress
+    from armctl.references import AbstractJointReference
+    from armctl.robots import AbstractRobot
+    from armctl.sim import AbstractRunBackend
+
+    interfaces = (AbstractRobot, AbstractController, AbstractJointReference, AbstractBackend,
+                  AbstractRunBackend, AbstractProgress, ArmctlError)  # fmt: skip
+    return {n for cls in interfaces for n in dir(cls) if not n.startswith("__")}
+
+
+def _probes(source: str, names: set[str]) -> list[tuple[int, str]]:
+    """``getattr(x, "name", ...)`` and ``hasattr(x, "name")`` of a declared ``name`` (not of
+    ``args``: a command's parsed arguments, whose options differ between commands)."""
+    out = []
+    for node in ast.walk(ast.parse(source)):
+        if (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Name)
+            and node.func.id in ("getattr", "hasattr")
+            and len(node.args) >= 2
+            and isinstance(node.args[1], ast.Constant)
+            and node.args[1].value in names
+            and ast.unparse(node.args[0]) != "args"
+        ):
+            out.append((node.lineno, ast.unparse(node)))
+    return out
+
+
+def test_no_declared_attribute_is_probed():
+    """What an interface declares is asked for by name: ``robot.joint_names``, not
+    ``getattr(robot, "joint_names", ())`` (the default lives on the abstract class)."""
+    names = _declared_names()
+    bad = [
+        f"{module}:{line} {text}"
+        for module, path in MODULES.items()
+        for line, text in _probes(path.read_text(encoding="utf-8"), names)
+    ]
+    assert bad == []
+
+
+def test_a_probe_is_caught():
+    names = _declared_names()
+    assert _probes('getattr(robot, "joint_names", ())', names) == [
+        (1, "getattr(robot, 'joint_names', ())")
+    ]
+    assert _probes('hasattr(law, "work_terms")', names) and not _probes("robot.joint_names", names)
+
+
+def test_the_float_converter_is_defined_once():
+    """``jnp.asarray(x, dtype=float)`` as a converter lives in :mod:`armctl._types`
+    (``as_float``) only; every package takes that one."""
+    copies = []
+    for module, path in MODULES.items():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.FunctionDef) and len(node.body) >= 1:
+                body = [b for b in node.body if not isinstance(b, ast.Expr)]  # past a docstring
+                if len(body) == 1 and isinstance(body[0], ast.Return) and body[0].value:
+                    if ast.unparse(body[0].value) == "jnp.asarray(x, dtype=float)":
+                        copies.append(f"{module}.{node.name}")
+    assert copies == ["armctl._types.as_float"]

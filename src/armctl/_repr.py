@@ -49,7 +49,9 @@ def value_repr(v: Any) -> str:
         if a.size <= SMALL:
             return _nested(a)
         return _shape(a.dtype, a.shape)
-    if hasattr(v, "joint_limits") and hasattr(v, "name") and hasattr(v, "n"):  # a robot
+    from .robots import AbstractRobot  # the robots' repr is theirs; a law shows its robot short
+
+    if isinstance(v, AbstractRobot):
         return f"{type(v).__name__}({v.name!r}, n={v.n})"
     if isinstance(v, tuple | list) and v and not isinstance(v[0], int | float | str):
         inner = ", ".join(value_repr(x) for x in v)

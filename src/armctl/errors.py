@@ -7,6 +7,7 @@ its message on one line and exits with a non-zero status, never a traceback.
 import difflib
 import functools
 from collections.abc import Callable, Iterable
+from typing import Any as _Any
 from typing import ParamSpec, TypeVar
 
 _P = ParamSpec("_P")
@@ -14,9 +15,11 @@ _R = TypeVar("_R")
 
 
 class ArmctlError(Exception):
-    """Base class: a problem the user can fix.  ``exit_code`` is the CLI's status."""
+    """Base class: a problem the user can fix.  ``exit_code`` is the CLI's status;
+    ``partial``: what the failed call computed before it stopped, where it keeps it."""
 
     exit_code = 2
+    partial: _Any = None
 
 
 class PrecisionError(ArmctlError):

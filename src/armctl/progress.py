@@ -33,7 +33,12 @@ T = TypeVar("T")
 
 
 class AbstractProgress(abc.ABC):
-    """How a long call reports: phases are timed (:attr:`phases`); :meth:`say` is the kind's."""
+    """How a long call reports: phases are timed (:attr:`phases`); :meth:`say` is the kind's.
+
+    ``quiet``: whether it keeps what it is told to itself (work handed to other processes
+    then stays silent too)."""
+
+    quiet: bool = False
 
     def __init__(self) -> None:
         #: (phase, seconds) of every :meth:`stage` so far, in order
@@ -64,6 +69,8 @@ Progress = AbstractProgress
 @final
 class SilentProgress(AbstractProgress):
     """Progress that prints nothing (the library's default): its phases are still timed."""
+
+    quiet = True
 
     def say(self, text: str) -> None:
         pass

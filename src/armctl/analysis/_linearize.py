@@ -29,6 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import InputError
+from ..references import AbstractJointReference
 
 #: Real parts within ``VERDICT_RTOL * max(1, max |lambda|)`` of zero count as on the
 #: imaginary axis (round-off of the eigen-solver, not a decision).
@@ -144,7 +145,7 @@ def _reference_point(plant, reference, t, m: int):
 
 def reference_state(plant, controller, reference, t: float):
     """``(y*, dy*/dt)``: the closed-loop state that tracks the reference exactly at t."""
-    if reference is None or not hasattr(reference, "sample"):
+    if not isinstance(reference, AbstractJointReference):
         raise InputError(
             "linearize: the controller has no joint reference (a task-space law); "
             "give the point q explicitly (armctl linearize --q)"

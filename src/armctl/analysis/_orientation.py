@@ -22,16 +22,13 @@ before the last one or two), like :mod:`armctl.analysis._path`.  Rotations are t
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._types import as_float
 from ..control import matrix_rpy
 from ._path import Segment, max_path_deviation
 
 
-def _arr(x) -> Array:
-    return jnp.asarray(x, dtype=float)
-
-
 def _gain(Ko) -> Array:
-    K = _arr(Ko)
+    K = as_float(Ko)
     if K.ndim == 0:
         return K * jnp.eye(3)
     return jnp.diag(K) if K.ndim == 1 else K
@@ -40,7 +37,7 @@ def _gain(Ko) -> Array:
 def orientation_potential(R: Float[Array, "... 3 3"], Rbar, Ko=1.0) -> Float[Array, "..."]:
     """``U_o = 1/2 Tr(K_o (I - Rbar^T R))`` per rotation (001 (4.9)); ``gamma (1 - cos phi)``
     for ``K_o = gamma I``."""
-    E = jnp.swapaxes(_arr(Rbar), -1, -2) @ _arr(R)
+    E = jnp.swapaxes(as_float(Rbar), -1, -2) @ as_float(R)
     return 0.5 * jnp.trace(_gain(Ko) @ (jnp.eye(3) - E), axis1=-2, axis2=-1)
 
 
@@ -51,7 +48,7 @@ def max_orientation_potential(R: Float[Array, "... k 3 3"], Rbar, Ko=1.0) -> Flo
 
 def relative_rpy_deg(R: Float[Array, "... 3 3"], Rbar) -> Float[Array, "... 3"]:
     """Roll, pitch, yaw (degrees) of ``E = Rbar^T R``, ``E = Rz(yaw) Ry(pitch) Rx(roll)``."""
-    E = jnp.swapaxes(_arr(Rbar), -1, -2) @ _arr(R)
+    E = jnp.swapaxes(as_float(Rbar), -1, -2) @ as_float(R)
     return jnp.degrees(matrix_rpy(E))
 
 
@@ -65,8 +62,8 @@ def rpy_at_max_potential_deg(R: Float[Array, "... k 3 3"], Rbar, Ko=1.0) -> Floa
 
 def axis_tilt_deg(R: Float[Array, "... 3 3"], abar, axis: int = 2) -> Float[Array, "..."]:
     """Angle between the body axis ``R[:, axis]`` and ``abar`` (normalised), degrees."""
-    a = _arr(R)[..., :, axis]
-    abar = _arr(abar) / jnp.linalg.norm(_arr(abar))
+    a = as_float(R)[..., :, axis]
+    abar = as_float(abar) / jnp.linalg.norm(as_float(abar))
     c = jnp.sum(a * abar, axis=-1)
     s = jnp.linalg.norm(jnp.cross(a, jnp.broadcast_to(abar, a.shape)), axis=-1)
     return jnp.degrees(jnp.arctan2(s, c))
@@ -79,11 +76,11 @@ def max_tilt_deg(R: Float[Array, "... k 3 3"], abar, axis: int = 2) -> Float[Arr
 
 def path_length(points: Float[Array, "... k m"]) -> Float[Array, "..."]:
     """Length of the polyline through the samples, m."""
-    return jnp.sum(jnp.linalg.norm(jnp.diff(_arr(points), axis=-2), axis=-1), axis=-1)
+    return jnp.sum(jnp.linalg.norm(jnp.diff(as_float(points), axis=-2), axis=-1), axis=-1)
 
 
 def max_line_deviation(points: Float[Array, "k m"], end, start=None) -> Float[Array, ""]:
     """Largest distance from the segment ``start -> end`` (``start``: the first sample), m."""
-    points = _arr(points)
-    start = points[0] if start is None else _arr(start)
-    return max_path_deviation(points, Segment(start, _arr(end)))
+    points = as_float(points)
+    start = points[0] if start is None else as_float(start)
+    return max_path_deviation(points, Segment(start, as_float(end)))

@@ -23,11 +23,8 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._types import as_float
 from ..errors import InputError
-
-
-def _arr(x) -> Array:
-    return jnp.asarray(x, dtype=float)
 
 
 def _point_segment_distance(points, a, b):
@@ -42,30 +39,30 @@ def _point_segment_distance(points, a, b):
 class Segment(eqx.Module):
     """The straight path from ``start`` to ``end`` (any dimension)."""
 
-    start: Float[Array, " m"] = eqx.field(converter=_arr)
-    end: Float[Array, " m"] = eqx.field(converter=_arr)
+    start: Float[Array, " m"] = eqx.field(converter=as_float)
+    end: Float[Array, " m"] = eqx.field(converter=as_float)
 
     def distance(self, points: Float[Array, "... m"]) -> Float[Array, "..."]:
         """Shortest distance from each point to the segment."""
         m = self.start.shape[-1]
-        return _point_segment_distance(_arr(points)[..., :m], self.start, self.end)
+        return _point_segment_distance(as_float(points)[..., :m], self.start, self.end)
 
 
 class Circle(eqx.Module):
     """The circle of ``radius`` about ``centre`` in the plane (first two coordinates)."""
 
-    centre: Float[Array, "2"] = eqx.field(converter=_arr)
-    radius: Float[Array, ""] = eqx.field(converter=_arr)
+    centre: Float[Array, "2"] = eqx.field(converter=as_float)
+    radius: Float[Array, ""] = eqx.field(converter=as_float)
 
     def distance(self, points):
-        p = _arr(points)[..., :2]
+        p = as_float(points)[..., :2]
         return jnp.abs(jnp.linalg.norm(p - self.centre, axis=-1) - self.radius)
 
 
 class SampledCurve(eqx.Module):
     """A curve through ``points`` (s, m), joined by straight pieces; ``closed`` joins the ends."""
 
-    points: Float[Array, "s m"] = eqx.field(converter=_arr)
+    points: Float[Array, "s m"] = eqx.field(converter=as_float)
     closed: bool = eqx.field(static=True, default=False)
 
     def __check_init__(self):
@@ -77,7 +74,7 @@ class SampledCurve(eqx.Module):
         a, b = c[:-1], c[1:]
         if self.closed:
             a, b = jnp.concatenate([a, c[-1:]]), jnp.concatenate([b, c[:1]])
-        p = _arr(points)[..., : c.shape[-1]]
+        p = as_float(points)[..., : c.shape[-1]]
         d = _point_segment_distance(p[..., None, :], a, b)  # (..., s-1)
         return jnp.min(d, axis=-1)
 
@@ -90,7 +87,7 @@ def contour_error(points: Float[Array, "... k m"], path) -> Float[Array, "... k"
 def _until(t, values, until):
     if until is None:
         return values
-    return jnp.where(_arr(t) <= until, values, -jnp.inf)
+    return jnp.where(as_float(t) <= until, values, -jnp.inf)
 
 
 def max_path_deviation(points, path, t=None, until: float | None = None) -> Float[Array, "..."]:
@@ -105,8 +102,8 @@ def max_path_deviation(points, path, t=None, until: float | None = None) -> Floa
 
 def distance_to_target(points, target) -> Float[Array, "... k"]:
     """|x(t) - target| per sample (target of m coordinates; extra columns ignored), m."""
-    target = _arr(target)
-    return jnp.linalg.norm(_arr(points)[..., : target.shape[-1]] - target, axis=-1)
+    target = as_float(target)
+    return jnp.linalg.norm(as_float(points)[..., : target.shape[-1]] - target, axis=-1)
 
 
 def final_distance(points, target) -> Float[Array, "..."]:
@@ -120,7 +117,7 @@ def reach_time(t, points, target, tol: float) -> Float[Array, "..."]:
     (A settling time: a run that passes through the tolerance and leaves it again
     has not reached.)
     """
-    t = _arr(t)
+    t = as_float(t)
     d = distance_to_target(points, target)
     outside = d > tol
     k = d.shape[-1]
@@ -136,30 +133,30 @@ def reach_time(t, points, target, tol: float) -> Float[Array, "..."]:
 
 def max_abs_torque(u: Float[Array, "... k n"], per_joint: bool = False):
     """Peak |u| over time (and joints unless ``per_joint``), N m."""
-    a = jnp.abs(_arr(u))
+    a = jnp.abs(as_float(u))
     return jnp.max(a, axis=-2) if per_joint else jnp.max(a, axis=(-2, -1))
 
 
 def wrap_angle(a):
     """Angles wrapped to (-pi, pi]."""
-    a = _arr(a)
+    a = as_float(a)
     return jnp.arctan2(jnp.sin(a), jnp.cos(a))
 
 
 def planar_angle(R: Float[Array, "... 3 3"]) -> Float[Array, "..."]:
     """The in-plane (about world z) angle of rotation matrices, rad."""
-    R = _arr(R)
+    R = as_float(R)
     return jnp.arctan2(R[..., 1, 0], R[..., 0, 0])
 
 
 def planar_angle_error_deg(theta, theta_target) -> Float[Array, "..."]:
     """Signed in-plane orientation error theta - theta_target, wrapped, degrees."""
-    return jnp.degrees(wrap_angle(_arr(theta) - _arr(theta_target)))
+    return jnp.degrees(wrap_angle(as_float(theta) - as_float(theta_target)))
 
 
 def rotation_angle_deg(R: Float[Array, "... 3 3"], R_target: Float[Array, "3 3"]):
     """Angle of the relative rotation R_target^T R, degrees (robust at small angles)."""
-    E = jnp.swapaxes(_arr(R_target), -1, -2) @ _arr(R)
+    E = jnp.swapaxes(as_float(R_target), -1, -2) @ as_float(R)
     w = jnp.stack(
         [E[..., 2, 1] - E[..., 1, 2], E[..., 0, 2] - E[..., 2, 0], E[..., 1, 0] - E[..., 0, 1]], -1
     )
@@ -173,7 +170,7 @@ def max_orientation_error_deg(R: Float[Array, "... k 3 3"], R_target) -> Float[A
 
     ``R_target`` is a rotation matrix, or a planar angle (rad) about world z.
     """
-    R_target = _arr(R_target)
+    R_target = as_float(R_target)
     if R_target.ndim == 0:
         c, s = jnp.cos(R_target), jnp.sin(R_target)
         R_target = jnp.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -187,7 +184,7 @@ def direction_error_deg(v: Float[Array, "... k m"], vbar: Float[Array, " m"], si
     negative and positive bounds of Table A.1 need; in other dimensions it is
     ``acos(v . vbar / |v| |vbar|)`` in [0, 180].  ``signed`` overrides the choice.
     """
-    v, vbar = _arr(v), _arr(vbar)
+    v, vbar = as_float(v), as_float(vbar)
     m = v.shape[-1]
     signed = (m == 2) if signed is None else signed
     dot = jnp.sum(v * vbar, axis=-1)
@@ -205,8 +202,8 @@ def oscillation_band_deg(
     t, theta_deg, after: float
 ) -> tuple[Float[Array, "..."], Float[Array, "..."]]:
     """(min, max) of an angle signal over ``t >= after`` (the bands of 001 Table A.1)."""
-    keep = _arr(t) >= after
-    th = _arr(theta_deg)
+    keep = as_float(t) >= after
+    th = as_float(theta_deg)
     return (
         jnp.min(jnp.where(keep, th, jnp.inf), axis=-1),
         jnp.max(jnp.where(keep, th, -jnp.inf), axis=-1),

@@ -24,6 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
+from .._types import as_float
 from ..errors import InputError
 from ..references import CanvasFrame
 
@@ -36,10 +37,6 @@ def _positive(value, name: str, what: str, allow_zero: bool = False) -> None:
     if not (np.isfinite(v) and ok):
         sign = "non-negative" if allow_zero else "positive"
         raise InputError(f"{what}: '{name}' must be a finite {sign} number, got {value!r}")
-
-
-def _f(x):
-    return jnp.asarray(x, dtype=float)
 
 
 class Canvas(eqx.Module):
@@ -66,15 +63,15 @@ class Canvas(eqx.Module):
     """
 
     frame: CanvasFrame = eqx.field(default_factory=CanvasFrame)
-    offset: Float[Array, ""] = eqx.field(default=0.0, converter=_f)
-    stiffness: Float[Array, ""] = eqx.field(default=2.0e4, converter=_f)
-    damping: Float[Array, ""] = eqx.field(default=30.0, converter=_f)
-    friction: Float[Array, ""] = eqx.field(default=0.3, converter=_f)
-    slip_velocity: Float[Array, ""] = eqx.field(default=1.0e-3, converter=_f)
-    tilt: Float[Array, "2"] = eqx.field(default=(0.0, 0.0), converter=_f)
-    present_from: Float[Array, ""] = eqx.field(default=0.0, converter=_f)
-    arrival: Float[Array, ""] = eqx.field(default=0.0, converter=_f)
-    approach: Float[Array, ""] = eqx.field(default=0.02, converter=_f)
+    offset: Float[Array, ""] = eqx.field(default=0.0, converter=as_float)
+    stiffness: Float[Array, ""] = eqx.field(default=2.0e4, converter=as_float)
+    damping: Float[Array, ""] = eqx.field(default=30.0, converter=as_float)
+    friction: Float[Array, ""] = eqx.field(default=0.3, converter=as_float)
+    slip_velocity: Float[Array, ""] = eqx.field(default=1.0e-3, converter=as_float)
+    tilt: Float[Array, "2"] = eqx.field(default=(0.0, 0.0), converter=as_float)
+    present_from: Float[Array, ""] = eqx.field(default=0.0, converter=as_float)
+    arrival: Float[Array, ""] = eqx.field(default=0.0, converter=as_float)
+    approach: Float[Array, ""] = eqx.field(default=0.02, converter=as_float)
 
     def __check_init__(self):
         _positive(self.arrival, "arrival", "canvas", allow_zero=True)
@@ -131,12 +128,12 @@ class MarkerHolder(eqx.Module):
     - ``ink_threshold``: the normal force above which the marker leaves ink, N.
     """
 
-    axis: Float[Array, "3"] = eqx.field(default=(1.0, 0.0, 0.0), converter=_f)
-    extension: Float[Array, ""] = eqx.field(default=4.0e-3, converter=_f)
-    stiffness: Float[Array, ""] = eqx.field(default=300.0, converter=_f)
-    preload: Float[Array, ""] = eqx.field(default=0.0, converter=_f)
-    travel: Float[Array, ""] = eqx.field(default=5.0e-3, converter=_f)
-    ink_threshold: Float[Array, ""] = eqx.field(default=0.2, converter=_f)
+    axis: Float[Array, "3"] = eqx.field(default=(1.0, 0.0, 0.0), converter=as_float)
+    extension: Float[Array, ""] = eqx.field(default=4.0e-3, converter=as_float)
+    stiffness: Float[Array, ""] = eqx.field(default=300.0, converter=as_float)
+    preload: Float[Array, ""] = eqx.field(default=0.0, converter=as_float)
+    travel: Float[Array, ""] = eqx.field(default=5.0e-3, converter=as_float)
+    ink_threshold: Float[Array, ""] = eqx.field(default=0.2, converter=as_float)
 
     def __check_init__(self):
         if self.axis.shape != (3,):

@@ -83,6 +83,12 @@ class AbstractController(eqx.Module):
         that should do no work (gyroscopic terms), or None for a law without any."""
         return None
 
+    def energy_terms(self, t, q, qd, reference, state) -> Mapping[str, tuple[str, Any]] | None:
+        """The law's torque terms ``{name: (role, tau)}`` for the energy record (roles
+        :data:`armctl.sim.ENERGY_ROLES`, N m each, summing to the law's torque), or None:
+        the record then counts the law as one ``supply`` term beside its ``work_terms``."""
+        return None
+
     def with_arm_reading(self, chain: Any, q_arm: Any) -> Self:
         """The law after reading the arm at start-up (the elbow-yaw angle of 000 eq 5.47);
         ``self`` for laws that read nothing."""

@@ -40,10 +40,6 @@ from ._measurement import PositionMeasurement, StateMeasurement
 from ._potentials import AbstractTaskMap, PlanarPosition, Position3D
 
 
-def _vec(x) -> Array:
-    return jnp.asarray(x, dtype=float)
-
-
 def gyroscopic_force(k, vbar: Float[Array, " m"], xdot: Float[Array, " m"]) -> Float[Array, " m"]:
     """``k (vbar xdot^T - xdot vbar^T) xdot = k [vbar |xdot|^2 - xdot (xdot . vbar)]``.
 
@@ -77,7 +73,7 @@ class TaskGyroscopic(AbstractGyroscopicTerm):
 
     robot: AbstractRobot
     field: AbstractVelocityField
-    k: Float[Array, ""] = eqx.field(converter=_vec)
+    k: Float[Array, ""] = eqx.field(converter=as_float)
     task: AbstractTaskMap | None = None
 
     def resolved_task(self, default: AbstractTaskMap | None = None) -> AbstractTaskMap:
@@ -107,8 +103,8 @@ class TaskGyroscopic(AbstractGyroscopicTerm):
 class JointGyroscopic(AbstractGyroscopicTerm):
     """``tau_g = k_g (qbar qdot^T - qdot qbar^T) qdot`` with a constant qbar (001 (A.1))."""
 
-    qbar_dot: Float[Array, " n"] = eqx.field(converter=_vec)
-    kg: Float[Array, ""] = eqx.field(converter=_vec)
+    qbar_dot: Float[Array, " n"] = eqx.field(converter=as_float)
+    kg: Float[Array, ""] = eqx.field(converter=as_float)
 
     def torque(self, t, q, qd):
         return gyroscopic_force(self.kg, self.qbar_dot, qd)

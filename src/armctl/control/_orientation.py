@@ -36,14 +36,11 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .._linalg import vee
+from .._types import as_float
 from ..errors import InputError
 from ..robots import AbstractRobot, tool_kinematics
 from ._gyroscopic import AbstractGyroscopicTerm, gyroscopic_force
 from ._potentials import AbstractPotential, AbstractTaskMap
-
-
-def _vec(x) -> Array:
-    return jnp.asarray(x, dtype=float)
 
 
 def _gain_matrix(K) -> Array:
@@ -163,7 +160,7 @@ def axis_angular_velocity(a: Float[Array, "3"], abar: Float[Array, "3"]) -> Floa
 
 def orientation_gyroscopic_force(k, omega_bar, omega) -> Float[Array, "3"]:
     """``F_o = k omega x (omega_bar x omega)`` (001 (4.14), cross-product form); ``omega^T F_o = 0``."""
-    return gyroscopic_force(_vec(k), _vec(omega_bar), _vec(omega))
+    return gyroscopic_force(as_float(k), as_float(omega_bar), as_float(omega))
 
 
 def tilt_deg(a: Float[Array, "3"], abar: Float[Array, "3"]) -> Float[Array, ""]:
@@ -217,7 +214,7 @@ class OrientationGyroscopic(AbstractGyroscopicTerm):
     """
 
     robot: AbstractRobot
-    k: Float[Array, ""] = eqx.field(converter=_vec)
+    k: Float[Array, ""] = eqx.field(converter=as_float)
     target_rotation: Float[Array, "3 3"] | None = None
     target_axis: Float[Array, "3"] | None = None
     axis: int = eqx.field(static=True, default=2)
@@ -296,7 +293,7 @@ class PosePotential(AbstractPotential):
     target_rotation: Float[Array, "3 3"] | None = None
     Ko: Float[Array, "3 3"] = eqx.field(default=1.0, converter=_gain_matrix)
     target_axis: Float[Array, "3"] | None = None
-    gamma: Float[Array, ""] = eqx.field(default=1.0, converter=_vec)
+    gamma: Float[Array, ""] = eqx.field(default=1.0, converter=as_float)
     axis: int = eqx.field(static=True, default=2)
 
     def __check_init__(self):

@@ -26,13 +26,10 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .._repr import params_repr
+from .._types import as_float
 from ..errors import GainError, InputError
 from ..robots import AbstractRobot
 from ._gains import check_positive, check_spd
-
-
-def _vec(x) -> Array:
-    return jnp.asarray(x, dtype=float)
 
 
 def _wrap(a):
@@ -122,7 +119,7 @@ class PlanarPose(AbstractTaskMap):
     the orientation error never wraps).  The velocity of theta is smooth everywhere.
     """
 
-    theta_center: Float[Array, ""] = eqx.field(default=0.0, converter=_vec)
+    theta_center: Float[Array, ""] = eqx.field(default=0.0, converter=as_float)
 
     @property
     def dim(self) -> int:
@@ -179,8 +176,8 @@ class QuadraticPotential(AbstractPotential):
     ``Kp``: a scalar, the diagonal, or a symmetric positive definite matrix.
     """
 
-    target: Float[Array, " m"] = eqx.field(converter=_vec)
-    Kp: Float[Array, "m m"] = eqx.field(converter=_vec)
+    target: Float[Array, " m"] = eqx.field(converter=as_float)
+    Kp: Float[Array, "m m"] = eqx.field(converter=as_float)
 
     def __init__(self, target, Kp):
         self.target = jnp.asarray(target, dtype=float)
@@ -211,9 +208,9 @@ class LogCoshPotential(AbstractPotential):
     ``lam_i`` in both places (``lam`` may be a scalar).
     """
 
-    target: Float[Array, " m"] = eqx.field(converter=_vec)
-    k: Float[Array, " m"] = eqx.field(converter=_vec)
-    lam: Float[Array, " m"] = eqx.field(converter=_vec)
+    target: Float[Array, " m"] = eqx.field(converter=as_float)
+    k: Float[Array, " m"] = eqx.field(converter=as_float)
+    lam: Float[Array, " m"] = eqx.field(converter=as_float)
 
     def __init__(self, target, k, lam):
         self.target = jnp.asarray(target, dtype=float)

@@ -26,11 +26,8 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .. import _linalg
+from .._types import as_float
 from ..errors import InputError
-
-
-def _f(x):
-    return jnp.asarray(x, dtype=float)
 
 
 class ForceControlParams(eqx.Module):
@@ -43,12 +40,12 @@ class ForceControlParams(eqx.Module):
     - ``start``: time from which the offset moves, s (before: s = 0).
     """
 
-    target: Float[Array, ""] = eqx.field(default=1.0, converter=_f)
-    gain: Float[Array, ""] = eqx.field(default=0.02, converter=_f)
-    max_rate: Float[Array, ""] = eqx.field(default=0.02, converter=_f)
-    max_offset: Float[Array, ""] = eqx.field(default=0.02, converter=_f)
-    filter_tau: Float[Array, ""] = eqx.field(default=0.02, converter=_f)
-    start: Float[Array, ""] = eqx.field(default=15.0, converter=_f)
+    target: Float[Array, ""] = eqx.field(default=1.0, converter=as_float)
+    gain: Float[Array, ""] = eqx.field(default=0.02, converter=as_float)
+    max_rate: Float[Array, ""] = eqx.field(default=0.02, converter=as_float)
+    max_offset: Float[Array, ""] = eqx.field(default=0.02, converter=as_float)
+    filter_tau: Float[Array, ""] = eqx.field(default=0.02, converter=as_float)
+    start: Float[Array, ""] = eqx.field(default=15.0, converter=as_float)
 
     def __check_init__(self):
         for name in ("target", "gain", "max_rate", "max_offset"):

@@ -26,6 +26,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float, Int
 
+from .._types import as_float
 from ..errors import InputError
 
 #: (l1 slope, l1 offset, l2 slope, l2 offset) in thesis time, per shape; units of the signal
@@ -51,10 +52,6 @@ THESIS_STEP = 0.002
 THESIS_WINDOW = 200
 
 
-def _f(x):
-    return jnp.asarray(x, dtype=float)
-
-
 class HeuristicParams(eqx.Module):
     """Settings of a heuristic (defaults: the thesis's circle).
 
@@ -68,13 +65,13 @@ class HeuristicParams(eqx.Module):
     """
 
     kind: str = eqx.field(static=True, default="force")
-    limits: Float[Array, "4"] = eqx.field(default=THESIS_LIMITS["circle"], converter=_f)
-    time_offset: Float[Array, ""] = eqx.field(default=5.0, converter=_f)
-    step: Float[Array, ""] = eqx.field(default=THESIS_STEP, converter=_f)
+    limits: Float[Array, "4"] = eqx.field(default=THESIS_LIMITS["circle"], converter=as_float)
+    time_offset: Float[Array, ""] = eqx.field(default=5.0, converter=as_float)
+    step: Float[Array, ""] = eqx.field(default=THESIS_STEP, converter=as_float)
     window: int = eqx.field(static=True, default=THESIS_WINDOW)
     joint: int = eqx.field(static=True, default=0)
-    calibrate: Float[Array, "2"] = eqx.field(default=(0.0, 15.0), converter=_f)
-    start: Float[Array, ""] = eqx.field(default=15.0, converter=_f)
+    calibrate: Float[Array, "2"] = eqx.field(default=(0.0, 15.0), converter=as_float)
+    start: Float[Array, ""] = eqx.field(default=15.0, converter=as_float)
 
     def __check_init__(self):
         if self.kind not in ("force", "error"):

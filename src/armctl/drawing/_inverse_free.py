@@ -77,15 +77,11 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._types import as_float
 from ..errors import InputError
 from ..references import CanvasFrame, ClosedCurveField
 from ..robots import AbstractRobot, gravity_torque, tool_kinematics
 from ._virtual_point import point_update
-
-
-def _f(x):
-    return jnp.asarray(x, dtype=float)
-
 
 #: The gains a scenario's ``[inverse_free]`` table may set, with what they are.
 INVERSE_FREE_GAINS = {
@@ -143,18 +139,18 @@ class InverseFreeParams(eqx.Module):
 
     field: ClosedCurveField
     frame: CanvasFrame
-    stiffness: Float[Array, ""] = eqx.field(default=400.0, converter=_f)
-    drive: Float[Array, ""] = eqx.field(default=2.0, converter=_f)
-    gyroscopic: Float[Array, ""] = eqx.field(default=300.0, converter=_f)
-    gyro_speed: Float[Array, ""] = eqx.field(default=0.2, converter=_f)
-    normal_stiffness: Float[Array, ""] = eqx.field(default=1500.0, converter=_f)
-    max_force: Float[Array, ""] = eqx.field(default=10.0, converter=_f)
-    task_damping: Float[Array, ""] = eqx.field(default=20.0, converter=_f)
-    joint_damping: Float[Array, " n"] = eqx.field(default=0.05, converter=_f)
-    orientation: Float[Array, ""] = eqx.field(default=0.0, converter=_f)
-    depth: Float[Array, ""] = eqx.field(default=0.0, converter=_f)
-    reach: Float[Array, ""] = eqx.field(default=0.0, converter=_f)
-    point_damping: Float[Array, ""] = eqx.field(default=10.0, converter=_f)
+    stiffness: Float[Array, ""] = eqx.field(default=400.0, converter=as_float)
+    drive: Float[Array, ""] = eqx.field(default=2.0, converter=as_float)
+    gyroscopic: Float[Array, ""] = eqx.field(default=300.0, converter=as_float)
+    gyro_speed: Float[Array, ""] = eqx.field(default=0.2, converter=as_float)
+    normal_stiffness: Float[Array, ""] = eqx.field(default=1500.0, converter=as_float)
+    max_force: Float[Array, ""] = eqx.field(default=10.0, converter=as_float)
+    task_damping: Float[Array, ""] = eqx.field(default=20.0, converter=as_float)
+    joint_damping: Float[Array, " n"] = eqx.field(default=0.05, converter=as_float)
+    orientation: Float[Array, ""] = eqx.field(default=0.0, converter=as_float)
+    depth: Float[Array, ""] = eqx.field(default=0.0, converter=as_float)
+    reach: Float[Array, ""] = eqx.field(default=0.0, converter=as_float)
+    point_damping: Float[Array, ""] = eqx.field(default=10.0, converter=as_float)
     link: int = eqx.field(static=True, default=-1)
     form: str = eqx.field(static=True, default="tangent")
 

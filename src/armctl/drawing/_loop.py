@@ -41,6 +41,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
+from .._types import as_float
 from ..contact import Canvas, MarkerHolder, contact_torque, tool_contact
 from ..control import AbstractController, PositionMeasurement, StateMeasurement
 from ..errors import InputError, SimulationDiverged
@@ -89,10 +90,6 @@ def method_code(name: str) -> int:
     return METHODS.index(name)
 
 
-def _f(x):
-    return jnp.asarray(x, dtype=float)
-
-
 class DrawingSetup(eqx.Module):
     """Everything one drawing run needs.
 
@@ -113,7 +110,7 @@ class DrawingSetup(eqx.Module):
     plant: Plant
     controller: AbstractController
     reference: AbstractJointReference
-    q0: Float[Array, " n"] = eqx.field(converter=_f)
+    q0: Float[Array, " n"] = eqx.field(converter=as_float)
     canvas: Canvas = eqx.field(default_factory=Canvas)
     marker: MarkerHolder = eqx.field(default_factory=MarkerHolder)
     sensors: WristForceSensors = eqx.field(default_factory=WristForceSensors)

@@ -20,21 +20,20 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._types import as_float
 from ..errors import InputError
-
-
-def _f(x):
-    return jnp.asarray(x, dtype=float)
 
 
 class WristModel(eqx.Module):
     """Where the wrist is and what loads its sensors (see the module docstring)."""
 
     kind: str = eqx.field(static=True, default="hand")
-    point: Float[Array, "3"] = eqx.field(default=(-0.2, 0.0, 0.0), converter=_f)
-    axes: Float[Array, "2 3"] = eqx.field(default=((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)), converter=_f)
-    hand_mass: Float[Array, ""] = eqx.field(default=0.2, converter=_f)
-    hand_com: Float[Array, "3"] = eqx.field(default=(-0.2 + 0.2 / 3, 0.0, 0.0), converter=_f)
+    point: Float[Array, "3"] = eqx.field(default=(-0.2, 0.0, 0.0), converter=as_float)
+    axes: Float[Array, "2 3"] = eqx.field(
+        default=((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)), converter=as_float
+    )
+    hand_mass: Float[Array, ""] = eqx.field(default=0.2, converter=as_float)
+    hand_com: Float[Array, "3"] = eqx.field(default=(-0.2 + 0.2 / 3, 0.0, 0.0), converter=as_float)
     joints: tuple[int, int] = eqx.field(static=True, default=(3, 4))
 
     def __check_init__(self):

@@ -32,6 +32,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
+from .._types import as_float
 from ..errors import DescriptionError, InputError, unknown
 
 __all__ = [
@@ -47,10 +48,6 @@ __all__ = [
 ]
 
 Negative = Literal["symmetric", "literal"]
-
-
-def _f(x):
-    return jnp.asarray(x, dtype=float)
 
 
 def _concrete(*xs) -> bool:
@@ -117,10 +114,10 @@ class QuadraticAmplifier(AbstractAmplifier):
     inside the count limits (``I = 0`` and the dead band give 0).
     """
 
-    a2: Float[Array, ""] = eqx.field(converter=_f)
-    a1: Float[Array, ""] = eqx.field(converter=_f)
-    a0: Float[Array, ""] = eqx.field(converter=_f)
-    limit: Float[Array, ""] = eqx.field(converter=_f)
+    a2: Float[Array, ""] = eqx.field(converter=as_float)
+    a1: Float[Array, ""] = eqx.field(converter=as_float)
+    a0: Float[Array, ""] = eqx.field(converter=as_float)
+    limit: Float[Array, ""] = eqx.field(converter=as_float)
     negative: Negative = eqx.field(static=True, default="symmetric")
 
     def __check_init__(self):
@@ -170,7 +167,7 @@ class QuadraticAmplifier(AbstractAmplifier):
         return jnp.where(self.a2 < 0, -self.a1 / (2.0 * jnp.minimum(self.a2, -1e-300)), jnp.inf)
 
     def counts(self, current):
-        current = jnp.minimum(_f(current), self.peak_current())
+        current = jnp.minimum(as_float(current), self.peak_current())
         if self.negative == "literal":
             return self.polynomial(current)
         current = jnp.clip(current, -self.peak_current(), self.peak_current())
@@ -180,7 +177,7 @@ class QuadraticAmplifier(AbstractAmplifier):
         return jnp.where(mag >= I_t, on_poly, slope * current)
 
     def current(self, counts):
-        counts = _f(counts)
+        counts = as_float(counts)
         if self.negative == "literal":
             return self._inverse_polynomial(counts)
         mag = jnp.abs(counts)
@@ -194,18 +191,18 @@ class QuadraticAmplifier(AbstractAmplifier):
 class LinearAmplifier(AbstractAmplifier):
     """Eq (5.36): ``c = gain * I`` (the wrist, ``gain`` = 70.5 counts / mA, L1749)."""
 
-    gain: Float[Array, ""] = eqx.field(converter=_f)
-    limit: Float[Array, ""] = eqx.field(converter=_f)
+    gain: Float[Array, ""] = eqx.field(converter=as_float)
+    limit: Float[Array, ""] = eqx.field(converter=as_float)
 
     def __check_init__(self):
         if _concrete(self.gain) and not float(self.gain) > 0:
             raise DescriptionError("amplifier: the gain must be positive")
 
     def counts(self, current):
-        return self.gain * _f(current)
+        return self.gain * as_float(current)
 
     def current(self, counts):
-        return _f(counts) / self.gain
+        return as_float(counts) / self.gain
 
 
 # ----------------------------------------------------------------------------- motors
@@ -222,11 +219,11 @@ class Motor(eqx.Module):
     """
 
     name: str = eqx.field(static=True)
-    torque_constant: Float[Array, ""] = eqx.field(converter=_f)
-    gear_ratio: Float[Array, ""] = eqx.field(converter=_f)
-    efficiency: Float[Array, ""] = eqx.field(converter=_f)
+    torque_constant: Float[Array, ""] = eqx.field(converter=as_float)
+    gear_ratio: Float[Array, ""] = eqx.field(converter=as_float)
+    efficiency: Float[Array, ""] = eqx.field(converter=as_float)
     amplifier: AbstractAmplifier
-    nominal_voltage: Float[Array, ""] = eqx.field(converter=_f, default=float("nan"))
+    nominal_voltage: Float[Array, ""] = eqx.field(converter=as_float, default=float("nan"))
     board: int = eqx.field(static=True, default=0)
     channel: int = eqx.field(static=True, default=0)
     source: str = eqx.field(static=True, default="")
@@ -381,17 +378,17 @@ class ActuationChain(eqx.Module):
     def embed(self, values, names) -> Float[Array, " n_joints"]:
         """A full joint vector with ``values`` at ``names`` and zero elsewhere."""
         idx = [self.joint_index(n) for n in names]
-        values = _f(values)
+        values = as_float(values)
         if values.shape != (len(idx),):
             raise InputError(f"actuation chain: expected {len(idx)} values for {list(names)}")
         return jnp.zeros(len(self.joints)).at[jnp.asarray(idx)].set(values)
 
     def select(self, full, names) -> Float[Array, " k"]:
         """The entries of a full joint vector at ``names``."""
-        return _f(full)[jnp.asarray([self.joint_index(n) for n in names])]
+        return as_float(full)[jnp.asarray([self.joint_index(n) for n in names])]
 
     def _check_joint_vec(self, x):
-        x = _f(x)
+        x = as_float(x)
         if x.shape[-1:] != (len(self.joints),):
             raise InputError(
                 f"actuation chain: expected {len(self.joints)} joint values {self.joints}, got shape {x.shape}"
@@ -399,7 +396,7 @@ class ActuationChain(eqx.Module):
         return x
 
     def _check_motor_vec(self, x):
-        x = _f(x)
+        x = as_float(x)
         if x.shape[-1:] != (len(self.motors),):
             raise InputError(
                 f"actuation chain: expected {len(self.motors)} motor values {self.motor_names}, got shape {x.shape}"

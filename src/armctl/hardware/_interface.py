@@ -143,7 +143,7 @@ def joint_map(robot, chain: ActuationChain) -> JointMap:
     ranges must have the same width (pera3's ``elbow_pitch`` [0, 145] deg is P_E [-90, 55]
     deg + 90 deg).  A joint Table 3.1 does not list gets offset 0.
     """
-    names = getattr(robot, "joint_names", ()) or ()
+    names = robot.joint_names
     if len(names) != robot.n:
         raise InputError(f"hardware: robot '{robot.name}' has no joint names to place on the arm")
     lims = np.degrees(np.asarray(robot.joint_limits, dtype=float))

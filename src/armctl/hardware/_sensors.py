@@ -36,6 +36,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, PRNGKeyArray
 
+from .._types import as_float
 from ..errors import DescriptionError, InputError
 from ._actuation import ActuationChain
 from ._pera_chain import pera_chain
@@ -51,10 +52,6 @@ __all__ = [
     "HALL_LSB_DEG",
     "DEFAULT_OFFSET_BAND_DEG",
 ]
-
-
-def _f(x):
-    return jnp.asarray(x, dtype=float)
 
 
 #: Table 3.7 (L0878-L0883): degrees of joint (or final gear) per encoder count, per motor.
@@ -94,7 +91,7 @@ class Encoders(eqx.Module):
     """
 
     chain: ActuationChain
-    resolution: Float[Array, " n_motors"] = eqx.field(converter=_f)
+    resolution: Float[Array, " n_motors"] = eqx.field(converter=as_float)
 
     def __check_init__(self):
         if self.resolution.shape != (len(self.chain.motors),):
@@ -109,7 +106,7 @@ class Encoders(eqx.Module):
         return self.chain.joints
 
     def _q(self, q):
-        q = _f(q)
+        q = as_float(q)
         if q.shape[-1:] != (len(self.joints),):
             raise InputError(f"encoders: expected {len(self.joints)} joint angles {self.joints}")
         return q
@@ -120,7 +117,7 @@ class Encoders(eqx.Module):
 
     def joint_angles_from_gears(self, phi):
         """Joint angles from gear angles (3.7)."""
-        return _f(phi) @ np.linalg.inv(self.chain.angle_map).T
+        return as_float(phi) @ np.linalg.inv(self.chain.angle_map).T
 
     def counts(
         self,
@@ -137,7 +134,7 @@ class Encoders(eqx.Module):
         """
         q = self._q(q)
         if offset is not None:
-            q = q + _f(offset)
+            q = q + as_float(offset)
         raw = self.gear_angles(q) / self.resolution
         if noise:
             if key is None:
@@ -147,7 +144,7 @@ class Encoders(eqx.Module):
 
     def angles(self, counts) -> Float[Array, " n_joints"]:
         """Joint angles [rad] the controller sees for encoder readings ``counts``."""
-        return self.joint_angles_from_gears(_f(counts) * self.resolution)
+        return self.joint_angles_from_gears(as_float(counts) * self.resolution)
 
     def measure(self, q, offset=None, *, noise: float = 0.0, key=None):
         """Quantised joint angles: ``angles(counts(q, offset, ...))``."""
@@ -179,13 +176,13 @@ def startup_offset(key: PRNGKeyArray, band) -> Float[Array, " n"]:
     Draw it once per (simulated) power-up with a fresh key; ``band`` is per joint, e.g.
     ``default_offset_band(chain.joints)``.
     """
-    band = _f(band)
+    band = as_float(band)
     return jax.random.uniform(key, band.shape, minval=-1.0, maxval=1.0) * band
 
 
 def backward_difference(q, q_prev, dt) -> Float[Array, " n"]:
     """Velocity estimate ``(q_k - q_{k-1}) / T_s`` of the original PD controller."""
-    return (_f(q) - _f(q_prev)) / dt
+    return (as_float(q) - as_float(q_prev)) / dt
 
 
 class WristForceSensors(eqx.Module):
@@ -209,9 +206,11 @@ class WristForceSensors(eqx.Module):
     the wrist's range is unknown.
     """
 
-    gain: Float[Array, "2 2"] = eqx.field(converter=_f, default=((1000.0, 0.0), (0.0, 1000.0)))
-    bias: Float[Array, " 2"] = eqx.field(converter=_f, default=(0.0, 0.0))
-    drift: Float[Array, " 2"] = eqx.field(converter=_f, default=(0.0, 0.0))
+    gain: Float[Array, "2 2"] = eqx.field(
+        converter=as_float, default=((1000.0, 0.0), (0.0, 1000.0))
+    )
+    bias: Float[Array, " 2"] = eqx.field(converter=as_float, default=(0.0, 0.0))
+    drift: Float[Array, " 2"] = eqx.field(converter=as_float, default=(0.0, 0.0))
     noise: float = eqx.field(static=True, default=0.0)
     range: tuple[float, float] | None = eqx.field(static=True, default=None)
 
@@ -228,7 +227,7 @@ class WristForceSensors(eqx.Module):
 
     def counts(self, tau, t=0.0, *, key: PRNGKeyArray | None = None):
         """Readings (integer-valued floats) for element torques ``tau`` = (P_W, Y_W) at time t."""
-        tau = _f(tau)
+        tau = as_float(tau)
         raw = self.bias + tau @ self.gain.T + self.drift * t
         if self.noise:
             if key is None:
@@ -240,4 +239,4 @@ class WristForceSensors(eqx.Module):
 
     def torque(self, counts, t=0.0):
         """The element torques [N m] a reading stands for (inverse map, no saturation)."""
-        return jnp.linalg.solve(self.gain, (_f(counts) - self.bias - self.drift * t).T).T
+        return jnp.linalg.solve(self.gain, (as_float(counts) - self.bias - self.drift * t).T).T

@@ -76,7 +76,7 @@ def arm_geometry(robot, q) -> ArmGeometry:
     points, axes, frames, tool, poses = (
         np.asarray(a) for a in _kinematics(robot, jnp.asarray(q, dtype=float))
     )
-    base = np.asarray(getattr(robot, "base", np.eye(4)), dtype=float)[:3, 3]
+    base = np.asarray(robot.base_of, dtype=float)[:3, 3]
     # link i runs from joint i's axis point through body i's origin (a slide moves it along
     # the axis) to joint i+1's axis point; the last to the end effector
     chain = [base]
@@ -86,8 +86,8 @@ def arm_geometry(robot, q) -> ArmGeometry:
     path = np.vstack(chain)
     keep = np.ones(len(path), dtype=bool)
     keep[1:] = np.linalg.norm(np.diff(path, axis=0), axis=1) > SAME_POINT
-    shapes = tuple(getattr(robot, "collision", ()))
-    prismatic = tuple(getattr(robot, "prismatic", (False,) * len(points)))
+    shapes = tuple(robot.collision)
+    prismatic = tuple(robot.prismatic)
     return ArmGeometry(base, points, axes, prismatic, frames, tool, path[keep], shapes, poses)
 
 

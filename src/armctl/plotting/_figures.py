@@ -176,7 +176,7 @@ def arm_points(robot, q) -> np.ndarray:
     """The arm as a polyline: the base, every joint frame's origin, the end effector (k, 3)."""
     arm = arm_geometry(robot, q)
     frames, tool = arm.frames, arm.tool
-    base = np.asarray(getattr(robot, "base", np.eye(4)))
+    base = np.asarray(robot.base_of)
     pts = np.vstack([base[:3, 3], frames[:, :3, 3], tool[:3, 3]])
     keep = np.ones(len(pts), dtype=bool)
     keep[1:] = np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9
@@ -276,7 +276,7 @@ def run_figures(
     ``phase_start`` (s): where the trajectory starts (an experiment's circle after its
     set-point phase, 000 section 5.3.2); the "first second" zooms are of the second after it.
     """
-    names = tuple(getattr(robot, "joint_names", ()) or ())
+    names = tuple(robot.joint_names)
     T = float(np.asarray(traj.t)[-1])
     t0 = min(float(phase_start), T)
     first = f"first second from {t0:g} s" if t0 > 0 else "first second"

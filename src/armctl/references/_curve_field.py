@@ -47,8 +47,9 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
+from .._types import as_float
 from ..errors import InputError
-from ._fields import AbstractVelocityField, _concrete_positive, _vec
+from ._fields import AbstractVelocityField, _concrete_positive
 
 
 class CurvePoint(eqx.Module):
@@ -76,8 +77,8 @@ class ClosedCurveField(AbstractVelocityField):
     points: Float[Array, "N 2"]
     cumulative: Float[Array, " N"]
     total: Float[Array, ""]
-    speed: Float[Array, ""] = eqx.field(converter=_vec)
-    convergence: Float[Array, ""] = eqx.field(converter=_vec)
+    speed: Float[Array, ""] = eqx.field(converter=as_float)
+    convergence: Float[Array, ""] = eqx.field(converter=as_float)
     window: int = eqx.field(static=True)
     corners: Float[Array, " c"]
     corner_index: Int[Array, " c"]
@@ -109,8 +110,8 @@ class ClosedCurveField(AbstractVelocityField):
         self.points = jnp.asarray(pts)
         self.cumulative = jnp.asarray(np.concatenate([[0.0], np.cumsum(seg)[:-1]]))
         self.total = jnp.asarray(float(np.sum(seg)))
-        self.speed = _vec(speed)
-        self.convergence = _vec(convergence)
+        self.speed = as_float(speed)
+        self.convergence = as_float(convergence)
         self.window = window
         self.behind = int(behind)
         t = np.roll(pts, -1, axis=0) - pts

@@ -30,11 +30,8 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .._repr import params_repr
+from .._types import as_float
 from ..errors import InputError
-
-
-def _vec(x) -> Array:
-    return jnp.asarray(x, dtype=float)
 
 
 def _concrete_positive(name: str, value) -> None:
@@ -82,7 +79,7 @@ class Rectilinear(AbstractVelocityField):
     from (1, 0, ...) to the origin.
     """
 
-    rho: Float[Array, ""] = eqx.field(converter=_vec)
+    rho: Float[Array, ""] = eqx.field(converter=as_float)
     ndim: int = eqx.field(static=True, default=2)
 
     def __check_init__(self):
@@ -113,9 +110,9 @@ class Circular(AbstractVelocityField):
     the circle).  Not normalised.
     """
 
-    radius: Float[Array, ""] = eqx.field(converter=_vec)
-    alpha: Float[Array, ""] = eqx.field(converter=_vec)
-    beta: Float[Array, ""] = eqx.field(converter=_vec)
+    radius: Float[Array, ""] = eqx.field(converter=as_float)
+    alpha: Float[Array, ""] = eqx.field(converter=as_float)
+    beta: Float[Array, ""] = eqx.field(converter=as_float)
 
     def __check_init__(self):
         _concrete_positive("radius", self.radius)

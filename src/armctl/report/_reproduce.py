@@ -116,7 +116,7 @@ def reproduce(
             prog.say(f"reproduce: {name}: reused the finished run in {folder}")
         else:
             fresh.append((name, folder, gif, animated.get(name)))
-    echo = progress is not None and not getattr(progress, "quiet", False)
+    echo = progress is not None and not progress.quiet
     done.update(run_scenarios(fresh, default_jobs() if jobs is None else jobs, prog, echo))
     runs = []
     for name in to_run:

@@ -18,6 +18,5 @@ def joint_friction(robot: AbstractRobot) -> tuple[Float[Array, " n"], Float[Arra
     friction>`` of a URDF, or ``viscous``/``coulomb`` of a robot file, the simulated friction.
     """
     zero = jnp.zeros(robot.n)
-    viscous = getattr(robot, "viscous", None)
-    coulomb = getattr(robot, "coulomb", None)
+    viscous, coulomb = robot.friction_of
     return (zero if viscous is None else viscous), (zero if coulomb is None else coulomb)

@@ -78,6 +78,22 @@ class ChainRobot(AbstractRobot):
     summary: str = eqx.field(static=True, default="")
     collision: tuple[CollisionShape, ...] = eqx.field(static=True, default=(), repr=False)
 
+    @property
+    def base_of(self) -> Float[Array, "4 4"]:
+        return self.base
+
+    @property
+    def armature_of(self) -> Float[Array, " n"] | None:
+        return self.armature
+
+    @property
+    def friction_of(self) -> tuple[Float[Array, " n"] | None, Float[Array, " n"] | None]:
+        return self.viscous, self.coulomb
+
+    @property
+    def kinematic_chain(self) -> "AbstractRobot | None":
+        return self
+
     def __check_init__(self):
         from ..errors import DescriptionError
 

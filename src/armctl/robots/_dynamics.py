@@ -208,7 +208,7 @@ def _geometric_jacobian(ch: _Chain, point, upto: int):
 
 def _armature(robot) -> Float[Array, " n"] | None:
     """The reflected rotor inertias ``J_m G^2`` on M's diagonal, or None where there are none."""
-    return getattr(robot, "armature", None)
+    return robot.armature_of
 
 
 def _recursive(robot: AbstractRobot) -> bool:
@@ -220,8 +220,8 @@ def _dh_of(robot: AbstractRobot) -> DHRobot | ChainRobot | None:
     """The chain whose kinematics ``robot`` has (itself, or a printed model's), else None."""
     if _recursive(robot):
         return robot  # type: ignore[return-value]
-    kin = getattr(robot, "kinematics", None)
-    return kin if _recursive(kin) else None
+    kin = robot.kinematic_chain
+    return kin if isinstance(kin, (DHRobot, ChainRobot)) else None
 
 
 # ---------------------------------------------------------------------------

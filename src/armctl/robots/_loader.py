@@ -323,7 +323,7 @@ CONDITION_LIMIT = 1e12
 
 
 def _body_names(robot) -> tuple[str, ...]:
-    names = getattr(robot, "link_names", ()) or getattr(robot, "joint_names", ())
+    names = robot.link_names or robot.joint_names
     return tuple(names) if len(names) == robot.n else tuple(f"body {i + 1}" for i in range(robot.n))
 
 
@@ -376,7 +376,7 @@ def _refuse_mass_matrix(robot, q, M) -> None:
         raise DescriptionError(f"{where} is not finite; {kinematics}")
     eig, vec = np.linalg.eigh(M)
     names = _body_names(robot)
-    joints = getattr(robot, "joint_names", ()) or tuple(f"q{i + 1}" for i in range(robot.n))
+    joints = robot.joint_names or tuple(f"q{i + 1}" for i in range(robot.n))
     if eig[-1] > 1e6 and eig[-1] > CONDITION_LIMIT * max(eig[0], 0.0):
         b = _largest_body(robot, jnp.asarray(q), vec[:, -1])
         c = float(np.linalg.norm(np.asarray(robot.com)[b]))

@@ -93,6 +93,10 @@ class PrintedPera3(AbstractRobot):
     summary: str = eqx.field(static=True, default="")
 
     @property
+    def kinematic_chain(self) -> AbstractRobot | None:
+        return self.kinematics
+
+    @property
     def joint_names(self):
         return self.kinematics.joint_names
 

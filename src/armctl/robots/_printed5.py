@@ -122,6 +122,10 @@ class PrintedPera5(AbstractRobot):
     g: Float[Array, ""]  # m/s^2
     summary: str = eqx.field(static=True, default="")
 
+    @property
+    def kinematic_chain(self) -> AbstractRobot | None:
+        return self.kinematics
+
     def __check_init__(self):
         shapes = {"mass": (3,), "length": (3,), "moment": (5,), "joint_limits": (5, 2)}
         for key, want in shapes.items():

@@ -43,6 +43,48 @@ class AbstractRobot(eqx.Module):
         """Per joint: does it slide (True, metres and newtons) or turn (False, radians)."""
         return (False,) * self.n
 
+    # Optional data, declared here with their defaults (a subclass overrides the property,
+    # or declares a field of the same name with a default).  A field without a default
+    # cannot share a name with a property of its base class, so the chains' required
+    # arrays (``base``, ``armature``, ...) are read through the ``*_of`` properties below.
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The joints' names (a URDF's, or a robot file's), or () for unnamed joints."""
+        return ()
+
+    @property
+    def link_names(self) -> tuple[str, ...]:
+        """The bodies' names, base first (a URDF's), or () where they have none."""
+        return ()
+
+    @property
+    def collision(self) -> tuple:
+        """The collision primitives of the bodies (for figures), or () where there are none."""
+        return ()
+
+    @property
+    def base_of(self) -> Float[Array, "4 4"]:
+        """The world-to-frame-0 transform (identity unless the description sets one)."""
+        return jnp.eye(4)
+
+    @property
+    def armature_of(self) -> Float[Array, " n"] | None:
+        """The reflected rotor inertias J_m G^2 on M's diagonal (kg m^2), or None."""
+        return None
+
+    @property
+    def friction_of(self) -> tuple[Float[Array, " n"] | None, Float[Array, " n"] | None]:
+        """The joints' stated friction ``(viscous, coulomb)`` (N m s/rad, N m), None each
+        where unstated."""
+        return None, None
+
+    @property
+    def kinematic_chain(self) -> "AbstractRobot | None":
+        """The DH or chain description whose frames this robot has (itself for one, a
+        printed model's ``kinematics``), or None."""
+        return None
+
     @abc.abstractmethod
     def link_frames(self, q: Float[Array, " n"]) -> Float[Array, "n 4 4"]:
         """Base-to-frame transforms of the n joint frames (thesis 000 eq 2.27)."""
@@ -103,6 +145,22 @@ class DHRobot(AbstractRobot):
     viscous: Float[Array, " n"] | None = None
     coulomb: Float[Array, " n"] | None = None
     velocity_limits: Float[Array, " n"] | None = None
+
+    @property
+    def base_of(self) -> Float[Array, "4 4"]:
+        return self.base
+
+    @property
+    def armature_of(self) -> Float[Array, " n"] | None:
+        return self.armature
+
+    @property
+    def friction_of(self) -> tuple[Float[Array, " n"] | None, Float[Array, " n"] | None]:
+        return self.viscous, self.coulomb
+
+    @property
+    def kinematic_chain(self) -> "AbstractRobot | None":
+        return self
 
     def __check_init__(self):
         n = self.dh.shape[0]

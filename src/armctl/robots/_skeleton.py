@@ -16,7 +16,7 @@ def _kinematic_model(robot: AbstractRobot) -> AbstractRobot:
     """The robot whose frames ``robot`` has: itself, or a printed model's DH description."""
     if isinstance(robot, (ChainRobot, DHRobot)):
         return robot
-    kinematics = getattr(robot, "kinematics", None)
+    kinematics = robot.kinematic_chain
     return kinematics if isinstance(kinematics, (ChainRobot, DHRobot)) else robot
 
 

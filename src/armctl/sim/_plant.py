@@ -19,20 +19,17 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .. import _linalg
+from .._types import as_float
 from ..control import PositionMeasurement, StateMeasurement
 from ..robots import AbstractRobot, gravity_torque, kinetic_energy_gradient
-
-
-def _vec(x):
-    return jnp.asarray(x, dtype=float)
 
 
 class Plant(eqx.Module):
     """A robot with optional viscous damping, Coulomb friction and torque saturation."""
 
     robot: AbstractRobot
-    viscous: Float[Array, " n"] = eqx.field(default=0.0, converter=_vec)
-    coulomb: Float[Array, " n"] = eqx.field(default=0.0, converter=_vec)
+    viscous: Float[Array, " n"] = eqx.field(default=0.0, converter=as_float)
+    coulomb: Float[Array, " n"] = eqx.field(default=0.0, converter=as_float)
     coulomb_velocity: float = eqx.field(static=True, default=1e-3)
     saturate: bool = eqx.field(static=True, default=False)
     sensors: str = eqx.field(static=True, default="state")

@@ -1,11 +1,11 @@
 """The energy record of a :func:`~armctl.sim.simulate` run in sampled mode.
 
-A law tells the record its torque terms through an optional method
+A law tells the record its torque terms through its method
 
     controller.energy_terms(t, q, qd, reference_sample, x_c) -> {name: (role, tau)}
 
 (N m each, roles :data:`armctl.sim.ENERGY_ROLES`, summing to the law's torque).  A law
-without it is one ``law`` term (role ``supply``) plus its gyroscopic terms
+whose method returns None (the controller base's) is one ``law`` term (role ``supply``) plus its gyroscopic terms
 (``work_terms``, role ``gyroscopic``).  The terms are evaluated at the saved samples (the
 states the law saw), their held work taken over the saved motion, and each hold is
 integrated again from its saved start with the plant's friction power
@@ -29,9 +29,9 @@ from ._simulate import reference_sample
 
 def _terms(controller, t, q, qd, ref, x_c) -> dict:
     """The law's terms ``{name: (role, tau)}`` at one sample (module docstring)."""
-    own = getattr(controller, "energy_terms", None)
+    own = controller.energy_terms(t, q, qd, ref, x_c)
     if own is not None:
-        return dict(own(t, q, qd, ref, x_c))
+        return dict(own)
     from ..control import StateMeasurement
 
     meas = StateMeasurement(q=q, qd=qd)
@@ -40,7 +40,7 @@ def _terms(controller, t, q, qd, ref, x_c) -> dict:
 
         meas = PositionMeasurement(q=q)
     u, _ = controller(t, meas, ref, x_c)
-    checks = getattr(controller, "work_terms", None)
+    checks = controller.work_terms
     gyro = list(checks(t, q, qd, ref, x_c)) if checks is not None else []
     out = {"law": ("supply", u - sum(gyro, jnp.zeros_like(u)))}
     out.update({f"gyroscopic_{i}": ("gyroscopic", g) for i, g in enumerate(gyro)})

@@ -175,7 +175,7 @@ class SimulationResult(AbstractResult):
         if self.setup.reference is not None or ctype is None:
             return run_figures(tr, robot, title)
         name, fig = ctype.figure(scn.model, [scn.data["controller"]], [tr], ["end effector"], title)
-        names = tuple(getattr(robot, "joint_names", ()) or ())
+        names = tuple(robot.joint_names)
         out = {name: fig}
         out["positions.png"] = plot_positions(tr, title=title, joint_names=names)
         out["inputs.png"] = plot_inputs(

@@ -9,6 +9,7 @@ import numpy as np
 
 from ...control import AbstractController
 from ...errors import ArmctlError, GainError, InputError, ScenarioError
+from ...references import AbstractJointReference
 from ...robots import AbstractRobot, ChainRobot, DHRobot, PrintedPera3, PrintedPera5
 from ...sim import Plant
 from .._spec import Scenario
@@ -69,9 +70,9 @@ def _check_reference_limits(where: str, robot: AbstractRobot, reference, t1: flo
     """Refuse a joint reference that leaves the robot's joint limits during the run."""
     import jax
 
-    position = getattr(reference, "position", None)
-    if position is None:
-        return
+    if not isinstance(reference, AbstractJointReference):
+        return  # a task-space law holds its own targets
+    position = reference.position
     t = jnp.linspace(0.0, float(t1), 201)
     q = np.asarray(jax.vmap(position)(t), dtype=float)
     limits = np.asarray(robot.joint_limits, dtype=float)

@@ -16,6 +16,7 @@ import numpy as np
 from ..._io import json_roundtrip, write_json, write_npz
 from ...errors import ArmctlError
 from ...progress import Countdown, seconds_text
+from ...sim import Trajectory
 
 
 class MemberStore:
@@ -115,9 +116,8 @@ def run_members(
             say(f"{which} failed after {seconds_text(secs)}: {err}{count.left_text()}")
             failed[label] = str(err)
             records.append({"label": label, "status": "failed", "error": str(err)})
-            partial = getattr(err, "partial", None)
-            if partial is not None:
-                arrays[i] = partial.arrays()
+            if isinstance(err.partial, Trajectory):  # the finite part of a diverged run
+                arrays[i] = err.partial.arrays()
             continue
         rec = {"label": label, **rec}
         store.save(i, rec, arr, scenarios[i])
