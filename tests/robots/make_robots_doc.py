@@ -12,12 +12,12 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE), str(HERE.parent)]
 
-from armctl.robots import _schema  # noqa: E402
+from armctl.robots import _file_format  # noqa: E402
 
 DOC = HERE.parents[1] / "docs" / "robots.md"
 FRAGMENT = HERE.parents[1] / "docs" / "_fragments" / "robots_byoa.md"
 BEGIN, END = (
-    "<!-- reference: generated from armctl/robots/_schema.py -->",
+    "<!-- reference: generated from armctl/robots/_file_format.py -->",
     "<!-- end of reference -->",
 )
 
@@ -27,14 +27,14 @@ def reference() -> str:
     parts = [
         BEGIN,
         "### Robot TOML file: top-level keys",
-        _schema.markdown_table(_schema.TOP),
+        _file_format.markdown_table(_file_format.TOP),
         "### Robot TOML file: `[[joint]]` keys",
-        _schema.markdown_table(_schema.JOINT),
+        _file_format.markdown_table(_file_format.JOINT),
         'Any number may be a safe arithmetic expression in quotes (`"pi/2"`, `"1.48e-3 * 62.6111**2"`).',
         "### URDF: what is read",
-        _schema.markdown_table(_schema.URDF),
+        _file_format.markdown_table(_file_format.URDF),
         "### URDF import options (`load_urdf(path, ...)`, `robot_from_urdf(text, source, ...)`)",
-        _schema.markdown_table(_schema.IMPORT_OPTIONS),
+        _file_format.markdown_table(_file_format.IMPORT_OPTIONS),
         END,
     ]
     return "\n\n".join(parts)

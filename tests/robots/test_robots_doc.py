@@ -5,7 +5,7 @@ from pathlib import Path
 from _corpus import CORPUS
 from make_robots_doc import DOC, reference
 
-from armctl.robots import _loader, _schema
+from armctl.robots import _file_format, _loader
 
 
 def test_reference_section_is_generated_from_the_schema():
@@ -14,8 +14,8 @@ def test_reference_section_is_generated_from_the_schema():
 
 
 def test_loader_keys_are_the_schema():
-    assert _loader.TOP_KEYS == _schema.names(_schema.TOP)
-    assert _loader.JOINT_KEYS == _schema.names(_schema.JOINT)
+    assert _loader.TOP_KEYS == _file_format.names(_file_format.TOP)
+    assert _loader.JOINT_KEYS == _file_format.names(_file_format.JOINT)
 
 
 def test_every_corpus_arm_is_listed():

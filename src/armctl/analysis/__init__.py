@@ -8,12 +8,6 @@ from .._precision import configure_jax as _configure_jax
 
 _configure_jax()  # float64 before any array of this package
 
-from ._experiment import OSCILLATION_BAND as OSCILLATION_BAND
-from ._experiment import OSCILLATION_SETTLE as OSCILLATION_SETTLE
-from ._experiment import THESIS_TABLE_5_1 as THESIS_TABLE_5_1
-from ._experiment import input_oscillation as input_oscillation
-from ._experiment import joint_motors as joint_motors
-from ._experiment import table_5_1 as table_5_1
 from ._linearize import INCONCLUSIVE as INCONCLUSIVE
 from ._linearize import STABLE as STABLE
 from ._linearize import UNSTABLE as UNSTABLE
@@ -61,3 +55,9 @@ from ._path import planar_angle_error_deg as planar_angle_error_deg
 from ._path import reach_time as reach_time
 from ._path import rotation_angle_deg as rotation_angle_deg
 from ._path import wrap_angle as wrap_angle
+from ._table_5_1 import OSCILLATION_BAND as OSCILLATION_BAND
+from ._table_5_1 import OSCILLATION_SETTLE as OSCILLATION_SETTLE
+from ._table_5_1 import THESIS_TABLE_5_1 as THESIS_TABLE_5_1
+from ._table_5_1 import input_oscillation as input_oscillation
+from ._table_5_1 import joint_motors as joint_motors
+from ._table_5_1 import table_5_1 as table_5_1

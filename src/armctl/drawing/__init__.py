@@ -6,6 +6,15 @@ from .._precision import configure_jax as _configure_jax
 
 _configure_jax()  # float64 before any array of this package
 
+from ._drawing_run import INVERSE_FREE_METHODS as INVERSE_FREE_METHODS
+from ._drawing_run import LOOP_ROLES as LOOP_ROLES
+from ._drawing_run import LOOP_TERMS as LOOP_TERMS
+from ._drawing_run import METHODS as METHODS
+from ._drawing_run import DrawingRun as DrawingRun
+from ._drawing_run import DrawingSetup as DrawingSetup
+from ._drawing_run import method_code as method_code
+from ._drawing_run import run_batch as run_batch
+from ._drawing_run import run_drawing as run_drawing
 from ._energy import drawing_phases as drawing_phases
 from ._energy import energy_of as energy_of
 from ._force import ForceControlParams as ForceControlParams
@@ -33,15 +42,6 @@ from ._inverse_free import initial_arc as initial_arc
 from ._inverse_free import initial_state as initial_state
 from ._inverse_free import inverse_free_law as inverse_free_law
 from ._inverse_free import normal_potential as normal_potential
-from ._loop import INVERSE_FREE_METHODS as INVERSE_FREE_METHODS
-from ._loop import LOOP_ROLES as LOOP_ROLES
-from ._loop import LOOP_TERMS as LOOP_TERMS
-from ._loop import METHODS as METHODS
-from ._loop import DrawingRun as DrawingRun
-from ._loop import DrawingSetup as DrawingSetup
-from ._loop import method_code as method_code
-from ._loop import run_batch as run_batch
-from ._loop import run_drawing as run_drawing
 from ._metrics import chamfer as chamfer
 from ._metrics import coverage as coverage
 from ._metrics import drawing_metrics as drawing_metrics

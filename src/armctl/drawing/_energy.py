@@ -11,7 +11,7 @@ reference moves) is left out.
 import numpy as np
 
 from ..sim import EnergyRecord, energy_record
-from ._loop import LOOP_ROLES, DrawingRun
+from ._drawing_run import LOOP_ROLES, DrawingRun
 
 
 def drawing_phases(run: DrawingRun) -> list[tuple[str, float, float]]:

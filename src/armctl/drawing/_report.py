@@ -5,8 +5,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..contact import Ink, deposit
+from ._drawing_run import DrawingRun
 from ._energy import energy_of
-from ._loop import DrawingRun
 from ._metrics import COVERAGE_TOL, LOOSE_TOL, drawing_metrics, time_to_draw
 from ._setup import DrawingTask
 

@@ -51,10 +51,10 @@ from ..references import (
 )
 from ..robots import AbstractRobot, get_robot
 from ..sim import Plant
+from ._drawing_run import INVERSE_FREE_METHODS, DrawingSetup, method_code
 from ._force import ForceControlParams
 from ._heuristics import THESIS_LIMITS, HeuristicParams
 from ._inverse_free import InverseFreeParams
-from ._loop import INVERSE_FREE_METHODS, DrawingSetup, method_code
 from ._wrist import WristModel
 
 ROBOTS: dict[str, dict[str, Any]] = {
@@ -223,7 +223,7 @@ def resolve_limits(value, task: "DrawingTask"):
 def calibrate_limits(task: "DrawingTask", margin: float = 1.25, ratio: float = 0.625, **kw):
     """The force heuristic's limits for ``task`` by the thesis's procedure (see
     :data:`CALIBRATED_LIMITS`): one plain run at the nominal canvas."""
-    from ._loop import run_drawing
+    from ._drawing_run import run_drawing
 
     setup = build_setup(task, "plain", 0.0, heuristic={"limits": (0.0, 1e9, 0.0, 0.0)}, **kw)
     run = run_drawing(setup)

@@ -33,9 +33,9 @@ import numpy as np
 
 from .._safe_eval import number, numbers, shown_value
 from ..errors import DescriptionError, DescriptionWarning, InputError, did_you_mean, one_line_errors
+from ._file_format import JOINT, TOP, names
 from ._kinematics import dh_transform
 from ._robot import INERTIA_MODELS, DHRobot
-from ._schema import JOINT, TOP, names
 
 RIGID_TOLERANCE = 1e-9  # |R^T R - I| and |det R - 1| up to which a 4x4 is a rigid transform
 
