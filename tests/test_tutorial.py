@@ -9,6 +9,9 @@ import pytest
 
 import armctl
 
+#: rad: the tutorial's PD with gravity compensation is within this of its set point after 1 s
+SETTLED_TOL_RAD = 2e-3
+
 TUTORIAL = Path(__file__).resolve().parents[1] / "docs" / "tutorial.md"
 TEXT = TUTORIAL.read_text()
 #: ```toml and ```python blocks introduced by "... as `NAME`:" are files the tutorial saves
@@ -50,7 +53,7 @@ def test_the_tutorial_robot_and_scenario_load_build_and_hold(tmp_path):
         t1=1.0, dt=0.002, solver="rk4",
     )  # fmt: skip
     # PD with gravity compensation reaches the set point (0.5, -0.8) rad within a second
-    np.testing.assert_allclose(np.asarray(run.q)[-1], [0.5, -0.8], atol=2e-3)
+    np.testing.assert_allclose(np.asarray(run.q)[-1], [0.5, -0.8], atol=SETTLED_TOL_RAD)
 
 
 def test_the_tutorial_python_blocks_run(tmp_path, monkeypatch):
@@ -72,7 +75,7 @@ def test_the_tutorial_python_blocks_run(tmp_path, monkeypatch):
     summary = namespace["r"].summary()
     assert "nan" not in summary.lower()
     assert list(tmp_path.glob("se2-line-*.png"))
-    np.testing.assert_allclose(namespace["final_q"], [0.5, -0.8], atol=2e-3)
+    np.testing.assert_allclose(namespace["final_q"], [0.5, -0.8], atol=SETTLED_TOL_RAD)
     # the law of one's own: its storage function is monitored and does not rise
     own = namespace["own"]
     assert own.metrics["law"].startswith("PD + gravity compensation")

@@ -18,6 +18,7 @@ from armctl.references import CircleReference, SetPoint
 from armctl.robots import get_robot
 from armctl.sim import Plant
 from armctl.tuning import appendix_d as ad
+from helpers import ALGEBRAIC
 
 #: Two exact Jacobians (autodiff, closed form) differ by eigen-solver round-off only.
 EIG_RTOL = 1e-8
@@ -54,7 +55,7 @@ def test_pd_pbc_matches_the_hand_built_linear_system():
     Minv = np.linalg.inv(np.asarray(robot.mass_matrix(qd)))
     Z = np.zeros((3, 3))
     A = np.block([[Z, Minv], [-Kp, -Kd @ Minv]])
-    np.testing.assert_allclose(lin.A, A, rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(lin.A, A, rtol=ALGEBRAIC, atol=ALGEBRAIC)
     assert lin.verdict == STABLE and lin.equilibrium
     np.testing.assert_allclose(
         sorted_eigs(lin.eigenvalues), sorted_eigs(np.linalg.eigvals(A)), rtol=EIG_RTOL
@@ -83,7 +84,7 @@ def test_moving_reference_is_frozen_time_not_equilibrium():
     lin = linearize(Plant(robot=robot), ctrl, ref, t=2.0)
     assert not lin.equilibrium
     # the reference is a solution of the loop (exact model and feed-forward)
-    np.testing.assert_allclose(lin.residual, 0.0, atol=1e-9)
+    np.testing.assert_allclose(lin.residual, 0.0, atol=ALGEBRAIC)
     assert lin.eigenvalues.shape == (9,)
 
 
@@ -95,8 +96,8 @@ def test_verdicts_and_damping():
     m, c, k = 2.0, 1.2, 8.0
     lam = np.linalg.eigvals(np.array([[0, 1], [-k / m, -c / m]]))
     zeta, w = damping_ratios(lam)
-    np.testing.assert_allclose(zeta, c / (2 * np.sqrt(k * m)), rtol=1e-12)
-    np.testing.assert_allclose(w, np.sqrt(k / m), rtol=1e-12)
+    np.testing.assert_allclose(zeta, c / (2 * np.sqrt(k * m)), rtol=ALGEBRAIC)
+    np.testing.assert_allclose(w, np.sqrt(k / m), rtol=ALGEBRAIC)
 
 
 def test_bad_point_is_a_one_line_error():

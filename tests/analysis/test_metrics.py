@@ -23,10 +23,11 @@ from armctl.analysis import (
 )
 from armctl.errors import InputError
 from armctl.sim import Trajectory
+from helpers import ALGEBRAIC, ROUNDOFF
 
 #: Sums of a few dozen float64 terms: exact answers agree to round-off.
-EXACT = dict(rtol=1e-12, atol=1e-12)
-APPROX_EXACT = dict(rel=1e-12, abs=1e-12)  # the same for pytest.approx
+EXACT = dict(rtol=ALGEBRAIC, atol=ALGEBRAIC)
+APPROX_EXACT = dict(rel=ALGEBRAIC, abs=ALGEBRAIC)  # the same for pytest.approx
 
 
 def make_traj(t, q, q_ref=None, u=None, lyapunov=None) -> Trajectory:
@@ -101,7 +102,7 @@ def test_window_label():
 
 def test_settle_time(ramp):
     # |1 - 0.1 t| <= 0.05 from t = 9.5 s on; joint 2 stays 0.2 away: never settles
-    assert settle_time(ramp, band=0.05, joints=[0]) == pytest.approx(9.5, abs=1e-12)
+    assert settle_time(ramp, band=0.05, joints=[0]) == pytest.approx(9.5, abs=ALGEBRAIC)
     assert math.isnan(settle_time(ramp, band=0.05))
     assert settle_time(ramp, band=0.25, joints=[1]) == 0.0  # inside from the start
     with pytest.raises(InputError):
@@ -122,13 +123,13 @@ def test_overshoot_definition():
     never = np.array([2.0, 1.5, 1.0, 0.8, 0.5, 0.4, 0.3, 0.2])  # approaches, never crosses
     traj = make_traj(t, np.stack([e, start_on_ref, never], axis=1))
     out = overshoot(traj)
-    assert out[0] == pytest.approx(0.3, abs=1e-15)
+    assert out[0] == pytest.approx(0.3, abs=ROUNDOFF)
     assert math.isnan(out[1])
     assert out[2] == 0.0
     rel = overshoot(traj, relative=True)
-    assert rel[0] == pytest.approx(0.3, abs=1e-15)  # |e(0)| = 1
+    assert rel[0] == pytest.approx(0.3, abs=ROUNDOFF)  # |e(0)| = 1
     # same response from the other side: the sign of the initial error does not matter
-    assert overshoot(make_traj(t, -2 * e))[0] == pytest.approx(0.6, abs=1e-15)
+    assert overshoot(make_traj(t, -2 * e))[0] == pytest.approx(0.6, abs=ROUNDOFF)
     # the peak 0.3 is at t = 3; no time for a joint on its reference or one that never crosses
     at = overshoot_time(traj)
     assert at[0] == 3.0 and math.isnan(at[1]) and math.isnan(at[2])
@@ -149,8 +150,8 @@ def test_excursion_definition():
     traj = make_traj(t, np.stack([e, pushed, never], axis=1))
     size, when = excursion(traj)
     # after reaching: |e| peaks at 0.45 on the starting side (the overshoot is 0.3)
-    np.testing.assert_allclose(size, [0.45, 0.2, 0.0], rtol=0, atol=1e-15)
-    assert overshoot(traj)[0] == pytest.approx(0.3, abs=1e-15)
+    np.testing.assert_allclose(size, [0.45, 0.2, 0.0], rtol=0, atol=ROUNDOFF)
+    assert overshoot(traj)[0] == pytest.approx(0.3, abs=ROUNDOFF)
     assert when[0] == 5.0 and when[1] == 2.0 and math.isnan(when[2])
 
 

@@ -21,9 +21,12 @@ from armctl.analysis import (
     rotation_angle_deg,
 )
 from armctl.errors import InputError
+from helpers import ALGEBRAIC
 
 #: closed-form answers in float64: agreement to round-off.
-EXACT = dict(rtol=1e-12, atol=1e-12)
+EXACT = dict(rtol=ALGEBRAIC, atol=ALGEBRAIC)
+#: m: the chord error r (1 - cos(pi/s)) of a 2000-gon of radius 0.18 m, 2e-7 m
+CHORD_TOL_M = 3e-7
 
 
 def _rz(a):
@@ -53,7 +56,7 @@ def test_circle_and_sampled_curve_distance():
     # r (1 - cos(pi/s)) = 2e-7 m for s = 2000)
     s = np.linspace(0, 2 * np.pi, 2000, endpoint=False)
     poly = SampledCurve(np.stack([0.3 + 0.18 * np.cos(s), -0.3 + 0.18 * np.sin(s)], 1), closed=True)
-    np.testing.assert_allclose(contour_error(pts, poly), contour_error(pts, circ), atol=3e-7)
+    np.testing.assert_allclose(contour_error(pts, poly), contour_error(pts, circ), atol=CHORD_TOL_M)
     assert float(max_path_deviation(pts, circ)) == pytest.approx(0.012, abs=2e-4)
     with pytest.raises(InputError):
         SampledCurve(np.zeros((1, 2)))
@@ -72,7 +75,7 @@ def test_metrics_take_batches():
     x = np.linspace(0, 1, 11)
     runs = np.stack([np.stack([x, a * np.sin(np.pi * x)], 1) for a in (0.0, 0.1, 0.3)])
     np.testing.assert_allclose(max_path_deviation(runs, seg), [0.0, 0.1, 0.3], **EXACT)
-    np.testing.assert_allclose(final_distance(runs, [1.0, 0.0]), [0.0, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(final_distance(runs, [1.0, 0.0]), [0.0, 0.0, 0.0], atol=ALGEBRAIC)
     t = np.linspace(0, 1, 11)
     # until t = 0.2: the deviation up to then
     np.testing.assert_allclose(

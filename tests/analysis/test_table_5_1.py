@@ -9,6 +9,7 @@ from armctl.errors import InputError
 from armctl.hardware import LoopResult, pera_chain
 from armctl.references import SetPoint
 from armctl.robots import get_robot
+from helpers import ROUNDOFF
 
 REL = 1e-9
 
@@ -61,10 +62,10 @@ def test_energy_is_5_18_with_the_amplifier_and_nominal_voltage():
     e = 0.005 * (np.resize(i_e1, 3001)[1:-1].sum() + 0.5 * (i_e1[0] + i_e1[0]))
     e_e2 = 15.0 * abs(float(chain.current_from_counts(np.zeros(8))[4])) * 1e-3
     v = float(e1.nominal_voltage)
-    assert tab["energy_joint"][2] == pytest.approx(v * (e + e_e2), rel=1e-6)
-    assert tab["energy"][2] == pytest.approx(v * (e + e_e2) / 2, rel=1e-6)
+    assert tab["energy_joint"][2] == pytest.approx(v * (e + e_e2), rel=REL)
+    assert tab["energy"][2] == pytest.approx(v * (e + e_e2) / 2, rel=REL)
     assert tab["max_counts"] == [0.0, c, c]
-    assert tab["max_error"] == pytest.approx([0.0, 0.01, 0.0], abs=1e-15)
+    assert tab["max_error"] == pytest.approx([0.0, 0.01, 0.0], abs=ROUNDOFF)
     assert tab["samples"] == 3000 and tab["energy_samples"] == 3001
 
 

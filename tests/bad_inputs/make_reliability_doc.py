@@ -91,7 +91,7 @@ SECTIONS = (
         "interruption or a failing member keeps the others, the command says what was lost, "
         "and `armctl run --resume` finishes the rest.  Ctrl-C in the hardware loop stops the "
         "arm and keeps every finished period.",
-        ("tests/cli/test_nothing_lost.py", "tests/cli/test_run.py"),
+        ("tests/cli/test_nothing_lost.py", "tests/test_io.py", "tests/cli/test_run.py"),
     ),
     (
         "Sweeps that diverge",

@@ -1,29 +1,10 @@
 """``armctl draw``: one clean run on a short horizon, and bad input -> one line, non-zero exit."""
 
-import contextlib
-import io
 import json
 
 import pytest
 
-from armctl.cli.main import main
-
-
-def run_main(args):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        code = main(args)
-    return code, out.getvalue(), err.getvalue()
-
-
-def assert_one_line_error(code, err, *needles):
-    assert code != 0
-    assert "Traceback" not in err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith("armctl: error: ")
-    for n in needles:
-        assert n in lines[0], lines[0]
+from helpers import assert_one_line_error, run_main
 
 
 @pytest.fixture(scope="module")

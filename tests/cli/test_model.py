@@ -7,6 +7,7 @@ import pytest
 
 from armctl.cli.main import main
 from armctl.robots import get_robot, gravity_torque
+from helpers import ALGEBRAIC
 
 JSON_KEYS = {"M", "V", "dVdq", "Psi", "J", "Cqdot", "ee_position", "ee_rotation", "jacobian"}
 
@@ -49,7 +50,7 @@ def test_model_json_has_the_documented_keys_and_values(capsys):
     assert JSON_KEYS <= set(data)
     robot = get_robot("pera3")
     np.testing.assert_allclose(
-        data["dVdq"], np.asarray(gravity_torque(robot, np.array([0.1, 0.2, 0.3]))), atol=1e-12
+        data["dVdq"], np.asarray(gravity_torque(robot, np.array([0.1, 0.2, 0.3]))), atol=ALGEBRAIC
     )
     assert np.asarray(data["M"]).shape == (3, 3)
     assert np.asarray(data["jacobian"]).shape == (6, 3)

@@ -1,6 +1,6 @@
 """Nothing finished is lost: an interrupted or failing sweep keeps every
-finished run on disk, says what was lost and resumes; writes are atomic; Ctrl-C in the
-hardware loop keeps the finished periods."""
+finished run on disk, says what was lost and resumes; Ctrl-C in the hardware loop keeps
+the finished periods (atomic writes: tests/test_io.py)."""
 
 import json
 
@@ -73,24 +73,6 @@ def test_a_failing_member_does_not_lose_the_others(tmp_path, monkeypatch, capsys
     assert len(err) == 1 and "1 of 5 runs finished" in err[0] and "failed:" in err[0]
     rec = json.loads((out / "metrics.json").read_text())
     assert [r["status"] for r in rec["runs"]] == ["completed"] + ["failed"] * 4
-
-
-def test_atomic_write_leaves_no_half_file(tmp_path, monkeypatch):
-    from armctl._io import atomic_write as _atomic_write
-
-    target = tmp_path / "trajectory.npz"
-
-    def crash(f):
-        f.write(b"half")
-        raise OSError("disk full")
-
-    with pytest.raises(OSError):
-        _atomic_write(target, crash)
-    assert list(tmp_path.iterdir()) == []
-    _atomic_write(target, lambda f: f.write(b"whole"))
-    with pytest.raises(OSError):
-        _atomic_write(target, crash)
-    assert target.read_bytes() == b"whole"  # the old result survives a crashed rewrite
 
 
 def test_ctrl_c_in_the_loop_keeps_the_finished_periods():

@@ -1,16 +1,14 @@
 """``armctl run`` / ``armctl list`` through ``armctl.cli.main.main``, and the thesis's claims
 for pera3-circle-sim measured on one end-to-end run."""
 
-import contextlib
-import io
 import json
 
 import numpy as np
 import pytest
 
-from armctl.cli.main import main
 from armctl.robots import get_robot
 from armctl.scenario.parts import scenario_path
+from helpers import assert_one_line_error, run_main
 
 BASE = scenario_path("pera3-circle-sim").read_text()
 
@@ -31,23 +29,6 @@ duration = {duration}
 dt = 0.01
 solver = "rk4"
 """
-
-
-def run_main(args):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        code = main(args)
-    return code, out.getvalue(), err.getvalue()
-
-
-def assert_one_line_error(code, err, *needles):
-    assert code != 0
-    assert "Traceback" not in err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith("armctl: error: ")
-    for n in needles:
-        assert n in lines[0], lines[0]
 
 
 # -- validation errors: one line, non-zero, no traceback ----------------------------------

@@ -11,6 +11,8 @@ from armctl.scenario import build, load_scenario
 
 #: The scenario file keeps 6 significant digits of each gain.
 ROUNDING_RTOL = 1e-3
+#: A gain read back from the file: 6 significant digits are within 5e-6 of it, relative.
+WRITTEN_GAIN_RTOL = 1e-5
 
 SHORT = [
     "--set",
@@ -70,7 +72,9 @@ def test_tune_writes_a_report_and_a_runnable_scenario(nominal, capsys):
     # the winner as a scenario file: loads, builds, carries the tuned gains
     tuned = tomllib.loads((out / "tuned.toml").read_text())
     assert tuned["controller"]["alpha"] == rec["tuned_gains"]["alpha"]
-    np.testing.assert_allclose(tuned["controller"]["beta"], best["gains"]["beta"], rtol=1e-5)
+    np.testing.assert_allclose(
+        tuned["controller"]["beta"], best["gains"]["beta"], rtol=WRITTEN_GAIN_RTOL
+    )
     setup = build(load_scenario(str(out / "tuned.toml")))
     np.testing.assert_allclose(np.asarray(setup.controller.alpha), tuned["controller"]["alpha"])
     # the winner's re-run (gains as written) is consistent with the search's number:

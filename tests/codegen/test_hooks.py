@@ -11,6 +11,7 @@ from armctl.codegen import C_BACKEND, compiler
 from armctl.errors import InputError
 from armctl.scenario import build, load_scenario
 from armctl.sim import simulate
+from helpers import COUNTS_TOL
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 
@@ -48,7 +49,7 @@ def test_the_loop_on_the_c_period_equals_the_jax_period(tmp_path):
             == period
         )
     assert np.array_equal(runs["c"]["q"], runs["jax"]["q"])  # the same encoder counts
-    np.testing.assert_allclose(runs["c"]["counts"], runs["jax"]["counts"], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(runs["c"]["counts"], runs["jax"]["counts"], rtol=0, atol=COUNTS_TOL)
 
 
 def test_armctl_codegen_writes_the_c_and_the_header(tmp_path, capsys):

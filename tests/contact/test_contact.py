@@ -19,9 +19,11 @@ from armctl.contact import (
 from armctl.errors import InputError
 from armctl.references import CanvasFrame
 from armctl.robots import get_robot
+from helpers import ALGEBRAIC, ROUNDOFF
 
-#: float64 round-off in the closed-form contact law, N or m
-ALGEBRAIC = 1e-9
+#: 0.25 N is k_c times the difference of two lengths of 4 mm that differ by 1e-5 m: the
+#: cancellation costs three of round-off's digits (observed: 2e-12, relative)
+CANCELLED_FORCE_RTOL = 1e-9
 
 X0 = math.sqrt(0.48**2 - 0.2**2)
 FRAME = CanvasFrame(origin=(X0, 0.0, 0.0))
@@ -57,10 +59,10 @@ def test_springs_in_series_at_normal_incidence():
     for d0 in (1e-3, 3e-3, 6e-3):
         c = contact_at(m.extension - d0, marker=m)
         assert float(c.free_penetration) == pytest.approx(d0, abs=ALGEBRAIC)
-        assert float(c.normal_force) == pytest.approx(ks * kc / (ks + kc) * d0, rel=1e-9)
+        assert float(c.normal_force) == pytest.approx(ks * kc / (ks + kc) * d0, rel=ALGEBRAIC)
         # the spring takes almost all of the motion; the board is pressed in by F / k_c only
-        assert float(c.penetration) == pytest.approx(float(c.normal_force) / kc, rel=1e-9)
-        assert float(c.compression) == pytest.approx(float(c.normal_force) / ks, rel=1e-9)
+        assert float(c.penetration) == pytest.approx(float(c.normal_force) / kc, rel=ALGEBRAIC)
+        assert float(c.compression) == pytest.approx(float(c.normal_force) / ks, rel=ALGEBRAIC)
 
 
 @pytest.mark.parametrize("d0", [0.5e-3, 2e-3, 4.9e-3, 5.5e-3, 8e-3, 12e-3])
@@ -69,9 +71,9 @@ def test_no_penetration_beyond_the_compliance(d0):
     m = MarkerHolder(preload=0.1)
     c = contact_at(float(m.extension) - d0, canvas=canvas, marker=m)
     F, d, delta = float(c.normal_force), float(c.penetration), float(c.compression)
-    assert F == pytest.approx(float(canvas.stiffness) * max(d, 0.0), rel=1e-9, abs=1e-12)
-    assert 0.0 <= delta <= float(m.travel) + 1e-15
-    assert d <= d0 + 1e-15
+    assert F == pytest.approx(float(canvas.stiffness) * max(d, 0.0), rel=ALGEBRAIC, abs=ALGEBRAIC)
+    assert 0.0 <= delta <= float(m.travel) + ROUNDOFF
+    assert d <= d0 + ROUNDOFF
     # within the spring's travel the board is pressed by at most what the spring's end force
     # asks of it; beyond the end stop, by the excess over the travel
     limit = float(m.max_spring_force) / float(canvas.stiffness) + max(d0 - float(m.travel), 0.0)
@@ -86,7 +88,7 @@ def test_preload_keeps_the_spring_closed_until_it_is_exceeded():
     kc = 2.0e4
     light = contact_at(float(m.extension) - 0.5 / kc * 0.5, marker=m)  # 0.25 N asked
     assert float(light.compression) == 0.0
-    assert float(light.normal_force) == pytest.approx(0.25, rel=1e-9)
+    assert float(light.normal_force) == pytest.approx(0.25, rel=CANCELLED_FORCE_RTOL)
     heavy = contact_at(float(m.extension) - 3e-3, marker=m)
     assert float(heavy.compression) > 0 and float(heavy.axial_force) > 0.5
 
@@ -101,9 +103,9 @@ def test_tilted_marker_balance_and_the_force_stays_normal():
     # k_s delta = F_n cos(a) gives F_n = k_c k_s d0 / (k_s + k_c cos^2 a)
     ks, kc, e = float(m.stiffness), 2.0e4, float(m.extension)
     d0 = e * math.cos(a)
-    assert float(tilted.free_penetration) == pytest.approx(d0, rel=1e-9)
+    assert float(tilted.free_penetration) == pytest.approx(d0, rel=ALGEBRAIC)
     assert float(tilted.normal_force) == pytest.approx(
-        kc * ks * d0 / (ks + kc * math.cos(a) ** 2), rel=1e-9
+        kc * ks * d0 / (ks + kc * math.cos(a) ** 2), rel=ALGEBRAIC
     )
     f = np.asarray(tilted.force)
     np.testing.assert_allclose(f[1:], 0.0, atol=ALGEBRAIC)  # frictionless: along -n only
@@ -118,7 +120,7 @@ def test_friction_opposes_the_slip_and_is_bounded_by_mu_fn():
         ft = np.asarray(c.friction)
         vt = np.asarray(v)
         assert float(np.dot(ft, vt)) < 0  # against the slip
-        assert np.linalg.norm(ft) <= mu * float(c.normal_force) + 1e-12
+        assert np.linalg.norm(ft) <= mu * float(c.normal_force) + ALGEBRAIC
         assert ft[0] == pytest.approx(0.0, abs=ALGEBRAIC)  # tangential
     fast = contact_at(0.0, canvas=canvas, v=(0.0, 0.1, 0.0))
     assert np.linalg.norm(np.asarray(fast.friction)) == pytest.approx(
@@ -144,7 +146,9 @@ def test_offset_tilt_and_arrival_move_the_surface():
     )
     p = jnp.asarray([X0, 0.1, 0.0])
     tilted = Canvas(frame=FRAME, tilt=(0.0, 0.01))  # about the vertical v axis
-    assert float(tilted.depth(p)) == pytest.approx(0.1 * math.sin(0.01), rel=1e-6)  # +u side nearer
+    assert float(tilted.depth(p)) == pytest.approx(
+        0.1 * math.sin(0.01), rel=ALGEBRAIC
+    )  # +u side nearer
     arriving = Canvas(frame=FRAME, present_from=10.0, arrival=1.0, approach=0.02)
     assert not bool(arriving.present(8.9)) and bool(arriving.present(9.5))
     assert float(arriving.offset_at(9.5)) == pytest.approx(0.01)
@@ -172,7 +176,7 @@ def test_contact_torque_is_the_virtual_work_of_the_force():
         return T[:3, :3] @ jnp.asarray(r_local) + T[:3, 3]
 
     J = jax.jacfwd(tip)(q)
-    np.testing.assert_allclose(tau, J.T @ c.force, atol=1e-12)
+    np.testing.assert_allclose(tau, J.T @ c.force, atol=ALGEBRAIC)
 
 
 def test_validation():

@@ -26,6 +26,8 @@ TOL_BELOW_GRID = 1e-9
 TOL_ABOVE_GRID = 1e-6
 #: relative: the candidates alone (no ascent) fall short by more than this on these boxes
 SHORT_WITHOUT_ASCENT = 1e-5
+#: relative: from other random starts the ascent reaches the same maxima, to where it stops
+OTHER_SEED_RTOL = 1e-9
 
 SAMPLES = 200
 #: boxes (rad) whose maxima sit inside or on a face, off every candidate
@@ -109,5 +111,5 @@ def test_gravity_bound_from_the_cache_equals_the_computed_one(tmp_path, monkeypa
     assert gravity_bound(robot, samples=SAMPLES).tobytes() == computed.tobytes()  # read
     other_seed = gravity_bound(robot, samples=SAMPLES, seed=1)
     assert len(_entries(tmp_path / "gravity_bound")) == 2
-    np.testing.assert_allclose(other_seed, computed, rtol=1e-9)
+    np.testing.assert_allclose(other_seed, computed, rtol=OTHER_SEED_RTOL)
     _memo.clear_memory()

@@ -35,6 +35,7 @@ from armctl.control import alpha_bound, gamma
 from armctl.hamiltonian import gyroscopic_matrix, psi
 from armctl.references import CircleReference
 from armctl.robots import get_robot, gravity_torque
+from helpers import ALGEBRAIC, ASCENT_BOUND_TOL_NM, ROUNDOFF, printed, significant
 
 CIRCLE_5 = CircleReference(radius=0.14, length=0.28, n=5, wrist=True)  # (5.40)/(5.41)
 T_CIRCLE = jnp.linspace(0.0, 15.0, 3001)  # one period at the 200 Hz loop rate
@@ -59,7 +60,7 @@ def test_appendix_g_mass_matrix_is_the_frame_origin_recipe(pera5):
         MG = np.asarray(appendix_g_mass_matrix(q))
         twice = np.asarray(frame_origin_recipe(pera5, q, [0, M1, M2, M3, M3], moments))
         once = np.asarray(frame_origin_recipe(pera5, q, [0, M1, M2, 0, M3], moments))
-        np.testing.assert_allclose(MG, twice, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(MG, twice, rtol=0, atol=ROUNDOFF)
         assert np.max(np.abs(MG - once)) > 1e-3  # the hand mass is in M twice
         assert not np.allclose(MG, np.asarray(pera5.mass_matrix(q)), atol=1e-3)
 
@@ -78,10 +79,10 @@ def test_appendix_g_substituted_constants():
 def test_thesis_5_43_arithmetic():
     # (5.43) from the thesis's own (3.14), (5.33), (5.39), (5.42), alpha4 = alpha5:
     a = [u - v - g for u, v, g in zip(TORQUE_LIMITS, THESIS_5_33, THESIS_5_42)]
-    np.testing.assert_allclose(a, [11.0268, 1.706, 6.1448], atol=1e-12)
+    np.testing.assert_allclose(a, [11.0268, 1.706, 6.1448], atol=ALGEBRAIC)
     assert [round(x, 2) for x in a] == THESIS_5_43[:3]
     wrist = (WRIST_LIMIT - THESIS_5_33[3] - THESIS_5_33[4] - THESIS_5_42[3] - THESIS_5_42[4]) / 2
-    assert wrist == pytest.approx(0.84347, abs=1e-5)
+    assert wrist == pytest.approx(0.84347, abs=printed(5))
     assert wrist < THESIS_5_43[3]  # the printed 0.85 is above its own bound ...
     assert (WRIST_LIMIT - 2 * 0.13) / 2 == pytest.approx(0.845)  # ... = gamma dropped, rounded up
 
@@ -94,9 +95,9 @@ def test_wrist_gravity_is_a_moment_about_two_orthogonal_axes(pera5):
     qs = np.random.default_rng(7).uniform(lo, hi, size=(20000, 5))
     N = np.asarray(jax.jit(jax.vmap(lambda q: gravity_torque(pera5, q)))(jnp.asarray(qs)))
     cap = M3 * G * L3 / 3
-    assert np.max(np.hypot(N[:, 3], N[:, 4])) <= cap * (1 + 1e-12)
+    assert np.max(np.hypot(N[:, 3], N[:, 4])) <= cap * (1 + ALGEBRAIC)
     worst = max(np.max(np.abs(N[:, 3] + N[:, 4])), np.max(np.abs(N[:, 3] - N[:, 4])))
-    assert 0.98 * math.sqrt(2) * cap < worst <= math.sqrt(2) * cap * (1 + 1e-12)
+    assert 0.98 * math.sqrt(2) * cap < worst <= math.sqrt(2) * cap * (1 + ALGEBRAIC)
 
 
 @pytest.mark.slow
@@ -106,21 +107,28 @@ def test_pera5_alpha_bound_vs_5_33_5_42_5_43(pera5):
     c1 = (M1 / 3 + M2 + M3) * G * L1
     c2 = (M2 / 3 + M3) * G * L2
     c3 = M3 * G * L3 / 3
-    np.testing.assert_allclose(b["gravity"], [c1 + c2 + c3, c2 + c3, c2 + c3, c3, c3], atol=1e-9)
-    np.testing.assert_allclose(b["gravity"], [7.5864, 1.41264, 1.41264, 0.1308, 0.1308], atol=1e-9)
     np.testing.assert_allclose(
-        b["gamma"], [0.0025871, 0.0028273, 0.0024083, 0.0002970, 0.0003868], rtol=0, atol=1e-7
+        b["gravity"], [c1 + c2 + c3, c2 + c3, c2 + c3, c3, c3], atol=ASCENT_BOUND_TOL_NM
     )
     np.testing.assert_allclose(
-        b["alpha"], [11.1810129, 1.9045327, 6.3049517, 0.8439030, 0.8438132], rtol=0, atol=1e-6
+        b["gravity"], [7.5864, 1.41264, 1.41264, 0.1308, 0.1308], atol=ASCENT_BOUND_TOL_NM
+    )
+    np.testing.assert_allclose(
+        b["gamma"], [0.0025871, 0.0028273, 0.0024083, 0.0002970, 0.0003868], rtol=0, atol=printed(7)
+    )
+    np.testing.assert_allclose(
+        b["alpha"],
+        [11.1810129, 1.9045327, 6.3049517, 0.8439030, 0.8438132],
+        rtol=0,
+        atol=printed(7),
     )
     # The per-joint wrist limit 0.975 gives the thesis's alpha4 = alpha5 formula exactly:
     thesis_form = (WRIST_LIMIT - b["gravity"][3:].sum() - b["gamma"][3:].sum()) / 2
-    assert b["alpha"][3:].mean() == pytest.approx(thesis_form, abs=1e-12)
+    assert b["alpha"][3:].mean() == pytest.approx(thesis_form, abs=ALGEBRAIC)
     # ... which the printed alpha4 = alpha5 = 0.85 (5.43)/(5.44) exceeds.  (5.39) itself,
     # with |dV/dq4 +- dV/dq5| <= sqrt(2) m3 g L3 / 3 (test above), allows 0.882:
     exact = (WRIST_LIMIT - math.sqrt(2) * c3 - b["gamma"][3:].sum()) / 2
-    assert exact == pytest.approx(0.88217, abs=1e-5)
+    assert exact == pytest.approx(0.88217, abs=printed(5))
     assert b["alpha"][3] < THESIS_5_43[3] < exact
 
 
@@ -162,7 +170,7 @@ def test_appendix_g_model_gamma_vs_5_42():
     runs = jax.jit(jax.vmap(lambda t: gamma_variants(robot, CIRCLE_5.sample(t))))(T_CIRCLE)
     got = {k: np.max(np.abs(np.asarray(v)), axis=0) for k, v in runs.items()}
     for name, want in APPENDIX_G_VARIANTS.items():
-        np.testing.assert_allclose(got[name], want, rtol=1e-5, atol=0, err_msg=name)
+        np.testing.assert_allclose(got[name], want, rtol=significant(6), atol=0, err_msg=name)
     g = got["5.34"]
     assert float(f"{g[4]:.3g}") == THESIS_5_42[4]  # 6.89e-5: reproduced
     assert abs(g[1] - THESIS_5_42[1]) < 0.03 * THESIS_5_42[1]  # 0.0429 vs 0.044
@@ -178,7 +186,7 @@ def test_appendix_g_model_gamma_vs_5_42():
     c1, c2, c3 = (M1 / 3 + M2 + M3) * G * L1, (M2 / 3 + M3) * G * L2, M3 * G * L3 / 3
     limits = np.asarray(robot.torque_limits)
     alpha = limits - np.array([c1 + c2 + c3, c2 + c3, c2 + c3, c3, c3]) - g
-    np.testing.assert_allclose(alpha, PERA5_THESIS_ALPHA, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(alpha, PERA5_THESIS_ALPHA, rtol=0, atol=printed(7))
 
 
 #: alpha_bound of pera5-thesis: (3.14) / 0.975 per wrist joint, less the gravity bound (the
@@ -191,9 +199,11 @@ def test_pera5_thesis_alpha_bound_vs_5_33_5_42_5_43():
     """The saturation bounds of (5.33), (5.42), (5.43) on the printed model (16 s)."""
     b = alpha_bound(get_robot("pera5-thesis"), CIRCLE_5, T_CIRCLE)
     c1, c2, c3 = (M1 / 3 + M2 + M3) * G * L1, (M2 / 3 + M3) * G * L2, M3 * G * L3 / 3
-    np.testing.assert_allclose(b["gravity"], [c1 + c2 + c3, c2 + c3, c2 + c3, c3, c3], atol=1e-9)
-    np.testing.assert_allclose(b["gamma"], APPENDIX_G_VARIANTS["5.34"], rtol=1e-5, atol=0)
-    np.testing.assert_allclose(b["alpha"], PERA5_THESIS_ALPHA, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(
+        b["gravity"], [c1 + c2 + c3, c2 + c3, c2 + c3, c3, c3], atol=ASCENT_BOUND_TOL_NM
+    )
+    np.testing.assert_allclose(b["gamma"], APPENDIX_G_VARIANTS["5.34"], rtol=significant(6), atol=0)
+    np.testing.assert_allclose(b["alpha"], PERA5_THESIS_ALPHA, rtol=0, atol=printed(7))
     # against (5.43): q1 and q3 above the printed bounds (gravity 7.74 / 1.57 reused from
     # PERA-3), q2 too, though alpha_2 = 2.0 (5.44) still exceeds it; the wrist pitch's
     # larger gamma_4 puts its bound below the printed 0.85

@@ -22,6 +22,7 @@ from armctl.hardware import pera_chain
 from armctl.references import CircleReference, PhasedReference, SetPoint, Sinusoid
 from armctl.robots import get_robot
 from armctl.robots._dynamics import gravity_torque
+from helpers import ALGEBRAIC
 
 EXACT = 1e-12
 
@@ -110,7 +111,7 @@ def test_elbow_yaw_correction_5_47():
     expect = model.copy()
     expect[3:5] = R @ model[3:5]
     expect -= np.asarray(inner.saturation(np.asarray(m.q) - qd))
-    np.testing.assert_allclose(u, expect, atol=1e-10)
+    np.testing.assert_allclose(u, expect, atol=ALGEBRAIC)
     assert np.allclose(u[:3], u0[:3])
     # the measured Y_E at start-up (chain order) specialises the law
     chain = pera_chain()

@@ -24,6 +24,7 @@ from armctl.control import alpha_bound, desired_input, gamma, gamma_inverse_dyna
 from armctl.hamiltonian import gyroscopic_matrix
 from armctl.references import CircleReference
 from armctl.robots import coriolis_vector, get_robot, gravity_torque
+from helpers import ALGEBRAIC, ASCENT_BOUND_TOL_NM, FD, ROUNDOFF, printed
 
 CIRCLE_3 = CircleReference(radius=0.2, length=0.48)  # (5.1)/(5.2), T = 15 s
 CIRCLE_5 = CircleReference(radius=0.14, length=0.28, n=5, wrist=True)  # (5.40)/(5.41)
@@ -35,13 +36,9 @@ TIMES = np.array([0.37, 2.9, 5.3, 7.7, 10.1, 12.6])
 #: Central differences with steps H_T (s) and H_Q (rad): truncation ~ h^2 |f'''| / 6
 #: (below 1e-12 here) and round-off ~ eps |f| / h (about 1e-11 N m for J, whose
 #: brackets differentiate Psi ~ 10).  Observed agreement: 1e-11 N m or better, on
-#: gammas of 1e-3 to 4e-2 N m.
+#: gammas of 1e-3 to 4e-2 N m: helpers.FD.
 H_T = 1e-4
 H_Q = 1e-5
-FD_ATOL = 1e-9  # N m
-
-#: gamma and the inverse dynamics are two exact formulas for the same torque.
-EXACT_ATOL = 1e-10  # N m
 
 
 @cache
@@ -112,34 +109,32 @@ def finite_difference(name: str) -> dict[str, np.ndarray]:
 def test_gamma_matches_finite_difference_of_5_34(name):
     got, fd = online(name)["gamma"], finite_difference(name)["gamma"]
     assert np.max(np.abs(fd)) > 1e-3  # a real signal, not two zeros
-    np.testing.assert_allclose(got, fd, rtol=0, atol=FD_ATOL)
+    np.testing.assert_allclose(got, fd, rtol=0, atol=FD)
 
 
 @pytest.mark.parametrize("name", CASES)
 def test_gyroscopic_matrix_matches_finite_difference(name):
-    np.testing.assert_allclose(
-        online(name)["J"], finite_difference(name)["J"], rtol=0, atol=FD_ATOL
-    )
+    np.testing.assert_allclose(online(name)["J"], finite_difference(name)["J"], rtol=0, atol=FD)
 
 
 @pytest.mark.parametrize("name", CASES)
 def test_controller_loop_gamma_matches_finite_difference_of_5_34(name):
     """The form the controllers evaluate online (M qdd + C qd) is (5.34)."""
     got, fd = online(name)["gamma_loop"], finite_difference(name)["gamma"]
-    np.testing.assert_allclose(got, fd, rtol=0, atol=FD_ATOL)
+    np.testing.assert_allclose(got, fd, rtol=0, atol=FD)
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_gamma_is_inverse_dynamics_without_gravity(name):
     out = online(name)
-    np.testing.assert_allclose(out["gamma"], out["inverse_dynamics"], rtol=0, atol=EXACT_ATOL)
+    np.testing.assert_allclose(out["gamma"], out["inverse_dynamics"], rtol=0, atol=ALGEBRAIC)
 
 
 @pytest.mark.parametrize("name", CASES)
 def test_desired_input_is_gravity_plus_gamma(name):
     out, fd = online(name), finite_difference(name)
-    np.testing.assert_allclose(out["u_d"], out["gravity"] + out["gamma"], rtol=0, atol=1e-14)
-    np.testing.assert_allclose(out["u_d"], fd["gravity"] + fd["gamma"], rtol=0, atol=FD_ATOL)
+    np.testing.assert_allclose(out["u_d"], out["gravity"] + out["gamma"], rtol=0, atol=ROUNDOFF)
+    np.testing.assert_allclose(out["u_d"], fd["gravity"] + fd["gamma"], rtol=0, atol=FD)
 
 
 def test_gyroscopic_matrix_vanishes_for_printed_pera3():
@@ -153,7 +148,7 @@ def test_gyroscopic_matrix_is_nonzero_for_a_full_inertia_matrix(name):
     # PERA-5 (5.34): M depends on q1, q2, q3.  The derived pera3 too: its M, unlike the
     # printed (3.1), depends on q3, so J(q_d, p_d) != 0 on the circle there as well.
     J = online(name)["J"]
-    np.testing.assert_allclose(J, -np.swapaxes(J, 1, 2), rtol=0, atol=1e-12)  # skew
+    np.testing.assert_allclose(J, -np.swapaxes(J, 1, 2), rtol=0, atol=ALGEBRAIC)  # skew
     assert np.min(np.max(np.abs(J), axis=(1, 2))) > 1e-2
 
 
@@ -166,13 +161,17 @@ def test_alpha_bound_pera3_thesis_reproduces_5_7():
     """
     t = jnp.linspace(0.0, 15.0, 3001)
     b = alpha_bound(get_robot("pera3-thesis"), CIRCLE_3, t)
-    np.testing.assert_allclose(b["gravity"], [7.74, 1.57, 1.57], rtol=0, atol=1e-9)  # (3.6)
+    np.testing.assert_allclose(
+        b["gravity"], [7.74, 1.57, 1.57], rtol=0, atol=ASCENT_BOUND_TOL_NM
+    )  # (3.6)
     # (5.6): 0.0015 cos(0.42 t), -0.032 sin(0.42 t), 0.0015 cos(0.42 t)
-    np.testing.assert_allclose(b["gamma"], [0.0014705, 0.0318807, 0.0014705], rtol=0, atol=1e-7)
+    np.testing.assert_allclose(
+        b["gamma"], [0.0014705, 0.0318807, 0.0014705], rtol=0, atol=printed(7)
+    )
     assert [round(g, 4) for g in b["gamma"][[0, 2]]] == [0.0015, 0.0015]
     assert round(float(b["gamma"][1]), 3) == 0.032
     alpha = b["alpha"]
-    np.testing.assert_allclose(alpha, [11.0285295, 1.7181193, 6.1485295], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(alpha, [11.0285295, 1.7181193, 6.1485295], rtol=0, atol=printed(7))
     assert round(float(alpha[0]), 2) == 11.03
     assert round(float(alpha[2]), 2) == 6.15
     assert round(float(alpha[1]), 2) == 1.72  # printed: 1.71
@@ -189,6 +188,12 @@ def test_alpha_bound_derived_pera3():
     one (m1 + m2) L1^2 + ... = 0.42 (the literal (2.28) Jacobian).
     """
     b = alpha_bound(get_robot("pera3"), CIRCLE_3, jnp.linspace(0.0, 15.0, 3001))
-    np.testing.assert_allclose(b["gravity"], [7.74336, 1.5696, 1.5696], rtol=0, atol=1e-9)
-    np.testing.assert_allclose(b["gamma"], [0.0031870, 0.0022257, 0.0030867], rtol=0, atol=1e-7)
-    np.testing.assert_allclose(b["alpha"], [11.0234530, 1.7481743, 6.1473133], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(
+        b["gravity"], [7.74336, 1.5696, 1.5696], rtol=0, atol=ASCENT_BOUND_TOL_NM
+    )
+    np.testing.assert_allclose(
+        b["gamma"], [0.0031870, 0.0022257, 0.0030867], rtol=0, atol=printed(7)
+    )
+    np.testing.assert_allclose(
+        b["alpha"], [11.0234530, 1.7481743, 6.1473133], rtol=0, atol=printed(7)
+    )

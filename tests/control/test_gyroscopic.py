@@ -36,6 +36,7 @@ from armctl.errors import GainError
 from armctl.references import circle_field, rectilinear_field
 from armctl.robots import get_robot, jacobian
 from armctl.sim import Plant, simulate_batch, stack
+from helpers import ALGEBRAIC, FD, ROUNDOFF, printed
 
 #: |qdot^T tau_g| allowed, relative to the size |qdot| |J| k |vbar| |xdot|^2 of the two parts
 #: of F that cancel in qdot^T J^T F: float64 rounding (eps = 2.2e-16) of a few dozen terms.
@@ -44,7 +45,7 @@ WORK_RTOL = 1e-13
 WORK_ATOL_RUN = 1e-12
 #: central finite differences in float64 with step 1e-6: truncation + rounding error.
 FD_STEP = 1e-6
-FD_TOL = dict(rtol=1e-7, atol=1e-9)
+FD_TOL = dict(rtol=1e-7, atol=FD)
 #: storage-function increase allowed between 10 ms samples of an RK4 run (integration error).
 TOL_LYAPUNOV_INCREASE = 1e-6
 
@@ -88,7 +89,7 @@ def test_gyroscopic_force_is_the_cross_product_form_in_3d():
     V, X = _rand(3, (50, 3)), _rand(4, (50, 3))
     F = jax.vmap(lambda v, x: gyroscopic_force(2.5, v, x))(V, X)
     cross = 2.5 * np.cross(X, np.cross(V, X))
-    np.testing.assert_allclose(F, cross, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(F, cross, rtol=ALGEBRAIC, atol=ALGEBRAIC)
     # the worked example of the notes: xdot = e1, vbar = e2 -> F = +e2 (toward vbar)
     np.testing.assert_allclose(
         gyroscopic_force(1.0, jnp.array([0.0, 1, 0]), jnp.array([1.0, 0, 0])), [0, 1, 0]
@@ -101,7 +102,7 @@ def test_gyroscopic_force_pulls_toward_the_desired_velocity():
     F = np.asarray(jax.vmap(lambda v, x: gyroscopic_force(3.0, v, x))(V, X))
     along = np.sum(F * V, axis=1)
     expect = 3.0 * (np.sum(V * V, 1) * np.sum(X * X, 1) - np.sum(V * X, 1) ** 2)
-    np.testing.assert_allclose(along, expect, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(along, expect, rtol=ALGEBRAIC, atol=ALGEBRAIC)
     assert np.all(along >= -1e-12)
 
 
@@ -182,9 +183,9 @@ def test_work_terms_report_every_gyroscopic_torque(planar3):
 
         terms, direct, u, u_base = parts(q, qd)
         assert len(terms) == 2
-        np.testing.assert_allclose(terms[0], direct[0], rtol=1e-12, atol=1e-14)
-        np.testing.assert_allclose(terms[1], direct[1], rtol=1e-12, atol=1e-14)
-        np.testing.assert_allclose(u, u_base + terms[0] + terms[1], rtol=1e-12)
+        np.testing.assert_allclose(terms[0], direct[0], rtol=ALGEBRAIC, atol=ROUNDOFF)
+        np.testing.assert_allclose(terms[1], direct[1], rtol=ALGEBRAIC, atol=ROUNDOFF)
+        np.testing.assert_allclose(u, u_base + terms[0] + terms[1], rtol=ALGEBRAIC)
 
 
 # ---------------------------------------------------------------- potentials and the TJ law
@@ -209,10 +210,10 @@ def test_logcosh_potential_matches_the_tanh_law_and_its_linear_limit():
     pot = LogCoshPotential(target, k, lam)
     for x in _rand(14, (20, 2), 0.5):
         np.testing.assert_allclose(
-            -pot.gradient(x), k * np.tanh(lam * (target - x)), rtol=1e-12, atol=1e-14
+            -pot.gradient(x), k * np.tanh(lam * (target - x)), rtol=ALGEBRAIC, atol=ROUNDOFF
         )
     far = target + np.array([40.0, -30.0])
-    np.testing.assert_allclose(pot(far), 3.0 * 70.0 - 2 * (3.0 / lam) * np.log(2.0), rtol=1e-12)
+    np.testing.assert_allclose(pot(far), 3.0 * 70.0 - 2 * (3.0 / lam) * np.log(2.0), rtol=ALGEBRAIC)
     assert pot(target) == 0.0
 
 
@@ -252,8 +253,8 @@ def test_transpose_jacobian_torque_is_the_thesis_law(planar2):
 
     Q, QD = _rand(15, (50, 2)), _rand(16, (50, 2))
     got_q, want_q, got_l, want_l = laws(Q, QD)
-    np.testing.assert_allclose(got_q, want_q, rtol=1e-10, atol=1e-12)
-    np.testing.assert_allclose(got_l, want_l, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(got_q, want_q, rtol=ALGEBRAIC, atol=ALGEBRAIC)
+    np.testing.assert_allclose(got_l, want_l, rtol=ALGEBRAIC, atol=ALGEBRAIC)
     U = jax.jit(lambda q: quad.task_potential(q))
     for q, tau in zip(Q[:5], jax.jit(jax.vmap(lambda q: quad.potential_torque(q)))(Q[:5])):
         np.testing.assert_allclose(tau, -_fd_grad(U, q), **FD_TOL)
@@ -287,12 +288,14 @@ def test_task_maps_are_the_thesis_kinematics(planar3):
         ],
         axis=1,
     )
-    np.testing.assert_allclose(h, want, atol=1e-12)
-    np.testing.assert_allclose(np.asarray(J)[:, 2], 1.0, atol=1e-12)
-    np.testing.assert_allclose(np.asarray(p3)[:, :2], want[:, :2], atol=1e-12)
+    np.testing.assert_allclose(h, want, atol=ALGEBRAIC)
+    np.testing.assert_allclose(np.asarray(J)[:, 2], 1.0, atol=ALGEBRAIC)
+    np.testing.assert_allclose(np.asarray(p3)[:, :2], want[:, :2], atol=ALGEBRAIC)
     # Fig 4.2 start: FK(-pi/3, 2pi/3, -pi/3) = (0.475, -0.0953, 0)
     np.testing.assert_allclose(
-        task(planar3, [-np.pi / 3, 2 * np.pi / 3, -np.pi / 3]), [0.475, -0.0953, 0.0], atol=1e-4
+        task(planar3, [-np.pi / 3, 2 * np.pi / 3, -np.pi / 3]),
+        [0.475, -0.0953, 0.0],
+        atol=printed(4),
     )
     # theta stays continuous around its centre: no wrap near pi when centred there
     near_pi = PlanarPose(theta_center=np.pi)
@@ -306,7 +309,9 @@ def test_joint_gyroscopic_control_is_a1(planar2):
     expect = (
         2.0 * (np.outer(qb, qd) - np.outer(qd, qb)) @ np.asarray(qd)
     )  # N = 0 for the horizontal arm
-    np.testing.assert_allclose(_controller_torque(ctrl, q, qd), expect, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(
+        _controller_torque(ctrl, q, qd), expect, rtol=ALGEBRAIC, atol=ROUNDOFF
+    )
 
 
 # ---------------------------------------------------------------- closed loop
@@ -325,7 +330,7 @@ def test_fig37a_k_sweep(planar2):
     * the recorded q_dot^T tau_g is zero to rounding at every sample.
     """
     x0 = np.asarray(PlanarPosition()(planar2, jnp.asarray(Q0_FIG37)))
-    np.testing.assert_allclose(x0, [0.21, -0.32], atol=1e-12)
+    np.testing.assert_allclose(x0, [0.21, -0.32], atol=ALGEBRAIC)
     field = rectilinear_field(x0, XBAR_FIG37, 100.0)
     pot = LogCoshPotential(XBAR_FIG37, 3.0, 5.0)
     ctrls = stack(
@@ -391,7 +396,7 @@ def test_appendix_a_kg_sweep(planar2):
         Plant(arm), ctrls, None, jnp.zeros(2), jnp.asarray(QD0_A), t1=30.0, dt=0.005, solver="rk4"
     )
     theta = direction_error_deg(run.qd, np.asarray(QBAR_DOT_A))
-    np.testing.assert_allclose(np.asarray(theta)[:, 0], -45.0, atol=1e-9)  # initial error
+    np.testing.assert_allclose(np.asarray(theta)[:, 0], -45.0, atol=ALGEBRAIC)  # initial error
     lo, hi = (np.asarray(a) for a in oscillation_band_deg(run.t, theta, after=20.0))
     width = hi - lo
     assert np.all(np.diff(width) < 0), width

@@ -28,9 +28,9 @@ from armctl.control._orientation import (
 )
 from armctl.errors import InputError
 from armctl.robots import get_robot
+from helpers import ALGEBRAIC
 
 N = 25
-TOL = 1e-12
 
 
 def rotation(axis, angle):
@@ -64,11 +64,13 @@ def test_error_is_r_sin_phi_and_potential_is_one_minus_cos():
         r, phi = rng.normal(size=3), rng.uniform(0, np.pi)
         r /= np.linalg.norm(r)
         Rbar = rotation(r, phi) @ R  # Rbar R^T = exp(phi [r]x)
-        assert max_abs(orientation_error(R, Rbar) - r * np.sin(phi)) < TOL
-        assert max_abs(desired_angular_velocity(R, Rbar) - r * np.sin(phi)) < TOL  # (4.22) = e_o
+        assert max_abs(orientation_error(R, Rbar) - r * np.sin(phi)) < ALGEBRAIC
+        assert (
+            max_abs(desired_angular_velocity(R, Rbar) - r * np.sin(phi)) < ALGEBRAIC
+        )  # (4.22) = e_o
         gamma = 2.5
-        assert abs(so3_potential(R, Rbar, gamma) - gamma * (1 - np.cos(phi))) < TOL
-        assert abs(so3_potential(R, R, np.diag([1.0, 2.0, 3.0]))) < TOL
+        assert abs(so3_potential(R, Rbar, gamma) - gamma * (1 - np.cos(phi))) < ALGEBRAIC
+        assert abs(so3_potential(R, R, np.diag([1.0, 2.0, 3.0]))) < ALGEBRAIC
 
 
 def test_theorem_4_1_gradient_is_minus_gamma_Jo_T_eo(wam7, states):
@@ -87,9 +89,9 @@ def test_theorem_4_1_gradient_is_minus_gamma_Jo_T_eo(wam7, states):
     grad, gJe, tau = (np.asarray(x) for x in fast_jit(jax.vmap(both))(Q, Rbars))
     scale = max_abs(grad)
     assert scale > 0.1
-    assert max_abs(grad + gJe) < TOL * scale  # grad U_o = -gamma J_o^T e_o
+    assert max_abs(grad + gJe) < ALGEBRAIC * scale  # grad U_o = -gamma J_o^T e_o
     assert max_abs(grad - gJe) > 0.1 * scale  # the printed +gamma J_o^T e_o is wrong
-    assert max_abs(tau + grad) < TOL * scale  # (4.8)'s torque is -grad U_o
+    assert max_abs(tau + grad) < ALGEBRAIC * scale  # (4.8)'s torque is -grad U_o
 
 
 def test_single_axis_gradient_and_the_printed_sign_of_4_12(wam7, states):
@@ -104,10 +106,10 @@ def test_single_axis_gradient_and_the_printed_sign_of_4_12(wam7, states):
         return grad, axis_torque(wam7, q, abar, gamma), printed
 
     grad, tau, printed = (np.asarray(x) for x in fast_jit(jax.vmap(both))(Q, abars))
-    assert max_abs(tau + grad) < TOL * max_abs(grad)
+    assert max_abs(tau + grad) < ALGEBRAIC * max_abs(grad)
     # the printed torque climbs the potential (4.23): its power against -grad U is negative
     assert np.all(np.einsum("bi,bi->b", printed, -grad) <= 1e-15)
-    assert max_abs(printed - (-2 * tau)) < TOL * max_abs(printed)
+    assert max_abs(printed - (-2 * tau)) < ALGEBRAIC * max_abs(printed)
 
 
 def test_axis_angular_velocity_is_plus_two_e_o_of_one_axis():
@@ -116,7 +118,7 @@ def test_axis_angular_velocity_is_plus_two_e_o_of_one_axis():
         a, abar = rng.normal(size=3), rng.normal(size=3)
         a, abar = a / np.linalg.norm(a), abar / np.linalg.norm(abar)
         e_single = 0.5 * np.cross(a, abar)
-        assert max_abs(axis_angular_velocity(a, abar) - 2 * e_single) < TOL
+        assert max_abs(axis_angular_velocity(a, abar) - 2 * e_single) < ALGEBRAIC
     assert abs(tilt_deg(jnp.array([0.0, 0, 1]), jnp.array([0.0, 1, 1])) - 45.0) < 1e-12
 
 
@@ -127,7 +129,7 @@ def test_angular_jacobian_matches_rdot(wam7, states):
         return angular_jacobian(wam7, q) @ qd, angular_velocity(wam7, q, qd)
 
     a, b = (np.asarray(x) for x in fast_jit(jax.vmap(both))(Q, QD))
-    assert max_abs(a - b) < TOL * max_abs(a)
+    assert max_abs(a - b) < ALGEBRAIC * max_abs(a)
 
 
 @pytest.mark.parametrize("mode", ["rotation", "axis"])
@@ -147,8 +149,8 @@ def test_gyroscopic_orientation_force_is_workless(wam7, states, mode):
 
     joint_work, task_work, scale = (np.asarray(x) for x in fast_jit(jax.vmap(work))(Q, QD, Rbars))
     assert np.min(scale) > 0
-    assert max_abs(joint_work) < TOL * max_abs(scale)
-    assert max_abs(task_work) < TOL * max_abs(scale)
+    assert max_abs(joint_work) < ALGEBRAIC * max_abs(scale)
+    assert max_abs(task_work) < ALGEBRAIC * max_abs(scale)
 
 
 def test_gyroscopic_force_turns_omega_toward_omega_bar():
@@ -193,8 +195,8 @@ def test_pose_transpose_jacobian_is_4_11_with_4_8(wam7, states):
         )
 
     d_full, d_single, common = (np.asarray(x) for x in fast_jit(jax.vmap(both))(Q, QD, Rbars))
-    assert max_abs(d_full) < TOL * max_abs(common)
-    assert max_abs(d_single) < TOL * max_abs(common)
+    assert max_abs(d_full) < ALGEBRAIC * max_abs(common)
+    assert max_abs(d_single) < ALGEBRAIC * max_abs(common)
 
 
 def test_rpy_matrix_is_a_rotation_and_composes_like_urdf():
@@ -205,11 +207,11 @@ def test_rpy_matrix_is_a_rotation_and_composes_like_urdf():
     rpy = rng.uniform(-1.5, 1.5, size=(8, 3))
     R = np.asarray(rpy_matrix(jnp.asarray(rpy)))
     assert R.shape == (8, 3, 3)
-    assert max_abs(np.einsum("bji,bjk->bik", R, R) - np.eye(3)) < TOL
-    assert max_abs(np.linalg.det(R) - 1.0) < TOL
+    assert max_abs(np.einsum("bji,bjk->bik", R, R) - np.eye(3)) < ALGEBRAIC
+    assert max_abs(np.linalg.det(R) - 1.0) < ALGEBRAIC
     for (r, p, y), Ri in zip(rpy, R):
         expect = rotation([0, 0, 1], y) @ rotation([0, 1, 0], p) @ rotation([1, 0, 0], r)
-        assert max_abs(Ri - expect) < TOL
-    assert max_abs(np.asarray(matrix_rpy(R)) - rpy) < TOL
+        assert max_abs(Ri - expect) < ALGEBRAIC
+    assert max_abs(np.asarray(matrix_rpy(R)) - rpy) < ALGEBRAIC
     T = np.asarray(pose_matrix([0.1, 0.2, 0.3], rpy[0]))
-    assert max_abs(T[:3, :3] - R[0]) < TOL and max_abs(T[3] - [0, 0, 0, 1]) == 0
+    assert max_abs(T[:3, :3] - R[0]) < ALGEBRAIC and max_abs(T[3] - [0, 0, 0, 1]) == 0

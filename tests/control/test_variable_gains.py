@@ -35,6 +35,7 @@ from armctl.robots._dynamics import gravity_torque
 from armctl.scenario import build, load_scenario
 from armctl.scenario.parts import scenario_path
 from armctl.sim import Plant
+from helpers import ALGEBRAIC
 
 #: |dH~/dt - (the derived expression)| relative to the size of its terms (quadrature of F).
 TOL_IDENTITY = 1e-8
@@ -42,8 +43,6 @@ TOL_IDENTITY = 1e-8
 TOL_SPRING = 1e-9
 #: constant schedules against SaturatedPBC: u, x_c', H~ (relative; H~ is summed in another order).
 TOL_REDUCTION = 1e-13
-#: torque limits on the reference, N m (floating point).
-TOL_TORQUE = 1e-12
 GAINS_5_9 = dict(
     alpha=[11.0, 1.7, 6.0], beta=[40.0, 30.0, 30.0], Kc=[1.0, 2.0, 0.1], Rc=[0.4, 0.11, 0.5]
 )
@@ -296,8 +295,8 @@ def test_alpha_of_t_respects_the_torque_limits_on_the_circle(model):
         return jnp.abs(ff_ref) + a, jnp.abs(ff_tube) + a, a, jnp.abs(ff_ref) + bare.alpha_at(r)
 
     on_ref, in_tube, alpha, no_margin = map(np.asarray, jax.vmap(worst_command)(t, offsets))
-    assert np.all(on_ref <= tau - margin + TOL_TORQUE)
-    assert np.all(in_tube <= tau + TOL_TORQUE)
+    assert np.all(on_ref <= tau - margin + ALGEBRAIC)
+    assert np.all(in_tube <= tau + ALGEBRAIC)
     # more authority than (5.8) on joints 1 and 2, where (5.7) takes the gravity of the whole box
     assert np.all(alpha[:, :2] > np.asarray(GAINS_5_9["alpha"])[:2])
     # the check is not vacuous: with no margin the command reaches the limit (to the smoothing)

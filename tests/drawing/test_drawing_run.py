@@ -7,6 +7,7 @@ import pytest
 
 from armctl.drawing import build_setup, drawing_task, run_batch
 from armctl.drawing._report import evaluate, run_ink
+from helpers import ALGEBRAIC
 
 #: A lap of 3 s (the thesis's is 15 s) keeps the run short: 1200 samples at 200 Hz.
 PERIOD = 3.0
@@ -61,7 +62,7 @@ def test_the_heuristic_pulls_back_from_a_close_canvas_and_never_below_zero(runs)
     run, m = res[("heuristic", -0.006)]
     assert run.c.max() > 0.0
     assert run.c.min() >= 0.0
-    np.testing.assert_allclose(run.q_cmd[:, 0], run.q_ref[:, 0] - run.c, atol=1e-12)  # (5.28)
+    np.testing.assert_allclose(run.q_cmd[:, 0], run.q_ref[:, 0] - run.c, atol=ALGEBRAIC)  # (5.28)
 
 
 def test_force_control_backs_off_a_close_canvas(runs):

@@ -24,8 +24,11 @@ from armctl.drawing import (
 )
 from armctl.errors import InputError
 from armctl.robots import get_robot
+from helpers import ROUNDOFF
 
 STEP = 0.002  # (5.29)
+#: a forward difference of step 1e-6 rad: its truncation h |f''| / 2 on links of 0.3 m
+FORWARD_FD_TOL = 1e-5
 
 
 def test_5_25_means_and_5_26_total_deviation():
@@ -63,14 +66,14 @@ def test_5_27_simple_moving_average_over_the_last_m_samples():
 )
 def test_5_29_compensation_update(c, signal, expected):
     got = float(update_compensation(jnp.asarray(c), jnp.asarray(signal), 900.0, 500.0, STEP))
-    assert got == pytest.approx(expected, abs=1e-15)
+    assert got == pytest.approx(expected, abs=ROUNDOFF)
 
 
 def test_5_29_with_5_28_never_goes_negative_from_a_long_quiet_stretch():
     c = jnp.asarray(0.0)
     for signal in [1000.0] * 3 + [0.0] * 10:
         c = update_compensation(c, jnp.asarray(signal), 800.0, 500.0, STEP)
-    assert float(c) == pytest.approx(0.0, abs=1e-15)
+    assert float(c) == pytest.approx(0.0, abs=ROUNDOFF)
 
 
 def test_limits_5_30_to_5_32_and_5_50():
@@ -127,7 +130,7 @@ def test_error_heuristic_5_48_to_5_50_uses_the_squared_joint_error():
     s, sig, _ = heuristic_step(p, s, 1.005, readings, jnp.asarray([0.3, 0.2, 0.0, 0.0, 0.0]))
     assert float(s.c) == pytest.approx(STEP)  # 0.13 > 0.1
     s, sig, _ = heuristic_step(p, s, 1.010, readings, jnp.asarray([0.1, 0.0, 0.0, 0.0, 0.0]))
-    assert float(s.c) == pytest.approx(0.0, abs=1e-15)  # 0.01 < 0.05
+    assert float(s.c) == pytest.approx(0.0, abs=ROUNDOFF)  # 0.01 < 0.05
 
 
 def test_heuristic_waits_for_its_start():
@@ -183,6 +186,8 @@ def test_normal_displacement_moves_the_marker_along_the_normal_only(name):
     dq = normal_displacement(robot, q, n, axis)
     eps = 1e-6
     T0, T1 = robot.tool_frame(q), robot.tool_frame(q + eps * dq)
-    np.testing.assert_allclose((T1[:3, 3] - T0[:3, 3]) / eps, n, atol=1e-5)
+    np.testing.assert_allclose((T1[:3, 3] - T0[:3, 3]) / eps, n, atol=FORWARD_FD_TOL)
     if robot.n > 3:  # the marker's direction does not turn
-        np.testing.assert_allclose((T1[:3, :3] @ axis - T0[:3, :3] @ axis) / eps, 0.0, atol=1e-5)
+        np.testing.assert_allclose(
+            (T1[:3, :3] @ axis - T0[:3, :3] @ axis) / eps, 0.0, atol=FORWARD_FD_TOL
+        )

@@ -16,9 +16,17 @@ from armctl.hardware import (
     effective_kd,
     pera_chain,
 )
+from helpers import ALGEBRAIC, ROUNDOFF, printed, rounded
 
 SYM = pera_chain()
 LIT = pera_chain("literal")
+
+#: relative: the slopes 1e-6 mA either side of the C1 join differ from the tangent's by at
+#: most |c''| 1e-6 mA
+C1_JOIN_RTOL = 1e-6
+#: counts through torque and back: round-off of counts of order 1e4 in the square root of
+#: the inverse polynomial (observed 7e-12), far below one count
+COUNTS_ROUND_TRIP_TOL = 1e-7
 ARM3 = ("P_S", "Y_S", "P_E")  # thesis q1, q2, q3
 
 
@@ -56,7 +64,9 @@ def test_table_3_6_and_wrist_data():
 
 def test_eq_3_10_by_hand():
     # 1 N m on q1 through S1: 1e6 / (550 * 0.70 * 53.8 * 2) = 24.1394... mA
-    assert current_from_torque(1.0, 550, 0.70, 53.8, 2) == pytest.approx(24.13942934, abs=1e-8)
+    assert current_from_torque(1.0, 550, 0.70, 53.8, 2) == pytest.approx(
+        24.13942934, abs=printed(8)
+    )
     tau = SYM.embed([1.0, 1.0, 1.0], ARM3)
     I = SYM.motor_current(tau)
     for name, joint in (("S1", "P_S"), ("S2", "P_S"), ("S3", "Y_S"), ("E1", "P_E"), ("E2", "P_E")):
@@ -64,7 +74,7 @@ def test_eq_3_10_by_hand():
         want = current_from_torque(
             1.0, m.gear_ratio, m.efficiency, m.torque_constant, TABLE_3_5_KD[name]
         )
-        assert I[SYM.motor_index(name)] == pytest.approx(float(want), rel=1e-14), (name, joint)
+        assert I[SYM.motor_index(name)] == pytest.approx(float(want), rel=ROUNDOFF), (name, joint)
 
 
 # --------------------------------------------------------------------- differential drives
@@ -113,7 +123,7 @@ def test_motor_torques_reproduce_eq_3_7_forward():
                                (("W1", "W2"), ("P_W", "Y_W"))):  # fmt: skip
         assert T[i(m1)] + T[i(m2)] == pytest.approx(float(tau[j(o1)]))  # T_out1 = T_m1 + T_m2
         assert T[i(m1)] - T[i(m2)] == pytest.approx(float(tau[j(o2)]))  # T_out2 = T_m1 - T_m2
-    np.testing.assert_allclose(SYM.joint_torque(T), tau, atol=1e-15)
+    np.testing.assert_allclose(SYM.joint_torque(T), tau, atol=ROUNDOFF)
 
 
 def test_wrist_mixing_5_37_5_38():
@@ -121,15 +131,15 @@ def test_wrist_mixing_5_37_5_38():
     I = SYM.motor_current(SYM.embed([u4, u5], ["P_W", "Y_W"]))
     W = motor(SYM, "W1")
     den = float(W.gear_ratio * W.efficiency * W.torque_constant * 2)
-    assert I[SYM.motor_index("W1")] == pytest.approx(1e6 * (u4 + u5) / den, rel=1e-14)
-    assert I[SYM.motor_index("W2")] == pytest.approx(1e6 * (u4 - u5) / den, rel=1e-14)
+    assert I[SYM.motor_index("W1")] == pytest.approx(1e6 * (u4 + u5) / den, rel=ROUNDOFF)
+    assert I[SYM.motor_index("W2")] == pytest.approx(1e6 * (u4 - u5) / den, rel=ROUNDOFF)
     c = SYM.counts(SYM.embed([u4, u5], ["P_W", "Y_W"]))
     assert c[SYM.motor_index("W1")] == pytest.approx(70.5 * 1e6 * (u4 + u5) / den)  # (5.36)
 
 
 def test_drive_maps_conserve_power():
     A, B = SYM.torque_map, SYM.angle_map
-    np.testing.assert_allclose(A.T @ B, np.eye(8), atol=1e-15)
+    np.testing.assert_allclose(A.T @ B, np.eye(8), atol=ROUNDOFF)
     # angles (3.7): phi_out1 = (phi_m1 + phi_m2) / 2, phi_out2 = (phi_m1 - phi_m2) / 2
     q = np.zeros(8)
     q[SYM.joint_index("P_S")] = 0.4
@@ -157,7 +167,7 @@ def test_torque_limits_reproduce_3_14_and_5_39():
     np.testing.assert_allclose(
         [got["P_S"], got["Y_S"], got["P_E"], got["P_W"]],
         [18.7651, 3.3167, 7.7164, 1.9534],
-        atol=5e-5,
+        atol=rounded(4),
     )
 
 
@@ -167,15 +177,15 @@ def test_limits_come_from_plus_16000_counts():
     np.testing.assert_allclose(
         [hi_I[i("S1")], hi_I[i("S3")], hi_I[i("E1")], hi_I[i("W1")]],
         [452.978, 492.763, 631.725, 16000 / 70.5],
-        atol=5e-4,
+        atol=rounded(3),
     )
     for m in SYM.motors:
         assert float(m.amplifier.counts(hi_I[SYM.motor_index(m.name)])) == pytest.approx(
-            float(m.amplifier.limit), rel=1e-12
+            float(m.amplifier.limit), rel=ALGEBRAIC
         )
     # (5.39): a wrist torque pair is feasible iff |u4 +- u5| <= 2 T_max(W)
     T_hi = float(SYM.motor_torque_limits()[1][i("W1")])
-    assert 2 * T_hi == pytest.approx(1.95340709, abs=1e-8)
+    assert 2 * T_hi == pytest.approx(1.95340709, abs=printed(8))
     ok = SYM.embed([0.97, 0.97], ["P_W", "Y_W"])
     bad = SYM.embed([0.98, 0.98], ["P_W", "Y_W"])
     assert bool(SYM.within_limits(ok)) and not bool(SYM.within_limits(bad))
@@ -189,7 +199,7 @@ def test_literal_polynomials_give_asymmetric_limits():
     got = {m: round(float(lo_T[i(m)]) * kd[m], 2) for m in kd}
     assert got == {"S1": -9.69, "S3": -1.52, "E1": -7.43}
     # the +16000 side is (3.14) in both modes
-    np.testing.assert_allclose(hi_T, SYM.motor_torque_limits()[1], rtol=1e-14)
+    np.testing.assert_allclose(hi_T, SYM.motor_torque_limits()[1], rtol=ROUNDOFF)
     # joint limits: P_S loads S2 negatively for positive torque, so both sides are 9.69
     lo, hi = LIT.torque_limits()
     j = SYM.joint_index
@@ -203,7 +213,7 @@ def test_polynomials_are_monotone_inside_the_count_limits():
     peaks = {"S1": 16748.375, "S3": 16476.891, "E1": 22300.021, "G": 28739.223}
     for name, peak in peaks.items():
         amp = motor(SYM, name).amplifier
-        assert float(amp.peak_counts()) == pytest.approx(peak, abs=1e-3)
+        assert float(amp.peak_counts()) == pytest.approx(peak, abs=printed(3))
         assert peak > float(amp.limit)
         I = jnp.linspace(*amp.current_range(), 2001)
         assert bool(jnp.all(jnp.diff(amp.counts(I)) > 0))
@@ -222,12 +232,12 @@ def test_symmetric_map_is_odd_and_matches_3_13_on_the_fitted_side():
     for m in SYM.motors:
         amp = m.amplifier
         I = jnp.linspace(0.0, float(amp.current_range()[1]), 501)[1:]
-        np.testing.assert_allclose(amp.counts(-I), -amp.counts(I), rtol=1e-15)
+        np.testing.assert_allclose(amp.counts(-I), -amp.counts(I), rtol=ROUNDOFF)
         assert float(amp.counts(0.0)) == 0.0
         if isinstance(amp, QuadraticAmplifier):
             I_t = float(amp.tangent_point()[0])
             fit = I[I >= I_t]
-            np.testing.assert_allclose(amp.counts(fit), amp.polynomial(fit), rtol=1e-15)
+            np.testing.assert_allclose(amp.counts(fit), amp.polynomial(fit), rtol=ROUNDOFF)
     # the literal map is the printed polynomial everywhere
     amp = motor(LIT, "E1").amplifier
     assert float(amp.counts(0.0)) == pytest.approx(3080.7)
@@ -239,15 +249,17 @@ def test_s3_tangent_below_the_zero_crossing():
     # the fit is negative for I < 9.56 mA: it would command a positive current with negative counts
     assert float(amp.polynomial(9.0)) < 0 < float(amp.polynomial(10.0))
     I_t, c_t, slope = (float(x) for x in amp.tangent_point())
-    assert I_t == pytest.approx(105.931, abs=1e-3) and c_t == pytest.approx(5002.97, abs=1e-2)
+    assert I_t == pytest.approx(105.931, abs=printed(3)) and c_t == pytest.approx(
+        5002.97, abs=printed(2)
+    )
     # tangent: same value and slope at I_t (C1 join), passes through the origin
-    assert float(amp.polynomial(I_t)) == pytest.approx(c_t, rel=1e-14)
-    assert float(jax.grad(amp.polynomial)(I_t)) == pytest.approx(slope, rel=1e-14)
+    assert float(amp.polynomial(I_t)) == pytest.approx(c_t, rel=ROUNDOFF)
+    assert float(jax.grad(amp.polynomial)(I_t)) == pytest.approx(slope, rel=ROUNDOFF)
     g = jax.vmap(jax.grad(amp.counts))(jnp.array([I_t - 1e-6, I_t + 1e-6]))
-    np.testing.assert_allclose(g, slope, rtol=1e-6)
+    np.testing.assert_allclose(g, slope, rtol=C1_JOIN_RTOL)
     assert float(amp.counts(5.0)) == pytest.approx(5.0 * slope)
     # limits are untouched: 16000 counts is far above the tangent point
-    assert float(amp.current(16000.0)) == pytest.approx(492.763, abs=5e-4)
+    assert float(amp.current(16000.0)) == pytest.approx(492.763, abs=rounded(3))
 
 
 def test_dead_band_of_positive_intercepts():
@@ -280,12 +292,12 @@ def test_torque_counts_torque_round_trip(chain):
     taus = jnp.asarray(np.array(taus))
     assert bool(jnp.all(chain.within_limits(taus)))
     trip = jax.jit(jax.vmap(lambda t: chain.torque_from_counts(chain.counts(t))))
-    np.testing.assert_allclose(trip(taus), taus, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(trip(taus), taus, rtol=0, atol=ALGEBRAIC)
     # with several joints loaded at once, inside the limits
     u = rng.uniform(-0.45, 0.45, (200, 8))
     mixed = jnp.asarray(np.where(u > 0, u * np.asarray(hi), -u * np.asarray(lo)))
     assert bool(jnp.all(chain.within_limits(mixed)))
-    np.testing.assert_allclose(trip(mixed), mixed, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(trip(mixed), mixed, rtol=0, atol=ALGEBRAIC)
 
 
 def test_counts_torque_counts_round_trip():
@@ -296,7 +308,7 @@ def test_counts_torque_counts_round_trip():
     a0 = np.array([max(float(getattr(m.amplifier, "a0", 0.0)), 0.0) for m in SYM.motors])
     c = np.where(np.abs(c) < a0, np.sign(c) * (a0 + 1.0), c)
     back = jax.vmap(lambda x: SYM.counts(SYM.torque_from_counts(x)))(jnp.asarray(c))
-    np.testing.assert_allclose(back, c, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(back, c, rtol=0, atol=COUNTS_ROUND_TRIP_TOL)
 
 
 def test_saturation_3_11_3_12():
@@ -310,13 +322,13 @@ def test_saturation_3_11_3_12():
     tau = SYM.embed([100.0], ["P_S"])
     got = SYM.torque_from_counts(SYM.counts(tau))
     assert float(got[SYM.joint_index("P_S")]) == pytest.approx(float(SYM.torque_limits()[1][1]))
-    assert float(got[SYM.joint_index("R_S")]) == pytest.approx(0.0, abs=1e-12)
+    assert float(got[SYM.joint_index("R_S")]) == pytest.approx(0.0, abs=ALGEBRAIC)
 
 
 def test_gripper_hold_command_4_43():
     assert GRIPPER_HOLD_COUNTS == 18000.0
     g = motor(SYM, "G").amplifier
-    assert float(g.current(GRIPPER_HOLD_COUNTS)) == pytest.approx(72.4565, abs=1e-4)
+    assert float(g.current(GRIPPER_HOLD_COUNTS)) == pytest.approx(72.4565, abs=printed(4))
     assert GRIPPER_HOLD_COUNTS <= float(g.limit) == 28000.0
 
 
@@ -326,7 +338,7 @@ def test_gripper_hold_command_4_43():
 def test_jit_grad_vmap():
     tau = SYM.embed([3.0, 1.0, -2.0, 0.01, 0.5], ARM3 + ("gripper", "Y_W"))
     J = jax.jacfwd(lambda t: SYM.torque_from_counts(SYM.counts(t)))(tau)
-    np.testing.assert_allclose(J, np.eye(8), atol=1e-9)
+    np.testing.assert_allclose(J, np.eye(8), atol=ALGEBRAIC)
     # a chain is a pytree: vmap over the S1/S2 torque constant
 
     def limits_for(km):
@@ -341,8 +353,8 @@ def test_jit_grad_vmap():
         return chain.torque_limits()[1]
 
     hi = jax.jit(jax.vmap(limits_for))(jnp.array([50.0, 53.8]))
-    assert float(hi[1, 1]) == pytest.approx(18.7651, abs=1e-4)
-    assert float(hi[0, 1]) == pytest.approx(float(hi[1, 1]) * 50 / 53.8, rel=1e-12)
+    assert float(hi[1, 1]) == pytest.approx(18.7651, abs=printed(4))
+    assert float(hi[0, 1]) == pytest.approx(float(hi[1, 1]) * 50 / 53.8, rel=ALGEBRAIC)
 
 
 def test_embed_select_and_errors():

@@ -37,6 +37,7 @@ from armctl.hardware import (
 from armctl.references import CircleReference
 from armctl.robots import get_robot
 from armctl.sim import Plant
+from helpers import ALGEBRAIC, rounded
 
 pytestmark = pytest.mark.slow
 
@@ -47,12 +48,9 @@ PERIODS = 140
 SCALE = int(os.environ.get("ARMCTL_FUZZ_SCALE", "1"))
 #: the default budget, schedules
 EXAMPLES = 30
-#: (3.14) and (5.39) as printed (N m), and the half-unit of their last printed digit
+#: (3.14) and (5.39) as printed (N m), to 2 decimals
 PRINTED_LIMITS = {"P_S": 18.77, "Y_S": 3.32, "P_E": 7.72}
 PRINTED_WRIST = 1.95
-PRINT_TOL = 0.005
-#: the inverse chain's round-off on a torque at a count limit, N m
-TOL_TORQUE = 1e-9
 #: a written command's lateness that misses its deadline, periods
 LATE = 1.5
 
@@ -211,16 +209,16 @@ def _check_written(rig, written: list[np.ndarray]) -> None:
         assert np.all(np.isfinite(c)), (k, c)
         assert np.all(np.abs(c) <= rig["limits"]), (k, c)
         tau = np.asarray(rig["torque"](jnp.asarray(c)))
-        assert np.all(tau >= rig["tau_lo"] - TOL_TORQUE) and np.all(
-            tau <= rig["tau_hi"] + TOL_TORQUE
+        assert np.all(tau >= rig["tau_lo"] - ALGEBRAIC) and np.all(
+            tau <= rig["tau_hi"] + ALGEBRAIC
         ), (k, tau)
         T = np.asarray(chain.motor_torque(tau))
-        assert np.all(T >= rig["T_lo"] - TOL_TORQUE) and np.all(T <= rig["T_hi"] + TOL_TORQUE)
+        assert np.all(T >= rig["T_lo"] - ALGEBRAIC) and np.all(T <= rig["T_hi"] + ALGEBRAIC)
         for name, limit in PRINTED_LIMITS.items():
-            assert abs(tau[chain.joint_index(name)]) <= limit + PRINT_TOL, (k, name, tau)
+            assert abs(tau[chain.joint_index(name)]) <= limit + rounded(2), (k, name, tau)
         u4, u5 = tau[chain.joint_index("P_W")], tau[chain.joint_index("Y_W")]
-        assert abs(u4 + u5) <= PRINTED_WRIST + PRINT_TOL and abs(u4 - u5) <= (
-            PRINTED_WRIST + PRINT_TOL
+        assert abs(u4 + u5) <= PRINTED_WRIST + rounded(2) and abs(u4 - u5) <= (
+            PRINTED_WRIST + rounded(2)
         )
 
 

@@ -20,6 +20,12 @@ from armctl.hardware import (
 from armctl.references import CircleReference
 from armctl.robots import get_robot
 from armctl.sim import Plant
+from helpers import ALGEBRAIC
+
+#: rad and N m: the loop on fine encoders against the sampled simulation of its plant: the
+#: encoders' quantisation and round-off separate them (observed 1e-12 rad and 4e-10 N m)
+LOOP_Q_TOL_RAD = 1e-7
+LOOP_U_TOL_NM = 1e-5
 
 pytestmark = pytest.mark.slow
 
@@ -136,8 +142,8 @@ def test_fine_encoders_reproduce_the_sampled_simulation(setup):
         mode="sampled",
         solver="rk4",
     )
-    np.testing.assert_allclose(res.q, np.asarray(tr.q)[:100], atol=1e-7)
-    np.testing.assert_allclose(res.u, np.asarray(tr.u)[:100], atol=1e-5)
+    np.testing.assert_allclose(res.q, np.asarray(tr.q)[:100], atol=LOOP_Q_TOL_RAD)
+    np.testing.assert_allclose(res.u, np.asarray(tr.u)[:100], atol=LOOP_U_TOL_NM)
 
 
 def test_the_loop_reports_its_time_every_tenth_of_a_second_and_at_the_end(setup):
@@ -145,4 +151,4 @@ def test_the_loop_reports_its_time_every_tenth_of_a_second_and_at_the_end(setup)
     seen = []
     res = run_loop(backend, ctrl, CircleReference(), duration=0.52, on_time=seen.append)
     assert res.t.size == 104  # 0.52 s at 200 Hz
-    np.testing.assert_allclose(seen, [0.1, 0.2, 0.3, 0.4, 0.5, 0.52], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(seen, [0.1, 0.2, 0.3, 0.4, 0.5, 0.52], rtol=0, atol=ALGEBRAIC)

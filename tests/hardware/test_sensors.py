@@ -19,9 +19,24 @@ from armctl.hardware import (
     pera_encoders,
     startup_offset,
 )
+from helpers import ALGEBRAIC, ROUNDOFF
 
 CHAIN = pera_chain()
 ENC = pera_encoders(CHAIN)
+
+#: 4000 uniform draws: the largest comes within 1 % of the band's edge (it misses it by more
+#: than 1 % with probability 0.99^4000)
+SAMPLED_MAX_RTOL = 0.01
+#: 4000 to 5000 draws: a standard deviation's relative error is about 1/sqrt(2N) = 1.1 %,
+#: so 5 % is over 4 standard errors
+SAMPLED_STD_RTOL = 0.05
+#: counts: the mean of 5000 draws of standard deviation 2 counts has a standard error of
+#: 0.03 counts, 5 of them
+SAMPLED_MEAN_TOL = 0.15
+#: N m: half a count through a gain of 1000 counts per N m (the counts are rounded)
+HALF_COUNT_NM = 0.5 / 1000
+#: N m: half a count on each channel through the inverse of a cross-coupled gain
+ROUNDED_COUNTS_TOL_NM = 1e-3
 # Table 3.1 ranges (deg) for R_S P_S Y_S P_E Y_E P_W Y_W gripper
 RANGES = np.deg2rad(
     [[0, 90], [-90, 90], [-90, 90], [-90, 55], [-105, 105], [-57, 57], [-45, 45], [0, 45]]
@@ -67,12 +82,12 @@ def test_quantisation_error_is_at_most_half_a_count():
     q = random_q(rng, 2000)
     err = jax.vmap(ENC.measure)(q) - q
     bound = ENC.quantisation_bound()
-    assert bool(jnp.all(jnp.abs(err) <= bound * (1 + 1e-12)))
+    assert bool(jnp.all(jnp.abs(err) <= bound * (1 + ALGEBRAIC)))
     # direct drives: half a count of their motor; differential: (|r1| + |r2|) / 4
     r = {m: abs(math.radians(d)) for m, d in TABLE_3_7_DEG_PER_COUNT.items()}
     want = [(r["S1"] + r["S2"]) / 4, (r["S1"] + r["S2"]) / 4, r["S3"] / 2, (r["E1"] + r["E2"]) / 4,
             (r["E1"] + r["E2"]) / 4, (r["W1"] + r["W2"]) / 4, (r["W1"] + r["W2"]) / 4, r["G"] / 2]  # fmt: skip
-    np.testing.assert_allclose(bound, want, rtol=1e-14)
+    np.testing.assert_allclose(bound, want, rtol=ROUNDOFF)
     # the bound is nearly reached (uniform rounding error), so it is the right size
     assert bool(jnp.all(jnp.max(jnp.abs(err), axis=0) > 0.8 * bound))
 
@@ -91,8 +106,8 @@ def test_startup_offset_seeded_within_band():
     assert not bool(jnp.any(a == c))  # every start-up differs
     many = jax.vmap(lambda k: startup_offset(k, band))(jax.random.split(k1, 4000))
     assert bool(jnp.all(jnp.abs(many) <= band))
-    np.testing.assert_allclose(jnp.max(jnp.abs(many), axis=0), band, rtol=0.01)
-    np.testing.assert_allclose(jnp.std(many, axis=0), band / math.sqrt(3), rtol=0.05)
+    np.testing.assert_allclose(jnp.max(jnp.abs(many), axis=0), band, rtol=SAMPLED_MAX_RTOL)
+    np.testing.assert_allclose(jnp.std(many, axis=0), band / math.sqrt(3), rtol=SAMPLED_STD_RTOL)
 
 
 def test_offset_shifts_the_reading():
@@ -112,9 +127,9 @@ def test_noise_is_seeded_and_needs_a_key():
     a = ENC.counts(q, noise=2.0, key=key)
     np.testing.assert_array_equal(a, ENC.counts(q, noise=2.0, key=key))
     c = jax.vmap(lambda k: ENC.counts(q, noise=2.0, key=k))(jax.random.split(key, 5000))
-    np.testing.assert_allclose(jnp.mean(c, axis=0), 0.0, atol=0.15)
+    np.testing.assert_allclose(jnp.mean(c, axis=0), 0.0, atol=SAMPLED_MEAN_TOL)
     # rounding adds 1/12 count^2 of variance
-    np.testing.assert_allclose(jnp.std(c, axis=0), math.sqrt(4 + 1 / 12), rtol=0.05)
+    np.testing.assert_allclose(jnp.std(c, axis=0), math.sqrt(4 + 1 / 12), rtol=SAMPLED_STD_RTOL)
 
 
 def test_measure_under_jit_and_vmap():
@@ -132,7 +147,7 @@ def test_backward_difference_velocity():
     dt = 0.005  # 200 Hz
     qd = jnp.array([0.3, -1.2, 0.05])
     q0 = jnp.array([0.1, 0.2, 1.5])
-    np.testing.assert_allclose(backward_difference(q0 + dt * qd, q0, dt), qd, rtol=1e-12)
+    np.testing.assert_allclose(backward_difference(q0 + dt * qd, q0, dt), qd, rtol=ALGEBRAIC)
     # through the encoders: the velocity resolution is one count per period
     q = CHAIN.embed([0.2], ["P_S"])
     v = backward_difference(ENC.measure(q + dt * 0.01), ENC.measure(q), dt)
@@ -157,7 +172,7 @@ def test_wrist_force_sensor_linear_map():
     fs = WristForceSensors(bias=(500.0, 480.0))
     c = fs.counts(jnp.array([0.5, -0.2]))
     np.testing.assert_array_equal(c, [1000.0, 280.0])
-    np.testing.assert_allclose(fs.torque(c), [0.5, -0.2], atol=0.5 / 1000)
+    np.testing.assert_allclose(fs.torque(c), [0.5, -0.2], atol=HALF_COUNT_NM)
     # cross-coupled gain, drift and saturation
     fs = WristForceSensors(
         gain=((800.0, 100.0), (-50.0, 900.0)), drift=(4.7, 0.0), range=(0.0, 1000.0)
@@ -165,7 +180,7 @@ def test_wrist_force_sensor_linear_map():
     tau = jnp.array([0.3, 0.4])
     c = fs.counts(tau, t=10.0)
     np.testing.assert_array_equal(c, [round(800 * 0.3 + 100 * 0.4 + 47.0), round(-15 + 360)])
-    np.testing.assert_allclose(fs.torque(c, t=10.0), tau, atol=1e-3)
+    np.testing.assert_allclose(fs.torque(c, t=10.0), tau, atol=ROUNDED_COUNTS_TOL_NM)
     np.testing.assert_array_equal(fs.counts(jnp.array([5.0, -5.0])), [1000.0, 0.0])
 
 
@@ -178,7 +193,7 @@ def test_wrist_force_sensor_noise_and_errors():
         fs.counts(jnp.zeros(2), key=key), fs.counts(jnp.zeros(2), key=key)
     )
     c = jax.jit(jax.vmap(lambda k: fs.counts(jnp.zeros(2), key=k)))(jax.random.split(key, 4000))
-    np.testing.assert_allclose(jnp.std(c, axis=0), math.sqrt(9 + 1 / 12), rtol=0.06)
+    np.testing.assert_allclose(jnp.std(c, axis=0), math.sqrt(9 + 1 / 12), rtol=SAMPLED_STD_RTOL)
     with pytest.raises(DescriptionError):
         WristForceSensors(gain=(1.0, 2.0))
     with pytest.raises(DescriptionError):

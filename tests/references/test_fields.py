@@ -15,9 +15,10 @@ from armctl.references import (
     rectilinear_field,
     rotation_to_x1,
 )
+from helpers import ACCUMULATED_ROUNDOFF, ALGEBRAIC, INTEGRATION, ROUNDOFF
 
 #: closed-form expressions evaluated in float64: agreement to round-off.
-EXACT = dict(rtol=1e-12, atol=1e-13)
+EXACT = dict(rtol=ALGEBRAIC, atol=ACCUMULATED_ROUNDOFF)
 
 
 def _pts(seed, n, m, scale=0.3, centre=0.0):
@@ -52,7 +53,7 @@ def test_rectilinear_field_is_eq_3_15():
     d = x0 - xbar
     L, th = np.linalg.norm(d), np.arctan2(d[1], d[0])
     R = np.array([[np.cos(th), np.sin(th)], [-np.sin(th), np.cos(th)]])
-    np.testing.assert_allclose(R @ d / L, [1.0, 0.0], atol=1e-15)  # x0 maps to (1, 0)
+    np.testing.assert_allclose(R @ d / L, [1.0, 0.0], atol=ROUNDOFF)  # x0 maps to (1, 0)
     np.testing.assert_allclose(rotation_to_x1(d), R, **EXACT)
     base = Rectilinear(rho=rho)
     P = _pts(3, 100, 2, 0.2, (x0 + xbar) / 2)
@@ -82,7 +83,7 @@ def test_rectilinear_field_is_a_projection_in_any_dimension():
             perp = D - (D @ u)[:, None] * u
             want = -(u + rho * perp) / np.sqrt(1 + rho**2 * np.sum(perp**2, 1))[:, None]
             np.testing.assert_allclose(
-                _eval(rectilinear_field(x0, xbar, rho), P), want, rtol=1e-11, atol=1e-12
+                _eval(rectilinear_field(x0, xbar, rho), P), want, rtol=ALGEBRAIC, atol=ALGEBRAIC
             )
 
 
@@ -96,9 +97,9 @@ def test_rotation_to_x1_is_a_rotation(m):
     ]
     for v in vecs:
         R = np.asarray(rotation_to_x1(jnp.asarray(v)))
-        np.testing.assert_allclose(R @ R.T, np.eye(m), atol=1e-12)
-        assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
-        np.testing.assert_allclose(R @ (v / np.linalg.norm(v)), np.eye(m)[0], atol=1e-12)
+        np.testing.assert_allclose(R @ R.T, np.eye(m), atol=ALGEBRAIC)
+        assert np.linalg.det(R) == pytest.approx(1.0, abs=ALGEBRAIC)
+        np.testing.assert_allclose(R @ (v / np.linalg.norm(v)), np.eye(m)[0], atol=ALGEBRAIC)
 
 
 def test_circular_field_is_eq_3_17():
@@ -115,7 +116,7 @@ def test_circular_field_is_eq_3_17():
     ang = np.linspace(0, 2 * np.pi, 13)
     on = r * np.stack([np.cos(ang), np.sin(ang)], 1)
     V = _eval(field, on)
-    np.testing.assert_allclose(np.sum(V * on, 1), 0.0, atol=1e-13)
+    np.testing.assert_allclose(np.sum(V * on, 1), 0.0, atol=ACCUMULATED_ROUNDOFF)
     np.testing.assert_allclose(on[:, 0] * V[:, 1] - on[:, 1] * V[:, 0], b * r**2, **EXACT)
     # inside it pushes out, outside it pulls in
     assert (
@@ -153,7 +154,7 @@ def test_ellipse_field_reduces_to_the_circle_and_is_tangent_to_its_ellipse():
     # and the field is tangent to it there (normal of the ellipse: grad of the implicit form)
     grad = np.stack([2 * loc[:, 0] / a**2, 2 * loc[:, 1] / b**2], 1) @ Rm
     V = _eval(field, curve)
-    np.testing.assert_allclose(np.sum(V * grad, 1), 0.0, atol=1e-12)
+    np.testing.assert_allclose(np.sum(V * grad, 1), 0.0, atol=ALGEBRAIC)
 
 
 def test_affine_field_maps_integral_curves():
@@ -175,7 +176,7 @@ def test_affine_field_maps_integral_curves():
         return jax.lax.scan(step, x, None, length=3500)[1]
 
     xs = np.asarray(flow(jnp.array([a, 0.0])))
-    np.testing.assert_allclose((xs[:, 0] / a) ** 2 + (xs[:, 1] / b) ** 2, 1.0, atol=1e-6)
+    np.testing.assert_allclose((xs[:, 0] / a) ** 2 + (xs[:, 1] / b) ** 2, 1.0, atol=INTEGRATION)
     ang = np.unwrap(np.arctan2(xs[:, 1] / b, xs[:, 0] / a))
     assert ang[-1] > 2 * np.pi  # it went round (counter-clockwise, beta = 2 rad/s for 3.5 s)
 

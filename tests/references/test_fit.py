@@ -23,9 +23,12 @@ from armctl.references import (
 )
 from armctl.references._fit import evaluate_monomial
 from armctl.robots import get_robot
+from helpers import ALGEBRAIC, FD
 
 #: the Fourier fit's Cartesian tolerance asked of fit_shape, m
 FOURIER_TOL = 1e-5
+#: rad/s^2: a second difference of step 1e-4 s, whose round-off eps |q| / h^2 is 2e-8
+SECOND_DIFFERENCE_TOL = 1e-4
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +50,7 @@ def test_fourier_is_periodic_to_the_second_derivative(lemniscate_fits):
     assert isinstance(ref, FourierReference)
     a, b = ref.sample(0.0), ref.sample(15.0)
     for x, y in ((a.q, b.q), (a.qd, b.qd), (a.qdd, b.qdd)):
-        np.testing.assert_allclose(x, y, atol=1e-12)
+        np.testing.assert_allclose(x, y, atol=ALGEBRAIC)
 
 
 def test_fourier_derivatives_are_the_analytic_ones(lemniscate_fits):
@@ -56,8 +59,8 @@ def test_fourier_derivatives_are_the_analytic_ones(lemniscate_fits):
     s = ref.sample(t)
     fd_qd = (ref.position(t + h) - ref.position(t - h)) / (2 * h)
     fd_qdd = (ref.position(t + h) - 2 * ref.position(t) + ref.position(t - h)) / h**2
-    np.testing.assert_allclose(s.qd, fd_qd, atol=1e-7)
-    np.testing.assert_allclose(s.qdd, fd_qdd, atol=1e-4)
+    np.testing.assert_allclose(s.qd, fd_qd, atol=FD)
+    np.testing.assert_allclose(s.qdd, fd_qdd, atol=SECOND_DIFFERENCE_TOL)
 
 
 def test_fourier_draws_the_shape_to_ten_micrometres(lemniscate_fits):
@@ -85,12 +88,12 @@ def test_chebyshev_and_monomial_forms_agree(pera3):
         np.testing.assert_allclose(
             evaluate_monomial(mono[j], ts),
             np.asarray(jax.vmap(ref.position)(jnp.asarray(ts)))[:, j],
-            atol=1e-9,
+            atol=ALGEBRAIC,
         )
     # holding past the end stops there; wrapping repeats
-    np.testing.assert_allclose(ref.position(20.0), ref.position(15.0), atol=1e-12)
+    np.testing.assert_allclose(ref.position(20.0), ref.position(15.0), atol=ALGEBRAIC)
     wrap = fit_polynomial(ts, q, 12)
-    np.testing.assert_allclose(wrap.position(16.0), wrap.position(1.0), atol=1e-12)
+    np.testing.assert_allclose(wrap.position(16.0), wrap.position(1.0), atol=ALGEBRAIC)
 
 
 def test_fourier_fit_of_a_trigonometric_polynomial_is_exact():
@@ -99,8 +102,8 @@ def test_fourier_fit_of_a_trigonometric_polynomial_is_exact():
     w = 2 * math.pi / T
     q = np.stack([0.3 + 0.2 * np.cos(w * ts) - 0.1 * np.sin(3 * w * ts)], axis=1)
     ref = fit_fourier(ts, q, 4, T)
-    np.testing.assert_allclose(ref.cos[0], [0.3, 0.2, 0, 0, 0], atol=1e-12)
-    np.testing.assert_allclose(ref.sin[0], [0, 0, -0.1, 0], atol=1e-12)
+    np.testing.assert_allclose(ref.cos[0], [0.3, 0.2, 0, 0, 0], atol=ALGEBRAIC)
+    np.testing.assert_allclose(ref.sin[0], [0, 0, -0.1, 0], atol=ALGEBRAIC)
 
 
 def _coefficients(robot, shape, step):

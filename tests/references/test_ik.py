@@ -18,11 +18,14 @@ from armctl.references import (
     solve_ik,
 )
 from armctl.robots import end_effector_position, get_robot
+from helpers import rounded
 
 #: IK convergence tolerance used below, m (the solver's default is 1e-9)
 IK_TOL = 1e-9
 #: joint angles from two exact solutions of the same point agree to this, rad
 JOINT_TOL = 1e-6
+#: m: the residual held of a batch solved from a cold start (40 random reachable points)
+COLD_START_TOL_M = 1e-8
 
 
 @pytest.fixture(scope="module")
@@ -66,8 +69,8 @@ def test_the_joint_circle_5_1_is_not_quite_the_cartesian_circle_5_3(pera3):
 def test_start_poses_of_the_lemniscate_and_heart_are_5_21_and_5_24(pera3):
     lem = solve_ik(pera3, np.asarray(Lemniscate().position(0.0)), q0=np.zeros(3))
     heart = solve_ik(pera3, np.asarray(Heart().position(0.0)), q0=np.zeros(3))
-    np.testing.assert_allclose(lem.q[0], [0.05, 0.50, 1.45], atol=0.005)  # (5.21), 2 digits
-    np.testing.assert_allclose(heart.q[0], [0.19, 0.0, 0.71], atol=0.005)  # (5.24)
+    np.testing.assert_allclose(lem.q[0], [0.05, 0.50, 1.45], atol=rounded(2))  # (5.21), 2 digits
+    np.testing.assert_allclose(heart.q[0], [0.19, 0.0, 0.71], atol=rounded(2))  # (5.24)
 
 
 def test_random_reachable_points_within_limits(pera3):
@@ -76,9 +79,9 @@ def test_random_reachable_points_within_limits(pera3):
     qs = lo + (hi - lo) * rng.uniform(0.05, 0.95, size=(40, 3))
     targets = fk(pera3, qs)
     rep = solve_ik(pera3, targets)  # cold start from the middle of the limits, then warm
-    assert rep.max_residual < 1e-8
+    assert rep.max_residual < COLD_START_TOL_M
     assert np.all(rep.q >= lo - 1e-12) and np.all(rep.q <= hi + 1e-12)
-    np.testing.assert_allclose(fk(pera3, rep.q), targets, atol=1e-8)
+    np.testing.assert_allclose(fk(pera3, rep.q), targets, atol=COLD_START_TOL_M)
 
 
 def test_respects_joint_limits_for_a_point_only_reachable_outside_them(pera3):
@@ -137,7 +140,7 @@ def test_pera5_with_the_marker_axis_reproduces_the_wrist_circle_5_40():
     assert rep.max_residual < IK_TOL
     # the marker stays normal to the canvas
     axes = np.asarray(jax.vmap(lambda q: robot.tool_frame(q)[:3, 0])(jnp.asarray(rep.q)))
-    np.testing.assert_allclose(axes, np.tile([1.0, 0.0, 0.0], (len(ts), 1)), atol=1e-8)
+    np.testing.assert_allclose(axes, np.tile([1.0, 0.0, 0.0], (len(ts), 1)), atol=IK_TOL)
     ref = CircleReference(radius=0.14, length=0.28, n=5, wrist=True)
     analytic = joint_circle(ref, ts)
     quarters = slice(None, None, 15)

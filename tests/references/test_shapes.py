@@ -19,15 +19,14 @@ from armctl.references import (
     thesis_shape,
 )
 from armctl.references._shapes import THESIS_PLANE_X
+from helpers import ALGEBRAIC, printed, rounded
 
-#: float64 round-off of a few trigonometric evaluations, m
-ALGEBRAIC = 1e-12
 TIMES = np.linspace(0.0, 15.0, 37)
 
 
 def test_thesis_plane_is_sqrt_l2_squared_minus_r_squared():
     assert THESIS_PLANE_X == pytest.approx(math.sqrt(0.48**2 - 0.2**2))  # (5.3): "x ~ 0.44"
-    assert THESIS_PLANE_X == pytest.approx(0.4363, abs=1e-4)
+    assert THESIS_PLANE_X == pytest.approx(0.4363, abs=printed(4))
 
 
 def test_circle_is_5_3_to_5_5():
@@ -49,7 +48,7 @@ def test_lemniscate_is_5_19_with_appendix_f_centre():
         p[:, 2], -0.36 + 0.2 * math.sqrt(2) * sn * cs / (sn**2 + 1), atol=ALGEBRAIC
     )
     # (5.19)'s rounded form: 0.23 cos / (sin^2 + 1)
-    assert float(p[0, 1]) == pytest.approx(0.23, abs=5e-3)
+    assert float(p[0, 1]) == pytest.approx(0.23, abs=rounded(2))
 
 
 def test_heart_is_5_22_shifted_to_its_tip_like_appendix_f():
@@ -70,7 +69,7 @@ def test_heart_is_5_22_shifted_to_its_tip_like_appendix_f():
 )
 def test_shapes_close_and_lie_on_their_plane(shape):
     a, b = shape.point(0.0), shape.point(shape.period)
-    np.testing.assert_allclose(a, b, atol=1e-12)
+    np.testing.assert_allclose(a, b, atol=ALGEBRAIC)
     uvw = np.asarray(shape.canvas.to_canvas(shape.positions(TIMES)))
     np.testing.assert_allclose(uvw[:, 2], 0.0, atol=ALGEBRAIC)
     np.testing.assert_allclose(
@@ -118,7 +117,7 @@ def test_polyline_runs_at_constant_speed_through_its_vertices():
     np.testing.assert_allclose(
         p[1::2], [[0.05, 0], [0.1, 0.05], [0.05, 0.1], [0, 0.05]], atol=ALGEBRAIC
     )
-    assert sq.length() == pytest.approx(0.4, rel=1e-9)
+    assert sq.length() == pytest.approx(0.4, rel=ALGEBRAIC)
 
 
 @pytest.mark.parametrize(

@@ -17,8 +17,12 @@ from armctl.robots import (
     gravity_torque,
     robot_names,
 )
+from helpers import ACCUMULATED_ROUNDOFF, ALGEBRAIC, ROUNDOFF
 
 CIRCLE_5 = CircleReference(radius=0.14, length=0.28, n=5, wrist=True)  # (5.40)/(5.41)
+#: N m / rad: central differences (step 1e-6) of gravity torques of up to 7 N m, whose
+#: round-off eps |N| / h is about 1e-9
+FD_HESSIAN_TOL = 1e-8
 
 
 @pytest.fixture(scope="module")
@@ -41,9 +45,9 @@ def test_pera5_is_built_in(pera5):
 def test_zero_pose_hangs_down(pera5):
     # Table 5.2 with a_3 = +0.28, a_5 = +0.20: shoulder at 0, elbow -0.32, wrist -0.60, tip -0.80.
     origins = np.asarray(pera5.link_frames(jnp.zeros(5)))[:, :3, 3]
-    np.testing.assert_allclose(origins[:, 2], [0, -0.32, -0.32, -0.60, -0.60], atol=1e-15)
+    np.testing.assert_allclose(origins[:, 2], [0, -0.32, -0.32, -0.60, -0.60], atol=ROUNDOFF)
     np.testing.assert_allclose(
-        end_effector_position(pera5, jnp.zeros(5)), [0, 0, -0.80], atol=1e-15
+        end_effector_position(pera5, jnp.zeros(5)), [0, 0, -0.80], atol=ROUNDOFF
     )
 
 
@@ -59,14 +63,14 @@ def test_marker_points_at_the_canvas_on_the_circle(pera5):
     np.testing.assert_allclose(
         pos(quadrants),
         [[x_plane, 0, -0.46], [x_plane, 0.14, -0.32], [x_plane, 0, -0.18], [x_plane, -0.14, -0.32]],
-        atol=1e-12,
+        atol=ALGEBRAIC,
     )
     t = jnp.linspace(0.0, 15.0, 601)
     np.testing.assert_allclose(
-        np.asarray(rot(t))[:, :, 0], np.tile([1.0, 0, 0], (601, 1)), atol=1e-12
+        np.asarray(rot(t))[:, :, 0], np.tile([1.0, 0, 0], (601, 1)), atol=ALGEBRAIC
     )
     p = np.asarray(pos(t))
-    assert x_plane - 1e-12 <= p[:, 0].min() and p[:, 0].max() < x_plane + 1e-3
+    assert x_plane - ALGEBRAIC <= p[:, 0].min() and p[:, 0].max() < x_plane + 1e-3
     radius = np.hypot(p[:, 1], p[:, 2] + L1)
     assert 0.138 < radius.min() and radius.max() <= 0.14 + 1e-12
 
@@ -101,7 +105,7 @@ def test_inertia_of_the_hand_matches_appendix_g(pera5):
     I5 = M3 / 12 * (0.20**2 + 0.06**2)
     assert round(I5, 5) == 7.3e-4
     # joint 5 alone turns the hand about z5 through the wrist, CoM at L3/3 off the axis
-    assert M[4, 4] == pytest.approx(I5 + M3 * (L3 / 3) ** 2, rel=1e-12)
+    assert M[4, 4] == pytest.approx(I5 + M3 * (L3 / 3) ** 2, rel=ALGEBRAIC)
 
 
 def test_potential_matches_appendix_g(pera5):
@@ -110,7 +114,7 @@ def test_potential_matches_appendix_g(pera5):
     qs = rng.uniform(-math.pi, math.pi, size=(64, 5))
     got = np.asarray(N(jnp.asarray(qs)))
     want = np.array([appendix_g_gravity(q) for q in qs])
-    np.testing.assert_allclose(got, want, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(got, want, rtol=0, atol=ACCUMULATED_ROUNDOFF)
 
 
 def test_appendix_g_substituted_coefficients():
@@ -130,4 +134,4 @@ def test_appendix_g_transcription_is_a_gradient():
         ],
         axis=1,
     )
-    np.testing.assert_allclose(H, H.T, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(H, H.T, rtol=0, atol=FD_HESSIAN_TOL)

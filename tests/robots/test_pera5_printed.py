@@ -41,6 +41,7 @@ from armctl.robots._printed5 import (
     printed_pera5,
     substituted_constants,
 )
+from helpers import ALGEBRAIC, ROUNDOFF
 
 #: the library's factored M against the term-by-term transcription: round-off only
 TOL_TRANSCRIPTION = 1e-15
@@ -80,7 +81,7 @@ def test_mass_matrix_is_appendix_g_symmetric_positive_definite(printed, states):
     assert eig[:, 0].min() > 0.99 * eig[0, 0] > 7e-4
     # the printed zeros m34 = m35 = 0 and the wrist block [[m44, I5], [I5, I5]]
     assert np.all(M[:, 2, 3:] == 0)
-    np.testing.assert_allclose(M[:, 4, 4], I5, rtol=0, atol=1e-18)
+    np.testing.assert_allclose(M[:, 4, 4], I5, rtol=ROUNDOFF, atol=0)
 
 
 def test_gravity_is_appendix_g_and_the_derived_pera5s(printed, states):
@@ -103,10 +104,10 @@ def test_mass_matrix_is_the_frame_origin_recipe_not_pera5s(printed):
         q = jnp.asarray(q)
         M = np.asarray(printed.mass_matrix(q))
         twice = np.asarray(frame_origin_recipe(derived, q, [0, M1, M2, M3, M3], moments))
-        np.testing.assert_allclose(M, twice, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(M, twice, rtol=0, atol=ROUNDOFF)
         # where they differ: pera5's hand turns about the wrist with its CoM L3/3 off the axis
         Md = np.asarray(derived.mass_matrix(q))
-        assert Md[4, 4] == pytest.approx(I5 + M3 * (L3 / 3) ** 2, rel=1e-12)
+        assert Md[4, 4] == pytest.approx(I5 + M3 * (L3 / 3) ** 2, rel=ALGEBRAIC)
         assert abs(Md[4, 4] - M[4, 4]) > 8e-4
 
 

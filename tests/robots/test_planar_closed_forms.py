@@ -25,6 +25,7 @@ import pytest
 
 from _dynamics_helpers import configurations, fast_jit, max_abs, velocities
 from armctl.robots import coriolis_matrix, get_robot, gravity_torque
+from helpers import ACCUMULATED_ROUNDOFF
 
 #: M and C against the closed forms, relative to max |M| and max |C| over the samples.
 TOL_CLOSED_FORM = 1e-12
@@ -130,7 +131,7 @@ def test_planar2_numbers():
     """a1, a2, a3 of Table 3.1 (values quoted in docs/models.md)."""
     M0, _ = planar2_closed_form(jnp.zeros(2), jnp.zeros(2))
     np.testing.assert_allclose(
-        np.asarray(get_robot("planar2").mass_matrix(jnp.zeros(2))), M0, rtol=1e-13
+        np.asarray(get_robot("planar2").mass_matrix(jnp.zeros(2))), M0, rtol=ACCUMULATED_ROUNDOFF
     )
     assert abs(float(M0[1, 1]) - 0.0280674) < 5e-8  # a3
     assert abs(float(M0[0, 0]) - (0.835783 + 2 * 0.0519469)) < 5e-7  # a1 + 2 a2

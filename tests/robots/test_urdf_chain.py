@@ -28,6 +28,7 @@ from armctl.robots._dynamics import (
     kinetic_energy_gradient,
 )
 from armctl.robots._urdf import robot_from_urdf, robot_to_urdf
+from helpers import ROUNDOFF
 
 #: agreement with Pinocchio and of round trips, relative to the largest entry
 TOL = 1e-12
@@ -178,7 +179,7 @@ def test_prismatic_chain_matches_pinocchio_and_its_own_definitions():
     assert robot.joint_types == ("prismatic", "revolute", "revolute")
     assert robot.prismatic == (True, False, False)
     assert np.isinf(np.asarray(robot.joint_limits)[2]).all()  # continuous: unbounded
-    assert np.linalg.norm(np.asarray(robot.axis)[1]) == pytest.approx(1.0, abs=1e-15)
+    assert np.linalg.norm(np.asarray(robot.axis)[1]) == pytest.approx(1.0, abs=ROUNDOFF)
     assert np.asarray(robot.viscous).tolist() == [20.0, 0.0, 0.0]
     assert np.asarray(robot.coulomb).tolist() == [1.5, 0.0, 0.0]
     assert np.asarray(robot.velocity_limits).tolist() == [0.5, 2.0, 3.0]

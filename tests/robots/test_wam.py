@@ -6,6 +6,12 @@ import numpy as np
 import pytest
 
 from armctl.robots import get_robot, gravity_torque
+from helpers import printed, rounded
+
+#: m, and entries of a rotation: 001 prints q(t0) to 2 decimals; 0.005 rad on each of 7
+#: joints moves the wrist centre by up to 6 mm and turns its frame by up to 0.01 rad
+Q0_PRINTED_TOL_M = 6e-3
+Q0_PRINTED_TOL_ROTATION = 1e-2
 
 MOUNT = np.array([0.0, 0.0, 0.346])  # params.md's values put DH frame 0 0.346 m above the mount
 
@@ -46,13 +52,13 @@ def test_reference_values(key):
     for q, flange, g, diag in REFERENCE[key]:
         T, g_ours, M = (np.asarray(x) for x in f(jnp.asarray(q, dtype=float)))
         if flange is not None:
-            assert np.allclose(T[:3, 3] + MOUNT, flange, atol=1e-4)
+            assert np.allclose(T[:3, 3] + MOUNT, flange, atol=printed(4))
         digits = [
             0.5 * 10.0 ** -len(f"{v:.10g}".split(".")[-1]) if "." in f"{v:g}" else 0.5 for v in g
         ]
         assert np.all(np.abs(g_ours - g) <= np.maximum(digits, 1e-3)), (q, g_ours)
         if diag is not None:
-            assert np.allclose(np.diag(M), diag, atol=6e-6)
+            assert np.allclose(np.diag(M), diag, atol=rounded(5))
 
 
 def test_description_choices():
@@ -80,5 +86,5 @@ def test_thesis_001_initial_pose_is_the_wrist_centre_with_identity_rotation():
     robot = get_robot("wam7")
     q0 = jnp.array([-3.11, 2.28, -1.44, 2.18, -0.91, 1.27, 2.10])
     frames = np.asarray(jax.jit(lambda q: robot.link_frames(q))(q0))
-    assert np.allclose(frames[5, :3, 3], [-0.30, 0.30, -0.30], atol=6e-3)
-    assert np.allclose(frames[6, :3, :3], np.eye(3), atol=1e-2)
+    assert np.allclose(frames[5, :3, 3], [-0.30, 0.30, -0.30], atol=Q0_PRINTED_TOL_M)
+    assert np.allclose(frames[6, :3, :3], np.eye(3), atol=Q0_PRINTED_TOL_ROTATION)

@@ -6,8 +6,6 @@ saves them, and a drawing folder written in the layout of ``armctl draw``.  The 
 themselves are animated by the long test at the end (``pytest --long``).
 """
 
-import contextlib
-import io
 import json
 from types import SimpleNamespace
 
@@ -16,7 +14,6 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from armctl.cli.main import main
 from armctl.errors import InputError
 from armctl.plotting import frame_times
 from armctl.plotting._figures import _ee_path
@@ -24,6 +21,7 @@ from armctl.scenario import SimulationResult, SweepResult, animate, build, load_
 from armctl.scenario._results._animation import trajectory_parts
 from armctl.scenario._spec._drawing import build_shape
 from armctl.sim import Trajectory
+from helpers import run_main
 
 
 def made_up_result(name: str, duration: float = 1.0, k: int = 21, overrides=()):
@@ -53,18 +51,11 @@ def frames(path) -> list[np.ndarray]:
     return out
 
 
-def cli(*argv: str) -> tuple[int, str, str]:
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        code = main(list(argv))
-    return code, out.getvalue(), err.getvalue()
-
-
 def test_cli_on_a_saved_run_draws_what_the_result_draws(tmp_path):
     r = made_up_result("planar3-gyro-circle")
     r.save(tmp_path / "run", figures=False)
-    code, out, err = cli("animate", str(tmp_path / "run"), "--out", str(tmp_path / "a.gif"),
-                         "--fps", "5", "--size", "96", "-q")  # fmt: skip
+    code, out, err = run_main(["animate", str(tmp_path / "run"), "--out", str(tmp_path / "a.gif"),
+                               "--fps", "5", "--size", "96", "-q"])  # fmt: skip
     assert code == 0, err
     assert out.startswith(f"wrote {tmp_path / 'a.gif'} (")
     from_disk = frames(tmp_path / "a.gif")
@@ -159,7 +150,7 @@ def test_a_real_short_run_animates(tmp_path, name, sets):
         argv += ["--method", "force", "--offset", "0"]
     if name == "wam4-gyro-line":  # a sweep: one member runs
         argv += ["--member", "1"]
-    code, out, err = cli(*argv)
+    code, out, err = run_main(argv)
     assert code == 0, err
     shots = frames(tmp_path / "x.gif")
     assert len(shots) > 20 and np.any(shots[0] != shots[-1])

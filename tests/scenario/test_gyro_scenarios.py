@@ -18,6 +18,7 @@ from armctl.scenario import CONTROLLERS, REFERENCES, build, load_scenario, scena
 from armctl.scenario._types._task_space import path_metrics
 from armctl.scenario.parts import family_of
 from armctl.sim import Trajectory
+from helpers import ALGEBRAIC, printed
 
 GYRO_SCENARIOS = (
     "planar3-tj-initials",
@@ -60,7 +61,7 @@ def test_fig37_scenario_has_the_thesis_set_up():
     assert float(g.field.base.rho) == 100.0
     # the line starts at x(q0) = (0.21, -0.32) and ends at the target
     curve = np.asarray(g.field.curve(2))
-    np.testing.assert_allclose(curve, [[0.21, -0.32], [0.39, 0.204]], atol=1e-12)
+    np.testing.assert_allclose(curve, [[0.21, -0.32], [0.39, 0.204]], atol=ALGEBRAIC)
     np.testing.assert_allclose(setup.q0, [-np.pi / 2, np.pi / 2])
 
 
@@ -127,7 +128,7 @@ def test_a_user_defines_an_ellipse_without_python(tmp_path):
     field = c.gyroscopic[0].field
     pts = np.asarray(field.curve(100))
     np.testing.assert_allclose(
-        ((pts[:, 0] - 0.30) / 0.25) ** 2 + ((pts[:, 1] + 0.30) / 0.20) ** 2, 1.0, atol=1e-12
+        ((pts[:, 0] - 0.30) / 0.25) ** 2 + ((pts[:, 1] + 0.30) / 0.20) ** 2, 1.0, atol=ALGEBRAIC
     )
     assert controller_field(scn.model, scn.data["controller"]) is not None
 
@@ -174,7 +175,7 @@ def test_path_metrics_of_a_hand_made_run():
         lyapunov=t, power=t, work_checks=np.zeros((k, 1)), diverged_at=jnp.asarray(np.nan),
     )  # fmt: skip
     m = path_metrics(scn.model, scn.data["controller"], traj)
-    assert m["max_path_deviation_m"] == pytest.approx(0.01, abs=1e-4)
+    assert m["max_path_deviation_m"] == pytest.approx(0.01, abs=printed(4))
     assert m["max_abs_torque"] == 2.84
     assert m["final_distance_m"] == pytest.approx(np.hypot(ee[-1, 0] - 0.38, ee[-1, 1] + 0.14))
     assert m["max_abs_work_check"] == 0.0

@@ -16,6 +16,7 @@ from armctl.scenario import (
     scenario_names,
 )
 from armctl.scenario.parts import parse_override, scale_mass, scenario_path
+from helpers import ACCUMULATED_ROUNDOFF, ROUNDOFF
 
 BASE = scenario_path("pera3-circle-sim").read_text()
 SHIPPED = ("pera3-circle-sim", "pera3-circle-nonsat-sim", "pera3-circle-pdpbc-sim",
@@ -187,7 +188,7 @@ def test_unknown_scenario_suggests():
 def test_expressions_are_numbers(tmp_path):
     p = write(tmp_path, BASE.replace("q = [0, 0, 0]", 'q = [0, 0, "pi/2 - asin(0.2/0.48)"]'))
     q = load_scenario(str(p)).data["initial"]["q"]
-    assert q[2] == pytest.approx(np.pi / 2 - np.arcsin(0.2 / 0.48), rel=1e-15)
+    assert q[2] == pytest.approx(np.pi / 2 - np.arcsin(0.2 / 0.48), rel=ROUNDOFF)
 
 
 def test_other_controllers_and_references():
@@ -227,13 +228,15 @@ def test_mass_scale_scales_the_plant_only():
     setup = build(scn)
     q = jnp.array([0.3, 0.2, 1.0])
     np.testing.assert_allclose(
-        setup.plant.robot.mass_matrix(q), 1.2 * scn.robot.mass_matrix(q), rtol=1e-14
+        setup.plant.robot.mass_matrix(q), 1.2 * scn.robot.mass_matrix(q), rtol=ROUNDOFF
     )
     assert setup.controller.robot is scn.model
     from armctl.robots import get_robot
 
     r = get_robot("pera3")
-    np.testing.assert_allclose(scale_mass(r, 2.0).mass_matrix(q), 2 * r.mass_matrix(q), rtol=1e-13)
+    np.testing.assert_allclose(
+        scale_mass(r, 2.0).mass_matrix(q), 2 * r.mass_matrix(q), rtol=ACCUMULATED_ROUNDOFF
+    )
 
 
 def test_registry_is_open():

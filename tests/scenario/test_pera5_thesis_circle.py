@@ -20,6 +20,7 @@ from armctl.report import claims_dir, judge, read_topic
 from armctl.robots import PrintedPera5, get_robot
 from armctl.scenario import build, load_scenario, scenario_names
 from armctl.sim import Trajectory
+from helpers import ROUNDOFF
 
 CLAIMS = "000-5.3.8-pera5.toml"
 CLAIM_KEYS = {
@@ -74,7 +75,7 @@ def test_mass_scale_scales_the_printed_model():
     scaled = build(load_scenario("pera5-thesis-circle-sim", ["robot.mass_scale=1.2"]))
     robot, base = scaled.plant.robot, get_robot("pera5-thesis")
     q = jnp.array([0.1, 0.4, 1.3, 0.3, -0.2])
-    np.testing.assert_allclose(robot.mass_matrix(q), 1.2 * base.mass_matrix(q), rtol=1e-14)
+    np.testing.assert_allclose(robot.mass_matrix(q), 1.2 * base.mass_matrix(q), rtol=ROUNDOFF)
     assert float(robot.potential_energy(q)) == pytest.approx(1.2 * float(base.potential_energy(q)))
 
 

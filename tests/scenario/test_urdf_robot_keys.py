@@ -5,6 +5,7 @@ import pytest
 
 from armctl.errors import ScenarioError
 from armctl.scenario import load_scenario
+from helpers import ROUNDOFF
 
 #: a two-joint arm whose last link carries a hand (the tip) and one sliding finger
 GRIPPER_URDF = """<?xml version="1.0"?>
@@ -61,12 +62,12 @@ def test_tip_and_locked_choose_the_chain_and_the_finger_position(tmp_path):
     # the finger's 0.2 kg is lumped into the forearm, at its locked position (0.3, y, 0)
     m, c = 0.5 + 0.2, lambda y: (0.5 * np.array([0.15, 0, 0]) + 0.2 * np.array([0.3, y, 0])) / 0.7
     assert float(closed.mass[-1]) == pytest.approx(m) == float(opened.mass[-1])
-    np.testing.assert_allclose(np.asarray(closed.com[-1]), c(0.0), atol=1e-15)
-    np.testing.assert_allclose(np.asarray(opened.com[-1]), c(0.04), atol=1e-15)
+    np.testing.assert_allclose(np.asarray(closed.com[-1]), c(0.0), atol=ROUNDOFF)
+    np.testing.assert_allclose(np.asarray(opened.com[-1]), c(0.04), atol=ROUNDOFF)
     via_set = scenario(
         tmp_path, 'file = "arm.urdf"\ntip = "hand"', ["robot.locked.finger_joint=0.04"]
     ).robot
-    np.testing.assert_allclose(np.asarray(via_set.com[-1]), c(0.04), atol=1e-15)
+    np.testing.assert_allclose(np.asarray(via_set.com[-1]), c(0.04), atol=ROUNDOFF)
 
 
 def test_a_locked_chain_joint_counts_as_fixed(tmp_path):

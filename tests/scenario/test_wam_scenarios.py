@@ -21,6 +21,7 @@ from armctl.scenario import build, load_scenario, scenario_from_dict, scenario_n
 from armctl.scenario._types._task_space import path_metrics
 from armctl.sim import Trajectory
 from armctl.sim._simulate import SimConfig, _simulate_core
+from helpers import ALGEBRAIC, ROUNDOFF
 
 WAM7 = ("wam7-tj-pose", "wam7-tj-axis", "wam7-gyro-pose", "wam7-gyro-axis")
 WAM4 = ("wam4-gyro-line", "wam4-gyro-line-fig312")
@@ -56,7 +57,7 @@ def test_wam7_scenarios_build_the_thesis_laws(name):
     np.testing.assert_allclose(c.potential.position.target, [-0.5, -0.5, 0.2])
     np.testing.assert_allclose(c.Cd, np.diag([2.5, 2.5, 0.5, 0.5, 0.1, 0.1, 0.1]))
     if name.endswith("pose"):
-        np.testing.assert_allclose(c.potential.target_rotation, np.eye(3), atol=1e-15)
+        np.testing.assert_allclose(c.potential.target_rotation, np.eye(3), atol=ROUNDOFF)
         np.testing.assert_allclose(c.potential.Ko, np.eye(3))
     else:
         np.testing.assert_allclose(c.potential.target_axis, [0, 0, 1])
@@ -69,7 +70,7 @@ def test_wam7_scenarios_build_the_thesis_laws(name):
         # the line runs from x(t0) to the target
         curve = np.asarray(pos.field.curve(2))
         x0 = np.asarray(scn.robot.tool_frame(jnp.asarray(Q0)))[:3, 3]
-        np.testing.assert_allclose(curve, [x0, [-0.5, -0.5, 0.2]], atol=1e-12)
+        np.testing.assert_allclose(curve, [x0, [-0.5, -0.5, 0.2]], atol=ALGEBRAIC)
     else:
         assert c.gyroscopic == ()
 
@@ -183,7 +184,7 @@ def test_offsets_compose_with_the_robot_frames():
     T0, T1 = np.asarray(base.tool_frame(q)), np.asarray(scn.robot.tool_frame(q))
     Rz = np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]])
     np.testing.assert_allclose(
-        T1[:3, 3], Rz @ (T0[:3, 3] + 0.1 * T0[:3, 2]) + [1, 2, 3], atol=1e-12
+        T1[:3, 3], Rz @ (T0[:3, 3] + 0.1 * T0[:3, 2]) + [1, 2, 3], atol=ALGEBRAIC
     )
 
 
@@ -217,8 +218,8 @@ def test_a_urdf_arm_in_a_scenario_file(tmp_path):
     d = np.asarray(scn.robot.tool_frame(q)) - np.asarray(
         load_scenario("wam7-tj-axis").robot.tool_frame(q)
     )
-    np.testing.assert_allclose(d[:3, 3], [0, 0, 0.346], atol=1e-12)
-    np.testing.assert_allclose(d[:3, :3], 0, atol=1e-12)
+    np.testing.assert_allclose(d[:3, 3], [0, 0, 0.346], atol=ALGEBRAIC)
+    np.testing.assert_allclose(d[:3, :3], 0, atol=ALGEBRAIC)
 
 
 # ---------------------------------------------------------------- closed loop

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from armctl.sim._dense import refine_grid
+from helpers import ALGEBRAIC
 
 
 def _signal(t, t_peak, width=0.1):
@@ -31,7 +32,7 @@ def test_a_peak_on_the_grid_is_the_fine_peak():
     Y = np.asarray(refine_grid(t, y, f, 5)[1])
     # cubic Hermite under-reads the bump's cap (its error term has the sign of y''''): the
     # peak stays the sampled one
-    assert Y.max() == pytest.approx(y.max(), abs=1e-12)
+    assert Y.max() == pytest.approx(y.max(), abs=ALGEBRAIC)
 
 
 def test_a_held_step_repeats_its_start_across_a_jump():

@@ -12,6 +12,7 @@ from armctl.errors import InputError, SimulationDiverged
 from armctl.references import CircleReference, PhasedReference, SetPoint
 from armctl.robots import get_robot
 from armctl.sim import Plant, simulate, simulate_batch, stack
+from helpers import ALGEBRAIC
 
 #: Lyapunov increase allowed between 5 ms samples of a dopri8 run (integration error level).
 TOL_LYAPUNOV_INCREASE = 1e-8
@@ -185,7 +186,9 @@ def test_batch_matches_single_runs(thesis_model):
     assert np.asarray(batch.q).shape[0] == 3
     for i, c in enumerate(ctrls):
         single = simulate(plant, c, ref, jnp.zeros(3), **kw)
-        np.testing.assert_allclose(np.asarray(batch.q)[i], np.asarray(single.q), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(
+            np.asarray(batch.q)[i], np.asarray(single.q), rtol=0, atol=ALGEBRAIC
+        )
 
 
 @pytest.mark.parametrize(
@@ -284,7 +287,7 @@ def test_adaptive_solver_agrees_with_fixed_step(thesis_model):
         rtol=1e-9,
         atol=1e-11,
     )
-    np.testing.assert_allclose(np.asarray(adaptive.t), np.asarray(fine.t), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(np.asarray(adaptive.t), np.asarray(fine.t), rtol=0, atol=ALGEBRAIC)
     assert np.abs(np.asarray(adaptive.q) - np.asarray(fine.q)).max() < TOL_ADAPTIVE_VS_FINE
     thesis_setup = simulate(plant, ctrl, ref, jnp.zeros(3), t1=2.0)
     err = np.abs(np.asarray(thesis_setup.q) - np.asarray(fine.q)).max()

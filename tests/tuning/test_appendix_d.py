@@ -7,11 +7,10 @@ import scipy.optimize
 import armctl  # noqa: F401
 from armctl.robots._printed import APPENDIX_E_PSI
 from armctl.tuning import appendix_d as ad
+from helpers import FD
 
 #: Autodiff vs closed form: both are exact, so only eigen-solver round-off separates them.
 EIG_RTOL = 1e-9
-#: Central finite differences of step ~1e-6 on an O(100) vector field.
-FD_ATOL = 1e-5
 #: -R_i K_i is the slow pole to first order in K/(alpha beta) (here < 1 %).
 RK_RTOL = 0.01
 
@@ -72,7 +71,7 @@ def test_trial_jacobian_matches_finite_differences_of_the_script():
 
     gains = [np.asarray(v, dtype=float) for v in ad.TRIAL_GAINS.values()]
     A = np.asarray(jax.jit(ad.jacobian)(*gains))
-    np.testing.assert_allclose(A, fd, atol=FD_ATOL * np.abs(A).max())
+    np.testing.assert_allclose(A, fd, atol=FD * np.abs(A).max())
 
 
 def test_trial_gains_are_stable_and_the_real_poles_are_rc_kc():

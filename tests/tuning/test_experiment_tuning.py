@@ -19,15 +19,13 @@ from armctl.scenario import build, load_scenario
 from armctl.scenario._run._hardware import run_experiment
 from armctl.sim import stack
 from armctl.tuning import run_standin, standin_from_experiment, state_step_radius
+from helpers import COUNTS_TOL
 
 #: 1 s, the circle from 0.5 s: 200 periods, one phase switch (x_c reset) at period 100.
 SHORT = ["simulation.duration=1.0", "reference.phases.2.start=0.5"]
 #: Measured angles: quantised encoder counts of the same true state, so equal; this
 #: tolerance (far below one count, about 8e-6 rad) only allows for round-off.
 ANGLE_ATOL = 1e-9
-#: Commanded counts are real numbers (the chain's polynomials): equal up to round-off of
-#: the same arithmetic compiled in a different program (observed: 5e-12 counts).
-COUNTS_ATOL = 1e-6
 #: Controller torques and x_c, the same.
 TORQUE_ATOL = 1e-9
 
@@ -52,7 +50,7 @@ def test_standin_reproduces_the_loop_across_a_phase_switch(short):
     # the measured arm angles are the same quantised readings, period by period
     np.testing.assert_allclose(out["q_arm"][0], res.q_arm, rtol=0, atol=ANGLE_ATOL)
     np.testing.assert_allclose(out["q"][0], res.q, rtol=0, atol=ANGLE_ATOL)
-    np.testing.assert_allclose(out["counts"][0], res.counts, rtol=0, atol=COUNTS_ATOL)
+    np.testing.assert_allclose(out["counts"][0], res.counts, rtol=0, atol=COUNTS_TOL)
     np.testing.assert_allclose(out["u"][0], res.u, rtol=0, atol=TORQUE_ATOL)
     np.testing.assert_allclose(out["x_c"][0], res.x_c, rtol=0, atol=TORQUE_ATOL)
     # the encoder counts are integers and the true end state is the backend's

@@ -36,6 +36,8 @@ solver = "rk4"
 #: central differences of a 60-step RK4 run against its reverse-mode gradient
 FD_RTOL = 1e-5
 FD_H = 1e-6
+#: a kept step's cost evaluated again, alone: the same run in a batch of one
+SAME_CANDIDATE_RTOL = 1e-9
 
 
 @pytest.fixture(scope="module")
@@ -70,7 +72,7 @@ def test_gradient_and_refinement(problem_space):
     assert np.all(np.diff([float(r0["cost"][0])] + kept) < 0)  # each kept step is better
     best = ref.gains[int(np.flatnonzero(ref.accepted)[-1])]
     again = evaluate(problem, [best])
-    np.testing.assert_allclose(float(again["cost"][0]), kept[-1], rtol=1e-9)
+    np.testing.assert_allclose(float(again["cost"][0]), kept[-1], rtol=SAME_CANDIDATE_RTOL)
     assert kept[-1] < 0.9 * float(r0["cost"][0])
 
 

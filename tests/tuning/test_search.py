@@ -27,6 +27,7 @@ from armctl.tuning import (
     to_toml,
     tuned_scenario,
 )
+from helpers import significant
 
 TINY = """\
 description = "planar2 saturated PBC tracking a sinusoid"
@@ -206,7 +207,7 @@ def test_written_saturated_gain_never_rounds_above_the_bound():
     g = {"alpha": bound.copy(), "beta": np.ones(3), "Kc": np.ones(3), "Rc": np.array([2.0] * 3)}
     r = rounded_gains(g, {"alpha": bound})
     assert np.all(r["alpha"] <= bound)
-    np.testing.assert_allclose(r["alpha"], bound, rtol=1e-5)
+    np.testing.assert_allclose(r["alpha"], bound, rtol=significant(6))
     # what the file holds is what was checked: 6 digits survive the TOML writer unchanged
     d = tuned_scenario({"controller": {}}, r, "x", None)
     np.testing.assert_array_equal(d["controller"]["alpha"], r["alpha"])
