@@ -1,0 +1,203 @@
+"""W4: time to the first result, whole processes cold and warm, and a second run."""
+
+import atexit
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from armctl.bench import Entry, Measured, Skip, Workload
+
+
+def _armctl_command() -> list[str]:
+    script = Path(sys.executable).with_name("armctl")
+    if script.exists():
+        return [str(script)]
+    return [sys.executable, "-m", "armctl.cli.main"]
+
+
+def _run_process(cmd: list[str], env: dict[str, str]) -> Measured:
+    with tempfile.TemporaryFile() as err:
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, env=env)
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - t0
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        if proc.returncode != 0:
+            err.seek(0)
+            tail = err.read().decode(errors="replace").strip().splitlines()
+            raise RuntimeError(f"exit {proc.returncode}: {tail[-1] if tail else ''}")
+    return Measured(value=None, seconds=wall, peak_rss_mb=usage.ru_maxrss / 1024.0)
+
+
+#: W4's 7-DoF URDF arm: the stock Panda of example-robot-data to its hand (fingers locked),
+#: saturated PBC to a set point.  ``{urdf}`` is the wheel's file.
+PANDA_SCENARIO = """\
+description = "stock Panda to panda_hand, saturated PBC to a set point"
+[robot]
+file = "{urdf}"
+tip = "panda_hand"
+locked = {{ panda_finger_joint1 = 0.02 }}
+[plant]
+saturate = true
+[controller]
+type = "saturated_pbc"
+alpha = [2, 2, 2, 2, 2, 2, 2]
+beta = [20, 20, 20, 20, 20, 20, 20]
+Kc = [1, 1, 1, 1, 1, 1, 1]
+Rc = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
+[reference]
+type = "setpoint"
+q = [0.1, -0.2, 0.1, -1.9, 0.1, 1.9, 0.9]
+[initial]
+q = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]
+[simulation]
+duration = 5
+"""
+
+
+def _panda_urdf() -> Path:
+    import sysconfig
+
+    root = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data"
+    urdf = root / "robots/panda_description/urdf/panda.urdf"
+    if not urdf.is_file():
+        raise Skip("example-robot-data is not installed (pip install example-robot-data)")
+    return urdf
+
+
+class _StartCaches:
+    """One W4 command's folders: each cold run gets an empty cache; the last one filled
+    serves the warm runs."""
+
+    def __init__(self, args: list[str]):
+        self.work = Path(tempfile.mkdtemp(prefix="armctl-bench-w4-"))
+        atexit.register(shutil.rmtree, self.work, ignore_errors=True)
+        self.args = args
+        self.filled: Path | None = None
+
+    def command(self) -> list[str]:
+        return [*_armctl_command(), *self.args]
+
+    def run(self, cache: Path) -> Measured:
+        env = dict(os.environ, ARMCTL_CACHE_DIR=str(cache))
+        return _run_process(self.command(), env)
+
+    def cold(self) -> Measured:
+        cache = Path(tempfile.mkdtemp(prefix="cache-", dir=self.work))
+        result = self.run(cache)
+        if self.filled is not None:
+            shutil.rmtree(self.filled, ignore_errors=True)
+        self.filled = cache
+        return result
+
+    def warm(self) -> Measured:
+        if self.filled is None:
+            self.cold()
+        assert self.filled is not None
+        return self.run(self.filled)
+
+
+def _run_args(scenario: str, *flags: str) -> Callable[[Path], list[str]]:
+    def args(work: Path) -> list[str]:
+        return ["run", scenario, "--out", str(work / "out"), "--force", *flags]
+
+    return args
+
+
+def _panda_args(work: Path) -> list[str]:
+    path = work / "panda7-sat-pbc.toml"
+    path.write_text(PANDA_SCENARIO.format(urdf=_panda_urdf()))
+    return ["run", str(path), "--allow-outside", "--out", str(work / "out"), "--force"]
+
+
+#: W4's commands: name -> (arguments, what it is); each is timed cold and warm.
+W4_COMMANDS: dict[str, tuple[Callable[[Path], list[str]], str]] = {
+    "pera3": (_run_args("pera3-circle-sim"), "`armctl run pera3-circle-sim` with its figures"),
+    "pera3_no_plots": (
+        _run_args("pera3-circle-sim", "--no-plots"),
+        "`armctl run pera3-circle-sim --no-plots`",
+    ),
+    "pera5": (_run_args("pera5-circle-sim"), "`armctl run pera5-circle-sim` with its figures"),
+    "urdf7": (_panda_args, "a 7-DoF URDF arm (Panda), saturated PBC, 5 s, with its figures"),
+}
+#: W4's start-up commands (nothing computed): timed warm only.
+W4_STARTUP = {"help": ["--help"], "version": ["--version"], "list": ["list"]}
+
+
+def _second_run():
+    """``armctl.run`` of pera3-circle-sim again in the same process with other gains."""
+    import armctl
+
+    armctl.run("pera3-circle-sim")  # the first run: traces and compiles (not timed)
+    calls = {"k": 0}
+
+    def run():
+        calls["k"] += 1
+        alpha = [11.0 * (1 + 1e-3 * calls["k"]), 1.7, 6.0]  # new gains, same structure
+        r = armctl.run("pera3-circle-sim", overrides=[f"controller.alpha={alpha}"])
+        return np.asarray(r.trajectory.q)
+
+    return run
+
+
+def w4() -> Workload:
+    states: dict[str, _StartCaches] = {}
+
+    def state(name: str) -> _StartCaches:
+        if name not in states:
+            caches = _StartCaches([])
+            caches.args = W4_COMMANDS[name][0](caches.work)
+            states[name] = caches
+        return states[name]
+
+    def cold(name: str):
+        return lambda: state(name).cold
+
+    def warm(name: str):
+        def prepare():
+            s = state(name)
+            if s.filled is None:
+                s.cold()  # fill a cache first (not timed)
+            return s.warm
+
+        return prepare
+
+    def startup(args: list[str]):
+        def prepare():
+            env = dict(os.environ)
+            return lambda: _run_process([*_armctl_command(), *args], env)
+
+        return prepare
+
+    entries = []
+    for name, (_, what) in W4_COMMANDS.items():
+        # "armctl" and "armctl_cold" keep the names of earlier records (pera3, figures)
+        warm_name = "armctl" if name == "pera3" else f"{name}_warm"
+        cold_name = "armctl_cold" if name == "pera3" else f"{name}_cold"
+        entries.append(Entry(cold_name, cold(name), kind="armctl-variant",
+                             first_call_counts=True, note=f"{what}, cold: a new, empty "
+                             "ARMCTL_CACHE_DIR every run"))  # fmt: skip
+        entries.append(Entry(warm_name, warm(name), kind="armctl" if name == "pera3"
+                             else "armctl-variant", first_call_counts=True,
+                             note=f"{what}, warm: the caches a cold run filled"))  # fmt: skip
+    for name, args in W4_STARTUP.items():
+        entries.append(Entry(name, startup(args), kind="armctl-variant", first_call_counts=True,
+                             note=f"`armctl {' '.join(args)}` as a process"))  # fmt: skip
+    entries.append(Entry("second_run", _second_run, kind="armctl-variant",
+                         note="`armctl.run('pera3-circle-sim')` again in one process, other "
+                         "alpha (same structure): no figures"))  # fmt: skip
+    return Workload(
+        "W4",
+        "time to the first result: `armctl run` of pera3-circle-sim (with and without "
+        "figures), pera5-circle-sim and a 7-DoF URDF arm as processes, cold (empty "
+        "ARMCTL_CACHE_DIR) and warm (the caches a cold run filled); `armctl --help`, "
+        "`--version`, `list`; a second `armctl.run` in one process",
+        entries,
+    )
