@@ -45,13 +45,21 @@ def cmd_robots(args: argparse.Namespace) -> int:
 
 
 def cmd_model(args: argparse.Namespace) -> int:
+    """The model quantities at one state: by the recursive algorithms in NumPy for a DH or
+    URDF robot (no JAX, nothing compiled), through JAX for a printed model (and a robot file
+    with a prismatic DH row)."""
+    from typing import Any
+
     import numpy as np
 
-    from ..hamiltonian import model_quantities
-    from ..robots import end_effector_position, end_effector_rotation, get_robot, jacobian
+    from ..robots import load_arrays, numeric
 
-    robot = get_robot(args.robot, tip=args.tip, locked=_locked(args.locked),
-                      check=not args.kinematics)  # fmt: skip
+    options = dict(tip=args.tip, locked=_locked(args.locked), check=not args.kinematics)
+    robot: Any = load_arrays(args.robot, **options)  # RobotArrays, or None: a JAX robot
+    if robot is None:
+        from ..robots import get_robot
+
+        robot = get_robot(args.robot, **options)
     q = parse_vector(args.q, "q", robot.n)
     lo, hi = np.asarray(robot.joint_limits, dtype=float).T
     outside = np.flatnonzero((q < lo) | (q > hi))
@@ -63,10 +71,17 @@ def cmd_model(args: argparse.Namespace) -> int:
             f"[{lo[i]:.6g}, {hi[i]:.6g}] {unit}"
         )
     qd = parse_vector(args.qdot, "qdot", robot.n) if args.qdot else np.zeros(robot.n)
-    if args.kinematics:
+    out: dict[str, Any]
+    if isinstance(robot, numeric.RobotArrays):
+        out = (numeric.kinematics if args.kinematics else numeric.model_quantities)(robot, q, qd)
+    elif args.kinematics:
+        from ..robots import end_effector_position, end_effector_rotation, jacobian
+
         out = {"ee_position": end_effector_position(robot, q),
                "ee_rotation": end_effector_rotation(robot, q), "jacobian": jacobian(robot, q)}  # fmt: skip
     else:
+        from ..hamiltonian import model_quantities
+
         out = model_quantities(robot, q, qd)
     if args.json:
         print(dumps({"robot": robot.name, "q": q, "qdot": qd, **out}))

@@ -22,6 +22,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from . import numeric
 from ._kinematics import _compose_arrays
 from ._robot import AbstractRobot
 from ._shapes import CollisionShape
@@ -30,17 +31,9 @@ JOINT_TYPES = ("revolute", "prismatic")
 
 
 def axis_rotation(axis: Float[Array, "3"], angle: Float[Array, ""]) -> Float[Array, "3 3"]:
-    """Rodrigues' formula ``R = I + sin(q) K + (1 - cos(q)) K^2`` with K = [axis]x (unit axis)."""
-    x, y, z = axis[0], axis[1], axis[2]
-    c, s = jnp.cos(angle), jnp.sin(angle)
-    v = 1.0 - c
-    return jnp.stack(
-        [
-            jnp.stack([c + x * x * v, x * y * v - z * s, x * z * v + y * s]),
-            jnp.stack([y * x * v + z * s, c + y * y * v, y * z * v - x * s]),
-            jnp.stack([z * x * v - y * s, z * y * v + x * s, c + z * z * v]),
-        ]
-    )
+    """Rodrigues' formula ``R = I + sin(q) K + (1 - cos(q)) K^2`` with K = [axis]x (unit axis)
+    (:func:`armctl.robots.numeric.axis_rotation` in JAX)."""
+    return numeric.axis_rotation(axis, angle, jnp)
 
 
 class ChainRobot(AbstractRobot):

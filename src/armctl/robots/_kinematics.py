@@ -20,6 +20,12 @@ from typing import Literal
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .._precision import configure_jax as _configure_jax
+from .numeric import dh_entries
+
+# the first module of every JAX robot class: float64 and the compilation cache before arrays
+_configure_jax()
+
 Convention = Literal["modified", "standard"]
 
 
@@ -41,19 +47,9 @@ def _trans(x, y, z):
 
 
 def _dh_entries(alpha, a, d, theta, convention: Convention):
-    """The rotation (3x3 nested lists) and translation (3 list) of one DH row, in closed form."""
-    ca, sa = jnp.cos(alpha), jnp.sin(alpha)
-    ct, st = jnp.cos(theta), jnp.sin(theta)
-    zero = jnp.zeros_like(ct)
-    if convention == "modified":
-        # Rx(alpha) Tx(a) Rz(theta) Tz(d)  (000 eq 2.26)
-        R = [[ct, -st, zero], [st * ca, ct * ca, -sa], [st * sa, ct * sa, ca]]
-        p = [a + zero, -sa * d, ca * d]
-    else:
-        # Rz(theta) Tz(d) Tx(a) Rx(alpha)
-        R = [[ct, -st * ca, st * sa], [st, ct * ca, -ct * sa], [zero, sa + zero, ca + zero]]
-        p = [a * ct, a * st, d + zero]
-    return R, p
+    """The rotation (3x3 nested lists) and translation (3 list) of one DH row, in closed form
+    (:func:`armctl.robots.numeric.dh_entries` in JAX)."""
+    return dh_entries(alpha, a, d, theta, convention, jnp)
 
 
 def _assemble(R, p):

@@ -24,18 +24,19 @@ import math
 import tomllib
 import warnings
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import equinox as eqx
-import jax
-import jax.numpy as jnp
 import numpy as np
 
 from .._safe_eval import number, numbers, shown_value
 from ..errors import DescriptionError, DescriptionWarning, InputError, did_you_mean, one_line_errors
-from ._kinematics import dh_transform
-from ._robot import INERTIA_MODELS, DHRobot
-from ._schema import JOINT, TOP, names
+from ._mass_check import check_mass_matrix
+from ._schema import INERTIA_MODELS, JOINT, TOP, names
+from .numeric import dh_entries
+
+if TYPE_CHECKING:
+    from ._chain import ChainRobot
+    from ._robot import DHRobot
 
 RIGID_TOLERANCE = 1e-9  # |R^T R - I| and |det R - 1| up to which a 4x4 is a rigid transform
 
@@ -152,12 +153,37 @@ ROW_TYPES = ("revolute", "prismatic")
 
 
 @one_line_errors
-def robot_from_dict(data: dict, source: str = "<dict>", *, check: bool = True):
+def robot_from_dict(
+    data: dict, source: str = "<dict>", *, check: bool = True
+) -> "DHRobot | ChainRobot":
     """Build and validate a robot from a parsed description (errors on one line): a
     :class:`DHRobot`, or, when a row is ``type = "prismatic"``, the :class:`ChainRobot`
     of the same rows (:func:`~armctl.robots._convert.chain_from_dh`, the joint sliding along
     the row's z).  ``check=False`` skips the dynamics checks (M(q) positive definite, the
     centres of mass near the arm): a description for kinematics only."""
+    import jax.numpy as jnp
+
+    from ._robot import DHRobot
+
+    fields = dh_fields(data, source)
+    types = fields.pop("joint_types")
+    robot: DHRobot | ChainRobot = DHRobot(
+        **{k: jnp.asarray(v) if isinstance(v, np.ndarray) else v for k, v in fields.items()}
+    )
+    if "prismatic" in types:
+        from ._convert import chain_from_dh
+
+        robot = chain_from_dh(robot, joint_types=types)
+    if check:
+        check_mass_matrix(robot)
+    return robot
+
+
+@one_line_errors
+def dh_fields(data: dict, source: str = "<dict>") -> dict[str, Any]:
+    """The fields of the :class:`DHRobot` a parsed description gives, as NumPy arrays and
+    values, validated (errors on one line), and ``joint_types``, each row's ``"revolute"`` or
+    ``"prismatic"``; no JAX."""
     if not isinstance(data, dict):
         raise DescriptionError(f"{source}: a robot description must be a table")
     _check_keys(data, TOP_KEYS, source)
@@ -248,15 +274,9 @@ def robot_from_dict(data: dict, source: str = "<dict>", *, check: bool = True):
             tool = _matrix(data["tool_matrix"], f"{where}: tool_matrix", (4, 4))
         elif "tool" in data:
             alpha, a, d, theta = numbers(data["tool"], f"{where}: tool (alpha, a, d, theta)", 4)
-            tool = np.asarray(
-                dh_transform(
-                    jnp.asarray(alpha),
-                    jnp.asarray(a),
-                    jnp.asarray(d),
-                    jnp.asarray(theta),
-                    convention,
-                )
-            )
+            R, p = dh_entries(alpha, a, d, theta, convention)
+            tool = np.eye(4)
+            tool[:3, :3], tool[:3, 3] = np.array(R, dtype=float), np.array(p, dtype=float)
         else:
             tool = np.eye(4)
         base = (
@@ -268,31 +288,25 @@ def robot_from_dict(data: dict, source: str = "<dict>", *, check: bool = True):
         check_rigid(base, f"{where}: base_matrix")
     except InputError as err:
         raise DescriptionError(str(err)) from None
-    robot = DHRobot(
+    return dict(
         name=str(name),
         convention=convention,
-        dh=jnp.asarray(dh),
-        tool=jnp.asarray(tool),
-        base=jnp.asarray(base),
-        mass=jnp.asarray(mass),
-        com=jnp.asarray(com),
-        inertia=jnp.asarray(np.stack(inertia)),
-        cuboid=jnp.asarray(cuboid),
-        joint_limits=jnp.asarray(limits),
-        torque_limits=jnp.asarray(tlim),
-        gravity=jnp.asarray(gravity),
+        dh=np.array(dh, dtype=float),
+        tool=tool,
+        base=base,
+        mass=np.array(mass, dtype=float),
+        com=np.array(com, dtype=float),
+        inertia=np.stack(inertia).astype(float),
+        cuboid=np.array(cuboid, dtype=float),
+        joint_limits=np.array(limits, dtype=float),
+        torque_limits=np.array(tlim, dtype=float),
+        gravity=np.array(gravity, dtype=float),
         inertia_model=inertia_model,
         joint_names=tuple(names),
         summary=str(data.get("summary", "")),
         **_actuator_fields(actuators),
+        joint_types=tuple(types),
     )
-    if "prismatic" in types:
-        from ._convert import chain_from_dh
-
-        robot = chain_from_dh(robot, joint_types=tuple(types))
-    if check:
-        check_mass_matrix(robot)
-    return robot
 
 
 def _actuator_fields(actuators: list) -> dict:
@@ -306,118 +320,17 @@ def _actuator_fields(actuators: list) -> dict:
         ("velocity_limits", vel, math.inf),
     ):
         if np.any(v != default):
-            out[key] = jnp.asarray(v)
+            out[key] = v
     return out
 
 
-@eqx.filter_jit
-def _batched_mass_matrix(robot, qs):
-    return jax.vmap(robot.mass_matrix)(qs)
-
-
-#: A centre of mass farther from its body's frame than this many times the arm's length (at
-#: least 1 m) is refused: a unit error (mm or km read as m), not a body.
-COM_REACH_FACTOR = 10.0
-#: M(q) whose largest eigenvalue is beyond this many times its smallest is ill-conditioned.
-CONDITION_LIMIT = 1e12
-
-
-def _body_names(robot) -> tuple[str, ...]:
-    names = getattr(robot, "link_names", ()) or getattr(robot, "joint_names", ())
-    return tuple(names) if len(names) == robot.n else tuple(f"body {i + 1}" for i in range(robot.n))
-
-
-def arm_length(robot) -> float:
-    """The length of the arm at q = 0: its frames' origins joined base to tool, m."""
-    q = jnp.zeros(robot.n)
-    points = np.asarray(robot.link_frames(q))[:, :3, 3]
-    points = np.vstack(
-        [np.asarray(robot.base)[:3, 3], points, np.asarray(robot.tool_frame(q))[:3, 3]]
-    )
-    return float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
-
-
-def check_com(robot) -> None:
-    """Refuse a centre of mass absurdly far from its body's frame (:data:`COM_REACH_FACTOR`
-    times the arm's length): it passes every other check, yet no arm has it."""
-    length = max(1.0, arm_length(robot))
-    names = _body_names(robot)
-    for i, c in enumerate(np.asarray(robot.com, dtype=float)):
-        d = float(np.linalg.norm(c))
-        if d > COM_REACH_FACTOR * length:
-            raise DescriptionError(
-                f"robot '{robot.name}': body {i + 1} ('{names[i]}'): its centre of mass is "
-                f"{d:.4g} m from its frame, {d / length:.3g} times the arm's length "
-                f"({length:.3g} m): a unit error (mm or km given as m)?"
-            )
-
-
-def _masked(robot, keep):
-    """``robot`` with the mass and inertia of the bodies not in ``keep`` set to zero."""
-    k = jnp.asarray(keep, dtype=float)
-    out = eqx.tree_at(lambda r: r.mass, robot, robot.mass * k)
-    return eqx.tree_at(lambda r: r.inertia, out, robot.inertia * k[:, None, None])
-
-
-def _largest_body(robot, q, w) -> int:
-    """The body whose mass and inertia give most of ``w^T M(q) w``."""
-    n = robot.n
-    base = float(w @ np.asarray(_masked(robot, np.zeros(n)).mass_matrix(q)) @ w)
-    parts = [float(w @ np.asarray(_masked(robot, np.eye(n)[b]).mass_matrix(q)) @ w) - base
-             for b in range(n)]  # fmt: skip
-    return int(np.argmax(parts))
-
-
-def _refuse_mass_matrix(robot, q, M) -> None:
-    """The one line that says why M(q) is not usable: what is wrong and where."""
-    where = f"robot '{robot.name}': inertia matrix M(q) at q = {np.round(q, 3).tolist()}"
-    kinematics = "for its kinematics only, load it with check=False (armctl model ... --kinematics)"
-    if not np.all(np.isfinite(M)):
-        raise DescriptionError(f"{where} is not finite; {kinematics}")
-    eig, vec = np.linalg.eigh(M)
-    names = _body_names(robot)
-    joints = getattr(robot, "joint_names", ()) or tuple(f"q{i + 1}" for i in range(robot.n))
-    if eig[-1] > 1e6 and eig[-1] > CONDITION_LIMIT * max(eig[0], 0.0):
-        b = _largest_body(robot, jnp.asarray(q), vec[:, -1])
-        c = float(np.linalg.norm(np.asarray(robot.com)[b]))
-        raise DescriptionError(
-            f"{where} is ill-conditioned: eigenvalues {eig[0]:.3g} .. {eig[-1]:.3g} "
-            f"(condition {eig[-1] / max(eig[0], 1e-300):.3g}); the largest comes from body "
-            f"{b + 1} ('{names[b]}': mass {float(np.asarray(robot.mass)[b]):.4g} kg, centre of "
-            f"mass {c:.4g} m from its frame): check its units"
-        )
-    j = int(np.argmax(np.abs(vec[:, 0])))
-    moved = [names[b] for b in range(j, robot.n)
-             if float(np.asarray(robot.mass)[b]) == 0.0
-             and not np.any(np.asarray(robot.inertia)[b])]  # fmt: skip
-    bare = f"; the bodies it moves without mass or inertia: {', '.join(moved)}" if moved else ""
-    raise DescriptionError(
-        f"{where} is not positive definite (smallest eigenvalue {eig[0]:.3g}): joint {j + 1} "
-        f"('{joints[j]}') moves no mass or inertia{bare} (a file with kinematics only?); "
-        f"{kinematics}"
-    )
-
-
-def check_mass_matrix(robot, samples: int = 8) -> None:
-    """Refuse a description whose M(q) is not positive definite inside its joint limits,
-    or whose centre of mass is absurdly far from its body (:func:`check_com`); the line
-    names the body or joint and the kinematics-only way (``check=False``)."""
-    check_com(robot)
-    rng = np.random.default_rng(0)
-    lo, hi = np.asarray(robot.joint_limits).T
-    lo, hi = np.maximum(lo, -math.pi), np.minimum(hi, math.pi)
-    qs = np.stack([0.5 * (lo + hi)] + [rng.uniform(lo, hi) for _ in range(samples)])
-    Ms = np.asarray(_batched_mass_matrix(robot, jnp.asarray(qs)))
-    for q, M in zip(qs, Ms):
-        if not np.all(np.isfinite(M)):
-            _refuse_mass_matrix(robot, q, M)
-        eig = np.linalg.eigvalsh(M)
-        if eig[0] <= 1e-12 * max(1.0, eig[-1]):
-            _refuse_mass_matrix(robot, q, M)
-
-
-def load_robot_file(path: str | Path, *, check: bool = True):
+def load_robot_file(path: str | Path, *, check: bool = True) -> "DHRobot | ChainRobot":
     """Read a robot description TOML file (``check``: as for :func:`robot_from_dict`)."""
+    return robot_from_dict(read_robot_toml(path), str(path), check=check)
+
+
+def read_robot_toml(path: str | Path) -> dict:
+    """The parsed TOML of a robot description file (errors on one line)."""
     path = Path(path)
     try:
         raw = path.read_bytes()
@@ -435,4 +348,4 @@ def load_robot_file(path: str | Path, *, check: bool = True):
         raise DescriptionError(f"{path}: TOML syntax error: {err}") from None
     except RecursionError:
         raise DescriptionError(f"{path}: TOML nested too deeply") from None
-    return robot_from_dict(data, str(path), check=check)
+    return data

@@ -18,9 +18,10 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from ._kinematics import Convention, _compose_arrays, chain_arrays, chain_frames, joint_axes
+from ._schema import INERTIA_MODELS as INERTIA_MODELS
+from .numeric import thesis_izz
 
 InertiaModel = Literal["rigid-body", "thesis"]
-INERTIA_MODELS: tuple[str, ...] = ("rigid-body", "thesis")
 
 
 class AbstractRobot(eqx.Module):
@@ -161,8 +162,7 @@ class DHRobot(AbstractRobot):
     def body_inertia(self) -> Float[Array, "n 3 3"]:
         """Inertia tensors about the CoMs in frame-i axes, per ``inertia_model``."""
         if self.inertia_model == "thesis":
-            x, y = self.cuboid[:, 0], self.cuboid[:, 1]
-            izz = self.mass / 12.0 * (x**2 + y**2)  # 000 eq 2.29
+            izz = thesis_izz(self.mass, self.cuboid)  # 000 eq 2.29
             return jnp.zeros((self.n, 3, 3)).at[:, 2, 2].set(izz)
         return self.inertia
 

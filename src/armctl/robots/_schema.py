@@ -7,6 +7,9 @@ to one without the other.
 
 from typing import NamedTuple
 
+#: the inertia models of a DH robot file (``inertia_model``)
+INERTIA_MODELS: tuple[str, ...] = ("rigid-body", "thesis")
+
 
 class Key(NamedTuple):
     """One key: its name, unit (or kind), default (``""``: required) and meaning."""

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import DescriptionError, one_line_errors
 from ._chain import ChainRobot
-from ._loader import check_mass_matrix
+from ._mass_check import check_mass_matrix
 from ._robot import DHRobot
 from ._urdf_dh import _dh_from_urdf, _dh_standard, _homog, _rot_x, _rot_z
 from ._urdf_dh import matrix_rpy as matrix_rpy

@@ -32,7 +32,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import DescriptionError
-from ._loader import check_inertia, check_mass_matrix
+from ._loader import check_inertia
+from ._mass_check import check_mass_matrix
 from ._robot import DHRobot
 from ._urdf_tree import Inertial as _Inertial
 from ._urdf_tree import _inertial as _link_inertial

@@ -22,13 +22,16 @@
 import math
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-import jax.numpy as jnp
 import numpy as np
 
 from ..errors import DescriptionError, DescriptionWarning
-from ._chain import ChainRobot, axis_rotation
 from ._urdf_tree import Inertial, Joint, Tree, homog, parse_tree
+from .numeric import axis_rotation
+
+if TYPE_CHECKING:
+    from ._chain import ChainRobot
 
 MAX_CHAIN_JOINTS = 64  # every pass over the joints is unrolled: compile time grows with n
 
@@ -99,10 +102,23 @@ def _motion(j: Joint, q: float) -> np.ndarray:
         return np.eye(4)
     if j.kind == "prismatic":
         return homog(np.eye(3), j.axis * q)
-    return homog(np.asarray(axis_rotation(jnp.asarray(j.axis), jnp.asarray(q))), np.zeros(3))
+    return homog(axis_rotation(np.asarray(j.axis, dtype=float), float(q)), np.zeros(3))
 
 
-def chain_from_tree(
+def chain_from_tree(tree: Tree, source: str = "<urdf>", **options) -> "ChainRobot":
+    """The :class:`ChainRobot` of a checked tree (see the module docstring; the options of
+    :func:`chain_fields`)."""
+    import jax.numpy as jnp
+
+    from ._chain import ChainRobot
+
+    fields = chain_fields(tree, source, **options)
+    return ChainRobot(
+        **{k: jnp.asarray(v) if isinstance(v, np.ndarray) else v for k, v in fields.items()}
+    )
+
+
+def chain_fields(
     tree: Tree,
     source: str = "<urdf>",
     *,
@@ -111,8 +127,9 @@ def chain_from_tree(
     locked: dict[str, float] | None = None,
     gravity=(0.0, 0.0, -9.81),
     inertia_check: str = "warn",
-) -> ChainRobot:
-    """The :class:`ChainRobot` of a checked tree (see the module docstring).
+) -> dict[str, Any]:
+    """The fields of the :class:`ChainRobot` of a checked tree, as NumPy arrays and values
+    (no JAX).
 
     ``inertia_check``: what a body whose principal moments break the triangle inequality gets,
     ``"warn"``, ``"accept"`` or ``"strict"`` (:func:`armctl.robots._loader.check_inertia`).
@@ -193,25 +210,25 @@ def chain_from_tree(
         raise DescriptionError(f"{source}: tip '{tip}' is not on the last moving body")
 
     def per_joint(key):
-        return jnp.asarray([float(getattr(j, key)) for j in chain])
+        return np.array([float(getattr(j, key)) for j in chain])
 
-    return ChainRobot(
+    return dict(
         name=name or tree.name or Path(source).stem,
         joint_types=tuple(j.kind for j in chain),
-        origin=jnp.asarray(np.array(origins)),
-        axis=jnp.asarray(np.array([j.axis for j in chain])),
-        tool=jnp.asarray(pose[tip]),
-        base=jnp.eye(4),
-        mass=jnp.asarray(mass),
-        com=jnp.asarray(com),
-        inertia=jnp.asarray(inertia),
-        joint_limits=jnp.asarray([list(j.limits) for j in chain]),
+        origin=np.array(origins, dtype=float),
+        axis=np.array([j.axis for j in chain], dtype=float),
+        tool=np.array(pose[tip], dtype=float),
+        base=np.eye(4),
+        mass=mass.astype(float),
+        com=com.astype(float),
+        inertia=inertia.astype(float),
+        joint_limits=np.array([list(j.limits) for j in chain], dtype=float),
         torque_limits=per_joint("effort"),
         velocity_limits=per_joint("velocity"),
         armature=per_joint("armature"),
         viscous=per_joint("viscous"),
         coulomb=per_joint("coulomb"),
-        gravity=jnp.asarray(gravity, dtype=float),
+        gravity=np.array(gravity, dtype=float),
         joint_names=tuple(j.name for j in chain),
         link_names=tuple(j.child for j in chain),
         tip_link=tip,
@@ -224,6 +241,6 @@ def chain_from_tree(
     )
 
 
-def chain_from_urdf(data: str | bytes, source: str = "<urdf>", **options) -> ChainRobot:
+def chain_from_urdf(data: str | bytes, source: str = "<urdf>", **options) -> "ChainRobot":
     """:func:`chain_from_tree` of :func:`~armctl.robots._urdf_tree.parse_tree` of URDF text."""
     return chain_from_tree(parse_tree(data, source), source, **options)
