@@ -6,9 +6,9 @@ origins and axes as written, revolute and prismatic joints); forward kinematics,
 Jacobians, M(q), V(q), N(q) and C(q, qd) follow by the recursive pass and autodiff.
 
 Importing the package imports no JAX: each name is imported from its module when first
-used, and JAX is switched to float64 before the first module that computes with it
-(``armctl robots``/``model``, the robot files' loaders and checks and the NumPy kernels of
-:mod:`armctl.robots.numeric` run without JAX).
+used, and JAX is switched to float64 before the first module that computes with it.  The
+robot files' loaders and checks as NumPy arrays (:func:`load_arrays`), the kernels of
+:mod:`armctl.robots.numeric` and so ``armctl model`` of a DH or URDF robot run without JAX.
 """
 
 import types as _types
