@@ -17,6 +17,8 @@ from ._animation import at_times as at_times
 from ._animation import check_animation as check_animation
 from ._animation import frame_times as frame_times
 from ._arm3d import pose_figure as pose_figure
+from ._arm_drawing import ArmFrames as ArmFrames
+from ._arm_drawing import arm_frames as arm_frames
 from ._fields import draw_frames as draw_frames
 from ._fields import field_grid as field_grid
 from ._fields import fit_limits as fit_limits

@@ -15,6 +15,7 @@ few instants stays a handful of artists (the figures are in every run's default 
 from dataclasses import dataclass
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
@@ -33,14 +34,18 @@ SHAPE_COLOR = "0.55"
 SAME_POINT = 1e-9
 
 
-@eqx.filter_jit
-def _kinematics(robot, q):
-    """Joint axis points and axes, body origins, tool frame and shape poses at q, in one
-    compiled call (robots are pytrees: one compilation serves every robot of a structure)."""
+def _pose_terms(robot, q):
+    """Joint axis points and axes, body origins, tool frame and shape poses at q."""
     from ..robots import collision_poses, joint_axis_points
 
     points, axes = joint_axis_points(robot, q)
     return points, axes, robot.link_frames(q), robot.tool_frame(q), collision_poses(robot, q)
+
+
+#: :func:`_pose_terms` in one compiled call (robots are pytrees: one compilation serves
+#: every robot of a structure), and over a stack of configurations
+_kinematics = eqx.filter_jit(_pose_terms)
+_kinematics_batch = eqx.filter_jit(lambda robot, qs: jax.vmap(lambda q: _pose_terms(robot, q))(qs))
 
 
 @dataclass(frozen=True)
@@ -89,6 +94,41 @@ def arm_geometry(robot, q) -> ArmGeometry:
     shapes = tuple(getattr(robot, "collision", ()))
     prismatic = tuple(getattr(robot, "prismatic", (False,) * len(points)))
     return ArmGeometry(base, points, axes, prismatic, frames, tool, path[keep], shapes, poses)
+
+
+@dataclass(frozen=True)
+class ArmFrames:
+    """The drawn arm at k configurations (a run's playback), world frame, m: the arrays of
+    :class:`ArmGeometry` with a leading axis of k, and the links' polyline without merging
+    coincident points, so that every configuration has the same points (``chain``, (k, 2n +
+    2, 3): the base, each joint's axis point and body origin, the end effector)."""
+
+    base: np.ndarray
+    points: np.ndarray
+    axes: np.ndarray
+    prismatic: tuple[bool, ...]
+    frames: np.ndarray
+    tool: np.ndarray
+    chain: np.ndarray
+    shapes: tuple
+    shape_poses: np.ndarray
+
+
+def arm_frames(robot, qs) -> ArmFrames:
+    """:class:`ArmFrames` of ``robot`` at the configurations ``qs`` (k, n), in one compiled
+    call (the same kinematics as :func:`arm_geometry`)."""
+    qs = jnp.atleast_2d(jnp.asarray(qs, dtype=float))
+    points, axes, frames, tool, poses = (np.asarray(a) for a in _kinematics_batch(robot, qs))
+    base = np.asarray(getattr(robot, "base", np.eye(4)), dtype=float)[:3, 3]
+    k, n = points.shape[:2]
+    chain = np.empty((k, 2 * n + 2, 3))
+    chain[:, 0] = base
+    chain[:, 1 : 2 * n + 1 : 2] = points
+    chain[:, 2 : 2 * n + 2 : 2] = frames[:, :, :3, 3]
+    chain[:, -1] = tool[:, :3, 3]
+    shapes = tuple(getattr(robot, "collision", ()))
+    prismatic = tuple(getattr(robot, "prismatic", (False,) * n))
+    return ArmFrames(base, points, axes, prismatic, frames, tool, chain, shapes, poses)
 
 
 def arm_extent(geometries) -> float:
