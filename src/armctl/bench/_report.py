@@ -12,7 +12,7 @@ from typing import Any
 from ..errors import InputError
 from ._harness import Budget, Workload, run_suite
 
-WORKLOAD_KEYS = ("W1", "W2", "W3", "W4", "W5", "W6", "W7")
+WORKLOAD_KEYS = ("W1", "W2", "W3", "W4", "W5", "W6", "W7", "W8")
 #: the versions recorded (distribution name, label); missing ones are recorded as None
 PACKAGES = (
     ("jax", "jax"),

@@ -14,7 +14,7 @@ from ..errors import ArmctlError
 
 #: The command modules, each with ``add_parsers(sub)``; none imports another.
 COMMANDS = ("model", "run", "sweep", "compare", "linearize", "tune", "bench", "draw", "codegen",
-            "animate", "reproduce")  # fmt: skip
+            "animate", "reproduce", "studio")  # fmt: skip
 
 
 class _Parser(argparse.ArgumentParser):

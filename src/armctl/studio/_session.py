@@ -110,8 +110,8 @@ class Session:
             self.signals_box = gui.add_folder("Charts", expand_by_default=True)
         with panel.add_tab("Metrics"):
             self.metrics_md = gui.add_markdown("no run yet")
-            with gui.add_folder("Exact record (metrics.json)", expand_by_default=False):
-                self.record_md = gui.add_markdown("")
+            gui.add_markdown("**Exact record** (what `armctl run` writes to metrics.json):")
+            self.record_md = gui.add_markdown("")
         with panel.add_tab("Thesis"):
             self.claims_md = gui.add_markdown("")
         with panel.add_tab("Batch"):

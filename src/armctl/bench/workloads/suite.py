@@ -53,7 +53,7 @@ W4_TARGETS = (
     ("second_run", "a second armctl.run in one process", 0.3),
 )
 QUICK_LIMIT_S = 200.0  # no workload starts later (from the start of the suite)
-RUN_ORDER = ("W1", "W2", "W3", "W6", "W7", "W4", "W5")
+RUN_ORDER = ("W1", "W2", "W3", "W6", "W7", "W8", "W4", "W5")
 
 
 def budget(quick: bool) -> Budget:
@@ -1053,6 +1053,7 @@ def workloads(quick: bool, keys) -> list[Workload]:
         "W5": lambda: [w5(quick)],
         "W6": lambda: w6(quick),
         "W7": lambda: w7_horizons(quick) + w7_batches(quick),
+        "W8": lambda: [_w8()],
     }
     # the costliest (W4's processes, W5's compilation of the 7-DoF law) last, so that a
     # --quick run past its time budget still has the others
@@ -1061,6 +1062,12 @@ def workloads(quick: bool, keys) -> list[Workload]:
     for k in order:
         out += make[k]()
     return out
+
+
+def _w8() -> Workload:
+    from armctl.bench.workloads.studio_latency import w8
+
+    return w8()
 
 
 def _get(results, key, name, field="median_s", size=None):
@@ -1083,6 +1090,10 @@ def _target(workload, text, value, ok):
 def targets(results) -> list[dict]:
     """The speed targets of docs/performance.md, evaluated on this run's numbers (ratios of medians)."""
     out = []
+    out.append(
+        _target("W8", "studio slider to chart <= 0.5 s", _get(results, "W8", "armctl"),
+                lambda v: v <= 0.5)  # fmt: skip
+    )
     for peer in ("numpy_rk4", "scipy_solve_ivp"):
         r = _get(results, "W1", peer, "ratio_to_armctl")
         out.append(_target("W1", f"{peer} / armctl >= 50", r, lambda v: v >= 50))
