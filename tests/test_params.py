@@ -43,7 +43,11 @@ def test_an_undeclared_field_takes_its_kind_and_shape_from_its_annotation():
     assert (p["Kp"].kind, p["Kp"].dims, p["Kp"].per_joint) == ("matrix", "n n", True)
     assert (p["Kd"].kind, p["Kd"].dims, p["Kd"].per_joint) == ("vector", "n", True)
     assert (p["k"].kind, p["k"].dims, p["k"].shape(4)) == ("number", "", ())
-    assert (p["window"].kind, p["window"].per_joint, p["window"].shape(7)) == ("vector", False, (3,))
+    assert (p["window"].kind, p["window"].per_joint, p["window"].shape(7)) == (
+        "vector",
+        False,
+        (3,),
+    )
     assert p["Kp"].shape(4) == (4, 4) and p["Kd"].shape(4) == (4,)
     assert (p["flag"].kind, p["flag"].static, p["flag"].default) == ("bool", True, False)
     assert (p["name"].kind, p["count"].kind, p["anything"].kind) == ("str", "int", "free")

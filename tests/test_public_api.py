@@ -32,6 +32,7 @@ PACKAGES = (
     "armctl.robots",
     "armctl.scenario",
     "armctl.sim",
+    "armctl.studio",
     "armctl.tuning",
 )
 

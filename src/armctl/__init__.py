@@ -18,11 +18,11 @@ __version__ = "0.1.0"
 _prepare_jax()
 
 #: names of ``armctl`` that live in a subpackage, imported on first use: name -> module
-_LAZY = {"run": "armctl.scenario", "load": "armctl.scenario"}
+_LAZY = {"run": "armctl.scenario", "load": "armctl.scenario", "studio": "armctl.studio"}
 
 
 def __getattr__(name: str) -> _typing.Any:
-    """``armctl.run``, ``armctl.load``: import their subpackage on first use."""
+    """``armctl.run``, ``armctl.load``, ``armctl.studio``: import their subpackage on first use."""
     module = _LAZY.get(name)
     if module is not None:
         import importlib

@@ -39,7 +39,11 @@ def main(argv=None) -> int:
         rec.pop("machine", None)
         rec["host"] = host()
         if not args.only_full:
-            r = armctl.run(name, overrides=short_overrides(name), throw=False) if _has_throw() else armctl.run(name, overrides=short_overrides(name))
+            r = (
+                armctl.run(name, overrides=short_overrides(name), throw=False)
+                if _has_throw()
+                else armctl.run(name, overrides=short_overrides(name))
+            )
             rec["short"] = {"overrides": short_overrides(name), "metrics": record_of(r)}
         if args.full or args.only_full:
             r = armctl.run(name, throw=False) if _has_throw() else armctl.run(name)

@@ -88,9 +88,7 @@ def host() -> dict:
 
 def _strip(x):
     if isinstance(x, dict):
-        return {
-            k: _strip(v) for k, v in x.items() if k not in VOLATILE_KEYS and k not in PATH_KEYS
-        }
+        return {k: _strip(v) for k, v in x.items() if k not in VOLATILE_KEYS and k not in PATH_KEYS}
     if isinstance(x, list):
         return [_strip(v) for v in x]
     if isinstance(x, float) and not math.isfinite(x):

@@ -19,8 +19,8 @@ import pytest
 from _studio_browser import (
     browser,
     chart_signature,
-    click_tab,
     click_button,
+    click_tab,
     dismiss_notices,
     exact_record,
     finished,
@@ -95,7 +95,9 @@ def test_a_gain_slider_moved_changes_the_charts(page):
     n = run_number(page)
     track = slider_track(page, "beta_3 (log10)")
     page.execute_script("arguments[0].scrollIntoView({block: 'center'})", track)
-    ActionChains(page).move_to_element_with_offset(track, -track.size["width"] // 3, 0).click().perform()
+    ActionChains(page).move_to_element_with_offset(
+        track, -track.size["width"] // 3, 0
+    ).click().perform()
     wait("the run after the slider", lambda: finished(page, n), timeout=120)
     wait("the charts to change", lambda: chart_signature(page, "Joint errors q - q_d") != before, timeout=10)  # fmt: skip
     assert "completed in" in status(page).splitlines()[-1]
@@ -121,7 +123,13 @@ def test_a_broken_gain_is_reported_as_a_divergence_and_the_page_goes_on(page):
 
     n = run_number(page)
     picker = page.find_element("css selector", "input.mantine-Select-input")
-    picker.click()
+    page.execute_script("arguments[0].scrollIntoView({block: 'center'})", picker)
+    page.execute_script("arguments[0].click()", picker)
+    wait(
+        "the picker's options",
+        lambda: page.find_elements("css selector", "[role=option]"),
+        timeout=10,
+    )
     for opt in page.find_elements("css selector", "[role=option]"):
         if opt.text.strip() == "./nonsat.toml":
             opt.click()

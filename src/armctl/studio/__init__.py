@@ -15,6 +15,8 @@ import types
 from pathlib import Path
 from typing import Any
 
+__all__ = ["studio"]
+
 
 def studio(
     scenario: str | Path = "pera3-circle-sim",
@@ -38,9 +40,7 @@ def studio(
     except ImportError:
         from ..errors import InputError
 
-        raise InputError(
-            "the studio needs viser: pip install 'armctl[studio]'"
-        ) from None
+        raise InputError("the studio needs viser: pip install 'armctl[studio]'") from None
     from ._app import Studio
 
     app = Studio(str(scenario), port=port, folder=folder)

@@ -74,7 +74,7 @@ class Studio:
 
     async def _admit(self, conn) -> None:
         raw = self.server._websock_server._live_connections.get(conn.client_id)
-        if raw is None:
+        if raw is None or raw.request is None:
             return
         path = raw.request.path.split("?")[0].rstrip("/")
         origin = raw.request.headers.get("Origin")

@@ -124,8 +124,10 @@ def _entries(value: Any) -> list[float] | None:
         return None
     if isinstance(value, int | float):
         return [float(value)]
-    if isinstance(value, list) and value and all(
-        isinstance(x, int | float) and not isinstance(x, bool) for x in value
+    if (
+        isinstance(value, list)
+        and value
+        and all(isinstance(x, int | float) and not isinstance(x, bool) for x in value)
     ):
         return [float(x) for x in value]
     return None
@@ -149,14 +151,20 @@ def gain_controls(
         value = table.get(name, resolved.get(name))
         label = name
         if p.kind == "bool":
-            out.append(
-                Control("controller", name, None, label, "bool", doc=p.doc, static=p.static)
-            )
+            out.append(Control("controller", name, None, label, "bool", doc=p.doc, static=p.static))
             continue
         if p.kind == "str" or p.choices:
             out.append(
-                Control("controller", name, None, label, "choice", doc=p.doc,
-                        static=True, choices=tuple(p.choices))  # fmt: skip
+                Control(
+                    "controller",
+                    name,
+                    None,
+                    label,
+                    "choice",
+                    doc=p.doc,
+                    static=True,
+                    choices=tuple(p.choices),
+                )  # fmt: skip
             )
             continue
         entries = _entries(value)
@@ -164,8 +172,17 @@ def gain_controls(
         if not numeric or entries is None:
             if value is not None and p.kind != "free":
                 out.append(
-                    Control("controller", name, None, label, "text", unit=p.unit, doc=p.doc,
-                            static=p.static, positive=p.positive)  # fmt: skip
+                    Control(
+                        "controller",
+                        name,
+                        None,
+                        label,
+                        "text",
+                        unit=p.unit,
+                        doc=p.doc,
+                        static=p.static,
+                        positive=p.positive,
+                    )  # fmt: skip
                 )
             continue
         per = name == saturated and bounds is not None
@@ -209,13 +226,22 @@ def setting_controls(scn: Any) -> list[Control]:
             if key.positive:
                 lo = max(lo, 0.0)
             out.append(
-                Control("reference", name, None, name, "number", doc=key.doc, lo=lo, hi=hi,
-                        log=log, positive=key.positive, static=True)  # fmt: skip
+                Control(
+                    "reference",
+                    name,
+                    None,
+                    name,
+                    "number",
+                    doc=key.doc,
+                    lo=lo,
+                    hi=hi,
+                    log=log,
+                    positive=key.positive,
+                    static=True,
+                )  # fmt: skip
             )
         elif key.kind in ("vector", "number_or_vector") and _entries(value):
-            out.append(
-                Control("reference", name, None, name, "text", doc=key.doc, static=True)
-            )
+            out.append(Control("reference", name, None, name, "text", doc=key.doc, static=True))
     limits = [tuple(map(float, r)) for r in _joint_limits(scn)]
     for which, doc in (("q", "initial joint positions, rad"), ("qd", "initial velocities, rad/s")):
         for i, v in enumerate(scn.data["initial"][which]):
@@ -225,15 +251,34 @@ def setting_controls(scn: Any) -> list[Control]:
                 lo, hi = -10.0, 10.0
             lo, hi = min(lo, v), max(hi, v)
             out.append(
-                Control("initial", which, i, f"{which}0_{i + 1}", "number",
-                        unit="rad" if which == "q" else "rad/s", doc=doc, lo=lo, hi=hi,
-                        static=True)  # fmt: skip
+                Control(
+                    "initial",
+                    which,
+                    i,
+                    f"{which}0_{i + 1}",
+                    "number",
+                    unit="rad" if which == "q" else "rad/s",
+                    doc=doc,
+                    lo=lo,
+                    hi=hi,
+                    static=True,
+                )  # fmt: skip
             )
     duration = float(scn.data["simulation"]["duration"])
     out.append(
-        Control("simulation", "duration", None, "duration", "number", unit="s",
-                doc="length of the run, s (a new length compiles a new program)",
-                lo=min(0.05, duration), hi=max(120.0, duration), positive=True, static=True)  # fmt: skip
+        Control(
+            "simulation",
+            "duration",
+            None,
+            "duration",
+            "number",
+            unit="s",
+            doc="length of the run, s (a new length compiles a new program)",
+            lo=min(0.05, duration),
+            hi=max(120.0, duration),
+            positive=True,
+            static=True,
+        )  # fmt: skip
     )
     return out
 

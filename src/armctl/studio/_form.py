@@ -53,7 +53,9 @@ class Entry:
         self.c, self.gui = c, gui
         self.on_change, self.on_refused = on_change, on_refused
         self.value = value
-        self.slider = self.number = self.widget = None
+        self.slider: Any = None
+        self.number: Any = None
+        self.widget: Any = None
         hint = (c.doc + (f" [{c.unit}]" if c.unit else "")).strip()
         if c.static:
             hint += " (slow: a new value compiles a new program)"

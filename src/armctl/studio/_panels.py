@@ -99,12 +99,19 @@ def plots(answer: dict, pinned: dict | None = None) -> list[Plot]:
     sig = answer["signals"]
     t = sig["t"]
     n = sig["error"].shape[1]
-    names = [f"q{j + 1}" for j in range(n)]
     ps = pinned["signals"] if pinned else None
     pt = ps["t"] if ps else None
     out = [
-        _per_joint("errors", "Joint errors q - q_d", "rad", t, sig["error"],
-                   [f"e{j + 1}" for j in range(n)], ps and ps["error"], pt),  # fmt: skip
+        _per_joint(
+            "errors",
+            "Joint errors q - q_d",
+            "rad",
+            t,
+            sig["error"],
+            [f"e{j + 1}" for j in range(n)],
+            ps and ps["error"],
+            pt,
+        ),  # fmt: skip
         torque_plot(answer, pinned),
     ]
     if "supplied" in sig:
@@ -169,7 +176,11 @@ def batch_plot(members: list[dict], current: dict | None) -> Plot:
     series: list[dict[str, Any]] = [{"label": "t"}]
     for i, m in enumerate(members):
         s = m["signals"]
-        y = np.full_like(t, np.nan) if s is None else _on(t, s["t"], np.linalg.norm(s["error"], axis=1))
+        y = (
+            np.full_like(t, np.nan)
+            if s is None
+            else _on(t, s["t"], np.linalg.norm(s["error"], axis=1))
+        )
         data.append(y)
         series.append(_series(m["label"], _color(i), width=1.2))
     if current is not None and current.get("signals") is not None:

@@ -164,7 +164,7 @@ def batch_run(
     except ArmctlError as err:
         return {"refused": str(err)}
     members = []
-    for label, traj, member in zip(labels, result.trajectories, scn.members):
+    for label, traj in zip(labels, result.trajectories):
         if traj is None or len(traj) == 0:
             members.append({"label": label, "signals": None})
             continue

@@ -114,7 +114,7 @@ class ArmScene:
         for i, h in enumerate(self.joints):
             h.position = tuple(map(float, f["points"][k, i]))
             h.wxyz = tuple(map(float, _z_to(f["axes"][k, i])))
-        for (body, _, _), h, pose in zip(f["shapes"], self.shapes, f["shape_poses"][k]):
+        for _, h, pose in zip(f["shapes"], self.shapes, f["shape_poses"][k]):
             h.position = tuple(map(float, pose[:3, 3]))
             h.wxyz = tuple(map(float, _wxyz(pose[:3, :3])))
         self.tool.position = tuple(map(float, f["tool"][k]))

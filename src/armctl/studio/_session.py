@@ -267,7 +267,9 @@ class Session:
             self.metrics_md.content = _panels.metrics_table(m)
             self.record_md.content = _panels.metrics_json(m)
             claims = _panels.claims_table(self.doc.name, m)
-            self.claims_md.content = claims or "*No claims of the reproduction registry read this scenario.*"
+            self.claims_md.content = (
+                claims or "*No claims of the reproduction registry read this scenario.*"
+            )
 
     def _show(self, ans: dict) -> None:
         frames = ans["frames"]
@@ -276,7 +278,9 @@ class Session:
             self._aim(frames)
         else:
             self.scene.frames = frames
-            self.scene.trail.points = np.stack([frames["tool"][:-1], frames["tool"][1:]], 1).astype(np.float32)
+            self.scene.trail.points = np.stack([frames["tool"][:-1], frames["tool"][1:]], 1).astype(
+                np.float32
+            )
         target = self.scn.data["controller"].get("target")
         if ans["frames"]["reference_path"] is None and target is not None:
             self.scene.set_target(list(target)[:3] + [0.0] * (3 - len(list(target)[:3])))
@@ -300,7 +304,9 @@ class Session:
         cam.look_at = tuple(map(float, centre))
 
     def _draw_plots(self, ans: dict) -> None:
-        for p in _panels.plots(ans, self.pinned if self.pinned and self.pinned.get("signals") is not None else None):
+        for p in _panels.plots(
+            ans, self.pinned if self.pinned and self.pinned.get("signals") is not None else None
+        ):
             opts = p.options()
             h = self.plots.get(p.key)
             if h is not None and len(h.series) == len(opts["series"]):
@@ -340,7 +346,7 @@ class Session:
             x = float(f"{x:.6g}")
             if full is not None:
                 v = list(full)
-                v[c.index] = x
+                v[int(c.index)] = x  # type: ignore[arg-type]
                 if v and isinstance(v[0], list):  # a full matrix: not swept entry-wise
                     return
                 values.append(v)

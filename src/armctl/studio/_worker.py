@@ -52,7 +52,8 @@ def _serve_jobs(conn) -> None:
             kw = dict(kwargs)
             if name == "run":
                 kw["progress"] = say
-            answer = _runs.JOBS[name](**kw)
+            job: Any = _runs.JOBS[name]
+            answer = job(**kw)
             conn.send(("done", job_id, answer))
         except Exception:  # an armctl defect: the page says so, the worker goes on
             conn.send(("failed", job_id, traceback.format_exc(limit=8)))

@@ -1091,8 +1091,12 @@ def targets(results) -> list[dict]:
     """The speed targets of docs/performance.md, evaluated on this run's numbers (ratios of medians)."""
     out = []
     out.append(
-        _target("W8", "studio slider to chart <= 0.5 s", _get(results, "W8", "armctl"),
-                lambda v: v <= 0.5)  # fmt: skip
+        _target(
+            "W8",
+            "studio slider to chart <= 0.5 s",
+            _get(results, "W8", "armctl"),
+            lambda v: v <= 0.5,
+        )  # fmt: skip
     )
     for peer in ("numpy_rk4", "scipy_solve_ivp"):
         r = _get(results, "W1", peer, "ratio_to_armctl")
