@@ -131,8 +131,10 @@ def test_a_broken_gain_is_reported_as_a_divergence_and_the_page_goes_on(page):
         timeout=10,
     )
     for opt in page.find_elements("css selector", "[role=option]"):
-        if opt.text.strip() == "./nonsat.toml":
-            opt.click()
+        if opt.get_attribute("textContent").strip() == "./nonsat.toml":
+            page.execute_script(
+                "arguments[0].scrollIntoView({block: 'center'}); arguments[0].click()", opt
+            )
             break
     else:
         picker.send_keys(Keys.ESCAPE)
