@@ -29,7 +29,17 @@ from collections.abc import Mapping
 from typing import Any
 
 #: The kinds of parameter: what a scenario table's value may be.
-KINDS = ("number", "vector", "matrix", "number_or_vector", "bool", "int", "str", "free")
+PARAM_KINDS = (
+    "number",
+    "vector",
+    "matrix",
+    "number_or_vector",
+    "bool",
+    "int",
+    "str",
+    "free",
+    "phases",  # an array of tables, each another type of the same section with a start time
+)
 
 #: The metadata key under which :func:`param` stores its :class:`Param`.
 METADATA_KEY = "armctl"
@@ -39,7 +49,7 @@ METADATA_KEY = "armctl"
 class Param:
     """One declared parameter.
 
-    - ``kind``: one of :data:`KINDS` (from the annotation where a field has one).
+    - ``kind``: one of :data:`PARAM_KINDS` (from the annotation where a field has one).
     - ``dims``: the jaxtyping dimension names (``""``, ``"n"``, ``"n n"``, ``"3"``, ...) of an
       array parameter; ``"n"`` is the number of joints.  ``None`` for non-arrays.
     - ``unit``: its unit (``"N m/rad"``); ``""`` for a pure number or where none applies.
@@ -54,6 +64,8 @@ class Param:
     - ``static``: a structural parameter (an equinox static field): changing it changes the
       compiled program.
     - ``doc``: one line.
+    - ``gain``: whether a tuner or a slider may change it; None: every numeric, non-static
+      parameter is a gain; False for a setting that is a number (a target, a path's geometry).
     """
 
     kind: str = "free"
@@ -66,10 +78,13 @@ class Param:
     default: Any = None
     static: bool = False
     doc: str = ""
+    gain: bool | None = None
 
     def __post_init__(self) -> None:
-        if self.kind not in KINDS:
-            raise ValueError(f"unknown parameter kind '{self.kind}' (one of {', '.join(KINDS)})")
+        if self.kind not in PARAM_KINDS:
+            raise ValueError(
+                f"unknown parameter kind '{self.kind}' (one of {', '.join(PARAM_KINDS)})"
+            )
         if self.search is not None and not (
             len(self.search) == 2 and float(self.search[0]) < float(self.search[1])
         ):
@@ -86,8 +101,10 @@ class Param:
 
     @property
     def is_gain(self) -> bool:
-        """A numeric, non-structural parameter: an argument of the compiled program."""
-        return self.kind in ("number", "vector", "matrix", "number_or_vector") and not self.static
+        """A gain: a numeric, non-structural parameter (an argument of the compiled program)
+        that is not declared a setting (``gain=False``)."""
+        numeric = self.kind in ("number", "vector", "matrix", "number_or_vector")
+        return numeric and not self.static and self.gain is not False
 
     def shape(self, n: int) -> tuple[int, ...] | None:
         """The array shape for an ``n``-joint robot (None where a dimension is symbolic)."""
@@ -160,8 +177,8 @@ def _from_annotation(annotation: Any) -> tuple[str, str | None]:
         return "bool", None
     if annotation is int:
         return "int", None
-    if annotation is float:
-        return "number", ""
+    if annotation is float:  # a Python float, kept as one (not an array leaf)
+        return "number", None
     if annotation is str:
         return "str", None
     if typing.get_origin(annotation) is typing.Literal:

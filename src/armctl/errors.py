@@ -31,7 +31,12 @@ class DescriptionWarning(UserWarning):
     """Robot data that is accepted but unusual (e.g. published inertias no rigid body has)."""
 
 
-class ProgramCacheWarning(UserWarning):
+class CacheWarning(UserWarning):
+    """An artefact armctl keeps on disk (a traced program, a bound, a compiled library)
+    failed its check (missing or wrong checksum, unreadable) and was rebuilt."""
+
+
+class ProgramCacheWarning(CacheWarning):
     """A program kept on disk (``$ARMCTL_CACHE_DIR/programs``) could not be used and was
     traced again."""
 
@@ -55,12 +60,29 @@ class ScenarioError(ArmctlError, ValueError):
     """A scenario file that cannot be run."""
 
 
-class SimulationDiverged(ArmctlError, RuntimeError):
-    """A run produced NaN/Inf or left the joint range; the partial result is kept."""
+class RunFailed(ArmctlError, RuntimeError):
+    """A run that did not complete.  ``result``: what it computed (an
+    :class:`armctl.scenario.Result`, with its status), attached by :func:`armctl.run`;
+    nothing computed is lost."""
 
-    def __init__(self, message: str, partial=None):
+    def __init__(self, message: str, *, result=None):
         super().__init__(message)
+        self.result = result
+
+
+class SimulationDiverged(RunFailed):
+    """A run produced NaN/Inf or left the joint range; the partial result is kept
+    (``partial``: the finite part of the trajectory)."""
+
+    def __init__(self, message: str, partial=None, *, result=None):
+        super().__init__(message, result=result)
         self.partial = partial
+
+
+class RunInterrupted(RunFailed):
+    """A run stopped by the user (Ctrl-C) before its end; what it finished is kept."""
+
+    exit_code = 130
 
 
 def one_line(text: str) -> str:
@@ -98,12 +120,22 @@ def unknown(kind: str, name: str, choices: Iterable[str]) -> UnknownNameError:
     )
 
 
-class SafetyStop(ArmctlError, RuntimeError):
+class TuningFailed(ArmctlError, RuntimeError):
+    """A tuning run in which no candidate met the constraints, or whose winner's re-run
+    failed; what it computed is kept as ``partial`` (an :class:`armctl.tuning.TuneResult`)."""
+
+    def __init__(self, message: str, partial=None):
+        super().__init__(message)
+        self.partial = partial
+
+
+class SafetyStop(RunFailed):
     """The hardware loop's safety layer stopped a run (end stop, watchdog); results kept."""
 
 
-class SweepIncomplete(ArmctlError, RuntimeError):
-    """Some members of a sweep failed; the finished ones are on disk (``--resume``)."""
+class SweepIncomplete(RunFailed):
+    """Some members of a sweep failed or diverged; every finished one is kept (on disk with
+    ``out``; ``--resume``)."""
 
 
 class ClaimsError(ArmctlError, ValueError):

@@ -18,8 +18,10 @@ from armctl.errors import (
     GainError,
     InputError,
     ScenarioError,
+    SweepIncomplete,
     UnknownNameError,
 )
+from armctl.scenario import ResourceLimit
 
 
 @dataclass(frozen=True)
@@ -921,7 +923,15 @@ MORE: tuple[Case, ...] = (
     cli("cli-tune-budget-word", "cli", "armctl tune pera3-circle-sim --budget many", "argument --budget: invalid int value: 'many'", "tune", "pera3-circle-sim", "--budget", "many"),
     cli("cli-tune-objective", "cli", "armctl tune pera3-circle-sim --budget 4 --objective speed", "argument --objective: invalid choice: 'speed'", "tune", "pera3-circle-sim", "--budget", "4", "--objective", "speed"),
     cli("cli-tune-method", "cli", "armctl tune pera3-circle-sim --budget 4 --method grid", "argument --method: invalid choice: 'grid'", "tune", "pera3-circle-sim", "--budget", "4", "--method", "grid"),
-    cli("cli-tune-not-saturated", "cli", "armctl tune pera3-circle-pdpbc-sim --budget 4", "only the saturated PBC", "tune", "pera3-circle-pdpbc-sim", "--budget", "4"),
+    cli("cli-tune-range-unknown", "cli", "armctl tune pera3-circle-pdpbc-sim --budget 4 --range Kq=1:2", "tune: PDPBC has no tunable parameter 'Kq'; choose from Kp, Kd", "tune", "pera3-circle-pdpbc-sim", "--budget", "4", "--range", "Kq=1:2"),
+    cli("cli-tune-range-form", "cli", "armctl tune pera3-circle-pdpbc-sim --budget 4 --range Kp=1", "--range 'Kp=1': expected NAME=LO:HI", "tune", "pera3-circle-pdpbc-sim", "--budget", "4", "--range", "Kp=1"),
+    cli("cli-tune-range-order", "cli", "armctl tune pera3-circle-pdpbc-sim --budget 4 --range Kp=10:1", "tune: PDPBC.Kp: the range 10:1 must be finite with LO < HI", "tune", "pera3-circle-pdpbc-sim", "--budget", "4", "--range", "Kp=10:1"),
+    cli("cli-tune-range-positive", "cli", "armctl tune pera3-circle-pdpbc-sim --budget 4 --range Kp=-1:10", "tune: PDPBC.Kp is declared positive: its range must start above 0", "tune", "pera3-circle-pdpbc-sim", "--budget", "4", "--range", "Kp=-1:10"),
+    cli("cli-tune-range-saturated", "cli", "armctl tune pera3-circle-sim --budget 4 --range alpha=0.5:2", "the range of the saturated gain is a fraction of the saturation bound", "tune", "pera3-circle-sim", "--budget", "4", "--range", "alpha=0.5:2"),
+    cli("cli-tune-hold-unknown", "cli", "armctl tune pera3-circle-sim --budget 4 --hold gamma", "tune: SaturatedPBC has no tunable parameter 'gamma'", "tune", "pera3-circle-sim", "--budget", "4", "--hold", "gamma"),
+    cli("cli-tune-local", "cli", "armctl tune pera3-circle-sim --budget 4 --local 2", "--local must be in [0, 1], got 2.0", "tune", "pera3-circle-sim", "--budget", "4", "--local", "2"),
+    cli("cli-tune-no-reference", "cli", "armctl tune planar3-gyro-circle --budget 4", "tune: the scenario has no joint reference", "tune", "planar3-gyro-circle", "--budget", "4"),
+    cli("cli-tune-wrapped-law", "cli", "armctl tune pera5-circle-exp --budget 4", "wraps SaturatedPBC; tune a scenario whose [controller] is the law itself", "tune", "pera5-circle-exp", "--budget", "4"),
     cli("cli-tune-unknown", "cli", "armctl tune nope --budget 4", "unknown scenario 'nope'", "tune", "nope", "--budget", "4"),
     cli("cli-tune-batch-word", "cli", "armctl tune pera3-circle-sim --budget 4 --batch x", "argument --batch: invalid int value: 'x'", "tune", "pera3-circle-sim", "--budget", "4", "--batch", "x"),
     cli("cli-bench-only-unknown", "cli", "armctl bench --only W99", "--only: unknown workload W99", "bench", "--only", "W99"),
@@ -962,7 +972,7 @@ MORE: tuple[Case, ...] = (
     sets("set-unreadable", "overrides", "--set controller.Kp=[1,", TINY, "cannot read '[1,' as a TOML value", "controller.Kp=[1,"),
     sets("set-deep", "overrides", "--set initial.q=[[[...]]] (5000 deep)", TINY, "--set initial.q: the value is nested too deeply", "initial.q=" + "[" * 5000 + "]" * 5000),
     sets("set-escape", "overrides", "--set '\\x1b[31m.x=1'", TINY, "unknown section '\\x1b[31m'", "\x1b[31m.x=1"),
-    sets("set-cr-value", "overrides", "--set controller.type='a\\rb'", TINY, "'a\\rb' is not one of", 'controller.type="a\\rb"'),
+    sets("set-cr-value", "overrides", "--set controller.type='a\\rb'", TINY, "unknown controller type 'a\\rb'", 'controller.type="a\\rb"'),
     sets("set-wrong-type", "overrides", "--set simulation.substeps=1.5", TINY, "--set simulation.substeps: expected an integer", "simulation.substeps=1.5"),
     sets("set-table-to-value", "overrides", "--set controller=3", TINY, "--set controller: expected a table", "controller=3"),
     sets("set-phase-after-end", "overrides", "--set simulation.duration=0.05 (phase 2 at 0.1 s)", PHASED, "not before the end of the run ([simulation] duration = 0.05 s)", "simulation.duration=0.05"),
@@ -1061,7 +1071,7 @@ MORE: tuple[Case, ...] = (
     add("plant-viscous-table", "plant", "viscous = {a = 1}", TINY, "[plant]\nviscous = {a = 1}\n", "[plant] viscous: expected a number, got table"),
     # -- [controller] ------------------------------------------------------------------------
     scn("ctrl-type-missing", "gains", "[controller] without type", TINY, 'type = "joint_pd"\n', "", "missing required key 'type'"),
-    scn("ctrl-type-typo", "gains", 'type = "joint_dp"', TINY, 'type = "joint_pd"', 'type = "joint_dp"', "is not one of"),
+    scn("ctrl-type-typo", "gains", 'type = "joint_dp"', TINY, 'type = "joint_pd"', 'type = "joint_dp"', "unknown controller type 'joint_dp' (did you mean 'joint_pd'?)"),
     scn("ctrl-type-number", "gains", "type = 1", TINY, 'type = "joint_pd"', "type = 1", "expected a string"),
     scn("ctrl-kp-missing", "gains", "joint_pd without Kp", TINY, "Kp = [10, 10]\n", "", "missing required key 'Kp'"),
     scn("ctrl-kp-string", "gains", 'Kp = "10"', TINY, "Kp = [10, 10]", 'Kp = "10"', "Kp: expected a list of numbers, got string"),
@@ -1086,7 +1096,7 @@ MORE: tuple[Case, ...] = (
     scn("ref-phase-first-not-zero", "reference", "the first phase starts at 0.05 s", PHASED, "start = 0\n", "start = 0.05\n", "must begin at 0"),
     scn("ref-phase-decreasing", "reference", "phase starts 0, 0", PHASED, "start = 0.1", "start = 0", "must begin at 0 and increase"),
     scn("ref-phase-no-type", "reference", "a phase without type", PHASED, 'start = 0.1\ntype = "setpoint"\n', "start = 0.1\n", "missing required key 'type'"),
-    scn("ref-phase-phased", "reference", "a phase of type phased", PHASED, 'start = 0.1\ntype = "setpoint"', 'start = 0.1\ntype = "phased"', "is not one of"),
+    scn("ref-phase-phased", "reference", "a phase of type phased", PHASED, 'start = 0.1\ntype = "setpoint"', 'start = 0.1\ntype = "phased"', "a phase cannot be phased itself"),
     scn("ref-phase-start-nan", "reference", "start = nan", PHASED, "start = 0.1", "start = nan", "is not finite"),
     scn("ref-phase-q-length", "reference", "a phase with q of 3 numbers", PHASED, "q = [0, 0]", "q = [0, 0, 0]", "expected 2 numbers"),
     scn("ref-phase-local-time", "reference", 'local_time = "yes"', PHASED, 'type = "phased"', 'type = "phased"\nlocal_time = "yes"', "expected true or false"),
@@ -1166,3 +1176,288 @@ REPORT: tuple[Case, ...] = (
 )  # fmt: skip
 
 CASES = CASES + REPORT
+
+#: A law of one's own, in ``law.py`` beside the scenario (``USER``): joint PD on planar2.
+LAW = """\
+from typing import ClassVar
+
+from jaxtyping import Array, Float
+
+from armctl.control import AbstractController, StateMeasurement, param
+from armctl.robots import AbstractRobot
+
+
+class MyPD(AbstractController):
+    robot: AbstractRobot
+    Kp: Float[Array, " n"] = param(positive=True)
+    Kd: Float[Array, " n"]
+    measurement: ClassVar = StateMeasurement
+
+    def __call__(self, t, measurement, reference, state):
+        u = -self.Kp * (measurement.q - reference.q) - self.Kd * measurement.qd
+        return u, state
+"""
+
+USER = edit(TINY, 'type = "joint_pd"', 'type = "law.py:MyPD"')
+
+
+def user_case(id: str, tried: str, law: str, message: str, scenario: str = USER,
+              *extra: str, law_name: str = "law.py") -> Case:  # fmt: skip
+    """``armctl run`` of ``scenario`` with ``law`` written beside it as ``law_name``."""
+
+    def argv(tmp: Path) -> list[str]:
+        _write(tmp, law, law_name)
+        return run_file(scenario, *extra)(tmp)
+
+    def library(tmp: Path) -> object:
+        _write(tmp, law, law_name)
+        from armctl.scenario import build, load
+
+        return build(load(str(_write(tmp, scenario)), allow_code=not extra))
+
+    return Case(id, "your law", tried, message, argv=argv, library=library, exc=ScenarioError)
+
+
+def _law_outside(tmp: Path) -> list[str]:
+    (tmp / "elsewhere").mkdir(exist_ok=True)
+    _write(tmp / "elsewhere", LAW, "law.py")
+    (tmp / "here").mkdir(exist_ok=True)
+    text = edit(TINY, 'type = "joint_pd"', 'type = "../elsewhere/law.py:MyPD"')
+    return ["run", str(_write(tmp / "here", text)), "--out", str(tmp / "o"), "-q"]
+
+
+YOURS: tuple[Case, ...] = (
+    user_case("law-syntax-error", "a syntax error in the law's file", LAW + "def broken(:\n", "law.py:18: syntax error"),
+    user_case("law-import-error", "the law's file imports a module that is not there", "import nowhere_such_module\n" + LAW, "law.py:1: importing it raised ModuleNotFoundError"),
+    user_case("law-raises-at-import", "the law's file raises at import", LAW + "raise RuntimeError('no')\n", "law.py:18: importing it raised RuntimeError: no"),
+    user_case("law-class-missing", "type = \"law.py:MyDP\"", LAW, "has no class 'MyDP' (did you mean 'MyPD'?)", edit(USER, "law.py:MyPD", "law.py:MyDP")),
+    user_case("law-not-a-controller", "a class that is not a controller", LAW + "\nclass Other:\n    pass\n", "'Other' in", edit(USER, "law.py:MyPD", "law.py:Other")),
+    user_case("law-abstract", "a controller without __call__", LAW.replace("    def __call__", "    def call"), "does not define __call__"),
+    user_case("law-no-measurement", "a controller without its measurement", LAW.replace("    measurement: ClassVar = StateMeasurement\n", ""), "declares no 'measurement' class variable"),
+    user_case("law-file-missing", "type = \"nothere.py:MyPD\"", LAW, "no Python file 'nothere.py'", edit(USER, "law.py:MyPD", "nothere.py:MyPD")),
+    user_case("law-form", "type = \"law.py:\" (no class)", LAW, "must be 'file.py:Class' or 'package.module:Class'", edit(USER, "law.py:MyPD", "law.py:")),
+    user_case("law-param-misspelt", "Kdd = [1, 1] for the law's Kd", LAW, "unknown key 'Kdd' (did you mean 'Kd'?); allowed: Kd, Kp, type", edit(USER, "Kd = [1, 1]", "Kdd = [1, 1]")),
+    user_case("law-param-missing", "the law's Kd left out", LAW, "missing required key 'Kd'", edit(USER, "Kd = [1, 1]\n", "")),
+    user_case("law-param-length", "Kp = [10, 10, 10] on a 2-joint arm", LAW, "expected 2 numbers (one per joint", edit(USER, "Kp = [10, 10]", "Kp = [10, 10, 10]")),
+    user_case("law-param-nan", "Kp = [nan, 10]", LAW, "is not finite", edit(USER, "Kp = [10, 10]", "Kp = [nan, 10]")),
+    user_case("law-param-negative", "Kp = [-1, 10] where the law declares it positive", LAW, "must be positive", edit(USER, "Kp = [10, 10]", "Kp = [-1, 10]")),
+    user_case("law-output-shape", "a law that returns 3 torques on a 2-joint arm", LAW.replace("        return u, state", "        return jnp.append(u, 0.0), state").replace("from typing", "import jax.numpy as jnp\nfrom typing"), "returns a torque of shape (3,), not (2,)"),
+    user_case("law-nan-at-start", "a law whose torque at t = 0 is NaN", LAW.replace("        return u, state", "        return u * jnp.nan, state").replace("from typing", "import jax.numpy as jnp\nfrom typing"), "its torque at t = 0 is not finite (joints [1, 2])"),
+    user_case("law-raises-when-called", "a law that raises when called", LAW.replace("        return u, state", "        raise ValueError('bad law')"), "calling it at t = 0 raised ValueError: bad law"),
+    user_case("law-no-code", "--no-code with a law of one's own", LAW, "imports code, which --no-code (ARMCTL_NO_CODE=1) refuses", USER, "--no-code"),
+    Case("law-outside-folder", "your law", "a law's .py outside the scenario's folder", "is not under the scenario's folder", argv=_law_outside),
+    user_case("ref-class-not-reference", "[reference] type naming a controller class", LAW, "'MyPD' in", edit(USER, 'type = "setpoint"', 'type = "law.py:MyPD"')),
+)  # fmt: skip
+
+CASES = CASES + YOURS
+
+# -- sweeps, library arguments, generated C, arms from the wild ------------------------------
+
+#: A two-member sweep whose second member's gains make the run NaN at t = 0.01 s (run member
+#: by member: their start velocities differ, the cheapest compilation of the kinds of sweep;
+#: tests/properties/test_sweep_divergence.py covers every kind).
+DIVERGING_SWEEP = edit(TINY, 'solver = "rk4"', 'solver = "rk4"\npeak_refine = 1').replace(
+    "duration = 0.2", "duration = 0.05"
+) + (
+    '[sweep]\nset = ["controller.Kp", "initial.qd"]\nvalues = [[[10, 10], [0, 0]], '
+    '[[1e7, 1e7], [0, 0.001]]]\nlabels = ["Kp=10", "Kp=1e7"]\n'
+)
+
+#: A one-joint arm (a pendulum) and a scenario on it.
+PENDULUM = """\
+name = "pendulum"
+[[joint]]
+dh = [0, 0, 0, 0]
+mass = 1.0
+com = [0.3, 0, 0]
+inertia = [0.001, 0.001, 0.001, 0, 0, 0]
+"""
+ONE_JOINT = """\
+description = "a pendulum"
+[robot]
+file = "r.toml"
+[controller]
+type = "joint_pd"
+Kp = [10, 10]
+Kd = [1]
+[reference]
+type = "setpoint"
+q = [0.5]
+[simulation]
+duration = 0.2
+"""
+
+#: A vertical slide, then a revolute joint, as DH rows (modified convention).
+SLIDE = """\
+name = "slide"
+[[joint]]
+type = "prismatic"
+dh = [0, 0, 0, 0]
+limits = [0, 1]
+mass = 2.0
+com = [0, 0, -0.1]
+inertia = [0.01, 0.01, 0.01, 0, 0, 0]
+[[joint]]
+dh = [0, 0.3, 0, 0]
+mass = 0.5
+com = [0.1, 0, 0]
+inertia = [0.01, 0.01, 0.01, 0, 0, 0]
+"""
+
+
+def _urdf(links: str, joints: str, name: str = "arm") -> str:
+    return f'<?xml version="1.0"?>\n<robot name="{name}">\n<link name="base"/>\n{links}\n{joints}\n</robot>\n'
+
+
+def _inertial(link: str, xyz: str = "0.2 0 0", mass: str = "1", i: str = "0.01") -> str:
+    return (f'<link name="{link}"><inertial><origin xyz="{xyz}"/><mass value="{mass}"/>'
+            f'<inertia ixx="{i}" ixy="0" ixz="0" iyy="{i}" iyz="0" izz="{i}"/></inertial></link>')  # fmt: skip
+
+
+def _revolute(name: str, parent: str, child: str, extra: str = "") -> str:
+    return (f'<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+            f'<origin xyz="0.5 0 0"/><axis xyz="0 0 1"/>'
+            f'<limit lower="-3" upper="3" effort="10" velocity="2"/>{extra}</joint>')  # fmt: skip
+
+
+TWO_LINKS = _inertial("a") + _inertial("b")
+TWO_JOINTS = _revolute("j1", "base", "a") + _revolute("j2", "a", "b")
+#: the same arm with two gripper fingers on b, each mimicking the other (or itself)
+MIMIC_LOOP = _urdf(TWO_LINKS + _inertial("f1", i="0.001") + _inertial("f2", i="0.001"),
+                   TWO_JOINTS + _revolute("g1", "b", "f1", '<mimic joint="g2"/>')
+                   + _revolute("g2", "b", "f2", '<mimic joint="g1"/>'))  # fmt: skip
+MIMIC_SELF = _urdf(TWO_LINKS + _inertial("f1", i="0.001"),
+                   TWO_JOINTS + _revolute("g1", "b", "f1", '<mimic joint="g1"/>'))  # fmt: skip
+#: links without <inertial>: the file gives kinematics only
+KINEMATICS_ONLY = _urdf('<link name="a"/><link name="b"/>', TWO_JOINTS)
+#: a centre of mass 198 km from its joint (a published model's mm read as m, times 1000)
+COM_FAR = _urdf(_inertial("a") + _inertial("b", xyz="198000 0 0"), TWO_JOINTS)
+#: an inertia of 1e11 kg m^2 on one link: M(q) ill-conditioned
+ILL = _urdf(_inertial("a") + _inertial("b", i="1e11"), TWO_JOINTS)
+
+
+def _model_urdf(text: str, *extra: str) -> Callable[[Path], list[str]]:
+    def argv(tmp: Path) -> list[str]:
+        _write(tmp, text, "r.urdf")
+        return ["model", str(tmp / "r.urdf"), "--q", "0,0", *extra]
+
+    return argv
+
+
+def _urdf_library(text: str, **options) -> Callable[[Path], object]:
+    def call(tmp: Path) -> object:
+        from armctl.robots import load_urdf
+
+        return load_urdf(_write(tmp, text, "r.urdf"), **options)
+
+    return call
+
+
+def urdf_case(id: str, tried: str, text: str, message: str, *extra: str, **options) -> Case:
+    return Case(id, "robot", tried, message, argv=_model_urdf(text, *extra),
+                library=_urdf_library(text, **options), exc=DescriptionError)  # fmt: skip
+
+
+def _one_joint(tmp: Path) -> list[str]:
+    _write(tmp, PENDULUM, "r.toml")
+    return ["run", str(_write(tmp, ONE_JOINT)), "--out", str(tmp / "o"), "-q"]
+
+
+def _one_joint_library(tmp: Path) -> object:
+    from armctl.scenario import load_scenario
+
+    _one_joint(tmp)
+    return load_scenario(str(tmp / "s.toml"))
+
+
+def _diverging_sweep_library(tmp: Path) -> object:
+    import armctl
+
+    return armctl.run(str(_write(tmp, DIVERGING_SWEEP))).check()
+
+
+def _run_with(**kw) -> Callable[[Path], object]:
+    def call(tmp: Path) -> object:
+        import armctl
+
+        return armctl.run(str(_write(tmp, TINY)), **kw)
+
+    return call
+
+
+def _save_into_other(tmp: Path) -> object:
+    import numpy as np
+
+    from armctl.scenario import SimulationResult, load_scenario
+
+    (tmp / "other").mkdir()
+    (tmp / "other" / "metrics.json").write_text('{"status": "completed"}\n')
+    r = SimulationResult(scenario=load_scenario(str(_write(tmp, TINY))),
+                         metrics={"status": "completed"}, arrays={"t": np.zeros(2)})  # fmt: skip
+    return r.save(tmp / "other")
+
+
+def _tune_with(**kw) -> Callable[[Path], object]:
+    def call(tmp: Path) -> object:
+        from armctl.tuning import tune
+
+        return tune("pera3-circle-sim", **kw)
+
+    return call
+
+
+def _codegen_library(name: str, **kw) -> Callable[[Path], object]:
+    def call(tmp: Path) -> object:
+        from armctl.codegen import generate
+
+        return generate(name, tmp / "c", **kw)
+
+    return call
+
+
+def _many_members(n: int) -> str:
+    return (
+        TINY
+        + '[sweep]\nset = "controller.Kd"\nvalues = ['
+        + ", ".join(f"[{1 + i % 7}, 1]" for i in range(n))
+        + "]\n"
+    )
+
+
+ROUND3: tuple[Case, ...] = (
+    # a sweep never hides a member that diverged
+    Case("sweep-member-diverges", "sweeps", "a sweep whose member Kp = [1e7, 1e7] is NaN at t = 0.01 s", "[Kp=1e7] the run diverged at t = 0.01 s", argv=run_file(DIVERGING_SWEEP, "--no-plots"), library=_diverging_sweep_library, exc=SweepIncomplete),
+    # the sweep's size, before its members are built
+    scenario("sweep-members-beyond-limit", "sweeps", "a [sweep] of 20,000 values (the limit is 10,000)", _many_members(20_000), "[sweep] of 20000 values gives 2e+04 members, beyond the limit of 1e+04", exc=ResourceLimit),
+    Case("sweep-members-limit-lowered", "sweeps", "a [sweep] of 3 values with --limit members=2", "[sweep] of 3 values gives 3 members, beyond the limit of 2 (raise it with --limit members=...)", argv=run_file(_many_members(3), "--limit", "members=2")),
+    # the public arguments of the library
+    Case("lib-run-overrides-string", "library", 'armctl.run(..., overrides="simulation.duration=0.1")', "run: overrides must be a list of 'section.key=value' strings, got one string", library=_run_with(overrides="simulation.duration=0.1"), exc=InputError),
+    Case("lib-run-out-number", "library", "armctl.run(..., out=5)", "run: out must be a folder path (a str or pathlib.Path), got int 5", library=_run_with(out=5), exc=InputError),
+    Case("lib-run-batch-string", "library", 'armctl.run(..., batch="2")', "run: batch must be a whole number, got str '2'", library=_run_with(batch="2"), exc=InputError),
+    Case("lib-run-limits-partial", "library", 'armctl.run(..., limits={"samples": 1}) (a partial dict)', "gives 20 samples, beyond the limit of 1", library=_run_with(limits={"samples": 1}), exc=ResourceLimit),
+    Case("lib-run-limits-unknown", "library", 'armctl.run(..., limits={"step": 1e9})', "run: limits: unknown key 'step' (did you mean 'steps'?)", library=_run_with(limits={"step": 1e9}), exc=InputError),
+    Case("lib-run-limits-nan", "library", 'armctl.run(..., limits={"steps": nan})', "run: limits['steps'] must be a positive finite number, got nan", library=_run_with(limits={"steps": float("nan")}), exc=InputError),
+    Case("lib-save-other-run", "library", "Result.save(folder) into another run's results", "already holds another run's results (metrics.json); pass force=True to overwrite them", library=_save_into_other, exc=InputError),
+    Case("lib-tune-budget-string", "library", 'armctl.tuning.tune(..., budget="4")', "tune: budget must be a whole number, got str '4'", library=_tune_with(budget="4"), exc=InputError),
+    # generated C: no silent choice
+    Case("codegen-sweep-no-member", "codegen", "armctl codegen planar2-joint-gyro (a sweep of gains)", "is a sweep of 5 runs, each with its own gains: choose one with --member 0..4", argv=lambda tmp: ["codegen", "planar2-joint-gyro", "--out", str(tmp / "c")], library=_codegen_library("planar2-joint-gyro"), exc=InputError),
+    Case("codegen-member-out-of-range", "codegen", "armctl codegen planar2-joint-gyro --member 7", "codegen: member must be one of 0..4, got 7", argv=lambda tmp: ["codegen", "planar2-joint-gyro", "--out", str(tmp / "c"), "--member", "7"], library=_codegen_library("planar2-joint-gyro", member=7), exc=InputError),
+    Case("codegen-member-not-sweep", "codegen", "armctl codegen pera3-circle-sim --member 0", "member chooses a sweep's run; this scenario is not a sweep", argv=lambda tmp: ["codegen", "pera3-circle-sim", "--out", str(tmp / "c"), "--member", "0"], library=_codegen_library("pera3-circle-sim", member=0), exc=InputError),
+    Case("codegen-gain-1e308", "codegen", "armctl codegen with joint PD Kp = [1e308, 10] (the simulation diverges)", "the scenario's run diverges in its first step (dt = 0.01 s: ARMCTL_NONFINITE_OUTPUT), as the simulation refuses it", argv=lambda tmp: ["codegen", str(_write(tmp, edit(TINY, "Kp = [10, 10]", "Kp = [1e308, 10]"))), "--out", str(tmp / "c")]),
+    # arms from the wild
+    Case("scn-one-joint-grammar", "scenario", "Kp = [10, 10] on a 1-joint arm", "expected 1 number (one per joint of the 1-joint robot 'pendulum'), got 2", argv=_one_joint, library=_one_joint_library, exc=ScenarioError),
+    urdf_case("urdf-mimic-cycle", "two off-chain joints that mimic each other (tip b)", MIMIC_LOOP, "mimics itself through a cycle of <mimic> (g1 -> g2 -> g1)", "--tip", "b", tip="b"),
+    urdf_case("urdf-mimic-self", "an off-chain joint that mimics itself (tip b)", MIMIC_SELF, "joint 'g1' mimics itself through a cycle of <mimic> (g1 -> g1)", "--tip", "b", tip="b"),
+    urdf_case("urdf-kinematics-only", "a URDF whose links have no <inertial>", KINEMATICS_ONLY, "joint 1 ('j1') moves no mass or inertia; the bodies it moves without mass or inertia: a, b (a file with kinematics only?); for its kinematics only, load it with check=False (armctl model ... --kinematics)"),
+    urdf_case("urdf-com-far", "a centre of mass at x = 198 km", COM_FAR, "body 2 ('b'): its centre of mass is 1.98e+05 m from its frame"),
+    urdf_case("urdf-ill-conditioned", "an inertia of 1e11 kg m^2 on one link", ILL, "is ill-conditioned: eigenvalues"),
+    robot_case("robot-com-far", "com = [198000, 0, 0] (km given as m)", edit(R, "com = [0.1, 0, 0]", "com = [198000, 0, 0]"), "body 1 ('q1'): its centre of mass is 1.98e+05 m from its frame"),
+    robot_case("robot-row-type", 'type = "helical"', edit(R, "mass = 1.0", 'mass = 1.0\ntype = "helical"'), "joint 1: type must be 'revolute' or 'prismatic', not 'helical'"),
+    robot_case("robot-prismatic-no-limits", 'type = "prismatic" without limits', edit(R, "mass = 1.0", 'mass = 1.0\ntype = "prismatic"'), "joint 1: a prismatic joint needs limits = [lo, hi] in m"),
+    Case("cli-model-prismatic-beyond", "cli", "armctl model slide.toml --q 5,0 (a slide of 0..1 m)", "--q: joint 1 at 5 m is outside its limits [0, 1] m", argv=lambda tmp: ["model", str(_write(tmp, SLIDE, "r.toml")), "--q", "5,0"]),
+    cli("cli-model-tip-not-urdf", "cli", "armctl model planar2 --q 0,0 --tip b", "tip and locked choose a URDF file's chain; 'planar2' is no .urdf file", "model", "planar2", "--q", "0,0", "--tip", "b"),
+    Case("cli-model-locked-syntax", "cli", "armctl model arm.urdf --locked g1", "--locked 'g1': expected JOINT=VALUE", argv=_model_urdf(_urdf(TWO_LINKS, TWO_JOINTS), "--locked", "g1")),
+    Case("cli-model-tip-unknown", "cli", "armctl model arm.urdf --tip c", "tip link 'c' is not a link of the file", argv=_model_urdf(_urdf(TWO_LINKS, TWO_JOINTS), "--tip", "c")),
+)  # fmt: skip
+
+CASES = CASES + ROUND3

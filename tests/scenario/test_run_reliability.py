@@ -11,8 +11,9 @@ import pytest
 import armctl
 from armctl._io import LOCK_NAME, results_lock
 from armctl.cli.main import main
-from armctl.errors import ArmctlError
-from armctl.scenario import LIMITS, ResourceLimit, check_resources, load_scenario
+from armctl.errors import ArmctlError, RunInterrupted
+from armctl.scenario import LIMITS, ResourceLimit, RunStatus, SimulationResult, load_scenario
+from armctl.scenario.parts import check_resources
 
 
 def one_line_error(capsys, code, *needles):
@@ -92,7 +93,7 @@ def test_an_experiment_cut_short_keeps_its_run_and_its_table_window(tmp_path, ca
 def test_an_experiment_interrupted_before_its_window_keeps_its_run(tmp_path, monkeypatch):
     """Ctrl-C before Table 5.1's window opens: the run so far is kept, the missing row says
     why instead of failing the whole record."""
-    import armctl.scenario._experiment as experiment
+    import armctl.scenario._run._hardware as experiment
 
     real = experiment.build_backend
 
@@ -110,7 +111,11 @@ def test_an_experiment_interrupted_before_its_window_keeps_its_run(tmp_path, mon
         return backend, safety
 
     monkeypatch.setattr(experiment, "build_backend", build_backend)
-    r = armctl.run("pera3-circle-exp", overrides=["simulation.duration=5.2"])
+    with pytest.raises(RunInterrupted) as info:  # by default the interruption is an error ...
+        armctl.run("pera3-circle-exp", overrides=["simulation.duration=5.2"])
+    assert info.value.result.metrics["interrupted"]  # ... that carries the run so far
+    r = armctl.run("pera3-circle-exp", overrides=["simulation.duration=5.2"], throw=False)
+    assert r.status is RunStatus.INTERRUPTED
     rec = r.metrics
     assert rec["interrupted"] and rec["status"].startswith("interrupted at t = 0.49")
     assert rec["table_5_1"] is None
@@ -224,7 +229,7 @@ def test_bench_refuses_an_empty_only(capsys):
 
 
 def test_a_full_disk_is_one_line_and_keeps_what_was_written(tmp_path, monkeypatch, capsys):
-    import armctl.scenario._result as result
+    import armctl.scenario._results._result as result
 
     def full(path, arrays):
         raise OSError(28, "No space left on device", str(path))
@@ -254,3 +259,62 @@ def test_an_unknown_robot_file_key_lists_the_allowed_keys(tmp_path, capsys):
     one_line_error(
         capsys, main(["model", str(p), "--q", "0"]), "unknown key 'bogus'", "allowed:", "mass"
     )
+
+
+def test_two_threads_into_one_folder_one_is_refused_and_nothing_mixes(tmp_path):
+    """Threads of one process share its process id: the second is refused as a second
+    process is (no KeyError when the first lets go; the lock goes with the first)."""
+    import threading
+
+    import armctl
+
+    out = tmp_path / "one"
+    held, release, seen = threading.Event(), threading.Event(), {}
+
+    def holder():
+        with results_lock(out):
+            held.set()
+            release.wait(30)
+
+    t = threading.Thread(target=holder)
+    t.start()
+    try:
+        assert held.wait(30)
+
+        def second():
+            try:
+                armctl.run("pera3-circle-sim", out=out)
+            except Exception as err:  # noqa: BLE001 - the kind is checked below
+                seen["err"] = err
+
+        other = threading.Thread(target=second)
+        other.start()
+        other.join(60)
+        err = seen["err"]
+        assert type(err).__name__ == "InputError" and "another armctl run (thread" in str(err)
+        assert sorted(p.name for p in out.iterdir()) == [LOCK_NAME]
+    finally:
+        release.set()
+        t.join()
+    assert not out.exists()  # the holder made the folder and left it empty
+
+
+def test_result_save_refuses_another_runs_folder_without_force(tmp_path):
+    import numpy as np
+
+    from armctl.errors import InputError
+    from armctl.scenario import load
+
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "metrics.json").write_text('{"status": "completed"}\n')
+    r = SimulationResult(scenario=load("planar2-joint-gyro"), metrics={"status": "completed"},
+               arrays={"t": np.zeros(2)})  # fmt: skip
+    with pytest.raises(InputError, match="already holds another run's results"):
+        r.save(other)
+    assert (other / "metrics.json").read_text() == '{"status": "completed"}\n'
+    assert r.save(other, force=True) == ["metrics.json", "trajectory.npz"]
+    mine = tmp_path / "mine"
+    r.save(mine)
+    assert r.save(mine, data=False) == []  # its own folder: saved again without force
+    assert not (mine / LOCK_NAME).exists()

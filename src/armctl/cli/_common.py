@@ -7,88 +7,20 @@ module and the command modules' ``add_parsers``.
 import argparse
 import json
 import sys
-import threading
 import time
-from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any
 
 from .._io import to_jsonable
-from ..errors import InputError, SafetyStop, SimulationDiverged
-from ..progress import Progress, bar_text
+from ..errors import InputError, RunInterrupted, SafetyStop, SimulationDiverged
+from ..progress import TerminalProgress
 
-T = TypeVar("T")
 #: When the command started (this module is imported first): the wall time the user waits.
 STARTED = time.perf_counter()
-#: How often the terminal's ticker redraws its line (elapsed seconds, and a bar), s.
-TICK_S = 1.0
 
 
-class TerminalProgress(Progress):
-    """Stage messages on stderr (nothing with ``quiet``); on a terminal, elapsed seconds
-    while a stage runs.  :meth:`total` is the wall time since the command started; the
-    time until this object is made (imports, arguments) is the phase ``start-up``."""
-
-    def __init__(self, quiet: bool = False):
-        super().__init__()
-        self.quiet = quiet
-        self.tty = sys.stderr.isatty()
-        self.t0 = STARTED
-        self.phases.append(("start-up", time.perf_counter() - STARTED))
-        self._lock = threading.Lock()
-        self._ticked = False  # the ticker's "  12 s" is on the current line
-        self._advanced: tuple[float, float, str] | None = None  # the running phase's bar
-
-    def say(self, text: str) -> None:
-        if not self.quiet or text.startswith("warning:"):  # warnings print under -q too
-            with self._lock:
-                head = "\r" if self._ticked else ""  # over the ticker, which is shorter
-                self._ticked = False
-                print(f"{head}armctl: {text}", file=sys.stderr, flush=True)
-
-    def stage(self, text: str, work: Callable[[], T]) -> T:
-        self.say(f"{text} ...")
-        stop = threading.Event()
-        t0 = time.perf_counter()
-
-        self._advanced = None
-
-        def tick():
-            while not stop.wait(TICK_S):
-                with self._lock:
-                    line = f"\r  {time.perf_counter() - t0:5.0f} s"
-                    if self._advanced is not None:
-                        line += "  " + bar_text(*self._advanced)
-                    print(line, end="", file=sys.stderr, flush=True)
-                    self._ticked = True
-
-        ticker = threading.Thread(target=tick, daemon=True)
-        if self.tty and not self.quiet:
-            ticker.start()
-        try:
-            return super().stage(text, work)
-        finally:
-            stop.set()
-            if ticker.is_alive():
-                ticker.join()
-                if self._ticked:
-                    print("\r", end="", file=sys.stderr)
-
-    def advance(self, done: float, total: float, unit: str = "s") -> None:
-        """Shown by the ticker, on a terminal only."""
-        self._advanced = (done, total, unit)
-
-    def total(self) -> float:
-        return time.perf_counter() - self.t0
-
-    def done(self) -> None:
-        """The last line: the wall time the user waited, split into the timed phases (and
-        ``other``: the time outside them); phases under 0.05 s are left out."""
-        total = self.total()
-        parts = [f"{name} {secs:.1f} s" for name, secs in self.phases if secs >= 0.05]
-        other = total - sum(secs for _, secs in self.phases)
-        if other >= 0.05:
-            parts.append(f"other {other:.1f} s")
-        self.say(f"done in {total:.1f} s" + (f" ({', '.join(parts)})" if parts else ""))
+def terminal_progress(quiet: bool = False) -> TerminalProgress:
+    """The command's progress on stderr, timed from when the command started."""
+    return TerminalProgress(quiet, started=STARTED)
 
 
 def add_set_argument(p: argparse.ArgumentParser, what: str = "one scenario entry") -> None:
@@ -101,21 +33,33 @@ def add_set_argument(p: argparse.ArgumentParser, what: str = "one scenario entry
         help=f"override {what}, the value as TOML (e.g. --set simulation.duration=5); repeatable",
     )
     p.add_argument("--allow-outside", action="store_true",
-                   help="let the scenario name files outside its own folder ([robot] file)")  # fmt: skip
+                   help="let the scenario name files outside its own folder ([robot] file, "
+                   "a law's .py)")  # fmt: skip
+    p.add_argument("--no-code", action="store_true",
+                   help="refuse a [controller] or [reference] type that imports Python code "
+                   "(for scenarios someone else wrote; also ARMCTL_NO_CODE=1)")  # fmt: skip
 
 
 def load_from_args(args: argparse.Namespace, name: str | None = None):
-    """The scenario a command names, with its ``--set`` overrides."""
+    """The scenario a command names, with its ``--set`` overrides; the user code it imports
+    is named on stderr."""
     from ..scenario import load
+    from ..scenario.parts import parse_limits
 
-    return load(args.scenario if name is None else name, args.overrides,
-                allow_outside=getattr(args, "allow_outside", False))  # fmt: skip
+    scn = load(args.scenario if name is None else name, args.overrides,
+               allow_outside=getattr(args, "allow_outside", False),
+               allow_code=False if getattr(args, "no_code", False) else None,
+               limits=parse_limits(getattr(args, "limit", None) or []))  # fmt: skip
+    for origin in scn.code:
+        if not getattr(args, "quiet", False):
+            print(f"armctl: {scn.name} imports code from {origin}", file=sys.stderr)
+    return scn
 
 
 def add_limit_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument("--limit", action="append", default=[], metavar="KEY=VALUE",
                    help="raise a resource limit: steps, samples, periods, memory_gib, joints, "
-                   "batch, budget (e.g. --limit memory_gib=16); repeatable")  # fmt: skip
+                   "batch, budget, members (e.g. --limit memory_gib=16); repeatable")  # fmt: skip
 
 
 def add_cluster_argument(p: argparse.ArgumentParser, what: str) -> None:
@@ -146,10 +90,11 @@ def run_and_report(args: argparse.Namespace, scn) -> int:
     from pathlib import Path
 
     from .._io import results_lock
-    from ..scenario import parse_limits, run
+    from ..scenario import run
+    from ..scenario.parts import parse_limits
 
     limits = parse_limits(args.limit)
-    progress = TerminalProgress(args.quiet)
+    progress = terminal_progress(args.quiet)
     out = Path(args.out) if args.out else Path("out") / scn.name
     with results_lock(out):  # held until the figures are written too
         result = run(
@@ -161,6 +106,7 @@ def run_and_report(args: argparse.Namespace, scn) -> int:
             batch=args.batch,
             force=args.force,
             limits=limits,
+            throw=False,  # the summary and the figures of a run that did not complete too
         )
         print(result.summary(), flush=True)  # the numbers first: the figures take longer
         written = ["metrics.json", result.data_file]
@@ -170,7 +116,7 @@ def run_and_report(args: argparse.Namespace, scn) -> int:
     progress.done()
     try:
         result.check()
-    except KeyboardInterrupt as err:
+    except RunInterrupted as err:
         print(f"armctl: interrupted: {err or 'the finished part is in ' + str(out)}",
               file=sys.stderr)  # fmt: skip
         return 130
@@ -185,14 +131,16 @@ def parse_vector(text: str, name: str, length: int | None = None):
     """``"0.1,0.2,pi/4"`` -> array; one clear error for a bad entry or length."""
     import numpy as np
 
-    from .._safe_eval import number, shown
+    from .._safe_eval import counted, number, shown
 
     parts = [s for s in text.replace(" ", "").split(",")]
     if any(not s for s in parts):
         raise InputError(f"--{name}: empty entry in '{shown(text)}'")
     values = [number(s, f"--{name} entry '{shown(s)}'") for s in parts]
     if length is not None and len(values) != length:
-        raise InputError(f"--{name}: expected {length} values (one per joint), got {len(values)}")
+        raise InputError(
+            f"--{name}: expected {counted(length, 'value')} (one per joint), got {len(values)}"
+        )
     return np.array(values, dtype=float)
 
 

@@ -2,7 +2,7 @@
 
 import argparse
 
-from ._common import TerminalProgress, add_set_argument
+from ._common import add_set_argument, terminal_progress
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -29,12 +29,13 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
     from .._catalogue import scenario_names
     from .._io import check_out
-    from ..scenario import COMPARE_FILES, compare_experiments
+    from ..scenario import compare_experiments
+    from ..scenario.parts import COMPARE_FILES
 
     stems = [Path(s).stem if s not in scenario_names() else s for s in args.scenarios]
     out = Path(args.out) if args.out else Path("out") / ("compare-" + "-vs-".join(stems))
     check_out(out, COMPARE_FILES[:1], args.force)
-    progress = TerminalProgress(args.quiet)
+    progress = terminal_progress(args.quiet)
     comparison = compare_experiments(
         args.scenarios, args.overrides, progress, allow_outside=args.allow_outside
     )

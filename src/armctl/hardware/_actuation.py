@@ -43,9 +43,6 @@ __all__ = [
     "ActuationChain",
     "current_from_torque",
     "effective_kd",
-    "pera_chain",
-    "GRIPPER_HOLD_COUNTS",
-    "TABLE_3_5_KD",
     "JOINT_ALIASES",
 ]
 
@@ -501,20 +498,6 @@ class ActuationChain(eqx.Module):
         T = self.motor_torque(tau)
         return jnp.all((T >= T_lo) & (T <= T_hi), axis=-1)
 
-    def with_negative(self, negative: Negative) -> "ActuationChain":
-        """The same chain with every quadratic amplifier switched to ``negative``."""
-
-        def swap(m: Motor) -> Motor:
-            amp = m.amplifier
-            if isinstance(amp, QuadraticAmplifier):
-                amp = QuadraticAmplifier(amp.a2, amp.a1, amp.a0, amp.limit, negative=negative)
-            return eqx.tree_at(lambda x: x.amplifier, m, amp)
-
-        drives = tuple(
-            Drive(d.name, d.kind, d.joints, tuple(swap(m) for m in d.motors)) for d in self.drives
-        )
-        return ActuationChain(drives)
-
 
 def effective_kd(chain: ActuationChain, joint: str, motor: str) -> float:
     """The ``k_d`` of (3.10) implied by the drive mixing: ``1 / A[motor, joint]``.
@@ -527,146 +510,3 @@ def effective_kd(chain: ActuationChain, joint: str, motor: str) -> float:
     if a == 0:
         raise InputError(f"motor {motor} does not drive joint {joint}")
     return 1.0 / float(a)
-
-
-# ----------------------------------------------------------------------------- PERA data
-
-#: Table 3.5 (L0771-L0776) as printed, for comparison with :func:`effective_kd`; and the
-#: wrist's k_d = 2 (L1763).  The chain does not use these numbers.
-TABLE_3_5_KD = {"S1": 2.0, "S2": -2.0, "S3": 1.0, "E1": 2.0, "E2": 2.0}
-
-#: Eq (4.43) (L1258): the constant gripper command that holds the marker, counts.
-GRIPPER_HOLD_COUNTS = 18000.0
-
-_LIMIT_GRIPPER = 28000.0  # (3.11), L0813
-_LIMIT_MOTORS = 16000.0  # (3.12), L0817
-
-
-def _s12(name: str, channel: int, negative: Negative) -> Motor:
-    """S1/S2, shoulder differential (R_S, P_S).
-
-    Table 3.6 (L0794): motor 268216, gearing 166940, k_m = 53.8 mN m/A, G_r = 550,
-    eta = 0.70, 48 V.  Amplifier (3.13) L0822: -0.05 I^2 + 57.532 I + 198.72.  Board 1
-    (Table 3.4).
-    """
-    return Motor(
-        name,
-        torque_constant=53.8,
-        gear_ratio=550.0,
-        efficiency=0.70,
-        amplifier=QuadraticAmplifier(-0.05, 57.532, 198.72, _LIMIT_MOTORS, negative=negative),
-        nominal_voltage=48.0,
-        board=1,
-        channel=channel,
-        source="Table 3.6 L0794; (3.13) L0822; Table 3.4 L0714",
-    )
-
-
-def _s3(negative: Negative) -> Motor:
-    """S3, shoulder yaw Y_S (direct).
-
-    Table 3.6 (L0795): motor 268214, gearing 166940, k_m = 25.9 mN m/A, G_r = 371.25,
-    eta = 0.70, 24 V.  Amplifier (3.13) L0824: -0.0486 I^2 + 57.525 I - 545.36.  Board 3.
-    """
-    return Motor(
-        "S3",
-        torque_constant=25.9,
-        gear_ratio=371.25,
-        efficiency=0.70,
-        amplifier=QuadraticAmplifier(-0.0486, 57.525, -545.36, _LIMIT_MOTORS, negative=negative),
-        nominal_voltage=24.0,
-        board=3,
-        channel=1,
-        source="Table 3.6 L0795; (3.13) L0824; Table 3.4 L0716",
-    )
-
-
-def _e12(name: str, channel: int, negative: Negative) -> Motor:
-    """E1/E2, elbow differential (P_E, Y_E).
-
-    Table 3.6 (L0796): motor 118752, gearing 166938, k_m = 23.4 mN m/A, G_r = 348,
-    eta = 0.75, 24 V.  Amplifier (3.13) L0826: -0.0088 I^2 + 26.01 I + 3080.7.  Board 2.
-    """
-    return Motor(
-        name,
-        torque_constant=23.4,
-        gear_ratio=348.0,
-        efficiency=0.75,
-        amplifier=QuadraticAmplifier(-0.0088, 26.01, 3080.7, _LIMIT_MOTORS, negative=negative),
-        nominal_voltage=24.0,
-        board=2,
-        channel=channel,
-        source="Table 3.6 L0796; (3.13) L0826; Table 3.4 L0715",
-    )
-
-
-def _w12(name: str, channel: int) -> Motor:
-    """W1/W2, wrist differential (P_W, Y_W).
-
-    L1763: G_r = 290 (Rijs et al.), eta = 0.70, k_m = 21.2 mN m/A (Appendix B), k_d = 2;
-    motor 110164, gearing 143979 (Table B.1, L2029).  Amplifier (5.36) L1749:
-    c = 70.5 I, limit +-16000 (3.12).  Board 4.  The nominal voltage is not in the thesis
-    text (NaN).
-    """
-    return Motor(
-        name,
-        torque_constant=21.2,
-        gear_ratio=290.0,
-        efficiency=0.70,
-        amplifier=LinearAmplifier(70.5, _LIMIT_MOTORS),
-        board=4,
-        channel=channel,
-        source="L1763; (5.36) L1749; Table B.1 L2029; Table 3.4 L0717",
-    )
-
-
-def _g(negative: Negative) -> Motor:
-    """G, the gripper (direct).
-
-    Table 3.6 (L0797): motor 118641, gearing 110314, k_m = 16.0 mN m/A, G_r = 17 (the
-    printed "17^3" is footnote 3, L0790: the ratio of the gearing part), eta = 0.83, 24 V.
-    Amplifier (3.13) L0828: -0.7652 I^2 + 292.19 I + 846.19, limit +-28000 (3.11).  The
-    gripper is driven in counts only (4.43); its "torque" is the gear output torque.
-    """
-    return Motor(
-        "G",
-        torque_constant=16.0,
-        gear_ratio=17.0,
-        efficiency=0.83,
-        amplifier=QuadraticAmplifier(-0.7652, 292.19, 846.19, _LIMIT_GRIPPER, negative=negative),
-        nominal_voltage=24.0,
-        board=3,
-        channel=2,
-        source="Table 3.6 L0797; (3.13) L0828; (3.11) L0813; Table 3.4 L0716",
-    )
-
-
-def pera_chain(negative: Negative = "symmetric") -> ActuationChain:
-    """The PERA's full actuation chain: 7 joints and the gripper, 8 motors.
-
-    Joints ``R_S P_S Y_S P_E Y_E P_W Y_W gripper`` (in this order); motors
-    ``S1 S2 S3 E1 E2 W1 W2 G``.  Thesis joint q1 = P_S, q2 = Y_S, q3 = P_E (3 DoF) and
-    q4 = P_W, q5 = Y_W (5 DoF: (5.37) gives W1 the sum u4 + u5, i.e. q4 is the wrist
-    drive's first output).
-    """
-    if negative not in ("symmetric", "literal"):
-        raise InputError(f"negative must be 'symmetric' or 'literal', not '{negative}'")
-    return ActuationChain(
-        (
-            Drive(
-                "shoulder",
-                "differential",
-                ("R_S", "P_S"),
-                (_s12("S1", 1, negative), _s12("S2", 2, negative)),
-            ),
-            Drive("shoulder_yaw", "direct", ("Y_S",), (_s3(negative),)),
-            Drive(
-                "elbow",
-                "differential",
-                ("P_E", "Y_E"),
-                (_e12("E1", 1, negative), _e12("E2", 2, negative)),
-            ),
-            Drive("wrist", "differential", ("P_W", "Y_W"), (_w12("W1", 1), _w12("W2", 2))),
-            Drive("gripper", "direct", ("gripper",), (_g(negative),)),
-        )
-    )

@@ -7,7 +7,7 @@ from functools import cache
 from importlib import resources
 from pathlib import Path
 
-from ..errors import UnknownNameError, unknown
+from ..errors import InputError, UnknownNameError, unknown
 from ._loader import load_robot_file
 from ._printed import printed_pera3
 from ._printed5 import printed_pera5
@@ -34,9 +34,30 @@ def robot_names() -> list[str]:
     return sorted([*_data_names(), *_SPECIAL])
 
 
+def get_robot(
+    name: str, *, tip: str | None = None, locked: dict[str, float] | None = None,
+    check: bool = True,
+) -> AbstractRobot:  # fmt: skip
+    """A built-in robot by name, or a robot file by path (``*.toml``, or ``*.urdf``).
+
+    For a URDF file, ``tip`` and ``locked`` choose its chain (:func:`load_urdf`); for a file,
+    ``check=False`` skips the dynamics checks (a description with kinematics only)."""
+    if tip is None and not locked and check:
+        return _cached(name)
+    urdf = name.lower().endswith(".urdf")
+    if (tip is not None or locked) and not urdf:
+        raise InputError(f"tip and locked choose a URDF file's chain; '{name}' is no .urdf file")
+    if urdf and Path(name).is_file():
+        from ._urdf import load_urdf
+
+        return load_urdf(name, tip=tip, locked=dict(locked or {}), check=check)
+    if name.lower().endswith(".toml") and Path(name).is_file():
+        return load_robot_file(name, check=check)
+    return _cached(name)
+
+
 @cache
-def get_robot(name: str) -> AbstractRobot:
-    """A built-in robot by name, or a robot file by path (``*.toml``, or ``*.urdf``)."""
+def _cached(name: str) -> AbstractRobot:
     if name in _SPECIAL:
         return _SPECIAL[name]()
     if name in _data_names():

@@ -17,11 +17,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from .._safe_eval import number, shown_value
+from .._safe_eval import counted, number, shown_value
 from ..errors import InputError, ScenarioError, did_you_mean
 
 #: The kinds of value a key may hold.
-KINDS = (
+KEY_KINDS = (
     "str",  # a string (optionally one of ``choices``)
     "bool",  # true / false
     "int",  # an integer
@@ -31,6 +31,7 @@ KINDS = (
     "matrix",  # a list (the diagonal) or a list of lists (the full matrix)
     "tables",  # an array of tables, checked by the owner of the key
     "numbers_by_name",  # a table of names to numbers ({ joint = 0.02 })
+    "any",  # any value, passed as written (checked by the key's owner)
 )
 
 
@@ -38,7 +39,7 @@ KINDS = (
 class Key:
     """One key of a scenario table.
 
-    - ``kind``: one of :data:`KINDS`.
+    - ``kind``: one of :data:`KEY_KINDS`.
     - ``required``: the key must be given (``default`` is then unused).
     - ``default``: the value when the key is absent (``None``: no value, or a
       per-joint default filled in by the builder, documented in ``doc``).
@@ -57,7 +58,7 @@ class Key:
     doc: str = ""
 
     def __post_init__(self):
-        if self.kind not in KINDS:
+        if self.kind not in KEY_KINDS:
             raise ValueError(f"unknown key kind '{self.kind}'")
 
 
@@ -244,6 +245,8 @@ def check_value(key: Key, value: Any, where: str) -> Any:
             name: _number(v, f"{where}.{printable(str(name))}", key.positive)
             for name, v in value.items()
         }
+    if kind == "any":
+        return value
     if kind == "tables":
         if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
             raise ScenarioError(
@@ -305,4 +308,6 @@ def check_lengths(
                 raise ScenarioError(f"{where}: expected a {n}x{n} matrix ({joints}), got {shape}")
             continue
         if len(value) != n:
-            raise ScenarioError(f"{where}: expected {n} numbers ({joints}), got {len(value)}")
+            raise ScenarioError(
+                f"{where}: expected {counted(n, 'number')} ({joints}), got {len(value)}"
+            )

@@ -1,5 +1,9 @@
 """Closed-loop simulation: plants, solvers, ``simulate`` and its :class:`Trajectory`."""
 
+from .._precision import configure_jax as _configure_jax
+
+_configure_jax()  # float64 before any array of this package
+
 from ._batch import simulate_batch as simulate_batch
 from ._batch import stack as stack
 from ._dense import REFINE as REFINE
@@ -8,10 +12,11 @@ from ._plant import Plant as Plant
 from ._sampled import control_step as control_step
 from ._sampled import hold_step as hold_step
 from ._sampled import plant_dynamics as plant_dynamics
+from ._simulate import PROGRESS_STEPS as PROGRESS_STEPS
+from ._simulate import AbstractRunBackend as AbstractRunBackend
 from ._simulate import SimConfig as SimConfig
 from ._simulate import closed_loop_control as closed_loop_control
 from ._simulate import reference_sample as reference_sample
-from ._simulate import register_backend as register_backend
 from ._simulate import run_states as run_states
 from ._simulate import simulate as simulate
 from ._solvers import ADAPTIVE as ADAPTIVE
