@@ -167,6 +167,51 @@ offset = "none"
     assert sampled.kind == "sampled" and sampled.status.ok
 
 
+#: A law without a storage function on a plant with friction: continuous and sampled.
+NO_STORAGE = """description = "PERA-3, a PI law of my own (no storage function), with friction"
+[robot]
+name = "pera3"
+[controller]
+type = "position_law.py:PositionPI"
+Kp = [40, 20, 20]
+Ki = [4, 2, 2]
+[plant]
+viscous = 0.5
+[reference]
+type = "setpoint"
+q = [0.1, 0.1, 0.6]
+[initial]
+q = [0, 0, 0.5]
+[simulation]
+duration = 0.3
+solver = "rk4"
+"""
+
+#: The flows' residual against the law's work: a continuous run's work and friction are
+#: the trapezoid rule on the 1 ms dense grid (second order: about 1e-4 of the work here); a
+#: sampled run's are exact over each hold, and what is left is the RK4 steps' error (about
+#: 4e-8 of the work here; the trapezoid rule in their place leaves 1e-3).
+FLOWS_RTOL = {"continuous": 1e-3, "sampled": 1e-6}
+
+
+@pytest.mark.parametrize("mode", ["continuous", "sampled"])
+def test_a_law_without_a_storage_function_gets_its_energy_flows_and_no_verdict(tmp_path, mode):
+    folder = _folder(tmp_path)
+    step = "dt = 0.005" if mode == "continuous" else "rate = 200"
+    (folder / "pi.toml").write_text(NO_STORAGE + f'mode = "{mode}"\n{step}\n')
+    r = armctl.run(folder / "pi.toml")
+    flows = r.metrics["energy"]
+    W, dH, D = flows["work_j"]["law"], flows["arm_energy_change_j"], flows["dissipation_j"]
+    assert flows["storage_change_j"] is None and D > 0.01 * abs(W)  # friction takes its share
+    # Delta H = W - D + residual, the residual small against the flows
+    assert abs(flows["residual_j"] - (dH - W + D)) <= 1e-12 * abs(W)
+    assert abs(flows["residual_j"]) <= FLOWS_RTOL[mode] * abs(W)
+    text = r.summary()
+    assert "no passivity verdict" in text and "non-increasing" not in text
+    # a law with a storage function is monitored instead, with no flows
+    assert "energy" not in armctl.run(folder / "slotine_li_circle.toml", overrides=SHORT).metrics
+
+
 def test_a_users_law_animates(tmp_path):
     r = armctl.run(_folder(tmp_path) / "slotine_li_circle.toml", overrides=SHORT)
     gif = r.animate(tmp_path / "a.gif", fps=5, size=120)

@@ -65,6 +65,15 @@ def joint_table(m: dict, n: int, label: str = "", prismatic: tuple[bool, ...] = 
     v0, vT = m["lyapunov_initial"], m["lyapunov_final"]
     if v0 is None or not math.isfinite(float(v0)):
         rows.append("Lyapunov function: none (the law has no storage function)")
+        flows = m.get("energy")
+        if flows:
+            rows.append(
+                "energy flows (no passivity verdict without a storage function): "
+                f"work of the law {fmt(sum(flows['work_j'].values()))} J, "
+                f"arm's energy change {fmt(flows['arm_energy_change_j'])} J, "
+                f"friction {fmt(flows['dissipation_j'])} J, "
+                f"residual {fmt(flows['residual_j'])} J"
+            )
     else:
         verdict = "yes" if m["lyapunov_nonincreasing"] else "no"
         rows.append(

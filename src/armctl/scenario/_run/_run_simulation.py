@@ -60,6 +60,8 @@ REPORT_PEAKS = (
     "max_tilt_deg",
     "theta_min_deg",
     "theta_max_deg",
+    "max_path_deviation_of_radius",
+    "torque_peak_time_s",
 )
 
 
@@ -148,6 +150,9 @@ def run_record(
     """The metrics of one simulated run: the joint-tracking summary, the law's own
     metrics (its law's ``report`` family), and what the run was.
 
+    A law without a storage function gets its run's ``energy`` flows instead of a
+    passivity verdict (:func:`energy_flows_of`).
+
     With the run's ``setup`` (a continuous fixed-step run), the peaks (max |u|, max |e|,
     overshoot, path deviation, orientation error, ...) are read on the dense grid of
     :func:`armctl.sim.dense_trajectory` (``peak_step_s`` says its spacing; the saved grid's
@@ -173,7 +178,29 @@ def run_record(
         record.update(fine)
         step = np.diff(np.asarray(dense.t, dtype=float)[:2])
     record["peak_step_s"] = float(step[0]) if step.size else float("nan")
+    flows = energy_flows_of(setup, trajectory, dense) if status == "completed" else None
+    if flows is not None:
+        record["energy"] = flows
     return record
+
+
+def energy_flows_of(setup: Setup | None, trajectory, dense=None) -> dict[str, Any] | None:
+    """The energy flows (:func:`armctl.sim.energy_flows`) of a run whose law has no storage
+    function, on the dense grid where there is one; None for a law with one (its storage
+    is monitored instead) or without the run's setup."""
+    V = np.asarray(trajectory.lyapunov, dtype=float)
+    if setup is None or V.size < 2 or np.all(np.isfinite(V)):
+        return None
+    from ...sim import energy_flows
+
+    sim = setup.sim
+    if sim.get("mode") == "sampled":
+        if int(sim.get("save_every", 1)) != 1:
+            return None  # the holds are not all saved: their work cannot be told
+        hold = (str(sim["solver"]), int(sim["substeps"]))
+        return energy_flows(trajectory, setup.plant, hold=hold).record()["run"]
+    run = dense if dense is not None else trajectory
+    return energy_flows(run, setup.plant).record()["run"]
 
 
 #: the keys of a diverged sweep member's record that keep their values (all others: None)

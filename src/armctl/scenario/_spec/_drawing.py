@@ -33,6 +33,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ...drawing import (
+    FORMS,
     INVERSE_FREE_GAINS,
     INVERSE_FREE_METHODS,
     METHODS,
@@ -143,6 +144,7 @@ _POSITIVE_GAINS = (
     "gyro_speed",
     "speed",
     "convergence",
+    "point_damping",
 )
 
 #: The fixed tables of a drawing scenario (``[shape]`` is typed: :data:`SHAPES`).
@@ -218,6 +220,7 @@ DRAWING_TABLES: dict[str, dict[str, Key]] = {
         "joint_damping": Key(
             "number_or_vector", per_joint=True, doc=INVERSE_FREE_GAINS["joint_damping"]
         ),
+        "form": Key("str", choices=FORMS, doc="tangent (not passive off the curve) | passive"),
     },
     "simulation": {
         "rate": Key("number", default=200.0, positive=True, doc="controller rate, Hz"),
