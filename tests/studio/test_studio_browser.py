@@ -37,7 +37,7 @@ from _studio_browser import (
 )
 
 import armctl
-from armctl.scenario import VOLATILE_KEYS, scenario_path
+from armctl.scenario.parts import VOLATILE_KEYS, scenario_path
 
 SHORT = {"duration": 2.0, "solver": "rk4", "peak_refine": 1}
 #: what differs between the page's run and the saved file's: the file's name, wall times

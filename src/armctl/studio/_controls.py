@@ -1,9 +1,11 @@
 """The studio's controls: one per editable entry of a scenario, read from the law's declaration.
 
-:func:`law_parameters` is the one place that reads a law's declared parameters (its fields'
-:func:`armctl.control.param` metadata through :func:`armctl.control.parameters`, and the
-registry's keys for the table keys that a law's builder reads); everything else here works
-on the :class:`Control` objects it leads to.
+The controls of the law are built from the scenario's registry entry
+(``scn.controller_type.params``: each parameter's :class:`armctl.control.Param`, declared on
+the class's fields with :func:`armctl.control.param`, or read from their annotations), the
+same declaration that the scenario file's keys, ``--set`` and the tuner read; a shipped law
+and a user's own law (``type = "my_laws.py:MyLaw"``) are read alike.  Those of the
+reference likewise (``scn.reference_type.params``).
 
 A gain that is a vector or a matrix over the joints gets one control per joint (a matrix
 written as its diagonal); a full matrix written as rows is one text control holding the
@@ -15,6 +17,7 @@ warning (:func:`bound_warning`).
 """
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -62,42 +65,6 @@ class Control:
         return f"{self.section}.{self.key}{tail}"
 
 
-def law_parameters(setup: Any, scn: Any) -> tuple[dict[str, Any], str | None]:
-    """The declared parameters of the scenario's law by ``[controller]`` key, and the name of
-    its saturated gain (or None).
-
-    Read from :func:`armctl.control.parameters` of the built law's class (and of a law it
-    wraps, such as the elbow-yaw correction's ``inner``), with the registry's keys for the
-    keys that only the law's table builder reads.  The one place the studio reads a law's
-    declaration.
-    """
-    from ..control import Param, parameters
-    from ..scenario import CONTROLLERS
-
-    laws = [setup.controller]
-    inner = getattr(setup.controller, "inner", None)
-    if inner is not None:
-        laws.append(inner)
-    declared: dict[str, Any] = {}
-    saturated = None
-    for law in reversed(laws):
-        try:
-            declared.update(parameters(type(law)))
-        except (TypeError, AttributeError):  # not a dataclass law: only the registry's keys
-            pass
-        saturated = saturated or type(law).saturated_gain
-    keys = CONTROLLERS[scn.data["controller"]["type"]].keys
-    out: dict[str, Any] = {}
-    for name, key in keys.items():
-        p = declared.get(name)
-        if p is None:
-            kind = {"tables": "free", "numbers_by_name": "free"}.get(key.kind, key.kind)
-            dims = "n" if key.per_joint and kind == "vector" else None
-            p = Param(kind, dims=dims, positive=key.positive, choices=key.choices, doc=key.doc)
-        out[name] = p
-    return out, saturated
-
-
 def _range(p: Any, values: list[float], bound: float | None) -> tuple[float, float, bool]:
     """(lo, hi, log) of a number control holding ``values`` (the scenario's entries)."""
     finite = [v for v in values if math.isfinite(v)]
@@ -133,115 +100,76 @@ def _entries(value: Any) -> list[float] | None:
     return None
 
 
-def gain_controls(
-    setup: Any, scn: Any, raw: dict[str, Any], bounds: list[float] | None = None
-) -> list[Control]:
-    """The controls of the law's parameters (``[controller]``), in declaration order.
+#: the kinds of parameter that choose the program's structure (a Python value, not an array
+#: the compiled program takes): a new value compiles a new program
+STRUCTURAL_KINDS = ("bool", "str", "int")
 
-    ``raw``: the scenario table as written (its ``[controller]`` values are shown);
-    ``bounds``: the saturation bound per joint, where known.
+
+def param_controls(
+    section: str,
+    params: Mapping[str, Any],
+    raw: dict[str, Any],
+    resolved: dict[str, Any],
+    saturated: str | None = None,
+    bounds: list[float] | None = None,
+    slow: bool = False,
+) -> list[Control]:
+    """The controls of a section's declared parameters (``params``: name -> ``Param``), in
+    declaration order.
+
+    ``raw``, ``resolved``: the scenario table as written and as resolved (a value written is
+    shown, else its default); ``saturated``: the parameter the saturation bound applies to,
+    ``bounds`` the bound per joint where known; ``slow``: every control is a slow one (the
+    reference: a new value may move the saturation bound).  A parameter that is a table of
+    phases, or free (no declared kind), or has no value, gets no control.
     """
-    params, saturated = law_parameters(setup, scn)
-    table = raw.get("controller", {})
-    resolved = scn.data["controller"]
+    table = raw.get(section, {})
+    values = resolved.get(section, {})
     out: list[Control] = []
     for name, p in params.items():
-        if name == "type":
-            continue
-        value = table.get(name, resolved.get(name))
-        label = name
+        value = table.get(name, values.get(name))
+        static = slow or p.static or p.kind in STRUCTURAL_KINDS
+        common = {"unit": p.unit, "doc": p.doc, "static": static, "positive": p.positive}
         if p.kind == "bool":
-            out.append(Control("controller", name, None, label, "bool", doc=p.doc, static=p.static))
+            out.append(Control(section, name, None, name, "bool", **common))
             continue
         if p.kind == "str" or p.choices:
-            out.append(
-                Control(
-                    "controller",
-                    name,
-                    None,
-                    label,
-                    "choice",
-                    doc=p.doc,
-                    static=True,
-                    choices=tuple(p.choices),
-                )  # fmt: skip
-            )
+            if value is not None or p.choices:
+                out.append(Control(section, name, None, name, "choice", **common,
+                                   choices=tuple(p.choices)))  # fmt: skip
             continue
-        entries = _entries(value)
         numeric = p.kind in ("number", "vector", "matrix", "number_or_vector", "int")
-        if not numeric or entries is None:
-            if value is not None and p.kind != "free":
-                out.append(
-                    Control(
-                        "controller",
-                        name,
-                        None,
-                        label,
-                        "text",
-                        unit=p.unit,
-                        doc=p.doc,
-                        static=p.static,
-                        positive=p.positive,
-                    )  # fmt: skip
-                )
+        entries = _entries(value)
+        if not numeric or value is None:
+            continue
+        if entries is None:  # a full matrix written as rows: one text control
+            out.append(Control(section, name, None, name, "text", **common))
             continue
         per = name == saturated and bounds is not None
         for i, v in enumerate(entries):
             b = float(bounds[i]) if per and bounds is not None and i < len(bounds) else None
             lo, hi, log = _range(p, [v], b)
             index = None if isinstance(value, int | float) else i
-            out.append(
-                Control(
-                    "controller",
-                    name,
-                    index,
-                    label if index is None else f"{label}_{i + 1}",
-                    "int" if p.kind == "int" else "number",
-                    unit=p.unit,
-                    doc=p.doc,
-                    lo=lo,
-                    hi=hi,
-                    log=log,
-                    positive=p.positive,
-                    static=p.static,
-                    bound=b,
-                )
-            )
+            out.append(Control(section, name, index, name if index is None else f"{name}_{i + 1}",
+                               "int" if p.kind == "int" else "number", **common, lo=lo, hi=hi,
+                               log=log, bound=b))  # fmt: skip
     return out
 
 
-def setting_controls(scn: Any) -> list[Control]:
-    """The reference's numbers, the initial state and the duration (slow controls: each
-    may change the compiled program or the saturation bound)."""
-    from ..scenario import REFERENCES
+def gain_controls(
+    scn: Any, raw: dict[str, Any], bounds: list[float] | None = None
+) -> list[Control]:
+    """The controls of the law's parameters (``[controller]``): its registry entry's
+    declared parameters (``scn.controller_type.params``), the saturated gain's entries
+    with their bound (``bounds``, per joint, where known)."""
+    entry = scn.controller_type
+    return param_controls("controller", entry.params, raw, scn.data, entry.saturated_gain, bounds)
 
-    out: list[Control] = []
-    ref = scn.data["reference"]
-    for name, key in REFERENCES[ref["type"]].keys.items():
-        value = ref.get(name)
-        if key.kind == "bool":
-            out.append(Control("reference", name, None, name, "bool", doc=key.doc, static=True))
-        elif key.kind == "number" and isinstance(value, int | float):
-            lo, hi, log = _range(_Undeclared(), [float(value)], None)
-            if key.positive:
-                lo = max(lo, 0.0)
-            out.append(
-                Control(
-                    "reference",
-                    name,
-                    None,
-                    name,
-                    "number",
-                    doc=key.doc,
-                    lo=lo,
-                    hi=hi,
-                    log=log,
-                    positive=key.positive,
-                    static=True,
-                )  # fmt: skip
-            )
-        elif key.kind in ("vector", "number_or_vector") and _entries(value):
-            out.append(Control("reference", name, None, name, "text", doc=key.doc, static=True))
+
+def setting_controls(scn: Any, raw: dict[str, Any]) -> list[Control]:
+    """The reference's parameters, the initial state and the duration (slow controls: each
+    may change the compiled program or the saturation bound)."""
+    out = param_controls("reference", scn.reference_type.params, raw, scn.data, slow=True)
     limits = [tuple(map(float, r)) for r in _joint_limits(scn)]
     for which, doc in (("q", "initial joint positions, rad"), ("qd", "initial velocities, rad/s")):
         for i, v in enumerate(scn.data["initial"][which]):
@@ -281,10 +209,6 @@ def setting_controls(scn: Any) -> list[Control]:
         )  # fmt: skip
     )
     return out
-
-
-class _Undeclared:
-    search = None
 
 
 def _joint_limits(scn: Any) -> list:

@@ -10,13 +10,13 @@ relative file name rewritten so that it names the same file from the saved file'
 
 import copy
 import math
-import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
+from ..scenario.parts import relocate_files
 
 
 @dataclass(frozen=True)
@@ -35,7 +35,7 @@ class Document:
 def open_document(scenario: str | Path) -> Document:
     """The scenario (a shipped name or a ``.toml`` path) as a :class:`Document`; its kind is
     checked (the studio runs simulations, sampled-data runs and experiments)."""
-    from ..scenario import raw_kind, read_toml, scenario_path
+    from ..scenario.parts import raw_kind, read_toml, scenario_path
 
     path = scenario_path(scenario)
     raw, _ = read_toml(path)
@@ -142,22 +142,25 @@ def to_toml(data: dict[str, Any], prefix: str = "") -> str:
 # saving
 # ---------------------------------------------------------------------------
 
-#: a ``type`` naming a law or reference in a Python file: ``"my_laws.py:Class"``
-_CODE_TYPE = re.compile(r"^(?P<file>[^:]+\.py):(?P<cls>[A-Za-z_][A-Za-z0-9_]*)$")
 
-
-def _file_refs(raw: dict[str, Any]) -> list[tuple[str, str, str]]:
-    """(section, key, file name) of every file the table names relative to its folder:
-    ``[robot] file`` and a ``type`` of the form ``"file.py:Class"``."""
+def _file_refs(raw: dict[str, Any], base: Path) -> list[tuple[str, Path]]:
+    """(where, file) of every file the table names from its folder ``base``: ``[robot]
+    file`` and a ``type`` naming a ``.py`` file (phases included), read through
+    :func:`armctl.scenario.parts.relocate_files` (to absolute paths)."""
+    absolute = relocate_files(raw, base, None)
     out = []
-    robot = raw.get("robot", {})
+    robot = absolute.get("robot")
     if isinstance(robot, dict) and isinstance(robot.get("file"), str):
-        out.append(("robot", "file", robot["file"]))
+        out.append(("[robot] file", Path(robot["file"])))
     for section in ("controller", "reference"):
-        t = raw.get(section, {})
-        m = _CODE_TYPE.match(t.get("type", "")) if isinstance(t, dict) else None
-        if m:
-            out.append((section, "type", m.group("file")))
+        table = absolute.get(section)
+        if not isinstance(table, dict):
+            continue
+        types = [table.get("type")] + [p.get("type") for p in table.get("phases") or ()
+                                       if isinstance(p, dict)]  # fmt: skip
+        for t in types:
+            if isinstance(t, str) and ":" in t and Path(t.rpartition(":")[0]).is_absolute():
+                out.append((f"[{section}] type", Path(t.rpartition(":")[0])))
     return out
 
 
@@ -170,26 +173,17 @@ def _inside(path: Path, folder: Path) -> bool:
 
 
 def relocated(raw: dict[str, Any], source: Path, dest: Path) -> tuple[dict[str, Any], list[str]]:
-    """``raw`` (written for a file in ``source``'s folder) rewritten for a file at ``dest``:
-    every relative file name names the same file from ``dest``'s folder.  The warnings: one
-    per file outside ``dest``'s folder tree (``armctl run`` then needs ``--allow-outside``)."""
-    out = copy.deepcopy(raw)
-    warnings = []
-    for section, key, name in _file_refs(raw):
-        p = Path(name)
-        target = (p if p.is_absolute() else source.parent / p).resolve()
-        rel = os.path.relpath(target, dest.parent.resolve())
-        written = Path(rel).as_posix() if not p.is_absolute() else str(target)
-        if key == "type":
-            cls = out[section]["type"].split(":")[-1]
-            out[section]["type"] = f"{written}:{cls}"
-        else:
-            out[section][key] = written
-        if not _inside(target, dest.parent):
-            warnings.append(
-                f"[{section}] {key} names {target}, outside the saved file's folder: "
-                f"'armctl run {dest}' needs --allow-outside"
-            )
+    """``raw`` (written for the file ``source``) rewritten for a file at ``dest``: every
+    relative file name names the same file from ``dest``'s folder
+    (:func:`armctl.scenario.parts.relocate_files`).  The warnings: one per file outside
+    ``dest``'s folder tree (``armctl run`` then needs ``--allow-outside``)."""
+    out = relocate_files(raw, source.parent, dest.parent)
+    warnings = [
+        f"{where} names {target}, outside the saved file's folder: "
+        f"'armctl run {dest}' needs --allow-outside"
+        for where, target in _file_refs(raw, source.parent)
+        if not _inside(target, dest.parent)
+    ]
     return out, warnings
 
 

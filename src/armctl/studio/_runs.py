@@ -2,9 +2,9 @@
 range, the saturation bound and the generated C; each answer a plain dict (it crosses a
 process boundary).
 
-A single run is :func:`armctl.run` of the scenario as ``armctl run`` loads it, so the
-record the page shows is the record ``armctl run`` writes.  :func:`nonthrowing_run` is the
-one place that turns a run that did not complete into data (its status and message).
+A single run is :func:`armctl.run` of the scenario as ``armctl run`` loads it (with
+``throw=False``: a run that did not complete is data, its status and its message), so the
+record the page shows is the record ``armctl run`` writes.
 """
 
 import copy
@@ -20,14 +20,17 @@ PLOT_POINTS = 800
 #: playback frames per simulated second, and at most this many frames in all
 FRAME_RATE = 30.0
 MAX_FRAMES = 900
+#: samples of one period of the reference on which the saturation bound is read (as
+#: ``armctl run``'s warning reads it: ``armctl.scenario.saturation_warnings``)
+SATURATION_SAMPLES = 301
 
 
-def nonthrowing_run(scn, progress=None):
-    """``armctl.run(scn)`` that returns a run which did not complete (diverged, stopped by
-    the safety layer) as its result with its status, and raises only for invalid input."""
-    import armctl
+def _run(scn, say=None):
+    """``armctl.run(scn)``, a run that did not complete returned as its result."""
+    from ..progress import CallbackProgress
+    from ..scenario import run
 
-    return armctl.run(scn, progress=progress)
+    return run(scn, progress=None if say is None else CallbackProgress(say), throw=False)
 
 
 def _scenario(doc_name: str, doc_path: str, raw: dict[str, Any]):
@@ -122,15 +125,17 @@ def single_run(doc_name: str, doc_path: str, raw: dict[str, Any], progress=None)
     or ``{"refused": message}`` for input that does not validate."""
     try:
         scn = _scenario(doc_name, doc_path, raw)
-        result = nonthrowing_run(scn, progress)
+        result = _run(scn, progress)
     except ArmctlError as err:
         return {"refused": str(err)}
     traj = getattr(result, "trajectory", None)
     setup = getattr(result, "setup", None)
+    error = result.error()
     out: dict[str, Any] = {
         "metrics": result.metrics,
-        "status": result.status,
-        "error": getattr(result, "error", None) or _error_of(result),
+        "status": result.status.value,
+        "ok": result.status.ok,
+        "error": None if error is None else str(error),
         "signals": None,
         "frames": None,
     }
@@ -143,14 +148,6 @@ def single_run(doc_name: str, doc_path: str, raw: dict[str, Any], progress=None)
     return out
 
 
-def _error_of(result) -> str | None:
-    try:
-        result.check()
-    except ArmctlError as err:
-        return str(err)
-    return None
-
-
 def batch_run(
     doc_name: str, doc_path: str, raw: dict[str, Any], key: str, values: list, labels: list
 ) -> dict:
@@ -160,7 +157,7 @@ def batch_run(
     table["sweep"] = {"set": f"controller.{key}", "values": values, "labels": labels}
     try:
         scn = _scenario(doc_name, doc_path, table)
-        result = nonthrowing_run(scn)
+        result = _run(scn)
     except ArmctlError as err:
         return {"refused": str(err)}
     members = []
@@ -181,30 +178,32 @@ def batch_run(
                 },
             }
         )
-    return {"members": members, "status": result.status}
+    return {"members": members, "status": result.status.value}
 
 
 def saturation_bound(doc_name: str, doc_path: str, raw: dict[str, Any]) -> dict:
-    """``{"bound": [...]}``: the saturation bound of 000 eq (5.7) per joint for a law with a
-    saturated gain (as ``armctl run`` checks it), ``{"bound": None}`` for other laws."""
+    """``{"bound": [...]}``: the saturation bound of 000 eq (5.7) per joint on the law's
+    saturated gain (:func:`armctl.control.saturation_bound`, on the samples ``armctl run``
+    checks it on), ``{"bound": None}`` for a law without one."""
     import jax.numpy as jnp
 
-    from ..control import alpha_bound
+    from ..control import saturation_bound as bound_of
     from ..scenario import build
 
     try:
         scn = _scenario(doc_name, doc_path, raw)
+        if scn.controller_type.saturated_gain is None:
+            return {"bound": None}
         setup = build(scn)
     except ArmctlError as err:
         return {"refused": str(err)}
-    if not setup.controller_type.saturated:
-        return {"bound": None}
+    # a law that wraps the saturated one (the elbow-yaw correction) bounds its inner law
     law: Any = setup.controller
-    law = getattr(law, "inner", law)
-    span = setup.period or setup.sim["t1"]
-    t = jnp.linspace(0.0, span, 301)  # the samples armctl run checks the bound on
-    bound = np.asarray(alpha_bound(law.robot, setup.reference, t)["alpha"], dtype=float)
-    return {"bound": bound.tolist()}
+    if type(law).saturated_gain is None:
+        law = getattr(law, "inner", law)
+    t = jnp.linspace(0.0, setup.period or setup.sim["t1"], SATURATION_SAMPLES)
+    bound = bound_of(law, setup.reference, t)
+    return {"bound": None if bound is None else bound.tolist()}
 
 
 def export_c(doc_name: str, doc_path: str, raw: dict[str, Any], out_dir: str) -> dict:

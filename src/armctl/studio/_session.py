@@ -61,14 +61,13 @@ class Session:
             self.request("opened")
 
     def _build_gui(self) -> None:
-        from ..scenario import build
-
         gui = self.gui
         gui.reset()
         self.plots = {}
         self.entries: dict[str, Entry] = {}
         scn = self.scn
-        law = build(scn).controller.law
+        entry = scn.controller_type
+        law = getattr(entry.cls, "law", None) or entry.doc
         self.title = gui.add_markdown(f"**{self.doc.name}**: {scn.description}  \n*{law}*")
         self.status = gui.add_markdown("starting ...")
         self.progress = gui.add_progress_bar(0.0, animated=True, visible=False)
@@ -88,7 +87,7 @@ class Session:
         with gui.add_folder("Reference, initial state, duration (slow)", expand_by_default=False):
             gui.add_markdown("*Slow controls: a new duration or reference may compile a new "
                              "program or a new saturation bound; each applies when changed.*")  # fmt: skip
-            for c in setting_controls(scn):
+            for c in setting_controls(scn, self.raw):
                 self._entry(c)
         with gui.add_folder("Compare"):
             gui.add_button("Pin this run as A").on_click(lambda _: self._pin(True))
@@ -147,11 +146,9 @@ class Session:
             self._build_gains()
 
     def _build_gains(self) -> None:
-        from ..scenario import build
-
         for name in [k for k in self.entries if k.startswith("controller.")]:
             self.entries.pop(name).remove()
-        controls = gain_controls(build(self.scn), self.scn, self.raw, self.bound)
+        controls = gain_controls(self.scn, self.raw, self.bound)
         self.gains_note.content = (
             f"*{len(controls)} parameters of `{self.scn.data['controller']['type']}`, ranges "
             "and units from the law's declaration.*"
