@@ -28,7 +28,9 @@ def __getattr__(name: str) -> _typing.Any:
     """``armctl.run``, ``armctl.load`` and ``armctl.studio`` (the studio module, callable):
     import their subpackage on first use."""
     if name == "studio":
-        from . import studio
+        # an import statement of the submodule, not ``from . import``: that asks this
+        # function for the name first
+        import armctl.studio as studio
 
         return studio
     if name in _LAZY:
