@@ -220,9 +220,32 @@ def _text(v: Any) -> str:
     return "…"
 
 
+def outcome(status: str, metrics: dict[str, Any], error: str | None) -> str:
+    """What the run came to, in words: ``"diverged at t = 0.02 s"``, another status that
+    is not ``completed`` with its message, or ``"completed"``."""
+    if status == "diverged":
+        t = metrics.get("diverged_at")
+        at = f" at t = {t:.4g} s" if isinstance(t, int | float) and math.isfinite(t) else ""
+        return f"diverged{at}" + (f": {error}" if error else "")
+    if status != "completed":
+        return status + (f": {error}" if error else "")
+    return "completed"
+
+
 def metrics_table(metrics: dict[str, Any]) -> str:
     """The run's record as a markdown table (4 significant digits; the exact record is
-    :func:`metrics_json`)."""
+    :func:`metrics_json`).  A run that did not complete shows its status, where it
+    stopped and how many samples it kept, and no other number: the others would describe
+    the samples up to the divergence, not the run."""
+    status = metrics.get("status", "completed")
+    if status != "completed":
+        rows = [f"| status | **{outcome(status, metrics, None)}** |"]
+        rows += [f"| {k} | {_text(metrics[k])} |" for k in ("samples",) if k in metrics]
+        return (
+            "| metric | value |\n|---|---|\n" + "\n".join(rows) + "\n\n*The run did not "
+            "complete: no metric of it is shown (the exact record below holds what "
+            "`metrics.json` holds).*"
+        )
     keys = [k for k in FIRST if k in metrics]
     keys += [k for k in metrics if k not in keys and k not in NOT_METRICS]
     rows = [f"| {k} | {_text(metrics[k])} |" for k in keys]

@@ -251,13 +251,11 @@ class Session:
                 return
             self.answer = ans
             m = ans["metrics"]
-            if ans["status"] == "diverged":
-                t = m.get("diverged_at")
-                text = f"**⚠ diverged at t = {t:.4g} s**: {ans['error']}"
-            elif ans["status"] != "completed":
-                text = f"**⚠ {ans['status']}**: {ans['error']}"
-            else:
+            if ans["ok"]:
                 text = f"completed in {wall:.2f} s"
+            else:
+                what, _, why = _panels.outcome(ans["status"], m, ans["error"]).partition(": ")
+                text = f"**⚠ {what}**" + (f": {why}" if why else "")
             self._status(f"run {n}: {text}")
             if ans.get("frames") is not None:
                 self._show(ans)
