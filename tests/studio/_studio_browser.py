@@ -1,13 +1,23 @@
 """Headless Chromium for the studio: the report test's browser with WebGL through SwiftShader
-(``--disable-gpu`` would leave the 3-D view without a context) and every request the page
-makes recorded (the DevTools performance log), plus helpers that read the page."""
+(``--disable-gpu`` would leave the 3-D view without a context) and the page's requests
+recorded, plus helpers that read the page.
+
+Two records: the DevTools performance log holds the page's own requests (with their
+URLs), but not those of its web workers (viser's client talks to the server from one);
+and every request that is not for the loopback goes through :class:`Outbound`, a proxy
+on 127.0.0.1 that notes its first line and refuses it, workers included.  Chromium itself
+asks a few of its own services even with its background networking switched off
+(:data:`BROWSER_SERVICES`); those are not the page's.
+"""
 
 import io
 import json
 import os
 import shutil
+import socket
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -30,43 +40,116 @@ FLAGS = (
     "--disable-component-update",
     "--disable-sync",
     "--disable-dev-shm-usage",
+    "--disable-features=AutofillServerCommunication,OptimizationHints,"
+    "OptimizationGuideModelDownloading,OptimizationHintsFetching,MediaRouter,Translate,"
+    "NetworkTimeServiceQuerying",
+    "--disable-default-apps",
+    "--no-pings",
+    "--disable-domain-reliability",
+    "--disable-client-side-phishing-detection",
+    "--no-default-browser-check",
 )
+#: hosts that Chromium asks by itself (its start page's search engine, its component
+#: updater and its downloads, its sign-in), whatever page it shows: not requests of the page
+BROWSER_SERVICES = (
+    "start.duckduckgo.com",
+    "update.googleapis.com",
+    "accounts.google.com",
+    "clients2.google.com",
+    "content-autofill.googleapis.com",
+    "optimizationguide-pa.googleapis.com",
+    "redirector.gvt1.com",
+)
+
+
+class Outbound:
+    """A proxy on 127.0.0.1 for every request that would leave the machine: it notes each
+    request's first line (``CONNECT host:443 ...`` or ``GET http://host/...``) in
+    :attr:`seen` and answers 403.  Chromium sends loopback requests past it."""
+
+    def __init__(self) -> None:
+        self.sock = socket.socket()
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.listen(16)
+        self.port = self.sock.getsockname()[1]
+        self.seen: list[str] = []
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    def _serve(self) -> None:
+        while True:
+            try:
+                conn, _ = self.sock.accept()
+            except OSError:
+                return
+            with conn:
+                conn.settimeout(5.0)
+                line = "(unread)"
+                try:
+                    line = conn.recv(4096).split(b"\r\n", 1)[0].decode("latin-1")
+                    conn.sendall(b"HTTP/1.1 403 Forbidden\r\nContent-Length: 0\r\n\r\n")
+                except OSError:
+                    pass
+                self.seen.append(line)
+
+    def close(self) -> None:
+        self.sock.close()
+
+    def of_the_page(self) -> list[str]:
+        """The requests seen, less those of :data:`BROWSER_SERVICES`."""
+        out = []
+        for line in self.seen:
+            target = line.split(" ")[1] if " " in line else line
+            host = urlparse(target if "://" in target else f"//{target}").hostname
+            if host not in BROWSER_SERVICES:
+                out.append(line)
+        return out
 
 
 @contextmanager
 def browser(width: int = 1600, height: int = 1000) -> Iterator[object]:
-    """A headless Chromium with WebGL (a selenium ``WebDriver``) recording its requests."""
+    """A headless Chromium with WebGL (a selenium ``WebDriver``) recording its requests:
+    ``driver.outbound`` is its :class:`Outbound`."""
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
 
     profile = tempfile.mkdtemp(prefix="armctl-studio-chromium-")
+    outbound = Outbound()
     opts = webdriver.ChromeOptions()
     opts.binary_location = CHROMIUM
     for flag in FLAGS:
         opts.add_argument(flag)
+    opts.add_argument(f"--proxy-server=http://127.0.0.1:{outbound.port}")
     opts.add_argument(f"--window-size={width},{height}")
     opts.add_argument(f"--user-data-dir={profile}")
     opts.set_capability("goog:loggingPrefs", {"performance": "ALL"})
     os.environ.setdefault("SE_AVOID_STATS", "true")
     driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
     driver.requests = []  # type: ignore[attr-defined]
+    driver.outbound = outbound  # type: ignore[attr-defined]
     try:
         yield driver
     finally:
         driver.quit()
+        outbound.close()
         shutil.rmtree(profile, ignore_errors=True)
 
 
 def requests(driver) -> list[str]:
-    """Every URL the page asked for since the last call (added to ``driver.requests``)."""
-    for entry in driver.get_log("performance"):
-        m = json.loads(entry["message"])["message"]
-        p = m.get("params", {})
-        if m["method"] == "Network.requestWillBeSent":
-            driver.requests.append(p["request"]["url"])
-        elif m["method"] == "Network.webSocketCreated":
-            driver.requests.append(p["url"])
-    return driver.requests
+    """Every URL the page has asked for (``driver.requests``, with those since the last
+    call added).  chromedriver hands its performance log out in batches, the oldest first,
+    so the log is read until it is empty; the tests read it after each of them as well,
+    before the websocket's frames pile up."""
+    while True:
+        entries = driver.get_log("performance")
+        if not entries:
+            return driver.requests
+        for entry in entries:
+            m = json.loads(entry["message"])["message"]
+            p = m.get("params", {})
+            if m["method"] == "Network.requestWillBeSent":
+                driver.requests.append(p["request"]["url"])
+            elif m["method"] == "Network.webSocketCreated":
+                driver.requests.append(p["url"])
 
 
 def off_machine(urls: list[str]) -> list[str]:

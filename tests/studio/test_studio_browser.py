@@ -2,13 +2,17 @@
 studio.  One page is driven through the checks in order: the 3-D view is drawn; a gain's
 slider moved changes the charts; "Save as scenario" writes a file whose ``armctl.run``
 record equals the one the page shows; a gain broken until the run diverges is reported
-and the page goes on; and no request of the page left 127.0.0.1.
+and the page goes on; and no request of the page (its web workers included) left 127.0.0.1.
 
 The runs are the PERA-3 circle (saturated PBC, and the Theorem 4.2 law for the divergence)
 shortened to 2 s with RK4 steps and the peaks on the saved grid: the properties do not
 depend on the length, and the compilations stay short.  Skipped where Chromium,
 chromedriver, selenium or viser is missing, except under ``ARMCTL_REQUIRE_BROWSER=1``
 (``make test``), where that fails.
+
+A cold start of the studio and its first runs take minutes on a shared 2-core machine, so
+the module is ``long`` (``--long``); ``test_studio.py`` checks the same properties without
+a browser in the default suite.
 """
 
 import os
@@ -38,6 +42,8 @@ from _studio_browser import (
 
 import armctl
 from armctl.scenario.parts import VOLATILE_KEYS, scenario_path
+
+pytestmark = pytest.mark.long
 
 SHORT = {"duration": 2.0, "solver": "rk4", "peak_refine": 1}
 #: what differs between the page's run and the saved file's: the file's name, wall times
@@ -75,10 +81,18 @@ def page(tmp_path_factory):
         with browser() as driver:
             driver.get(app.url)
             wait("the first run", lambda: finished(driver), timeout=300)
+            requests(driver)
             driver.app, driver.folder = app, folder  # type: ignore[attr-defined]
             yield driver
     finally:
         app.close()
+
+
+@pytest.fixture(autouse=True)
+def _record_requests(page):
+    """Read the page's requests after each test (see ``requests``)."""
+    yield
+    requests(page)
 
 
 def test_the_3d_view_is_drawn(page):
@@ -153,8 +167,17 @@ def test_a_broken_gain_is_reported_as_a_divergence_and_the_page_goes_on(page):
 def test_no_request_of_the_page_left_the_machine(page):
     time.sleep(0.5)
     urls = requests(page)
-    assert any(u.startswith("ws://127.0.0.1") for u in urls)
+    assert any(u.startswith(f"http://127.0.0.1:{page.app.port}/") for u in urls)
     assert off_machine(urls) == []
+    assert page.outbound.of_the_page() == []
+    # the proxy sees what a web worker of the page asks for (the DevTools log does not)
+    page.execute_script(
+        "new Worker(URL.createObjectURL(new Blob(["
+        "'fetch(\"http://example.org/armctl-studio-check\").catch(() => 0)'],"
+        " {type: 'text/javascript'})))"
+    )
+    wait("the worker's request at the proxy", page.outbound.of_the_page, timeout=10)
+    assert page.outbound.of_the_page()[0].startswith("GET http://example.org/armctl-studio-check")
 
 
 def test_a_websocket_without_the_token_or_from_another_origin_is_refused(page):
