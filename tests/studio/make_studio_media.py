@@ -47,7 +47,7 @@ def main() -> None:
 
             def grab():
                 img = Image.open(io.BytesIO(d.get_screenshot_as_png())).convert("RGB")
-                frames.append(img.resize((SIZE[0] // 2, SIZE[1] // 2)))
+                frames.append(img.resize((SIZE[0] * 2 // 5, SIZE[1] * 2 // 5)))
 
             grab()
             track = slider_track(d, "alpha_1 (log10)")
