@@ -172,7 +172,7 @@ def _listening(port: int) -> list[str]:
     return out
 
 
-def test_the_server_listens_on_loopback_only_and_refuses_a_websocket_without_the_token():
+def test_the_server_listens_on_loopback_only_and_refuses_a_websocket_without_the_token(capsys):
     viser = pytest.importorskip("viser", reason="viser is not installed (armctl[studio])")
     from websockets.exceptions import ConnectionClosed
     from websockets.sync.client import connect
@@ -203,3 +203,5 @@ def test_the_server_listens_on_loopback_only_and_refuses_a_websocket_without_the
         assert app.refused == len(refused)
     finally:
         app.close()
+    # the studio prints its own address (with the token); viser's banner has none
+    assert capsys.readouterr().out == ""

@@ -9,6 +9,8 @@ sends one) is this server.  So neither another user of the machine nor a web pag
 in the same browser can drive the studio.
 """
 
+import contextlib
+import io
 import secrets
 import socket
 import threading
@@ -54,8 +56,12 @@ class Studio:
         self.runner = Runner()
         self.sessions: dict[int, object] = {}
         self.refused = 0
-        self.server = viser.ViserServer(host=HOST, port=0 if port is None else port,
-                                        label="armctl studio", verbose=False)  # fmt: skip
+        self.closing = False
+        # viser prints its own banner on stdout, with an address that has no token (a page
+        # opened there is refused): the studio says its address itself
+        with contextlib.redirect_stdout(io.StringIO()):
+            self.server = viser.ViserServer(host=HOST, port=0 if port is None else port,
+                                            label="armctl studio", verbose=False)  # fmt: skip
         self.port = self.server.get_port()
         self.server.gui.configure_theme(show_share_button=False, show_logo=False,
                                         control_width="medium")  # fmt: skip
@@ -79,7 +85,8 @@ class Studio:
         path = raw.request.path.split("?")[0].rstrip("/")
         origin = raw.request.headers.get("Origin")
         own = (f"http://{HOST}:{self.port}", f"http://localhost:{self.port}")
-        if not secrets.compare_digest(path, f"/{self.token}") or (origin and origin not in own):
+        token_ok = secrets.compare_digest(path, f"/{self.token}")
+        if self.closing or not token_ok or (origin and origin not in own):
             self.refused += 1
             await raw.close(1008, "armctl studio: this page's address has no valid token")
 
@@ -138,9 +145,17 @@ class Studio:
             self.close()
 
     def close(self) -> None:
-        """Stop serving and stop the worker process."""
+        """Stop serving and stop the worker process.  The open tabs are disconnected first
+        (and none is admitted again): viser runs their disconnect callbacks on a pool that
+        its ``stop`` shuts, and one arriving after that is a traceback."""
+        self.closing = True
+        self.server._websock_server.disconnect_all_clients()
+        end = time.monotonic() + 2.0
+        while self.server.get_clients() and time.monotonic() < end:
+            time.sleep(0.05)
         for s in list(self.sessions.values()):
             s.close()  # type: ignore[attr-defined]
         self.sessions.clear()
-        self.server.stop()
+        with contextlib.redirect_stdout(io.StringIO()):  # viser's "Server stopped"
+            self.server.stop()
         self.runner.close()
