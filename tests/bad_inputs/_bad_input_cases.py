@@ -214,6 +214,14 @@ def _argv(*args: str) -> Callable[[Path], list[str]]:
     return lambda tmp: list(args)
 
 
+def _studio(scenario: str, port: int | None = None) -> object:
+    """``armctl.studio`` as a library call that would serve without blocking (each bad
+    input here is refused before any server starts)."""
+    from armctl.studio import studio
+
+    return studio(scenario, port=port, open_browser=False, block=False, say=lambda s: None)
+
+
 #: A valid claims file of the reproduction report (``armctl reproduce --claims DIR``).
 CLAIMS = """\
 title = "tiny"
@@ -405,6 +413,33 @@ CASES: tuple[Case, ...] = (
         argv=_argv(),
     ),
     Case("cli-unknown-command", "cli", "armctl rnu", "invalid choice: 'rnu'", argv=_argv("rnu")),
+    Case(
+        "studio-drawing",
+        "cli",
+        "armctl studio pera3-draw-heart (a drawing, not one run)",
+        "pera3-draw-heart is a drawing scenario",
+        argv=_argv("studio", "pera3-draw-heart", "--no-browser"),
+        library=lambda tmp: _studio("pera3-draw-heart"),
+        exc=InputError,
+    ),
+    Case(
+        "studio-unknown-scenario",
+        "cli",
+        "armctl studio pera3-circel-sim",
+        "unknown scenario 'pera3-circel-sim'",
+        argv=_argv("studio", "pera3-circel-sim", "--no-browser"),
+        library=lambda tmp: _studio("pera3-circel-sim"),
+        exc=UnknownNameError,
+    ),
+    Case(
+        "studio-port",
+        "cli",
+        "armctl studio --port 70000",
+        "--port 70000 is not a port number",
+        argv=_argv("studio", "--port", "70000", "--no-browser"),
+        library=lambda tmp: _studio("pera3-circle-sim", port=70000),
+        exc=InputError,
+    ),
     Case(
         "cli-run-no-scenario",
         "cli",
