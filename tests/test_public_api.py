@@ -36,6 +36,7 @@ PACKAGES = (
     "armctl.scenario",
     "armctl.scenario.parts",
     "armctl.sim",
+    "armctl.studio",
     "armctl.tuning",
 )
 

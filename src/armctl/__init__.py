@@ -21,11 +21,18 @@ _prepare_jax()
 
 #: names of ``armctl`` that live in a subpackage, imported on first use (``import armctl``
 #: stays cheap: the command line's ``--help`` imports no JAX)
-_LAZY = ("run", "load")
+_LAZY = ("run", "load", "studio")
 
 
 def __getattr__(name: str) -> _typing.Any:
-    """``armctl.run``, ``armctl.load``: import their subpackage on first use."""
+    """``armctl.run``, ``armctl.load`` and ``armctl.studio`` (the studio module, callable):
+    import their subpackage on first use."""
+    if name == "studio":
+        # an import statement of the submodule, not ``from . import``: that asks this
+        # function for the name first
+        import armctl.studio as studio
+
+        return studio
     if name in _LAZY:
         from . import scenario
 

@@ -16,9 +16,10 @@ from ..errors import ArmctlError
 def _command_modules() -> tuple:
     """The command modules, each with ``add_parsers(sub)``; none imports another (and none
     imports anything heavy at the top)."""
-    from . import animate, bench, codegen, compare, draw, linearize, model, reproduce, run, sweep, tune  # noqa: E501, I001  # fmt: skip
+    from . import animate, bench, codegen, compare, draw, linearize, model, reproduce, run, studio, sweep, tune  # noqa: E501, I001  # fmt: skip
 
-    return (model, run, sweep, compare, linearize, tune, bench, draw, codegen, animate, reproduce)
+    return (model, run, sweep, compare, linearize, tune, bench, draw, codegen, animate, reproduce,
+            studio)  # fmt: skip
 
 
 class _Parser(argparse.ArgumentParser):
