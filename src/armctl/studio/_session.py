@@ -7,6 +7,7 @@ asks the worker for a run; the answer updates the 3-D view, every chart, the met
 the claims together.
 """
 
+import sys
 import threading
 import time
 from pathlib import Path
@@ -54,6 +55,8 @@ class Session:
             self.doc: Document = open_document(scenario)
             self.raw = self.doc.raw
             self.scn = scenario_of(self.doc, self.raw)
+            for origin in self.scn.code:  # code from a scenario is said, as armctl run says it
+                print(f"armctl studio: {self.doc.name} imports code from {origin}", file=sys.stderr)
             self.bound: list[float] | None = None
             self.answer = self.pinned = self.batch = None
             self._build_gui()
