@@ -49,10 +49,11 @@ def test_the_quick_commands_import_neither_jax_nor_matplotlib(argv):
 @pytest.mark.parametrize(
     "code, env",
     [
-        ("import armctl.robots", {}),
+        # armctl.robots imports JAX with its first computing name (a robot class, a kernel)
+        ("import armctl.robots; armctl.robots.DHRobot", {}),
         ("import armctl.hardware", {}),
         ("import jax; import armctl.sim", {}),  # JAX imported before armctl
-        ("import armctl.robots", {"JAX_ENABLE_X64": "0"}),
+        ("from armctl.robots import gravity_torque", {"JAX_ENABLE_X64": "0"}),
         ("import armctl; import jax; import armctl.control", {"ARMCTL_CACHE_DIR": ""}),
     ],
 )
@@ -67,7 +68,7 @@ def test_every_entry_point_computes_in_float64(code, env):
 
 def test_the_compilation_cache_follows_ARMCTL_CACHE_DIR_once_configured(tmp_path):
     code = (
-        "import armctl; armctl.configure(); import armctl.robots, jax; "
+        "import armctl; armctl.configure(); import armctl.sim, jax; "
         "print(jax.config.jax_compilation_cache_dir)"
     )
     assert _python(code, ARMCTL_CACHE_DIR=str(tmp_path)) == str(tmp_path / "xla")
@@ -83,10 +84,14 @@ def test_importing_armctl_sets_no_global_state_but_float64(tmp_path):
         "print(before == dict(os.environ), jax.config.jax_compilation_cache_dir, "
         "jax.config.jax_enable_x64)"
     )
-    assert _python(code, ARMCTL_CACHE_DIR=str(tmp_path)) == "True None True"
+    # JAX's own import sets these two when they are unset: given, only armctl could change them
+    jax_own = {"TF_CPP_MIN_LOG_LEVEL": "1", "TPU_SKIP_MDS_QUERY": "1"}
+    assert _python(code, ARMCTL_CACHE_DIR=str(tmp_path), **jax_own) == "True None True"
 
 
 def test_top_level_names():
+    import armctl.sim  # noqa: F401  (a package that computes: float64 from here on)
+
     assert issubclass(armctl.ArmctlError, Exception)
     armctl.check_float64()
     assert armctl.__version__ == metadata.version("armctl")

@@ -114,14 +114,19 @@ def _work(robot, q, qd, p, vbar, qbar, k):
     Jg = ph.gyroscopic_matrix(robot, q, p)
     brackets = ph.lie_brackets(robot, q)
     Jx = jacobian(robot, q)[:3]
-    F = gyroscopic_force(k, vbar, Jx @ qd)
+    xd = Jx @ qd
+    F = gyroscopic_force(k, vbar, xd)
     tau_task = Jx.T @ F
     tau_joint = JointGyroscopic(qbar_dot=qbar, kg=k).torque(0.0, q, qd)
     return {
         "J": Jg,
         "J_scale": jnp.sum(jnp.abs(p)) * jnp.max(jnp.abs(brackets)),
         "task": qd @ tau_task,
-        "task_scale": jnp.abs(qd) @ jnp.abs(Jx.T) @ jnp.abs(F),
+        # the round-off of F = k (vbar |xdot|^2 - xdot (xdot . vbar)) is that of its two
+        # terms, not of their difference (which cancels to nothing for vbar parallel to xdot)
+        "task_scale": jnp.abs(qd)
+        @ jnp.abs(Jx.T)
+        @ (k * (jnp.abs(vbar) * (xd @ xd) + jnp.abs(xd) * jnp.abs(xd @ vbar))),
         "joint": qd @ tau_joint,
         "joint_scale": jnp.abs(qd) @ jnp.abs(tau_joint) + k * jnp.sum(jnp.abs(qd)) ** 3,
     }
