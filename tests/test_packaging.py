@@ -8,6 +8,7 @@ from importlib import metadata
 import pytest
 
 import armctl
+import armctl.sim  # noqa: F401  (a package that computes: float64 in this process)
 
 
 def _python(code: str, **env: str) -> str:
@@ -90,8 +91,6 @@ def test_importing_armctl_sets_no_global_state_but_float64(tmp_path):
 
 
 def test_top_level_names():
-    import armctl.sim  # noqa: F401  (a package that computes: float64 from here on)
-
     assert issubclass(armctl.ArmctlError, Exception)
     armctl.check_float64()
     assert armctl.__version__ == metadata.version("armctl")
