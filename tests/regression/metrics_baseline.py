@@ -71,8 +71,23 @@ BASELINES = Path(__file__).resolve().parent / "baselines"
 #: Relative tolerance on a host whose instruction set differs from the baselines' host.
 OTHER_HOST_RTOL = 1e-12
 
+#: A batched continuous run steps with diffrax's stage loop instead of stages written out
+#: in the trace: the same method, its sums in another order.
+ROLLED = "a batched continuous run's RK4 stages in diffrax's loop, not written out"
+ROLLED_RTOL = 1e-12
+#: the absolute part, J or rad: the work check and the Lyapunov function's largest increase
+#: are differences of O(0.1) quantities, so their round-off (1e-17 to 2e-16) is absolute
+ROLLED_ATOL = 1e-15
 #: Scenarios whose program changed on purpose: ``name: (rtol, atol, reason)``.
-CHANGED: dict[str, tuple[float, float, str]] = {}
+CHANGED: dict[str, tuple[float, float, str]] = {
+    name: (ROLLED_RTOL, ROLLED_ATOL, ROLLED)
+    for name in (
+        "planar2-joint-gyro",
+        "planar2-gyro-rho-sweep",
+        "planar3-gyro-initials",
+        "planar3-tj-initials",
+    )
+}
 
 #: Metrics added since the baselines were written: ``key: what it is``.  A record may hold
 #: these beyond its baseline (every key the baseline holds must still match); any other

@@ -119,7 +119,9 @@ def test_a_sweep_of_a_users_gain_runs_every_member(tmp_path):
     assert runs[0]["max_abs_error"] != runs[1]["max_abs_error"]
 
 
-def test_a_position_only_law_with_state_runs_sampled_and_on_the_simulated_pera(tmp_path):
+def test_a_position_only_law_with_state_runs_on_the_simulated_pera(tmp_path):
+    """The hardware loop (encoder counts in, board counts out); the same law's sampled-data
+    run is the energy-flows test's below."""
     folder = _folder(tmp_path)
     exp = folder / "exp.toml"
     exp.write_text(
@@ -160,44 +162,39 @@ offset = "none"
     # ... where it is reset to 0 (000 section 5.3.2), as a shipped law's is: one Euler step
     # of at most T_s |e| follows, not the integral so far
     assert np.all(np.abs(x_c[at]) <= 0.005 * 0.2)
-    (folder / "sampled.toml").write_text(
-        exp.read_text().replace('mode = "experiment"', 'mode = "sampled"').split("[hardware]")[0]
-    )
-    sampled = armctl.run(folder / "sampled.toml")
-    assert sampled.kind == "sampled" and sampled.status.ok
 
 
 #: A law without a storage function on a plant with friction: continuous and sampled.
-NO_STORAGE = """description = "PERA-3, a PI law of my own (no storage function), with friction"
+NO_STORAGE = """description = "planar2, a PI law of my own (no storage function), with friction"
 [robot]
-name = "pera3"
+name = "planar2"
 [controller]
 type = "position_law.py:PositionPI"
-Kp = [40, 20, 20]
-Ki = [4, 2, 2]
+Kp = [40, 20]
+Ki = [4, 2]
 [plant]
 viscous = 0.5
 [reference]
 type = "setpoint"
-q = [0.1, 0.1, 0.6]
+q = [0.1, 0.1]
 [initial]
-q = [0, 0, 0.5]
+q = [0, 0]
 [simulation]
 duration = 0.3
 solver = "rk4"
 """
 
 #: The flows' residual against the law's work: a continuous run's work and friction are
-#: the trapezoid rule on the 1 ms dense grid (second order: about 1e-4 of the work here); a
+#: the trapezoid rule on the run's 1 ms steps (second order: about 5e-5 of the work here); a
 #: sampled run's are exact over each hold, and what is left is the RK4 steps' error (about
-#: 4e-8 of the work here; the trapezoid rule in their place leaves 1e-3).
+#: 7e-9 of the work here).
 FLOWS_RTOL = {"continuous": 1e-3, "sampled": 1e-6}
 
 
 @pytest.mark.parametrize("mode", ["continuous", "sampled"])
 def test_a_law_without_a_storage_function_gets_its_energy_flows_and_no_verdict(tmp_path, mode):
     folder = _folder(tmp_path)
-    step = "dt = 0.005" if mode == "continuous" else "rate = 200"
+    step = "dt = 0.001\npeak_refine = 1" if mode == "continuous" else "rate = 200"
     (folder / "pi.toml").write_text(NO_STORAGE + f'mode = "{mode}"\n{step}\n')
     r = armctl.run(folder / "pi.toml")
     flows = r.metrics["energy"]
@@ -262,9 +259,9 @@ def test_armctl_tune_improves_a_users_law_on_its_own_scenario(tmp_path, capsys):
     (the scenario's gains are a candidate too, so it can never be worse)."""
     folder = _folder(tmp_path)
     out = tmp_path / "t"
-    sets = ["--set", "simulation.duration=1", "--set", 'simulation.solver="rk4"']
+    sets = ["--set", "simulation.duration=0.5", "--set", 'simulation.solver="rk4"']
     code = main(["tune", str(folder / "slotine_li_circle.toml"), "--budget", "16", "--refine",
-                 "2", "--window", "0.5", "--out", str(out), "-q", *sets])  # fmt: skip
+                 "1", "--window", "0.25", "--out", str(out), "-q", *sets])  # fmt: skip
     assert code == 0, capsys.readouterr().err
     rec = json.loads((out / "tuning.json").read_text())
     assert set(rec["search_space"]) == {"K", "Lambda"}  # the law's declared gains

@@ -23,7 +23,7 @@ def stack(modules: Sequence[eqx.Module]) -> eqx.Module:
     return eqx.combine(stacked, static)
 
 
-#: explicit Runge-Kutta methods with at most this many stages run unrolled in a batch
+#: explicit Runge-Kutta methods with at most this many stages run unrolled in a sampled batch
 UNROLL_MAX_STAGES = 4
 
 
@@ -119,12 +119,13 @@ def simulate_batch(
         sample = jax.tree_util.tree_map(lambda a: a[0], eqx.filter(controllers, eqx.is_array))
         sample = eqx.combine(sample, eqx.filter(controllers, eqx.is_array, inverse=True))
     x_c0 = sample.init()
-    # Stages written out under vmap run faster (about 1.5x for RK4) but compile in time
-    # growing with the stage count: for dopri8's 13 stages the compilation outweighs the
-    # run of a typical sweep (64 s against 20 s for a 5-member planar2 sweep), so only
+    # A sampled run's substeps written out under vmap run about 1.2x faster for RK4 (B = 64,
+    # PERA-3) and compile about 10 % longer; a continuous run's steps do not gain (diffrax's
+    # step was 1.3x faster at B = 64 and 1.1x at B = 256) and compiled up to 1.7x longer
+    # (a 4-member planar2 PD-PBC batch: 21 s against 12 s), so only sampled runs with
     # methods of at most UNROLL_MAX_STAGES stages are unrolled.
     tableau = explicit_tableau(get_solver(cfg.solver))
-    unrolled = tableau is not None and len(tableau.c) + 1 <= UNROLL_MAX_STAGES
+    unrolled = mode == "sampled" and tableau is not None and len(tableau.c) + 1 <= UNROLL_MAX_STAGES
 
     def one(ctrl, q, qd):
         return _simulate_core(plant, ctrl, reference, q, qd, x_c0, cfg, unrolled=unrolled)

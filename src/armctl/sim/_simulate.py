@@ -106,11 +106,11 @@ def unrolled_step_scan_aux(f, solver, t0: float, dt: float, nsteps: int, y0, sav
     the velocity) is kept from the first stage of each saved step, so it is f's value at
     each saved state with no second evaluation.
 
-    Used for batched runs: under ``vmap`` diffrax's stage loop (a while-loop over stage
-    buffers) cost about 1.5x this per run on XLA:CPU (B = 64), while for a single run it is
-    the other way round (about 3x slower unrolled), so ``simulate`` keeps diffrax's ``step``
-    and evaluates u and qd at the saved states afterwards (carrying them through diffrax's
-    stage buffers instead made a dopri8 run 1.7x slower).
+    Used for a batched sampled run's substeps: under ``vmap`` it ran about 1.2x faster than
+    diffrax's stage loop (a while-loop over stage buffers) for RK4 on XLA:CPU (B = 64).  A
+    continuous run, batched or not, keeps diffrax's ``step`` (written out, its stages ran no
+    faster and compiled longer) and evaluates u and qd at the saved states afterwards
+    (carrying them through diffrax's stage buffers instead made a dopri8 run 1.7x slower).
 
     Returns ``(y_end, ys, aux)``: the state after the last step, the states after every
     ``save_every``-th step and aux at the start of every block of ``save_every`` steps
@@ -156,25 +156,20 @@ def _segments(t1: float, resets: tuple[float, ...]) -> list[tuple[float, float]]
     return list(zip(edges[:-1], edges[1:]))
 
 
-def _run_continuous(plant, controller, reference, y0, cfg: SimConfig, unrolled: bool = False):
-    """(t, q, p, x_c, u, qd) at the saved times.  u and qd come from the first stages where
-    the stages are unrolled (``unrolled``, batched runs, explicit Runge-Kutta solvers);
-    otherwise they are ``None`` and :func:`_fill_u_qd` evaluates them at the saved states."""
+def _run_continuous(plant, controller, reference, y0, cfg: SimConfig):
+    """(t, q, p, x_c, None, None) at the saved times: :func:`_fill_u_qd` evaluates u and qd
+    at the saved states."""
     solver = get_solver(cfg.solver)
-    tableau = None if cfg.adaptive else explicit_tableau(solver)
     if cfg.adaptive:
         ctrl = diffrax.PIDController(rtol=cfg.rtol, atol=cfg.atol, dtmax=cfg.dt)
     else:
         ctrl = diffrax.ConstantStepSize()
 
-    def rhs_aux(t, y):
+    def rhs(t, y, args):
         q, p, x_c = y
         u, x_c_dot = closed_loop_control(plant, controller, reference, t, q, p, x_c)
         qd, pdot = plant.dynamics(q, p, u)
-        return (qd, pdot, x_c_dot), (u, qd)
-
-    def rhs(t, y, args):
-        return rhs_aux(t, y)[0]
+        return qd, pdot, x_c_dot
 
     term = diffrax.ODETerm(rhs)
     save_dt = cfg.dt * cfg.save_every
@@ -196,25 +191,14 @@ def _run_continuous(plant, controller, reference, y0, cfg: SimConfig, unrolled: 
                     f"phase [{a}, {b}] s is not a whole number of {cfg.save_every} x {cfg.dt} s "
                     "steps; choose dt (and save_every) that divide every phase"
                 )
-            if tableau is None or not unrolled:
-                report = _report if cfg.report_every else None
-                y_end, ys = fixed_step_scan(term, solver, a, cfg.dt, nsteps, y,
-                                            save_every=cfg.save_every, report=report,
-                                            report_every=cfg.report_every)  # fmt: skip
-                aux = None
-            else:
-                y_end, ys, aux = unrolled_step_scan_aux(
-                    rhs_aux, solver, a, cfg.dt, nsteps, y, save_every=cfg.save_every
-                )
+            report = _report if cfg.report_every else None
+            y_end, ys = fixed_step_scan(term, solver, a, cfg.dt, nsteps, y,
+                                        save_every=cfg.save_every, report=report,
+                                        report_every=cfg.report_every)  # fmt: skip
             qs, ps, xs = (jnp.concatenate([y[i][None], ys[i]]) for i in range(3))
             if not last:
                 qs, ps, xs = qs[:-1], ps[:-1], xs[:-1]
-            elif aux is not None:  # the controller at the final state (no step follows it)
-                _, aux_end = rhs_aux(float(b), y_end)
-                aux = jax.tree_util.tree_map(
-                    lambda a_, e: jnp.concatenate([a_, e[None]]), aux, aux_end
-                )
-            outs.append((jnp.asarray(ts), qs, ps, xs, aux))
+            outs.append((jnp.asarray(ts), qs, ps, xs))
             y = y_end
             continue
         sol = diffrax.diffeqsolve(
@@ -230,18 +214,13 @@ def _run_continuous(plant, controller, reference, y0, cfg: SimConfig, unrolled: 
             throw=False,
         )
         qs, ps, xs = sol.ys
-        outs.append((jnp.asarray(ts), qs[:-1], ps[:-1], xs[:-1], None))
+        outs.append((jnp.asarray(ts), qs[:-1], ps[:-1], xs[:-1]))
         y = (qs[-1], ps[-1], xs[-1])
     t = jnp.concatenate([o[0] for o in outs])
     q = jnp.concatenate([o[1] for o in outs])
     p = jnp.concatenate([o[2] for o in outs])
     x = jnp.concatenate([o[3] for o in outs])
-    auxs = [o[4] for o in outs]
-    if any(a_ is None for a_ in auxs):
-        return t, q, p, x, None, None
-    u = jnp.concatenate([a_[0] for a_ in auxs if a_ is not None])
-    qd = jnp.concatenate([a_[1] for a_ in auxs if a_ is not None])
-    return t, q, p, x, u, qd
+    return t, q, p, x, None, None
 
 
 def _run_sampled(plant, controller, reference, y0, cfg: SimConfig, unrolled: bool = False):
@@ -332,8 +311,10 @@ def run_states(plant, controller, reference, q0, qd0, x_c0, cfg: SimConfig, unro
     """The run itself: t, q, qd, p, u, u_applied, x_c and power at the saved samples."""
     p0 = plant.robot.mass_matrix(q0) @ qd0
     y0 = (q0, p0, x_c0)
-    run = _run_continuous if cfg.mode == "continuous" else _run_sampled
-    t, q, p, x, u, qd = run(plant, controller, reference, y0, cfg, unrolled)
+    if cfg.mode == "continuous":
+        t, q, p, x, u, qd = _run_continuous(plant, controller, reference, y0, cfg)
+    else:
+        t, q, p, x, u, qd = _run_sampled(plant, controller, reference, y0, cfg, unrolled)
     u, qd = _fill_u_qd(plant, controller, reference, t, q, p, x, u, qd)
     u_applied = jax.vmap(plant.applied_torque)(u)
     return dict(
