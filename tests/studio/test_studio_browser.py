@@ -1,18 +1,19 @@
 """The studio in a real browser: headless Chromium with WebGL (SwiftShader) on a running
-studio.  One page is driven through the checks in order: the 3-D view is drawn; a gain's
-slider moved changes the charts; "Save as scenario" writes a file whose ``armctl.run``
-record equals the one the page shows; a gain broken until the run diverges is reported
-and the page goes on; and no request of the page (its web workers included) left 127.0.0.1.
+studio.  One page is driven through the checks in order, in one test (the checks share the
+page, so no other test worker may take one of them): the 3-D view is drawn; a gain's slider
+moved changes the charts; "Save as scenario" writes a file whose ``armctl.run`` record
+equals the one the page shows; a gain broken until the run diverges is reported and the
+page goes on; no request of the page (its web workers included) left 127.0.0.1; and a
+websocket without the token, or from another origin, is refused.
 
-The runs are the PERA-3 circle (saturated PBC, and the Theorem 4.2 law for the divergence)
+The run is the PERA-3 circle under the PBC of Theorem 4.2 (``pera3-circle-nonsat-sim``:
+the saturated law's bounded torque keeps it from diverging within its gains' ranges)
 shortened to 2 s with RK4 steps and the peaks on the saved grid: the properties do not
-depend on the length, and the compilations stay short.  Skipped where Chromium,
+depend on the length, and the one law's program serves every run of the page (gains are
+its arguments), so the compilation is paid once.  The broken gains are K_I,2 = 1000 and
+R_c,2 = 2, the top of their ranges.  Skipped where Chromium,
 chromedriver, selenium or viser is missing, except under ``ARMCTL_REQUIRE_BROWSER=1``
 (``make test``), where that fails.
-
-A cold start of the studio and its first runs take minutes on a shared 2-core machine, so
-the module is ``long`` (``--long``); ``test_studio.py`` checks the same properties without
-a browser in the default suite.
 """
 
 import os
@@ -35,15 +36,12 @@ from _studio_browser import (
     scene_pixels,
     slider_track,
     status,
-    text,
     type_into,
     wait,
 )
 
 import armctl
 from armctl.scenario.parts import VOLATILE_KEYS, scenario_path
-
-pytestmark = pytest.mark.long
 
 SHORT = {"duration": 2.0, "solver": "rk4", "peak_refine": 1}
 #: what differs between the page's run and the saved file's: the file's name, wall times
@@ -74,8 +72,7 @@ def page(tmp_path_factory):
     from armctl.studio import studio
 
     folder = tmp_path_factory.mktemp("studio")
-    circle = _short_copy("pera3-circle-sim", folder, "circle")
-    _short_copy("pera3-circle-nonsat-sim", folder, "nonsat")
+    circle = _short_copy("pera3-circle-nonsat-sim", folder, "circle")
     app = studio(circle, open_browser=False, block=False, folder=folder, say=lambda s: None)
     try:
         with browser() as driver:
@@ -88,26 +85,19 @@ def page(tmp_path_factory):
         app.close()
 
 
-@pytest.fixture(autouse=True)
-def _record_requests(page):
-    """Read the page's requests after each test (see ``requests``)."""
-    yield
-    requests(page)
-
-
-def test_the_3d_view_is_drawn(page):
+def _the_3d_view_is_drawn(page):
     dismiss_notices(page)
     colours, dark = wait("the arm drawn", lambda: (lambda c: c if c[1] > 200 else None)(scene_pixels(page)), timeout=30)  # fmt: skip
     assert colours > 20 and dark > 200  # the ground's grid, the arm, its paths
 
 
-def test_a_gain_slider_moved_changes_the_charts(page):
+def _a_gain_slider_moved_changes_the_charts(page):
     from selenium.webdriver.common.action_chains import ActionChains
 
     before = chart_signature(page, "Joint errors q - q_d")
     assert before
     n = run_number(page)
-    track = slider_track(page, "beta_3 (log10)")
+    track = slider_track(page, "KI_3 (log10)")
     page.execute_script("arguments[0].scrollIntoView({block: 'center'})", track)
     ActionChains(page).move_to_element_with_offset(
         track, -track.size["width"] // 3, 0
@@ -117,7 +107,7 @@ def test_a_gain_slider_moved_changes_the_charts(page):
     assert "completed in" in status(page).splitlines()[-1]
 
 
-def test_a_saved_scenario_runs_to_the_record_the_page_shows(page):
+def _a_saved_scenario_runs_to_the_record_the_page_shows(page):
     shown = exact_record(page)
     dest = page.folder / "saved.toml"
     type_into(page, "save as", str(dest))
@@ -132,39 +122,17 @@ def test_a_saved_scenario_runs_to_the_record_the_page_shows(page):
     click_tab(page, "Signals")
 
 
-def test_a_broken_gain_is_reported_as_a_divergence_and_the_page_goes_on(page):
-    from selenium.webdriver.common.keys import Keys
-
-    n = run_number(page)
-    picker = page.find_element("css selector", "input.mantine-Select-input")
-    page.execute_script("arguments[0].scrollIntoView({block: 'center'})", picker)
-    page.execute_script("arguments[0].click()", picker)
-    wait(
-        "the picker's options",
-        lambda: page.find_elements("css selector", "[role=option]"),
-        timeout=10,
-    )
-    for opt in page.find_elements("css selector", "[role=option]"):
-        if opt.get_attribute("textContent").strip() == "./nonsat.toml":
-            page.execute_script(
-                "arguments[0].scrollIntoView({block: 'center'}); arguments[0].click()", opt
-            )
-            break
-    else:
-        picker.send_keys(Keys.ESCAPE)
-        raise AssertionError("the picker does not offer ./nonsat.toml")
-    wait("the Theorem 4.2 law's first run", lambda: "K_I" in text(page) or "KI_2" in text(page), timeout=60)  # fmt: skip
-    wait("its run", lambda: finished(page, 0) and "nonsat" in text(page), timeout=200)
+def _a_broken_gain_is_reported_as_a_divergence_and_the_page_goes_on(page):
     type_into(page, "KI_2 [N m/rad]", "1000")
     type_into(page, "Rc_2 [rad/(N m s)]", "2")
-    wait("the divergence", lambda: "diverged at t =" in status(page), timeout=200)
+    wait("the divergence", lambda: "diverged at t =" in status(page), timeout=120)
     n = run_number(page)
     type_into(page, "Rc_2 [rad/(N m s)]", "0.11")
     wait("a run after the divergence", lambda: finished(page, n), timeout=120)
     assert "completed in" in status(page).splitlines()[-1]
 
 
-def test_no_request_of_the_page_left_the_machine(page):
+def _no_request_of_the_page_left_the_machine(page):
     time.sleep(0.5)
     urls = requests(page)
     assert any(u.startswith(f"http://127.0.0.1:{page.app.port}/") for u in urls)
@@ -180,7 +148,7 @@ def test_no_request_of_the_page_left_the_machine(page):
     assert page.outbound.of_the_page()[0].startswith("GET http://example.org/armctl-studio-check")
 
 
-def test_a_websocket_without_the_token_or_from_another_origin_is_refused(page):
+def _a_websocket_without_the_token_or_from_another_origin_is_refused(page):
     from websockets.exceptions import ConnectionClosed
     from websockets.sync.client import connect
 
@@ -193,3 +161,20 @@ def test_a_websocket_without_the_token_or_from_another_origin_is_refused(page):
             with pytest.raises(ConnectionClosed):
                 ws.recv(timeout=10)
     assert app.refused == before + 2
+
+
+STEPS = (
+    _the_3d_view_is_drawn,
+    _a_gain_slider_moved_changes_the_charts,
+    _a_saved_scenario_runs_to_the_record_the_page_shows,
+    _a_broken_gain_is_reported_as_a_divergence_and_the_page_goes_on,
+    _no_request_of_the_page_left_the_machine,
+    _a_websocket_without_the_token_or_from_another_origin_is_refused,
+)
+
+
+def test_the_studio_in_a_browser(page):
+    """Every step on the one page, in order (module docstring)."""
+    for step in STEPS:
+        step(page)
+        requests(page)  # read the page's log before the websocket's frames pile up
