@@ -21,7 +21,7 @@ from armctl.control import parameters
 from armctl.scenario.parts import VOLATILE_KEYS, scenario_path
 from armctl.studio._controls import bound_warning, check_number, gain_controls
 from armctl.studio._document import open_document, relocated, save, scenario_of, to_toml, with_value
-from armctl.studio._panels import metrics_table
+from armctl.studio._panels import KEEP_RANGE_SHARE, metrics_table, range_holds
 from armctl.studio._runs import single_run
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -36,6 +36,19 @@ def _short_copy(name: str, folder: Path, stem: str) -> Path:
     path = folder / f"{stem}.toml"
     path.write_text(to_toml(raw), encoding="utf-8")
     return path
+
+
+# -- charts --------------------------------------------------------------------------------
+
+
+def test_a_chart_keeps_its_y_range_for_data_inside_it_and_not_much_smaller():
+    shown = (-1.0, 1.0)
+    assert range_holds(shown, (-0.8, 0.9))  # a slider's next run: the data alone changes
+    assert range_holds(shown, shown)
+    assert not range_holds(shown, (-0.8, 1.2))  # beyond it: a new range
+    assert not range_holds(shown, (-1.2, 0.5))
+    small = KEEP_RANGE_SHARE * 2.0
+    assert range_holds(shown, (0.0, small)) and not range_holds(shown, (0.0, 0.99 * small))
 
 
 # -- controls ------------------------------------------------------------------------------

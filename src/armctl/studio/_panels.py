@@ -61,6 +61,19 @@ def _yrange(arrays, pad: float = 0.06) -> tuple[float, float]:
     return (lo - pad * span, hi + pad * span)
 
 
+#: a chart keeps its y range while a new run's range lies inside it and spans at least
+#: this share of it: a slider's run then updates the data alone, which the browser draws at
+#: once, where a new range rebuilds the chart (and the axes do not jump while dragging)
+KEEP_RANGE_SHARE = 0.5
+
+
+def range_holds(shown: tuple[float, float], wanted: tuple[float, float]) -> bool:
+    """Whether a chart showing the y range ``shown`` keeps it for data whose own range is
+    ``wanted`` (:data:`KEEP_RANGE_SHARE`)."""
+    (a, b), (lo, hi) = shown, wanted
+    return a <= lo and hi <= b and (hi - lo) >= KEEP_RANGE_SHARE * (b - a)
+
+
 def _series(label: str, color: str, dash: bool = False, width: float = 1.5, points=False):
     s: dict[str, Any] = {"label": label, "stroke": color, "width": width}
     if dash:

@@ -259,15 +259,17 @@ class Session:
             else:
                 what, _, why = _panels.outcome(ans["status"], m, ans["error"]).partition(": ")
                 text = f"**⚠ {what}**" + (f": {why}" if why else "")
-            self._status(f"run {n}: {text}")
-            if ans.get("frames") is not None:
-                self._show(ans)
-            self.metrics_md.content = _panels.metrics_table(m)
-            self.record_md.content = _panels.metrics_json(m)
             claims = _panels.claims_table(self.doc.name, m)
-            self.claims_md.content = (
-                claims or "*No claims of the reproduction registry read this scenario.*"
-            )
+            # one message group: the page applies the run's updates in one render
+            with self.client.atomic():
+                self._status(f"run {n}: {text}")
+                if ans.get("frames") is not None:
+                    self._show(ans)
+                self.metrics_md.content = _panels.metrics_table(m)
+                self.record_md.content = _panels.metrics_json(m)
+                self.claims_md.content = (
+                    claims or "*No claims of the reproduction registry read this scenario.*"
+                )
 
     def _show(self, ans: dict) -> None:
         frames = ans["frames"]
@@ -308,7 +310,12 @@ class Session:
             opts = p.options()
             h = self.plots.get(p.key)
             if h is not None and len(h.series) == len(opts["series"]):
-                h.data, h.scales, h.series = opts["data"], opts["scales"], opts["series"]
+                # only the data where the rest holds: a new series or scale rebuilds the chart
+                h.data = opts["data"]
+                if tuple(h.series) != tuple(opts["series"]):
+                    h.series = opts["series"]
+                if not _panels.range_holds(tuple(h.scales["y"]["range"]), p.yrange):
+                    h.scales = opts["scales"]
                 continue
             if h is not None:
                 h.remove()
