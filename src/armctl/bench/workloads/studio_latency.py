@@ -6,7 +6,9 @@ first run (untimed: the worker's start and the compilation).  Each timed call cl
 track of the ``alpha_1`` slider at another point (the pointer's press and release) and
 waits, polling every 5 ms, until the joint-error chart's pixels change: the time from the
 release to the updated chart on the screen, with the run, the answer's transfer and the
-drawing in the browser all inside it.
+drawing in the browser all inside it.  A second entry on the same page waits instead for
+the page's status line to report the run completed: the run and the answer's transfer
+without the charts' drawing, so the two medians split the latency.
 """
 
 import os
@@ -54,69 +56,99 @@ def _wait(check, timeout: float, every: float = 0.005):
     raise TimeoutError("the studio did not answer")
 
 
-def _studio_entry() -> Entry:
+def _status_run(driver) -> int:
+    """The number of the last run the page's status line reports completed (0 if none)."""
+    import re
+
+    found = re.findall(
+        r"run (\d+): completed in", driver.execute_script("return document.body.innerText")
+    )
+    return max(map(int, found), default=0)
+
+
+_PAGE: dict = {}
+
+
+def _page():
+    """The studio on ``pera3-circle-sim`` open in headless Chromium, started once for both
+    entries: ``(driver, track)``, the first run done and one slider move made."""
+    if _PAGE:
+        return _PAGE["driver"], _PAGE["track"]
+    for path in (CHROMIUM, CHROMEDRIVER):
+        if shutil.which(path) is None:
+            raise Skip(f"{path} is not installed (apt-get install chromium chromium-driver)")
+    try:
+        from selenium import webdriver
+        from selenium.webdriver.chrome.service import Service
+    except ImportError:
+        raise Skip("selenium is not installed (the bench extra)") from None
+    try:
+        from armctl.studio import studio
+    except ImportError:
+        raise Skip("the studio is not installed (the studio extra)") from None
+    import atexit
+
+    folder = tempfile.mkdtemp(prefix="armctl-bench-studio-")
+    app = studio("pera3-circle-sim", open_browser=False, block=False, folder=folder,
+                 say=lambda s: None)  # fmt: skip
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = CHROMIUM
+    for flag in FLAGS:
+        opts.add_argument(flag)
+    opts.add_argument(f"--user-data-dir={tempfile.mkdtemp(prefix='armctl-bench-chromium-')}")
+    os.environ.setdefault("SE_AVOID_STATS", "true")
+    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
+
+    def close():
+        driver.quit()
+        app.close()
+
+    atexit.register(close)
+    driver.get(app.url)
+    _wait(lambda: "completed in" in driver.execute_script("return document.body.innerText"),
+          timeout=600, every=0.2)  # fmt: skip
+    track = _track(driver, "alpha_1 (log10)")
+    driver.execute_script("arguments[0].scrollIntoView({block: 'center'})", track)
+    _PAGE.update(driver=driver, track=track, turn=0)
+    _move(until="chart")  # a first move: the worker's spare process starts after its first answer
+    time.sleep(3.0)
+    return driver, track
+
+
+def _move(until: str) -> float:
+    """Release the slider at its next point; seconds until the chart changed (``chart``)
+    or the status line reports the run completed (``status``)."""
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    driver, track = _PAGE["driver"], _PAGE["track"]
+    chart, run = _signature(driver), _status_run(driver)
+    x = POINTS[_PAGE["turn"] % len(POINTS)] - 0.5
+    _PAGE["turn"] += 1
+    chain = ActionChains(driver).move_to_element_with_offset(track, int(x * track.size["width"]), 0)
+    chain.click_and_hold().perform()
+    ActionChains(driver).release().perform()
+    t0 = time.perf_counter()
+    if until == "chart":
+        _wait(lambda: _signature(driver) != chart, timeout=60)
+    else:
+        _wait(lambda: _status_run(driver) > run, timeout=60)
+    return time.perf_counter() - t0
+
+
+def _studio_entry(until: str) -> Entry:
     def prepare():
-        for path in (CHROMIUM, CHROMEDRIVER):
-            if shutil.which(path) is None:
-                raise Skip(f"{path} is not installed (apt-get install chromium chromium-driver)")
-        try:
-            from selenium import webdriver
-            from selenium.webdriver.chrome.service import Service
-            from selenium.webdriver.common.action_chains import ActionChains
-        except ImportError:
-            raise Skip("selenium is not installed (the bench extra)") from None
-        try:
-            from armctl.studio import studio
-        except ImportError:
-            raise Skip("the studio is not installed (the studio extra)") from None
-        import atexit
+        _page()
+        return Prepared(fn=lambda: Measured(value=None, seconds=_move(until)))
 
-        folder = tempfile.mkdtemp(prefix="armctl-bench-studio-")
-        app = studio("pera3-circle-sim", open_browser=False, block=False, folder=folder,
-                     say=lambda s: None)  # fmt: skip
-        opts = webdriver.ChromeOptions()
-        opts.binary_location = CHROMIUM
-        for flag in FLAGS:
-            opts.add_argument(flag)
-        opts.add_argument(f"--user-data-dir={tempfile.mkdtemp(prefix='armctl-bench-chromium-')}")
-        os.environ.setdefault("SE_AVOID_STATS", "true")
-        driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
-
-        def close():
-            driver.quit()
-            app.close()
-
-        atexit.register(close)
-        driver.get(app.url)
-        _wait(lambda: "completed in" in driver.execute_script("return document.body.innerText"),
-              timeout=600, every=0.2)  # fmt: skip
-        track = _track(driver, "alpha_1 (log10)")
-        driver.execute_script("arguments[0].scrollIntoView({block: 'center'})", track)
-        turn = [0]
-
-        def once():
-            before = _signature(driver)
-            x = POINTS[turn[0] % len(POINTS)] - 0.5
-            turn[0] += 1
-            chain = ActionChains(driver).move_to_element_with_offset(
-                track, int(x * track.size["width"]), 0
-            )
-            chain.click_and_hold().perform()
-            ActionChains(driver).release().perform()
-            t0 = time.perf_counter()
-            _wait(lambda: _signature(driver) != before, timeout=60)
-            return Measured(value=None, seconds=time.perf_counter() - t0)
-
-        once()  # a first move: the worker's spare process starts after its first answer
-        time.sleep(3.0)
-        return Prepared(fn=once)
-
-    return Entry("armctl", prepare, kind="armctl", repeats=12)
+    if until == "chart":
+        return Entry("armctl", prepare, kind="armctl", repeats=12)
+    return Entry("armctl: run shown, charts not yet drawn", prepare, kind="armctl-variant",
+                 repeats=12)  # fmt: skip
 
 
 def w8() -> Workload:
     return Workload(
         "W8",
         "studio: slider released to the updated chart in the browser, pera3-circle-sim (20 s), warm",
-        [_studio_entry()],
+        [_studio_entry("chart"), _studio_entry("status")],
     )
