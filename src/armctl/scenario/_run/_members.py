@@ -20,55 +20,72 @@ from ...sim import Trajectory
 
 
 class MemberStore:
-    """Where the members of one sweep keep their results."""
+    """The members of one sweep and where they keep their results: each member's label, its
+    scenario as it reads back from JSON (normalised once, here) and ``OUT/members/NNN``.
 
-    def __init__(self, out: Path | None, resume: bool):
+    A member's saved results are read at most once (:meth:`finished` remembers them)."""
+
+    def __init__(
+        self, out: Path | None, resume: bool, labels: Sequence[str], scenarios: Sequence[dict]
+    ):
+        assert len(labels) == len(scenarios), "one label per member scenario"
         self.root = None if out is None else Path(out) / "members"
         self.resume = resume and out is not None
+        self.labels = tuple(labels)
+        self.scenarios = tuple(json_roundtrip(s) for s in scenarios)
+        self._found: dict[int, tuple[dict, dict] | None] = {}
+
+    def __len__(self) -> int:
+        return len(self.labels)
 
     def folder(self, i: int) -> Path:
         assert self.root is not None
         return self.root / f"{i:03d}"
 
-    def finished(self, i: int, scenario: dict) -> tuple[dict, dict] | None:
+    def finished(self, i: int) -> tuple[dict, dict] | None:
         """The saved (record, arrays) of member ``i`` if resuming and its scenario matches."""
         if not self.resume:
             return None
-        f = self.folder(i)
+        if i not in self._found:
+            self._found[i] = self._read(i)
+        return self._found[i]
+
+    def _read(self, i: int) -> tuple[dict, dict] | None:
         import json
         import zipfile
 
+        f = self.folder(i)
         try:
             record = json.loads((f / "metrics.json").read_text(encoding="utf-8"))
-            with np.load(f / "trajectory.npz") as z:
+            # opened here: NumPy leaves a file it cannot read open
+            with open(f / "trajectory.npz", "rb") as fh, np.load(fh) as z:
                 arrays = {k: z[k] for k in z.files}
         except (OSError, ValueError, EOFError, zipfile.BadZipFile, UnicodeDecodeError):
             return None  # missing, truncated or corrupt: the member is simply run again
         if not isinstance(record, dict):
             return None
-        same = record.get("member_scenario") == json_roundtrip(scenario)
+        same = record.get("member_scenario") == self.scenarios[i]
         # a diverged member is kept as it is: running it again diverges again
         kept = record.get("status") in ("completed", "diverged")
         return (record, arrays) if same and kept else None
 
-    def save(self, i: int, record: dict, arrays: dict, scenario: dict) -> None:
+    def save(self, i: int, record: dict, arrays: dict) -> None:
+        """Member ``i``'s arrays and record (with its scenario), atomically."""
         if self.root is None:  # a run without a results folder keeps its members in memory
             return
         f = self.folder(i)
         f.mkdir(parents=True, exist_ok=True)
         write_npz(f / "trajectory.npz", arrays)
-        write_json(f / "metrics.json", {**record, "member_scenario": scenario})
+        write_json(f / "metrics.json", {**record, "member_scenario": self.scenarios[i]})
 
 
 def run_members(
-    labels: Sequence[str],
-    scenarios: Sequence[dict],
-    run: Callable[[int], tuple[dict, dict]],
     store: MemberStore,
+    run: Callable[[int], tuple[dict, dict]],
     say: Callable[[str], None],
     clock: Callable[[], float] = time.perf_counter,
 ) -> dict[str, Any]:
-    """Run member ``i`` by ``run(i) -> (record, arrays)`` unless already finished.
+    """Run member ``i`` of ``store`` by ``run(i) -> (record, arrays)`` unless already finished.
 
     After each member, ``say`` gets one line: ``run 3 of 5 (kg=2) finished in 1.2 s; about
     2.4 s left`` (the mean wall time of the members run so far, by ``clock`` in seconds,
@@ -87,13 +104,13 @@ def run_members(
     stopped: dict[str, str] = {}
     interrupted = False
     not_run: list[str] = []
-    count = Countdown(len(labels), clock)
-    for i, label in enumerate(labels):
+    count = Countdown(len(store), clock)
+    for i, label in enumerate(store.labels):
         if interrupted:
             not_run.append(label)
             continue
-        which = f"run {i + 1} of {len(labels)} ({label})"
-        saved = store.finished(i, scenarios[i])
+        which = f"run {i + 1} of {len(store)} ({label})"
+        saved = store.finished(i)
         if saved is not None:
             count.add(timed=False)
             say(f"{which}: finished earlier, reused (--resume){count.left_text()}")
@@ -120,7 +137,7 @@ def run_members(
                 arrays[i] = err.partial.arrays()
             continue
         rec = {"label": label, **rec}
-        store.save(i, rec, arr, scenarios[i])
+        store.save(i, rec, arr)
         records.append(rec)
         arrays[i] = arr
         secs = count.add()

@@ -148,10 +148,9 @@ def run_experiment_scenario(
             loop=last["result"],
             chain=last["chain"],
         )
-    store = MemberStore(out, resume)
+    store = MemberStore(out, resume, labels, [m.data for _, m in members])
     outcome = progress.stage(
-        f"{len(members)} runs one by one",
-        lambda: run_members(labels, [m.data for _, m in members], one, store, progress.say),
+        f"{len(members)} runs one by one", lambda: run_members(store, one, progress.say)
     )
     complete = not (outcome["failed"] or outcome["not_run"] or outcome["stopped"])
     record = {

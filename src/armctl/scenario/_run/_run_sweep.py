@@ -37,14 +37,14 @@ def _keep_batches(err: ClusterError, scn: Scenario, out: Path | None) -> Cluster
     finished (``OUT/members``, as a member-by-member sweep does); the error to raise."""
     from ..._io import make_out
 
-    store = MemberStore(out, resume=False)
+    store = MemberStore(out, False, scn.labels, [m.data for m in scn.members])
     done = [p for part in err.done for p in part]
     if done and out is not None:
         make_out(out)
     for i, payload in enumerate(done):
         tr = unship(payload)
         record = {"label": scn.labels[i], **run_record(scn.members[i], tr)}
-        store.save(i, record, tr.arrays(), scn.members[i].data)
+        store.save(i, record, tr.arrays())
     kept = f", kept in {out}/members" if done and out is not None else ""
     return ClusterError(f"{err}; {len(done)} of {len(scn.members)} runs finished{kept}")
 
@@ -100,8 +100,8 @@ def run_sweep(
         outcome.update(records=runs, batched=True)
         batched = True
     else:
-        store = MemberStore(out, resume)
-        todo = [i for i, m in enumerate(scn.members) if store.finished(i, m.data) is None]
+        store = MemberStore(out, resume, scn.labels, [m.data for m in scn.members])
+        todo = [i for i in range(len(store)) if store.finished(i) is None]
         work = [(s.plant, s.controller, s.reference, s.q0, s.qd0, s.sim) for s in setups]
         pending = dict(zip(todo, cluster.submit(run_member, [work[i] for i in todo])))
 
@@ -116,10 +116,9 @@ def run_sweep(
                 return rec, err.partial.arrays()
             return run_record(scn.members[i], tr, setup=setups[i]), tr.arrays()
 
-        data = [m.data for m in scn.members]
         outcome = progress.stage(
             f"{len(setups)} runs one by one{where}",
-            lambda: run_members(scn.labels, data, one, store, progress.say),
+            lambda: run_members(store, one, progress.say),
         )
         runs, member_arrays = outcome["records"], outcome["arrays"]
         trajs = [trajectory_from_arrays(member_arrays[i]) for i in sorted(member_arrays)]
