@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 DEVSTAMP := $(VENV)/.installed-dev
 
-.PHONY: demo test lint typecheck clean reproduce
+.PHONY: demo test test-strict lint typecheck clean reproduce
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -35,6 +35,13 @@ test: $(DEVSTAMP)
 	$(BIN)/ruff format --check src tests benchmarks examples
 	$(BIN)/mypy
 	ARMCTL_REQUIRE_BROWSER=1 $(BIN)/python -m pytest -n 2 --dist worksteal -q
+
+# The default session's strictness plus every jaxtyping annotation of armctl checked at run
+# time (beartype): it slows tracing, so it runs on the modelling, control and simulation
+# tests only (timings in docs/design.md, "The test session").
+STRICT_SUBSET := tests/robots tests/test_hamiltonian.py tests/control tests/sim
+test-strict: $(DEVSTAMP)
+	ARMCTL_STRICT_TYPES=1 $(BIN)/python -m pytest -n 2 --dist worksteal -q $(STRICT_SUBSET)
 
 reproduce: $(STAMP)
 	$(BIN)/armctl reproduce --quick --out out/reproduce

@@ -105,7 +105,7 @@ def frame_origin_recipe(robot, q, masses, moments):
     M = jnp.zeros((n, n))
     for i in range(1, n + 1):
         cols = range(1, n + 1)
-        Jv = jnp.stack([jnp.cross(z[j - 1], o[i] - o[j - 1]) * (j <= i) for j in cols], 1)
-        Jw = jnp.stack([z[j - 1] * (j <= i) for j in cols], 1)
+        Jv = jnp.stack([jnp.cross(z[j - 1], o[i] - o[j - 1]) * float(j <= i) for j in cols], 1)
+        Jw = jnp.stack([z[j - 1] * float(j <= i) for j in cols], 1)
         M = M + masses[i - 1] * Jv.T @ Jv + moments[i - 1] * Jw.T @ Jw
     return M

@@ -1,6 +1,12 @@
 """Shared test set-up: armctl enables float64 on import; keep XLA to one thread per worker;
 armctl's caches (compilation, bounds, generated C) in a folder of the system's temporary
-folder, not in ~/.cache, unless ARMCTL_CACHE_DIR says where."""
+folder, not in ~/.cache, unless ARMCTL_CACHE_DIR says where.
+
+The session is strict: JAX promotes no dtype implicitly ("strict") and broadcasts no rank
+implicitly ("raise"), and warnings are errors (pyproject's ``filterwarnings``, with its
+listed exceptions).  These settings reach this process only; the ``armctl`` commands the CLI
+tests start run with JAX's defaults.  With ``ARMCTL_STRICT_TYPES=1`` (``make test-strict``)
+every jaxtyping annotation in armctl is also checked at run time (and while tracing)."""
 
 import os
 import tempfile
@@ -19,9 +25,20 @@ os.environ.setdefault(
 # program cache on for its own tests.
 os.environ.setdefault("ARMCTL_PROGRAM_CACHE", "0")
 
+import jax  # noqa: E402
 import pytest  # noqa: E402
 
+if os.environ.get("ARMCTL_STRICT_TYPES") == "1":
+    # before armctl is imported: the hook decorates the functions and classes of the modules
+    # it imports from now on
+    from jaxtyping import install_import_hook  # noqa: E402
+
+    install_import_hook("armctl", "_strict_types.typechecker")
+
 import armctl  # noqa: E402
+
+jax.config.update("jax_numpy_dtype_promotion", "strict")
+jax.config.update("jax_numpy_rank_promotion", "raise")
 
 # the suite keeps XLA's compiled programs between its processes, as the command line does
 armctl.configure()

@@ -10,6 +10,7 @@ import pytest
 
 import armctl
 from armctl import _memo
+from armctl.errors import CacheWarning
 from armctl.robots import get_robot
 
 
@@ -83,7 +84,8 @@ def test_a_bad_entry_is_computed_again_and_rewritten(folder, text):
     path.write_bytes(text)
     _memo.clear_memory()
     compute = Counter(VALUE)
-    np.testing.assert_array_equal(_memo.cached("kind", PARTS, compute, 3), VALUE)
+    with pytest.warns(CacheWarning, match="computed again"):
+        np.testing.assert_array_equal(_memo.cached("kind", PARTS, compute, 3), VALUE)
     assert compute.calls == 1
     assert json.loads(path.read_text()) == {"value": VALUE}
 
@@ -95,7 +97,8 @@ def test_an_entry_that_is_a_folder_is_computed_again(folder):
     path.mkdir()
     _memo.clear_memory()
     compute = Counter(VALUE)
-    np.testing.assert_array_equal(_memo.cached("kind", PARTS, compute, 3), VALUE)
+    with pytest.warns(CacheWarning):
+        np.testing.assert_array_equal(_memo.cached("kind", PARTS, compute, 3), VALUE)
     assert compute.calls == 1
 
 
@@ -143,9 +146,10 @@ def test_an_unwritable_folder_is_skipped(tmp_path, monkeypatch):
     monkeypatch.setenv("ARMCTL_CACHE_DIR", str(blocker / "cache"))  # cannot be created
     _memo.clear_memory()
     compute = Counter(VALUE)
-    np.testing.assert_array_equal(_memo.cached("kind", PARTS, compute, 3), VALUE)
-    _memo.clear_memory()
-    np.testing.assert_array_equal(_memo.cached("kind", PARTS, compute, 3), VALUE)
+    with pytest.warns(CacheWarning):
+        np.testing.assert_array_equal(_memo.cached("kind", PARTS, compute, 3), VALUE)
+        _memo.clear_memory()
+        np.testing.assert_array_equal(_memo.cached("kind", PARTS, compute, 3), VALUE)
     assert compute.calls == 2
     assert blocker.read_text() == "not a folder"
     _memo.clear_memory()

@@ -22,8 +22,9 @@ def _number(x: Any) -> str:
     return f"{float(x):.6g}" if np.issubdtype(type(x), np.floating) else str(x)
 
 
-def _nested(a: np.ndarray) -> str:
-    if a.ndim == 0:
+def _nested(a: np.ndarray | np.generic) -> str:
+    """An array's numbers as nested lists; the items of a 1-d array are NumPy scalars."""
+    if isinstance(a, np.generic) or a.ndim == 0:
         return _number(a.item())
     return "[" + ", ".join(_nested(x) for x in a) + "]"
 

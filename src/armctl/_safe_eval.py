@@ -22,6 +22,7 @@ import math
 import operator
 import warnings
 from collections.abc import Callable, Mapping
+from types import ModuleType
 from typing import Any
 
 from .errors import InputError
@@ -85,7 +86,7 @@ def shown(text: str) -> str:
 def compile_expression(text: str, variables: tuple[str, ...] = ()) -> Callable[..., Any]:
     """Parse ``text`` once; return ``f(namespace, **variables)`` evaluating it.
 
-    ``namespace`` maps function names to implementations (``math`` or
+    ``namespace`` is the module of the function implementations (``math`` or
     ``jax.numpy``), so the same expression can be evaluated on floats or traced.
     """
     if not isinstance(text, str):
@@ -145,7 +146,7 @@ def compile_expression(text: str, variables: tuple[str, ...] = ()) -> Callable[.
 
     check(tree)
 
-    def evaluate(node: ast.AST, ns: Mapping[str, Any], env: Mapping[str, Any]) -> Any:
+    def evaluate(node: ast.AST, ns: ModuleType, env: Mapping[str, Any]) -> Any:
         if isinstance(node, ast.Expression):
             return evaluate(node.body, ns, env)
         if isinstance(node, ast.Constant):
@@ -168,7 +169,7 @@ def compile_expression(text: str, variables: tuple[str, ...] = ()) -> Callable[.
         fn = getattr(ns, name, None) or getattr(ns, node.func.id, None) or _BUILTIN[name]
         return fn(*[evaluate(a, ns, env) for a in node.args])
 
-    def run(ns: Any = math, **env: Any) -> Any:
+    def run(ns: ModuleType = math, **env: Any) -> Any:
         missing = [v for v in variables if v not in env]
         if missing:
             raise InputError(f"expression '{text}': no value for {', '.join(missing)}")

@@ -31,6 +31,16 @@ def as_gain_matrix(x: Any) -> Array:
     return jnp.diag(a) if a.ndim == 1 else a
 
 
+def with_rank(x: Any, ndim: int) -> Array:
+    """``x`` with leading axes of length 1 up to ``ndim`` axes: NumPy's rank promotion,
+    written out (the strict test session refuses the implicit one).  The operation that
+    takes it broadcasts the axes of length 1 as before, with the same result to the bit
+    (broadcasting the whole array first can change a division: XLA divides by an implicitly
+    broadcast value as a multiplication by its reciprocal)."""
+    x = jnp.asarray(x)
+    return x.reshape((1,) * (ndim - x.ndim) + x.shape)
+
+
 def is_concrete(*xs: Any) -> bool:
     """Whether every ``x`` has a value now (False while any is traced by jit or vmap)."""
     return not any(isinstance(x, jax.core.Tracer) for x in xs)

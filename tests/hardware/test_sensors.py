@@ -82,7 +82,7 @@ def test_quantisation_error_is_at_most_half_a_count():
     q = random_q(rng, 2000)
     err = jax.vmap(ENC.measure)(q) - q
     bound = ENC.quantisation_bound()
-    assert bool(jnp.all(jnp.abs(err) <= bound * (1 + ALGEBRAIC)))
+    assert bool(jnp.all(jnp.abs(err) <= bound[None, :] * (1 + ALGEBRAIC)))
     # direct drives: half a count of their motor; differential: (|r1| + |r2|) / 4
     r = {m: abs(math.radians(d)) for m, d in TABLE_3_7_DEG_PER_COUNT.items()}
     want = [(r["S1"] + r["S2"]) / 4, (r["S1"] + r["S2"]) / 4, r["S3"] / 2, (r["E1"] + r["E2"]) / 4,
@@ -105,7 +105,7 @@ def test_startup_offset_seeded_within_band():
     c = startup_offset(k2, band)
     assert not bool(jnp.any(a == c))  # every start-up differs
     many = jax.vmap(lambda k: startup_offset(k, band))(jax.random.split(k1, 4000))
-    assert bool(jnp.all(jnp.abs(many) <= band))
+    assert bool(jnp.all(jnp.abs(many) <= band[None, :]))
     np.testing.assert_allclose(jnp.max(jnp.abs(many), axis=0), band, rtol=SAMPLED_MAX_RTOL)
     np.testing.assert_allclose(jnp.std(many, axis=0), band / math.sqrt(3), rtol=SAMPLED_STD_RTOL)
 
@@ -140,7 +140,7 @@ def test_measure_under_jit_and_vmap():
     f = jax.jit(jax.vmap(lambda q_, k: ENC.measure(q_, off, noise=0.5, key=k)))
     got = f(q, keys)
     assert got.shape == (16, 8)
-    assert bool(jnp.all(jnp.abs(got - q - off) < 10 * ENC.quantisation_bound()))
+    assert bool(jnp.all(jnp.abs(got - q - off[None, :]) < 10 * ENC.quantisation_bound()[None, :]))
 
 
 def test_backward_difference_velocity():

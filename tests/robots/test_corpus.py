@@ -13,6 +13,8 @@ CORPUS_RTOL = 1e-10
 N_STATES = 100
 
 
+# an arm listed without a tip ends where every moving joint reaches, as the loader warns
+@pytest.mark.filterwarnings("ignore:.*no tip given:armctl.errors.DescriptionWarning")
 @pytest.mark.parametrize(("file", "tip", "what"), CORPUS, ids=[c[0].split("/")[-1] for c in CORPUS])
 def test_corpus_arm_matches_pinocchio(file, tip, what):
     pin = pytest.importorskip("pinocchio")

@@ -10,11 +10,13 @@ symbolic M(q) and v1 ... v5 (transcribed in tests/_appendix_g.py) and the derive
 """
 
 import math
+import os
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from jaxtyping import TypeCheckError
 
 from _appendix_g import (
     I1,
@@ -126,7 +128,10 @@ def test_construction_refuses_other_lengths(printed):
     with pytest.raises(DescriptionError, match="Table 5.2"):
         printed_pera5(longer)
     fields = {k: getattr(printed, k) for k in ("joint_limits", "torque_limits", "mass", "g")}
-    with pytest.raises(DescriptionError, match="'moment' has shape"):
+    refused = pytest.raises(DescriptionError, match="'moment' has shape")
+    if os.environ.get("ARMCTL_STRICT_TYPES") == "1":  # the annotation's check refuses it first
+        refused = pytest.raises(TypeCheckError, match="moment")
+    with refused:
         PrintedPera5(
             name="x", kinematics=kin, length=jnp.asarray(LENGTHS), moment=jnp.ones(4), **fields
         )

@@ -11,6 +11,7 @@ import re
 import time
 
 import hypothesis.strategies as st
+import pytest
 from hypothesis import HealthCheck, given, settings
 from test_urdf_chain import PRISMATIC_URDF
 
@@ -37,6 +38,8 @@ VALUES = st.one_of(
 
 @SETTINGS
 @given(st.lists(st.tuples(st.integers(0, len(ATTRIBUTES) - 1), VALUES), min_size=1, max_size=4))
+# a fuzzed file may be odd without being wrong: its warnings are not what is tested
+@pytest.mark.filterwarnings("ignore::armctl.errors.DescriptionWarning")
 def test_urdf_loader_fuzz(changes):
     text = PRISMATIC_URDF
     for index, value in sorted(changes, reverse=True):

@@ -165,6 +165,8 @@ def test_generic_urdf_matches_pinocchio():
         (('lower="-1" upper="1.5"', 'lower="1" upper="-1.5"'), "lower < upper"),
     ],
 )
+# the prismatic joint has no <limit>, which is warned before the joint is refused
+@pytest.mark.filterwarnings("ignore:.*without <limit>:armctl.errors.DescriptionWarning")
 def test_refusals(change, message):
     with pytest.raises(DescriptionError, match=message):
         robot_from_urdf(GENERIC_URDF.replace(*change), "bad.urdf", representation="dh")

@@ -92,7 +92,7 @@ def test_figure_a_2_has_one_panel_per_gain_on_its_own_scale():
 
 
 def test_a_sweep_of_several_keys_sets_each_and_refuses_a_foreign_panels_key(tmp_path):
-    src = open(load_scenario("planar3-gyro-initials").path).read()
+    src = load_scenario("planar3-gyro-initials").path.read_text(encoding="utf-8")
     scn = load_scenario("planar3-gyro-initials", ["simulation.duration=1"])
     assert [m.data["initial"]["q"][0] for m in scn.members] == [2.2406, -0.6655, -2.203, 1.1506]
     bad = tmp_path / "bad.toml"

@@ -66,6 +66,7 @@ def test_two_runs_into_one_folder_do_not_mix(tmp_path, capsys):
     finally:
         holder.kill()
         holder.wait()
+        holder.stdout.close()
     assert not (out / "metrics.json").exists()
 
 
@@ -196,6 +197,8 @@ def test_tune_refuses_a_negative_seed(capsys, tmp_path):
     one_line_error(capsys, code, "--seed must be >= 0")
 
 
+# JAX warns of any fork; this child only closes its stdout and starts a new interpreter
+@pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")
 def test_a_closed_stdout_is_an_error_not_a_silent_success():
     cmd = [
         sys.executable,

@@ -38,7 +38,9 @@ def orientation_potential(R: Float[Array, "... 3 3"], Rbar, Ko=1.0) -> Float[Arr
     """``U_o = 1/2 Tr(K_o (I - Rbar^T R))`` per rotation (001 (4.9)); ``gamma (1 - cos phi)``
     for ``K_o = gamma I``."""
     E = jnp.swapaxes(as_float(Rbar), -1, -2) @ as_float(R)
-    return 0.5 * jnp.trace(_gain(Ko) @ (jnp.eye(3) - E), axis1=-2, axis2=-1)
+    return 0.5 * jnp.trace(
+        _gain(Ko) @ (jnp.broadcast_to(jnp.eye(3), E.shape) - E), axis1=-2, axis2=-1
+    )
 
 
 def max_orientation_potential(R: Float[Array, "... k 3 3"], Rbar, Ko=1.0) -> Float[Array, "..."]:
@@ -63,9 +65,9 @@ def rpy_at_max_potential_deg(R: Float[Array, "... k 3 3"], Rbar, Ko=1.0) -> Floa
 def axis_tilt_deg(R: Float[Array, "... 3 3"], abar, axis: int = 2) -> Float[Array, "..."]:
     """Angle between the body axis ``R[:, axis]`` and ``abar`` (normalised), degrees."""
     a = as_float(R)[..., :, axis]
-    abar = as_float(abar) / jnp.linalg.norm(as_float(abar))
+    abar = jnp.broadcast_to(as_float(abar) / jnp.linalg.norm(as_float(abar)), a.shape)
     c = jnp.sum(a * abar, axis=-1)
-    s = jnp.linalg.norm(jnp.cross(a, jnp.broadcast_to(abar, a.shape)), axis=-1)
+    s = jnp.linalg.norm(jnp.cross(a, abar), axis=-1)
     return jnp.degrees(jnp.arctan2(s, c))
 
 

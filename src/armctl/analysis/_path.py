@@ -21,9 +21,9 @@ metrics of a batched run come out per member.
 
 import equinox as eqx
 import jax.numpy as jnp
-from jaxtyping import Array, Float
+from jaxtyping import Array, ArrayLike, Float
 
-from .._types import as_float
+from .._types import as_float, with_rank
 from ..errors import InputError
 
 
@@ -31,6 +31,8 @@ def _point_segment_distance(points, a, b):
     """Distance of points (..., m) to segments a->b with a, b broadcastable (..., m)."""
     d = b - a
     dd = jnp.sum(d * d, axis=-1, keepdims=True)
+    rank = max(jnp.ndim(points), jnp.ndim(a), jnp.ndim(b))  # every point, every segment
+    points, a, d, dd = (with_rank(x, rank) for x in (points, a, d, dd))
     s = jnp.sum((points - a) * d, axis=-1, keepdims=True) / jnp.where(dd > 0, dd, 1.0)
     s = jnp.clip(s, 0.0, 1.0)
     return jnp.linalg.norm(points - (a + s * d), axis=-1)
@@ -56,7 +58,8 @@ class Circle(eqx.Module):
 
     def distance(self, points):
         p = as_float(points)[..., :2]
-        return jnp.abs(jnp.linalg.norm(p - self.centre, axis=-1) - self.radius)
+        centre = jnp.broadcast_to(self.centre, p.shape)
+        return jnp.abs(jnp.linalg.norm(p - centre, axis=-1) - self.radius)
 
 
 class SampledCurve(eqx.Module):
@@ -103,7 +106,8 @@ def max_path_deviation(points, path, t=None, until: float | None = None) -> Floa
 def distance_to_target(points, target) -> Float[Array, "... k"]:
     """|x(t) - target| per sample (target of m coordinates; extra columns ignored), m."""
     target = as_float(target)
-    return jnp.linalg.norm(as_float(points)[..., : target.shape[-1]] - target, axis=-1)
+    x = as_float(points)[..., : target.shape[-1]]
+    return jnp.linalg.norm(x - jnp.broadcast_to(target, x.shape), axis=-1)
 
 
 def final_distance(points, target) -> Float[Array, "..."]:
@@ -177,7 +181,7 @@ def max_orientation_error_deg(R: Float[Array, "... k 3 3"], R_target) -> Float[A
     return jnp.max(rotation_angle_deg(R, R_target), axis=-1)
 
 
-def direction_error_deg(v: Float[Array, "... k m"], vbar: Float[Array, " m"], signed=None):
+def direction_error_deg(v: Float[ArrayLike, "... k m"], vbar: Float[ArrayLike, " m"], signed=None):
     """Angle between velocities v and the desired direction vbar, degrees (001 App. A theta).
 
     In 2-D the angle is signed (positive when v is counter-clockwise of vbar), as the
@@ -187,11 +191,12 @@ def direction_error_deg(v: Float[Array, "... k m"], vbar: Float[Array, " m"], si
     v, vbar = as_float(v), as_float(vbar)
     m = v.shape[-1]
     signed = (m == 2) if signed is None else signed
-    dot = jnp.sum(v * vbar, axis=-1)
+    each = jnp.broadcast_to(vbar, v.shape)  # the one desired direction, for every v
+    dot = jnp.sum(v * each, axis=-1)
     if signed:
         if m != 2:
             raise InputError("a signed direction error needs 2-D vectors")
-        cross = vbar[..., 0] * v[..., 1] - vbar[..., 1] * v[..., 0]
+        cross = each[..., 0] * v[..., 1] - each[..., 1] * v[..., 0]
         return jnp.degrees(jnp.arctan2(cross, dot))
     nv = jnp.linalg.norm(v, axis=-1) * jnp.linalg.norm(vbar, axis=-1)
     perp = jnp.sqrt(jnp.maximum(nv**2 - dot**2, 0.0))

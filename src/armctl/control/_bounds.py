@@ -108,7 +108,7 @@ def _search(robot: AbstractRobot, qs, lo, hi):
     def ascend(carry):
         step, q, best, _ = carry
         v, g = batched(q, joint)
-        q_next = jnp.clip(q + STEP * g, lo, hi)
+        q_next = jnp.clip(q + STEP * g, lo[None, :], hi[None, :])  # the box of every start
         return step + 1, q_next, jnp.maximum(best, v), jnp.max(jnp.abs(q_next - q))
 
     init = (0, starts, jnp.zeros(n * k), jnp.asarray(jnp.inf))

@@ -4,7 +4,7 @@ import warnings
 
 import jax
 import numpy as np
-from jaxtyping import Array, Float
+from jaxtyping import Array, ArrayLike, Float
 
 from ..errors import GainError
 
@@ -63,7 +63,7 @@ def _over(a: float, b: float) -> str:
     return f"{sa} > {sb}"
 
 
-def warn_saturation(law: str, alpha: Array, bound: Array) -> bool:
+def warn_saturation(law: str, alpha: ArrayLike, bound: ArrayLike) -> bool:
     """Warn when alpha exceeds the saturation bound; return True when it does."""
     a, b = _concrete(alpha), _concrete(bound)
     if a is None or b is None:

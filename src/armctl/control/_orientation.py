@@ -33,7 +33,7 @@ the world frame (001 (2.2)).
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-from jaxtyping import Array, Float
+from jaxtyping import Array, ArrayLike, Float
 
 from .._linalg import vee
 from .._types import as_float
@@ -63,7 +63,7 @@ BODY_AXES = {"x": 0, "y": 1, "z": 2}
 # ---------------------------------------------------------------------------
 
 
-def rpy_matrix(rpy: Float[Array, "... 3"]) -> Float[Array, "... 3 3"]:
+def rpy_matrix(rpy: Float[ArrayLike, "... 3"]) -> Float[Array, "... 3 3"]:
     """``R = Rz(yaw) Ry(pitch) Rx(roll)`` from ``rpy = (roll, pitch, yaw)``, rad (URDF's rpy)."""
     rpy = jnp.asarray(rpy, dtype=float)
     cr, sr = jnp.cos(rpy[..., 0]), jnp.sin(rpy[..., 0])
@@ -77,7 +77,7 @@ def rpy_matrix(rpy: Float[Array, "... 3"]) -> Float[Array, "... 3 3"]:
     return jnp.stack([jnp.stack(r, axis=-1) for r in rows], axis=-2)
 
 
-def matrix_rpy(R: Float[Array, "... 3 3"]) -> Float[Array, "... 3"]:
+def matrix_rpy(R: Float[ArrayLike, "... 3 3"]) -> Float[Array, "... 3"]:
     """(roll, pitch, yaw), rad, with ``R = Rz(yaw) Ry(pitch) Rx(roll)``; pitch in [-pi/2, pi/2].
 
     The inverse of :func:`rpy_matrix`.  At pitch = +-pi/2 (gimbal lock) only roll -+ yaw is
@@ -107,12 +107,12 @@ def pose_matrix(xyz, rpy=(0.0, 0.0, 0.0)) -> Float[Array, "4 4"]:
 # ---------------------------------------------------------------------------
 
 
-def tool_rotation(robot: AbstractRobot, q: Float[Array, " n"]) -> Float[Array, "3 3"]:
+def tool_rotation(robot: AbstractRobot, q: Float[ArrayLike, " n"]) -> Float[Array, "3 3"]:
     """R(q): the tool frame's rotation in the world frame."""
     return robot.tool_frame(jnp.asarray(q, dtype=float))[:3, :3]
 
 
-def angular_jacobian(robot: AbstractRobot, q: Float[Array, " n"]) -> Float[Array, "3 n"]:
+def angular_jacobian(robot: AbstractRobot, q: Float[ArrayLike, " n"]) -> Float[Array, "3 n"]:
     """J_o(q) with ``omega = J_o qdot``: column j is ``vee(dR/dq_j R^T)`` = the axis z_j (2.28)."""
     return tool_kinematics(robot, jnp.asarray(q, dtype=float))[2][3:]
 
@@ -129,31 +129,39 @@ def angular_velocity(robot: AbstractRobot, q, qd) -> Float[Array, "3"]:
 # ---------------------------------------------------------------------------
 
 
-def orientation_error(R: Float[Array, "3 3"], Rbar: Float[Array, "3 3"]) -> Float[Array, "3"]:
+def orientation_error(
+    R: Float[ArrayLike, "3 3"], Rbar: Float[ArrayLike, "3 3"]
+) -> Float[Array, "3"]:
     """``e_o = 1/2 (n x nbar + s x sbar + a x abar)`` (001 (4.7)); ``r sin(phi)`` of ``Rbar R^T``."""
     R, Rbar = jnp.asarray(R, dtype=float), jnp.asarray(Rbar, dtype=float)
     return 0.5 * jnp.sum(jnp.cross(R.T, Rbar.T), axis=0)
 
 
-def so3_potential(R: Float[Array, "3 3"], Rbar: Float[Array, "3 3"], Ko=1.0) -> Float[Array, ""]:
+def so3_potential(
+    R: Float[ArrayLike, "3 3"], Rbar: Float[ArrayLike, "3 3"], Ko=1.0
+) -> Float[Array, ""]:
     """``U_o = 1/2 Tr(K_o (I - Rbar^T R))`` (001 (4.9)); ``K_o`` a scalar, diagonal or 3x3."""
     R, Rbar = jnp.asarray(R, dtype=float), jnp.asarray(Rbar, dtype=float)
     return 0.5 * jnp.trace(_gain_matrix(Ko) @ (jnp.eye(3) - Rbar.T @ R))
 
 
-def axis_potential(a: Float[Array, "3"], abar: Float[Array, "3"], gamma=1.0) -> Float[Array, ""]:
+def axis_potential(
+    a: Float[ArrayLike, "3"], abar: Float[ArrayLike, "3"], gamma=1.0
+) -> Float[Array, ""]:
     """``U_o(a) = gamma/2 (1 - abar^T a)`` (001 (4.23))."""
     return 0.5 * jnp.asarray(gamma, dtype=float) * (1.0 - jnp.asarray(abar) @ jnp.asarray(a))
 
 
 def desired_angular_velocity(
-    R: Float[Array, "3 3"], Rbar: Float[Array, "3 3"]
+    R: Float[ArrayLike, "3 3"], Rbar: Float[ArrayLike, "3 3"]
 ) -> Float[Array, "3"]:
     """``omega_bar = (Rbar R^T - I)^vee`` (001 (4.15)/(4.22)), vee of the antisymmetric part."""
     return vee(jnp.asarray(Rbar, dtype=float) @ jnp.asarray(R, dtype=float).T)
 
 
-def axis_angular_velocity(a: Float[Array, "3"], abar: Float[Array, "3"]) -> Float[Array, "3"]:
+def axis_angular_velocity(
+    a: Float[ArrayLike, "3"], abar: Float[ArrayLike, "3"]
+) -> Float[Array, "3"]:
     """``omega_bar = a x abar`` (001 (4.24)/(4.25)): turns a toward abar."""
     return jnp.cross(jnp.asarray(a, dtype=float), jnp.asarray(abar, dtype=float))
 
@@ -163,7 +171,7 @@ def orientation_gyroscopic_force(k, omega_bar, omega) -> Float[Array, "3"]:
     return gyroscopic_force(as_float(k), as_float(omega_bar), as_float(omega))
 
 
-def tilt_deg(a: Float[Array, "3"], abar: Float[Array, "3"]) -> Float[Array, ""]:
+def tilt_deg(a: Float[ArrayLike, "3"], abar: Float[ArrayLike, "3"]) -> Float[Array, ""]:
     """Angle between a body axis and its target, degrees (001 Figures 4.4, 4.6)."""
     a, abar = jnp.asarray(a, dtype=float), jnp.asarray(abar, dtype=float)
     c = a @ abar / (jnp.linalg.norm(a) * jnp.linalg.norm(abar))

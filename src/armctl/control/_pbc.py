@@ -15,7 +15,7 @@ definite matrices, positive alpha and beta) with :class:`armctl.errors.GainError
 """
 
 from collections.abc import Mapping
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import equinox as eqx
 import jax.numpy as jnp
@@ -32,13 +32,14 @@ from ._gains import check_positive, check_size, check_spd
 from ._measurement import PositionMeasurement, StateMeasurement
 
 
-def _spd(unit: str, doc: str, search: tuple[float, float] | None = None, **kw) -> Array:
-    """A symmetric positive definite gain matrix over the joints (a list: its diagonal)."""
+def _spd(unit: str, doc: str, search: tuple[float, float] | None = None, **kw) -> Any:
+    """The field of a symmetric positive definite gain matrix over the joints (a list: its
+    diagonal), as :func:`armctl._params.param` declares it."""
     return param(unit=unit, positive=True, search=search, doc=doc, converter=as_gain_matrix, **kw)
 
 
 #: K_c and R_c of Theorems 4.2 and 4.3 (the controller state's spring and damper).
-def _kc() -> Array:
+def _kc() -> Any:
     return _spd(
         "N m/rad",
         "controller-state stiffness K_c = K_c^T > 0",
@@ -47,7 +48,7 @@ def _kc() -> Array:
     )
 
 
-def _rc() -> Array:
+def _rc() -> Any:
     return _spd(
         "rad/(N m s)",
         "controller-state damping R_c = R_c^T > 0",

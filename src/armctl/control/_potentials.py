@@ -23,7 +23,7 @@ import abc
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-from jaxtyping import Array, Float
+from jaxtyping import Array, ArrayLike, Float
 
 from .._repr import params_repr
 from .._types import as_float
@@ -147,7 +147,7 @@ class AbstractPotential(eqx.Module):
     def __call__(self, x: Float[Array, " m"]) -> Float[Array, ""]:
         """U(x), J."""
 
-    def gradient(self, x: Float[Array, " m"]) -> Float[Array, " m"]:
+    def gradient(self, x: Float[ArrayLike, " m"]) -> Float[Array, " m"]:
         """dU/dx by reverse-mode autodiff."""
         return jax.grad(self.__call__)(jnp.asarray(x, dtype=float))
 

@@ -493,6 +493,7 @@ class ActuationChain(eqx.Module):
         """Whether every motor's command stays inside its count limit (no saturation)."""
         T_lo, T_hi = self.motor_torque_limits()
         T = self.motor_torque(tau)
+        T_lo, T_hi = jnp.broadcast_to(T_lo, T.shape), jnp.broadcast_to(T_hi, T.shape)
         return jnp.all((T >= T_lo) & (T <= T_hi), axis=-1)
 
 

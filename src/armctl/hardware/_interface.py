@@ -112,7 +112,11 @@ class AbstractBackend(abc.ABC):
             self.__dict__["_reading_maps"] = cache
         from .checks import angles_from_counts
 
-        return Reading(t=float(t), counts=counts, q=angles_from_counts(counts, *cache))
+        # a faulty device's non-finite count gives non-finite angles (inf * 0 in the map is
+        # NaN), which the safety layer refuses: no warning on the way
+        with np.errstate(invalid="ignore"):
+            q = angles_from_counts(counts, *cache)
+        return Reading(t=float(t), counts=counts, q=q)
 
 
 @dataclasses.dataclass(frozen=True)

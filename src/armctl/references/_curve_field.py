@@ -147,12 +147,13 @@ class ClosedCurveField(AbstractVelocityField):
         a = self.points[i]
         b = self.points[jnp.mod(i + 1, n)]
         d = b - a
+        x = jnp.broadcast_to(x, a.shape)  # the one point, against every segment
         ll = jnp.sum(d * d, axis=-1)
         lam = jnp.clip(jnp.sum((x - a) * d, axis=-1) / ll, 0.0, 1.0)
         c = a + lam[:, None] * d
         dist2 = jnp.sum((x - c) ** 2, axis=-1)
         j = jnp.argmin(dist2)
-        laps = jnp.floor_divide(k[j], n)
+        laps = jnp.floor_divide(k[j], n).astype(float)  # whole laps of the curve
         sigma = laps * self.total + self.cumulative[i[j]] + lam[j] * jnp.sqrt(ll[j])
         # at a vertex (the end of segment j) the tangent is the next segment's: a point in
         # the fan outside a corner, whose nearest point is the vertex itself, is sent on
@@ -165,7 +166,8 @@ class ClosedCurveField(AbstractVelocityField):
         """The unwrapped index of the segment that holds arc length ``sigma``."""
         laps = jnp.floor(sigma / self.total)
         rest = sigma - laps * self.total
-        i = jnp.clip(jnp.searchsorted(self.cumulative, rest, side="right") - 1, 0, None)
+        found = jnp.searchsorted(self.cumulative, rest, side="right").astype(int)
+        i = jnp.clip(found - 1, 0, None)
         return laps.astype(int) * self.points.shape[0] + i
 
     def start(self, x: Float[Array, "2"]) -> CurvePoint:

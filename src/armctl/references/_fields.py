@@ -132,7 +132,8 @@ class Circular(AbstractVelocityField):
         return jnp.where(r2 > 0, v, jnp.zeros_like(x))
 
     def curve(self, num: int = 200):
-        a = jnp.linspace(0.0, 2.0 * jnp.pi, num) * jnp.sign(self.beta + (self.beta == 0))
+        turn = jnp.sign(self.beta + jnp.asarray(self.beta == 0, dtype=float))  # beta = 0: +1
+        a = jnp.linspace(0.0, 2.0 * jnp.pi, num) * turn
         return self.radius * jnp.stack([jnp.cos(a), jnp.sin(a)], axis=-1)
 
 
@@ -172,7 +173,7 @@ class AffineField(AbstractVelocityField):
         return self.scale * (self.inverse @ self.base(y))
 
     def curve(self, num: int = 200):
-        return self.base.curve(num) @ self.inverse.T + self.centre
+        return self.base.curve(num) @ self.inverse.T + self.centre[None, :]
 
 
 def rotation_to_x1(u: Float[Array, " m"]) -> Float[Array, "m m"]:

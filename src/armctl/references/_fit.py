@@ -145,7 +145,7 @@ class FourierReference(AbstractJointReference):
 
     def position(self, t):
         w = 2 * math.pi / self.period
-        k = jnp.arange(1, self.harmonics + 1)
+        k = jnp.arange(1, self.harmonics + 1, dtype=float)
         x = k * w * (jnp.asarray(t, dtype=float) - self.t0)
         return self.cos[:, 0] + self.cos[:, 1:] @ jnp.cos(x) + self.sin @ jnp.sin(x)
 

@@ -92,17 +92,24 @@ class CanvasFrame(eqx.Module):
 
     def to_world(self, uv: Float[Array, "... 2"], w=0.0) -> Float[Array, "... 3"]:
         """World point of canvas coordinates (u, v) at signed distance ``w`` along the normal."""
-        uv = jnp.asarray(uv)
+        uv, w = jnp.asarray(uv), jnp.asarray(w)
+        batch = jnp.broadcast_shapes(uv.shape[:-1], w.shape)
+        uv, w = jnp.broadcast_to(uv, (*batch, 2)), jnp.broadcast_to(w, batch)[..., None]
+
+        def each(axis):  # one copy of a frame vector per point
+            return jnp.broadcast_to(axis, (*batch, 3))
+
         return (
-            self.origin
-            + uv[..., :1] * self.u_axis
-            + uv[..., 1:2] * self.v_axis
-            + jnp.asarray(w)[..., None] * self.normal
+            each(self.origin)
+            + uv[..., :1] * each(self.u_axis)
+            + uv[..., 1:2] * each(self.v_axis)
+            + w * each(self.normal)
         )
 
     def to_canvas(self, p: Float[Array, "... 3"]) -> Float[Array, "... 3"]:
         """Canvas coordinates (u, v, w) of world points ``p``."""
-        d = jnp.asarray(p) - self.origin
+        p = jnp.asarray(p)
+        d = p - jnp.broadcast_to(self.origin, p.shape)
         return jnp.stack([d @ self.u_axis, d @ self.v_axis, d @ self.normal], axis=-1)
 
     def shifted(self, offset: float) -> "CanvasFrame":
@@ -133,7 +140,7 @@ class AbstractShape(eqx.Module):
 
     def points(self, n: int = 1000) -> Float[Array, "n 2"]:
         """``n`` points over one period, canvas coordinates (the last one is not t = T)."""
-        ts = jnp.arange(n) * (self.period / n)
+        ts = jnp.arange(n, dtype=float) * (self.period / n)
         return jax.vmap(self.point)(ts)
 
     def positions(self, ts) -> Float[Array, "k 3"]:

@@ -20,7 +20,7 @@ unstated).
 
 import equinox as eqx
 import jax.numpy as jnp
-from jaxtyping import Array, Float
+from jaxtyping import Array, ArrayLike, Float
 
 from . import numeric
 from ._kinematics import _compose_arrays
@@ -30,7 +30,7 @@ from ._shapes import CollisionShape
 JOINT_TYPES = ("revolute", "prismatic")
 
 
-def axis_rotation(axis: Float[Array, "3"], angle: Float[Array, ""]) -> Float[Array, "3 3"]:
+def axis_rotation(axis: Float[ArrayLike, "3"], angle: Float[ArrayLike, ""]) -> Float[Array, "3 3"]:
     """Rodrigues' formula ``R = I + sin(q) K + (1 - cos(q)) K^2`` with K = [axis]x (unit axis)
     (:func:`armctl.robots.numeric.axis_rotation` in JAX)."""
     return numeric.axis_rotation(axis, angle, jnp)
@@ -126,7 +126,7 @@ class ChainRobot(AbstractRobot):
         return tuple(t == "prismatic" for t in self.joint_types)
 
     # -- kinematics -------------------------------------------------------
-    def chain_arrays(self, q: Float[Array, " n"]):
+    def chain_arrays(self, q: Float[ArrayLike, " n"]):
         """World rotations (n+1, 3, 3), origins (n+1, 3) of bodies 0..n; joint axes, points (n, 3).
 
         Entry 0 is the base.  The axis of joint i in the world is ``R_{i-1} R_origin a_i`` and it

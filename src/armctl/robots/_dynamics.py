@@ -202,7 +202,7 @@ def _geometric_jacobian(ch: _Chain, point, upto: int):
         Jv = _cross(ch.z, _sub([point[i] for i in range(3)], ch.o))
     J = jnp.stack(Jv + ch.sw, axis=-2)
     if upto < ch.n:
-        J = J * (jnp.arange(ch.n) < upto)
+        J = J * jnp.broadcast_to(jnp.arange(ch.n) < upto, J.shape).astype(J.dtype)
     return J
 
 

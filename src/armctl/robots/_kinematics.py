@@ -18,7 +18,7 @@ frame i.  Lengths in metres, angles in radians.
 from typing import Literal
 
 import jax.numpy as jnp
-from jaxtyping import Array, Float
+from jaxtyping import Array, ArrayLike, Float
 
 from .._precision import configure_jax as _configure_jax
 from .numeric import dh_entries
@@ -60,10 +60,10 @@ def _assemble(R, p):
 
 
 def dh_transform(
-    alpha: Float[Array, ""],
-    a: Float[Array, ""],
-    d: Float[Array, ""],
-    theta: Float[Array, ""],
+    alpha: Float[ArrayLike, ""],
+    a: Float[ArrayLike, ""],
+    d: Float[ArrayLike, ""],
+    theta: Float[ArrayLike, ""],
     convention: Convention,
 ) -> Float[Array, "4 4"]:
     """The homogeneous transform of one DH row (2.26 for ``modified``), in closed form."""

@@ -26,6 +26,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jaxtyping import ArrayLike, Float
 
 from .. import hamiltonian as ph
 from .._programs import compiled
@@ -97,7 +98,9 @@ def _tree_axpy(y, coeffs, ks):
     return jax.tree_util.tree_map(leaf, y, *[k for _, k in terms])
 
 
-def unrolled_step_scan_aux(f, solver, t0: float, dt: float, nsteps: int, y0, save_every: int = 1):
+def unrolled_step_scan_aux(
+    f, solver, t0: Float[ArrayLike, ""], dt: float, nsteps: int, y0, save_every: int = 1
+):
     """Fixed explicit Runge-Kutta steps of ``dy/dt = f(t, y)[0]`` with the stages written
     out in the trace: k_i = dt f(t + c_i dt, y + sum_j a_ij k_j), y1 = y + sum_j b_j k_j
     from the solver's tableau (first-same-as-last tableaus carry the last stage into the

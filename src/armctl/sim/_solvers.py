@@ -14,6 +14,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 from diffrax._local_interpolation import ThirdOrderHermitePolynomialInterpolation
+from jaxtyping import ArrayLike, Float
 
 from ..errors import unknown
 
@@ -58,7 +59,7 @@ def get_solver(name: str) -> diffrax.AbstractSolver:
 
 
 def fixed_step_scan(
-    term, solver, t0: float, dt: float, nsteps: int, y0, args=None, save_every: int = 1,
+    term, solver, t0: Float[ArrayLike, ""], dt: float, nsteps: int, y0, args=None, save_every: int = 1,
     report=None, report_every: int = 0,
 ):  # fmt: skip
     """Integrate ``nsteps`` fixed steps with a diffrax solver's own ``step``, in one ``lax.scan``.

@@ -6,7 +6,7 @@ from typing import Any
 
 import equinox as eqx
 import numpy as np
-from jaxtyping import Array, Float
+from jaxtyping import Array, ArrayLike, Float
 
 
 class Trajectory(eqx.Module):
@@ -23,6 +23,9 @@ class Trajectory(eqx.Module):
     - ``power`` (k,) q_dot^T u_applied, W; ``work_checks`` (k, g) q_dot^T tau_g of each
       gyroscopic term a controller reports (empty if none);
     - ``diverged_at`` time of divergence (NaN if the run completed).
+
+    A trajectory read back from its files (``trajectory.npz``) holds NumPy arrays; one of a
+    batch of runs (a vmapped sweep) has the batch's axes first.
     """
 
     t: Float[Array, " k"]
@@ -113,43 +116,43 @@ class Trajectory(eqx.Module):
         return out[name]
 
     @property
-    def P(self) -> Float[Array, "k n"]:
+    def P(self) -> Float[ArrayLike, "... k n"]:
         return self._get("P")
 
     @property
-    def q_ref(self) -> Float[Array, "k n"]:
+    def q_ref(self) -> Float[ArrayLike, "... k n"]:
         return self._get("q_ref")
 
     @property
-    def qd_ref(self) -> Float[Array, "k n"]:
+    def qd_ref(self) -> Float[ArrayLike, "... k n"]:
         return self._get("qd_ref")
 
     @property
-    def qdd_ref(self) -> Float[Array, "k n"]:
+    def qdd_ref(self) -> Float[ArrayLike, "... k n"]:
         return self._get("qdd_ref")
 
     @property
-    def ee(self) -> Float[Array, "k 3"]:
+    def ee(self) -> Float[ArrayLike, "... k 3"]:
         return self._get("ee")
 
     @property
-    def ee_rotation(self) -> Float[Array, "k 3 3"]:
+    def ee_rotation(self) -> Float[ArrayLike, "... k 3 3"]:
         return self._get("ee_rotation")
 
     @property
-    def energy(self) -> Float[Array, " k"]:
+    def energy(self) -> Float[ArrayLike, "... k"]:
         return self._get("energy")
 
     @property
-    def lyapunov(self) -> Float[Array, " k"]:
+    def lyapunov(self) -> Float[ArrayLike, "... k"]:
         return self._get("lyapunov")
 
     @property
-    def work_checks(self) -> Float[Array, "k g"]:
+    def work_checks(self) -> Float[ArrayLike, "... k g"]:
         return self._get("work_checks")
 
     @property
-    def error(self) -> Float[Array, "k n"]:
+    def error(self) -> Float[ArrayLike, "... k n"]:
         """Joint position error q - q_ref, rad."""
         return self.q - self.q_ref
 

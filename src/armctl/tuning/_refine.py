@@ -83,13 +83,13 @@ def objective_fn(problem: SimulationProblem) -> Callable:
             e = jnp.where(inside, jnp.abs(q - q_ref), 0.0)
             e_max = jnp.max(e)
             scale = jax.lax.stop_gradient(jnp.maximum(e_max, 1e-300))
-            count = jnp.sum(inside) * q.shape[1]
+            count = jnp.sum(inside, dtype=float) * q.shape[1]
             soft = scale * (jnp.sum((e / scale) ** p) / count) ** (1.0 / p)
             u2 = jnp.sum(u_cmd**2, axis=-1)
             energy = jnp.sum(0.5 * (u2[1:] + u2[:-1]) * jnp.diff(t))
             bad = ~(jnp.all(jnp.isfinite(q)) & jnp.all(jnp.isfinite(out["qd"])))
             lo, hi = plant.robot.joint_limits.T
-            bad |= jnp.any((q < lo - 1.0) | (q > hi + 1.0))
+            bad |= jnp.any((q < lo[None, :] - 1.0) | (q > hi[None, :] + 1.0))
             m = {
                 "surrogate": soft if tracking else energy,
                 "tracking": e_max,

@@ -1,0 +1,28 @@
+"""The test session is strict (tests/conftest.py, pyproject's ``filterwarnings``): JAX
+promotes no dtype and broadcasts no rank implicitly, and a warning is an error."""
+
+import warnings
+
+import jax
+import jax.numpy as jnp
+import pytest
+
+
+def test_jax_promotes_no_dtype_implicitly():
+    assert jax.config.jax_numpy_dtype_promotion == "strict"
+    with pytest.raises(jax.dtypes.TypePromotionError):
+        jnp.ones(2, dtype=jnp.float32) + jnp.ones(2, dtype=jnp.float64)
+
+
+def test_jax_broadcasts_no_rank_implicitly():
+    assert jax.config.jax_numpy_rank_promotion == "raise"
+    with pytest.raises(ValueError, match="rank_promotion"):
+        jnp.ones((2, 3)) + jnp.ones(3)
+    # the explicit forms pass
+    assert (jnp.ones((2, 3)) + jnp.ones(3)[None, :]).shape == (2, 3)
+    assert (jnp.ones((2, 3)) + jnp.broadcast_to(jnp.ones(3), (2, 3))).shape == (2, 3)
+
+
+def test_a_warning_is_an_error():
+    with pytest.raises(UserWarning):
+        warnings.warn("not silenced", UserWarning, stacklevel=1)
