@@ -178,3 +178,20 @@ def test_the_real_suite_builds_its_workloads_without_running_them():
             assert all(e.check is not None for e in w.entries if e.kind == "peer")
         assert suite.budget(quick).max_repeats >= suite.budget(quick).min_repeats
     assert all(t["met"] is None for t in suite.targets({}))
+
+
+def test_what_the_entries_share_is_closed_after_them_even_when_one_fails():
+    closed: list[int] = []
+
+    def broken():
+        raise RuntimeError("this peer broke")
+
+    w = Workload(
+        "W1",
+        "two entries sharing one resource",
+        [Entry("armctl", lambda: lambda: 1.0, kind="armctl", repeats=2), Entry("peer", broken)],
+        close=lambda: closed.append(len(closed)),
+    )
+    records = run_workload(w, FAST)
+    assert records["armctl"]["status"] == OK and records["peer"]["status"] == FAILED
+    assert closed == [0]  # once, after both entries

@@ -87,6 +87,8 @@ class Workload:
     entries: list[Entry]
     size: str | None = None  # W7: one workload per size, nested under the key
     note: str = ""
+    #: what the entries share is released after the last of them (W8's browser and studio)
+    close: Callable[[], None] | None = None
 
 
 @dataclass
@@ -246,13 +248,29 @@ def run_workload(
     workload: Workload, budget: Budget, progress: Callable[[str], None] | None = None
 ) -> dict[str, dict[str, Any]]:
     """Every entry of one workload; ``{name: record}`` with ``ratio_to_armctl`` filled in."""
-    outputs: dict[str, Any] = {}
-    records: dict[str, dict[str, Any]] = {}
     if budget.deadline is not None and time.monotonic() > budget.deadline:
         reason = "not started: past the time budget of this run (--quick)"
         if progress:
             progress(f"{workload.key}{f' [{workload.size}]' if workload.size else ''}: {reason}")
         return {e.name: _empty(SKIPPED, reason) for e in workload.entries}
+    try:
+        records = _run_entries(workload, budget, progress)
+    finally:
+        if workload.close is not None:
+            workload.close()
+    base = next((r for e, r in zip(workload.entries, records.values()) if e.kind == "armctl"), None)
+    if base is not None and base.get("median_s"):
+        for rec in records.values():
+            if rec.get("median_s") is not None:
+                rec["ratio_to_armctl"] = rec["median_s"] / base["median_s"]
+    return records
+
+
+def _run_entries(
+    workload: Workload, budget: Budget, progress: Callable[[str], None] | None
+) -> dict[str, dict[str, Any]]:
+    outputs: dict[str, Any] = {}
+    records: dict[str, dict[str, Any]] = {}
     armctl_ok = True
     for entry in workload.entries:
         label = workload.key + (f" [{workload.size}]" if workload.size else "")
@@ -271,11 +289,6 @@ def run_workload(
             else:
                 tail = f"{rec['status']}: {rec.get('reason', '')}"
             progress(f"{label} {entry.name}: {tail}")
-    base = next((r for e, r in zip(workload.entries, records.values()) if e.kind == "armctl"), None)
-    if base is not None and base.get("median_s"):
-        for rec in records.values():
-            if rec.get("median_s") is not None:
-                rec["ratio_to_armctl"] = rec["median_s"] / base["median_s"]
     return records
 
 

@@ -100,10 +100,13 @@ def _page():
     driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
 
     def close():
+        _PAGE.clear()
+        app.close()  # first: the studio disconnects the page itself (see Studio.close)
         driver.quit()
-        app.close()
 
-    atexit.register(close)
+    # closed by the workload after its entries; at exit only if the bench stopped before
+    atexit.register(lambda: _PAGE and close())
+    _PAGE["close"] = close
     driver.get(app.url)
     _wait(lambda: "completed in" in driver.execute_script("return document.body.innerText"),
           timeout=600, every=0.2)  # fmt: skip
@@ -151,4 +154,5 @@ def w8() -> Workload:
         "W8",
         "studio: slider released to the updated chart in the browser, pera3-circle-sim (20 s), warm",
         [_studio_entry("chart"), _studio_entry("status")],
+        close=lambda: _PAGE and _PAGE["close"](),
     )
