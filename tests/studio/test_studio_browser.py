@@ -7,7 +7,8 @@ page goes on; no request of the page (its web workers included) left 127.0.0.1; 
 websocket without the token, or from another origin, is refused.
 
 The run is the PERA-3 circle under the PBC of Theorem 4.2 (``pera3-circle-nonsat-sim``:
-the saturated law's bounded torque keeps it from diverging within its gains' ranges)
+the form keeps each gain within its declared range, and the saturated law's bounded torque
+did not diverge at any in-range setting tried)
 shortened to 2 s with RK4 steps and the peaks on the saved grid: the properties do not
 depend on the length, and the one law's program serves every run of the page (gains are
 its arguments), so the compilation is paid once.  The broken gains are K_I,2 = 1000 and
