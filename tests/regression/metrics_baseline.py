@@ -11,7 +11,8 @@ numerics they guard.  One rule decides a match:
   recorded the numbers are compared to :data:`OTHER_HOST_RTOL` instead (the run's own
   integration error is many orders larger);
 * where a change of algorithm is recorded in :data:`CHANGED` (an entry per scenario, with its
-  reason), that tolerance applies;
+  reason), that tolerance applies; :data:`CHANGED_FULL` records one that only the run as
+  shipped shows;
 * a metric added since the baselines were written is named in :data:`ADDED`; every key the
   baseline holds must still be there and match.
 
@@ -74,13 +75,13 @@ OTHER_HOST_RTOL = 1e-12
 #: A batched continuous run steps with diffrax's stage loop instead of stages written out
 #: in the trace: the same method, its sums in another order.
 ROLLED = "a batched continuous run's RK4 stages in diffrax's loop, not written out"
-ROLLED_RTOL = 1e-12
+ROUNDOFF_RTOL = 1e-12
 #: the absolute part, J or rad: the work check and the Lyapunov function's largest increase
 #: are differences of O(0.1) quantities, so their round-off (1e-17 to 2e-16) is absolute
-ROLLED_ATOL = 1e-15
+ROUNDOFF_ATOL = 1e-15
 #: Scenarios whose program changed on purpose: ``name: (rtol, atol, reason)``.
 CHANGED: dict[str, tuple[float, float, str]] = {
-    name: (ROLLED_RTOL, ROLLED_ATOL, ROLLED)
+    name: (ROUNDOFF_RTOL, ROUNDOFF_ATOL, ROLLED)
     for name in (
         "planar2-joint-gyro",
         "planar2-gyro-rho-sweep",
@@ -89,6 +90,22 @@ CHANGED: dict[str, tuple[float, float, str]] = {
     )
 }
 
+#: The full drawings first differ where the energy record entered the drawing loop (each
+#: term's held work, friction and canvas work): its program is another, its numbers differ
+#: at round-off.  The shortened drawings still match exactly.
+DRAWING_LOOP = "the drawing loop's program with the energy record: round-off"
+#: The full lemniscate amplifies round-off (contact, quantised sensors, four methods over
+#: two periods): one ulp of one joint's friction moves its metrics by up to 1e-6 relative
+#: (``test_the_full_lemniscate_amplifies_one_ulp_by_less_than_its_tolerance``)
+LEMNISCATE_RTOL = 1e-5
+#: Scenarios whose run as shipped (``full``) changed on purpose, where the shortened run
+#: did not: ``name: (rtol, atol, reason)``.
+CHANGED_FULL: dict[str, tuple[float, float, str]] = {
+    "pera3-draw-heart": (ROUNDOFF_RTOL, ROUNDOFF_ATOL, DRAWING_LOOP),
+    "pera3-draw-circle": (ROUNDOFF_RTOL, ROUNDOFF_ATOL, DRAWING_LOOP),
+    "pera5-draw-circle": (ROUNDOFF_RTOL, ROUNDOFF_ATOL, DRAWING_LOOP),
+    "pera3-draw-lemniscate": (LEMNISCATE_RTOL, ROUNDOFF_ATOL, DRAWING_LOOP + ", amplified"),
+}
 #: Metrics added since the baselines were written: ``key: what it is``.  A record may hold
 #: these beyond its baseline (every key the baseline holds must still match); any other
 #: key the baseline lacks is a difference.
@@ -169,7 +186,9 @@ def differences(name: str, which: str, result) -> list[str]:
     """Where ``result``'s record differs from the baseline, under the module's one rule."""
     base = baseline(name, which)
     rtol, atol = 0.0, 0.0
-    if name in CHANGED:
+    if which == "full" and name in CHANGED_FULL:
+        rtol, atol, _ = CHANGED_FULL[name]
+    elif name in CHANGED:
         rtol, atol, _ = CHANGED[name]
     elif base["host"] != host():
         rtol = OTHER_HOST_RTOL

@@ -8,7 +8,14 @@ import pytest
 
 import armctl
 from armctl.scenario import scenario_names
-from regression.metrics_baseline import BASELINES, differences
+from regression.metrics_baseline import (
+    BASELINES,
+    LEMNISCATE_RTOL,
+    ROUNDOFF_ATOL,
+    _differences,
+    differences,
+    record_of,
+)
 
 
 def test_every_shipped_scenario_has_a_baseline():
@@ -20,3 +27,17 @@ def test_every_shipped_scenario_has_a_baseline():
 def test_a_shipped_scenario_run_in_full_keeps_its_metrics(name):
     r = armctl.run(name)
     assert not differences(name, "full", r), differences(name, "full", r)
+
+
+@pytest.mark.long
+def test_the_full_lemniscate_amplifies_one_ulp_by_less_than_its_tolerance():
+    """The cause of :data:`LEMNISCATE_RTOL`: one ulp more viscous friction on joint 3 moves
+    the full drawing's metrics beyond round-off (1e-9) and within the tolerance."""
+    name = "pera3-draw-lemniscate"
+    a = record_of(armctl.run(name))
+    b = record_of(armctl.run(name, overrides=["plant.viscous=[10, 1, 1.0000000000000002]"]))
+    beyond: list[str] = []
+    _differences(a, b, name, 1e-9, ROUNDOFF_ATOL, beyond)
+    within: list[str] = []
+    _differences(a, b, name, LEMNISCATE_RTOL, ROUNDOFF_ATOL, within)
+    assert beyond and not within
