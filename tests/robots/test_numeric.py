@@ -32,6 +32,7 @@ from armctl.robots import _dynamics as D
 from armctl.robots import numeric as N
 from armctl.robots._kinematics import dh_transform
 from armctl.robots._urdf_dh import rpy_matrix
+from helpers import ALGEBRAIC
 
 #: relative agreement (to the largest entry) of the two implementations in float64
 RTOL = 1e-10
@@ -327,3 +328,37 @@ def test_a_printed_model_and_a_prismatic_dh_row_go_through_jax(tmp_path, capsys)
     out = _model_json(capsys, str(slider), "--q", "0.2,0.3")
     want = ph.model_quantities(get_robot(str(slider)), np.array([0.2, 0.3]), np.zeros(2))
     np.testing.assert_allclose(out["M"], np.asarray(want["M"]), rtol=1e-12, atol=1e-15)
+
+
+#: random robots of both DH conventions and chains with prismatic joints on random bases
+DERIVATIVE_ROBOTS = [
+    _random_dh("modified", 4, 0),
+    _random_dh("standard", 6, 1),
+    _random_chain(5, 4),
+    _random_chain(8, 5),
+]
+
+
+@pytest.mark.parametrize("robot", DERIVATIVE_ROBOTS, ids=lambda r: r.name)
+def test_gravity_derivatives_equal_autodiff_of_the_jax_kernel(robot):
+    """N_i, dN_i/dq and d^2 N_i/dq^2 of every joint i (the second and third derivatives of V)
+    against ``jax.jacfwd`` and ``jax.hessian`` of the JAX kernel N at random states."""
+    rng = np.random.default_rng(3)
+    n = robot.n
+    Q = rng.uniform(-3.0, 3.0, (STATES, n))
+
+    def derivatives(q):
+        def grav(x):
+            return D.gravity_torque(robot, x)
+
+        return grav(q), jax.jacfwd(grav)(q), jax.hessian(grav)(q)
+
+    want = [np.asarray(x) for x in fast_jit(jax.vmap(derivatives))(jnp.asarray(Q))]
+    states = np.repeat(Q, n, axis=0)  # every state with every joint
+    joints = np.tile(np.arange(n), STATES)
+    got = N.gravity_derivatives(robot_arrays(robot), states, joints)
+    for what, ours, theirs in zip(("N_i", "dN_i/dq", "d2N_i/dq2"), got, want):
+        theirs = theirs.reshape(STATES * n, *theirs.shape[2:])  # row (state, joint i)
+        assert ours.shape == theirs.shape, (what, ours.shape, theirs.shape)
+        scale = float(np.max(np.abs(theirs)))
+        assert float(np.max(np.abs(ours - theirs))) <= ALGEBRAIC * scale, what

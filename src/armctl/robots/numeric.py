@@ -1,9 +1,9 @@
 """The recursive algorithms in NumPy: one evaluation, or a batch of states, without JAX.
 
-What ``armctl model`` and the dynamics checks of a loaded robot evaluate at given states;
-the same algorithms as the JAX kernels of :mod:`armctl.robots._dynamics` (which the tests
-compare them with on random robots), written batch-first: ``q`` has shape ``(..., n)`` and
-every result gains the same leading axes.
+What ``armctl model``, the saturation bound and the dynamics checks of a loaded robot
+evaluate at given states; the same algorithms as the JAX kernels of
+:mod:`armctl.robots._dynamics` (which the tests compare them with on random robots), written
+batch-first: ``q`` has shape ``(..., n)`` and every result gains the same leading axes.
 Importing this module imports no JAX.
 
 **Data** (:class:`RobotArrays`): a serial chain as NumPy arrays, either DH rows (standard or
@@ -21,6 +21,8 @@ c_b and inertia tensors I_b.  From it (Featherstone 2008, ch. 5-6):
   the armatures on the diagonal;
 * ``N(q) = dV/dq``, ``C(q, qd) qd``, the inverse dynamics and ``dT/dq`` by the recursive
   Newton-Euler algorithm (the same recursion as :func:`armctl.robots.inverse_dynamics`);
+* the first and second derivatives of N (:func:`gravity_derivatives`), exactly, from the
+  chain's first moments and axes (what the saturation bound's Newton ascent steps with);
 * the geometric Jacobian of the tool, ``[S_v + S_w x p; S_w]`` per joint;
 * ``dM/dq``, and with it the gyroscopic matrix J(q, p) of ``armctl model``, by the
   complex-step derivative of the recursive M: ``dM/dq_k = Im M(q + i h e_k) / h`` with
@@ -29,6 +31,7 @@ c_b and inertia tensors I_b.  From it (Featherstone 2008, ch. 5-6):
 """
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -219,9 +222,14 @@ class Pass:
         slide = robot.slides[:, None]
         self.sw = np.where(slide, 0.0, self.z)
         self.sv = np.where(slide, self.z, np.cross(self.o, self.z))
+        self.c = _matvec(self.R[..., 1:, :, :], robot.com) + self.p[..., 1:, :]
+
+    @cached_property
+    def I(self):  # noqa: E743 -- the inertia tensors' usual name
+        """The bodies' inertia tensors about their centres of mass, world axes (..., n, 3, 3);
+        computed on first use (the gravity terms need none)."""
         Rb = self.R[..., 1:, :, :]
-        self.c = _matvec(Rb, robot.com) + self.p[..., 1:, :]
-        self.I = np.einsum("...bij,bjk,...blk->...bil", Rb, robot.inertia, Rb)
+        return np.einsum("...bij,bjk,...blk->...bil", Rb, self.robot.inertia, Rb)
 
     def tool(self):
         """Rotation (..., 3, 3) and position (..., 3) of the tool frame."""
@@ -321,6 +329,57 @@ def potential_energy(robot: RobotArrays, q, ch: Pass | None = None):
     """V(q) = -sum_b m_b g . c_b, J."""
     ch = Pass(robot, q) if ch is None else ch
     return -np.sum(robot.mass * (ch.c @ robot.gravity), axis=-1)
+
+
+def gravity_moments(robot: RobotArrays, q, ch: Pass | None = None):
+    """``(u, Y)``, each (..., n, 3), of :func:`gravity_derivatives`: ``u_k = G x z_k`` (0 for
+    a prismatic joint) and ``Y_k = d(sum_{b>=k} m_b c_b)/dq_k``, kg m."""
+    ch = Pass(robot, q) if ch is None else ch
+    m = robot.mass
+    Mk = _suffix_along(m, -1)  # the mass of the bodies k.. n
+    W = _suffix(ch.c * m[:, None]) - Mk[:, None] * ch.o  # sum_{b>=k} m_b (c_b - o_k)
+    slide = robot.slides[:, None]
+    Y = np.where(slide, Mk[:, None] * ch.z, np.cross(ch.z, W))
+    u = np.where(slide, 0.0, np.cross(-robot.gravity, ch.z))
+    return u, Y
+
+
+def gravity_derivatives(robot: RobotArrays, q, joint):
+    """``N_i``, ``dN_i/dq`` and ``d^2 N_i/dq^2`` (N = dV/dq: the second and third derivatives
+    of V) of the joints ``i = joint`` (...,) at ``q`` (..., n): shapes (...), (..., n) and
+    (..., n, n), N m per rad^0, ^1, ^2 (per m for a prismatic joint).
+
+    With ``G = -g``, ``Y_k = z_k x sum_{b>=k} m_b (c_b - o_k)`` (revolute joint k) or
+    ``z_k sum_{b>=k} m_b`` (prismatic) and the derivative of a free vector under joint a,
+    ``D_a v = z_a x v`` (revolute; 0 for prismatic):
+
+        N_k = G . Y_k,   dN_i/dq_j = G . D_a Y_k,   d^2 N_i/dq_j dq_l = G . D_a D_b Y_k
+
+    with (a, k) the sorted (i, j) and (a, b, k) the sorted (i, j, l): turning joint j moves
+    the bodies outboard of it about its axis and turns every vector fixed in them.
+    ``G . D_a v = u_a . v`` with ``u_a = G x z_a``.  Exact to round-off (no difference is
+    taken); the tests compare it with ``jax.hessian`` of the JAX kernel.
+    """
+    q = np.asarray(q, dtype=float)
+    n, lead = robot.n, q.shape[:-1]
+    ch = Pass(robot, q)
+    u, Y = gravity_moments(robot, q, ch)
+    i = np.broadcast_to(np.asarray(joint), lead)
+
+    def rows(x, index):  # x (..., n, 3) at the joints index (..., m): (..., m, 3)
+        return np.take_along_axis(x, index[..., None], axis=-2)
+
+    value = np.sum(-robot.gravity * rows(Y, i[..., None])[..., 0, :], axis=-1)
+    idx = np.broadcast_to(np.arange(n), (*lead, n))
+    a, k = np.minimum(i[..., None], idx), np.maximum(i[..., None], idx)
+    grad = np.sum(rows(u, a) * rows(Y, k), axis=-1)
+    # A[b, k] = D_b Y_k, flattened to (..., n n, 3); H[j, l] = u_s1 . A[s2, s3], s sorted
+    A = np.cross(ch.z[..., :, None, :], Y[..., None, :, :])
+    A = np.where(robot.slides[:, None, None], 0.0, A).reshape(*lead, n * n, 3)
+    triple = np.broadcast_arrays(i[..., None, None], idx[..., :, None], idx[..., None, :])
+    s = np.sort(np.stack(triple, axis=-1), axis=-1).reshape(*lead, n * n, 3)
+    hess = np.sum(rows(u, s[..., 0]) * rows(A, s[..., 1] * n + s[..., 2]), axis=-1)
+    return value, grad, hess.reshape(*lead, n, n)
 
 
 def coriolis_vector(robot: RobotArrays, q, qd, ch: Pass | None = None):
