@@ -5,10 +5,15 @@ The saturated law (4.42) commands ``u = dV/dq(q) + gamma - alpha tanh(beta z)``;
 
     alpha_i <= u_max,i - max_q |dV/dq_i(q)| - max_t |gamma_i(t)|.
 
-Both maxima are kept by :mod:`armctl._memo`, in memory and under ``$ARMCTL_CACHE_DIR``:
-the gravity maximum per robot (its numbers and joint box) and search settings, the gamma
+Both maxima are computed without compiling a search: for a DH or URDF robot by the
+recursive algorithms in NumPy (:mod:`armctl.robots.numeric`), for a printed model (whose V
+is an expression) with its derivatives by JAX autodiff, in small compiled functions of one
+shape.  Both are kept by :mod:`armctl._memo`, in memory and under ``$ARMCTL_CACHE_DIR``: the
+gravity maximum per robot (its numbers and joint box) and search settings, the gamma
 maximum per robot, reference and sample times.
 """
+
+from collections.abc import Callable
 
 import equinox as eqx
 import jax
@@ -17,33 +22,27 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from .._memo import cached
-from ..robots import AbstractRobot, gravity_torque
-from ._feedforward import gamma_bound
+from ..robots import AbstractRobot, gravity_torque, numeric, robot_arrays
+from ._feedforward import gamma_inverse_dynamics
 
-#: Projected gradient ascent in gravity_bound: fixed step size (rad per N m of gradient)
-#: and the most steps.  A weakly coupled joint converges slowly (PERA-5's wrist bends
-#: |dV/dq2| by only m3 g L3 / 3 = 0.13 N m, a contraction of about 1 - STEP * 0.13 per
-#: step); 200 steps left |dV/dq2| 5e-4 N m short of its maximum 1.41264, 2000 reach it to
-#: 1e-12.
-STEP = 0.05
-ASCENT_STEPS = 2000
-#: The ascent stops early once no start moves more than this in one step, rad.  Where the
-#: steps shrink geometrically along a curvature c (N m / rad^2) the steps left would add at
-#: most ASCENT_TOL^2 / (2 STEP^2 c) to the value: 1.5e-17 N m on PERA-5's wrist.
-ASCENT_TOL = 1e-10
-#: Central-difference step of the ascent's gradient, rad: its truncation error (h^2 / 6
-#: times a third derivative of a few N m) and round-off (1e-16 |dV/dq| / h) stay near
-#: 1e-10 N m / rad, below what moves a step by ASCENT_TOL.
-FD_STEP = 1e-5
-#: The lattice {lo, centre, hi}^n of the joint box is a candidate set while it has at most
-#: this many states (n <= 7), the 2^n corners while they are at most MAX_CORNERS (n <= 10).
-#: The lattice holds the states where a potential of links that hang or stand (a joint at
-#: an end or mid-range) peaks; without it the ascents on wam7's wrist end 1e-7 short, on a
-#: ridge where they creep.  Its size is capped: it grows as 3^n.
-MAX_LATTICE = 3**7
+#: The 2^n corners of the joint box are candidates while they are at most this many
+#: (n <= 10); beyond, only the centre and its axis points join the random samples.
 MAX_CORNERS = 1024
-#: Ascent starts per joint: that joint's best candidates.
+#: Newton starts per joint: that joint's best candidates.
 STARTS = 8
+#: At most this many Newton steps per start; a start stops once its step moves it less
+#: than STEP_TOL (rad), or once no step halved HALVINGS times gains more than ASCENT_TOL
+#: relative (what is left to gain is round-off).  From a start in the basin of a regular
+#: maximum the ascent converges quadratically: a handful of steps.
+NEWTON_STEPS = 100
+STEP_TOL = 1e-13
+HALVINGS = 30
+ASCENT_TOL = 1e-15
+#: Eigenvalues of |H| are raised to this fraction of its largest (and at least EIG_FLOOR,
+#: N m / rad^2), so that a flat direction gives a long but finite step, which the
+#: projection and the halving then cut back.
+EIG_FRACTION = 1e-10
+EIG_FLOOR = 1e-12
 
 
 def _box(robot: AbstractRobot) -> tuple[np.ndarray, np.ndarray]:
@@ -53,24 +52,17 @@ def _box(robot: AbstractRobot) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _candidates(lo: np.ndarray, hi: np.ndarray, samples: int, seed: int) -> np.ndarray:
-    """The states evaluated before the ascent, (m, n) rad.
-
-    ``samples`` uniform random states, then the lattice {lo, centre, hi}^n while 3^n <=
-    MAX_LATTICE; for more joints, the 2^n corners while 2^n <= MAX_CORNERS (the maximum
-    of a trigonometric potential often sits on one), the centre, and the centre with one
-    coordinate at either end (2n + 1 states)."""
+    """The states evaluated before the ascent, (m, n) rad: ``samples`` uniform random states,
+    the 2^n corners while 2^n <= MAX_CORNERS (the maximum of a trigonometric potential often
+    sits on one), the centre and the centre with one coordinate at either end (2n + 1
+    states): at most samples + MAX_CORNERS + 2n + 1 states for any n, no grid."""
     n = len(lo)
     rng = np.random.default_rng(seed)
     parts = [rng.uniform(lo, hi, size=(samples, n))]
-    centre = 0.5 * (lo + hi)
-    if 3**n <= MAX_LATTICE:
-        levels = np.stack([lo, centre, hi])  # (3, n)
-        index = np.array(np.meshgrid(*[np.arange(3)] * n)).reshape(n, -1)
-        parts.append(levels[index, np.arange(n)[:, None]].T)
-        return np.concatenate(parts)
     if 2**n <= MAX_CORNERS:
         pick = (np.arange(2**n)[:, None] >> np.arange(n)) & 1
         parts.append(np.where(pick == 1, hi, lo))
+    centre = 0.5 * (lo + hi)
     axes = np.repeat(centre[None], 2 * n, axis=0)
     axes[np.arange(n), np.arange(n)] = lo
     axes[n + np.arange(n), np.arange(n)] = hi
@@ -78,67 +70,170 @@ def _candidates(lo: np.ndarray, hi: np.ndarray, samples: int, seed: int) -> np.n
     return np.concatenate(parts)
 
 
+def _newton(values: Callable, derivatives: Callable, q: np.ndarray, joint: np.ndarray,
+            lo: np.ndarray, hi: np.ndarray) -> np.ndarray:  # fmt: skip
+    """The largest |N_i| reached from each start (q (m, n), i = joint (m,)) by a projected
+    Newton ascent within the box [lo, hi], N m.
+
+    Each start ascends s N_i, s the sign of N_i at the start.  A step solves ``|H_ff| d =
+    g_f`` on the free joints (those not held at a bound by their gradient g; |H| the
+    Hessian H with its eigenvalues made positive, so that d ascends where N_i is not
+    concave), is projected onto the box and halved until it ascends.  Every value counted is
+    N_i itself at a state inside the box, so the result can only fall short of the true
+    maximum.  ``values(q, joint)`` gives N_i, ``derivatives(q, joint)`` (N_i, g, H)."""
+    start = values(q, joint)
+    sign = np.where(start < 0, -1.0, 1.0)
+    best = np.abs(start)
+    active = np.ones(len(q), dtype=bool)
+    eye = np.eye(q.shape[1])
+    for _ in range(NEWTON_STEPS):
+        if not active.any():
+            break
+        # every start is evaluated: one shape for the compiled derivatives of a printed model
+        f, g, H = derivatives(q, joint)
+        f, g, H = sign * f, sign[:, None] * g, sign[:, None, None] * H
+        held = ((q <= lo) & (g < 0)) | ((q >= hi) & (g > 0))
+        free = ~held
+        Hf = np.where(free[:, :, None] & free[:, None, :], -H, 0.0) + held[:, :, None] * eye
+        w, V = np.linalg.eigh(Hf)
+        floor = np.maximum(EIG_FRACTION * np.max(np.abs(w), axis=1, keepdims=True), EIG_FLOOR)
+        Vg = np.matmul(np.swapaxes(V, 1, 2), (free * g)[:, :, None])[:, :, 0]
+        d = np.matmul(V, (Vg / np.maximum(np.abs(w), floor))[:, :, None])[:, :, 0]
+        t = np.where(active, 1.0, 0.0)  # the step length tried, per start
+        moved = np.zeros(len(q), dtype=bool)
+        trial = q.copy()
+        for _ in range(HALVINGS):
+            todo = np.flatnonzero(~moved & (t > 0))
+            if not todo.size:
+                break
+            cand = np.clip(q[todo] + t[todo, None] * d[todo], lo, hi)
+            gain = sign[todo] * values(cand, joint[todo]) - f[todo]
+            up = gain > ASCENT_TOL * np.abs(f[todo])
+            trial[todo[up]], moved[todo[up]] = cand[up], True
+            t[todo[~up]] *= 0.5
+        step = np.max(np.abs(trial - q), axis=1)
+        q = trial
+        best = np.maximum(best, np.abs(values(q, joint)))
+        active &= moved & (step >= STEP_TOL)
+    return best
+
+
+def _numpy_kernels(arrays: numeric.RobotArrays):
+    """N of every candidate, N_i and (N_i, dN_i/dq, d^2 N_i/dq^2) by the recursive algorithms."""
+
+    def all_values(qs):
+        return numeric.gravity_torque(arrays, qs)
+
+    def values(q, joint):
+        return np.take_along_axis(all_values(q), joint[:, None], axis=1)[:, 0]
+
+    def derivatives(q, joint):
+        return numeric.gravity_derivatives(arrays, q, joint)
+
+    return all_values, values, derivatives
+
+
 @eqx.filter_jit
-def _search(robot: AbstractRobot, qs, lo, hi):
-    """max |dV/dq_i| over the candidates qs and the ascents from each joint's best ones.
+def _jax_values(robot: AbstractRobot, qs):
+    return jax.vmap(lambda q: gravity_torque(robot, q))(qs)
 
-    One compiled function per robot structure and candidate count: the robot's numbers
-    and the box are arguments.  The ascent's gradient is the central difference of
-    |dV/dq_i| (2n + 1 evaluations of dV/dq per start and step), which compiles as the
-    plain potential gradient: a reverse- or forward-mode derivative of it compiles three
-    or two times longer, a cost paid on every cold start.  It only steers the ascent;
-    every value counted is dV/dq itself at a state inside the box."""
+
+@eqx.filter_jit
+def _jax_derivatives(robot: AbstractRobot, qs, joint):
+    def one(q, i):
+        def f(y):
+            return gravity_torque(robot, y)[i]
+
+        return f(q), jax.grad(f)(q), jax.hessian(f)(q)
+
+    return jax.vmap(one)(qs, joint)
+
+
+def _jax_kernels(robot: AbstractRobot, size: int):
+    """The same for a robot without a recursive form (a printed model), by autodiff; the
+    Newton calls are padded to ``size`` states (one shape: compiled once)."""
+
+    def padded(x):
+        return jnp.asarray(np.concatenate([x, np.repeat(x[:1], size - len(x), axis=0)]))
+
+    def all_values(qs):
+        return np.asarray(_jax_values(robot, jnp.asarray(qs)))
+
+    def values(q, joint):
+        N = np.asarray(_jax_values(robot, padded(q)))[: len(q)]
+        return np.take_along_axis(N, joint[:, None], axis=1)[:, 0]
+
+    def derivatives(q, joint):
+        out = _jax_derivatives(robot, padded(q), padded(joint))
+        return tuple(np.asarray(x)[: len(q)] for x in out)
+
+    return all_values, values, derivatives
+
+
+def _search(robot: AbstractRobot, qs: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """max |dV/dq_i| over the candidates qs and the Newton ascents from each joint's best."""
     n = qs.shape[1]
-    vals = jnp.abs(jax.vmap(lambda q: gravity_torque(robot, q))(qs))
     k = min(STARTS, qs.shape[0])
-    starts = qs[jax.lax.top_k(vals.T, k)[1]].reshape(n * k, n)
-    joint = jnp.repeat(jnp.arange(n), k)
-    probe = jnp.concatenate([jnp.zeros((1, n)), FD_STEP * jnp.eye(n), -FD_STEP * jnp.eye(n)])
-
-    def value_and_grad(q, i):
-        a = jnp.abs(jax.vmap(lambda d: gravity_torque(robot, q + d)[i])(probe))
-        return a[0], (a[1 : n + 1] - a[n + 1 :]) / (2 * FD_STEP)
-
-    batched = jax.vmap(value_and_grad)
-
-    def going(carry):
-        step, _, _, moved = carry
-        return (step < ASCENT_STEPS) & (moved > ASCENT_TOL)
-
-    def ascend(carry):
-        step, q, best, _ = carry
-        v, g = batched(q, joint)
-        q_next = jnp.clip(q + STEP * g, lo[None, :], hi[None, :])  # the box of every start
-        return step + 1, q_next, jnp.maximum(best, v), jnp.max(jnp.abs(q_next - q))
-
-    init = (0, starts, jnp.zeros(n * k), jnp.asarray(jnp.inf))
-    _, q, best, _ = jax.lax.while_loop(going, ascend, init)
-    # every state visited counts, the last one too
-    best = jnp.maximum(best, batched(q, joint)[0])
-    return jnp.maximum(vals.max(axis=0), best.reshape(n, k).max(axis=1))
+    arrays = robot_arrays(robot)
+    if arrays is not None:
+        all_values, values, derivatives = _numpy_kernels(arrays)
+    else:
+        all_values, values, derivatives = _jax_kernels(robot, n * k)
+    vals = np.abs(all_values(qs))
+    order = np.argsort(-vals, axis=0, kind="stable")[:k]  # (k, n): each joint's best
+    starts = qs[order.T.reshape(-1)]
+    joint = np.repeat(np.arange(n), k)
+    best = _newton(values, derivatives, starts, joint, lo, hi)
+    return np.maximum(vals.max(axis=0), best.reshape(n, k).max(axis=1))
 
 
 def gravity_bound(robot: AbstractRobot, samples: int = 20000, seed: int = 0) -> np.ndarray:
     """max over the joint-limit box of |dV/dq_i| (the N(q) of 000 eq 2.34), per joint, N m.
 
-    Candidates (:func:`_candidates`: ``samples`` random states and the lattice
-    {lo, centre, hi}^n of the box while it has at most MAX_LATTICE states, else its corners
-    while at most MAX_CORNERS, its centre and axis points), then projected
-    gradient ascent of |dV/dq_i| from the STARTS best candidates of each joint i, with
-    ``q <- clip(q + STEP d|dV/dq_i|/dq, lo, hi)`` (the derivative by central differences)
-    until no start moves more than
-    ASCENT_TOL (at most ASCENT_STEPS steps; the projection reaches a face or corner of the
-    box exactly).  The result is the largest value found at any candidate or step, so it
-    can only fall short of the true maximum.  Cached per robot (numbers and joint box),
-    ``samples`` and ``seed`` (:mod:`armctl._memo`).
+    Candidates (:func:`_candidates`: ``samples`` random states, the box's corners while
+    there are at most MAX_CORNERS, its centre and axis points), then a projected Newton
+    ascent of |dV/dq_i| (:func:`_newton`) from the STARTS best candidates of each joint i,
+    with the exact gradient and Hessian of dV/dq_i (the recursive formulas of
+    :func:`armctl.robots.numeric.gravity_derivatives`, or autodiff for a printed model).  The
+    result is the largest value found at a candidate or a step, so it can only fall short of
+    the true maximum; the tests compare it with dense searches of the box.  Nothing is
+    compiled for a DH or URDF robot, and a step costs O(n^3) per start: nothing grows as a
+    grid.  Cached per robot (numbers and joint box), ``samples`` and ``seed``
+    (:mod:`armctl._memo`).
     """
     lo, hi = _box(robot)
 
     def compute():
-        qs = _candidates(lo, hi, samples, seed)
-        return _search(robot, jnp.asarray(qs), jnp.asarray(lo), jnp.asarray(hi))
+        return _search(robot, _candidates(lo, hi, samples, seed), lo, hi)
 
     return cached("gravity_bound", (robot, lo, hi, samples, seed), compute, len(lo))
+
+
+@eqx.filter_jit
+def _reference_samples(reference, times):
+    return jax.vmap(reference.sample)(times)
+
+
+@eqx.filter_jit
+def _jax_gammas(robot: AbstractRobot, reference, times):
+    return jax.vmap(lambda s: gamma_inverse_dynamics(robot, reference.sample(s)))(times)
+
+
+def _gamma_maximum(robot: AbstractRobot, reference, times: np.ndarray) -> np.ndarray:
+    """max_t |gamma_i(t)| over the sample times (000 eq 5.6, 5.42), N m, gamma as the inverse
+    dynamics without gravity ``M(q_d) qdd_d + C(q_d, qd_d) qd_d`` (equal to the (5.34) form of
+    :func:`armctl.control.gamma` to round-off): the reference sampled in one small compiled
+    call, the torques by the NumPy recursive Newton-Euler algorithm (for a printed model, the
+    JAX kernel)."""
+    t = jnp.asarray(times)
+    arrays = robot_arrays(robot)
+    if arrays is None:
+        g = np.asarray(_jax_gammas(robot, reference, t))
+    else:
+        s = _reference_samples(reference, t)
+        q, qd, qdd = (np.asarray(x) for x in (s.q, s.qd, s.qdd))
+        g = numeric.inertial_torque(arrays, q, qd, qdd)
+    return np.max(np.abs(g), axis=0)
 
 
 def alpha_bound(
@@ -158,7 +253,7 @@ def alpha_bound(
     gam = cached(
         "gamma_bound",
         (robot, reference, times),
-        lambda: gamma_bound(robot, reference, jnp.asarray(times)),
+        lambda: _gamma_maximum(robot, reference, times),
         robot.n,
     )
     return {"alpha": u_max - grav - gam, "gravity": grav, "gamma": gam}
