@@ -43,8 +43,9 @@ INTEGRATION = 1e-8
 
 # -- tolerances of one kind of quantity ------------------------------------------------------
 
-#: N m: a torque bound found by the projected ascent (it converges to about 1e-12 N m)
-#: against the exact maximum, a sum of link coefficients.
+#: N m: a torque bound found by the projected ascent (the Newton ascent converges to
+#: round-off, the gradient ascent it replaced to about 1e-12 N m) against the exact
+#: maximum, a sum of link coefficients.
 ASCENT_BOUND_TOL_NM = 1e-9
 #: Motor counts, real numbers of order 1e4 from the chain's polynomials, from the same
 #: arithmetic compiled in two programs (observed: 1e-11 counts); far below one count.
