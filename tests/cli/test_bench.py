@@ -12,7 +12,7 @@ from bench._fake_suite import fake_suite, is_stats
 @pytest.mark.parametrize(
     "argv, text",
     [
-        (["bench", "--only", "W9"], "unknown workload W9"),
+        (["bench", "--only", "W10"], "unknown workload W10"),
         (["bench", "--only", ","], "unknown workload"),
         (["bench", "--quick", "extra"], "unrecognized arguments"),
         (["bench", "--jsn"], "unrecognized arguments"),
