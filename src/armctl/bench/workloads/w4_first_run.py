@@ -129,6 +129,30 @@ W4_COMMANDS: dict[str, tuple[Callable[[Path], list[str]], str]] = {
 }
 #: W4's start-up commands (nothing computed): timed warm only.
 W4_STARTUP = {"help": ["--help"], "version": ["--version"], "list": ["list"]}
+#: W4's single-state queries: `armctl model` at one state, each with an empty cache
+W4_MODEL_CHAIN = 64
+
+
+def _model_panda(work: Path) -> list[str]:
+    return ["model", str(_panda_urdf()), "--tip", "panda_hand", "--locked",
+            "panda_finger_joint1=0.02", "--q", "0.1,-0.2,0.1,-1.9,0.1,1.9,0.9"]  # fmt: skip
+
+
+def _model_chain(work: Path) -> list[str]:
+    from armctl.robots import robot_to_urdf
+
+    from ._common import synthetic_chain
+
+    path = work / f"chain{W4_MODEL_CHAIN}.urdf"
+    path.write_text(robot_to_urdf(synthetic_chain(W4_MODEL_CHAIN)))
+    q = ",".join(f"{0.1 * (-1) ** i:g}" for i in range(W4_MODEL_CHAIN))
+    return ["model", str(path), "--q", q]
+
+
+W4_MODEL = {
+    "model_urdf7": (_model_panda, "`armctl model` on the 7-DoF URDF (Panda) at one state"),
+    "model_chain64": (_model_chain, f"`armctl model` on a {W4_MODEL_CHAIN}-link chain URDF"),
+}
 
 
 def _second_run():
@@ -145,6 +169,39 @@ def _second_run():
         return np.asarray(r.trajectory.q)
 
     return run
+
+
+def _in_process(args: list[str]) -> float:
+    """``armctl ARGS`` run as its console script runs it, but in this process (its output
+    discarded); the wall time, s.  A non-zero exit is the command's failure."""
+    import contextlib
+    import io
+    import runpy
+
+    argv, sys.argv = sys.argv, ["armctl", *args]
+    t0 = time.perf_counter()
+    try:
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            runpy.run_module("armctl.cli.main", run_name="__main__")
+    except SystemExit as exit_:
+        if exit_.code:
+            raise RuntimeError(f"armctl {' '.join(args)}: exit {exit_.code}") from None
+    finally:
+        sys.argv = argv
+    return time.perf_counter() - t0
+
+
+def _resident(name: str):
+    """The command of ``name`` a second time in one process: what a resident process that
+    keeps JAX imported and the programs compiled would take, its client's start aside."""
+
+    def prepare():
+        caches = _StartCaches([])
+        caches.args = W4_COMMANDS[name][0](caches.work)
+        _in_process(caches.args)  # the first run in this process: compiles (not timed)
+        return lambda: Measured(seconds=_in_process(caches.args))
+
+    return prepare
 
 
 def w4() -> Workload:
@@ -187,6 +244,23 @@ def w4() -> Workload:
         entries.append(Entry(warm_name, warm(name), kind="armctl" if name == "pera3"
                              else "armctl-variant", first_call_counts=True,
                              note=f"{what}, warm: the caches a cold run filled"))  # fmt: skip
+    for name, (_, what) in W4_COMMANDS.items():
+        entries.append(Entry(f"{name}_resident", _resident(name), kind="armctl-variant",
+                             first_call_counts=True, repeats=1,
+                             note=f"{what}, a second time in one process (a resident process's "
+                             "warm run, its client's start not included)"))  # fmt: skip
+    for name, (make, what) in W4_MODEL.items():
+
+        def model(make=make):
+            def prepare():
+                caches = _StartCaches([])
+                caches.args = make(caches.work)
+                return caches.cold
+
+            return prepare
+
+        entries.append(Entry(name, model(), kind="armctl-variant", first_call_counts=True,
+                             note=f"{what}, an empty ARMCTL_CACHE_DIR"))  # fmt: skip
     for name, args in W4_STARTUP.items():
         entries.append(Entry(name, startup(args), kind="armctl-variant", first_call_counts=True,
                              note=f"`armctl {' '.join(args)}` as a process"))  # fmt: skip
