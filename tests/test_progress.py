@@ -114,3 +114,23 @@ def test_the_stage_of_a_long_run_says_its_size():
         " (2,000,000 rk4 steps; the time reached shows on a terminal)"
     )
     assert _size({"t1": 20.0, "dt": 0.005, "solver": "rk4"}) == ""
+
+
+def test_a_timed_step_counts_in_the_last_line_without_a_line_of_its_own(capsys):
+    prog = TerminalProgress(started=time.perf_counter())
+    assert prog.timed("the model", lambda: 7) == 7
+    assert [name for name, _ in prog.phases] == ["start-up", "the model"]
+    assert capsys.readouterr().err == ""  # announced by no line
+
+
+def test_a_runs_short_steps_are_phases_of_its_own_so_other_is_what_is_left():
+    """The scenario's loading, the model's building and the metrics are named in the last
+    line, not left in "other"."""
+    from armctl import run
+    from armctl.progress import SilentProgress
+
+    prog = SilentProgress()
+    run("pera3-circle-sim", progress=prog, overrides=["simulation.duration=2"])
+    names = [name for name, _ in prog.phases]
+    for phase in ("the scenario", "the model", "the metrics"):
+        assert phase in names, names

@@ -55,6 +55,11 @@ class AbstractProgress(abc.ABC):
 
     def stage(self, text: str, work: Callable[[], T]) -> T:
         """Run ``work()`` as the phase ``text``; its wall time goes to :attr:`phases`."""
+        return self.timed(text, work)
+
+    def timed(self, text: str, work: Callable[[], T]) -> T:
+        """Run ``work()`` as the phase ``text`` without announcing it (a short step the last
+        line still accounts for); its wall time goes to :attr:`phases`."""
         t0 = time.perf_counter()
         try:
             return work()

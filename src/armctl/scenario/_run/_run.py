@@ -175,8 +175,9 @@ def run(
     _check_cluster(cluster)
     lim = check_limits(limits, fn)
     prog = as_progress(progress, fn)
-    scn = load(scenario, overrides_arg(fn, overrides), allow_outside=allow_outside,
-               allow_code=allow_code, limits=lim)  # fmt: skip
+    scn = prog.timed("the scenario", lambda: load(
+        scenario, overrides_arg(fn, overrides), allow_outside=allow_outside,
+        allow_code=allow_code, limits=lim))  # fmt: skip
     _check_options(scn, cluster, batch, resume)
     check_resources(scn, lim)
     if out_path is not None:

@@ -275,7 +275,7 @@ def run_simulation(scn: Scenario, progress: Progress):
     from ...sim import simulate
     from .._results._result import SimulationResult
 
-    setup = build(scn)
+    setup = progress.timed("the model", lambda: build(scn))
     progress.say(header(scn, setup))
     warns = check_saturation(setup, progress)
     diverged: SimulationDiverged | None = None
@@ -295,7 +295,7 @@ def run_simulation(scn: Scenario, progress: Progress):
             raise
         diverged, traj, wall = err, err.partial, float("nan")
     status = "completed" if diverged is None else "diverged"
-    metrics = run_record(scn, traj, status, setup)
+    metrics = progress.timed("the metrics", lambda: run_record(scn, traj, status, setup))
     over = torque_warnings(scn, setup, metrics) if diverged is None else []
     for w in over:
         progress.say(f"warning: {w}")
