@@ -163,7 +163,7 @@ def test_a_program_with_a_host_callback_runs_traced(cache):
     assert _entries(cache) == []
 
 
-def test_simulate_through_a_kept_program_equals_a_fresh_trace(cache):
+def test_simulate_and_its_dense_output_through_kept_programs_equal_a_fresh_trace(cache):
     robot = get_robot("planar2")
     plant = Plant(robot, sensors="position")
     ref = SetPoint(jnp.asarray([0.1, 0.2]))
@@ -183,3 +183,14 @@ def test_simulate_through_a_kept_program_equals_a_fresh_trace(cache):
     want = fresh(*args, cfg)
     for k in ("q", "p", "u", "x_c"):
         np.testing.assert_allclose(getattr(kept, k), want[k], rtol=0, atol=TOL_SAME_PROGRAM)
+
+    # the metrics' dense output of the run (:func:`armctl.sim.dense_trajectory`): kept too
+    from armctl.sim import dense_trajectory
+    from armctl.sim._dense import _dense
+
+    dense = dense_trajectory(plant, ctrl, ref, kept, dt=0.005, refine=3)
+    assert len(_entries(cache)) == 3
+    reset = jnp.zeros(len(kept) - 1, dtype=bool)
+    want = eqx.filter_jit(_dense)(plant, ctrl, ref, kept.t, kept.q, kept.p, kept.x_c, reset, 3)
+    for k in ("t", "q", "p", "u", "ee"):
+        np.testing.assert_allclose(getattr(dense, k), want[k], rtol=0, atol=TOL_SAME_PROGRAM)

@@ -13,11 +13,11 @@ saved step, where taking each dopri8 step again for its own interpolant costs th
 
 import functools
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._programs import compiled
 from ..control import reset_times
 from ..robots import end_effector_position, end_effector_rotation
 from ._simulate import _derived_jit, closed_loop_control, reference_sample
@@ -58,7 +58,6 @@ def refine_grid(t, y, f, refine: int, hold=None):
     return merge(t, inner_t), merge(y, inner)
 
 
-@eqx.filter_jit  # python values (refine) are static
 def _dense(plant, controller, reference, t, q, p, x, reset, refine: int):
     def control(t_, q_, p_, x_):
         return closed_loop_control(plant, controller, reference, t_, q_, p_, x_)
@@ -80,6 +79,10 @@ def _dense(plant, controller, reference, t, q, p, x, reset, refine: int):
         t=T, q=Q, qd=qd, p=P, u=u, u_applied=applied, x_c=X, power=jnp.sum(qd * applied, -1),
         **jax.vmap(functools.partial(_geometry, plant, controller, reference))(T, Q, qd, X),
     )  # fmt: skip
+
+
+#: jitted as ``equinox.filter_jit`` (python values, ``refine``, are static), its program kept
+_dense_jit = compiled(_dense)
 
 
 def _geometry(plant, controller, reference, t, q, qd, x):
@@ -124,9 +127,9 @@ def dense_trajectory(
     reset = np.zeros(ends.shape, dtype=bool)
     for r in switches:
         reset |= np.abs(ends - r) < 1e-9 * max(1.0, abs(r))
-    out = _dense(
+    out = _dense_jit(
         plant, controller, reference, traj.t, traj.q, traj.p, traj.x_c, jnp.asarray(reset),
-        refine=int(refine),
+        int(refine),
     )  # fmt: skip
     return Trajectory(
         **out,
