@@ -21,7 +21,7 @@ from armctl.control import parameters
 from armctl.scenario.parts import VOLATILE_KEYS, scenario_path
 from armctl.studio._controls import bound_warning, check_number, gain_controls
 from armctl.studio._document import open_document, relocated, save, scenario_of, to_toml, with_value
-from armctl.studio._panels import KEEP_RANGE_SHARE, metrics_table, range_holds
+from armctl.studio._panels import KEEP_RANGE_SHARE, metrics_table, next_range, range_holds
 from armctl.studio._runs import single_run
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -49,6 +49,21 @@ def test_a_chart_keeps_its_y_range_for_data_inside_it_and_not_much_smaller():
     assert not range_holds(shown, (-1.2, 0.5))
     small = KEEP_RANGE_SHARE * 2.0
     assert range_holds(shown, (0.0, small)) and not range_holds(shown, (0.0, 0.99 * small))
+
+
+def test_a_chart_going_back_and_forth_between_two_runs_shows_both_on_one_scale():
+    a, b = (-0.3, 0.14), (-0.1, 0.2)  # neither inside the other
+    assert not range_holds(a, b)
+    hull = next_range(a, b)
+    assert hull == (-0.3, 0.2)
+    assert next_range(hull, a) == hull and next_range(hull, b) == hull  # no new range after
+    assert next_range(None, a) == a
+    # a run far smaller than both: its own range, not the hull
+    tiny = (0.0, 0.01)
+    assert next_range(hull, tiny) == tiny
+    # far beyond: its own range, not a hull it would fill too little of
+    big = (5.0, 6.0)
+    assert next_range(hull, big) == big
 
 
 # -- controls ------------------------------------------------------------------------------

@@ -62,9 +62,11 @@ def _yrange(arrays, pad: float = 0.06) -> tuple[float, float]:
 
 
 #: a chart keeps its y range while a new run's range lies inside it and spans at least
-#: this share of it: a slider's run then updates the data alone, which the browser draws at
-#: once, where a new range rebuilds the chart (and the axes do not jump while dragging)
-KEEP_RANGE_SHARE = 0.5
+#: this share of it.  A new range rebuilds the chart in the browser (viser's uPlot
+#: component makes a new chart for new scales; the data alone is drawn into the old one),
+#: and an axis that jumps at each step of a drag makes the runs hard to compare; curves
+#: that fill a third of the chart's height are still read to about a percent of the range.
+KEEP_RANGE_SHARE = 1.0 / 3.0
 
 
 def range_holds(shown: tuple[float, float], wanted: tuple[float, float]) -> bool:
@@ -72,6 +74,19 @@ def range_holds(shown: tuple[float, float], wanted: tuple[float, float]) -> bool
     ``wanted`` (:data:`KEEP_RANGE_SHARE`)."""
     (a, b), (lo, hi) = shown, wanted
     return a <= lo and hi <= b and (hi - lo) >= KEEP_RANGE_SHARE * (b - a)
+
+
+def next_range(shown: tuple[float, float] | None, wanted: tuple[float, float]):
+    """The y range a chart showing ``shown`` takes for data whose own range is ``wanted``:
+    ``shown`` while it holds (:func:`range_holds`); else the hull of both while ``wanted``
+    fills :data:`KEEP_RANGE_SHARE` of it, so that going back and forth between two
+    settings draws both on one scale; else ``wanted``."""
+    if shown is None:
+        return wanted
+    if range_holds(shown, wanted):
+        return shown
+    hull = (min(shown[0], wanted[0]), max(shown[1], wanted[1]))
+    return hull if range_holds(hull, wanted) else wanted
 
 
 def _series(label: str, color: str, dash: bool = False, width: float = 1.5, points=False):

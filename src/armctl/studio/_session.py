@@ -314,8 +314,10 @@ class Session:
                 h.data = opts["data"]
                 if tuple(h.series) != tuple(opts["series"]):
                     h.series = opts["series"]
-                if not _panels.range_holds(tuple(h.scales["y"]["range"]), p.yrange):
-                    h.scales = opts["scales"]
+                shown = tuple(h.scales["y"]["range"])
+                yrange = _panels.next_range(shown, p.yrange)
+                if yrange != shown:
+                    h.scales = {**opts["scales"], "y": {"auto": False, "range": list(yrange)}}
                 continue
             if h is not None:
                 h.remove()

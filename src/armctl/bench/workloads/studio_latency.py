@@ -4,11 +4,21 @@ The studio serves ``pera3-circle-sim`` (20 s); headless Chromium (Debian's ``chr
 and ``chromedriver`` through selenium, WebGL through SwiftShader) opens it and waits for the
 first run (untimed: the worker's start and the compilation).  Each timed call clicks the
 track of the ``alpha_1`` slider at another point (the pointer's press and release) and
-waits, polling every 5 ms, until the joint-error chart's pixels change: the time from the
-release to the updated chart on the screen, with the run, the answer's transfer and the
-drawing in the browser all inside it.  A second entry on the same page waits instead for
-the page's status line to report the run completed: the run and the answer's transfer
-without the charts' drawing, so the two medians split the latency.
+waits until the joint-error chart shows the new run: the run in the worker, the answer's
+transfer and the drawing in the browser are all inside it.  Three entries on the same page:
+
+* ``armctl``: timed inside the page, from the ``pointerup`` event to the end of the first
+  animation frame in which the chart holds the new run's data (a ``requestAnimationFrame``
+  loop reads the uPlot instance that viser registers for its tests, and a ``setTimeout``
+  from that frame marks the frame's end).  Nothing reads the chart's pixels.
+* ``armctl: pixels``: timed from selenium, polling the chart's pixels every 5 ms until they
+  change.  Reading a freshly drawn canvas back (``toDataURL``) stalls the page for about a
+  tenth of a second under SwiftShader, so this entry includes its own observer's cost.
+* ``armctl: run shown, charts not yet drawn``: until the page's status line reports the
+  run completed: the run and the answer's transfer without the charts' drawing.
+* ``armctl: charts built anew``: as ``armctl``, after the page's charts were removed, so that
+  the answer builds them again: what a run whose data leaves a chart's y range costs
+  (:data:`armctl.studio._panels.KEEP_RANGE_SHARE`).
 """
 
 import os
@@ -112,18 +122,54 @@ def _page():
           timeout=600, every=0.2)  # fmt: skip
     track = _track(driver, "alpha_1 (log10)")
     driver.execute_script("arguments[0].scrollIntoView({block: 'center'})", track)
-    _PAGE.update(driver=driver, track=track, turn=0)
-    _move(until="chart")  # a first move: the worker's spare process starts after its first answer
+    _PAGE.update(driver=driver, track=track, turn=0, app=app)
+    _move(until="page")  # a first move: the worker's spare process starts after its first answer
     time.sleep(3.0)
     return driver, track
 
 
+#: run in the page before a move: the time of the pointer's release, and of the end of the
+#: first frame in which the chart (its uPlot instance, or that instance's data) is new
+_WATCH = """
+const title = arguments[0];
+function chart() {
+  for (const tp of Object.values(window.__viserTestpoints.uplots || {})) {
+    const t = tp.chart.root.querySelector('.u-title');
+    if (t && t.textContent === title) return tp.chart;
+  }
+  return null;
+}
+const c0 = chart(), d0 = c0 && c0.data;
+window.__armctlW8 = {up: 0, shown: 0};
+document.addEventListener('pointerup', () => { window.__armctlW8.up = performance.now(); },
+                          {capture: true, once: true});
+function frame() {
+  const c = chart();
+  if (c && (c !== c0 || c.data !== d0)) {
+    setTimeout(() => { window.__armctlW8.shown = performance.now(); }, 0);
+    return;
+  }
+  requestAnimationFrame(frame);
+}
+requestAnimationFrame(frame);
+"""
+
+
+def _shown(driver) -> float:
+    """Seconds from the release to the frame showing the new chart, by the page's clock."""
+    w = driver.execute_script("return window.__armctlW8")
+    return (w["shown"] - w["up"]) / 1000.0 if w and w["shown"] and w["up"] else 0.0
+
+
 def _move(until: str) -> float:
-    """Release the slider at its next point; seconds until the chart changed (``chart``)
-    or the status line reports the run completed (``status``)."""
+    """Release the slider at its next point; seconds until the page showed the new chart
+    (``page``), the chart's pixels changed (``chart``) or the status line reports the run
+    completed (``status``)."""
     from selenium.webdriver.common.action_chains import ActionChains
 
     driver, track = _PAGE["driver"], _PAGE["track"]
+    if until == "page":
+        driver.execute_script(_WATCH, CHART)
     chart, run = _signature(driver), _status_run(driver)
     x = POINTS[_PAGE["turn"] % len(POINTS)] - 0.5
     _PAGE["turn"] += 1
@@ -131,6 +177,9 @@ def _move(until: str) -> float:
     chain.click_and_hold().perform()
     ActionChains(driver).release().perform()
     t0 = time.perf_counter()
+    if until == "page":
+        # polled gently: a script run in the page takes the page's own thread
+        return _wait(lambda: _shown(driver), timeout=60, every=0.05)
     if until == "chart":
         _wait(lambda: _signature(driver) != chart, timeout=60)
     else:
@@ -138,13 +187,32 @@ def _move(until: str) -> float:
     return time.perf_counter() - t0
 
 
+def _charts_anew() -> None:
+    """Remove the page's charts (untimed): the next run's answer builds them again, as a run
+    whose data leaves a chart's y range does."""
+    for session in list(_PAGE["app"].sessions.values()):
+        for handle in session.plots.values():
+            handle.remove()
+        session.plots.clear()
+    time.sleep(1.0)
+
+
 def _studio_entry(until: str) -> Entry:
     def prepare():
         _page()
+        if until == "anew":
+            return Prepared(
+                fn=lambda: Measured(value=None, seconds=(_charts_anew(), _move("page"))[1])
+            )
         return Prepared(fn=lambda: Measured(value=None, seconds=_move(until)))
 
-    if until == "chart":
+    if until == "anew":
+        return Entry("armctl: charts built anew", prepare, kind="armctl-variant", repeats=6)
+
+    if until == "page":
         return Entry("armctl", prepare, kind="armctl", repeats=12)
+    if until == "chart":
+        return Entry("armctl: pixels", prepare, kind="armctl-variant", repeats=12)
     return Entry("armctl: run shown, charts not yet drawn", prepare, kind="armctl-variant",
                  repeats=12)  # fmt: skip
 
@@ -153,6 +221,6 @@ def w8() -> Workload:
     return Workload(
         "W8",
         "studio: slider released to the updated chart in the browser, pera3-circle-sim (20 s), warm",
-        [_studio_entry("chart"), _studio_entry("status")],
+        [_studio_entry(u) for u in ("page", "chart", "status", "anew")],
         close=lambda: _PAGE and _PAGE["close"](),
     )
