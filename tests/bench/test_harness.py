@@ -118,6 +118,13 @@ def test_latency_entries_self_timed_results_and_prepared_outputs():
     rec = run_workload(Workload("W4", "fake", [timed]), FAST)["armctl"]
     assert rec["median_s"] == rec["min_s"] == rec["max_s"] == 2.5 and rec["peak_rss_mb"] == 7.0
 
+    # a result's own fields (a profile) go into the record: the last timed call's
+    turn = iter(range(100))
+    profiled = Entry("armctl", lambda: lambda: Measured(seconds=1.0, extra={"profile": next(turn)}),
+                     kind="armctl", repeats=3)  # fmt: skip
+    rec = run_workload(Workload("W9", "fake", [profiled]), FAST)["armctl"]
+    assert rec["n"] == 3 and rec["profile"] == 3  # the warm-up was 0, the timed calls 1, 2, 3
+
     per = Entry("armctl", lambda: lambda: None, kind="armctl", per=1000, repeats=4)
     rec = run_workload(Workload("W2", "fake", [per]), FAST)["armctl"]
     assert rec["n"] == 4 and rec["per_run_s"] == pytest.approx(rec["median_s"] / 1000)

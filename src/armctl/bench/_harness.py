@@ -36,11 +36,13 @@ class Skip(Exception):
 
 @dataclass
 class Measured:
-    """A result that carries its own timing (seconds) and optionally its own peak memory."""
+    """A result that carries its own timing (seconds) and optionally its own peak memory and
+    ``extra`` fields for the record (those of the last timed call are kept)."""
 
     value: Any = None
     seconds: float | None = None
     peak_rss_mb: float | None = None
+    extra: dict[str, Any] | None = None
 
 
 @dataclass
@@ -190,6 +192,7 @@ def run_entry(entry: Entry, outputs: dict[str, Any], budget: Budget) -> dict[str
         t0 = time.perf_counter()
         first = fn()
         first_s = _seconds(first, time.perf_counter() - t0)
+        first_extra = first.extra if isinstance(first, Measured) else None
         if prepared.output is not None:
             first = prepared.output()
     except (Skip, ImportError) as err:
@@ -212,6 +215,7 @@ def run_entry(entry: Entry, outputs: dict[str, Any], budget: Budget) -> dict[str
             )
     outputs[entry.name] = _value(first)
     samples: list[float] = []
+    extra: dict[str, Any] = dict(first_extra or {})
     own_peak: list[float] = []
     slow = entry.repeats is None and first_s >= budget.seconds and budget.min_repeats_slow <= 1
     reuse = entry.first_call_counts and entry.calls == 0 and (slow or entry.repeats == 1)
@@ -233,12 +237,14 @@ def run_entry(entry: Entry, outputs: dict[str, Any], budget: Budget) -> dict[str
                 samples.append(_seconds(r, time.perf_counter() - t0))
                 if isinstance(r, Measured) and r.peak_rss_mb is not None:
                     own_peak.append(r.peak_rss_mb)
+                if isinstance(r, Measured) and r.extra:
+                    extra = dict(r.extra)
                 if n is None:  # the warm-up may have compiled: size the run by a warm call
                     n = budget.repeats(samples[0] if not entry.first_call_counts else first_s)
     except Exception as err:
         return _empty(FAILED, one_line(err))
     peak = max(own_peak) if own_peak else peak_rss_mb()
-    record = {**stats(samples, entry.per), **record, "peak_rss_mb": peak, "status": OK}
+    record = {**stats(samples, entry.per), **record, **extra, "peak_rss_mb": peak, "status": OK}
     if entry.note:
         record["note"] = entry.note
     return record

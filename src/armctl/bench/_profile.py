@@ -5,7 +5,7 @@ Run as a process, ``python -m armctl.bench._profile OUT.json ARMCTL-ARGUMENTS...
 object to ``OUT.json``:
 
 * ``wall_s``: from this module's start to the command's end; ``import_s``: ``import jax``;
-* ``phases``: the command's own phases (:meth:`armctl.progress.Progress.stage`, e.g.
+* ``phases``: the command's own phases (:meth:`armctl.progress.Progress.timed`, e.g.
   "checking alpha against the saturation bound", "compiling and running", "figures"), each
   ``{"name", "start_s", "seconds", "trace_s", "lower_s", "compile_s", "cache_read_s"}`` (the
   JAX work that started inside it), and ``"outside"``, the same sums for the JAX work outside
@@ -101,17 +101,18 @@ class Recorder:
     def _wrap_stages(self) -> None:
         from armctl.progress import Progress
 
-        inner = Progress.stage
+        # every phase, announced (stage) or not, is timed by Progress.timed
+        inner = Progress.timed
         phases = self.phases
 
-        def stage(progress, text: str, work: Callable[[], Any]) -> Any:
+        def timed(progress, text: str, work: Callable[[], Any]) -> Any:
             start = time.time()
             try:
                 return inner(progress, text, work)
             finally:
                 phases.append({"name": text, "start": start, "end": time.time()})
 
-        Progress.stage = stage  # type: ignore[method-assign]
+        Progress.timed = timed  # type: ignore[method-assign]
 
     def report(self, wall: float, import_s: float) -> dict[str, Any]:
         # the outermost phases only (a phase may run inside another)

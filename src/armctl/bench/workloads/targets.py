@@ -21,11 +21,13 @@ W4_TARGETS = (
     ("list", "armctl list", 0.5),
     ("armctl", "pera3-circle-sim warm, figures", 3.0),
     ("pera3_no_plots_warm", "pera3-circle-sim warm, --no-plots", 1.5),
-    ("armctl_cold", "pera3-circle-sim cold, figures", 8.0),
-    ("pera5_warm", "pera5-circle-sim warm", 4.0),
-    ("pera5_cold", "pera5-circle-sim cold", 15.0),
-    ("urdf7_warm", "7-DoF URDF saturated PBC warm", 4.0),
-    ("urdf7_cold", "7-DoF URDF saturated PBC cold", 20.0),
+    ("armctl_cold", "pera3-circle-sim cold, figures", 6.0),
+    ("pera5_warm", "pera5-circle-sim warm", 3.0),
+    ("pera5_cold", "pera5-circle-sim cold", 10.0),
+    ("urdf7_warm", "7-DoF URDF saturated PBC warm", 3.0),
+    ("urdf7_cold", "7-DoF URDF saturated PBC cold", 15.0),
+    ("model_urdf7", "armctl model on a 7-DoF URDF, cold", 2.0),
+    ("model_chain64", "armctl model on a 64-link chain, cold", 10.0),
     ("second_run", "a second armctl.run in one process", 0.3),
 )
 QUICK_LIMIT_S = 200.0  # no workload starts later (from the start of the suite)
