@@ -217,14 +217,20 @@ def chart_signature(driver, title: str) -> str:
 
 
 def scene_pixels(driver) -> tuple[int, int]:
-    """(distinct colours, pixels darker than the background) of the 3-D view."""
+    """(distinct colours, pixels darker than the background) of the 3-D view; ``(0, 0)``
+    while the page replaces its canvases (a chart made anew as the first run arrives)."""
     from PIL import Image
+    from selenium.common.exceptions import StaleElementReferenceException
 
-    canvas = max(
-        driver.find_elements("css selector", "canvas"),
-        key=lambda c: c.size["width"] * c.size["height"],
-    )
-    png = Image.open(io.BytesIO(canvas.screenshot_as_png)).convert("RGB")
+    try:
+        canvas = max(
+            driver.find_elements("css selector", "canvas"),
+            key=lambda c: c.size["width"] * c.size["height"],
+        )
+        shot = canvas.screenshot_as_png
+    except StaleElementReferenceException:
+        return 0, 0
+    png = Image.open(io.BytesIO(shot)).convert("RGB")
     colours = png.getcolors(maxcolors=1 << 20) or []
     dark = sum(n for n, (r, g, b) in colours if r + g + b < 3 * 120)
     return len(colours), dark

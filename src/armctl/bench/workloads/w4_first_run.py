@@ -22,7 +22,7 @@ def _armctl_command() -> list[str]:
     return [sys.executable, "-m", "armctl.cli.main"]
 
 
-def _run_process(cmd: list[str], env: dict[str, str]) -> Measured:
+def run_process(cmd: list[str], env: dict[str, str]) -> Measured:
     with tempfile.TemporaryFile() as err:
         t0 = time.perf_counter()
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, env=env)
@@ -72,7 +72,7 @@ def _panda_urdf() -> Path:
     return urdf
 
 
-class _StartCaches:
+class StartCaches:
     """One W4 command's folders: each cold run gets an empty cache; the last one filled
     serves the warm runs."""
 
@@ -87,7 +87,7 @@ class _StartCaches:
 
     def run(self, cache: Path) -> Measured:
         env = dict(os.environ, ARMCTL_CACHE_DIR=str(cache))
-        return _run_process(self.command(), env)
+        return run_process(self.command(), env)
 
     def cold(self) -> Measured:
         cache = Path(tempfile.mkdtemp(prefix="cache-", dir=self.work))
@@ -196,7 +196,7 @@ def _resident(name: str):
     keeps JAX imported and the programs compiled would take, its client's start aside."""
 
     def prepare():
-        caches = _StartCaches([])
+        caches = StartCaches([])
         caches.args = W4_COMMANDS[name][0](caches.work)
         _in_process(caches.args)  # the first run in this process: compiles (not timed)
         return lambda: Measured(seconds=_in_process(caches.args))
@@ -205,11 +205,11 @@ def _resident(name: str):
 
 
 def w4() -> Workload:
-    states: dict[str, _StartCaches] = {}
+    states: dict[str, StartCaches] = {}
 
-    def state(name: str) -> _StartCaches:
+    def state(name: str) -> StartCaches:
         if name not in states:
-            caches = _StartCaches([])
+            caches = StartCaches([])
             caches.args = W4_COMMANDS[name][0](caches.work)
             states[name] = caches
         return states[name]
@@ -229,7 +229,7 @@ def w4() -> Workload:
     def startup(args: list[str]):
         def prepare():
             env = dict(os.environ)
-            return lambda: _run_process([*_armctl_command(), *args], env)
+            return lambda: run_process([*_armctl_command(), *args], env)
 
         return prepare
 
@@ -253,7 +253,7 @@ def w4() -> Workload:
 
         def model(make=make):
             def prepare():
-                caches = _StartCaches([])
+                caches = StartCaches([])
                 caches.args = make(caches.work)
                 return caches.cold
 

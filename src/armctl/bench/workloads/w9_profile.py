@@ -15,9 +15,9 @@ from pathlib import Path
 
 from armctl.bench import Entry, Measured, Workload
 
-from .w4_first_run import W4_COMMANDS, _run_process, _StartCaches
+from .w4_first_run import W4_COMMANDS, StartCaches, run_process
 
-#: the W4 commands profiled (the first runs of the issue's table)
+#: the W4 commands profiled: its three first runs
 CASES = ("pera3", "pera5", "urdf7")
 #: programs smaller than this (operations) are summed, not listed one by one
 LIST_FROM_OPS = 50
@@ -47,14 +47,14 @@ def summarise(profile: dict) -> dict:
 
 def _profiled(name: str):
     def prepare():
-        caches = _StartCaches([])
+        caches = StartCaches([])
         caches.args = W4_COMMANDS[name][0](caches.work)
 
         def run():
             cache = Path(tempfile.mkdtemp(prefix="cache-", dir=caches.work))
             out = caches.work / "profile.json"
             cmd = [sys.executable, "-m", "armctl.bench._profile", str(out), *caches.args]
-            measured = _run_process(cmd, dict(os.environ, ARMCTL_CACHE_DIR=str(cache)))
+            measured = run_process(cmd, dict(os.environ, ARMCTL_CACHE_DIR=str(cache)))
             profile = json.loads(out.read_text())
             return Measured(
                 seconds=measured.seconds,
