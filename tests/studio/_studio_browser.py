@@ -65,7 +65,8 @@ BROWSER_SERVICES = (
 class Outbound:
     """A proxy on 127.0.0.1 for every request that would leave the machine: it notes each
     request's first line (``CONNECT host:443 ...`` or ``GET http://host/...``) in
-    :attr:`seen` and answers 403.  Chromium sends loopback requests past it."""
+    :attr:`seen` and answers 403; a connection that closes before its first byte carries
+    no request and is only counted (:attr:`unused`).  Chromium sends loopback requests past it."""
 
     def __init__(self) -> None:
         self.sock = socket.socket()
@@ -73,6 +74,8 @@ class Outbound:
         self.sock.listen(16)
         self.port = self.sock.getsockname()[1]
         self.seen: list[str] = []
+        #: connections closed before they sent a byte (no request in them)
+        self.unused = 0
         threading.Thread(target=self._serve, daemon=True).start()
 
     def _serve(self) -> None:
@@ -85,7 +88,13 @@ class Outbound:
                 conn.settimeout(5.0)
                 line = "(unread)"
                 try:
-                    line = conn.recv(4096).split(b"\r\n", 1)[0].decode("latin-1")
+                    data = conn.recv(4096)
+                    if not data:
+                        # Chromium opens spare connections to its proxy ahead of need
+                        # and closes them unused: no bytes, so no request left
+                        self.unused += 1
+                        continue
+                    line = data.split(b"\r\n", 1)[0].decode("latin-1")
                     conn.sendall(b"HTTP/1.1 403 Forbidden\r\nContent-Length: 0\r\n\r\n")
                 except OSError:
                     pass
