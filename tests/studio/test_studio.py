@@ -14,6 +14,7 @@ import sys
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import armctl
@@ -22,7 +23,8 @@ from armctl.scenario.parts import VOLATILE_KEYS, scenario_path
 from armctl.studio._controls import bound_warning, check_number, gain_controls
 from armctl.studio._document import open_document, relocated, save, scenario_of, to_toml, with_value
 from armctl.studio._panels import KEEP_RANGE_SHARE, metrics_table, next_range, range_holds
-from armctl.studio._runs import single_run
+from armctl.studio._runs import preview_run, single_run
+from helpers import ALGEBRAIC
 
 ROOT = Path(__file__).resolve().parents[2]
 SHORT = {"duration": 2.0, "solver": "rk4", "peak_refine": 1}
@@ -179,6 +181,58 @@ def test_a_saved_scenario_runs_to_the_pages_record_bit_for_bit(nonsat, tmp_path)
         mine["max_abs_error"]
         != single_run(nonsat.name, str(nonsat.path), nonsat.raw)["metrics"]["max_abs_error"]
     )  # the edit reached the saved file's run
+
+
+# -- the preview ---------------------------------------------------------------------------
+
+
+def _rel(a, b) -> float:
+    """max |a - b| relative to max |b| (the chart's scale)."""
+    return float(np.max(np.abs(np.asarray(a) - b)) / np.max(np.abs(b)))
+
+
+def test_the_preview_is_the_generated_c_of_the_run_and_waits_for_its_compilation(nonsat):
+    # not compiled yet: a preview that may not compile says so, and draws nothing
+    first = preview_run(nonsat.name, str(nonsat.path), nonsat.raw, compile=False)
+    if "later" in first:  # (another test of this process may have compiled it)
+        assert "signals" not in first
+    shown = single_run(nonsat.name, str(nonsat.path), nonsat.raw)
+    ans = preview_run(nonsat.name, str(nonsat.path), nonsat.raw)
+    assert "unavailable" not in ans and "metrics" not in ans
+    assert ans["label"].startswith("preview: the generated C, RK4")
+    # an RK4 scenario is previewed at its own step: the exact run to round-off
+    for key in ("error", "u", "lyapunov", "supplied"):
+        assert _rel(ans["signals"][key], shown["signals"][key]) < ALGEBRAIC
+    assert _rel(ans["frames"]["tool"], shown["frames"]["tool"]) < ALGEBRAIC
+    # a new gain reuses the compiled loop
+    raw = _edited(nonsat, KI=(0, 400.0))
+    again = preview_run(nonsat.name, str(nonsat.path), raw, compile=False)
+    assert "unavailable" not in again
+    exact = single_run(nonsat.name, str(nonsat.path), raw)
+    assert _rel(again["signals"]["error"], exact["signals"]["error"]) < ALGEBRAIC
+    assert _rel(again["signals"]["error"], ans["signals"]["error"]) > 1e-6
+
+
+def test_a_diverging_preview_and_an_experiment_have_none(nonsat):
+    raw = _edited(nonsat, KI=(1, 1000.0), Rc=(1, 2.0))
+    ans = preview_run(nonsat.name, str(nonsat.path), raw)
+    # the C run stops at a state out of range (or simulate finds it diverged): nothing is
+    # drawn, the exact run reports it, and the next run has its preview again
+    assert "signals" not in ans and not ans.get("never") and not ans.get("later")
+    assert "ARMCTL_OUT_OF_RANGE" in ans["unavailable"] or "diverged" in ans["unavailable"]
+    exp = open_document("pera3-circle-exp")
+    ans = preview_run(exp.name, str(exp.path), exp.raw)
+    assert ans["never"] and "experiment scenario has no preview" in ans["unavailable"]
+
+
+@pytest.mark.long  # the 20 s dopri8 run: its own program, tens of seconds to compile cold
+def test_a_dopri8_scenario_is_previewed_at_a_quarter_step_within_1e_4_rad():
+    doc = open_document("pera3-circle-sim")
+    shown = single_run(doc.name, str(doc.path), doc.raw)
+    ans = preview_run(doc.name, str(doc.path), doc.raw)
+    assert "a 4th of the scenario's step" in ans["label"]
+    # the saturated torque's corners limit both methods' order: 5.3e-5 rad measured
+    assert np.max(np.abs(ans["signals"]["error"] - shown["signals"]["error"])) < 1e-4
 
 
 # -- the server ----------------------------------------------------------------------------

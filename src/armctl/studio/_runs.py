@@ -1,6 +1,6 @@
-"""What the studio's worker computes: a run of the edited scenario, a batch over a gain's
-range, the saturation bound and the generated C; each answer a plain dict (it crosses a
-process boundary).
+"""What the studio's worker computes: a run of the edited scenario, its preview in the
+generated C, a batch over a gain's range, the saturation bound and the generated C; each
+answer a plain dict (it crosses a process boundary).
 
 A single run is :func:`armctl.run` of the scenario as ``armctl run`` loads it (with
 ``throw=False``: a run that did not complete is data, its status and its message), so the
@@ -148,6 +148,52 @@ def single_run(doc_name: str, doc_path: str, raw: dict[str, Any], progress=None)
     return out
 
 
+def _first_line(err: Exception) -> str:
+    return str(err).splitlines()[0] if str(err) else type(err).__name__
+
+
+def preview_run(doc_name: str, doc_path: str, raw: dict[str, Any], compile: bool = True) -> dict:
+    """The edited scenario in its generated C (:mod:`armctl.studio._preview`), drawn while
+    the exact run is computed: ``{"signals", "frames", "limits", "label"}`` as
+    :func:`single_run` gives them and no metrics, or ``{"unavailable": why}`` where there
+    is no preview (a run that diverges has none: the exact run reports it), with
+    ``"later": True`` where only the structure's compilation is missing and ``compile``
+    is false."""
+    from ..cgen import CodegenError, CompileError
+    from ..errors import SimulationDiverged
+    from ..scenario import build
+    from ..sim import simulate
+    from ._preview import NoPreview, NotCompiled, PreviewBackend, library, refine_for
+
+    try:
+        scn = _scenario(doc_name, doc_path, raw)
+        if scn.kind not in ("simulation", "sampled"):
+            raise NoPreview(f"a {scn.kind} scenario has no preview")
+        setup = build(scn)
+        sim = dict(setup.sim)
+        k = refine_for(sim)
+        mode = sim.get("mode", "continuous")
+        lib = library(setup.plant, setup.controller, setup.reference, mode, compile=compile)
+        sim.update(solver="rk4", adaptive=False)
+        traj = simulate(setup.plant, setup.controller, setup.reference, setup.q0, setup.qd0,
+                        backend=PreviewBackend(lib, k), **sim)  # fmt: skip
+    except NotCompiled as err:
+        return {"unavailable": str(err), "later": True}
+    except (NoPreview, CodegenError, CompileError) as err:  # none for this structure
+        return {"unavailable": _first_line(err), "never": True}
+    except SimulationDiverged:
+        return {"unavailable": "the preview diverged"}
+    except ArmctlError as err:
+        return {"unavailable": _first_line(err)}
+    step = "the scenario's step" if k == 1 else f"a {k}th of the scenario's step"
+    return {
+        "label": f"preview: the generated C, RK4 at {step}",
+        "signals": _signals(setup, traj),
+        "frames": _frames(setup.plant.robot, traj, np.asarray(traj.q_ref, dtype=float)),
+        "limits": np.asarray(setup.plant.robot.torque_limits, dtype=float),
+    }
+
+
 def batch_run(
     doc_name: str, doc_path: str, raw: dict[str, Any], key: str, values: list, labels: list
 ) -> dict:
@@ -222,6 +268,7 @@ def export_c(doc_name: str, doc_path: str, raw: dict[str, Any], out_dir: str) ->
 #: the worker's jobs by name
 JOBS = {
     "run": single_run,
+    "preview": preview_run,
     "batch": batch_run,
     "bound": saturation_bound,
     "codegen": export_c,

@@ -24,6 +24,9 @@ from ._worker import Job
 
 SPEEDS = ("0.25x", "0.5x", "1x", "2x", "4x")
 FPS = 30.0
+#: a run pending this long shows its progress (bar, phase and time), s; a quicker one
+#: changes nothing on the page until its answer, which leaves the browser's time to draw it
+SLOW_RUN = 0.5
 
 
 class Session:
@@ -59,6 +62,10 @@ class Session:
                 print(f"armctl studio: {self.doc.name} imports code from {origin}", file=sys.stderr)
             self.bound: list[float] | None = None
             self.answer = self.pinned = self.batch = None
+            #: the preview's state: "ask" (drawn for each run), "prepare" (its structure to be
+            #: compiled after the next exact run) or "none" (this scenario has none)
+            self.preview, self.no_preview = "prepare", ""
+            self.shown = 0  # the number of the last run whose exact answer is drawn
             self._build_gui()
             self._ask_bound()
             self.request("opened")
@@ -227,13 +234,35 @@ class Session:
         self.app.runner.submit(Job(lane, name, kwargs, done, progress))
 
     def request(self, why: str) -> None:
-        """Ask for a run of the current table (``why``: what changed)."""
+        """Ask for a run of the current table (``why``: what changed), and for its preview
+        first (:mod:`armctl.studio._preview`) where the scenario's loop is compiled.  The
+        progress shows once the run has taken :data:`SLOW_RUN` s."""
         self.runs += 1
         n, t0 = self.runs, time.monotonic()
         self.pending_since, self.phase = t0, why
-        self.progress.visible = True
-        self._status(f"run {n}: {why} ...")
+        self.pending_text = f"run {n}: {why} ..."
+        if self.preview == "ask":
+            self._submit("preview", {"compile": False}, lambda ans: self._on_preview(n, t0, ans))
         self._submit("run", {}, lambda ans: self._on_run(n, t0, ans), self._on_progress)
+
+    def _on_preview(self, n: int, t0: float, ans: dict) -> None:
+        if ans.get("superseded") or self.closed:
+            return
+        with self.lock:
+            if "unavailable" in ans:
+                if ans.get("later"):
+                    self.preview = "prepare"
+                elif ans.get("never"):
+                    self.preview, self.no_preview = "none", ans["unavailable"]
+                return
+            if n != self.runs or self.shown >= n or "signals" not in ans:
+                return  # a newer request, or the exact run is drawn already
+            # the label stays while the exact run is pending (the progress adds to it)
+            self.pending_text = (f"run {n}: {ans['label']} ({time.monotonic() - t0:.2f} s); "
+                                 "the exact run follows")  # fmt: skip
+            with self.client.atomic():
+                self._status(self.pending_text)
+                self._show(ans)
 
     def _on_progress(self, text: str) -> None:
         self.phase = text
@@ -243,7 +272,9 @@ class Session:
             return
         with self.lock:
             self.pending_since = None
-            self.progress.visible = False
+            self.shown = n
+            if self.progress.visible:
+                self.progress.visible = False
             wall = time.monotonic() - t0
             if "refused" in ans:
                 self._status(f"run {n}: refused: {ans['refused']}")
@@ -270,6 +301,10 @@ class Session:
                 self.claims_md.content = (
                     claims or "*No claims of the reproduction registry read this scenario.*"
                 )
+            if self.preview == "prepare" and ans["ok"]:
+                # compiled once the page has its run, so that it delays no first answer
+                self.preview = "ask"
+                self._submit("preview", {}, lambda a: self._on_preview(n, t0, a))
 
     def _show(self, ans: dict) -> None:
         frames = ans["frames"]
@@ -424,11 +459,18 @@ class Session:
         self.scene.show(self.frame)
 
     def _play_loop(self) -> None:
+        said = ""
         while not self.closed:
             time.sleep(1.0 / FPS)
-            if self.pending_since is not None:
-                self._status(f"{self.phase} ({time.monotonic() - self.pending_since:.1f} s)",
-                             keep=True)  # fmt: skip
+            since = self.pending_since
+            if since is not None and time.monotonic() - since > SLOW_RUN:
+                if not self.progress.visible:
+                    self.progress.visible = True
+                    self._status(self.pending_text)
+                text = f"{self.phase} ({time.monotonic() - since:.1f} s)"
+                if text != said:  # a change of the page is a repaint: only when it reads new
+                    self._status(text, keep=True)
+                    said = text
             if not self.playing or self.scene is None:
                 continue
             with self.lock:
