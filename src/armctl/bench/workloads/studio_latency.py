@@ -5,12 +5,17 @@ and ``chromedriver`` through selenium, WebGL through SwiftShader) opens it and w
 first run (untimed: the worker's start and the compilation).  Each timed call clicks the
 track of the ``alpha_1`` slider at another point (the pointer's press and release) and
 waits until the joint-error chart shows the new run: the run in the worker, the answer's
-transfer and the drawing in the browser are all inside it.  Three entries on the same page:
+transfer and the drawing in the browser are all inside it.  Once the first run is shown the
+studio compiles the scenario's generated C, so every later move draws a labelled preview
+(the generated C at a quarter step) and then the exact run.  Five entries on the same page:
 
 * ``armctl``: timed inside the page, from the ``pointerup`` event to the end of the first
-  animation frame in which the chart holds the new run's data (a ``requestAnimationFrame``
-  loop reads the uPlot instance that viser registers for its tests, and a ``setTimeout``
-  from that frame marks the frame's end).  Nothing reads the chart's pixels.
+  animation frame in which the chart holds the new run's data, the preview's (a
+  ``requestAnimationFrame`` loop reads the uPlot instance that viser registers for its
+  tests, and a ``setTimeout`` from that frame marks the frame's end).  Nothing reads the
+  chart's pixels.
+* ``armctl: exact run drawn``: as ``armctl``, to the end of the frame that shows the exact
+  run (the program ``armctl run`` uses), which follows the preview.
 * ``armctl: pixels``: timed from selenium, polling the chart's pixels every 5 ms until they
   change.  Reading a freshly drawn canvas back (``toDataURL``) stalls the page for about a
   tenth of a second under SwiftShader, so this entry includes its own observer's cost.
@@ -128,8 +133,9 @@ def _page():
     return driver, track
 
 
-#: run in the page before a move: the time of the pointer's release, and of the end of the
-#: first frame in which the chart (its uPlot instance, or that instance's data) is new
+#: run in the page before a move: the time of the pointer's release, and of the end of each
+#: frame in which the chart (its uPlot instance, or that instance's data) is new: the
+#: preview's and then the exact run's (one change where there is no preview)
 _WATCH = """
 const title = arguments[0];
 function chart() {
@@ -139,26 +145,38 @@ function chart() {
   }
   return null;
 }
-const c0 = chart(), d0 = c0 && c0.data;
-window.__armctlW8 = {up: 0, shown: 0};
-document.addEventListener('pointerup', () => { window.__armctlW8.up = performance.now(); },
+const w = window.__armctlW8 = {up: 0, shown: 0, changes: []};
+let c0 = chart(), d0 = c0 && c0.data;
+const start = performance.now();
+document.addEventListener('pointerup', () => { w.up = performance.now(); },
                           {capture: true, once: true});
 function frame() {
   const c = chart();
   if (c && (c !== c0 || c.data !== d0)) {
-    setTimeout(() => { window.__armctlW8.shown = performance.now(); }, 0);
-    return;
+    c0 = c; d0 = c.data;
+    setTimeout(() => { const t = performance.now(); w.changes.push(t); w.shown = w.shown || t; }, 0);
   }
-  requestAnimationFrame(frame);
+  if (w.changes.length < 2 && performance.now() - start < 20000) requestAnimationFrame(frame);
 }
 requestAnimationFrame(frame);
 """
 
 
 def _shown(driver) -> float:
-    """Seconds from the release to the frame showing the new chart, by the page's clock."""
+    """Seconds from the release to the first frame showing a new chart, by the page's
+    clock."""
     w = driver.execute_script("return window.__armctlW8")
     return (w["shown"] - w["up"]) / 1000.0 if w and w["shown"] and w["up"] else 0.0
+
+
+def _exact_shown(driver, run: int) -> float:
+    """Seconds from the release to the frame showing the exact run's chart (the last
+    change once the status line reports run ``run + 1`` or later completed)."""
+    _wait(lambda: _status_run(driver) > run, timeout=60, every=0.05)
+    time.sleep(0.3)  # the status and the chart are one update: its frame follows at once
+    w = driver.execute_script("return window.__armctlW8")
+    _PAGE["previews"] = _PAGE.get("previews", 0) + (len(w["changes"]) > 1)
+    return (w["changes"][-1] - w["up"]) / 1000.0
 
 
 def _move(until: str) -> float:
@@ -168,7 +186,7 @@ def _move(until: str) -> float:
     from selenium.webdriver.common.action_chains import ActionChains
 
     driver, track = _PAGE["driver"], _PAGE["track"]
-    if until == "page":
+    if until in ("page", "exact"):
         driver.execute_script(_WATCH, CHART)
     chart, run = _signature(driver), _status_run(driver)
     x = POINTS[_PAGE["turn"] % len(POINTS)] - 0.5
@@ -180,6 +198,8 @@ def _move(until: str) -> float:
     if until == "page":
         # polled gently: a script run in the page takes the page's own thread
         return _wait(lambda: _shown(driver), timeout=60, every=0.05)
+    if until == "exact":
+        return _exact_shown(driver, run)
     if until == "chart":
         _wait(lambda: _signature(driver) != chart, timeout=60)
     else:
@@ -211,6 +231,8 @@ def _studio_entry(until: str) -> Entry:
 
     if until == "page":
         return Entry("armctl", prepare, kind="armctl", repeats=12)
+    if until == "exact":
+        return Entry("armctl: exact run drawn", prepare, kind="armctl-variant", repeats=12)
     if until == "chart":
         return Entry("armctl: pixels", prepare, kind="armctl-variant", repeats=12)
     return Entry("armctl: run shown, charts not yet drawn", prepare, kind="armctl-variant",
@@ -221,6 +243,6 @@ def w8() -> Workload:
     return Workload(
         "W8",
         "studio: slider released to the updated chart in the browser, pera3-circle-sim (20 s), warm",
-        [_studio_entry(u) for u in ("page", "chart", "status", "anew")],
+        [_studio_entry(u) for u in ("page", "exact", "chart", "status", "anew")],
         close=lambda: _PAGE and _PAGE["close"](),
     )
