@@ -186,12 +186,20 @@ def test_a_saved_scenario_runs_to_the_pages_record_bit_for_bit(nonsat, tmp_path)
 # -- the preview ---------------------------------------------------------------------------
 
 
+def _needs_cc():
+    from armctl import codegen
+
+    if codegen.compiler() is None:
+        pytest.skip("no C compiler (cc) on this machine: the studio has no preview")
+
+
 def _rel(a, b) -> float:
     """max |a - b| relative to max |b| (the chart's scale)."""
     return float(np.max(np.abs(np.asarray(a) - b)) / np.max(np.abs(b)))
 
 
 def test_the_preview_is_the_generated_c_of_the_run_and_waits_for_its_compilation(nonsat):
+    _needs_cc()
     # not compiled yet: a preview that may not compile says so, and draws nothing
     first = preview_run(nonsat.name, str(nonsat.path), nonsat.raw, compile=False)
     if "later" in first:  # (another test of this process may have compiled it)
@@ -214,6 +222,7 @@ def test_the_preview_is_the_generated_c_of_the_run_and_waits_for_its_compilation
 
 
 def test_a_diverging_preview_and_an_experiment_have_none(nonsat):
+    _needs_cc()
     raw = _edited(nonsat, KI=(1, 1000.0), Rc=(1, 2.0))
     ans = preview_run(nonsat.name, str(nonsat.path), raw)
     # the C run stops at a state out of range (or simulate finds it diverged): nothing is
@@ -226,13 +235,20 @@ def test_a_diverging_preview_and_an_experiment_have_none(nonsat):
 
 
 @pytest.mark.long  # the 20 s dopri8 run: its own program, tens of seconds to compile cold
-def test_a_dopri8_scenario_is_previewed_at_a_quarter_step_within_1e_4_rad():
+def test_a_dopri8_scenario_is_previewed_at_a_quarter_step_within_1e_4_rad(monkeypatch):
+    _needs_cc()
+    from armctl.studio import _preview
+
     doc = open_document("pera3-circle-sim")
-    shown = single_run(doc.name, str(doc.path), doc.raw)
+    shown = single_run(doc.name, str(doc.path), doc.raw)["signals"]["error"]
     ans = preview_run(doc.name, str(doc.path), doc.raw)
     assert "a 4th of the scenario's step" in ans["label"]
     # the saturated torque's corners limit both methods' order: 5.3e-5 rad measured
-    assert np.max(np.abs(ans["signals"]["error"] - shown["signals"]["error"])) < 1e-4
+    assert np.max(np.abs(ans["signals"]["error"] - shown)) < 1e-4
+    # why a quarter: RK4 at the scenario's own step is 1.1e-2 rad off (measured)
+    monkeypatch.setattr(_preview, "REFINE", 1)
+    coarse = preview_run(doc.name, str(doc.path), doc.raw)
+    assert np.max(np.abs(coarse["signals"]["error"] - shown)) > 1e-3
 
 
 # -- the server ----------------------------------------------------------------------------

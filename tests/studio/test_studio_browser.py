@@ -106,6 +106,11 @@ def _a_gain_slider_moved_changes_the_charts(page):
     wait("the run after the slider", lambda: finished(page, n), timeout=120)
     wait("the charts to change", lambda: chart_signature(page, "Joint errors q - q_d") != before, timeout=10)  # fmt: skip
     assert "completed in" in status(page).splitlines()[-1]
+    # the generated C's preview, compiled after the first run, was drawn before the run
+    from armctl import codegen
+
+    drawn = sum(s.previews for s in page.app.sessions.values())
+    assert drawn == (0 if codegen.compiler() is None else 1)
 
 
 def _a_saved_scenario_runs_to_the_record_the_page_shows(page):

@@ -66,6 +66,7 @@ class Session:
             #: compiled after the next exact run) or "none" (this scenario has none)
             self.preview, self.no_preview = "prepare", ""
             self.shown = 0  # the number of the last run whose exact answer is drawn
+            self.previews = 0  # how many previews were drawn (for tests)
             self._build_gui()
             self._ask_bound()
             self.request("opened")
@@ -227,11 +228,11 @@ class Session:
 
     # -- runs --------------------------------------------------------------------------
 
-    def _submit(self, name: str, extra: dict, done, progress=None) -> None:
+    def _submit(self, name: str, extra: dict, done, progress=None, lane: str = "") -> None:
         kwargs = {"doc_name": self.doc.name, "doc_path": str(self.doc.path), "raw": self.raw}
         kwargs.update(extra)
-        lane = (self.client.client_id, name)
-        self.app.runner.submit(Job(lane, name, kwargs, done, progress))
+        self.app.runner.submit(Job((self.client.client_id, lane or name), name, kwargs, done,
+                                   progress))  # fmt: skip
 
     def request(self, why: str) -> None:
         """Ask for a run of the current table (``why``: what changed), and for its preview
@@ -263,6 +264,7 @@ class Session:
             with self.client.atomic():
                 self._status(self.pending_text)
                 self._show(ans)
+            self.previews += 1
 
     def _on_progress(self, text: str) -> None:
         self.phase = text
@@ -302,9 +304,11 @@ class Session:
                     claims or "*No claims of the reproduction registry read this scenario.*"
                 )
             if self.preview == "prepare" and ans["ok"]:
-                # compiled once the page has its run, so that it delays no first answer
+                # compiled once the page has its run, so that it delays no first answer; in
+                # a lane of its own, so that a move's preview does not supersede it (a
+                # superseded job running past KILL_AFTER would stop the worker)
                 self.preview = "ask"
-                self._submit("preview", {}, lambda a: self._on_preview(n, t0, a))
+                self._submit("preview", {}, lambda a: self._on_preview(n, t0, a), lane="compile")
 
     def _show(self, ans: dict) -> None:
         frames = ans["frames"]
