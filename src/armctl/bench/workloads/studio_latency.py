@@ -127,8 +127,11 @@ def _page():
           timeout=600, every=0.2)  # fmt: skip
     track = _track(driver, "alpha_1 (log10)")
     driver.execute_script("arguments[0].scrollIntoView({block: 'center'})", track)
-    _PAGE.update(driver=driver, track=track, turn=0, app=app)
-    _move(until="page")  # a first move: the worker's spare process starts after its first answer
+    _PAGE.update(driver=driver, track=track, turn=0, app=app, runs=_status_run(driver))
+    # a first move: the worker's spare process starts after its first answer, and the
+    # generated C of the scenario is compiled (the move's exact run waits for it)
+    _move(until="status")
+    _move(until="status")
     time.sleep(3.0)
     return driver, track
 
@@ -152,7 +155,7 @@ document.addEventListener('pointerup', () => { w.up = performance.now(); },
                           {capture: true, once: true});
 function frame() {
   const c = chart();
-  if (c && (c !== c0 || c.data !== d0)) {
+  if (c && (c !== c0 || c.data !== d0) && w.up) {
     c0 = c; d0 = c.data;
     setTimeout(() => { const t = performance.now(); w.changes.push(t); w.shown = w.shown || t; }, 0);
   }
@@ -171,8 +174,8 @@ def _shown(driver) -> float:
 
 def _exact_shown(driver, run: int) -> float:
     """Seconds from the release to the frame showing the exact run's chart (the last
-    change once the status line reports run ``run + 1`` or later completed)."""
-    _wait(lambda: _status_run(driver) > run, timeout=60, every=0.05)
+    change once the status line reports run ``run`` completed)."""
+    _wait(lambda: _status_run(driver) >= run, timeout=60, every=0.05)
     time.sleep(0.3)  # the status and the chart are one update: its frame follows at once
     w = driver.execute_script("return window.__armctlW8")
     _PAGE["previews"] = _PAGE.get("previews", 0) + (len(w["changes"]) > 1)
@@ -186,11 +189,17 @@ def _move(until: str) -> float:
     from selenium.webdriver.common.action_chains import ActionChains
 
     driver, track = _PAGE["driver"], _PAGE["track"]
+    # untimed: the previous move's exact run is drawn (a move's run follows its preview),
+    # so that no earlier answer lands inside this move's time
+    _wait(lambda: _status_run(driver) >= _PAGE["runs"], timeout=60, every=0.05)
+    time.sleep(0.2)
     if until in ("page", "exact"):
         driver.execute_script(_WATCH, CHART)
-    chart, run = _signature(driver), _status_run(driver)
+    chart = _signature(driver)
     x = POINTS[_PAGE["turn"] % len(POINTS)] - 0.5
     _PAGE["turn"] += 1
+    _PAGE["runs"] += 1  # one release, one run (the settle above times out otherwise)
+    run = _PAGE["runs"]
     chain = ActionChains(driver).move_to_element_with_offset(track, int(x * track.size["width"]), 0)
     chain.click_and_hold().perform()
     ActionChains(driver).release().perform()
@@ -203,7 +212,7 @@ def _move(until: str) -> float:
     if until == "chart":
         _wait(lambda: _signature(driver) != chart, timeout=60)
     else:
-        _wait(lambda: _status_run(driver) > run, timeout=60)
+        _wait(lambda: _status_run(driver) >= run, timeout=60)
     return time.perf_counter() - t0
 
 
