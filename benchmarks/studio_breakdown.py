@@ -9,7 +9,9 @@ as medians from the pointer's release (ms): when the studio received the new val
 worker's answer came back, when the page's updates were sent, when the joint-error chart
 drew the new run (uPlot's draw hook) and how long one read of the freshly drawn canvas
 (``toDataURL``) takes.  Then, in this process, one warm run of the worker's job
-(``studio._runs.single_run``) 10 times, with its phases (``armctl.run``'s last line).
+(``studio._runs.single_run``) 10 times, with its phases (``armctl.run``'s last line), and
+the preview's job (``studio._runs.preview_run``): its first call, which generates and
+compiles the C, and 10 warm calls.  ``--worker`` times the worker's jobs only (no browser).
 """
 
 import statistics
@@ -102,13 +104,40 @@ def worker_run(runs: int = 10) -> dict[str, float]:
     return {k: 1000 * statistics.median(v) for k, v in times.items()}
 
 
+def preview_job(runs: int = 10) -> dict[str, float]:
+    from armctl.studio import _runs
+    from armctl.studio._document import open_document, scenario_of, with_value
+
+    doc = open_document("pera3-circle-sim")
+    alpha = list(scenario_of(doc, doc.raw).data["controller"]["alpha"])
+    out, warm = {}, []
+    for i in range(runs + 1):
+        raw = with_value(doc.raw, scenario_of(doc, doc.raw).data, "controller", "alpha", None,
+                         [alpha[0] * (1 + 0.01 * (i % 5)), *alpha[1:]])  # fmt: skip
+        t0 = time.perf_counter()
+        ans = _runs.preview_run(doc.name, str(doc.path), raw)
+        wall = time.perf_counter() - t0
+        assert "signals" in ans, ans
+        if i == 0:
+            out["preview_run, first (generate and compile the C)"] = 1000 * wall
+        else:
+            warm.append(wall)
+    out["preview_run, warm"] = 1000 * statistics.median(warm)
+    return out
+
+
 if __name__ == "__main__":
     import os
+    import sys
 
     print(f"load average at the start: {os.getloadavg()}")
-    print("from the pointer's release, ms (medians of 12 moves):")
-    for k, v in page_timestamps().items():
-        print(f"  {k:55s} {v:7.0f}")
+    if "--worker" not in sys.argv:
+        print("from the pointer's release, ms (medians of 12 moves):")
+        for k, v in page_timestamps().items():
+            print(f"  {k:55s} {v:7.0f}")
     print("the worker's job in one warm process, ms (medians of 10):")
     for k, v in worker_run().items():
+        print(f"  {k:55s} {v:7.1f}")
+    print("the preview's job in the same process, ms (the warm one a median of 10):")
+    for k, v in preview_job().items():
         print(f"  {k:55s} {v:7.1f}")
