@@ -9,7 +9,9 @@ numerics they guard.  One rule decides a match:
 * XLA compiles for the host's instruction set, and a machine with other vector or FMA
   instructions rounds differently, so on a host whose instruction set differs from the one
   recorded the numbers are compared to :data:`OTHER_HOST_RTOL` instead (the run's own
-  integration error is many orders larger);
+  integration error is many orders larger); a metric that is itself a sum of round-off
+  (:data:`RESIDUALS`) has no digits that another host reproduces, so there it matches when
+  both values are round-off, within :data:`RESIDUAL_ATOL`;
 * where a change of algorithm is recorded in :data:`CHANGED` (an entry per scenario, with its
   reason), that tolerance applies; :data:`CHANGED_FULL` records one that only the run as
   shipped shows;
@@ -71,6 +73,15 @@ BASELINES = Path(__file__).resolve().parent / "baselines"
 
 #: Relative tolerance on a host whose instruction set differs from the baselines' host.
 OTHER_HOST_RTOL = 1e-12
+#: Metrics that are round-off residuals, not results: ``key: what it is``.  On another host
+#: (AVX-512 against the baselines' AVX2) the WAM's work check moved from 1.3e-14 to 2.1e-14 J
+#: and a planar arm's from 2.9e-17 to 5.2e-17 J, while every other metric held 1e-12.
+RESIDUALS = {
+    "max_abs_work_check": "the power balance's residual (supplied - stored - dissipated), J",
+}
+#: The bound below which a residual is round-off, J: a defect of the energy record or the
+#: integration shows at 1e-8 J or more (the runs' own integration error)
+RESIDUAL_ATOL = 1e-12
 
 #: A batched continuous run steps with diffrax's stage loop instead of stages written out
 #: in the trace: the same method, its sums in another order.
@@ -158,18 +169,20 @@ def baseline(name: str, which: str) -> dict:
     return {"host": rec["host"], **rec[which]}
 
 
-def _differences(want, got, path, rtol, atol, out):
+def _differences(want, got, path, rtol, atol, out, residual=0.0):
     if isinstance(want, dict) and isinstance(got, dict):
         for k in sorted(set(want) | set(got)):
             if k not in want and k in ADDED:
                 continue
             if k not in want or k not in got:
                 out.append(f"{path}.{k}: {'missing' if k not in got else 'new'}")
+            elif k in RESIDUALS and residual:
+                _differences(want[k], got[k], f"{path}.{k}", rtol, max(atol, residual), out)
             else:
-                _differences(want[k], got[k], f"{path}.{k}", rtol, atol, out)
+                _differences(want[k], got[k], f"{path}.{k}", rtol, atol, out, residual)
     elif isinstance(want, list) and isinstance(got, list) and len(want) == len(got):
         for i, (a, b) in enumerate(zip(want, got)):
-            _differences(a, b, f"{path}[{i}]", rtol, atol, out)
+            _differences(a, b, f"{path}[{i}]", rtol, atol, out, residual)
     elif (
         isinstance(want, float | int)
         and isinstance(got, float | int)
@@ -186,12 +199,14 @@ def differences(name: str, which: str, result) -> list[str]:
     """Where ``result``'s record differs from the baseline, under the module's one rule."""
     base = baseline(name, which)
     rtol, atol = 0.0, 0.0
+    other_host = base["host"] != host()
     if which == "full" and name in CHANGED_FULL:
         rtol, atol, _ = CHANGED_FULL[name]
     elif name in CHANGED:
         rtol, atol, _ = CHANGED[name]
-    elif base["host"] != host():
+    elif other_host:
         rtol = OTHER_HOST_RTOL
     out: list[str] = []
-    _differences(base["metrics"], record_of(result), name, rtol, atol, out)
+    _differences(base["metrics"], record_of(result), name, rtol, atol, out,
+                 RESIDUAL_ATOL if other_host else 0.0)  # fmt: skip
     return out
