@@ -10,6 +10,8 @@ import argparse
 import os
 import sys
 
+from .. import __version__
+from .._devices import cpu_devices
 from ..errors import ArmctlError
 
 
@@ -27,45 +29,17 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"armctl: error: {message}\n")
 
 
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("armctl")
-    except PackageNotFoundError:  # pragma: no cover - run from a source tree
-        return "unknown"
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="armctl",
         description="Model, simulate, tune and run energy-based controllers on robot arms.",
     )
-    parser.add_argument("--version", action="version", version=f"armctl {_version()}")
+    parser.add_argument("--version", action="version", version=f"armctl {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for module in _command_modules():
         module.add_parsers(sub)
     return parser
-
-
-def _cpu_devices() -> None:
-    """One XLA CPU device per core (at most 8; ``ARMCTL_CPU_DEVICES=N`` sets N), so that
-    ``simulate_batch`` can split a batch between the cores (XLA:CPU runs one computation
-    on one core).  Only for the ``armctl`` process itself, set in the environment before
-    JAX starts (nothing is imported here); single runs are unaffected."""
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not Linux
-        cores = os.cpu_count() or 1
-    try:
-        n = int(os.environ.get("ARMCTL_CPU_DEVICES", min(cores, 8)))
-    except ValueError:
-        n = 1
-    flags = os.environ.get("XLA_FLAGS", "")
-    if n < 2 or "xla_force_host_platform_device_count" in flags or "jax" in sys.modules:
-        return
-    os.environ["XLA_FLAGS"] = f"{flags} --xla_force_host_platform_device_count={n}".strip()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -86,7 +60,7 @@ def _main(argv: list[str] | None) -> int:
 
     configure()  # keep XLA's compiled programs in armctl's cache
     if argv is None:  # the console script, not a call from Python (tests, notebooks)
-        _cpu_devices()
+        cpu_devices()
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
