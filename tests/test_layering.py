@@ -152,7 +152,7 @@ LAYERS = (
     ("armctl.drawing", "armctl.plotting", "armctl.cgen"),
     ("armctl.scenario",),
     ("armctl.codegen", "armctl.report", "armctl.tuning"),
-    ("armctl.bench", "armctl.studio"),
+    ("armctl.bench", "armctl.studio", "armctl.resident"),
     ("armctl.cli",),
 )
 

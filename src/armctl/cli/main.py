@@ -18,10 +18,10 @@ from ..errors import ArmctlError
 def _command_modules() -> tuple:
     """The command modules, each with ``add_parsers(sub)``; none imports another (and none
     imports anything heavy at the top)."""
-    from . import animate, bench, codegen, compare, draw, linearize, model, reproduce, run, studio, sweep, tune  # noqa: E501, I001  # fmt: skip
+    from . import animate, bench, codegen, compare, draw, linearize, model, reproduce, run, studio, sweep, tune, worker  # noqa: E501, I001  # fmt: skip
 
     return (model, run, sweep, compare, linearize, tune, bench, draw, codegen, animate, reproduce,
-            studio)  # fmt: skip
+            studio, worker)  # fmt: skip
 
 
 class _Parser(argparse.ArgumentParser):
@@ -39,22 +39,29 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for module in _command_modules():
         module.add_parsers(sub)
+    parser.set_defaults(entry=main)  # what ``armctl worker serve`` runs the handed commands with
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run ``armctl`` with ``argv`` (default: the command line); the exit status."""
+def main(argv: list[str] | None = None, *, started: float | None = None) -> int:
+    """Run ``armctl`` with ``argv`` (default: the command line, handed to the resident
+    worker if one runs); the exit status.  ``started``: when the user's wait began."""
     import warnings
 
     with warnings.catch_warnings():  # the process's warning display is restored after
         warnings.showwarning = _warning_line
-        return _main(argv)
+        return _main(argv, started)
 
 
-def _main(argv: list[str] | None) -> int:
+def _main(argv: list[str] | None, started: float | None = None) -> int:
     from . import _common
 
-    _common.STARTED = _common.time.perf_counter()  # the user's wait starts here
+    _common.STARTED = _common.time.perf_counter() if started is None else started  # the wait
+    if argv is None and sys.argv[1:2] == ["run"]:  # handed to a resident worker if one runs
+        from ..resident import hand_over
+
+        if (code := hand_over(sys.argv[1:], t0=_common.time.time())) is not None:
+            return code
     os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "3")
     from .. import configure
 
