@@ -204,6 +204,40 @@ def _resident(name: str):
     return prepare
 
 
+_WORKER: dict = {}
+
+
+def _through_worker(name: str):
+    """The command of ``name`` as a process that hands its work to a resident worker
+    (``armctl worker start``; one for every such entry, with one cache), after a first run of
+    it there (not timed): the client's start, the transfer and the warm worker's run."""
+
+    def prepare():
+        if not _WORKER:
+            work = Path(tempfile.mkdtemp(prefix="armctl-bench-w4-worker-"))
+            atexit.register(shutil.rmtree, work, ignore_errors=True)
+            env = dict(os.environ, ARMCTL_CACHE_DIR=str(work / "cache"),
+                       ARMCTL_RESIDENT_DIR=str(work / "w"))  # fmt: skip
+            env.pop("ARMCTL_RESIDENT", None)
+            run_process([*_armctl_command(), "worker", "start", "--idle", "900"], env)
+            _WORKER.update(work=work, env=env)
+            atexit.register(_stop_worker)
+        args = W4_COMMANDS[name][0](_WORKER["work"] / name)
+        (_WORKER["work"] / name).mkdir(exist_ok=True)
+        cmd = [*_armctl_command(), *args]
+        run_process(cmd, _WORKER["env"])
+        return lambda: run_process(cmd, _WORKER["env"])
+
+    return prepare
+
+
+def _stop_worker() -> None:
+    if _WORKER:
+        subprocess.run([*_armctl_command(), "worker", "stop"], env=_WORKER.pop("env"),
+                       capture_output=True, timeout=60)  # fmt: skip
+        _WORKER.clear()
+
+
 def w4() -> Workload:
     states: dict[str, StartCaches] = {}
 
@@ -249,6 +283,11 @@ def w4() -> Workload:
                              first_call_counts=True, repeats=1,
                              note=f"{what}, a second time in one process (a resident process's "
                              "warm run, its client's start not included)"))  # fmt: skip
+    for name, (_, what) in W4_COMMANDS.items():
+        entries.append(Entry(f"{name}_worker", _through_worker(name), kind="armctl-variant",
+                             first_call_counts=True, repeats=3,
+                             note=f"{what}, handed to a resident worker (`armctl worker start`) "
+                             "that ran it once before: the client's whole process"))  # fmt: skip
     for name, (make, what) in W4_MODEL.items():
 
         def model(make=make):
@@ -274,4 +313,5 @@ def w4() -> Workload:
         "ARMCTL_CACHE_DIR) and warm (the caches a cold run filled); `armctl --help`, "
         "`--version`, `list`; a second `armctl.run` in one process",
         entries,
+        close=_stop_worker,
     )
