@@ -90,11 +90,10 @@ def _run_one(conn: socket.socket, request: dict, entry) -> int:
         started = time.perf_counter() - max(0.0, time.time() - float(request["t0"]))
         try:
             rc = entry([str(a) for a in request["argv"]], started=started)
-        except KeyboardInterrupt:  # delivered after the command had ended
-            rc = 130
-        with lock:
-            state["done"] = True
-    except KeyboardInterrupt:
+        finally:
+            with lock:  # no interrupt from the listener after this
+                state["done"] = True
+    except KeyboardInterrupt:  # delivered after the command had caught its own
         rc = 130
     finally:
         sys.stdout, sys.stderr = saved[2], saved[3]
