@@ -222,8 +222,8 @@ def _through_worker(name: str):
             run_process([*_armctl_command(), "worker", "start", "--idle", "900"], env)
             _WORKER.update(work=work, env=env)
             atexit.register(_stop_worker)
-        args = W4_COMMANDS[name][0](_WORKER["work"] / name)
         (_WORKER["work"] / name).mkdir(exist_ok=True)
+        args = W4_COMMANDS[name][0](_WORKER["work"] / name)
         cmd = [*_armctl_command(), *args]
         run_process(cmd, _WORKER["env"])
         return lambda: run_process(cmd, _WORKER["env"])
