@@ -7,6 +7,7 @@ reaches the same mistake, the exception class it raises (``library(tmp)``).
 ``make_reliability_doc.py`` turns this table into ``docs/reliability.md``.
 """
 
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +22,7 @@ from armctl.errors import (
     SweepIncomplete,
     UnknownNameError,
 )
+from armctl.resident import WorkerError
 from armctl.scenario import ResourceLimit
 
 
@@ -212,6 +214,13 @@ def _simulate_nan_q0(tmp: Path) -> object:
 
 def _argv(*args: str) -> Callable[[Path], list[str]]:
     return lambda tmp: list(args)
+
+
+def _worker_start(idle: float) -> object:
+    """``armctl.resident.start``, which refuses the idle time before it starts anything."""
+    from armctl.resident import start
+
+    return start([sys.executable, "-c", "pass"], idle)
 
 
 def _studio(scenario: str, port: int | None = None) -> object:
@@ -413,6 +422,22 @@ CASES: tuple[Case, ...] = (
         argv=_argv(),
     ),
     Case("cli-unknown-command", "cli", "armctl rnu", "invalid choice: 'rnu'", argv=_argv("rnu")),
+    Case(
+        "worker-unknown-action",
+        "cli",
+        "armctl worker strat",
+        "invalid choice: 'strat'",
+        argv=_argv("worker", "strat"),
+    ),  # fmt: skip
+    Case(
+        "worker-idle-not-positive",
+        "cli",
+        "armctl worker start --idle -5",
+        "--idle must be a positive number of seconds, got -5.0",
+        argv=_argv("worker", "start", "--idle", "-5"),
+        library=lambda tmp: _worker_start(-5.0),
+        exc=WorkerError,
+    ),
     Case(
         "studio-drawing",
         "cli",
