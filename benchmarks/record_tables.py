@@ -1,11 +1,18 @@
-"""docs/performance.md's W8 tables from the saved ``armctl bench --only W8 --json`` records.
+"""Tables of docs/performance.md from saved ``armctl bench --json`` records.
 
     .venv/bin/armctl bench --only W8 --json > benchmarks/records/w8-DATE-preview-a.json
-    .venv/bin/python benchmarks/studio_table.py
+    .venv/bin/armctl bench --quick --only W4 --json > benchmarks/records/quick-w4-DATE-worker.json
+    .venv/bin/python benchmarks/record_tables.py
 
-Rewrites the part of docs/performance.md between the ``<!-- w8:begin -->`` and
-``<!-- w8:end -->`` markers: one table per set of records (:data:`SETS`), a row per record,
-a column per entry (median [min .. max] of its moves) and the load at the record's start.
+Rewrites the parts of docs/performance.md between each block's markers (:data:`BLOCKS`):
+
+* W8 (``<!-- w8:begin -->``): one table per set of records (:data:`SETS`), a row per
+  record, a column per entry (median [min .. max] of its moves) and the load at the
+  record's start;
+* W4's resident worker (``<!-- w4-worker:begin -->``): per ``armctl run`` command of
+  :data:`W4_RECORD`, its own process cold and warm, a second run in one process and a
+  client of a resident worker, beside the warm target.
+
 ``--no-write`` prints the tables instead.
 """
 
@@ -62,19 +69,71 @@ def render(sets=SETS) -> str:
     return "\n".join(out)
 
 
+#: W4's record of the resident worker, and its commands: (entry prefix, what, warm target)
+W4_RECORD = "quick-w4-2026-12-25-worker"
+W4_COMMANDS = (
+    ("pera3", "armctl", "`run pera3-circle-sim`, figures", "pera3-circle-sim warm, figures"),
+    ("pera3_no_plots", "pera3_no_plots_warm", "the same, `--no-plots`",
+     "pera3-circle-sim warm, --no-plots"),
+    ("pera5", "pera5_warm", "`run pera5-circle-sim`, figures", "pera5-circle-sim warm"),
+    ("urdf7", "urdf7_warm", "7-DoF URDF (Panda), saturated PBC, figures",
+     "7-DoF URDF saturated PBC warm"),
+)  # fmt: skip
+W4_BEGIN, W4_END = "<!-- w4-worker:begin -->", "<!-- w4-worker:end -->"
+
+
+def _s(rec: dict | None) -> str:
+    if rec is None:
+        return "–"
+    return f"{rec['median_s']:.2f} s" if rec.get("status") == "ok" else f"*{rec.get('status')}*"
+
+
+def render_w4(name: str = W4_RECORD) -> str:
+    r = json.loads((RECORDS / f"{name}.json").read_text())
+    w4, targets = r["W4"], {t["target"]: t for t in r["meta"].get("targets", [])}
+    out = [W4_BEGIN, "", f"`benchmarks/records/{name}.json` (load {r['meta']['load_avg_start'][0]:.1f}"
+           f" at its start, {r['meta']['load_avg_end'][0]:.1f} at its end; one process per cold"
+           " or warm case, three per worker case):", "",
+           "| command | own process, cold | own process, warm | again in one process | "
+           "client of a worker | warm target | met by the worker |", "|---|---|---|---|---|---|---|"]  # fmt: skip
+    for key, warm, what, target in W4_COMMANDS:
+        cold = "armctl_cold" if key == "pera3" else f"{key}_cold"
+        t = next((v for k, v in targets.items() if k.startswith(target)), None)
+        bound = float(t["target"].rsplit("<=", 1)[1].split()[0]) if t else None
+        worker = w4.get(f"{key}_worker")
+        met = "–"
+        if bound is not None and worker and worker.get("status") == "ok":
+            met = (
+                "yes"
+                if worker["median_s"] <= bound
+                else f"**no** (+{worker['median_s'] - bound:.2f} s)"
+            )
+        cells = [_s(w4.get(cold)), _s(w4.get(warm)), _s(w4.get(f"{key}_resident")), _s(worker),
+                 f"≤ {bound:g} s" if bound is not None else "–", met]  # fmt: skip
+        out.append(f"| {what} | " + " | ".join(cells) + " |")
+    out += ["", W4_END]
+    return "\n".join(out)
+
+
+#: each generated block: (its markers, its renderer)
+BLOCKS = (((BEGIN, END), render), ((W4_BEGIN, W4_END), render_w4))
+
+
 def main(argv) -> int:
-    text = render()
-    if "--no-write" in argv:
-        print(text)
-        return 0
     doc = DOC.read_text(encoding="utf-8")
-    if doc.count(BEGIN) != 1 or doc.count(END) != 1:
-        print(f"{DOC}: no single {BEGIN} ... {END} pair", file=sys.stderr)
-        return 2
-    head, rest = doc.split(BEGIN, 1)
-    tail = rest.split(END, 1)[1]
-    DOC.write_text(head + text + tail, encoding="utf-8")
-    print(f"wrote {DOC}")
+    for (begin, end), make in BLOCKS:
+        text = make()
+        if "--no-write" in argv:
+            print(text)
+            continue
+        if doc.count(begin) != 1 or doc.count(end) != 1:
+            print(f"{DOC}: no single {begin} ... {end} pair", file=sys.stderr)
+            return 2
+        head, rest = doc.split(begin, 1)
+        doc = head + text + rest.split(end, 1)[1]
+    if "--no-write" not in argv:
+        DOC.write_text(doc, encoding="utf-8")
+        print(f"wrote {DOC}")
     return 0
 
 

@@ -1,4 +1,4 @@
-"""docs/performance.md shows the W8 records that benchmarks/studio_table.py renders."""
+"""docs/performance.md shows the records that benchmarks/record_tables.py renders."""
 
 import importlib.util
 from pathlib import Path
@@ -8,7 +8,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def _table():
     spec = importlib.util.spec_from_file_location(
-        "studio_table", ROOT / "benchmarks" / "studio_table.py"
+        "record_tables", ROOT / "benchmarks" / "record_tables.py"
     )
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
@@ -19,11 +19,12 @@ def _table():
 def test_the_page_shows_the_records():
     table = _table()
     text = table.DOC.read_text(encoding="utf-8")
-    assert text.count(table.BEGIN) == 1 and text.count(table.END) == 1
-    shown = table.BEGIN + text.split(table.BEGIN, 1)[1].split(table.END, 1)[0] + table.END
-    assert shown == table.render(), (
-        "docs/performance.md is stale: run .venv/bin/python benchmarks/studio_table.py"
-    )
+    for (begin, end), render in table.BLOCKS:
+        assert text.count(begin) == 1 and text.count(end) == 1
+        shown = begin + text.split(begin, 1)[1].split(end, 1)[0] + end
+        assert shown == render(), (
+            "docs/performance.md is stale: run .venv/bin/python benchmarks/record_tables.py"
+        )
 
 
 def test_a_changed_record_makes_the_page_stale(tmp_path):
