@@ -52,6 +52,12 @@ def test_the_key_follows_the_version_and_the_environment(monkeypatch):
     assert resident.source_key() not in (key, other)
 
 
+def test_every_python_of_one_environment_has_one_key(monkeypatch):
+    key = resident.source_key()
+    monkeypatch.setattr(sys, "executable", sys.executable + "3")  # a venv's python3 beside python
+    assert resident.source_key() == key
+
+
 def test_messages_are_json_objects_and_an_oversized_one_is_refused():
     a, b = socket.socketpair()
     with a, b:

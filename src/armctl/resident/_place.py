@@ -2,7 +2,7 @@
 named by a key of armctl's version, its source and the environment that shapes a run.
 
 A changed install (another version, an edited source file) or another environment (its
-cache folder, XLA's flags, the Python interpreter) gives another key, so a client never
+cache folder, XLA's flags, the Python environment) gives another key, so a client never
 reaches a worker that runs other code, or the same code with other settings.  Nothing here
 imports anything heavy: the client runs this before every handed command.
 """
@@ -64,7 +64,7 @@ def source_key() -> str:
                 h.update(f"{os.path.relpath(p, root)}\0{st.st_size}\0{st.st_mtime_ns}\n".encode())
     import sys
 
-    h.update(sys.executable.encode())
+    h.update(sys.prefix.encode())  # the environment (a venv), whichever of its pythons runs
     for name in KEYED_ENV:
         value = os.environ.get(name)
         if name == "XLA_FLAGS" and value:
