@@ -16,15 +16,19 @@ from armctl.plotting._arm_drawing import (
     SPHERE_RINGS,
     SPHERE_SEGMENTS,
     _joint_faces,
+    _pose_terms,
+    _pose_terms_numpy,
     _shape_faces,
     arm_geometry,
 )
+from armctl.plotting._figures import _ee_path
 from armctl.robots import (
     collision_poses,
     end_effector_position,
     get_robot,
     joint_axis_points,
     robot_from_urdf,
+    robot_names,
 )
 
 #: drawn vertices against the forward kinematics they are built from: round-off, m
@@ -170,3 +174,23 @@ def test_a_robot_without_shapes_draws_as_before():
     assert len(arm_lines) == 5
     drawn = np.array(arm_lines[-1].get_data_3d()).T
     np.testing.assert_allclose(drawn, arm_points(robot, q1), atol=TOL_FK)
+
+
+@pytest.mark.parametrize("name", [*robot_names(), "urdf-arm"])
+def test_the_drawn_frames_in_numpy_are_the_robots_own(name, urdf_arm):
+    """The figures' kinematics, evaluated in NumPy (nothing compiled), against the robot's
+    JAX kinematics (joint axis points, link and tool frames, the shapes' poses) at random
+    configurations; every shipped robot has the NumPy path (a printed model its DH frames)."""
+    robot = urdf_arm if name == "urdf-arm" else get_robot(name)
+    qs = np.random.default_rng(3).uniform(-1.0, 1.0, (4, robot.n)) * 0.2
+    mine = _pose_terms_numpy(robot, qs)
+    assert mine is not None
+    for got, k in zip(mine, range(5)):
+        want = np.stack([np.asarray(_pose_terms(robot, jnp.asarray(q))[k]) for q in qs])
+        np.testing.assert_allclose(got, want, atol=TOL_FK, rtol=0)
+    assert mine[4].shape[1] == (len(robot.collision) if name == "urdf-arm" else 0)
+    np.testing.assert_allclose(
+        _ee_path(robot, qs),
+        np.stack([np.asarray(end_effector_position(robot, jnp.asarray(q))) for q in qs]),
+        atol=TOL_FK, rtol=0,
+    )  # fmt: skip

@@ -8,8 +8,10 @@ import argparse
 import json
 import sys
 import time
+from functools import partial
 from typing import Any
 
+from .._figure_process import start as start_figure_process
 from .._io import to_jsonable
 from ..errors import InputError, RunInterrupted, SafetyStop, SimulationDiverged
 from ..progress import TerminalProgress
@@ -96,6 +98,8 @@ def run_and_report(args: argparse.Namespace, scn) -> int:
     limits = parse_limits(args.limit)
     progress = terminal_progress(args.quiet)
     out = Path(args.out) if args.out else Path("out") / scn.name
+    if not args.no_plots:
+        start_figure_process()  # it imports matplotlib while the scenario runs
     with results_lock(out):  # held until the figures are written too
         result = run(
             scn,
@@ -111,7 +115,8 @@ def run_and_report(args: argparse.Namespace, scn) -> int:
         print(result.summary(), flush=True)  # the numbers first: the figures take longer
         written = ["metrics.json", result.data_file]
         if not args.no_plots:
-            written += progress.stage("figures", lambda: result.save(out, data=False))
+            save = partial(result.save, out, data=False, parallel=True)
+            written += progress.stage("figures", save)
     print(f"wrote {out}/: {', '.join(written)}")
     progress.done()
     try:

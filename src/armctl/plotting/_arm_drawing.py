@@ -20,6 +20,8 @@ import jax.numpy as jnp
 import numpy as np
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from ..robots import numeric
+
 #: joint cylinder length and radius, as fractions of the drawn arm's extent
 JOINT_LENGTH = 0.07
 JOINT_RADIUS = 0.022
@@ -43,9 +45,40 @@ def _pose_terms(robot, q):
 
 
 #: :func:`_pose_terms` in one compiled call (robots are pytrees: one compilation serves
-#: every robot of a structure), and over a stack of configurations
-_kinematics = eqx.filter_jit(_pose_terms)
+#: every robot of a structure), over a stack of configurations: for a robot whose frames
+#: have no recursive form in NumPy (:func:`_pose_terms_numpy`)
 _kinematics_batch = eqx.filter_jit(lambda robot, qs: jax.vmap(lambda q: _pose_terms(robot, q))(qs))
+
+
+def _pose_terms_numpy(robot, qs):
+    """:func:`_pose_terms` at the configurations ``qs`` (k, n) by the recursive pass in
+    NumPy (:mod:`armctl.robots.numeric`: nothing to compile, the same frames to round-off);
+    None for a robot without one."""
+    arrays = numeric.kinematic_arrays(robot)
+    if arrays is None:
+        return None
+    ch = numeric.Pass(arrays, qs)
+    frames = ch.frames()
+    tool = numeric.tool_frame(arrays, qs, ch)
+    shapes = tuple(robot.collision) if arrays.kind == "chain" else ()
+    if shapes:
+        base = np.broadcast_to(arrays.base, (len(qs), 1, 4, 4))
+        bodies = np.concatenate([base, frames], axis=1)[:, [s.body for s in shapes]]
+        local = np.asarray([s.origin for s in shapes], dtype=float)
+        poses = np.einsum("mkij,kjl->mkil", bodies, local)
+    else:
+        poses = np.zeros((len(qs), 0, 4, 4))
+    return ch.o, ch.z, frames, tool, poses
+
+
+def _pose_terms_batch(robot, qs):
+    """``(points, axes, frames, tool, shape poses)`` at the configurations ``qs`` (k, n),
+    NumPy arrays with a leading axis of k."""
+    qs = np.atleast_2d(np.asarray(qs, dtype=float))
+    terms = _pose_terms_numpy(robot, qs)
+    if terms is None:
+        terms = _kinematics_batch(robot, jnp.asarray(qs))
+    return tuple(np.asarray(a) for a in terms)
 
 
 @dataclass(frozen=True)
@@ -78,9 +111,7 @@ class ArmGeometry:
 
 def arm_geometry(robot, q) -> ArmGeometry:
     """:class:`ArmGeometry` of ``robot`` at ``q`` (rad, m for prismatic joints)."""
-    points, axes, frames, tool, poses = (
-        np.asarray(a) for a in _kinematics(robot, jnp.asarray(q, dtype=float))
-    )
+    points, axes, frames, tool, poses = (a[0] for a in _pose_terms_batch(robot, q))
     base = np.asarray(robot.base_of, dtype=float)[:3, 3]
     # link i runs from joint i's axis point through body i's origin (a slide moves it along
     # the axis) to joint i+1's axis point; the last to the end effector
@@ -115,10 +146,9 @@ class ArmFrames:
 
 
 def arm_frames(robot, qs) -> ArmFrames:
-    """:class:`ArmFrames` of ``robot`` at the configurations ``qs`` (k, n), in one compiled
-    call (the same kinematics as :func:`arm_geometry`)."""
-    qs = jnp.atleast_2d(jnp.asarray(qs, dtype=float))
-    points, axes, frames, tool, poses = (np.asarray(a) for a in _kinematics_batch(robot, qs))
+    """:class:`ArmFrames` of ``robot`` at the configurations ``qs`` (k, n), in one call
+    (the same kinematics as :func:`arm_geometry`)."""
+    points, axes, frames, tool, poses = _pose_terms_batch(robot, qs)
     base = np.asarray(robot.base_of, dtype=float)[:3, 3]
     k, n = points.shape[:2]
     chain = np.empty((k, 2 * n + 2, 3))

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import equinox as eqx
 import jax
+import jax.numpy as jnp
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
@@ -184,11 +185,21 @@ def arm_points(robot, q) -> np.ndarray:
 
 
 @eqx.filter_jit
-def _ee_path(robot, qs):
-    """End-effector positions along qs (k, n) -> (k, 3), one compiled vmapped call."""
+def _ee_path_compiled(robot, qs):
     from ..robots import end_effector_position
 
     return jax.vmap(lambda q: end_effector_position(robot, q))(qs)
+
+
+def _ee_path(robot, qs) -> np.ndarray:
+    """End-effector positions along qs (k, n) -> (k, 3): the recursive pass in NumPy, or
+    (a robot without one) one compiled vmapped call."""
+    from ..robots import numeric
+
+    arrays = numeric.kinematic_arrays(robot)
+    if arrays is None:
+        return np.asarray(_ee_path_compiled(robot, jnp.asarray(qs, dtype=float)))
+    return numeric.tool_frame(arrays, np.asarray(qs, dtype=float))[..., :3, 3]
 
 
 def plot_arm(
@@ -208,8 +219,6 @@ def plot_arm(
     simulated one.  ``instants`` default to 0 s, 0.1 s (the start-up transient)
     and T/3, 2T/3, T.
     """
-    import jax.numpy as jnp
-
     t, q, ee = np.asarray(traj.t), np.asarray(traj.q), np.asarray(traj.ee)
     qr = np.asarray(traj.q_ref)
     if instants is None:
@@ -220,7 +229,7 @@ def plot_arm(
     ax = fig.add_subplot(projection="3d", computed_zorder=False)  # draw in the order added
     ax.plot(*ee.T, color="0.1", lw=1.0, label="end-effector trail")
     if np.all(np.isfinite(qr)):
-        ref_ee = np.asarray(_ee_path(robot, jnp.asarray(qr)))
+        ref_ee = _ee_path(robot, qr)
         ax.plot(*ref_ee.T, color="red", ls="--", lw=1.6, label="desired path")
     shades = np.linspace(0.3, 1.0, len(idx))
     arms = [arm_geometry(robot, q[i]) for i in idx]

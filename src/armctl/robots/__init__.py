@@ -45,6 +45,7 @@ _NAMES = {
     "load_robot_file": "_loader",
     "robot_from_dict": "_loader",
     "robot_arrays": "numeric",
+    "kinematic_arrays": "numeric",
     "RobotArrays": "numeric",
     "appendix_e_psi": "_printed",
     "PrintedPera3": "_printed",
@@ -115,6 +116,7 @@ if _typing.TYPE_CHECKING:
     from ._urdf import robot_to_urdf as robot_to_urdf
     from ._urdf import save_urdf as save_urdf
     from .numeric import RobotArrays as RobotArrays
+    from .numeric import kinematic_arrays as kinematic_arrays
     from .numeric import robot_arrays as robot_arrays
 
 

@@ -160,6 +160,15 @@ def robot_arrays(robot) -> RobotArrays | None:
     )  # fmt: skip
 
 
+def kinematic_arrays(robot) -> RobotArrays | None:
+    """The arrays of ``robot``'s frames: its own (:func:`robot_arrays`), or, for a printed
+    model, those of the DH description its frames come from; None where neither exists."""
+    arrays = robot_arrays(robot)
+    if arrays is None and robot.kinematic_chain is not None:
+        arrays = robot_arrays(robot.kinematic_chain)
+    return arrays
+
+
 # -- one forward pass -------------------------------------------------------------------------
 
 

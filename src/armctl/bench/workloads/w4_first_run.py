@@ -204,38 +204,49 @@ def _resident(name: str):
     return prepare
 
 
-_WORKER: dict = {}
+#: the resident workers of the `*_worker` entries: one with the figures' helper process, one
+#: without (``ARMCTL_FIGURE_PROCESS=0``: every figure in the worker itself)
+_WORKERS: dict[bool, dict] = {}
+#: the commands also timed with every figure saved in the command's own process
+SERIAL_FIGURES = ("pera5", "urdf7")
 
 
-def _through_worker(name: str):
+def _worker(serial: bool) -> dict:
+    if serial not in _WORKERS:
+        work = Path(tempfile.mkdtemp(prefix="armctl-bench-w4-worker-"))
+        atexit.register(shutil.rmtree, work, ignore_errors=True)
+        env = dict(os.environ, ARMCTL_CACHE_DIR=str(work / "cache"),
+                   ARMCTL_RESIDENT_DIR=str(work / "w"))  # fmt: skip
+        env.pop("ARMCTL_RESIDENT", None)
+        if serial:
+            env["ARMCTL_FIGURE_PROCESS"] = "0"
+        run_process([*_armctl_command(), "worker", "start", "--idle", "900"], env)
+        _WORKERS[serial] = dict(work=work, env=env)
+        atexit.register(_stop_workers)
+    return _WORKERS[serial]
+
+
+def _through_worker(name: str, serial: bool = False):
     """The command of ``name`` as a process that hands its work to a resident worker
     (``armctl worker start``; one for every such entry, with one cache), after a first run of
     it there (not timed): the client's start, the transfer and the warm worker's run."""
 
     def prepare():
-        if not _WORKER:
-            work = Path(tempfile.mkdtemp(prefix="armctl-bench-w4-worker-"))
-            atexit.register(shutil.rmtree, work, ignore_errors=True)
-            env = dict(os.environ, ARMCTL_CACHE_DIR=str(work / "cache"),
-                       ARMCTL_RESIDENT_DIR=str(work / "w"))  # fmt: skip
-            env.pop("ARMCTL_RESIDENT", None)
-            run_process([*_armctl_command(), "worker", "start", "--idle", "900"], env)
-            _WORKER.update(work=work, env=env)
-            atexit.register(_stop_worker)
-        (_WORKER["work"] / name).mkdir(exist_ok=True)
-        args = W4_COMMANDS[name][0](_WORKER["work"] / name)
+        worker = _worker(serial)
+        (worker["work"] / name).mkdir(exist_ok=True)
+        args = W4_COMMANDS[name][0](worker["work"] / name)
         cmd = [*_armctl_command(), *args]
-        run_process(cmd, _WORKER["env"])
-        return lambda: run_process(cmd, _WORKER["env"])
+        run_process(cmd, worker["env"])
+        return lambda: run_process(cmd, worker["env"])
 
     return prepare
 
 
-def _stop_worker() -> None:
-    if _WORKER:
-        subprocess.run([*_armctl_command(), "worker", "stop"], env=_WORKER.pop("env"),
+def _stop_workers() -> None:
+    for serial in list(_WORKERS):
+        worker = _WORKERS.pop(serial)
+        subprocess.run([*_armctl_command(), "worker", "stop"], env=worker["env"],
                        capture_output=True, timeout=60)  # fmt: skip
-        _WORKER.clear()
 
 
 def w4() -> Workload:
@@ -251,12 +262,15 @@ def w4() -> Workload:
     def cold(name: str):
         return lambda: state(name).cold
 
-    def warm(name: str):
+    def warm(name: str, serial: bool = False):
         def prepare():
             s = state(name)
             if s.filled is None:
                 s.cold()  # fill a cache first (not timed)
-            return s.warm
+            if not serial:
+                return s.warm
+            env = dict(os.environ, ARMCTL_CACHE_DIR=str(s.filled), ARMCTL_FIGURE_PROCESS="0")
+            return lambda: run_process(s.command(), env)
 
         return prepare
 
@@ -278,6 +292,12 @@ def w4() -> Workload:
         entries.append(Entry(warm_name, warm(name), kind="armctl" if name == "pera3"
                              else "armctl-variant", first_call_counts=True,
                              note=f"{what}, warm: the caches a cold run filled"))  # fmt: skip
+    for name in SERIAL_FIGURES:
+        what = W4_COMMANDS[name][1]
+        entries.append(Entry(f"{name}_warm_serial_figures", warm(name, serial=True),
+                             kind="armctl-variant", first_call_counts=True,
+                             note=f"{what}, warm, every figure saved in the command's own "
+                             "process (ARMCTL_FIGURE_PROCESS=0)"))  # fmt: skip
     for name, (_, what) in W4_COMMANDS.items():
         entries.append(Entry(f"{name}_resident", _resident(name), kind="armctl-variant",
                              first_call_counts=True, repeats=1,
@@ -288,6 +308,12 @@ def w4() -> Workload:
                              first_call_counts=True, repeats=3,
                              note=f"{what}, handed to a resident worker (`armctl worker start`) "
                              "that ran it once before: the client's whole process"))  # fmt: skip
+    for name in SERIAL_FIGURES:
+        what = W4_COMMANDS[name][1]
+        entries.append(Entry(f"{name}_worker_serial_figures", _through_worker(name, True),
+                             kind="armctl-variant", first_call_counts=True, repeats=3,
+                             note=f"{what}, handed to a resident worker that saves every "
+                             "figure itself (ARMCTL_FIGURE_PROCESS=0)"))  # fmt: skip
     for name, (make, what) in W4_MODEL.items():
 
         def model(make=make):
@@ -313,5 +339,5 @@ def w4() -> Workload:
         "ARMCTL_CACHE_DIR) and warm (the caches a cold run filled); `armctl --help`, "
         "`--version`, `list`; a second `armctl.run` in one process",
         entries,
-        close=_stop_worker,
+        close=_stop_workers,
     )

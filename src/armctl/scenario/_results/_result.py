@@ -17,6 +17,7 @@ from typing import Any, final
 
 import numpy as np
 
+from ..._figure_process import save_figures
 from ..._io import json_roundtrip, make_out, write_json, write_npz
 from ...errors import InputError, RunFailed, SafetyStop, SimulationDiverged
 from .._spec import Scenario
@@ -101,19 +102,28 @@ class AbstractResult(abc.ABC):
         raise InputError(f"{self.scenario.name}: a {self.kind} result has no animation")
 
     def save(
-        self, out: str | Path, *, data: bool = True, figures: bool = True, force: bool = False
+        self,
+        out: str | Path,
+        *,
+        data: bool = True,
+        figures: bool = True,
+        force: bool = False,
+        parallel: bool = False,
     ) -> list[str]:
         """Write ``metrics.json``, the data file and (``figures``) the PNGs into ``out``
         (created if needed; every file atomically, under the folder's results lock); the
         names written.  A folder that holds another run's results is refused unless
-        ``force``; the folder this result ran into or was saved into before is its own."""
+        ``force``; the folder this result ran into or was saved into before is its own.
+        With ``parallel``, part of the figures is saved by a helper process at the same
+        time (started once, kept for the life of this process; the same files)."""
         from ..._arguments import bool_arg, path_arg
         from ..._io import existing_results, results_lock
 
         fn = "Result.save"
         path = path_arg(fn, "out", out)
         assert path is not None
-        for name, flag in (("data", data), ("figures", figures), ("force", force)):
+        flags = (("data", data), ("figures", figures), ("force", force), ("parallel", parallel))
+        for name, flag in flags:
             bool_arg(fn, name, flag)
         key = str(path.resolve())
         if not force and key not in self._folders:
@@ -132,9 +142,7 @@ class AbstractResult(abc.ABC):
                 write_json(folder / "metrics.json", self.metrics)
                 written += ["metrics.json", self.data_file]
             if figures:
-                for name, fig in self.figures().items():
-                    fig.savefig(folder / name)
-                    written.append(name)
+                written += save_figures(self.figures(), folder, parallel=parallel)
         return written
 
     def __repr__(self) -> str:
