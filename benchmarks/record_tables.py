@@ -2,6 +2,7 @@
 
     .venv/bin/armctl bench --only W8 --json > benchmarks/records/w8-DATE-preview-a.json
     .venv/bin/armctl bench --quick --only W4 --json > benchmarks/records/quick-w4-DATE-worker.json
+    .venv/bin/armctl bench --quick --only W10 --json > benchmarks/records/w10-DATE.json
     .venv/bin/python benchmarks/record_tables.py
 
 Rewrites the parts of docs/performance.md between each block's markers (:data:`BLOCKS`):
@@ -11,7 +12,12 @@ Rewrites the parts of docs/performance.md between each block's markers (:data:`B
   record's start;
 * W4's resident worker (``<!-- w4-worker:begin -->``): per ``armctl run`` command of
   :data:`W4_RECORD`, its own process cold and warm, a second run in one process and a
-  client of a resident worker, beside the warm target.
+  client of a resident worker, beside the warm target;
+* W4's figures (``<!-- w4-figures:begin -->``): :data:`W4_FIGURES_RECORD`'s warm commands
+  with every figure saved in the command's process and with the helper process, own
+  process and worker, their ratios within the record;
+* W10 (``<!-- w10:begin -->``): per chain, the cold and warm first runs and the two steps,
+  and the plot :data:`W10_PLOT` (rewritten with the page).
 
 ``--no-write`` prints the tables instead.
 """
@@ -115,8 +121,127 @@ def render_w4(name: str = W4_RECORD) -> str:
     return "\n".join(out)
 
 
+#: W4's record with the figures saved on two cores, and the commands it times both ways
+W4_FIGURES_RECORD = "quick-w4-2026-12-25-figures"
+W4_FIGURES = (
+    ("pera5", "pera5_warm", "`run pera5-circle-sim`, figures", "pera5-circle-sim warm"),
+    ("urdf7", "urdf7_warm", "7-DoF URDF (Panda), saturated PBC, figures",
+     "7-DoF URDF saturated PBC warm"),
+)  # fmt: skip
+W4F_BEGIN, W4F_END = "<!-- w4-figures:begin -->", "<!-- w4-figures:end -->"
+
+
+def _ratio(a: dict | None, b: dict | None) -> str:
+    ok = a and b and a.get("status") == "ok" and b.get("status") == "ok"
+    return f"{a['median_s'] / b['median_s']:.2f}" if ok else "–"  # type: ignore[index]
+
+
+def render_w4_figures(name: str = W4_FIGURES_RECORD) -> str:
+    r = json.loads((RECORDS / f"{name}.json").read_text())
+    w4, targets = r["W4"], {t["target"]: t for t in r["meta"].get("targets", [])}
+    out = [W4F_BEGIN, "", f"`benchmarks/records/{name}.json` (load {r['meta']['load_avg_start'][0]:.1f}"
+           f" at its start, {r['meta']['load_avg_end'][0]:.1f} at its end; one process per own"
+           " case, three per worker case; serial: `ARMCTL_FIGURE_PROCESS=0`):", "",
+           "| command | own process, serial | own process, two cores | ratio | worker, serial | "
+           "worker, two cores | ratio | warm target | met by the worker |",
+           "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for key, warm, what, target in W4_FIGURES:
+        t = next((v for k, v in targets.items() if k.startswith(target)), None)
+        bound = float(t["target"].rsplit("<=", 1)[1].split()[0]) if t else None
+        own_s, own_p = w4.get(f"{key}_warm_serial_figures"), w4.get(warm)
+        wk_s, wk_p = w4.get(f"{key}_worker_serial_figures"), w4.get(f"{key}_worker")
+        met = "–"
+        if bound is not None and wk_p and wk_p.get("status") == "ok":
+            over = wk_p["median_s"] - bound
+            met = "yes" if over <= 0 else f"**no** (+{over:.2f} s)"
+        cells = [_s(own_s), _s(own_p), _ratio(own_p, own_s), _s(wk_s), _s(wk_p),
+                 _ratio(wk_p, wk_s), f"≤ {bound:g} s" if bound is not None else "–", met]  # fmt: skip
+        out.append(f"| {what} | " + " | ".join(cells) + " |")
+    out += ["", W4F_END]
+    return "\n".join(out)
+
+
+#: W10's record and its plot (written by :func:`plot_w10`)
+W10_RECORD = "w10-2026-12-25"
+W10_PLOT = REPO / "docs" / "img" / "w10-scaling.png"
+W10_BEGIN, W10_END = "<!-- w10:begin -->", "<!-- w10:end -->"
+
+
+def _w10_rows(w10: dict) -> list[tuple[int, dict]]:
+    sizes = sorted({size for entry in w10.values() for size in entry}, key=lambda s: int(s[1:]))
+    return [(int(size[1:]), {e: w10[e].get(size) for e in w10}) for size in sizes]
+
+
+def _us(rec: dict | None) -> str:
+    if rec is None:
+        return "–"
+    if rec.get("status") != "ok":
+        return f"*{rec.get('status')}*"
+    return f"{rec['median_s'] * 1e6:.0f} µs"
+
+
+def render_w10(name: str = W10_RECORD) -> str:
+    r = json.loads((RECORDS / f"{name}.json").read_text())
+    out = [W10_BEGIN, "", f"`benchmarks/records/{name}.json` (load {r['meta']['load_avg_start'][0]:.1f}"
+           f" at its start, {r['meta']['load_avg_end'][0]:.1f} at its end; one process per cold"
+           " or warm case; the steps' medians of their calls):", "",
+           "| joints | cold first run | warm first run | cold / n | armctl step | "
+           "Pinocchio step | armctl / Pinocchio |", "|---|---|---|---|---|---|---|"]  # fmt: skip
+    for n, row in _w10_rows(r["W10"]):
+        cold = row.get("armctl_cold")
+        per = f"{cold['median_s'] / n:.2f} s" if cold and cold.get("status") == "ok" else "–"
+        cells = [_s(cold), _s(row.get("armctl_warm")), per, _us(row.get("armctl")),
+                 _us(row.get("pinocchio")), _ratio(row.get("armctl"), row.get("pinocchio"))]  # fmt: skip
+        out.append(f"| {n} | " + " | ".join(cells) + " |")
+    out += ["", f"![W10: first run and control step against the joints](img/{W10_PLOT.name})",
+            "", W10_END]  # fmt: skip
+    return "\n".join(out)
+
+
+def plot_w10(name: str = W10_RECORD, path: Path = W10_PLOT) -> Path:
+    """The W10 record as two log-log panels: the first runs (s) and the steps (µs)."""
+    import matplotlib
+
+    matplotlib.use("agg")
+    from matplotlib.figure import Figure
+
+    r = json.loads((RECORDS / f"{name}.json").read_text())
+    rows = _w10_rows(r["W10"])
+
+    def series(entry: str, scale: float = 1.0):
+        pts = [(n, row[entry]["median_s"] * scale) for n, row in rows
+               if row.get(entry) and row[entry].get("status") == "ok"]  # fmt: skip
+        return [p[0] for p in pts], [p[1] for p in pts]
+
+    fig = Figure(figsize=(8.0, 3.4), dpi=110, layout="constrained")
+    left, right = fig.subplots(1, 2)
+    for entry, label in (("armctl_cold", "cold first run"), ("armctl_warm", "warm first run")):
+        left.plot(*series(entry), "o-", label=label)
+    ns, cold = series("armctl_cold")
+    if ns:
+        k = ns.index(7) if 7 in ns else 0
+        left.plot(ns[k:], [cold[k] * n / ns[k] for n in ns[k:]], "k:", lw=1,
+                  label="linear in n from n = 7")  # fmt: skip
+    left.set(xscale="log", yscale="log", xlabel="joints n", ylabel="wall time [s]",
+             title="armctl run --no-plots (a process)")  # fmt: skip
+    for entry, label in (("armctl", "armctl step"), ("pinocchio", "Pinocchio step")):
+        right.plot(*series(entry, 1e6), "o-", label=label)
+    right.set(xscale="log", yscale="log", xlabel="joints n", ylabel="median per call [µs]",
+              title="one control period, saturated PBC")  # fmt: skip
+    for ax in (left, right):
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    fig.savefig(path)
+    return path
+
+
 #: each generated block: (its markers, its renderer)
-BLOCKS = (((BEGIN, END), render), ((W4_BEGIN, W4_END), render_w4))
+BLOCKS = (
+    ((BEGIN, END), render),
+    ((W4_BEGIN, W4_END), render_w4),
+    ((W4F_BEGIN, W4F_END), render_w4_figures),
+    ((W10_BEGIN, W10_END), render_w10),
+)
 
 
 def main(argv) -> int:
@@ -133,7 +258,7 @@ def main(argv) -> int:
         doc = head + text + rest.split(end, 1)[1]
     if "--no-write" not in argv:
         DOC.write_text(doc, encoding="utf-8")
-        print(f"wrote {DOC}")
+        print(f"wrote {DOC} and {plot_w10()}")
     return 0
 
 

@@ -1,6 +1,6 @@
 """The benchmark harness: timing, peer agreement, peak memory and the JSON record.
 
-A :class:`Workload` is one fixed task (``key`` "W1" ... "W9", optionally a ``size`` label for
+A :class:`Workload` is one fixed task (``key`` "W1" ... "W10", optionally a ``size`` label for
 the growth curves of W7) run by several :class:`Entry` objects: armctl first, then every
 peer.  For each entry the harness
 

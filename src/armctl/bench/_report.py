@@ -11,7 +11,7 @@ from typing import Any
 from ..errors import InputError
 from ._harness import Budget, Workload, run_suite
 
-WORKLOAD_KEYS = ("W1", "W2", "W3", "W4", "W5", "W6", "W7", "W8", "W9")
+WORKLOAD_KEYS = ("W1", "W2", "W3", "W4", "W5", "W6", "W7", "W8", "W9", "W10")
 #: the versions recorded (distribution name, label); missing ones are recorded as None
 PACKAGES = (
     ("jax", "jax"),
@@ -104,7 +104,7 @@ def run_bench(
     progress: Callable[[str], None] | None = None,
     suite: ModuleType | None = None,
 ) -> dict[str, Any]:
-    """Run the suite; one dict keyed "W1" ... "W9" plus "meta"."""
+    """Run the suite; one dict keyed "W1" ... "W10" plus "meta"."""
     keys = list(only or WORKLOAD_KEYS)
     suite = suite or find_suite()
     started = time.monotonic()

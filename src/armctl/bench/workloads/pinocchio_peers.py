@@ -88,3 +88,27 @@ class Pera5Step:
         gamma = pin.rnea(arm.model0, arm.data0, q_d, qd_d, qdd_d)
         u = g + gamma - sat
         return u, x_c + Ts * (-self.Rc * (sat + self.Kc * x_c))
+
+
+class SinusoidStep:
+    """One step of the saturated PBC (Theorem 4.3) with the online gamma, tracking
+    ``q_d = offset + amplitude sin(omega t + phase)`` in every joint (W10), x_c by forward
+    Euler; gravity and gamma from Pinocchio, the reference's derivatives by hand."""
+
+    def __init__(self, arm: PinocchioArm, alpha, beta, Kc, Rc, amplitude, omega, offset, phase):
+        self.arm = arm
+        self.alpha, self.beta = np.asarray(alpha, float), np.asarray(beta, float)
+        self.Kc, self.Rc = np.asarray(Kc, float), np.asarray(Rc, float)  # diagonals
+        self.A, self.w = np.asarray(amplitude, float), np.asarray(omega, float)
+        self.offset, self.phase = np.asarray(offset, float), np.asarray(phase, float)
+
+    def __call__(self, t: float, q, x_c, Ts: float):
+        pin, arm = self.arm.pin, self.arm
+        s, c = np.sin(self.w * t + self.phase), np.cos(self.w * t + self.phase)
+        q_d, qd_d, qdd_d = self.offset + self.A * s, self.A * self.w * c, -self.A * self.w**2 * s
+        z = q - q_d + x_c
+        sat = self.alpha * np.tanh(self.beta * z)
+        g = pin.computeGeneralizedGravity(arm.model, arm.data, q)
+        gamma = pin.rnea(arm.model0, arm.data0, q_d, qd_d, qdd_d)
+        u = g + gamma - sat
+        return u, x_c + Ts * (-self.Rc * (sat + self.Kc * x_c))

@@ -19,13 +19,14 @@ from . import (
     w5_wam,
     w6_kernels,
     w9_profile,
+    w10_scaling,
 )
 from .targets import budget as budget
 from .targets import targets as targets
 
 #: the costliest (W4's processes, W5's compilation of the 7-DoF law) last, so that a --quick
 #: run past its time budget still has the others
-RUN_ORDER = ("W1", "W2", "W3", "W6", "W7", "W8", "W4", "W5", "W9")
+RUN_ORDER = ("W1", "W2", "W3", "W6", "W7", "W8", "W4", "W5", "W9", "W10")
 
 
 def workloads(quick: bool, keys) -> list[Workload]:
@@ -40,6 +41,7 @@ def workloads(quick: bool, keys) -> list[Workload]:
         "W7": lambda: w1_pera3.w7_horizons(quick) + w2_batch.w7_batches(quick),
         "W8": lambda: [studio_latency.w8()],
         "W9": lambda: [w9_profile.w9()],
+        "W10": lambda: w10_scaling.w10(quick),
     }
     out: list[Workload] = []
     for k in (k for k in RUN_ORDER if k in keys):

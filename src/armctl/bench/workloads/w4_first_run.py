@@ -6,6 +6,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -22,12 +23,21 @@ def _armctl_command() -> list[str]:
     return [sys.executable, "-m", "armctl.cli.main"]
 
 
-def run_process(cmd: list[str], env: dict[str, str]) -> Measured:
+def run_process(cmd: list[str], env: dict[str, str], timeout: float | None = None) -> Measured:
+    """``cmd`` as a process: its wall time and peak memory; a non-zero exit raises
+    RuntimeError, a process still running after ``timeout`` s is killed (TimeoutError)."""
     with tempfile.TemporaryFile() as err:
         t0 = time.perf_counter()
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, env=env)
+        timer = threading.Timer(timeout, proc.kill) if timeout is not None else None
+        if timer is not None:
+            timer.start()
         _, status, usage = os.wait4(proc.pid, 0)
         wall = time.perf_counter() - t0
+        if timer is not None:
+            timer.cancel()
+            if wall >= timeout:  # type: ignore[operator]
+                raise TimeoutError(f"{' '.join(cmd)}: over {timeout:g} s")
         proc.returncode = os.waitstatus_to_exitcode(status)
         if proc.returncode != 0:
             err.seek(0)
