@@ -161,8 +161,11 @@ def render_w4_figures(name: str = W4_FIGURES_RECORD) -> str:
     return "\n".join(out)
 
 
-#: W10's record and its plot (written by :func:`plot_w10`)
-W10_RECORD = "w10-2026-12-25"
+#: W10's records (title, file name) and their plot (written by :func:`plot_w10`)
+W10_RECORDS = (
+    ("a: the quick run's time budget stopped it after 12 joints", "w10-2026-12-25-a"),
+    ("b: every size", "w10-2026-12-25-b"),
+)
 W10_PLOT = REPO / "docs" / "img" / "w10-scaling.png"
 W10_BEGIN, W10_END = "<!-- w10:begin -->", "<!-- w10:end -->"
 
@@ -175,62 +178,93 @@ def _w10_rows(w10: dict) -> list[tuple[int, dict]]:
 def _us(rec: dict | None) -> str:
     if rec is None:
         return "–"
+    if rec.get("status") == "skipped":
+        return "not run"
     if rec.get("status") != "ok":
         return f"*{rec.get('status')}*"
     return f"{rec['median_s'] * 1e6:.0f} µs"
 
 
-def render_w10(name: str = W10_RECORD) -> str:
-    r = json.loads((RECORDS / f"{name}.json").read_text())
-    out = [W10_BEGIN, "", f"`benchmarks/records/{name}.json` (load {r['meta']['load_avg_start'][0]:.1f}"
-           f" at its start, {r['meta']['load_avg_end'][0]:.1f} at its end; one process per cold"
-           " or warm case; the steps' medians of their calls):", "",
-           "| joints | cold first run | warm first run | cold / n | armctl step | "
-           "Pinocchio step | armctl / Pinocchio |", "|---|---|---|---|---|---|---|"]  # fmt: skip
-    for n, row in _w10_rows(r["W10"]):
-        cold = row.get("armctl_cold")
-        per = f"{cold['median_s'] / n:.2f} s" if cold and cold.get("status") == "ok" else "–"
-        cells = [_s(cold), _s(row.get("armctl_warm")), per, _us(row.get("armctl")),
-                 _us(row.get("pinocchio")), _ratio(row.get("armctl"), row.get("pinocchio"))]  # fmt: skip
-        out.append(f"| {n} | " + " | ".join(cells) + " |")
+def _s10(rec: dict | None) -> str:
+    """A W10 time, or why there is none (stopped at the process limit, not started)."""
+    if rec is not None and rec.get("status") == "skipped":
+        reason = rec.get("reason", "")
+        if " over " in reason:
+            return "> " + reason.split(" over ", 1)[1].split(" (", 1)[0]
+        return "not run" if "time budget" in reason else f"*{reason}*"
+    return _s(rec)
+
+
+def render_w10(records=W10_RECORDS) -> str:
+    out = [W10_BEGIN]
+    for title, name in records:
+        r = json.loads((RECORDS / f"{name}.json").read_text())
+        out += ["", f"*{title}*: `benchmarks/records/{name}.json` (load "
+                f"{r['meta']['load_avg_start'][0]:.1f} at its start, "
+                f"{r['meta']['load_avg_end'][0]:.1f} at its end; one process per cold or warm "
+                "case; a step's median over its calls):", "",
+                "| joints | cold first run | warm first run | cold / n | armctl step | "
+                "Pinocchio step | armctl / Pinocchio |", "|---|---|---|---|---|---|---|"]  # fmt: skip
+        for n, row in _w10_rows(r["W10"]):
+            cold = row.get("armctl_cold")
+            per = f"{cold['median_s'] / n:.2f} s" if cold and cold.get("status") == "ok" else "–"
+            cells = [_s10(cold), _s10(row.get("armctl_warm")), per, _us(row.get("armctl")),
+                     _us(row.get("pinocchio")), _ratio(row.get("armctl"), row.get("pinocchio"))]  # fmt: skip
+            out.append(f"| {n} | " + " | ".join(cells) + " |")
     out += ["", f"![W10: first run and control step against the joints](img/{W10_PLOT.name})",
             "", W10_END]  # fmt: skip
     return "\n".join(out)
 
 
-def plot_w10(name: str = W10_RECORD, path: Path = W10_PLOT) -> Path:
-    """The W10 record as two log-log panels: the first runs (s) and the steps (µs)."""
+def plot_w10(records=W10_RECORDS, path: Path = W10_PLOT) -> Path:
+    """The W10 records as two log-log panels: the first runs (s) and the steps (µs); the
+    first record dashed."""
     import matplotlib
 
     matplotlib.use("agg")
     from matplotlib.figure import Figure
 
-    r = json.loads((RECORDS / f"{name}.json").read_text())
-    rows = _w10_rows(r["W10"])
-
-    def series(entry: str, scale: float = 1.0):
-        pts = [(n, row[entry]["median_s"] * scale) for n, row in rows
-               if row.get(entry) and row[entry].get("status") == "ok"]  # fmt: skip
-        return [p[0] for p in pts], [p[1] for p in pts]
-
-    fig = Figure(figsize=(8.0, 3.4), dpi=110, layout="constrained")
+    fig = Figure(figsize=(8.5, 3.6), dpi=110, layout="constrained")
     left, right = fig.subplots(1, 2)
-    for entry, label in (("armctl_cold", "cold first run"), ("armctl_warm", "warm first run")):
-        left.plot(*series(entry), "o-", label=label)
-    ns, cold = series("armctl_cold")
-    if ns:
-        k = ns.index(7) if 7 in ns else 0
-        left.plot(ns[k:], [cold[k] * n / ns[k] for n in ns[k:]], "k:", lw=1,
-                  label="linear in n from n = 7")  # fmt: skip
+    for k, (title, name) in enumerate(records):
+        rows = _w10_rows(json.loads((RECORDS / f"{name}.json").read_text())["W10"])
+        style = "o--" if k < len(records) - 1 else "o-"
+        tag = title.split(":")[0]
+
+        def series(entry: str, scale: float = 1.0, rows=rows):
+            pts = [(n, row[entry]["median_s"] * scale) for n, row in rows
+                   if row.get(entry) and row[entry].get("status") == "ok"]  # fmt: skip
+            return [p[0] for p in pts], [p[1] for p in pts]
+
+        for entry, label, colour in (("armctl_cold", "cold", "C0"), ("armctl_warm", "warm", "C1")):
+            left.plot(*series(entry), style, color=colour, label=f"{label} ({tag})")
+        for entry, label, colour in (("armctl", "armctl", "C2"), ("pinocchio", "Pinocchio", "C3")):
+            right.plot(*series(entry, 1e6), style, color=colour, label=f"{label} ({tag})")
+        if k == len(records) - 1:
+            ns, cold = series("armctl_cold")
+            if 7 in ns:
+                i = ns.index(7)
+                line = [n for n, _ in rows if n >= 7]
+                left.plot(line, [cold[i] * n / 7 for n in line], "k:", lw=1,
+                          label="linear in n from n = 7")  # fmt: skip
+            for n, row in rows:  # a run stopped at the process limit: a mark at the limit
+                rec = row.get("armctl_cold") or {}
+                if rec.get("status") == "skipped" and " over " in rec.get("reason", ""):
+                    limit = float(rec["reason"].split(" over ", 1)[1].split()[0])
+                    left.plot([n], [limit], "^", color="C0", label=f"cold: over {limit:g} s")
     left.set(xscale="log", yscale="log", xlabel="joints n", ylabel="wall time [s]",
              title="armctl run --no-plots (a process)")  # fmt: skip
-    for entry, label in (("armctl", "armctl step"), ("pinocchio", "Pinocchio step")):
-        right.plot(*series(entry, 1e6), "o-", label=label)
     right.set(xscale="log", yscale="log", xlabel="joints n", ylabel="median per call [µs]",
               title="one control period, saturated PBC")  # fmt: skip
+    from matplotlib.ticker import NullFormatter
+
+    sizes = sorted({n for _, name in records for n, _ in
+                    _w10_rows(json.loads((RECORDS / f"{name}.json").read_text())["W10"])})  # fmt: skip
     for ax in (left, right):
+        ax.set_xticks(sizes, [str(n) for n in sizes])
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7)
     fig.savefig(path)
     return path
 

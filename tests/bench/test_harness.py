@@ -164,6 +164,23 @@ def test_the_deadline_skips_workloads_not_started():
     assert "time budget" in recs["peer"]["reason"]
 
 
+def test_a_workload_started_before_the_deadline_runs_all_its_sizes(monkeypatch):
+    import armctl.bench._harness as harness
+
+    clock = iter([0.0, 10.0, 10.0, 10.0])  # the first size starts in time, the rest after
+    monkeypatch.setattr(harness.time, "monotonic", lambda: next(clock, 10.0))
+    budget = Budget(seconds=0.01, deadline=5.0, min_repeats=1, max_repeats=1)
+
+    def sized(key: str, size: str) -> Workload:
+        return Workload(key, "f", [Entry("armctl", lambda: lambda: 1, kind="armctl",
+                                         repeats=1)], size=size)  # fmt: skip
+
+    results, _ = harness.run_suite([sized("W10", "n2"), sized("W10", "n3"), sized("W9", "x")],
+                                   budget)  # fmt: skip
+    assert {r["status"] for r in results["W10"]["armctl"].values()} == {"ok"}
+    assert results["W9"]["armctl"]["x"]["status"] == SKIPPED
+
+
 def test_the_suite_ships_inside_the_package():
     import armctl.bench.workloads as package
     from armctl.bench import find_suite

@@ -56,6 +56,7 @@ SAVE_BAD = [
     ("data", "yes", "Result.save: data must be True or False"),
     ("figures", 0, "Result.save: figures must be True or False"),
     ("force", "yes", "Result.save: force must be True or False"),
+    ("parallel", "yes", "Result.save: parallel must be True or False"),
 ]
 TUNE_BAD = [
     ("budget", "4", "tune: budget must be a whole number"),

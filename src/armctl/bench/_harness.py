@@ -251,10 +251,14 @@ def run_entry(entry: Entry, outputs: dict[str, Any], budget: Budget) -> dict[str
 
 
 def run_workload(
-    workload: Workload, budget: Budget, progress: Callable[[str], None] | None = None
+    workload: Workload,
+    budget: Budget,
+    progress: Callable[[str], None] | None = None,
+    started: bool = False,
 ) -> dict[str, dict[str, Any]]:
-    """Every entry of one workload; ``{name: record}`` with ``ratio_to_armctl`` filled in."""
-    if budget.deadline is not None and time.monotonic() > budget.deadline:
+    """Every entry of one workload; ``{name: record}`` with ``ratio_to_armctl`` filled in.
+    ``started``: another size of this workload ran before (the time budget does not stop it)."""
+    if not started and budget.deadline is not None and time.monotonic() > budget.deadline:
         reason = "not started: past the time budget of this run (--quick)"
         if progress:
             progress(f"{workload.key}{f' [{workload.size}]' if workload.size else ''}: {reason}")
@@ -306,9 +310,12 @@ def run_suite(
     """All workloads; returns (results keyed "W1"... with W7-style sizes nested, load log)."""
     results: dict[str, Any] = {}
     load: dict[str, Any] = {}
+    begun: set[str] = set()  # a workload once started runs all its sizes
     for w in workloads:
         before = os.getloadavg()
-        records = run_workload(w, budget, progress)
+        records = run_workload(w, budget, progress, started=w.key in begun)
+        if any(r.get("status") != SKIPPED for r in records.values()):
+            begun.add(w.key)
         after = os.getloadavg()
         slot = results.setdefault(w.key, {})
         tag = w.key if w.size is None else f"{w.key}[{w.size}]"

@@ -18,6 +18,7 @@ A process that runs longer than :data:`PROCESS_TIMEOUT_S` is stopped and its ent
 import math
 import os
 import tempfile
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -33,8 +34,10 @@ JOINTS = (2, 3, 5, 7, 12, 24, 64)
 #: the law's period and the run (s)
 TS = 0.001
 DURATION = 1.0
-#: one process's limit (s): past it the entry is skipped, with the reason
-PROCESS_TIMEOUT_S = 900.0
+#: one process's limit (s): past it the entry is skipped, with the reason.  Above what a
+#: cold run linear in n from 7 joints would take at 64 (about 420 s on the 2-core machine),
+#: so a run stopped here misses that target however long it would have gone on
+PROCESS_TIMEOUT_S = 450.0
 
 
 def scaling_chain(n: int):
@@ -100,24 +103,43 @@ class _Chain:
     """Chain n's files (a URDF, its scenario) and caches, made on first use."""
 
     def __init__(self, n: int):
+        self.n = n
+        self.failed = ""  # why the cold run did not end (the warm one is not tried)
+
+    @cached_property
+    def caches(self) -> StartCaches:
         from armctl.robots import robot_to_urdf
 
-        self.n = n
-        self.caches = StartCaches([])
-        work = self.caches.work
-        self.urdf = work / f"chain{n}.urdf"
-        self.urdf.write_text(robot_to_urdf(scaling_chain(n)))
-        self.toml = work / f"chain{n}.toml"
-        self.toml.write_text(scenario_text(n, self.urdf))
-        self.caches.args = ["run", str(self.toml), "--allow-outside", "--no-plots", "--out",
-                            str(work / "out"), "--force", "--quiet"]  # fmt: skip
+        caches = StartCaches([])
+        work = caches.work
+        urdf = work / f"chain{self.n}.urdf"
+        urdf.write_text(robot_to_urdf(scaling_chain(self.n)))
+        toml = work / f"chain{self.n}.toml"
+        toml.write_text(scenario_text(self.n, urdf))
+        caches.args = ["run", str(toml), "--allow-outside", "--no-plots", "--out",
+                       str(work / "out"), "--force", "--quiet"]  # fmt: skip
+        return caches
+
+    @property
+    def toml(self) -> Path:
+        """The scenario file (written with the URDF on first use)."""
+        return Path(self.caches.args[1])
+
+    def prepare_cold(self):
+        return self.cold
+
+    def prepare_warm(self):
+        return self.warm
 
     def run(self, cache: Path):
+        if self.failed:
+            raise Skip(self.failed)
         env = dict(os.environ, ARMCTL_CACHE_DIR=str(cache), ARMCTL_RESIDENT="0")
         try:
             return run_process(self.caches.command(), env, timeout=PROCESS_TIMEOUT_S)
         except TimeoutError:
-            raise Skip(f"chain{self.n}: over {PROCESS_TIMEOUT_S:g} s") from None
+            self.failed = f"chain{self.n}: over {PROCESS_TIMEOUT_S:g} s (the warm run too)"
+            raise Skip(self.failed) from None
 
     def cold(self):
         cache = Path(tempfile.mkdtemp(prefix="cache-", dir=self.caches.work))
@@ -148,11 +170,11 @@ def _armctl_step(chain: _Chain):
     def prepare():
         import jax
 
-        from .w3_step import _period
+        from .w3_step import control_period
 
         s = chain.setup()
         controller, reference = s.controller, s.reference
-        f = jax.jit(lambda *a: _period(controller, reference, *a))
+        f = jax.jit(lambda *a: control_period(controller, reference, *a))
         states = _states(s)
         Ts, zeros = np.float64(TS), np.zeros(chain.n)
         i = [0]
@@ -179,9 +201,10 @@ def _pinocchio_step(chain: _Chain):
         s = chain.setup()
         c, ref = s.controller, s.reference
         arm = PinocchioArm(robot_to_urdf(c.robot), np.asarray(c.robot.gravity))
-        step = SinusoidStep(arm, *(np.asarray(x) for x in (c.alpha, c.beta, c.Kc, c.Rc)),
-                            *(np.asarray(x) for x in (ref.amplitude, ref.omega, ref.offset,
-                                                       ref.phase)))  # fmt: skip
+        gains = (np.asarray(c.alpha), np.asarray(c.beta), np.diag(np.asarray(c.Kc)),
+                 np.diag(np.asarray(c.Rc)))  # fmt: skip
+        sine = (np.asarray(x) for x in (ref.amplitude, ref.omega, ref.offset, ref.phase))
+        step = SinusoidStep(arm, *gains, *sine)
         states = _states(s)
         i = [0]
 
@@ -202,18 +225,12 @@ def w10(quick: bool) -> list[Workload]:
     calls = 2000 if quick else 20000
     out = []
     for n in JOINTS:
-        chain: dict = {}
-
-        def get(n=n, chain=chain) -> _Chain:
-            if "c" not in chain:
-                chain["c"] = _Chain(n)
-            return chain["c"]
-
+        chain = _Chain(n)
         entries = [
-            Entry("armctl", lambda get=get: _armctl_step(get())(), kind="armctl", calls=calls),
+            Entry("armctl", _armctl_step(chain), kind="armctl", calls=calls),
             Entry(
                 "pinocchio",
-                lambda get=get: _pinocchio_step(get())(),
+                _pinocchio_step(chain),
                 check=max_dev("armctl", relative=True),
                 tolerance=TOL_KERNEL,
                 calls=calls,
@@ -222,7 +239,7 @@ def w10(quick: bool) -> list[Workload]:
             ),  # fmt: skip
             Entry(
                 "armctl_cold",
-                lambda get=get: get().cold,
+                chain.prepare_cold,
                 kind="armctl-variant",
                 first_call_counts=True,
                 repeats=1,
@@ -230,7 +247,7 @@ def w10(quick: bool) -> list[Workload]:
             ),  # fmt: skip
             Entry(
                 "armctl_warm",
-                lambda get=get: get().warm,
+                chain.prepare_warm,
                 kind="armctl-variant",
                 first_call_counts=True,
                 repeats=1 if quick else 3,

@@ -10,7 +10,7 @@ from .targets import TOL_KERNEL
 TS_PERA = 0.005
 
 
-def _period(controller, reference, t, q, qd, x_c, Ts):
+def control_period(controller, reference, t, q, qd, x_c, Ts):
     """One sampled-data period's controller (:func:`armctl.sim.control_step`): (u, x_c next)
     as one output array."""
     import jax.numpy as jnp
@@ -34,7 +34,7 @@ def _armctl_step():
         controller, reference = s.controller, s.reference
         # as SafetyLayer.compile_running builds the loop's period: the models baked into the
         # compiled function as constants, NumPy in, one array out
-        f = jax.jit(lambda *a: _period(controller, reference, *a))
+        f = jax.jit(lambda *a: control_period(controller, reference, *a))
         states = pera5_states(s)
         Ts = np.float64(TS_PERA)
         zeros = np.zeros(5)

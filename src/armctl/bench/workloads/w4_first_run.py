@@ -34,11 +34,11 @@ def run_process(cmd: list[str], env: dict[str, str], timeout: float | None = Non
             timer.start()
         _, status, usage = os.wait4(proc.pid, 0)
         wall = time.perf_counter() - t0
+        proc.returncode = os.waitstatus_to_exitcode(status)
         if timer is not None:
             timer.cancel()
             if wall >= timeout:  # type: ignore[operator]
                 raise TimeoutError(f"{' '.join(cmd)}: over {timeout:g} s")
-        proc.returncode = os.waitstatus_to_exitcode(status)
         if proc.returncode != 0:
             err.seek(0)
             tail = err.read().decode(errors="replace").strip().splitlines()
