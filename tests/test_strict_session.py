@@ -26,3 +26,12 @@ def test_jax_broadcasts_no_rank_implicitly():
 def test_a_warning_is_an_error():
     with pytest.raises(UserWarning):
         warnings.warn("not silenced", UserWarning, stacklevel=1)
+
+
+def test_a_compilation_cache_entry_read_while_written_is_only_compiled_again():
+    """JAX's recovery from reading an entry another process is still writing (it warns and
+    compiles the program itself) is the one UserWarning the session lets pass."""
+    warnings.warn("Error reading persistent compilation cache entry for 'jit_stack': "
+                  "ZstdError: error determining content size", UserWarning, stacklevel=1)  # fmt: skip
+    with pytest.raises(UserWarning):
+        warnings.warn("Error reading something else", UserWarning, stacklevel=1)
