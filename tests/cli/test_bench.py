@@ -12,7 +12,7 @@ from bench._fake_suite import fake_suite, is_stats
 @pytest.mark.parametrize(
     "argv, text",
     [
-        (["bench", "--only", "W10"], "unknown workload W10"),
+        (["bench", "--only", "W99"], "unknown workload W99"),
         (["bench", "--only", ","], "unknown workload"),
         (["bench", "--quick", "extra"], "unrecognized arguments"),
         (["bench", "--jsn"], "unrecognized arguments"),
